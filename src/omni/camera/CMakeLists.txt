@@ -1,0 +1,1 @@
+omni_layer(camera DEPS omni_core)

@@ -1,0 +1,209 @@
+#include "omni/camera/rig_io.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <opencv2/core/eigen.hpp>
+
+#include "omni/core/error.hpp"
+
+namespace omni {
+namespace {
+
+constexpr int kFormatVersion = 1;
+
+class RigReader {
+ public:
+  explicit RigReader(std::string path) : path_(std::move(path)) {}
+
+  cv::FileNode need(const cv::FileNode& parent, const std::string& key, const std::string& field,
+                    const std::string& expected) const {
+    cv::FileNode n = parent[key];
+    if (n.empty() || n.isNone()) throw Error(path_, field, expected, "nothing (missing)");
+    return n;
+  }
+  double number(const cv::FileNode& parent, const std::string& key, const std::string& prefix) const {
+    const cv::FileNode n = need(parent, key, prefix + key, "a number");
+    if (!n.isReal() && !n.isInt()) throw Error(path_, prefix + key, "a number", describe(n));
+    return double(n);
+  }
+  std::vector<double> numbers(const cv::FileNode& parent, const std::string& key,
+                              const std::string& prefix, std::size_t count) const {
+    const std::string expected = "a list of " + std::to_string(count) + " numbers";
+    const cv::FileNode n = need(parent, key, prefix + key, expected);
+    if (!n.isSeq() || n.size() != count) throw Error(path_, prefix + key, expected, describe(n));
+    std::vector<double> v;
+    for (const auto& e : n) {
+      if (!e.isReal() && !e.isInt()) throw Error(path_, prefix + key, expected, "a non-number");
+      v.push_back(double(e));
+    }
+    return v;
+  }
+  Eigen::Matrix4d matrix4(const cv::FileNode& parent, const std::string& key,
+                          const std::string& prefix) const {
+    const std::string expected = "a 4x4 !!opencv-matrix";
+    const cv::FileNode n = need(parent, key, prefix + key, expected);
+    cv::Mat m;
+    try {
+      n >> m;
+    } catch (const cv::Exception&) {
+      throw Error(path_, prefix + key, expected, describe(n));
+    }
+    if (m.rows != 4 || m.cols != 4) throw Error(path_, prefix + key, expected, describe(n));
+    m.convertTo(m, CV_64F);
+    Eigen::Matrix4d e;
+    cv::cv2eigen(m, e);
+    if ((e.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9 ||
+        (e.topLeftCorner<3, 3>() * e.topLeftCorner<3, 3>().transpose() - Eigen::Matrix3d::Identity())
+                .norm() > 1e-6)
+      throw Error(path_, prefix + key, "a rigid transform (orthonormal rotation, last row 0 0 0 1)");
+    return e;
+  }
+  static std::string describe(const cv::FileNode& n) {
+    if (n.isString()) return "'" + std::string(n) + "'";
+    if (n.isSeq()) return "a list of " + std::to_string(n.size());
+    if (n.isMap()) return "a mapping";
+    if (n.isInt() || n.isReal()) return std::to_string(double(n));
+    return "an unexpected value";
+  }
+
+  RigCamera camera(const cv::FileNode& node, int index) const {
+    const std::string p = "cameras[" + std::to_string(index) + "].";
+    RigCamera cam;
+    const cv::FileNode name = need(node, "name", p + "name", "a string");
+    if (!name.isString()) throw Error(path_, p + "name", "a string", describe(name));
+    cam.name = std::string(name);
+    const cv::FileNode model = need(node, "model", p + "model", "'kannala_brandt'");
+    if (!model.isString() || std::string(model) != "kannala_brandt")
+      throw Error(path_, p + "model", "'kannala_brandt'", describe(model));
+    const auto size = numbers(node, "image_size", p, 2);
+    const auto d = numbers(node, "distortion", p, 4);
+    try {
+      cam.model = Fisheye(int(size[0]), int(size[1]), number(node, "fx", p), number(node, "fy", p),
+                          number(node, "cx", p), number(node, "cy", p), {d[0], d[1], d[2], d[3]},
+                          number(node, "fov_deg", p));
+    } catch (const Error& e) {
+      if (!e.file().empty()) throw;
+      throw Error(path_, p + e.field(), e.expected());
+    }
+    cam.vehicle_from_camera = Rigid3::from_matrix(matrix4(node, "vehicle_from_camera", p));
+    return cam;
+  }
+
+  Rig read() const {
+    if (!std::filesystem::is_regular_file(path_))
+      throw Error(path_, "", "a rig.yaml file", "no such file");
+    cv::FileStorage fs;
+    try {
+      fs.open(path_, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+    } catch (const cv::Exception& e) {
+      throw Error(path_, "", "an OpenCV FileStorage YAML file", e.err);
+    }
+    if (!fs.isOpened()) throw Error(path_, "", "an OpenCV FileStorage YAML file", "unreadable");
+    const cv::FileNode root = fs.root();
+    const int version = int(number(root, "format_version", ""));
+    if (version != kFormatVersion)
+      throw Error(path_, "format_version", std::to_string(kFormatVersion), std::to_string(version));
+    const cv::FileNode cams = need(root, "cameras", "cameras", "a list of 2 cameras");
+    if (!cams.isSeq() || cams.size() != 2)
+      throw Error(path_, "cameras", "a list of 2 cameras (left, right)", describe(cams));
+    EgoBody body;
+    const cv::FileNode b = root["ego_body"];
+    if (!b.empty() && !b.isNone()) {
+      const auto c = numbers(b, "center", "ego_body.", 3), s = numbers(b, "size", "ego_body.", 3);
+      body.center = {c[0], c[1], c[2]};
+      body.size = {s[0], s[1], s[2]};
+    } else {
+      body.size.setZero();
+    }
+    return Rig(camera(cams[0], 0), camera(cams[1], 1), body);
+  }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+Rig read_rig(const std::string& path) { return RigReader(path).read(); }
+
+void write_rig(const Rig& rig, const std::string& path) {
+  cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+  if (!fs.isOpened()) throw Error(path, "", "a writable path");
+  fs << "format_version" << kFormatVersion;
+  fs.writeComment("omnistereo rig: Kannala-Brandt (OpenCV fisheye) cameras; "
+                  "vehicle frame x forward, y left, z up, metres");
+  fs << "cameras" << "[";
+  for (const RigCamera* cam : {&rig.left(), &rig.right()}) {
+    const Fisheye& m = cam->model;
+    cv::Mat t;
+    cv::eigen2cv(cam->vehicle_from_camera.matrix(), t);
+    fs << "{" << "name" << cam->name << "model" << "kannala_brandt";
+    fs << "image_size" << "[:" << m.width() << m.height() << "]";
+    fs << "fx" << m.fx() << "fy" << m.fy() << "cx" << m.cx() << "cy" << m.cy();
+    fs << "distortion" << "[:" << m.k()[0] << m.k()[1] << m.k()[2] << m.k()[3] << "]";
+    fs << "fov_deg" << m.fov_deg() << "vehicle_from_camera" << t << "}";
+  }
+  fs << "]";
+  const EgoBody& b = rig.body();
+  fs << "ego_body" << "{" << "center" << "[:" << b.center.x() << b.center.y() << b.center.z() << "]"
+     << "size" << "[:" << b.size.x() << b.size.y() << b.size.z() << "]" << "}";
+}
+
+Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left, double fov_deg,
+                           const EgoBody& body) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw Error(path, "", "a Kalibr camchain.yaml", e.what());
+  }
+  auto seq = [&](const YAML::Node& n, const std::string& field, std::size_t count) {
+    const std::string expected = "a list of " + std::to_string(count) + " numbers";
+    if (!n || !n.IsSequence() || n.size() != count) throw Error(path, field, expected);
+    std::vector<double> v;
+    try {
+      for (const auto& e : n) v.push_back(e.as<double>());
+    } catch (const YAML::Exception&) {
+      throw Error(path, field, expected);
+    }
+    return v;
+  };
+  auto camera = [&](const std::string& key) {
+    const YAML::Node c = root[key];
+    if (!c || !c.IsMap()) throw Error(path, key, "a camera mapping");
+    const auto model = c["camera_model"] ? c["camera_model"].as<std::string>() : "";
+    if (model != "pinhole") throw Error(path, key + ".camera_model", "'pinhole'", "'" + model + "'");
+    const auto dist = c["distortion_model"] ? c["distortion_model"].as<std::string>() : "";
+    if (dist != "equidistant")
+      throw Error(path, key + ".distortion_model", "'equidistant' (Kannala-Brandt)", "'" + dist + "'");
+    const auto in = seq(c["intrinsics"], key + ".intrinsics", 4);
+    const auto d = seq(c["distortion_coeffs"], key + ".distortion_coeffs", 4);
+    const auto res = seq(c["resolution"], key + ".resolution", 2);
+    try {
+      return Fisheye(int(res[0]), int(res[1]), in[0], in[1], in[2], in[3], {d[0], d[1], d[2], d[3]},
+                     fov_deg);
+    } catch (const Error& e) {
+      throw Error(path, key + "." + e.field(), e.expected());
+    }
+  };
+  const Fisheye left = camera("cam0"), right = camera("cam1");
+  const YAML::Node t = root["cam1"]["T_cn_cnm1"];
+  if (!t || !t.IsSequence() || t.size() != 4)
+    throw Error(path, "cam1.T_cn_cnm1", "a 4x4 matrix (list of 4 rows)");
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r) {
+    const auto row = seq(t[r], "cam1.T_cn_cnm1[" + std::to_string(r) + "]", 4);
+    for (int c = 0; c < 4; ++c) m(r, c) = row[c];
+  }
+  Rigid3 right_from_left;
+  try {
+    right_from_left = Rigid3::from_matrix(m);
+  } catch (const CheckFailure&) {
+    throw Error(path, "cam1.T_cn_cnm1", "a rigid transform");
+  }
+  return Rig({"left", left, vehicle_from_left},
+             {"right", right, vehicle_from_left * right_from_left.inverse()}, body);
+}
+
+}  // namespace omni

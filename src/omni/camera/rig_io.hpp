@@ -1,0 +1,20 @@
+#pragma once
+// rig.yaml (OpenCV FileStorage YAML, so cv::FileStorage reads it too) and Kalibr camchain import.
+// The format is documented in docs/formats.md.
+#include <string>
+
+#include "omni/camera/rig.hpp"
+
+namespace omni {
+
+// Throws omni::Error naming the file and the field (e.g. "cameras[1].fx") on any problem.
+Rig read_rig(const std::string& path);
+void write_rig(const Rig& rig, const std::string& path);
+
+// Kalibr camchain.yaml with two cameras (cam0 = left, cam1 = right), camera_model pinhole and
+// distortion_model equidistant (= Kannala-Brandt). Kalibr gives only the cameras' relative pose,
+// so the left camera keeps left_mounting; the right follows from T_cn_cnm1.
+Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left,
+                           double fov_deg = 190.0, const EgoBody& body = {});
+
+}  // namespace omni
