@@ -36,7 +36,7 @@ if(OMNI_BUILD_TESTS)
 endif()
 
 # Layers, lowest first: a layer links only the layers listed before it (DESIGN.md).
-set(OMNI_LAYERS core camera rectify stereo dem boost detect track classify sim eval io viz pipeline)
+set(OMNI_LAYERS core camera rectify stereo dem boost detect track classify io sim eval viz pipeline)
 foreach(layer IN LISTS OMNI_LAYERS)
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/omni/${layer}/CMakeLists.txt)
     add_subdirectory(src/omni/${layer})

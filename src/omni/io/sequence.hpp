@@ -1,0 +1,72 @@
+#pragma once
+// A sequence on disk (docs/formats.md): a folder with rig.yaml, frames.csv, left/NNNNNN.png,
+// right/NNNNNN.png and, from the simulator, gt/.
+//
+// frames.csv: header `index,timestamp_ns,x,y,z,qw,qx,qy,qz` then one line a frame; the pose is
+// world_from_vehicle (metres, unit quaternion).
+#include <cstdint>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "omni/camera/rig.hpp"
+#include "omni/core/rigid3.hpp"
+
+namespace omni {
+
+struct FrameRecord {
+  std::int64_t index = 0;
+  std::int64_t timestamp_ns = 0;
+  Rigid3 world_from_vehicle;
+};
+
+struct StereoImages {
+  cv::Mat left, right;  // CV_8U gray
+};
+
+// Six-digit image file name of a frame index: 12 -> "000012.png".
+std::string frame_file_name(std::int64_t index);
+
+class SequenceReader {
+ public:
+  // Reads rig.yaml and frames.csv. A bad frames.csv line is reported (bad_lines()) and skipped,
+  // the good lines are kept; a missing rig.yaml or frames.csv throws omni::Error.
+  explicit SequenceReader(std::filesystem::path dir);
+
+  const std::filesystem::path& dir() const { return dir_; }
+  const Rig& rig() const { return rig_; }
+  const std::vector<FrameRecord>& frames() const { return frames_; }
+  // "frames.csv:LINE: what is wrong" for every skipped line.
+  const std::vector<std::string>& bad_lines() const { return bad_lines_; }
+
+  // Loads both images of frames()[i] as 8-bit gray. Throws omni::Error naming the file when an
+  // image is missing, unreadable or not of the rig's image size.
+  StereoImages load(std::size_t i) const;
+
+ private:
+  std::filesystem::path dir_;
+  Rig rig_;
+  std::vector<FrameRecord> frames_;
+  std::vector<std::string> bad_lines_;
+};
+
+class SequenceWriter {
+ public:
+  // Creates dir (and left/, right/). Refuses a non-empty dir unless overwrite is set (then only
+  // the files it writes are replaced).
+  SequenceWriter(std::filesystem::path dir, const Rig& rig, bool overwrite = false);
+  ~SequenceWriter();
+  SequenceWriter(const SequenceWriter&) = delete;
+  SequenceWriter& operator=(const SequenceWriter&) = delete;
+
+  const std::filesystem::path& dir() const { return dir_; }
+  // Writes the images and appends the frames.csv line (flushed at once).
+  void write(const FrameRecord& frame, const StereoImages& images);
+
+ private:
+  std::filesystem::path dir_;
+  std::FILE* csv_ = nullptr;
+};
+
+}  // namespace omni
