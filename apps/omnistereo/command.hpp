@@ -45,6 +45,14 @@ struct RegisterBench {
   }
 };
 
+// `omnistereo evaluate NAME`: evaluations other than the default (detection) one.
+std::vector<BenchInfo>& evaluators();
+struct RegisterEvaluator {
+  RegisterEvaluator(std::string name, std::string help, Setup setup) {
+    evaluators().push_back({std::move(name), std::move(help), std::move(setup)});
+  }
+};
+
 // Adds --dump-config style helpers: checks that a path given by the user exists (CLI11 validator
 // messages name the option).
 inline const auto& kExistingPath = CLI::ExistingPath;

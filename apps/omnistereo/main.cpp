@@ -22,6 +22,10 @@ std::vector<BenchInfo>& benches() {
   static std::vector<BenchInfo> b;
   return b;
 }
+std::vector<BenchInfo>& evaluators() {
+  static std::vector<BenchInfo> e;
+  return e;
+}
 
 int main(int argc, char** argv) {
   CLI::App app{"omnistereo: obstacle localization and recognition for forklift AGVs from a "

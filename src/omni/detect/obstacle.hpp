@@ -1,0 +1,26 @@
+#pragma once
+// An obstacle as the pipeline reports it: from a detector (a hypothesis) or after fusion,
+// tracking and classification. Written to obstacles.jsonl (docs/formats.md).
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "omni/core/cuboid.hpp"
+
+namespace omni {
+
+struct Obstacle {
+  std::int64_t id = -1;                               // per frame until tracking, then track id
+  ObjectClass cls = ObjectClass::kLargeObstacle;
+  std::map<std::string, double> scores;               // class name -> score/probability
+  std::string source = "dem";                         // "dem", "window" or "both"
+  Cuboid cuboid;                                      // vehicle frame
+  std::vector<Eigen::Vector2d> polygon;               // free-form contour on the ground, m
+  std::vector<std::uint8_t> polygon_visible;          // per polygon vertex: 1 visible, 0 occluded
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero(); // m/s, vehicle frame
+  int track_age = 0;                                  // frames the track has existed
+};
+
+}  // namespace omni
