@@ -97,7 +97,7 @@ class RigReader {
     try {
       fs.open(path_, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
     } catch (const cv::Exception& e) {
-      throw Error(path_, "", "an OpenCV FileStorage YAML file", e.err);
+      throw Error(path_, "", "an OpenCV FileStorage YAML file", "unparsable YAML (" + e.err + ")");
     }
     if (!fs.isOpened()) throw Error(path_, "", "an OpenCV FileStorage YAML file", "unreadable");
     const cv::FileNode root = fs.root();

@@ -1,0 +1,312 @@
+#include "omni/camera/calibration.hpp"
+
+#include <glob.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <numbers>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "omni/core/error.hpp"
+#include "omni/core/log.hpp"
+
+namespace omni {
+namespace {
+
+template <class P>
+std::vector<P> read_points_node(const cv::FileNode& node, const std::string& path,
+                                const std::string& field) {
+  constexpr int kDim = std::is_same_v<P, cv::Point3d> ? 3 : 2;
+  const std::string expected =
+      "a flat list of " + std::string(kDim == 3 ? "3D (x, y, z)" : "2D (x, y)") + " coordinates";
+  std::vector<double> flat;
+  if (node.isSeq()) {
+    for (const auto& v : node) {
+      if (!v.isReal() && !v.isInt()) throw Error(path, field, expected, "a non-number");
+      flat.push_back(double(v));
+    }
+  } else if (node.isMap()) {
+    cv::Mat m;
+    try {
+      node >> m;
+    } catch (const cv::Exception&) {
+      throw Error(path, field, expected, "an unreadable matrix");
+    }
+    m.convertTo(m, CV_64F);
+    m = m.reshape(1, 1);
+    flat.assign(m.begin<double>(), m.end<double>());
+  } else {
+    throw Error(path, field, expected);
+  }
+  if (flat.empty() || flat.size() % kDim != 0)
+    throw Error(path, field, expected + " (a multiple of " + std::to_string(kDim) + " values)",
+                std::to_string(flat.size()) + " values");
+  std::vector<P> out;
+  for (std::size_t i = 0; i < flat.size(); i += kDim) {
+    if constexpr (kDim == 3) out.emplace_back(flat[i], flat[i + 1], flat[i + 2]);
+    else out.emplace_back(flat[i], flat[i + 1]);
+  }
+  return out;
+}
+
+cv::FileStorage open_storage(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw Error(path, "", "a corner file", "no such file");
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw Error(path, "", "an OpenCV FileStorage file (YAML/XML/JSON)", "unparsable (truncated?)");
+  }
+  if (!fs.isOpened()) throw Error(path, "", "an OpenCV FileStorage file", "unreadable");
+  return fs;
+}
+
+template <class P>
+std::vector<std::vector<P>> read_views(const std::string& path) {
+  cv::FileStorage fs = open_storage(path);
+  std::vector<std::vector<P>> views;
+  for (int i = 0;; ++i) {
+    const std::string key = "image_" + std::to_string(i);
+    const cv::FileNode n = fs[key];
+    if (n.empty() || n.isNone()) break;
+    views.push_back(read_points_node<P>(n, path, key));
+  }
+  if (views.empty()) throw Error(path, "image_0", "nodes image_0, image_1, ... of corner lists");
+  return views;
+}
+
+double rms(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += std::pow(cv::norm(a[i] - b[i]), 2);
+  return std::sqrt(s / std::max<std::size_t>(1, a.size()));
+}
+
+}  // namespace
+
+CornerViews read_corner_files(const std::string& left_path, const std::string& right_path,
+                              const std::string& object_path, cv::Size image_size) {
+  if (image_size.width <= 0 || image_size.height <= 0)
+    throw Error("", "--image-size", "WxH with positive width and height");
+  CornerViews v;
+  v.image_size = image_size;
+  v.left = read_views<cv::Point2d>(left_path);
+  v.right = read_views<cv::Point2d>(right_path);
+  v.object_points = read_views<cv::Point3d>(object_path);
+  if (v.left.size() != v.right.size())
+    throw Error(right_path, "", std::to_string(v.left.size()) + " views as in " + left_path,
+                std::to_string(v.right.size()));
+  // One board may serve all views (OpenCV's test data stores it once per view or once).
+  if (v.object_points.size() == 1) v.object_points.resize(v.left.size(), v.object_points[0]);
+  if (v.object_points.size() != v.left.size())
+    throw Error(object_path, "", std::to_string(v.left.size()) + " views (or 1) as in " + left_path,
+                std::to_string(v.object_points.size()));
+  for (std::size_t i = 0; i < v.left.size(); ++i) {
+    const std::string key = "image_" + std::to_string(i);
+    const std::size_t n = v.object_points[i].size();
+    if (v.left[i].size() != n || v.right[i].size() != n)
+      throw Error(v.left[i].size() != n ? left_path : right_path, key,
+                  std::to_string(n) + " points as in " + object_path,
+                  std::to_string(v.left[i].size() != n ? v.left[i].size() : v.right[i].size()));
+    for (const auto* pts : {&v.left[i], &v.right[i]})
+      for (const auto& p : *pts)
+        if (p.x < -0.5 || p.y < -0.5 || p.x > image_size.width - 0.5 || p.y > image_size.height - 0.5)
+          throw Error(pts == &v.left[i] ? left_path : right_path, key,
+                      "corners inside the " + std::to_string(image_size.width) + "x" +
+                          std::to_string(image_size.height) + " image (--image-size)",
+                      "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ")");
+    v.names.push_back(key);
+  }
+  return v;
+}
+
+void write_corner_files(const CornerViews& views, const std::string& left_path,
+                        const std::string& right_path, const std::string& object_path) {
+  auto write = [&](const std::string& path, auto get) {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) throw Error(path, "", "a writable path");
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      fs << ("image_" + std::to_string(i)) << "[:";
+      get(fs, i);
+      fs << "]";
+    }
+  };
+  write(left_path, [&](cv::FileStorage& fs, std::size_t i) {
+    for (const auto& p : views.left[i]) fs << p.x << p.y;
+  });
+  write(right_path, [&](cv::FileStorage& fs, std::size_t i) {
+    for (const auto& p : views.right[i]) fs << p.x << p.y;
+  });
+  write(object_path, [&](cv::FileStorage& fs, std::size_t i) {
+    for (const auto& p : views.object_points[i]) fs << p.x << p.y << p.z;
+  });
+}
+
+std::vector<std::string> expand_glob(const std::string& pattern, const std::string& option) {
+  glob_t g{};
+  std::vector<std::string> out;
+  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0)
+    for (std::size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
+  globfree(&g);
+  if (out.empty()) throw Error("", option, "a pattern matching image files", "'" + pattern + "' (no match)");
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+CornerViews detect_chessboard_views(const std::vector<std::string>& left_images,
+                                    const std::vector<std::string>& right_images,
+                                    cv::Size board_size, double square_m) {
+  if (left_images.size() != right_images.size())
+    throw Error("", "--right-images", std::to_string(left_images.size()) + " images as --left-images",
+                std::to_string(right_images.size()));
+  if (board_size.width < 2 || board_size.height < 2)
+    throw Error("", "--board", "COLSxROWS inner corners, each at least 2");
+  if (!(square_m > 0)) throw Error("", "--square", "a positive square size in metres");
+  std::vector<cv::Point3d> board;
+  for (int r = 0; r < board_size.height; ++r)
+    for (int c = 0; c < board_size.width; ++c) board.emplace_back(c * square_m, r * square_m, 0.0);
+  CornerViews v;
+  for (std::size_t i = 0; i < left_images.size(); ++i) {
+    std::vector<cv::Point2d> found[2];
+    std::string why;
+    for (int s = 0; s < 2 && why.empty(); ++s) {
+      const std::string& path = s == 0 ? left_images[i] : right_images[i];
+      const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+      if (img.empty()) throw Error(path, "", "a readable image");
+      if (v.image_size.area() == 0) v.image_size = img.size();
+      if (img.size() != v.image_size)
+        throw Error(path, "image size", std::to_string(v.image_size.width) + "x" +
+                                            std::to_string(v.image_size.height) + " like the first image");
+      std::vector<cv::Point2f> corners;
+      if (!cv::findChessboardCorners(img, board_size, corners,
+                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+        why = std::string(s == 0 ? "left" : "right") + " image: board not found";
+        break;
+      }
+      cv::cornerSubPix(img, corners, {5, 5}, {-1, -1},
+                       {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 0.01});
+      for (const auto& c : corners) found[s].emplace_back(c.x, c.y);
+    }
+    const std::string name = std::filesystem::path(left_images[i]).filename().string();
+    if (!why.empty()) {
+      v.rejected.push_back(name + ": " + why);
+      continue;
+    }
+    v.names.push_back(name);
+    v.object_points.push_back(board);
+    v.left.push_back(found[0]);
+    v.right.push_back(found[1]);
+  }
+  return v;
+}
+
+CalibrationResult calibrate_stereo(const CornerViews& views, const CalibrationOptions& o) {
+  CalibrationResult res;
+  res.rejected = views.rejected;
+  if (views.size() < 3)
+    throw Error("", "views", "at least 3 views with the board found in both images",
+                std::to_string(views.size()) +
+                    (views.rejected.empty() ? "" : " (rejected: " + std::to_string(views.rejected.size()) + ")"));
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, o.max_iterations, o.epsilon);
+  const int flags = cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW;
+  std::vector<cv::Vec3d> rv[2], tv[2];
+  CameraCalibration* cams[2] = {&res.left, &res.right};
+  const std::vector<std::vector<cv::Point2d>>* pts[2] = {&views.left, &views.right};
+  try {
+    for (int s = 0; s < 2; ++s) {
+      cams[s]->K = cv::Matx33d::eye();
+      cams[s]->D = cv::Vec4d::all(0);
+      cams[s]->rms_px = cv::fisheye::calibrate(views.object_points, *pts[s], views.image_size,
+                                               cams[s]->K, cams[s]->D, rv[s], tv[s], flags, crit);
+    }
+    cv::Mat R, T;
+    res.stereo_rms_px = cv::fisheye::stereoCalibrate(
+        views.object_points, views.left, views.right, res.left.K, res.left.D, res.right.K,
+        res.right.D, views.image_size, R, T,
+        cv::fisheye::CALIB_FIX_INTRINSIC | cv::fisheye::CALIB_FIX_SKEW, crit);
+    res.R = cv::Matx33d(R);
+    res.T = cv::Vec3d(T.reshape(1, 3));
+  } catch (const cv::Exception& e) {
+    throw Error("", "views", "views OpenCV's fisheye calibration can use (board poses within the "
+                             "lens's first 90 degrees, varied tilts)",
+                e.err);
+  }
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    ViewError ve{views.names[i]};
+    for (int s = 0; s < 2; ++s) {
+      std::vector<cv::Point2d> proj;
+      cv::fisheye::projectPoints(views.object_points[i], proj, rv[s][i], tv[s][i], cams[s]->K, cams[s]->D);
+      (s == 0 ? ve.left_rms_px : ve.right_rms_px) = rms(proj, (*pts[s])[i]);
+    }
+    res.per_view.push_back(ve);
+  }
+  res.views_used = int(views.size());
+
+  auto model = [&](const CameraCalibration& c) {
+    return Fisheye(views.image_size.width, views.image_size.height, c.K(0, 0), c.K(1, 1), c.K(0, 2),
+                   c.K(1, 2), {c.D[0], c.D[1], c.D[2], c.D[3]}, o.fov_deg);
+  };
+  const Rigid3 right_from_left = Rigid3::from_cv(cv::Mat(res.R), cv::Mat(res.T));
+  const Rigid3 vehicle_from_left = o.mounting.left().vehicle_from_camera;
+  res.rig = Rig({"left", model(res.left), vehicle_from_left},
+                {"right", model(res.right), vehicle_from_left * right_from_left.inverse()},
+                o.mounting.body());
+  return res;
+}
+
+CornerViews synthesize_board_views(const Rig& rig, cv::Size board_size, double square_m, int count,
+                                   double noise_px, unsigned seed, double max_angle_deg) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0, 1);
+  std::normal_distribution<double> noise(0, noise_px);
+  const Rigid3 right_from_left = rig.right_from_left();
+  const Fisheye& lm = rig.left().model;
+  const Fisheye& rm = rig.right().model;
+  const Eigen::Vector3d board_centre(0.5 * (board_size.width - 1) * square_m,
+                                     0.5 * (board_size.height - 1) * square_m, 0);
+  CornerViews v;
+  v.image_size = {lm.width(), lm.height()};
+  const double max_angle = max_angle_deg * std::numbers::pi / 180;
+  for (int attempt = 0; int(v.size()) < count && attempt < count * 200; ++attempt) {
+    // Board centre in the left camera frame: a random direction and distance; the board faces
+    // the camera with a random tilt and roll so the poses constrain every intrinsic.
+    const double theta = max_angle * std::sqrt(uni(rng)), phi = 2 * std::numbers::pi * uni(rng);
+    const double dist = 0.8 + 1.7 * uni(rng);
+    const Eigen::Vector3d dir(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                              std::cos(theta));
+    const Eigen::Matrix3d facing = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dir).toRotationMatrix();
+    const Eigen::Matrix3d tilt =
+        (Eigen::AngleAxisd(2 * std::numbers::pi * uni(rng), Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd((uni(rng) - 0.5) * 1.0, Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd((uni(rng) - 0.5) * 1.0, Eigen::Vector3d::UnitY()))
+            .toRotationMatrix();
+    const Rigid3 left_from_board =
+        Rigid3(facing * tilt, dir * dist) * Rigid3::from_translation(-board_centre);
+    std::vector<cv::Point3d> obj;
+    std::vector<cv::Point2d> l, r;
+    bool ok = true;
+    for (int row = 0; row < board_size.height && ok; ++row) {
+      for (int col = 0; col < board_size.width && ok; ++col) {
+        const Eigen::Vector3d pb(col * square_m, row * square_m, 0);
+        const Eigen::Vector3d pl = left_from_board * pb, pr = right_from_left * pl;
+        const Projection a = lm.project(pl), b = rm.project(pr);
+        // OpenCV's fisheye calibration works in front of the camera only.
+        ok = a.valid && b.valid && pl.z() > 0.2 * pl.norm() && pr.z() > 0.2 * pr.norm() &&
+             lm.in_image(a.pixel) && rm.in_image(b.pixel);
+        obj.emplace_back(pb.x(), pb.y(), pb.z());
+        l.emplace_back(a.pixel.x() + noise(rng), a.pixel.y() + noise(rng));
+        r.emplace_back(b.pixel.x() + noise(rng), b.pixel.y() + noise(rng));
+      }
+    }
+    if (!ok) continue;
+    v.names.push_back("view_" + std::to_string(v.size()));
+    v.object_points.push_back(std::move(obj));
+    v.left.push_back(std::move(l));
+    v.right.push_back(std::move(r));
+  }
+  return v;
+}
+
+}  // namespace omni

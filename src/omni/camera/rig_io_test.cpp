@@ -1,0 +1,122 @@
+#include "omni/camera/rig_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "omni/core/error.hpp"
+
+namespace omni {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string temp(const std::string& name) {
+  fs::create_directories(fs::temp_directory_path() / "omni_rig_io");
+  return (fs::temp_directory_path() / "omni_rig_io" / name).string();
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST(RigIo, WriteReadRoundTripAndOpenCvReadsIt) {
+  DefaultRigOptions o;
+  o.k = {0.01, -0.002, 0.0003, 0};
+  const Rig rig = default_forklift_rig(o);
+  const std::string path = temp("rig.yaml");
+  write_rig(rig, path);
+  const Rig back = read_rig(path);
+  EXPECT_NEAR(back.left().model.fx(), rig.left().model.fx(), 1e-9);
+  EXPECT_NEAR(back.right().model.k()[1], -0.002, 1e-15);
+  EXPECT_TRUE(back.right().vehicle_from_camera.is_approx(rig.right().vehicle_from_camera, 1e-12));
+  EXPECT_NEAR(back.body().size.z(), rig.body().size.z(), 1e-12);
+  cv::FileStorage fs(path, cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  EXPECT_DOUBLE_EQ(double(fs["cameras"][1]["fov_deg"]), 190.0);
+}
+
+std::string error_after(const std::string& from, const std::string& to) {
+  const std::string path = temp("bad.yaml");
+  write_rig(default_forklift_rig(), path);
+  const std::string text = std::regex_replace(slurp(path), std::regex(from), to,
+                                              std::regex_constants::format_first_only);
+  std::ofstream(path) << text;
+  try {
+    read_rig(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RigIo, MissingFieldsAndWrongTypesNameTheField) {
+  const std::string missing = error_after(" *fx: [^\\n]*\\n", "");
+  EXPECT_NE(missing.find("cameras[0].fx': expected a number, got nothing"), std::string::npos)
+      << missing;
+  EXPECT_NE(error_after("fy: [^\\n]*\\n", "fy: banana\n").find("cameras[0].fy"), std::string::npos);
+  EXPECT_NE(error_after("image_size: [^\\n]*\\n", "image_size: [ 1024 ]\n").find("image_size"),
+            std::string::npos);
+  EXPECT_NE(error_after("kannala_brandt", "pinhole").find("'kannala_brandt'"), std::string::npos);
+  EXPECT_THROW(read_rig(temp("does-not-exist.yaml")), Error);
+}
+
+TEST(RigIo, ImportsKalibrCamchain) {
+  const std::string path = temp("camchain.yaml");
+  std::ofstream(path) << R"(cam0:
+  camera_model: pinhole
+  intrinsics: [300.0, 301.0, 512.0, 510.0]
+  distortion_model: equidistant
+  distortion_coeffs: [0.01, -0.002, 0.0003, 0.0]
+  resolution: [1024, 1024]
+cam1:
+  T_cn_cnm1:
+  - [1.0, 0.0, 0.0, -0.30]
+  - [0.0, 1.0, 0.0, 0.0]
+  - [0.0, 0.0, 1.0, 0.0]
+  - [0.0, 0.0, 0.0, 1.0]
+  camera_model: pinhole
+  intrinsics: [299.0, 300.0, 511.0, 512.0]
+  distortion_model: equidistant
+  distortion_coeffs: [0.01, -0.002, 0.0003, 0.0]
+  resolution: [1024, 1024]
+)";
+  const Rig mount = default_forklift_rig();
+  const Rig rig = import_kalibr_camchain(path, mount.left().vehicle_from_camera);
+  EXPECT_NEAR(rig.baseline(), 0.30, 1e-12);
+  EXPECT_NEAR(rig.right().model.fx(), 299.0, 1e-12);
+  EXPECT_TRUE(rig.right().vehicle_from_camera.is_approx(mount.right().vehicle_from_camera, 1e-9));
+  EXPECT_TRUE(rig.right_from_left().translation().isApprox(Eigen::Vector3d(-0.30, 0, 0), 1e-12));
+  std::ofstream(path) << "cam0: {camera_model: omni}\ncam1: {}\n";
+  try {
+    import_kalibr_camchain(path, Rigid3());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cam0.camera_model"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Rig, DefaultRigGeometryAndBodyMask) {
+  const Rig rig = default_forklift_rig();
+  EXPECT_NEAR(rig.baseline(), 0.30, 1e-12);
+  // The ground point straight below the left camera projects to the image centre.
+  const Eigen::Vector3d below = rig.left().vehicle_from_camera.inverse() * Eigen::Vector3d(0, 0.15, 0);
+  EXPECT_NEAR(rig.left().model.project(below).pixel.x(), 511.5, 1e-9);
+  // Forward (+x) is the top of the image, the vehicle's right (-y) the image's right.
+  const Eigen::Vector2d fwd = rig.left().model.project(rig.left().vehicle_from_camera.inverse() * Eigen::Vector3d(5, 0.15, 0)).pixel;
+  const Eigen::Vector2d rgt = rig.left().model.project(rig.left().vehicle_from_camera.inverse() * Eigen::Vector3d(0, -5, 0)).pixel;
+  EXPECT_LT(fwd.y(), 400);
+  EXPECT_GT(rgt.x(), 600);
+  const cv::Mat mask = rig.body_mask(Side::kLeft);
+  EXPECT_EQ(mask.at<unsigned char>(511, 511), 255);  // the body is right below the cameras
+  EXPECT_EQ(mask.at<unsigned char>(60, 511), 0);     // far ahead is free
+  const double body_fraction = cv::countNonZero(mask) / double(mask.total());
+  EXPECT_GT(body_fraction, 0.02);
+  EXPECT_LT(body_fraction, 0.5);
+}
+
+}  // namespace
+}  // namespace omni
