@@ -1,5 +1,5 @@
 # The CLI: one file a subcommand (cmd_*.cpp), each registering itself with the command registry.
-file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)  # not test/
 add_executable(omnistereo ${cli_sources})
 set(cli_layers)
 foreach(layer IN LISTS OMNI_LAYERS)
@@ -9,3 +9,15 @@ foreach(layer IN LISTS OMNI_LAYERS)
 endforeach()
 target_link_libraries(omnistereo PRIVATE ${cli_layers} CLI11::CLI11 nlohmann_json::nlohmann_json
                                          omni_flags)
+
+# End-to-end tests of the command line: they run the built binary.
+if(OMNI_BUILD_TESTS)
+  file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
+  add_executable(omni_cli_test ${cli_tests})
+  target_link_libraries(omni_cli_test PRIVATE omni_io nlohmann_json::nlohmann_json GTest::gtest
+                                              GTest::gtest_main omni_flags)
+  target_compile_definitions(omni_cli_test PRIVATE OMNISTEREO_BIN="$<TARGET_FILE:omnistereo>"
+    OMNI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OMNI_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+  add_dependencies(omni_cli_test omnistereo)
+  gtest_discover_tests(omni_cli_test TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60)
+endif()
