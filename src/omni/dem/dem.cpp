@@ -1,0 +1,417 @@
+#include "omni/dem/dem.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "omni/camera/rig.hpp"
+
+namespace omni {
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// splitmix64: a tiny, portable, seeded generator (std distributions differ between libraries).
+struct SplitMix {
+  std::uint64_t s;
+  std::uint64_t next() {
+    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  std::size_t below(std::size_t n) { return static_cast<std::size_t>(next() % n); }
+};
+
+}  // namespace
+
+void GroundOptions::check() const {
+  require(seed_band_m > 0, "seed_band_m", "a positive number of metres");
+  require(max_tilt_deg >= 0 && max_tilt_deg <= 30, "max_tilt_deg", "degrees in [0, 30]");
+  require(max_offset_m > 0, "max_offset_m", "a positive number of metres");
+  require(max_cell_spread_m > 0, "max_cell_spread_m", "a positive number of metres");
+  require(inlier_m > 0, "inlier_m", "a positive number of metres");
+  require(ransac_iterations >= 1 && ransac_iterations <= 10000, "ransac_iterations",
+          "an integer in [1, 10000]");
+  require(max_samples >= 10 && max_samples <= 1000000, "max_samples",
+          "an integer in [10, 1000000]");
+  require(irls_iterations >= 0 && irls_iterations <= 20, "irls_iterations",
+          "an integer in [0, 20]");
+  require(min_cells >= 3 && min_cells <= 1000000, "min_cells", "an integer in [3, 1000000]");
+  require(seed >= 0, "seed", "a non-negative integer");
+}
+
+void DemOptions::check() const {
+  require(cell_size_m >= 0.02 && cell_size_m <= 1.0, "cell_size_m", "metres in [0.02, 1]");
+  require(aoi_radii_m[0] > 0 && aoi_radii_m[1] > 0, "aoi_radii_m", "two positive radii (m)");
+  require(aoi_radii_m[0] / cell_size_m <= 5000 && aoi_radii_m[1] / cell_size_m <= 5000,
+          "aoi_radii_m", "at most 5000 cells per radius");
+  require(ego_box_m[0] <= ego_box_m[1] && ego_box_m[2] <= ego_box_m[3], "ego_box_m",
+          "x_min <= x_max and y_min <= y_max");
+  require(camera_height_m > 0, "camera_height_m", "a positive height (m)");
+  require(max_z_m > min_z_m, "max_z_m", "greater than min_z_m");
+  require(noise_base_m >= 0, "noise_base_m", "a non-negative number of metres");
+  require(noise_quad_per_m >= 0, "noise_quad_per_m", "a non-negative number");
+  require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
+  require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
+  require(min_points_ref > 0, "min_points_ref", "a positive number of points");
+  require(ref_range_m > 0, "ref_range_m", "a positive range (m)");
+  require(density_exponent >= 0 && density_exponent <= 4, "density_exponent", "a number in [0, 4]");
+  require(min_points_floor >= 1, "min_points_floor", "an integer >= 1");
+  require(obstacle_min_points >= 1, "obstacle_min_points", "an integer >= 1");
+  require(obstacle_min_fraction > 0 && obstacle_min_fraction <= 1, "obstacle_min_fraction",
+          "a fraction in (0, 1]");
+  require(min_obstacle_neighbors >= 0 && min_obstacle_neighbors <= 8, "min_obstacle_neighbors",
+          "an integer in [0, 8]");
+  require(fill_min_neighbors >= 0 && fill_min_neighbors <= 8, "fill_min_neighbors",
+          "an integer in [0, 8]");
+}
+
+double DemOptions::sigma_at(double range_m) const {
+  const double r = std::max(range_m, camera_height_m);
+  return (noise_base_m + noise_quad_per_m * r * r) * camera_height_m / r;
+}
+
+double DemOptions::obstacle_threshold_at(double range_m) const {
+  return std::max(obstacle_height_m, obstacle_sigmas * sigma_at(range_m));
+}
+
+double DemOptions::min_points_at(double range_m) const {
+  const double r = std::max(range_m, 1e-3);
+  return std::max<double>(min_points_floor,
+                          min_points_ref * std::pow(ref_range_m / r, density_exponent));
+}
+
+double DemOptions::obstacle_points_at(double range_m) const {
+  const double r = std::max(range_m, 1e-3);
+  return std::max(1.0, obstacle_min_points * std::pow(ref_range_m / r, density_exponent));
+}
+
+DemOptions dem_options_for_rig(const Rig& rig, DemOptions base) {
+  base.camera_height_m = 0.5 * (rig.left().vehicle_from_camera.translation().z() +
+                                rig.right().vehicle_from_camera.translation().z());
+  const EgoBody& body = rig.body();
+  if (body.size.x() > 0 && body.size.y() > 0) {
+    base.ego_box_m = {body.center.x() - body.size.x() / 2, body.center.x() + body.size.x() / 2,
+                      body.center.y() - body.size.y() / 2, body.center.y() + body.size.y() / 2};
+  } else {
+    base.ego_box_m = {0, 0, 0, 0};
+  }
+  return base;
+}
+
+float CellStats::spread_m() const {
+  if (count < 2) return 0.0f;
+  const float m = sum_z / count;
+  return std::sqrt(std::max(0.0f, sum_zz / count - m * m));
+}
+
+double GroundModel::tilt_deg() const {
+  return std::acos(std::clamp(normal().z(), -1.0, 1.0)) / kDegToRad;
+}
+
+int Dem::count(CellState s) const {
+  int n = 0;
+  for (int i = 0; i < num_cells(); ++i) n += (aoi_[i] && state_[i] == s);
+  return n;
+}
+
+bool Dem::cell_of(double x, double y, int& col, int& row) const {
+  const double fx = (x - origin_x_) / cell_size(), fy = (y - origin_y_) / cell_size();
+  if (!(fx >= 0 && fx < cols_ && fy >= 0 && fy < rows_)) return false;
+  col = static_cast<int>(fx);
+  row = static_cast<int>(fy);
+  return true;
+}
+
+bool Dem::same_geometry(const DemOptions& o) const {
+  const DemOptions& p = options_;
+  return configured_ && p.cell_size_m == o.cell_size_m && p.aoi_radii_m == o.aoi_radii_m &&
+         p.ego_box_m == o.ego_box_m && p.camera_height_m == o.camera_height_m &&
+         p.noise_base_m == o.noise_base_m && p.noise_quad_per_m == o.noise_quad_per_m &&
+         p.obstacle_height_m == o.obstacle_height_m && p.obstacle_sigmas == o.obstacle_sigmas &&
+         p.min_points_ref == o.min_points_ref && p.ref_range_m == o.ref_range_m &&
+         p.density_exponent == o.density_exponent && p.min_points_floor == o.min_points_floor &&
+         p.obstacle_min_points == o.obstacle_min_points;
+}
+
+void Dem::reset(const DemOptions& o) {
+  if (!same_geometry(o)) {
+    o.check();
+    const double cs = o.cell_size_m;
+    // The grid is the ellipse's bounding box; radii that are a whole number of cells give a grid
+    // symmetric about the origin.
+    const int half_cols = static_cast<int>(std::ceil(o.aoi_radii_m[0] / cs - 1e-6));
+    const int half_rows = static_cast<int>(std::ceil(o.aoi_radii_m[1] / cs - 1e-6));
+    cols_ = 2 * half_cols;
+    rows_ = 2 * half_rows;
+    origin_x_ = -half_cols * cs;
+    origin_y_ = -half_rows * cs;
+    const std::size_t n = static_cast<std::size_t>(cols_) * rows_;
+    aoi_.assign(n, 0);
+    range_.assign(n, 0.0f);
+    sigma_.assign(n, 0.0f);
+    min_points_.assign(n, 0.0f);
+    obstacle_points_.assign(n, 0.0f);
+    threshold_.assign(n, 0.0f);
+    height_.assign(n, 0.0f);
+    state_.assign(n, CellState::kUnknown);
+    stats_.assign(n, CellStats{});
+    const double rx = o.aoi_radii_m[0], ry = o.aoi_radii_m[1];
+    const bool has_ego = o.ego_box_m[1] > o.ego_box_m[0] && o.ego_box_m[3] > o.ego_box_m[2];
+    for (int r = 0; r < rows_; ++r) {
+      for (int c = 0; c < cols_; ++c) {
+        const int i = r * cols_ + c;
+        const double x = origin_x_ + (c + 0.5) * cs, y = origin_y_ + (r + 0.5) * cs;
+        const bool in_ellipse = (x * x) / (rx * rx) + (y * y) / (ry * ry) <= 1.0;
+        const bool in_ego = has_ego && x >= o.ego_box_m[0] && x <= o.ego_box_m[1] &&
+                            y >= o.ego_box_m[2] && y <= o.ego_box_m[3];
+        aoi_[i] = in_ellipse && !in_ego;
+        const double range = std::sqrt(x * x + y * y + o.camera_height_m * o.camera_height_m);
+        range_[i] = static_cast<float>(range);
+        sigma_[i] = static_cast<float>(o.sigma_at(range));
+        min_points_[i] = static_cast<float>(o.min_points_at(range));
+        obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
+      }
+    }
+    configured_ = true;
+  }
+  options_ = o;
+  std::fill(state_.begin(), state_.end(), CellState::kUnknown);
+  std::fill(stats_.begin(), stats_.end(), CellStats{});
+  std::fill(height_.begin(), height_.end(), 0.0f);
+  ground_ = GroundModel{o.ground.seed_plane[0], o.ground.seed_plane[1], o.ground.seed_plane[2]};
+}
+
+void Dem::fit_ground() {
+  const GroundOptions& g = options_.ground;
+  const GroundModel seed{g.seed_plane[0], g.seed_plane[1], g.seed_plane[2]};
+  ground_ = seed;
+  const double tan_tilt = std::tan(g.max_tilt_deg * kDegToRad);
+
+  // Candidates: observed cells whose heights are flat (no walls or edges) and near the seed.
+  candidates_.clear();
+  for (int i = 0; i < num_cells(); ++i) {
+    const CellStats& s = stats_[i];
+    if (!aoi_[i] || s.count < min_points_[i]) continue;
+    const float spread = s.spread_m();
+    if (spread > g.max_cell_spread_m + sigma_[i]) continue;
+    const Eigen::Vector2d p = cell_center(i);
+    const double z = s.mean_z();
+    const double band = g.seed_band_m + p.norm() * tan_tilt;
+    if (std::abs(z - seed.height_at(p.x(), p.y())) > band) continue;
+    // A cell mean's noise shrinks with its point count.
+    const float tol = static_cast<float>(g.inlier_m + 2.0 * sigma_[i] / std::sqrt(s.count));
+    candidates_.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()),
+                           static_cast<float>(z), tol});
+  }
+  const std::size_t n = candidates_.size();
+  if (n < static_cast<std::size_t>(g.min_cells)) return;
+
+  auto acceptable = [&](double a, double b, double c) {
+    const GroundModel m{a, b, c};
+    return m.tilt_deg() <= g.max_tilt_deg + 1e-9 && std::abs(c - seed.c) <= g.max_offset_m;
+  };
+
+  // RANSAC, scored on a deterministic strided subset.
+  const std::size_t stride = std::max<std::size_t>(1, n / static_cast<std::size_t>(g.max_samples));
+  SplitMix rng{static_cast<std::uint64_t>(g.seed) * 0x2545F4914F6CDD1DULL + 1};
+  int best_score = -1;
+  Eigen::Vector3d best(seed.a, seed.b, seed.c);
+  for (int it = 0; it < g.ransac_iterations; ++it) {
+    const Candidate& p0 = candidates_[rng.below(n)];
+    const Candidate& p1 = candidates_[rng.below(n)];
+    const Candidate& p2 = candidates_[rng.below(n)];
+    const double ux = p1.x - p0.x, uy = p1.y - p0.y, vx = p2.x - p0.x, vy = p2.y - p0.y;
+    const double det = ux * vy - uy * vx;  // twice the triangle's area
+    if (std::abs(det) < 1.0) continue;      // nearly collinear samples give unstable tilts
+    const double dz1 = p1.z - p0.z, dz2 = p2.z - p0.z;
+    const double a = (dz1 * vy - dz2 * uy) / det;
+    const double b = (ux * dz2 - vx * dz1) / det;
+    const double c = p0.z - a * p0.x - b * p0.y;
+    if (!acceptable(a, b, c)) continue;
+    int score = 0;
+    for (std::size_t k = 0; k < n; k += stride) {
+      const Candidate& q = candidates_[k];
+      score += std::abs(q.z - (a * q.x + b * q.y + c)) <= q.tol;
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = {a, b, c};
+    }
+  }
+  // The seed competes too: on a flat floor with few samples it is often as good as any.
+  {
+    int score = 0;
+    for (std::size_t k = 0; k < n; k += stride) {
+      const Candidate& q = candidates_[k];
+      score += std::abs(q.z - seed.height_at(q.x, q.y)) <= q.tol;
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = {seed.a, seed.b, seed.c};
+    }
+  }
+
+  // IRLS refinement with Tukey weights on all candidates (scale: each candidate's tolerance).
+  for (int it = 0; it <= g.irls_iterations; ++it) {
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+    double wsum = 0.0;
+    for (const Candidate& q : candidates_) {
+      const double r = q.z - (best[0] * q.x + best[1] * q.y + best[2]);
+      const double u = r / (2.0 * q.tol);
+      if (std::abs(u) >= 1.0) continue;
+      const double w = (1.0 - u * u) * (1.0 - u * u) / (q.tol * q.tol);
+      const Eigen::Vector3d row(q.x, q.y, 1.0);
+      ata += w * row * row.transpose();
+      atb += w * q.z * row;
+      wsum += w;
+    }
+    if (wsum <= 0.0) break;
+    const Eigen::Vector3d sol = ata.ldlt().solve(atb);
+    if (!sol.allFinite() || !acceptable(sol[0], sol[1], sol[2])) break;
+    best = sol;
+  }
+
+  int inliers = 0;
+  double sq = 0.0;
+  for (const Candidate& q : candidates_) {
+    const double r = q.z - (best[0] * q.x + best[1] * q.y + best[2]);
+    if (std::abs(r) <= q.tol) {
+      ++inliers;
+      sq += r * r;
+    }
+  }
+  if (inliers < g.min_cells) return;
+  ground_ = GroundModel{best[0], best[1], best[2], true, inliers,
+                        std::sqrt(sq / std::max(1, inliers))};
+}
+
+int Dem::obstacle_neighbors(int c, int r) const {
+  int n = 0;
+  for (int dr = -1; dr <= 1; ++dr) {
+    const int rr = r + dr;
+    if (rr < 0 || rr >= rows_) continue;
+    for (int dc = -1; dc <= 1; ++dc) {
+      const int cc = c + dc;
+      if ((dr == 0 && dc == 0) || cc < 0 || cc >= cols_) continue;
+      n += state_[rr * cols_ + cc] == CellState::kObstacle;
+    }
+  }
+  return n;
+}
+
+void Dem::classify() {
+  const DemOptions& o = options_;
+  for (int i = 0; i < num_cells(); ++i) {
+    const CellStats& s = stats_[i];
+    if (!aoi_[i] || s.count == 0) continue;
+    const Eigen::Vector2d p = cell_center(i);
+    const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
+    height_[i] = std::max(0.0f, (s.count >= 3 ? s.max2_z : s.max_z) - g);
+    if (s.above >= obstacle_points_[i] && s.above >= o.obstacle_min_fraction * s.count) {
+      state_[i] = CellState::kObstacle;
+    } else if (s.count >= min_points_[i]) {
+      state_[i] = CellState::kGround;
+    }
+  }
+  // Isolated obstacle cells are stereo noise; decide all first so the order does not matter.
+  if (o.min_obstacle_neighbors > 0) {
+    revert_.clear();
+    for (int r = 0; r < rows_; ++r)
+      for (int c = 0; c < cols_; ++c)
+        if (state_[r * cols_ + c] == CellState::kObstacle &&
+            obstacle_neighbors(c, r) < o.min_obstacle_neighbors)
+          revert_.push_back(r * cols_ + c);
+    for (const int i : revert_)
+      state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
+  }
+  // Holes inside objects (cells no ray hit) take the state and height of their neighbours.
+  if (o.fill_min_neighbors > 0) {
+    revert_.clear();
+    for (int r = 1; r + 1 < rows_; ++r)
+      for (int c = 1; c + 1 < cols_; ++c) {
+        const int i = r * cols_ + c;
+        if (aoi_[i] && state_[i] == CellState::kUnknown &&
+            obstacle_neighbors(c, r) >= o.fill_min_neighbors)
+          revert_.push_back(i);
+      }
+    for (const int i : revert_) {
+      float h = height_[i];
+      for (const int d : {-cols_ - 1, -cols_, -cols_ + 1, -1, 1, cols_ - 1, cols_, cols_ + 1})
+        if (state_[i + d] == CellState::kObstacle) h = std::max(h, height_[i + d]);
+      height_[i] = h;
+    }
+    for (const int i : revert_) state_[i] = CellState::kObstacle;
+  }
+}
+
+void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
+  out.reset(options);
+  const DemOptions& o = out.options_;
+  const float inv_cell = static_cast<float>(1.0 / o.cell_size_m);
+  const float ox = static_cast<float>(out.origin_x_), oy = static_cast<float>(out.origin_y_);
+  const float fcols = static_cast<float>(out.cols_), frows = static_cast<float>(out.rows_);
+  const int cols = out.cols_;
+  const float sa = static_cast<float>(o.ground.seed_plane[0]);
+  const float sb = static_cast<float>(o.ground.seed_plane[1]);
+  const float sc = static_cast<float>(o.ground.seed_plane[2]);
+  const float zmin = static_cast<float>(o.min_z_m), zmax = static_cast<float>(o.max_z_m);
+
+  // Pass 1: one sweep over the cloud into the preallocated grid; the accepted (cell, z) pairs are
+  // kept compactly for the second pass, which needs the ground first.
+  if (out.binned_.size() < cloud.points.size()) out.binned_.resize(cloud.points.size());
+  Dem::Binned* binned = out.binned_.data();
+  CellStats* stats = out.stats_.data();
+  const std::uint8_t* aoi = out.aoi_.data();
+  std::size_t nb = 0;
+  for (const CloudPoint& cp : cloud.points) {
+    const float x = cp.p_vehicle.x(), y = cp.p_vehicle.y(), z = cp.p_vehicle.z();
+    const float fx = (x - ox) * inv_cell, fy = (y - oy) * inv_cell;
+    const float dz = z - (sa * x + sb * y + sc);
+    // Written so that NaN fails every test.
+    if (!(fx >= 0.0f && fx < fcols && fy >= 0.0f && fy < frows && dz >= zmin && dz <= zmax))
+      continue;
+    const int cell = static_cast<int>(fy) * cols + static_cast<int>(fx);
+    if (!aoi[cell]) continue;
+    binned[nb++] = {cell, z};
+    CellStats& s = stats[cell];
+    if (s.count == 0) {
+      s.min_z = s.max_z = s.max2_z = z;
+    } else {
+      if (z > s.max_z) {
+        s.max2_z = s.max_z;
+        s.max_z = z;
+      } else if (z > s.max2_z || s.count == 1) {
+        s.max2_z = z;
+      }
+      s.min_z = std::min(s.min_z, z);
+    }
+    ++s.count;
+    s.sum_z += z;
+    s.sum_zz += z * z;
+  }
+
+  out.fit_ground();
+
+  // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
+  const int n = out.num_cells();
+  float* thr = out.threshold_.data();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = out.cell_center(i);
+    const double range = out.range_[i];
+    thr[i] = static_cast<float>(out.ground_.height_at(p.x(), p.y()) + o.obstacle_threshold_at(range));
+  }
+  for (std::size_t k = 0; k < nb; ++k) {
+    const Dem::Binned b = binned[k];
+    stats[b.cell].above += b.z > thr[b.cell];
+  }
+
+  out.classify();
+}
+
+}  // namespace omni

@@ -1,0 +1,241 @@
+#pragma once
+// Digital elevation map (DEM): a 2.5D grid of height statistics in the vehicle frame over the
+// area of interest, a ground model fitted robustly each frame, and each cell classified as
+// ground, obstacle or unknown (the paper's classified elevation map, section II).
+//
+// Grid layout: cell (col, row) covers x in [origin.x + col * cell, origin.x + (col + 1) * cell)
+// and y in [origin.y + row * cell, ...); index = row * cols + col, so x is contiguous in memory.
+// Row = y (left), col = x (forward): a top view with +x up is the grid flipped both ways.
+//
+// Thresholds depend on the cell's distance R from the cameras (not from the origin): stereo depth
+// error grows about quadratically with range, and the point density falls with it, so both the
+// obstacle height threshold and the minimum point count are functions of R.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "omni/core/options.hpp"
+#include "omni/stereo/point_cloud.hpp"
+
+namespace omni {
+
+class Rig;
+
+// Robust per-frame ground fit: RANSAC over the low-spread observed cells near the seed plane,
+// refined by iteratively reweighted least squares (Tukey weights). The seed is the rig's
+// mounting: in the vehicle frame the ground is z = 0.
+struct GroundOptions {
+  std::array<double, 3> seed_plane{0.0, 0.0, 0.0};  // (a, b, c): z = a x + b y + c, the prior
+  double seed_band_m = 0.3;      // m, > 0: candidate cells lie within this of the seed plane at
+                                 // the origin; the band widens by tan(max_tilt_deg) per metre
+  double max_tilt_deg = 4.0;     // deg, [0, 30]: steeper fits are rejected (seed plane kept)
+  double max_offset_m = 0.3;     // m, > 0: fits whose height under the rig differs more from the
+                                 // seed's are rejected
+  double max_cell_spread_m = 0.08;  // m, > 0: candidates' height std, on top of the noise sigma
+  double inlier_m = 0.05;        // m, > 0: RANSAC inlier band, on top of the cell's noise sigma
+  int ransac_iterations = 60;    // [1, 10000]
+  int max_samples = 1500;        // [10, 1e6]: candidates that score a RANSAC hypothesis (stride)
+  int irls_iterations = 3;       // [0, 20]
+  int min_cells = 30;            // [3, 1e6]: fewer candidates keep the seed plane
+  int seed = 1;                  // RANSAC random seed, >= 0
+  template <class V>
+  void visit(V& v) {
+    v("seed_plane", seed_plane, "(a, b, c) of z = a x + b y + c, the mounting prior");
+    v("seed_band_m", seed_band_m, "m, > 0, widens by tan(max_tilt_deg) per metre");
+    v("max_tilt_deg", max_tilt_deg, "deg, [0, 30]");
+    v("max_offset_m", max_offset_m, "m, > 0");
+    v("max_cell_spread_m", max_cell_spread_m, "m, > 0, plus the noise sigma");
+    v("inlier_m", inlier_m, "m, > 0, plus the noise sigma");
+    v("ransac_iterations", ransac_iterations, "[1, 10000]");
+    v("max_samples", max_samples, "[10, 1000000]");
+    v("irls_iterations", irls_iterations, "[0, 20]");
+    v("min_cells", min_cells, "[3, 1000000]");
+    v("seed", seed, ">= 0");
+  }
+  void check() const;
+};
+
+struct DemOptions {
+  double cell_size_m = 0.1;                       // m, [0.02, 1]
+  std::array<double, 2> aoi_radii_m{11.0, 4.0};   // m, > 0: area-of-interest ellipse along x, y
+  // The forklift's own body (x_min, x_max, y_min, y_max), m: not part of the area of interest
+  // (the stereo masks it out, so it would read as unknown). All zero: no exclusion.
+  std::array<double, 4> ego_box_m{-1.6, 0.8, -0.6, 0.6};
+  double camera_height_m = 4.5;   // m, > 0: cameras above the ground at (0, 0): the range model
+  double min_z_m = -1.0;          // m: points lower than this above the seed plane are ignored
+  double max_z_m = 3.5;           // m, > min_z_m: points higher are ignored (mast, ceiling)
+  // Stereo range noise along the viewing ray grows quadratically with the range R from the
+  // cameras: base + quad * R^2. Its vertical part, which is what a height threshold sees, is that
+  // times cos(angle from the nadir) = camera_height / R.
+  double noise_base_m = 0.02;         // m, >= 0
+  double noise_quad_per_m = 0.001;    // 1/m, >= 0
+  // A point is an obstacle point when it lies higher above the ground than
+  // max(obstacle_height_m, obstacle_sigmas * sigma(R)).
+  double obstacle_height_m = 0.15;    // m, > 0
+  double obstacle_sigmas = 3.0;       // >= 0
+  // A cell is observed (ground unless obstacle) with at least
+  // max(min_points_floor, min_points_ref * (ref_range_m / R)^density_exponent) points.
+  double min_points_ref = 6.0;        // points, > 0
+  double ref_range_m = 5.0;           // m, > 0
+  double density_exponent = 2.0;      // [0, 4]
+  int min_points_floor = 2;           // points, >= 1
+  // A cell is an obstacle with at least max(1, obstacle_min_points * (ref_range_m / R)^
+  // density_exponent) obstacle points (fewer far away, where cells get few points) that are at
+  // least obstacle_min_fraction of its points (a few outliers do not make a ground cell an
+  // obstacle). Single-point far cells are then vetted by min_obstacle_neighbors.
+  double obstacle_min_points = 2.0;   // points at ref_range_m, >= 1
+  double obstacle_min_fraction = 0.3; // (0, 1]
+  // Obstacle cells with fewer obstacle 8-neighbours are noise and revert (0 keeps all).
+  int min_obstacle_neighbors = 1;     // [0, 8]
+  // Unknown cells with at least this many obstacle 8-neighbours become obstacles: far away the
+  // pixel rays are about a cell apart and leave empty cells inside objects (0 disables).
+  int fill_min_neighbors = 5;         // [0, 8]
+  GroundOptions ground;
+
+  template <class V>
+  void visit(V& v) {
+    v("cell_size_m", cell_size_m, "m, [0.02, 1]");
+    v("aoi_radii_m", aoi_radii_m, "m, > 0, area-of-interest ellipse semi-axes along x and y");
+    v("ego_box_m", ego_box_m, "m, x_min, x_max, y_min, y_max of the own body; all 0 = none");
+    v("camera_height_m", camera_height_m, "m, > 0");
+    v("min_z_m", min_z_m, "m, above the seed plane");
+    v("max_z_m", max_z_m, "m, > min_z_m");
+    v("noise_base_m", noise_base_m, "m, >= 0, range noise base + quad R^2 along the ray");
+    v("noise_quad_per_m", noise_quad_per_m, "1/m, >= 0");
+    v("obstacle_height_m", obstacle_height_m, "m, > 0");
+    v("obstacle_sigmas", obstacle_sigmas, ">= 0, threshold max(height, sigmas * sigma(R))");
+    v("min_points_ref", min_points_ref, "points at ref_range_m, > 0");
+    v("ref_range_m", ref_range_m, "m, > 0");
+    v("density_exponent", density_exponent, "[0, 4]");
+    v("min_points_floor", min_points_floor, "points, >= 1");
+    v("obstacle_min_points", obstacle_min_points, "points at ref_range_m, >= 1");
+    v("obstacle_min_fraction", obstacle_min_fraction, "(0, 1]");
+    v("min_obstacle_neighbors", min_obstacle_neighbors, "[0, 8], 0 keeps isolated cells");
+    v("fill_min_neighbors", fill_min_neighbors, "[0, 8], 0 disables filling");
+    v("ground", ground);
+  }
+  void check() const;
+
+  // One point's height noise (m) and the obstacle height threshold (m) at range R (m).
+  double sigma_at(double range_m) const;
+  double obstacle_threshold_at(double range_m) const;
+  // Points an observed cell needs at range R (m), and obstacle points an obstacle cell needs.
+  double min_points_at(double range_m) const;
+  double obstacle_points_at(double range_m) const;
+};
+
+// Options adapted to a rig: camera height from its mounting and the ego box from its body.
+DemOptions dem_options_for_rig(const Rig& rig, DemOptions base = {});
+
+enum class CellState : std::uint8_t { kUnknown = 0, kGround = 1, kObstacle = 2 };
+
+struct CellStats {
+  std::int32_t count = 0;  // points in the cell
+  std::int32_t above = 0;  // obstacle points (above the cell's threshold)
+  float min_z = 0.0f;      // m, vehicle frame; valid when count > 0
+  float max_z = 0.0f;      // m
+  float max2_z = 0.0f;     // m, second highest point (a robust maximum); max_z when count < 2
+  float sum_z = 0.0f;      // m
+  float sum_zz = 0.0f;     // m^2
+  float mean_z() const { return count ? sum_z / count : 0.0f; }
+  float spread_m() const;  // height standard deviation
+};
+
+// z = a x + b y + c in the vehicle frame.
+struct GroundModel {
+  double a = 0.0, b = 0.0, c = 0.0;
+  bool fitted = false;  // false: too few candidates or a rejected fit; the seed plane is used
+  int inliers = 0;      // candidate cells that support the plane
+  double rms_m = 0.0;   // inliers' residual RMS
+  double height_at(double x, double y) const { return a * x + b * y + c; }
+  Eigen::Vector3d normal() const { return Eigen::Vector3d(-a, -b, 1.0).normalized(); }
+  double tilt_deg() const;
+};
+
+class Dem {
+ public:
+  Dem() = default;
+  explicit Dem(const DemOptions& options) { reset(options); }
+
+  // Sets the geometry (reused when unchanged) and makes every cell unknown and empty. build_dem
+  // calls it; other producers and tests may call it and then set_state().
+  void reset(const DemOptions& options);
+
+  const DemOptions& options() const { return options_; }
+  double cell_size() const { return options_.cell_size_m; }
+  Eigen::Vector2d origin() const { return {origin_x_, origin_y_}; }  // corner of cell (0, 0), m
+  int cols() const { return cols_; }  // along x
+  int rows() const { return rows_; }  // along y
+  int num_cells() const { return cols_ * rows_; }
+  int index(int col, int row) const { return row * cols_ + col; }
+  int col_of(int index) const { return index % cols_; }
+  int row_of(int index) const { return index / cols_; }
+  // The cell containing (x, y); false outside the grid.
+  bool cell_of(double x, double y, int& col, int& row) const;
+  Eigen::Vector2d cell_center(int col, int row) const {
+    return {origin_x_ + (col + 0.5) * cell_size(), origin_y_ + (row + 0.5) * cell_size()};
+  }
+  Eigen::Vector2d cell_center(int index) const { return cell_center(col_of(index), row_of(index)); }
+
+  // Per cell, by index.
+  bool in_aoi(int index) const { return aoi_[index] != 0; }
+  CellState state(int index) const { return state_[index]; }
+  const CellStats& stats(int index) const { return stats_[index]; }
+  // Robust top of the cell above the ground, m (0 when empty).
+  float height(int index) const { return height_[index]; }
+  // Distance from the cameras, m, and the cell's obstacle-point height threshold above ground, m.
+  float range(int index) const { return range_[index]; }
+  float threshold(int index) const { return threshold_[index]; }
+  float min_points(int index) const { return min_points_[index]; }
+  float obstacle_points(int index) const { return obstacle_points_[index]; }
+
+  // Whole-grid views (row-major, num_cells() long) for viz and eval.
+  const std::vector<std::uint8_t>& aoi_mask() const { return aoi_; }  // 1 inside the area
+  const std::vector<CellState>& states() const { return state_; }
+  const std::vector<CellStats>& all_stats() const { return stats_; }
+  const std::vector<float>& heights() const { return height_; }
+
+  const GroundModel& ground() const { return ground_; }
+  int count(CellState s) const;  // cells in the area of interest with that state
+
+  void set_state(int index, CellState s) { state_[index] = s; }
+  void set_height(int index, float h) { height_[index] = h; }
+  void set_ground(const GroundModel& g) { ground_ = g; }
+
+ private:
+  friend void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out);
+
+  struct Binned {
+    std::int32_t cell;
+    float z;
+  };
+  struct Candidate {
+    float x, y, z, tol;
+  };
+
+  bool same_geometry(const DemOptions& o) const;
+  void fit_ground();
+  void classify();
+  int obstacle_neighbors(int col, int row) const;
+
+  DemOptions options_;
+  bool configured_ = false;
+  double origin_x_ = 0.0, origin_y_ = 0.0;
+  int cols_ = 0, rows_ = 0;
+  std::vector<std::uint8_t> aoi_;
+  std::vector<float> range_, sigma_, min_points_, obstacle_points_, threshold_, height_;
+  std::vector<CellState> state_;
+  std::vector<CellStats> stats_;
+  GroundModel ground_;
+  // Scratch reused across frames.
+  std::vector<Binned> binned_;
+  std::vector<Candidate> candidates_;
+  std::vector<std::int32_t> revert_;
+};
+
+// Bins the cloud into the grid, fits the ground, classifies the cells and removes isolated
+// obstacle cells. Reuses out's buffers: no allocation once their sizes have settled.
+void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out);
+
+}  // namespace omni

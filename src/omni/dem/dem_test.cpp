@@ -1,0 +1,296 @@
+#include "omni/dem/dem.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "omni/camera/rig.hpp"
+#include "omni/dem/synthetic_cloud.hpp"
+
+namespace omni {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Cuboid box_at(double x, double y, double l, double w, double h, double yaw_deg, double z0 = 0) {
+  Cuboid c;
+  c.center = {x, y, z0 + h / 2};
+  c.size = {l, w, h};
+  c.yaw = yaw_deg * kDeg;
+  return c;
+}
+
+// Counts obstacle cells whose centre is inside the footprint shrunk by `inset` (hits) and obstacle
+// cells farther than `outset` outside every footprint (false).
+struct CellCheck {
+  int inside = 0, inside_obstacle = 0, false_obstacle = 0;
+};
+CellCheck check_cells(const Dem& dem, const std::vector<Cuboid>& boxes, double inset,
+                      double outset) {
+  CellCheck r;
+  for (int i = 0; i < dem.num_cells(); ++i) {
+    if (!dem.in_aoi(i)) continue;
+    const Eigen::Vector2d p = dem.cell_center(i);
+    bool in = false, near = false;
+    for (const Cuboid& b : boxes) {
+      Cuboid shrunk = b, grown = b;
+      shrunk.size.head<2>() -= Eigen::Vector2d::Constant(2 * inset);
+      grown.size.head<2>() += Eigen::Vector2d::Constant(2 * outset);
+      in |= shrunk.footprint_contains(p);
+      near |= grown.footprint_contains(p);
+    }
+    const bool obstacle = dem.state(i) == CellState::kObstacle;
+    if (in) {
+      ++r.inside;
+      r.inside_obstacle += obstacle;
+    }
+    if (!near && obstacle) ++r.false_obstacle;
+  }
+  return r;
+}
+
+TEST(Dem, GeometryCoversTheEllipseAndExcludesTheEgoBody) {
+  Dem dem{DemOptions{}};
+  EXPECT_EQ(dem.cols(), 220);
+  EXPECT_EQ(dem.rows(), 80);
+  EXPECT_DOUBLE_EQ(dem.origin().x(), -11.0);
+  EXPECT_DOUBLE_EQ(dem.origin().y(), -4.0);
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(5.05, -0.05, col, row));
+  EXPECT_NEAR(dem.cell_center(col, row).x(), 5.05, 1e-9);
+  EXPECT_NEAR(dem.cell_center(col, row).y(), -0.05, 1e-9);
+  EXPECT_TRUE(dem.in_aoi(dem.index(col, row)));
+  ASSERT_TRUE(dem.cell_of(10.0, 3.9, col, row));  // in the bounding box, outside the ellipse
+  EXPECT_FALSE(dem.in_aoi(dem.index(col, row)));
+  ASSERT_TRUE(dem.cell_of(0.0, 0.0, col, row));   // under the rig: the forklift itself
+  EXPECT_FALSE(dem.in_aoi(dem.index(col, row)));
+  EXPECT_FALSE(dem.cell_of(11.0, 0.0, col, row));
+  EXPECT_FALSE(dem.cell_of(std::nan(""), 0.0, col, row));
+}
+
+TEST(Dem, ThresholdsGrowAndMinimumCountsFallWithRange) {
+  const DemOptions o;
+  EXPECT_DOUBLE_EQ(o.obstacle_threshold_at(4.5), o.obstacle_height_m);
+  EXPECT_GT(o.obstacle_threshold_at(12.0), o.obstacle_threshold_at(8.0));
+  EXPECT_GT(o.obstacle_threshold_at(12.0), o.obstacle_height_m);
+  EXPECT_GT(o.min_points_at(4.5), o.min_points_at(8.0));
+  EXPECT_GE(o.min_points_at(12.0), o.min_points_floor);
+  Dem dem{o};
+  int c0, r0, c1, r1;
+  ASSERT_TRUE(dem.cell_of(2.0, 0.0, c0, r0));
+  ASSERT_TRUE(dem.cell_of(10.5, 0.0, c1, r1));
+  EXPECT_GT(dem.range(dem.index(c1, r1)), dem.range(dem.index(c0, r0)));
+  EXPECT_GT(dem.min_points(dem.index(c0, r0)), dem.min_points(dem.index(c1, r1)));
+}
+
+TEST(Dem, FlatNoisyGroundIsGround) {
+  SyntheticScene scene;
+  scene.noise_base_m = 0.02;
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  Dem dem;
+  build_dem(cloud, DemOptions{}, dem);
+  EXPECT_TRUE(dem.ground().fitted);
+  EXPECT_NEAR(dem.ground().c, 0.0, 0.01);
+  EXPECT_LT(dem.ground().tilt_deg(), 0.1);
+  EXPECT_EQ(dem.count(CellState::kObstacle), 0);
+  const int aoi = dem.count(CellState::kGround) + dem.count(CellState::kUnknown);
+  EXPECT_GT(dem.count(CellState::kGround), 0.97 * aoi);
+  // Height statistics of a ground cell.
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(3.0, 1.0, col, row));
+  const CellStats& s = dem.stats(dem.index(col, row));
+  EXPECT_GT(s.count, 5);
+  EXPECT_NEAR(s.mean_z(), 0.0, 0.03);
+  EXPECT_GT(s.spread_m(), 0.005);
+  EXPECT_LT(s.spread_m(), 0.05);
+  EXPECT_GE(s.max_z, s.max2_z);
+  EXPECT_LE(s.min_z, s.mean_z());
+}
+
+TEST(Dem, BoxesAndCylindersMarkTheirCells) {
+  SyntheticScene scene;
+  scene.boxes = {box_at(5.0, 1.5, 1.2, 0.8, 1.0, 30), box_at(-6.0, -1.0, 0.6, 0.6, 0.4, 0),
+                 box_at(9.0, 0.5, 1.0, 1.0, 1.5, -20)};
+  scene.cylinders = {{{3.0, -2.0, 0.0}, 0.25, 1.8}};
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  Dem dem;
+  build_dem(cloud, DemOptions{}, dem);
+  std::vector<Cuboid> all = scene.boxes;
+  all.push_back(box_at(3.0, -2.0, 0.5, 0.5, 1.8, 0));
+  const CellCheck r = check_cells(dem, all, 0.1, 0.25);
+  EXPECT_GT(r.inside, 100);
+  EXPECT_EQ(r.inside_obstacle, r.inside);
+  EXPECT_EQ(r.false_obstacle, 0);
+  // The box top's height above the ground.
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(5.0, 1.5, col, row));
+  EXPECT_NEAR(dem.height(dem.index(col, row)), 1.0, 0.05);
+  // The shadow behind the tall box is not observed.
+  ASSERT_TRUE(dem.cell_of(10.0, 0.55, col, row));
+  EXPECT_EQ(dem.state(dem.index(col, row)), CellState::kUnknown);
+}
+
+TEST(Dem, TiltedGroundIsFittedAndBoxesStillFound) {
+  SyntheticScene scene;
+  scene.ground = {std::tan(2.0 * kDeg), -std::tan(1.0 * kDeg), 0.06};
+  auto on_ground = [&](double x, double y) { return scene.ground[0] * x + scene.ground[1] * y + scene.ground[2]; };
+  scene.boxes = {box_at(6.0, -1.0, 1.0, 1.0, 0.6, 10, on_ground(6.0, -1.0)),
+                 box_at(-4.0, 2.0, 0.8, 0.5, 1.2, 45, on_ground(-4.0, 2.0))};
+  scene.noise_base_m = 0.02;
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  Dem dem;
+  build_dem(cloud, DemOptions{}, dem);
+  const GroundModel& g = dem.ground();
+  EXPECT_TRUE(g.fitted);
+  EXPECT_NEAR(g.a, scene.ground[0], 0.002);
+  EXPECT_NEAR(g.b, scene.ground[1], 0.002);
+  EXPECT_NEAR(g.c, scene.ground[2], 0.01);
+  EXPECT_NEAR(g.height_at(10, 0), on_ground(10, 0), 0.02);
+  // The footprints are slightly slanted boxes on a slanted floor: compare in the ground plane.
+  const CellCheck r = check_cells(dem, scene.boxes, 0.1, 0.3);
+  EXPECT_EQ(r.inside_obstacle, r.inside);
+  EXPECT_EQ(r.false_obstacle, 0);
+  // Without the fit (a flat-ground assumption), the raised far floor would be obstacles.
+  DemOptions flat;
+  flat.ground.max_tilt_deg = 0.0;
+  flat.ground.max_offset_m = 1e-6;
+  Dem dem_flat;
+  build_dem(cloud, flat, dem_flat);
+  EXPECT_GT(check_cells(dem_flat, scene.boxes, 0.1, 0.3).false_obstacle, 50);
+}
+
+TEST(Dem, RangeDependentThresholdAbsorbsGrowingDepthNoise) {
+  SyntheticScene scene;
+  scene.noise_base_m = 0.01;
+  scene.noise_quad_per_m = 0.002;  // 0.3 m along the ray at 12 m, 0.11 m in height
+  scene.boxes = {box_at(9.5, 0.0, 0.8, 0.8, 0.8, 0), box_at(3.0, 2.0, 0.5, 0.5, 0.3, 0)};
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  DemOptions o;
+  o.noise_base_m = 0.01;
+  o.noise_quad_per_m = 0.002;  // the noise model of this "stereo"
+  Dem dem;
+  build_dem(cloud, o, dem);
+  const CellCheck r = check_cells(dem, scene.boxes, 0.1, 0.6);
+  EXPECT_GE(r.inside_obstacle, 0.9 * r.inside);
+  EXPECT_EQ(r.false_obstacle, 0);
+  // A fixed near-range threshold everywhere turns the noisy far floor into obstacles.
+  DemOptions fixed = o;
+  fixed.obstacle_sigmas = 0.0;
+  fixed.obstacle_min_fraction = 0.05;
+  Dem dem_fixed;
+  build_dem(cloud, fixed, dem_fixed);
+  EXPECT_GT(check_cells(dem_fixed, scene.boxes, 0.1, 0.6).false_obstacle, 20);
+}
+
+TEST(Dem, SparseFarCellsAreObservedWithFewerPoints) {
+  SyntheticScene scene;
+  scene.grid_half_size = 160;  // a coarse cloud: a few points per far cell
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  Dem dem;
+  build_dem(cloud, DemOptions{}, dem);
+  int far_cells = 0, far_ground = 0, far_unknown_with_points = 0;
+  for (int i = 0; i < dem.num_cells(); ++i) {
+    if (!dem.in_aoi(i) || dem.cell_center(i).norm() < 8.0) continue;
+    const int count = dem.stats(i).count;
+    if (count >= 2) {
+      ++far_cells;
+      far_ground += dem.state(i) == CellState::kGround;
+      EXPECT_LT(count, 6);  // fewer than a near cell needs
+    } else {
+      EXPECT_EQ(dem.state(i), CellState::kUnknown);
+      far_unknown_with_points += count;
+    }
+  }
+  EXPECT_GT(far_cells, 100);
+  EXPECT_EQ(far_ground, far_cells);
+  EXPECT_EQ(dem.count(CellState::kObstacle), 0);
+}
+
+TEST(Dem, IsolatedNoiseCellsAreRemoved) {
+  SyntheticScene scene;
+  PointCloud cloud = make_synthetic_cloud(scene);
+  for (int k = 0; k < 6; ++k) {  // a burst of mismatches in one cell
+    CloudPoint p;
+    p.p_vehicle = {4.05f, 2.05f, 1.0f + 0.01f * k};
+    cloud.points.push_back(p);
+  }
+  Dem dem;
+  build_dem(cloud, DemOptions{}, dem);
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(4.05, 2.05, col, row));
+  const int i = dem.index(col, row);
+  EXPECT_EQ(dem.state(i), CellState::kGround);
+  EXPECT_EQ(dem.stats(i).above, 6);
+  DemOptions keep;
+  keep.min_obstacle_neighbors = 0;
+  build_dem(cloud, keep, dem);
+  EXPECT_EQ(dem.state(i), CellState::kObstacle);
+}
+
+TEST(Dem, GroundFitIgnoresLargeObstaclesAndFallsBackToTheSeed) {
+  SyntheticScene scene;
+  for (int k = 0; k < 6; ++k) scene.boxes.push_back(box_at(-8.0 + 3.0 * k, 2.4, 2.5, 1.2, 0.25, 0));
+  scene.boxes.push_back(box_at(4.0, -2.5, 5.0, 2.0, 0.2, 0));  // a wide low platform
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  Dem dem;
+  build_dem(cloud, DemOptions{}, dem);
+  EXPECT_TRUE(dem.ground().fitted);
+  EXPECT_NEAR(dem.ground().c, 0.0, 0.01);
+  EXPECT_LT(dem.ground().tilt_deg(), 0.1);
+
+  PointCloud few;
+  few.points.assign(cloud.points.begin(), cloud.points.begin() + 20);
+  DemOptions o;
+  o.ground.seed_plane = {0.0, 0.0, 0.02};
+  build_dem(few, o, dem);
+  EXPECT_FALSE(dem.ground().fitted);
+  EXPECT_DOUBLE_EQ(dem.ground().c, 0.02);
+}
+
+TEST(Dem, DeterministicAndReusable) {
+  SyntheticScene scene;
+  scene.boxes = {box_at(5.0, 1.5, 1.2, 0.8, 1.0, 30)};
+  scene.noise_base_m = 0.03;
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  Dem a, b;
+  build_dem(cloud, DemOptions{}, a);
+  build_dem(PointCloud{}, DemOptions{}, b);  // an empty frame first: everything unknown
+  EXPECT_EQ(b.count(CellState::kGround), 0);
+  EXPECT_EQ(b.count(CellState::kObstacle), 0);
+  build_dem(cloud, DemOptions{}, b);
+  EXPECT_EQ(a.states(), b.states());
+  EXPECT_EQ(a.heights(), b.heights());
+  EXPECT_DOUBLE_EQ(a.ground().a, b.ground().a);
+  EXPECT_DOUBLE_EQ(a.ground().c, b.ground().c);
+}
+
+TEST(Dem, OptionsCheckLoadAndRig) {
+  DemOptions o;
+  EXPECT_NO_THROW(check_options(o));
+  o.cell_size_m = 0.0;
+  EXPECT_THROW(check_options(o), Error);
+  try {
+    DemOptions p;
+    load_options(YAML::Load("ground: {max_tilt_deg: 45}"), p, "dem.yaml");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ground.max_tilt_deg"), std::string::npos) << e.what();
+  }
+  DemOptions p;
+  p.cell_size_m = 0.2;
+  p.ground.seed = 5;
+  DemOptions q;
+  load_options(YAML::Load(dump_options(p)), q);
+  EXPECT_DOUBLE_EQ(q.cell_size_m, 0.2);
+  EXPECT_EQ(q.ground.seed, 5);
+  EXPECT_THROW(load_options(YAML::Load("cell_size: 0.1"), q), Error);
+
+  const DemOptions r = dem_options_for_rig(default_forklift_rig());
+  EXPECT_NEAR(r.camera_height_m, 4.5, 1e-9);
+  EXPECT_NEAR(r.ego_box_m[0], -1.6, 1e-9);
+  EXPECT_NEAR(r.ego_box_m[3], 0.6, 1e-9);
+}
+
+}  // namespace
+}  // namespace omni
