@@ -1,0 +1,1 @@
+omni_layer(eval DEPS omni_io)

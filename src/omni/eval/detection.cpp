@@ -1,0 +1,479 @@
+#include "omni/eval/detection.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <tuple>
+
+#include "omni/core/error.hpp"
+
+namespace omni {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+Eigen::Vector2d ground_xy(const Cuboid& c) { return c.center.head<2>(); }
+
+bool on_structure(const Obstacle& p, const std::vector<GtObject>& gt) {
+  const Eigen::Vector2d xy = ground_xy(p.cuboid);
+  for (const GtObject& g : gt)
+    if (g.cls == ObjectClass::kStructure && g.cuboid.footprint_contains(xy)) return true;
+  return false;
+}
+
+// Index of the distance bin of a GT object, or -1 beyond the last edge.
+int distance_bin(const GtObject& g, const std::vector<double>& edges) {
+  const double d = ground_xy(g.cuboid).norm();
+  for (std::size_t i = 0; i + 1 < edges.size(); ++i) {
+    const bool last = i + 2 == edges.size();
+    if (d >= edges[i] && (d < edges[i + 1] || (last && d <= edges[i + 1]))) return int(i);
+  }
+  return -1;
+}
+
+// The outcome of one prediction: a match to a counted GT object is a true positive; a match to a
+// GT object that does not count, or a centre on a structure footprint, is ignored; else false.
+Outcome outcome_of(int g, const std::vector<bool>& counted, const Obstacle& p,
+                   const std::vector<GtObject>& gt) {
+  if (g >= 0 && counted[g]) return Outcome::kTruePositive;
+  if (g >= 0 || on_structure(p, gt)) return Outcome::kIgnored;
+  return Outcome::kFalsePositive;
+}
+
+void add_outcome(Counts& c, Outcome out) {
+  if (out == Outcome::kTruePositive) ++c.tp;
+  if (out == Outcome::kFalsePositive) ++c.fp;
+  if (out == Outcome::kIgnored) ++c.ignored;
+}
+
+// Recall bookkeeping of the counted GT objects of one row (want: the classes the row looks for).
+void add_gt(RowResult& row, const std::vector<GtObject>& gt, const std::vector<bool>& counted,
+            const std::vector<bool>& found, const std::vector<bool>& wanted,
+            const std::vector<double>& edges) {
+  row.by_distance.assign(edges.size() > 1 ? edges.size() - 1 : 0, Counts{});
+  for (std::size_t g = 0; g < gt.size(); ++g) {
+    if (!counted[g] || !wanted[g]) continue;
+    const int bin = distance_bin(gt[g], edges);
+    if (found[g]) {
+      if (bin >= 0) ++row.by_distance[bin].tp;
+    } else {
+      ++row.counts.fn;
+      if (bin >= 0) ++row.by_distance[bin].fn;
+    }
+  }
+}
+
+double ratio(std::int64_t num, std::int64_t den) {
+  return den > 0 ? double(num) / double(den) : kNaN;
+}
+
+json counts_json(const RowResult& r, const std::vector<double>& edges) {
+  json bins = json::array();
+  for (std::size_t i = 0; i < r.by_distance.size(); ++i)
+    bins.push_back({{"min_m", edges[i]},
+                    {"max_m", edges[i + 1]},
+                    {"recall", r.by_distance[i].recall()},
+                    {"tp", r.by_distance[i].tp},
+                    {"fn", r.by_distance[i].fn}});
+  return {{"recall", r.counts.recall()},  {"precision", r.counts.precision()},
+          {"tp", r.counts.tp},            {"fp", r.counts.fp},
+          {"fn", r.counts.fn},            {"ignored", r.counts.ignored},
+          {"by_distance", std::move(bins)}};
+}
+
+void add_row(RowResult& into, const RowResult& r) {
+  into.counts += r.counts;
+  if (into.by_distance.size() < r.by_distance.size()) into.by_distance.resize(r.by_distance.size());
+  for (std::size_t i = 0; i < r.by_distance.size(); ++i) into.by_distance[i] += r.by_distance[i];
+}
+
+std::string percent(double v) { return std::isnan(v) ? "n/a" : fmt::format("{:.1f} %", 100 * v); }
+
+std::string join_frames(const std::vector<std::int64_t>& frames) {
+  std::string s;
+  for (std::size_t i = 0; i < frames.size() && i < 10; ++i) s += (i ? ", " : "") + std::to_string(frames[i]);
+  if (frames.size() > 10) s += fmt::format(", ... ({} in all)", frames.size());
+  return s;
+}
+
+}  // namespace
+
+void EvalOptions::check() const {
+  require(aoi_radius_x_m > 0 && aoi_radius_x_m <= 100, "aoi_radius_x_m", "a radius in (0, 100] m");
+  require(aoi_radius_y_m > 0 && aoi_radius_y_m <= 100, "aoi_radius_y_m", "a radius in (0, 100] m");
+  require(std::isfinite(aoi_center_x_m), "aoi_center_x_m", "a finite number");
+  require(std::isfinite(aoi_center_y_m), "aoi_center_y_m", "a finite number");
+  require(min_visible >= 0 && min_visible <= 1, "min_visible", "a fraction in [0, 1]");
+  require(pedestrian_match_m > 0, "pedestrian_match_m", "a positive distance");
+  require(object_match_m > 0, "object_match_m", "a positive distance");
+  require(distance_bins_m.size() >= 2, "distance_bins_m", "at least 2 bin edges");
+  for (std::size_t i = 1; i < distance_bins_m.size(); ++i)
+    require(distance_bins_m[i] > distance_bins_m[i - 1], "distance_bins_m",
+            "strictly increasing bin edges");
+  require(distance_bins_m.front() >= 0, "distance_bins_m", "non-negative bin edges");
+}
+
+bool inside_area_of_interest(const Eigen::Vector2d& xy, const EvalOptions& o) {
+  const double dx = (xy.x() - o.aoi_center_x_m) / o.aoi_radius_x_m;
+  const double dy = (xy.y() - o.aoi_center_y_m) / o.aoi_radius_y_m;
+  return dx * dx + dy * dy <= 1.0;
+}
+
+bool counts_towards_recall(const GtObject& g, const EvalOptions& o) {
+  return g.cls != ObjectClass::kStructure && inside_area_of_interest(ground_xy(g.cuboid), o) &&
+         std::max(g.visible_left, g.visible_right) >= o.min_visible;
+}
+
+bool can_match(const Obstacle& p, const GtObject& g, const EvalOptions& o) {
+  const double d = (ground_xy(p.cuboid) - ground_xy(g.cuboid)).norm();
+  if (g.cls == ObjectClass::kPedestrian) return d <= o.pedestrian_match_m;
+  return d <= o.object_match_m || p.cuboid.footprint_contains(ground_xy(g.cuboid));
+}
+
+std::vector<int> greedy_match(const std::vector<Obstacle>& preds, const std::vector<GtObject>& gt,
+                              const EvalOptions& o) {
+  std::vector<std::tuple<double, int, int>> pairs;  // distance, prediction, GT
+  for (std::size_t p = 0; p < preds.size(); ++p)
+    for (std::size_t g = 0; g < gt.size(); ++g)
+      if (can_match(preds[p], gt[g], o))
+        pairs.emplace_back((ground_xy(preds[p].cuboid) - ground_xy(gt[g].cuboid)).norm(), int(p),
+                           int(g));
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<int> match(preds.size(), -1);
+  std::vector<bool> taken(gt.size(), false);
+  for (const auto& [d, p, g] : pairs) {
+    if (match[p] >= 0 || taken[g]) continue;
+    match[p] = g;
+    taken[g] = true;
+  }
+  return match;
+}
+
+double Counts::recall() const { return ratio(tp, tp + fn); }
+double Counts::precision() const { return ratio(tp, tp + fp); }
+Counts& Counts::operator+=(const Counts& c) {
+  tp += c.tp;
+  fp += c.fp;
+  fn += c.fn;
+  ignored += c.ignored;
+  return *this;
+}
+
+FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
+                                 const std::vector<GtObject>& gt, const EvalOptions& o,
+                                 bool class_aware) {
+  FrameSourceResult r;
+  std::vector<bool> counted(gt.size()), is_ped(gt.size()), any(gt.size(), true);
+  for (std::size_t g = 0; g < gt.size(); ++g) {
+    counted[g] = counts_towards_recall(gt[g], o);
+    is_ped[g] = gt[g].cls == ObjectClass::kPedestrian;
+  }
+
+  // All obstacles: every prediction against every GT object (structure and hidden ones included,
+  // so that detecting them is neither rewarded nor punished).
+  r.match = greedy_match(preds, gt, o);
+  std::vector<bool> found(gt.size(), false);
+  for (std::size_t p = 0; p < preds.size(); ++p) {
+    r.all_outcome.push_back(outcome_of(r.match[p], counted, preds[p], gt));
+    add_outcome(r.all.counts, r.all_outcome.back());
+    if (r.match[p] >= 0) found[r.match[p]] = true;
+  }
+  add_gt(r.all, gt, counted, found, any, o.distance_bins_m);
+
+  // Pedestrians.
+  r.pedestrian_outcome.assign(preds.size(), Outcome::kNotCounted);
+  std::vector<bool> ped_found(gt.size(), false);
+  if (class_aware) {
+    // Only pedestrian predictions count, matched against GT pedestrians only: one on any other
+    // object is a misclassification, a false positive.
+    std::vector<Obstacle> pp;
+    std::vector<int> pp_index;
+    std::vector<GtObject> gp;
+    std::vector<int> gp_index;
+    for (std::size_t p = 0; p < preds.size(); ++p)
+      if (preds[p].cls == ObjectClass::kPedestrian) {
+        pp.push_back(preds[p]);
+        pp_index.push_back(int(p));
+      }
+    for (std::size_t g = 0; g < gt.size(); ++g)
+      if (is_ped[g]) {
+        gp.push_back(gt[g]);
+        gp_index.push_back(int(g));
+      }
+    const std::vector<int> m = greedy_match(pp, gp, o);
+    for (std::size_t i = 0; i < pp.size(); ++i) {
+      const int g = m[i] >= 0 ? gp_index[m[i]] : -1;
+      const Outcome out = outcome_of(g, counted, pp[i], gt);
+      r.pedestrian_outcome[pp_index[i]] = out;
+      add_outcome(r.pedestrian.counts, out);
+      if (g >= 0) ped_found[g] = true;
+    }
+  } else {
+    // A class-agnostic source claims no class: a hypothesis on another object is not false.
+    for (std::size_t p = 0; p < preds.size(); ++p) {
+      const int g = r.match[p];
+      Outcome out;
+      if (g >= 0 && is_ped[g] && counted[g])
+        out = Outcome::kTruePositive;
+      else if (g >= 0 || on_structure(preds[p], gt))
+        out = Outcome::kIgnored;
+      else
+        out = Outcome::kFalsePositive;
+      r.pedestrian_outcome[p] = out;
+      add_outcome(r.pedestrian.counts, out);
+      if (g >= 0) ped_found[g] = true;
+    }
+  }
+  add_gt(r.pedestrian, gt, counted, ped_found, is_ped, o.distance_bins_m);
+  return r;
+}
+
+double DemCellCounts::accuracy() const { return ratio(obstacle_tp + ground_tn, observed()); }
+double DemCellCounts::obstacle_recall() const { return ratio(obstacle_tp, obstacle_tp + obstacle_fn); }
+double DemCellCounts::obstacle_precision() const {
+  return ratio(obstacle_tp, obstacle_tp + obstacle_fp);
+}
+DemCellCounts& DemCellCounts::operator+=(const DemCellCounts& c) {
+  frames += c.frames;
+  obstacle_tp += c.obstacle_tp;
+  obstacle_fp += c.obstacle_fp;
+  obstacle_fn += c.obstacle_fn;
+  ground_tn += c.ground_tn;
+  unknown += c.unknown;
+  return *this;
+}
+
+DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObject>& gt,
+                                 const EvalOptions& o) {
+  OMNI_CHECK(cells.states.type() == CV_8UC1) << "DEM cell states must be CV_8U";
+  const DemGrid grid = cells.grid();
+  // Truth mask: rasterise each footprint over its bounding box only, not the whole grid.
+  cv::Mat truth(grid.rows, grid.cols, CV_8U, cv::Scalar(0));
+  for (const GtObject& g : gt) {
+    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+    for (const Eigen::Vector2d& c : g.cuboid.footprint()) {
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    const int ix0 = std::max(0, int(std::floor((lo.x() - grid.x_min) / grid.cell_m)));
+    const int iy0 = std::max(0, int(std::floor((lo.y() - grid.y_min) / grid.cell_m)));
+    const int ix1 = std::min(grid.cols - 1, int(std::floor((hi.x() - grid.x_min) / grid.cell_m)));
+    const int iy1 = std::min(grid.rows - 1, int(std::floor((hi.y() - grid.y_min) / grid.cell_m)));
+    for (int iy = iy0; iy <= iy1; ++iy)
+      for (int ix = ix0; ix <= ix1; ++ix)
+        if (g.cuboid.footprint_contains(grid.cell_center(ix, iy))) truth.at<std::uint8_t>(iy, ix) = 1;
+  }
+  DemCellCounts c;
+  c.frames = 1;
+  for (int iy = 0; iy < grid.rows; ++iy) {
+    const std::uint8_t* s = cells.states.ptr<std::uint8_t>(iy);
+    const std::uint8_t* t = truth.ptr<std::uint8_t>(iy);
+    for (int ix = 0; ix < grid.cols; ++ix) {
+      if (s[ix] == std::uint8_t(DemCellState::kOutside)) continue;
+      if (!inside_area_of_interest(grid.cell_center(ix, iy), o)) continue;
+      const bool obstacle = s[ix] == std::uint8_t(DemCellState::kObstacle);
+      if (!obstacle && s[ix] != std::uint8_t(DemCellState::kGround)) {
+        ++c.unknown;
+        continue;
+      }
+      if (obstacle && t[ix]) ++c.obstacle_tp;
+      else if (obstacle) ++c.obstacle_fp;
+      else if (t[ix]) ++c.obstacle_fn;
+      else ++c.ground_tn;
+    }
+  }
+  return c;
+}
+
+EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFrame>& pred,
+                    const EvalOptions& o, const DemCellsLoader& dem) {
+  EvalReport r;
+  r.distance_bins_m = o.distance_bins_m;
+  std::map<std::int64_t, const GtFrame*> gt_by_frame;
+  for (const GtFrame& f : gt)
+    if (!gt_by_frame.emplace(f.frame, &f).second)
+      r.notes.push_back(fmt::format("ground truth frame {} appears twice; the first is used", f.frame));
+  std::map<std::int64_t, const ResultFrame*> pred_by_frame;
+  std::set<std::string> source_names;
+  for (const ResultFrame& f : pred) {
+    if (!pred_by_frame.emplace(f.frame, &f).second)
+      r.notes.push_back(fmt::format("prediction frame {} appears twice; the first is used", f.frame));
+    for (const auto& [name, list] : f.hypotheses) source_names.insert(name);
+  }
+  for (const auto& [frame, f] : gt_by_frame)
+    if (!pred_by_frame.count(frame)) r.missing_in_pred.push_back(frame);
+  for (const auto& [frame, f] : pred_by_frame)
+    if (!gt_by_frame.count(frame)) r.missing_in_gt.push_back(frame);
+
+  const auto class_aware = [&](const std::string& name) {
+    return std::find(o.class_agnostic_sources.begin(), o.class_agnostic_sources.end(), name) ==
+           o.class_agnostic_sources.end();
+  };
+  r.sources["fused"].class_aware = class_aware("fused");
+  for (const std::string& name : source_names) r.sources[name].class_aware = class_aware(name);
+
+  static const std::vector<Obstacle> kNone;
+  for (const auto& [frame, pf] : pred_by_frame) {
+    const auto it = gt_by_frame.find(frame);
+    if (it == gt_by_frame.end()) continue;
+    const std::vector<GtObject>& objects = it->second->objects;
+    ++r.frames;
+    for (auto& [name, src] : r.sources) {
+      const std::vector<Obstacle>* preds = &kNone;
+      if (name == "fused") {
+        preds = &pf->obstacles;
+        ++src.frames;
+      } else if (const auto h = pf->hypotheses.find(name); h != pf->hypotheses.end()) {
+        preds = &h->second;
+        ++src.frames;
+      }
+      const FrameSourceResult fr = evaluate_frame(*preds, objects, o, src.class_aware);
+      src.predictions += std::int64_t(preds->size());
+      add_row(src.all, fr.all);
+      add_row(src.pedestrian, fr.pedestrian);
+    }
+    if (dem) {
+      if (const std::optional<DemCells> cells = dem(frame)) {
+        if (!r.dem_cells) r.dem_cells = DemCellCounts{};
+        *r.dem_cells += evaluate_dem_cells(*cells, objects, o);
+      } else {
+        r.dem_frames_missing.push_back(frame);
+      }
+    }
+  }
+  return r;
+}
+
+EvalReport evaluate_files(const std::string& gt_path, const std::string& pred_path,
+                          const EvalOptions& o, bool skip_bad_lines) {
+  std::string gt_file = gt_path;
+  if (fs::is_directory(gt_path)) gt_file = (fs::path(gt_path) / "gt" / "objects.jsonl").string();
+  if (!fs::exists(gt_file))
+    throw Error(gt_file, "", "a ground-truth objects.jsonl (a simulated sequence's gt/)",
+                "no such file");
+  if (!fs::exists(pred_path))
+    throw Error(pred_path, "", "an obstacles.jsonl written by omnistereo run", "no such file");
+  const std::vector<GtFrame> gt = read_gt_objects(gt_file);
+  std::vector<std::string> bad;
+  const std::vector<ResultFrame> pred = read_obstacles(pred_path, skip_bad_lines ? &bad : nullptr);
+
+  const fs::path dem_dir = fs::path(pred_path).parent_path() / "dem";
+  DemCellsLoader loader;
+  if (fs::is_directory(dem_dir)) {
+    const DemGrid grid = read_dem_grid(dem_dir);
+    loader = [dem_dir, grid](std::int64_t frame) { return read_dem_cells(dem_dir, grid, frame); };
+  }
+  EvalReport r = evaluate(gt, pred, o, loader);
+  for (const std::string& b : bad) r.notes.push_back("skipped " + b);
+  return r;
+}
+
+json to_json(const EvalReport& r) {
+  json detection = json::object();
+  for (const auto& [name, s] : r.sources)
+    detection[name] = {{"class_aware", s.class_aware},
+                       {"frames", s.frames},
+                       {"predictions", s.predictions},
+                       {"all", counts_json(s.all, r.distance_bins_m)},
+                       {"pedestrian", counts_json(s.pedestrian, r.distance_bins_m)}};
+  json dem = nullptr;
+  if (r.dem_cells) {
+    const DemCellCounts& c = *r.dem_cells;
+    dem = {{"frames", c.frames},
+           {"accuracy", c.accuracy()},
+           {"obstacle_recall", c.obstacle_recall()},
+           {"obstacle_precision", c.obstacle_precision()},
+           {"observed", c.observed()},
+           {"obstacle_tp", c.obstacle_tp},
+           {"obstacle_fp", c.obstacle_fp},
+           {"obstacle_fn", c.obstacle_fn},
+           {"ground_tn", c.ground_tn},
+           {"unknown", c.unknown},
+           {"frames_without_cells", r.dem_frames_missing}};
+  }
+  return {{"frames", r.frames},
+          {"detection", std::move(detection)},
+          {"dem_cells", std::move(dem)},
+          {"missing_in_pred", r.missing_in_pred},
+          {"missing_in_gt", r.missing_in_gt},
+          {"distance_bins_m", r.distance_bins_m},
+          {"notes", r.notes}};
+}
+
+std::string format_report(const EvalReport& r) {
+  // The paper's rows first, then any other source the results carry.
+  const std::vector<std::pair<std::string, std::string>> known = {
+      {"window", "Sliding Window"}, {"dem", "DEM"}, {"fused", "DEM + Sliding Window"}};
+  std::vector<std::pair<std::string, std::string>> rows = known;
+  for (const auto& [name, s] : r.sources)
+    if (std::none_of(known.begin(), known.end(), [&](auto& k) { return k.first == name; }))
+      rows.emplace_back(name, name);
+
+  std::string out = fmt::format("Detection, {} frames\n", r.frames);
+  const auto table = [&](const char* title, bool pedestrian) {
+    out += fmt::format("\n{}\n{:<24} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}\n", title,
+                       "APPROACH", "RECALL", "PRECISION", "TP", "FP", "FN", "IGNORED");
+    out += std::string(24, '-') + "-+-" + std::string(9, '-') + "-+-" + std::string(9, '-') +
+           "-+-" + std::string(31, '-') + "\n";
+    for (const auto& [name, label] : rows) {
+      const auto it = r.sources.find(name);
+      if (it == r.sources.end()) {
+        out += fmt::format("{:<24} | {:>9} | {:>9} |  (not in the results)\n", label, "-", "-");
+        continue;
+      }
+      const Counts& c = pedestrian ? it->second.pedestrian.counts : it->second.all.counts;
+      out += fmt::format("{:<24} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}\n", label,
+                         percent(c.recall()), percent(c.precision()), c.tp, c.fp, c.fn, c.ignored);
+    }
+  };
+  table("Pedestrians (the paper's Table II)", true);
+  table("All obstacles", false);
+
+  if (r.distance_bins_m.size() >= 2) {
+    out += "\nPedestrian recall by distance (m)\n" + fmt::format("{:<24} |", "APPROACH");
+    for (std::size_t i = 0; i + 1 < r.distance_bins_m.size(); ++i)
+      out += fmt::format(" {:>9}", fmt::format("{:g}-{:g}", r.distance_bins_m[i],
+                                               r.distance_bins_m[i + 1]));
+    out += "\n";
+    for (const auto& [name, label] : rows) {
+      const auto it = r.sources.find(name);
+      if (it == r.sources.end()) continue;
+      out += fmt::format("{:<24} |", label);
+      for (const Counts& c : it->second.pedestrian.by_distance)
+        out += fmt::format(" {:>9}", percent(c.recall()));
+      out += "\n";
+    }
+  }
+
+  out += "\nDEM cells\n";
+  if (r.dem_cells) {
+    const DemCellCounts& c = *r.dem_cells;
+    out += fmt::format(
+        "accuracy {}, obstacle recall {}, obstacle precision {} ({} frames, {} observed cells, "
+        "{} unknown)\n",
+        percent(c.accuracy()), percent(c.obstacle_recall()), percent(c.obstacle_precision()),
+        c.frames, c.observed(), c.unknown);
+    if (!r.dem_frames_missing.empty())
+      out += fmt::format("frames without DEM cells: {}\n", join_frames(r.dem_frames_missing));
+  } else {
+    out += "not evaluated (no dem/ folder beside the predictions)\n";
+  }
+  if (!r.missing_in_pred.empty())
+    out += fmt::format("\nground-truth frames without a prediction line (not evaluated): {}\n",
+                       join_frames(r.missing_in_pred));
+  if (!r.missing_in_gt.empty())
+    out += fmt::format("prediction frames without ground truth (not evaluated): {}\n",
+                       join_frames(r.missing_in_gt));
+  for (const std::string& n : r.notes) out += "note: " + n + "\n";
+  return out;
+}
+
+}  // namespace omni

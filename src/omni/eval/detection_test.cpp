@@ -1,0 +1,393 @@
+#include "omni/eval/detection.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "omni/core/error.hpp"
+
+// GCC 12 warns about copying a disengaged std::optional<RotatedBox> (GtObject::image_box_left)
+// out of brace-initialised lists: a known false positive (GCC bug 80635).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+namespace omni {
+namespace {
+
+namespace fs = std::filesystem;
+
+GtObject gt_object(std::int64_t id, ObjectClass cls, double x, double y, double visible = 1.0) {
+  GtObject g;
+  g.id = id;
+  g.cls = cls;
+  const bool ped = cls == ObjectClass::kPedestrian;
+  g.cuboid.center = {x, y, ped ? 0.9 : 0.5};
+  g.cuboid.size = ped ? Eigen::Vector3d(0.5, 0.5, 1.8) : Eigen::Vector3d(1.2, 0.8, 1.0);
+  g.visible_left = visible;
+  g.visible_right = visible * 0.5;
+  return g;
+}
+
+Obstacle prediction(ObjectClass cls, double x, double y, double size = 0.4,
+                    const std::string& source = "dem") {
+  Obstacle o;
+  o.cls = cls;
+  o.source = source;
+  o.cuboid.center = {x, y, 0.5};
+  o.cuboid.size = {size, size, 1.0};
+  return o;
+}
+
+Obstacle as_prediction(const GtObject& g, const std::string& source) {
+  Obstacle o;
+  o.id = g.id;
+  o.cls = g.cls;
+  o.source = source;
+  o.cuboid = g.cuboid;
+  return o;
+}
+
+// A busy scene: counted pedestrians and objects, a wall, a hidden and an outside object.
+std::vector<GtFrame> scene(int frames) {
+  std::vector<GtFrame> out;
+  for (int f = 0; f < frames; ++f) {
+    GtFrame fr;
+    fr.frame = f;
+    fr.timestamp_ns = f * 100'000'000LL;
+    const double s = 0.1 * f;
+    fr.objects = {gt_object(1, ObjectClass::kPedestrian, 3 + s, 1),
+                  gt_object(2, ObjectClass::kPedestrian, -5, -2 + s),
+                  gt_object(3, ObjectClass::kPedestrian, 3.6 + s, 1.3),  // close to 1
+                  gt_object(4, ObjectClass::kLargeObstacle, 6, -1.5),
+                  gt_object(5, ObjectClass::kAgv, -2, 2.5),
+                  gt_object(6, ObjectClass::kSmallObstacle, 1, -3),
+                  gt_object(7, ObjectClass::kPedestrian, 8, 0, 0.2),     // hidden
+                  gt_object(8, ObjectClass::kLargeObstacle, 0, 6)};      // outside the ellipse
+    GtObject wall = gt_object(9, ObjectClass::kStructure, 0, -3.8);
+    wall.cuboid.size = {20, 0.4, 3};
+    fr.objects.push_back(wall);
+    out.push_back(fr);
+  }
+  return out;
+}
+
+// Every GT object fed back, as the fused output and as each detector's hypotheses.
+std::vector<ResultFrame> feed_back(const std::vector<GtFrame>& gt) {
+  std::vector<ResultFrame> out;
+  for (const GtFrame& g : gt) {
+    ResultFrame r;
+    r.frame = g.frame;
+    r.timestamp_ns = g.timestamp_ns;
+    for (const GtObject& o : g.objects) {
+      r.obstacles.push_back(as_prediction(o, "both"));
+      r.hypotheses["dem"].push_back(as_prediction(o, "dem"));
+      if (o.cls == ObjectClass::kPedestrian)
+        r.hypotheses["window"].push_back(as_prediction(o, "window"));
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+TEST(Eval, GroundTruthFedBackIsPerfect) {
+  const auto gt = scene(5);
+  const EvalReport r = evaluate(gt, feed_back(gt), EvalOptions{});
+  EXPECT_EQ(r.frames, 5);
+  ASSERT_EQ(r.sources.size(), 3u);
+  for (const char* src : {"fused", "dem", "window"}) {
+    SCOPED_TRACE(src);
+    const SourceResult& s = r.sources.at(src);
+    EXPECT_DOUBLE_EQ(s.pedestrian.counts.recall(), 1.0);
+    EXPECT_DOUBLE_EQ(s.pedestrian.counts.precision(), 1.0);
+    EXPECT_EQ(s.pedestrian.counts.tp, 5 * 3);  // the hidden pedestrian does not count
+    EXPECT_EQ(s.pedestrian.counts.fp, 0);
+    EXPECT_DOUBLE_EQ(s.all.counts.precision(), 1.0);
+  }
+  for (const char* src : {"fused", "dem"}) {
+    EXPECT_DOUBLE_EQ(r.sources.at(src).all.counts.recall(), 1.0);
+    EXPECT_EQ(r.sources.at(src).all.counts.tp, 5 * 6);
+    EXPECT_EQ(r.sources.at(src).all.counts.ignored, 5 * 3);  // hidden, outside, wall
+  }
+  // The window detector sees only pedestrians: all-obstacle recall 3 of 6.
+  EXPECT_DOUBLE_EQ(r.sources.at("window").all.counts.recall(), 0.5);
+  EXPECT_FALSE(r.sources.at("dem").class_aware);
+  EXPECT_TRUE(r.sources.at("window").class_aware);
+}
+
+TEST(Eval, EmptyPredictionHasZeroRecall) {
+  const auto gt = scene(3);
+  std::vector<ResultFrame> pred(3);
+  for (int f = 0; f < 3; ++f) {
+    pred[f].frame = f;
+    pred[f].hypotheses["dem"] = {};
+  }
+  const EvalReport r = evaluate(gt, pred, EvalOptions{});
+  for (const char* src : {"fused", "dem"}) {
+    const SourceResult& s = r.sources.at(src);
+    EXPECT_EQ(s.all.counts.recall(), 0.0);
+    EXPECT_EQ(s.pedestrian.counts.recall(), 0.0);
+    EXPECT_EQ(s.all.counts.fn, 3 * 6);
+    EXPECT_TRUE(std::isnan(s.all.counts.precision()));  // nothing claimed: undefined, not 1
+  }
+}
+
+TEST(Eval, PredictionsShiftedByOneAndAHalfMetresMatchNoPedestrian) {
+  auto gt = scene(4);
+  auto pred = feed_back(gt);
+  for (ResultFrame& f : pred) {
+    for (Obstacle& o : f.obstacles) o.cuboid.center.x() += 1.5;
+    for (auto& [name, list] : f.hypotheses)
+      for (Obstacle& o : list) o.cuboid.center.x() += 1.5;
+  }
+  const EvalReport r = evaluate(gt, pred, EvalOptions{});
+  for (const char* src : {"fused", "dem", "window"}) {
+    SCOPED_TRACE(src);
+    EXPECT_EQ(r.sources.at(src).pedestrian.counts.tp, 0);
+    EXPECT_EQ(r.sources.at(src).pedestrian.counts.recall(), 0.0);
+  }
+}
+
+TEST(Eval, HiddenAndOutsideObjectsAreNeitherTrueNorFalse) {
+  const std::vector<GtObject> gt = {gt_object(1, ObjectClass::kPedestrian, 5, 0, 0.49),
+                                    gt_object(2, ObjectClass::kLargeObstacle, 11.5, 0),
+                                    gt_object(3, ObjectClass::kLargeObstacle, 0, 4.2)};
+  EvalOptions o;
+  for (const GtObject& g : gt) EXPECT_FALSE(counts_towards_recall(g, o));
+  GtObject half = gt[0];
+  half.visible_left = 0.1;
+  half.visible_right = 0.5;  // either camera is enough
+  EXPECT_TRUE(counts_towards_recall(half, o));
+
+  const std::vector<Obstacle> preds = {prediction(ObjectClass::kPedestrian, 5.1, 0),
+                                       prediction(ObjectClass::kLargeObstacle, 11.2, 0.3),
+                                       prediction(ObjectClass::kLargeObstacle, 0.2, 3.9)};
+  for (bool class_aware : {false, true}) {
+    const FrameSourceResult r = evaluate_frame(preds, gt, o, class_aware);
+    EXPECT_EQ(r.all.counts.tp, 0);
+    EXPECT_EQ(r.all.counts.fp, 0);
+    EXPECT_EQ(r.all.counts.fn, 0);
+    EXPECT_EQ(r.all.counts.ignored, 3);
+    EXPECT_EQ(r.pedestrian.counts.fp, 0);
+    EXPECT_EQ(r.pedestrian.counts.fn, 0);
+  }
+}
+
+TEST(Eval, PredictionsOnStructureAreIgnored) {
+  GtObject rack = gt_object(1, ObjectClass::kStructure, 5, 3);
+  rack.cuboid.size = {8, 1, 3};
+  const std::vector<GtObject> gt = {rack};
+  // Three clusters along one rack: one matches it, the others lie on its footprint.
+  const std::vector<Obstacle> preds = {prediction(ObjectClass::kLargeObstacle, 5, 3),
+                                       prediction(ObjectClass::kLargeObstacle, 2, 3.2),
+                                       prediction(ObjectClass::kPedestrian, 8, 2.8),
+                                       prediction(ObjectClass::kLargeObstacle, 5, 1.5)};
+  for (bool class_aware : {false, true}) {
+    const FrameSourceResult r = evaluate_frame(preds, gt, EvalOptions{}, class_aware);
+    EXPECT_EQ(r.all_outcome[0], Outcome::kIgnored);
+    EXPECT_EQ(r.all_outcome[1], Outcome::kIgnored);
+    EXPECT_EQ(r.all_outcome[2], Outcome::kIgnored);
+    EXPECT_EQ(r.all_outcome[3], Outcome::kFalsePositive);  // off the rack: false
+    EXPECT_EQ(r.all.counts.fn, 0);                          // structure never counts
+    EXPECT_EQ(r.pedestrian_outcome[2], Outcome::kIgnored);
+  }
+}
+
+TEST(Eval, PedestrianRowDependsOnWhetherTheSourceClassifies) {
+  const std::vector<GtObject> gt = {gt_object(1, ObjectClass::kLargeObstacle, 4, 0),
+                                    gt_object(2, ObjectClass::kPedestrian, -3, 1)};
+  const std::vector<Obstacle> preds = {prediction(ObjectClass::kPedestrian, 4.2, 0),  // on pallet
+                                       prediction(ObjectClass::kLargeObstacle, -3.1, 1),
+                                       prediction(ObjectClass::kLargeObstacle, 0, -2)};  // nothing
+  // DEM: class-agnostic; the hypothesis on the pallet is ignored, the one on nothing is false, the
+  // one on the pedestrian is a pedestrian hit whatever class it carries.
+  const FrameSourceResult dem = evaluate_frame(preds, gt, EvalOptions{}, false);
+  EXPECT_EQ(dem.pedestrian_outcome[0], Outcome::kIgnored);
+  EXPECT_EQ(dem.pedestrian_outcome[1], Outcome::kTruePositive);
+  EXPECT_EQ(dem.pedestrian_outcome[2], Outcome::kFalsePositive);
+  EXPECT_EQ(dem.pedestrian.counts.tp, 1);
+  EXPECT_EQ(dem.pedestrian.counts.fp, 1);
+  EXPECT_EQ(dem.pedestrian.counts.fn, 0);
+  // Class-aware: only pedestrian predictions count; the one on the pallet is false, and the
+  // pedestrian labelled large_obstacle is missed.
+  const FrameSourceResult fused = evaluate_frame(preds, gt, EvalOptions{}, true);
+  EXPECT_EQ(fused.pedestrian_outcome[0], Outcome::kFalsePositive);
+  EXPECT_EQ(fused.pedestrian_outcome[1], Outcome::kNotCounted);
+  EXPECT_EQ(fused.pedestrian_outcome[2], Outcome::kNotCounted);
+  EXPECT_EQ(fused.pedestrian.counts.tp, 0);
+  EXPECT_EQ(fused.pedestrian.counts.fp, 1);
+  EXPECT_EQ(fused.pedestrian.counts.fn, 1);
+  // The all-obstacles row is the same for both: pallet and pedestrian found, one false.
+  EXPECT_EQ(fused.all.counts.tp, 2);
+  EXPECT_EQ(fused.all.counts.fp, 1);
+}
+
+TEST(Eval, GreedyMatchesClosestPairsFirst) {
+  const std::vector<GtObject> gt = {gt_object(1, ObjectClass::kLargeObstacle, 0, 0),
+                                    gt_object(2, ObjectClass::kLargeObstacle, 0.8, 0)};
+  // Prediction 0 is nearer GT 1 than GT 0, but prediction 1 is nearer still: GT 1 goes to it.
+  const std::vector<Obstacle> preds = {prediction(ObjectClass::kLargeObstacle, 0.5, 0, 0.2),
+                                       prediction(ObjectClass::kLargeObstacle, 0.85, 0, 0.2)};
+  EXPECT_EQ(greedy_match(preds, gt, EvalOptions{}), (std::vector<int>{0, 1}));
+  // One-to-one: a second prediction on the same object is false.
+  const std::vector<GtObject> one = {gt[0]};
+  const std::vector<Obstacle> two = {prediction(ObjectClass::kLargeObstacle, 0.3, 0, 0.2),
+                                     prediction(ObjectClass::kLargeObstacle, 0.1, 0, 0.2)};
+  EXPECT_EQ(greedy_match(two, one, EvalOptions{}), (std::vector<int>{-1, 0}));
+  EXPECT_EQ(evaluate_frame(two, one, EvalOptions{}, false).all.counts.fp, 1);
+}
+
+TEST(Eval, MatchDistancesByClassAndFootprint) {
+  EvalOptions o;
+  const GtObject ped = gt_object(1, ObjectClass::kPedestrian, 2, 2);
+  EXPECT_TRUE(can_match(prediction(ObjectClass::kPedestrian, 2.49, 2), ped, o));
+  EXPECT_FALSE(can_match(prediction(ObjectClass::kPedestrian, 2.6, 2), ped, o));
+  // A large predicted footprint does not widen the pedestrian radius.
+  EXPECT_FALSE(can_match(prediction(ObjectClass::kLargeObstacle, 2.8, 2, 3.0), ped, o));
+  const GtObject pallet = gt_object(2, ObjectClass::kLargeObstacle, 2, 2);
+  EXPECT_TRUE(can_match(prediction(ObjectClass::kLargeObstacle, 2.99, 2), pallet, o));
+  EXPECT_FALSE(can_match(prediction(ObjectClass::kLargeObstacle, 3.6, 2), pallet, o));
+  // ... but an object whose centre lies inside the predicted footprint matches at any distance.
+  EXPECT_TRUE(can_match(prediction(ObjectClass::kLargeObstacle, 3.6, 2, 3.5), pallet, o));
+}
+
+TEST(Eval, MissingFramesAreReportedNotFatal) {
+  auto gt = scene(4);
+  auto pred = feed_back(gt);
+  pred.erase(pred.begin() + 1);
+  ResultFrame extra;
+  extra.frame = 99;
+  pred.push_back(extra);
+  const EvalReport r = evaluate(gt, pred, EvalOptions{});
+  EXPECT_EQ(r.frames, 3);
+  EXPECT_EQ(r.missing_in_pred, (std::vector<std::int64_t>{1}));
+  EXPECT_EQ(r.missing_in_gt, (std::vector<std::int64_t>{99}));
+  EXPECT_DOUBLE_EQ(r.sources.at("fused").all.counts.recall(), 1.0);
+}
+
+TEST(Eval, RecallByDistance) {
+  EvalOptions o;
+  o.distance_bins_m = {0, 5, 11};
+  std::vector<GtObject> gt;
+  for (double x : {2.0, 8.0, 9.0}) gt.push_back(gt_object(1, ObjectClass::kPedestrian, x, 0));
+  const std::vector<Obstacle> preds = {prediction(ObjectClass::kPedestrian, 2, 0),
+                                       prediction(ObjectClass::kPedestrian, 8, 0)};
+  const FrameSourceResult r = evaluate_frame(preds, gt, o, true);
+  ASSERT_EQ(r.pedestrian.by_distance.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.pedestrian.by_distance[0].recall(), 1.0);
+  EXPECT_DOUBLE_EQ(r.pedestrian.by_distance[1].recall(), 0.5);
+}
+
+DemCells truth_cells(const std::vector<GtObject>& gt) {
+  DemCells c;
+  c.x_min = -11;
+  c.y_min = -4;
+  c.cell_m = 0.1;
+  c.states = cv::Mat(80, 220, CV_8U, cv::Scalar(std::uint8_t(DemCellState::kGround)));
+  for (int iy = 0; iy < 80; ++iy)
+    for (int ix = 0; ix < 220; ++ix)
+      for (const GtObject& g : gt)
+        if (g.cuboid.footprint_contains(c.cell_center(ix, iy)))
+          c.states.at<std::uint8_t>(iy, ix) = std::uint8_t(DemCellState::kObstacle);
+  return c;
+}
+
+TEST(Eval, DemCellsAgainstFootprints) {
+  const std::vector<GtObject> gt = scene(1)[0].objects;
+  DemCells cells = truth_cells(gt);
+  DemCellCounts perfect = evaluate_dem_cells(cells, gt, EvalOptions{});
+  EXPECT_DOUBLE_EQ(perfect.accuracy(), 1.0);
+  EXPECT_DOUBLE_EQ(perfect.obstacle_recall(), 1.0);
+  EXPECT_GT(perfect.obstacle_tp, 100);  // the wall's cells count as obstacle too
+  EXPECT_EQ(perfect.unknown, 0);
+  // The corner cells lie outside the ellipse and never count.
+  const std::int64_t inside = perfect.observed();
+  EXPECT_LT(inside, 220 * 80);
+  EXPECT_GT(inside, 220 * 80 * 0.7);
+
+  const int ix = 140, iy = 50;  // the centre of pedestrian 1 at (3, 1)
+  ASSERT_EQ(cells.at(ix, iy), DemCellState::kObstacle);
+  cells.states.at<std::uint8_t>(iy, ix) = std::uint8_t(DemCellState::kGround);
+  cells.states.at<std::uint8_t>(40, 110) = std::uint8_t(DemCellState::kObstacle);  // free floor
+  cells.states.at<std::uint8_t>(41, 110) = std::uint8_t(DemCellState::kUnknown);
+  cells.states.at<std::uint8_t>(42, 110) = std::uint8_t(DemCellState::kOutside);
+  const DemCellCounts c = evaluate_dem_cells(cells, gt, EvalOptions{});
+  EXPECT_EQ(c.obstacle_fn, 1);
+  EXPECT_EQ(c.obstacle_fp, 1);
+  EXPECT_EQ(c.unknown, 1);
+  EXPECT_EQ(c.observed(), inside - 2);
+  EXPECT_NEAR(c.accuracy(), double(inside - 4) / double(inside - 2), 1e-12);
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("omni_eval_test_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+TEST(Eval, FilesEndToEnd) {
+  const fs::path dir = temp_dir("files");
+  const auto gt = scene(3);
+  fs::create_directories(dir / "seq" / "gt");
+  {
+    std::ofstream out(dir / "seq" / "gt" / "objects.jsonl");
+    for (const GtFrame& f : gt) out << to_json(f).dump() << "\n";
+  }
+  fs::create_directories(dir / "out");
+  {
+    ObstaclesWriter w(dir / "out" / "obstacles.jsonl");
+    for (const ResultFrame& f : feed_back(gt)) w.write(f);
+    DemCellsWriter d(dir / "out" / "dem");
+    d.write(0, truth_cells(gt[0].objects));
+    d.write(2, truth_cells(gt[2].objects));
+  }
+  const std::string pred = (dir / "out" / "obstacles.jsonl").string();
+  const EvalReport r = evaluate_files((dir / "seq").string(), pred, EvalOptions{});
+  EXPECT_EQ(r.frames, 3);
+  ASSERT_TRUE(r.dem_cells.has_value());
+  EXPECT_EQ(r.dem_cells->frames, 2);
+  EXPECT_DOUBLE_EQ(r.dem_cells->accuracy(), 1.0);
+  EXPECT_EQ(r.dem_frames_missing, (std::vector<std::int64_t>{1}));
+
+  const nlohmann::json j = to_json(r);
+  EXPECT_EQ(j["frames"], 3);
+  EXPECT_EQ(j["detection"]["dem"]["pedestrian"]["recall"], 1.0);
+  EXPECT_EQ(j["detection"]["fused"]["all"]["precision"], 1.0);
+  EXPECT_EQ(j["detection"]["window"]["pedestrian"]["fp"], 0);
+  EXPECT_EQ(j["dem_cells"]["accuracy"], 1.0);
+  const std::string table = format_report(r);
+  EXPECT_NE(table.find("DEM + Sliding Window"), std::string::npos) << table;
+  EXPECT_NE(table.find("100.0 %"), std::string::npos) << table;
+
+  // A corrupt line names file:line; skipping it keeps the good frames.
+  std::ofstream(pred, std::ios::app) << "{\"frame\": 7, \"timest\n";
+  try {
+    evaluate_files((dir / "seq").string(), pred, EvalOptions{});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacles.jsonl:4"), std::string::npos) << e.what();
+  }
+  const EvalReport skipped = evaluate_files((dir / "seq").string(), pred, EvalOptions{}, true);
+  EXPECT_EQ(skipped.frames, 3);
+  ASSERT_EQ(skipped.notes.size(), 1u);
+  EXPECT_NE(skipped.notes[0].find("obstacles.jsonl:4"), std::string::npos);
+
+  EXPECT_THROW(evaluate_files((dir / "nope").string(), pred, EvalOptions{}), Error);
+  EXPECT_THROW(evaluate_files((dir / "seq").string(), pred + ".x", EvalOptions{}), Error);
+}
+
+TEST(Eval, OptionsLoadAndCheck) {
+  EvalOptions o;
+  load_options(YAML::Load("aoi_radius_x_m: 9\ndistance_bins_m: [0, 3, 9]\n"), o, "eval.yaml");
+  EXPECT_EQ(o.aoi_radius_x_m, 9);
+  EXPECT_FALSE(inside_area_of_interest({9.5, 0}, o));
+  EXPECT_TRUE(inside_area_of_interest({8.9, 0}, o));
+  EvalOptions bad;
+  EXPECT_THROW(load_options(YAML::Load("aoi_radius: 9\n"), bad, "eval.yaml"), Error);
+  EXPECT_THROW(load_options(YAML::Load("distance_bins_m: [3, 1]\n"), bad, "eval.yaml"), Error);
+}
+
+}  // namespace
+}  // namespace omni

@@ -1,0 +1,122 @@
+#include "omni/io/dem_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "omni/core/error.hpp"
+#include "omni/io/sequence.hpp"
+
+namespace omni {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double grid_number(const json& j, const char* key, const std::string& file) {
+  if (!j.contains(key)) throw Error(file, key, "a number", "nothing (missing)");
+  if (!j[key].is_number()) throw Error(file, key, "a number", j[key].dump());
+  return j[key].get<double>();
+}
+
+int grid_int(const json& j, const char* key, const std::string& file) {
+  if (!j.contains(key)) throw Error(file, key, "a positive integer", "nothing (missing)");
+  if (!j[key].is_number_integer() || j[key].get<std::int64_t>() <= 0 ||
+      j[key].get<std::int64_t>() > 1'000'000)
+    throw Error(file, key, "a positive integer", j[key].dump());
+  return int(j[key].get<std::int64_t>());
+}
+
+}  // namespace
+
+DemCellsWriter::DemCellsWriter(fs::path dem_dir) : dir_(std::move(dem_dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw Error(dir_.string(), "", "a folder that can be created", ec.message());
+}
+
+void DemCellsWriter::write(std::int64_t frame, const DemCells& cells) {
+  OMNI_CHECK(cells.states.type() == CV_8UC1 && !cells.states.empty())
+      << "DEM cell states must be a non-empty CV_8U image";
+  const DemGrid grid = cells.grid();
+  if (!grid_) {
+    write_dem_grid(dir_, grid);
+    grid_ = grid;
+  }
+  OMNI_CHECK(*grid_ == grid) << "the DEM grid changed within a run";
+  // Written under a temporary name and renamed, so a crash never leaves a half-written image.
+  const fs::path path = dir_ / frame_file_name(frame);
+  const fs::path tmp = dir_ / (frame_file_name(frame) + ".tmp.png");
+  bool ok = false;
+  try {
+    ok = cv::imwrite(tmp.string(), cells.states);
+  } catch (const cv::Exception& e) {
+    throw Error(tmp.string(), "", "a writable PNG file", e.what());
+  }
+  if (!ok) throw Error(tmp.string(), "", "a writable PNG file", "write failed");
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw Error(path.string(), "", "a writable file", ec.message());
+}
+
+void write_dem_grid(const fs::path& dem_dir, const DemGrid& grid) {
+  const fs::path path = dem_dir / "grid.json";
+  std::ofstream out(path);
+  out << json{{"x_min", grid.x_min},
+              {"y_min", grid.y_min},
+              {"cell_m", grid.cell_m},
+              {"cols", grid.cols},
+              {"rows", grid.rows}}
+             .dump(2)
+      << "\n";
+  if (!out) throw Error(path.string(), "", "a writable file");
+}
+
+DemGrid read_dem_grid(const fs::path& dem_dir) {
+  const std::string file = (dem_dir / "grid.json").string();
+  std::ifstream in(file);
+  if (!in) throw Error(file, "", "a DEM grid.json file", "no such file or not readable");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error(file, "", "a JSON object", e.what());
+  }
+  if (!j.is_object()) throw Error(file, "", "a JSON object", j.dump());
+  DemGrid g;
+  g.x_min = grid_number(j, "x_min", file);
+  g.y_min = grid_number(j, "y_min", file);
+  g.cell_m = grid_number(j, "cell_m", file);
+  if (!(g.cell_m > 0) || !std::isfinite(g.cell_m))
+    throw Error(file, "cell_m", "a positive number", j["cell_m"].dump());
+  g.cols = grid_int(j, "cols", file);
+  g.rows = grid_int(j, "rows", file);
+  return g;
+}
+
+std::optional<DemCells> read_dem_cells(const fs::path& dem_dir, const DemGrid& grid,
+                                       std::int64_t frame) {
+  const fs::path path = dem_dir / frame_file_name(frame);
+  if (!fs::exists(path)) return std::nullopt;
+  cv::Mat img;
+  try {
+    img = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw Error(path.string(), "", "an 8-bit PNG of DEM cell states", e.what());
+  }
+  if (img.empty()) throw Error(path.string(), "", "an 8-bit PNG of DEM cell states", "unreadable");
+  if (img.type() != CV_8UC1)
+    throw Error(path.string(), "", "an 8-bit single-channel image",
+                std::to_string(img.channels()) + " channels, depth " +
+                    std::to_string(img.depth()));
+  if (img.cols != grid.cols || img.rows != grid.rows)
+    throw Error(path.string(), "",
+                "the size of grid.json (" + std::to_string(grid.cols) + "x" +
+                    std::to_string(grid.rows) + ")",
+                std::to_string(img.cols) + "x" + std::to_string(img.rows));
+  return DemCells{img, grid.x_min, grid.y_min, grid.cell_m};
+}
+
+}  // namespace omni

@@ -1,0 +1,295 @@
+#include "omni/io/results.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include "omni/core/error.hpp"
+#include "omni/io/ground_truth.hpp"
+
+namespace omni {
+
+using nlohmann::json;
+
+namespace {
+
+const json& need(const json& j, const char* key, const std::string& where, const std::string& field,
+                 const std::string& expected) {
+  if (!j.is_object() || !j.contains(key))
+    throw Error(where, field + key, expected, "nothing (missing)");
+  return j.at(key);
+}
+
+std::int64_t integer(const json& v, const std::string& where, const std::string& field) {
+  if (!v.is_number_integer()) throw Error(where, field, "an integer", v.dump());
+  return v.get<std::int64_t>();
+}
+
+double number(const json& v, const std::string& where, const std::string& field) {
+  if (!v.is_number()) throw Error(where, field, "a number", v.dump());
+  return v.get<double>();
+}
+
+Eigen::Vector2d vec2(const json& v, const std::string& where, const std::string& field) {
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+    throw Error(where, field, "a list of 2 numbers", v.dump());
+  return {v[0].get<double>(), v[1].get<double>()};
+}
+
+json vec2_json(const Eigen::Vector2d& v) { return json::array({v.x(), v.y()}); }
+
+// JSON has no inf or NaN: +inf/-inf are written as the strings "inf"/"-inf", NaN as null.
+json range_json(float r) {
+  if (std::isnan(r)) return nullptr;
+  if (std::isinf(r)) return r > 0 ? "inf" : "-inf";
+  return double(r);
+}
+
+float range_from_json(const json& v, const std::string& where, const std::string& field) {
+  if (v.is_null()) return std::numeric_limits<float>::quiet_NaN();
+  if (v.is_number()) return float(v.get<double>());
+  if (v.is_string() && v.get<std::string>() == "inf") return std::numeric_limits<float>::infinity();
+  if (v.is_string() && v.get<std::string>() == "-inf")
+    return -std::numeric_limits<float>::infinity();
+  throw Error(where, field, "a number, \"inf\" or null (unknown)", v.dump());
+}
+
+json obstacles_json(const std::vector<Obstacle>& list) {
+  json a = json::array();
+  for (const Obstacle& o : list) a.push_back(to_json(o));
+  return a;
+}
+
+std::vector<Obstacle> obstacles_from_json(const json& v, const std::string& where,
+                                          const std::string& field,
+                                          const std::string& default_source) {
+  if (!v.is_array()) throw Error(where, field, "a list of obstacles", v.dump());
+  std::vector<Obstacle> out;
+  out.reserve(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i)
+    out.push_back(
+        obstacle_from_json(v[i], where, field + "[" + std::to_string(i) + "]", default_source));
+  return out;
+}
+
+// Reads a JSON Lines file, handing each parsed line to parse(j, "file:line"). Blank lines are
+// skipped.
+template <class T, class Parse>
+std::vector<T> read_jsonl(const std::string& path, const std::string& what,
+                          std::vector<std::string>* bad_lines, Parse parse) {
+  std::ifstream in(path);
+  if (!in) throw Error(path, "", what, "no such file or not readable");
+  std::vector<T> out;
+  std::string line;
+  for (int lineno = 1; std::getline(in, line); ++lineno) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = path + ":" + std::to_string(lineno);
+    try {
+      json j;
+      try {
+        j = json::parse(line);
+      } catch (const json::exception& e) {
+        throw Error(where, "", "one JSON object a line", e.what());
+      }
+      if (!j.is_object()) throw Error(where, "", "one JSON object a line", j.dump());
+      out.push_back(parse(j, where));
+    } catch (const Error& e) {
+      if (!bad_lines) throw;
+      bad_lines->push_back(e.what());
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+json to_json(const Obstacle& o) {
+  json scores = json::object();
+  for (const auto& [name, s] : o.scores) scores[name] = s;
+  json polygon = json::array();
+  for (const Eigen::Vector2d& p : o.polygon) polygon.push_back(vec2_json(p));
+  json visible = json::array();
+  for (std::uint8_t v : o.polygon_visible) visible.push_back(v ? 1 : 0);
+  return {{"id", o.id},
+          {"class", std::string(class_name(o.cls))},
+          {"scores", std::move(scores)},
+          {"source", o.source},
+          {"cuboid", to_json(o.cuboid)},
+          {"polygon", std::move(polygon)},
+          {"polygon_visible", std::move(visible)},
+          {"velocity", vec2_json(o.velocity)},
+          {"track_age", o.track_age}};
+}
+
+Obstacle obstacle_from_json(const json& j, const std::string& where, const std::string& field,
+                            const std::string& default_source) {
+  if (!j.is_object()) throw Error(where, field, "an obstacle object", j.dump());
+  const std::string p = field + ".";
+  Obstacle o;
+  o.id = integer(need(j, "id", where, p, "an integer"), where, p + "id");
+  const json& cls = need(j, "class", where, p, "a class name");
+  const auto c = cls.is_string() ? class_from_name(cls.get<std::string>()) : std::nullopt;
+  if (!c)
+    throw Error(where, p + "class", "pedestrian, agv, large_obstacle, small_obstacle or structure",
+                cls.dump());
+  o.cls = *c;
+  o.cuboid = cuboid_from_json(need(j, "cuboid", where, p, "a cuboid"), where, p + "cuboid");
+  // The rest is optional: early pipelines write no scores, visibility or track age.
+  if (j.contains("scores")) {
+    const json& s = j["scores"];
+    if (!s.is_object()) throw Error(where, p + "scores", "an object of class name -> score", s.dump());
+    for (const auto& [name, v] : s.items()) o.scores[name] = number(v, where, p + "scores." + name);
+  }
+  o.source = default_source;
+  if (j.contains("source")) {
+    const json& s = j["source"];
+    if (!s.is_string()) throw Error(where, p + "source", "a string (dem, window, both)", s.dump());
+    o.source = s.get<std::string>();
+  }
+  if (j.contains("polygon")) {
+    const json& poly = j["polygon"];
+    if (!poly.is_array()) throw Error(where, p + "polygon", "a list of [x, y]", poly.dump());
+    for (std::size_t i = 0; i < poly.size(); ++i)
+      o.polygon.push_back(vec2(poly[i], where, p + "polygon[" + std::to_string(i) + "]"));
+  }
+  if (j.contains("polygon_visible")) {
+    const json& vis = j["polygon_visible"];
+    if (!vis.is_array() || vis.size() != o.polygon.size())
+      throw Error(where, p + "polygon_visible",
+                  "a list of " + std::to_string(o.polygon.size()) + " 0/1 (one per polygon vertex)",
+                  vis.dump());
+    for (const json& v : vis) {
+      if (!v.is_number_integer() && !v.is_boolean())
+        throw Error(where, p + "polygon_visible", "0 or 1 per vertex", vis.dump());
+      o.polygon_visible.push_back(v.is_boolean() ? v.get<bool>() : v.get<std::int64_t>() != 0);
+    }
+  }
+  if (j.contains("velocity")) o.velocity = vec2(j["velocity"], where, p + "velocity");
+  if (j.contains("track_age"))
+    o.track_age = int(integer(j["track_age"], where, p + "track_age"));
+  return o;
+}
+
+json to_json(const ResultFrame& f) {
+  json hyp = json::object();
+  for (const auto& [name, list] : f.hypotheses) hyp[name] = obstacles_json(list);
+  return {{"frame", f.frame},
+          {"timestamp_ns", f.timestamp_ns},
+          {"obstacles", obstacles_json(f.obstacles)},
+          {"hypotheses", std::move(hyp)}};
+}
+
+ResultFrame result_frame_from_json(const json& j, const std::string& where) {
+  ResultFrame f;
+  f.frame = integer(need(j, "frame", where, "", "an integer"), where, "frame");
+  f.timestamp_ns = integer(need(j, "timestamp_ns", where, "", "an integer"), where, "timestamp_ns");
+  f.obstacles =
+      obstacles_from_json(need(j, "obstacles", where, "", "a list of obstacles"), where,
+                          "obstacles", "dem");
+  if (j.contains("hypotheses")) {
+    const json& h = j["hypotheses"];
+    if (!h.is_object())
+      throw Error(where, "hypotheses", "an object of source -> list of obstacles", h.dump());
+    for (const auto& [name, list] : h.items())
+      f.hypotheses[name] = obstacles_from_json(list, where, "hypotheses." + name, name);
+  }
+  return f;
+}
+
+json to_json(const ScanFrame& s) {
+  json ranges = json::array();
+  for (float r : s.ranges) ranges.push_back(range_json(r));
+  return {{"frame", s.frame},
+          {"timestamp_ns", s.timestamp_ns},
+          {"bearing_step_deg", s.bearing_step_deg},
+          {"origin", vec2_json(s.origin)},
+          {"ranges", std::move(ranges)}};
+}
+
+ScanFrame scan_frame_from_json(const json& j, const std::string& where) {
+  ScanFrame s;
+  s.frame = integer(need(j, "frame", where, "", "an integer"), where, "frame");
+  s.timestamp_ns = integer(need(j, "timestamp_ns", where, "", "an integer"), where, "timestamp_ns");
+  s.bearing_step_deg = number(need(j, "bearing_step_deg", where, "", "a number"), where,
+                              "bearing_step_deg");
+  if (!(s.bearing_step_deg > 0))
+    throw Error(where, "bearing_step_deg", "a positive number", j["bearing_step_deg"].dump());
+  if (j.contains("origin")) s.origin = vec2(j["origin"], where, "origin");
+  const json& r = need(j, "ranges", where, "", "a list of ranges");
+  if (!r.is_array()) throw Error(where, "ranges", "a list of ranges", r.dump());
+  s.ranges.reserve(r.size());
+  for (std::size_t i = 0; i < r.size(); ++i)
+    s.ranges.push_back(range_from_json(r[i], where, "ranges[" + std::to_string(i) + "]"));
+  return s;
+}
+
+json to_json(const RunTiming& t) {
+  json stages = json::object();
+  for (const auto& [name, s] : t.stages)
+    stages[name] = {{"median_ms", s.median_ms}, {"p95_ms", s.p95_ms}, {"max_ms", s.max_ms}};
+  return {{"frames", t.frames}, {"fps", t.fps}, {"stages", std::move(stages)}};
+}
+
+RunTiming run_timing_from_json(const json& j, const std::string& where) {
+  RunTiming t;
+  t.frames = integer(need(j, "frames", where, "", "an integer"), where, "frames");
+  t.fps = number(need(j, "fps", where, "", "a number"), where, "fps");
+  const json& stages = need(j, "stages", where, "", "an object of stage -> timing");
+  if (!stages.is_object()) throw Error(where, "stages", "an object of stage -> timing", stages.dump());
+  for (const auto& [name, s] : stages.items()) {
+    const std::string p = "stages." + name + ".";
+    StageTiming st;
+    st.median_ms = number(need(s, "median_ms", where, p, "a number"), where, p + "median_ms");
+    st.p95_ms = number(need(s, "p95_ms", where, p, "a number"), where, p + "p95_ms");
+    st.max_ms = number(need(s, "max_ms", where, p, "a number"), where, p + "max_ms");
+    t.stages[name] = st;
+  }
+  return t;
+}
+
+JsonlWriter::JsonlWriter(std::filesystem::path path, bool append) : path_(std::move(path)) {
+  file_ = std::fopen(path_.c_str(), append ? "a" : "w");
+  if (!file_) throw Error(path_.string(), "", "a writable file", std::strerror(errno));
+}
+
+JsonlWriter::~JsonlWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void JsonlWriter::write(const json& j) {
+  const std::string line = j.dump() + "\n";
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+    throw Error(path_.string(), "", "room to write a line", std::strerror(errno));
+}
+
+std::vector<ResultFrame> read_obstacles(const std::string& path,
+                                        std::vector<std::string>* bad_lines) {
+  return read_jsonl<ResultFrame>(path, "an obstacles.jsonl file", bad_lines,
+                                 result_frame_from_json);
+}
+
+std::vector<ScanFrame> read_scan(const std::string& path, std::vector<std::string>* bad_lines) {
+  return read_jsonl<ScanFrame>(path, "a scan.jsonl file", bad_lines, scan_frame_from_json);
+}
+
+void write_timing(const std::string& path, const RunTiming& t) {
+  std::ofstream out(path);
+  out << to_json(t).dump(2) << "\n";
+  if (!out) throw Error(path, "", "a writable file", std::strerror(errno));
+}
+
+RunTiming read_timing(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path, "", "a timing.json file", "no such file or not readable");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error(path, "", "a JSON object", e.what());
+  }
+  return run_timing_from_json(j, path);
+}
+
+}  // namespace omni

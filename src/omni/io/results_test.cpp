@@ -1,0 +1,221 @@
+#include "omni/io/results.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "omni/core/error.hpp"
+
+namespace omni {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_file(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / "omni_io_test_results";
+  fs::create_directories(dir);
+  const fs::path p = dir / name;
+  fs::remove(p);
+  return p;
+}
+
+Obstacle make_obstacle(std::int64_t id, ObjectClass cls, const std::string& source) {
+  Obstacle o;
+  o.id = id;
+  o.cls = cls;
+  o.scores = {{"pedestrian", 0.75}, {"agv", 0.125}};
+  o.source = source;
+  o.cuboid.center = {3.25, -1.5, 0.9};
+  o.cuboid.size = {0.5, 0.5, 1.8};
+  o.cuboid.yaw = 0.3;
+  o.polygon = {{3.0, -1.75}, {3.5, -1.75}, {3.5, -1.25}};
+  o.polygon_visible = {1, 0, 1};
+  o.velocity = {0.8, -0.1};
+  o.track_age = 12;
+  return o;
+}
+
+void expect_same(const Obstacle& a, const Obstacle& b) {
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.cls, b.cls);
+  EXPECT_EQ(a.scores, b.scores);
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.cuboid.center, b.cuboid.center);
+  EXPECT_EQ(a.cuboid.size, b.cuboid.size);
+  EXPECT_EQ(a.cuboid.yaw, b.cuboid.yaw);
+  EXPECT_EQ(a.polygon, b.polygon);
+  EXPECT_EQ(a.polygon_visible, b.polygon_visible);
+  EXPECT_EQ(a.velocity, b.velocity);
+  EXPECT_EQ(a.track_age, b.track_age);
+}
+
+TEST(Results, ObstaclesRoundTripExactly) {
+  const fs::path path = temp_file("roundtrip.jsonl");
+  std::vector<ResultFrame> frames(3);
+  for (int i = 0; i < 3; ++i) {
+    frames[i].frame = i;
+    frames[i].timestamp_ns = 100'000'000LL * i + 7;
+    frames[i].obstacles = {make_obstacle(1, ObjectClass::kPedestrian, "both")};
+    frames[i].hypotheses["dem"] = {make_obstacle(2, ObjectClass::kLargeObstacle, "dem"),
+                                   make_obstacle(3, ObjectClass::kSmallObstacle, "dem")};
+    frames[i].hypotheses["window"] = {};
+  }
+  frames[1].obstacles.clear();  // a frame without obstacles is still a line
+  {
+    ObstaclesWriter w(path);
+    for (const ResultFrame& f : frames) w.write(f);
+  }
+  const std::vector<ResultFrame> back = read_obstacles(path.string());
+  ASSERT_EQ(back.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(back[i].frame, frames[i].frame);
+    EXPECT_EQ(back[i].timestamp_ns, frames[i].timestamp_ns);
+    ASSERT_EQ(back[i].obstacles.size(), frames[i].obstacles.size());
+    for (std::size_t k = 0; k < back[i].obstacles.size(); ++k)
+      expect_same(back[i].obstacles[k], frames[i].obstacles[k]);
+    ASSERT_EQ(back[i].hypotheses.size(), 2u);
+    ASSERT_EQ(back[i].hypotheses.at("dem").size(), 2u);
+    expect_same(back[i].hypotheses.at("dem")[1], frames[i].hypotheses.at("dem")[1]);
+    EXPECT_TRUE(back[i].hypotheses.at("window").empty());
+  }
+}
+
+TEST(Results, WriterFlushesEveryLineAndAppends) {
+  const fs::path path = temp_file("flush.jsonl");
+  ObstaclesWriter w(path);
+  ResultFrame f;
+  f.frame = 4;
+  w.write(f);
+  // Still open: the line must already be on disk (a crash later loses nothing before it).
+  EXPECT_EQ(read_obstacles(path.string()).size(), 1u);
+  {
+    ObstaclesWriter again(path, /*append=*/true);
+    f.frame = 5;
+    again.write(f);
+  }
+  const auto back = read_obstacles(path.string());
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].frame, 5);
+}
+
+TEST(Results, MinimalObstacleFillsDefaults) {
+  const fs::path path = temp_file("minimal.jsonl");
+  std::ofstream(path) << R"({"frame": 0, "timestamp_ns": 0, "obstacles": [], "hypotheses": )"
+                      << R"({"dem": [{"id": 0, "class": "large_obstacle", "cuboid": )"
+                      << R"({"center": [1, 2, 0.5], "size": [1, 1, 1], "yaw": 0}}]}})" << "\n";
+  const auto back = read_obstacles(path.string());
+  ASSERT_EQ(back.size(), 1u);
+  const Obstacle& o = back[0].hypotheses.at("dem").at(0);
+  EXPECT_EQ(o.source, "dem");  // the list it came from
+  EXPECT_TRUE(o.polygon.empty());
+  EXPECT_EQ(o.track_age, 0);
+}
+
+TEST(Results, CorruptLineNamesFileLineAndField) {
+  const fs::path path = temp_file("corrupt.jsonl");
+  {
+    ObstaclesWriter w(path);
+    ResultFrame f;
+    f.obstacles = {make_obstacle(1, ObjectClass::kAgv, "dem")};
+    w.write(f);
+  }
+  std::ofstream(path, std::ios::app)
+      << R"({"frame": 1, "timestamp_ns": 5, "obstacles": [{"id": 1, "class": "tree", )"
+      << R"("cuboid": {"center": [0, 0, 0], "size": [1, 1, 1], "yaw": 0}}]})" << "\n"
+      << R"({"frame": 2, "timestamp_ns": 5, "obst)" << "\n";
+  try {
+    read_obstacles(path.string());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("corrupt.jsonl:2"), std::string::npos) << what;
+    EXPECT_NE(what.find("obstacles[0].class"), std::string::npos) << what;
+  }
+  std::vector<std::string> bad;
+  const auto good = read_obstacles(path.string(), &bad);
+  EXPECT_EQ(good.size(), 1u);
+  ASSERT_EQ(bad.size(), 2u);
+  EXPECT_NE(bad[1].find("corrupt.jsonl:3"), std::string::npos) << bad[1];
+  EXPECT_THROW(read_obstacles((path.string() + ".missing")), Error);
+}
+
+TEST(Results, PolygonVisibleMustMatchPolygon) {
+  Obstacle o = make_obstacle(1, ObjectClass::kAgv, "dem");
+  nlohmann::json j = to_json(o);
+  j["polygon_visible"] = {1, 1};
+  try {
+    obstacle_from_json(j, "f:1", "obstacles[0]");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "obstacles[0].polygon_visible");
+  }
+}
+
+TEST(Results, ScanRoundTripsInfAndNaN) {
+  const fs::path path = temp_file("scan.jsonl");
+  ScanFrame s;
+  s.frame = 9;
+  s.timestamp_ns = 123;
+  s.bearing_step_deg = 90;
+  s.origin = {0.25, 0};
+  s.ranges = {1.5f, std::numeric_limits<float>::infinity(),
+              std::numeric_limits<float>::quiet_NaN(), 0.1f};
+  const std::string line = to_json(s).dump();
+  EXPECT_NE(line.find("\"inf\""), std::string::npos) << line;
+  EXPECT_NE(line.find("null"), std::string::npos) << line;
+  {
+    ScanWriter w(path);
+    w.write(s);
+    w.write(s);
+  }
+  const auto back = read_scan(path.string());
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].frame, 9);
+  EXPECT_EQ(back[1].bearing_step_deg, 90);
+  EXPECT_EQ(back[1].origin, s.origin);
+  ASSERT_EQ(back[1].ranges.size(), 4u);
+  EXPECT_EQ(back[1].ranges[0], 1.5f);
+  EXPECT_TRUE(std::isinf(back[1].ranges[1]) && back[1].ranges[1] > 0);
+  EXPECT_TRUE(std::isnan(back[1].ranges[2]));
+  EXPECT_EQ(back[1].ranges[3], 0.1f);  // float -> JSON -> float is exact
+}
+
+TEST(Results, ScanBadRangeNamesIndex) {
+  try {
+    scan_frame_from_json(nlohmann::json::parse(
+                             R"({"frame": 0, "timestamp_ns": 0, "bearing_step_deg": 1,
+                                 "ranges": [1, "far"]})"),
+                         "scan.jsonl:4");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.file(), "scan.jsonl:4");
+    EXPECT_EQ(e.field(), "ranges[1]");
+  }
+}
+
+TEST(Results, TimingRoundTrips) {
+  const fs::path path = temp_file("timing.json");
+  RunTiming t;
+  t.frames = 200;
+  t.fps = 12.5;
+  t.stages["dem"] = {1.25, 2.5, 4.0};
+  t.stages["stereo"] = {30, 40, 50};
+  write_timing(path.string(), t);
+  const RunTiming back = read_timing(path.string());
+  EXPECT_EQ(back.frames, 200);
+  EXPECT_EQ(back.fps, 12.5);
+  ASSERT_EQ(back.stages.size(), 2u);
+  EXPECT_EQ(back.stages.at("dem").p95_ms, 2.5);
+  std::ofstream(path) << R"({"frames": 1, "fps": 2, "stages": {"dem": {"median_ms": 1}}})";
+  try {
+    read_timing(path.string());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "stages.dem.p95_ms");
+  }
+}
+
+}  // namespace
+}  // namespace omni
