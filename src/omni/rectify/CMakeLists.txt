@@ -1,0 +1,1 @@
+omni_layer(rectify DEPS omni_camera)

@@ -1,0 +1,1 @@
+omni_layer(stereo DEPS omni_rectify)

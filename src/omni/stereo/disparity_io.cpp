@@ -1,0 +1,86 @@
+#include "omni/stereo/disparity_io.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "omni/core/error.hpp"
+
+namespace omni {
+
+void write_pfm(const std::string& path, const cv::Mat& image) {
+  OMNI_CHECK(image.type() == CV_32FC1) << "write_pfm needs CV_32FC1";
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(path, "", "a writable file path");
+  out << "Pf\n" << image.cols << " " << image.rows << "\n-1\n";
+  for (int y = image.rows - 1; y >= 0; --y)
+    out.write(reinterpret_cast<const char*>(image.ptr<float>(y)),
+              std::streamsize(sizeof(float)) * image.cols);
+  if (!out) throw Error(path, "", "a writable file (write failed)");
+}
+
+cv::Mat read_pfm(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "", "an existing, readable PFM file");
+  std::string magic;
+  in >> magic;
+  if (magic != "Pf") throw Error(path, "header", "a single-channel PFM ('Pf')", magic);
+  long long w = 0, h = 0;
+  double scale = 0;
+  in >> w >> h >> scale;
+  if (!in || w <= 0 || h <= 0 || w > 100000 || h > 100000 || scale == 0)
+    throw Error(path, "header", "'Pf', width, height and a non-zero scale");
+  in.get();  // the single whitespace after the scale
+  cv::Mat image(int(h), int(w), CV_32FC1);
+  const bool swap = scale > 0;  // positive scale: big-endian
+  for (int y = int(h) - 1; y >= 0; --y) {
+    float* row = image.ptr<float>(y);
+    in.read(reinterpret_cast<char*>(row), std::streamsize(sizeof(float)) * w);
+    if (!in) throw Error(path, "data", std::to_string(w * h) + " float values", "a truncated file");
+    if (swap) {
+      for (int x = 0; x < int(w); ++x) {
+        std::uint32_t u;
+        std::memcpy(&u, &row[x], 4);
+        u = __builtin_bswap32(u);
+        std::memcpy(&row[x], &u, 4);
+      }
+    }
+  }
+  return image;
+}
+
+cv::Mat colorize_disparity(const cv::Mat& disparity, double max_disparity) {
+  OMNI_CHECK(disparity.type() == CV_32FC1) << "colorize_disparity needs CV_32FC1";
+  cv::Mat gray(disparity.size(), CV_8UC1), mask(disparity.size(), CV_8UC1);
+  const double s = max_disparity > 0 ? 255.0 / max_disparity : 1.0;
+  for (int y = 0; y < disparity.rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    auto* g = gray.ptr<std::uint8_t>(y);
+    auto* m = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < disparity.cols; ++x) {
+      const bool ok = std::isfinite(d[x]);
+      g[x] = ok ? cv::saturate_cast<std::uint8_t>(d[x] * s) : 0;
+      m[x] = ok ? 0 : 255;
+    }
+  }
+  cv::Mat color;
+  cv::applyColorMap(gray, color, cv::COLORMAP_TURBO);
+  color.setTo(cv::Scalar::all(0), mask);
+  return color;
+}
+
+double valid_fraction(const cv::Mat& disparity) {
+  if (disparity.empty()) return 0.0;
+  std::size_t n = 0;
+  for (int y = 0; y < disparity.rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    for (int x = 0; x < disparity.cols; ++x) n += std::isfinite(d[x]) ? 1 : 0;
+  }
+  return double(n) / double(disparity.total());
+}
+
+}  // namespace omni

@@ -1,0 +1,123 @@
+#include "omni/stereo/frontend.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+
+#include "omni/core/error.hpp"
+#include "omni/core/thread_pool.hpp"
+
+namespace omni {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+StereoFrontend::StereoFrontend(const Rig& rig, const StereoFrontendOptions& options)
+    : options_(options) {
+  check_options(options_);
+  rectifier_ = MultiChannelRectifier(rig, options_.rectify);
+  matcher_ = make_matcher(options_.matcher);
+  const std::size_t n = rectifier_.size();
+  left_rect_.resize(n);
+  right_rect_.resize(n);
+  disparity_.resize(n);
+  confidence_.resize(n);
+  channel_points_.resize(n);
+  if (rectifier_.channels().front().camera.width() <= options_.matcher.max_disparity())
+    throw Error("", "rectify.width_px", "more columns than matcher.max_disparity");
+}
+
+StereoFrontend::~StereoFrontend() = default;
+
+void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_fisheye,
+                             PointCloud& cloud, StereoFrontendTiming* timing) {
+  auto t0 = std::chrono::steady_clock::now();
+  rectifier_.rectify(left_fisheye, right_fisheye, left_rect_, right_rect_);
+  const double rectify_ms = ms_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  // Channels one after another: each match is itself parallel over row strips.
+  for (std::size_t k = 0; k < rectifier_.size(); ++k)
+    matcher_->compute(left_rect_[k], right_rect_[k], disparity_[k], &confidence_[k]);
+  const double match_ms = ms_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  ThreadPool::shared().parallel_for(0, rectifier_.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      channel_points_[k].clear();
+      build_cloud(k, channel_points_[k]);
+    }
+  });
+  cloud.clear();
+  std::size_t total = 0;
+  for (const auto& p : channel_points_) total += p.size();
+  cloud.points.reserve(total);
+  for (const auto& p : channel_points_) cloud.points.insert(cloud.points.end(), p.begin(), p.end());
+  if (timing) {
+    timing->rectify_ms = rectify_ms;
+    timing->match_ms = match_ms;
+    timing->cloud_ms = ms_since(t0);
+  }
+}
+
+void StereoFrontend::build_cloud(std::size_t k, std::vector<CloudPoint>& out) const {
+  disparity_to_points(rectifier_.channels()[k], std::uint8_t(k), disparity_[k], confidence_[k],
+                      options_.cloud, rig().body(), out);
+}
+
+void disparity_to_points(const RectifiedChannel& ch, std::uint8_t channel_index,
+                         const cv::Mat& disparity, const cv::Mat& confidence,
+                         const CloudOptions& o, const EgoBody& body,
+                         std::vector<CloudPoint>& out) {
+  OMNI_CHECK(disparity.type() == CV_32FC1 && disparity.rows == ch.camera.height() &&
+             disparity.cols == ch.camera.width())
+      << "disparity of the channel's size";
+  const double f = ch.camera.fx(), cx = ch.camera.cx(), cy = ch.camera.cy();
+  const double fb = f * ch.baseline_m;
+  const Eigen::Matrix3d r = ch.vehicle_from_channel.rotation();
+  const Eigen::Vector3d t = ch.vehicle_from_channel.translation();
+  const Eigen::Vector3d half = body.size / 2;
+  const bool has_body = body.size.minCoeff() > 0;
+  const double max_range2 = o.max_range_m > 0 ? o.max_range_m * o.max_range_m : 1e300;
+  for (int v = ch.own_row_begin; v < ch.own_row_end; v += o.step_px) {
+    const float* d = disparity.ptr<float>(v);
+    const float* c = confidence.empty() ? nullptr : confidence.ptr<float>(v);
+    const std::uint8_t* valid = ch.valid.ptr<std::uint8_t>(v);
+    for (int u = 0; u < disparity.cols; u += o.step_px) {
+      if (!valid[u] || !std::isfinite(d[u]) || d[u] < o.min_disparity_px) continue;
+      const float conf = c ? c[u] : 1.0f;
+      if (conf < o.min_confidence) continue;
+      const double z = fb / d[u];
+      const Eigen::Vector3d p_channel((u - cx) * z / f, (v - cy) * z / f, z);
+      if (p_channel.squaredNorm() > max_range2) continue;
+      const Eigen::Vector3d p = r * p_channel + t;
+      if (has_body && ((p - body.center).cwiseAbs() - half).maxCoeff() < 0) continue;
+      CloudPoint cp;
+      cp.p_vehicle = p.cast<float>();
+      cp.confidence = conf;
+      cp.u = std::uint16_t(u);
+      cp.v = std::uint16_t(v);
+      cp.channel = channel_index;
+      out.push_back(cp);
+    }
+  }
+}
+
+void write_ply(const std::string& path, const PointCloud& cloud) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(path, "", "a writable file path");
+  out << "ply\nformat binary_little_endian 1.0\nelement vertex " << cloud.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nproperty float confidence\n"
+         "property uchar channel\nproperty ushort u\nproperty ushort v\nend_header\n";
+  for (const CloudPoint& p : cloud.points) {
+    out.write(reinterpret_cast<const char*>(p.p_vehicle.data()), 12);
+    out.write(reinterpret_cast<const char*>(&p.confidence), 4);
+    out.write(reinterpret_cast<const char*>(&p.channel), 1);
+    out.write(reinterpret_cast<const char*>(&p.u), 2);
+    out.write(reinterpret_cast<const char*>(&p.v), 2);
+  }
+  if (!out) throw Error(path, "", "a writable file (write failed)");
+}
+
+}  // namespace omni

@@ -1,0 +1,103 @@
+#pragma once
+// The stereo front end of one frame: fisheye pair -> multi-channel rectification -> disparity per
+// channel -> one merged vehicle-frame point cloud (what the DEM and the detectors consume).
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "omni/camera/rig.hpp"
+#include "omni/core/options.hpp"
+#include "omni/rectify/rectifier.hpp"
+#include "omni/stereo/matcher.hpp"
+#include "omni/stereo/point_cloud.hpp"
+
+namespace omni {
+
+struct CloudOptions {
+  double min_disparity_px = 1.0;  // px, smaller disparities (far, uncertain points) are dropped
+  double max_range_m = 25.0;      // m, from the left camera; 0 = no limit
+  double min_confidence = 0.0;    // [0, 1], matcher confidence below this is dropped
+  int step_px = 1;                // px, take every step-th pixel in u and v, [1, 16]
+
+  template <class V>
+  void visit(V& v) {
+    v("min_disparity_px", min_disparity_px, "px, > 0");
+    v("max_range_m", max_range_m, "m, 0 = no limit");
+    v("min_confidence", min_confidence, "[0, 1]");
+    v("step_px", step_px, "px, [1, 16]");
+  }
+  void check() const {
+    require(min_disparity_px > 0, "min_disparity_px", "a positive disparity");
+    require(max_range_m >= 0, "max_range_m", ">= 0 (0 = no limit)");
+    require(min_confidence >= 0 && min_confidence <= 1, "min_confidence", "[0, 1]");
+    require(step_px >= 1 && step_px <= 16, "step_px", "an integer in [1, 16]");
+  }
+};
+
+struct StereoFrontendOptions {
+  RectifyOptions rectify;
+  MatcherOptions matcher;
+  CloudOptions cloud;
+
+  template <class V>
+  void visit(V& v) {
+    v("rectify", rectify);
+    v("matcher", matcher);
+    v("cloud", cloud);
+  }
+  void check() const {}
+};
+
+struct StereoFrontendTiming {
+  double rectify_ms = 0, match_ms = 0, cloud_ms = 0;
+};
+
+class StereoFrontend {
+ public:
+  // Precomputes the remap tables (throws omni::Error for bad options).
+  StereoFrontend(const Rig& rig, const StereoFrontendOptions& options = {});
+  ~StereoFrontend();
+
+  // Rectifies all channels, matches each, and fills the merged vehicle-frame cloud: pixels that
+  // see the ego body or fall outside either fisheye are dropped, and each point comes from the
+  // one channel that owns its viewing direction (no double counting where channels overlap).
+  // Images: CV_8UC1 of the rig's image size (else omni::Error).
+  void process(const cv::Mat& left_fisheye, const cv::Mat& right_fisheye, PointCloud& cloud,
+               StereoFrontendTiming* timing = nullptr);
+
+  const StereoFrontendOptions& options() const { return options_; }
+  const Rig& rig() const { return rectifier_.rig(); }
+  const MultiChannelRectifier& rectifier() const { return rectifier_; }
+  std::size_t num_channels() const { return rectifier_.size(); }
+  const RectifiedChannel& channel(std::size_t k) const { return rectifier_.channels().at(k); }
+  // Of the last processed frame: rectified images, disparities (CV_32FC1, +inf invalid) and
+  // confidences (CV_32FC1) per channel.
+  const cv::Mat& rectified(std::size_t k, Side side) const {
+    return side == Side::kLeft ? left_rect_.at(k) : right_rect_.at(k);
+  }
+  const cv::Mat& disparity(std::size_t k) const { return disparity_.at(k); }
+  const cv::Mat& confidence(std::size_t k) const { return confidence_.at(k); }
+
+ private:
+  void build_cloud(std::size_t k, std::vector<CloudPoint>& out) const;
+
+  StereoFrontendOptions options_;
+  MultiChannelRectifier rectifier_;
+  std::unique_ptr<StereoMatcher> matcher_;
+  std::vector<cv::Mat> left_rect_, right_rect_, disparity_, confidence_;
+  std::vector<std::vector<CloudPoint>> channel_points_;
+};
+
+// Disparity map of one channel -> vehicle-frame points (rows outside the channel's own range and
+// invalid-mask pixels skipped). Appends to out.
+void disparity_to_points(const RectifiedChannel& channel, std::uint8_t channel_index,
+                         const cv::Mat& disparity, const cv::Mat& confidence,
+                         const CloudOptions& options, const EgoBody& body,
+                         std::vector<CloudPoint>& out);
+
+// Binary little-endian PLY with x y z (float, m), confidence (float), channel (uchar), u v
+// (ushort). Throws omni::Error naming the path when it cannot be written.
+void write_ply(const std::string& path, const PointCloud& cloud);
+
+}  // namespace omni

@@ -1,0 +1,112 @@
+#pragma once
+// Dense stereo matching on a rectified pair: the backend interface and its options. Two
+// backends: our SGM (sgm.hpp) and OpenCV's StereoSGBM (the matcher most users would pick instead).
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "omni/core/options.hpp"
+
+namespace omni {
+
+// Disparity maps are CV_32FC1, in pixels (x_left - x_right); invalid pixels hold +infinity.
+bool is_valid_disparity(float d);
+
+struct SgmOptions {
+  int max_disparity = 64;       // px, disparities [0, max_disparity), multiple of 16 in [16, 1024]
+  std::string census = "cs9x7"; // census window: "cs9x7" (centre-symmetric, 31 bits) or "5x5"
+  int paths = 5;                // aggregation directions: 3, 5 (one pass, top-down) or 8 (two passes)
+  int p1 = 5;                   // penalty for a disparity change of 1, in census bits, [1, 100]
+  int p2 = 72;                  // penalty for a larger change, in census bits, (p1, 220]
+  // Intensity-adaptive P2: p2 / (1 + |I(p) - I(p - r)| / p2_gamma), never below p1 + 1;
+  // 0 disables adaptation. Grey levels.
+  double p2_gamma = 24.0;
+  int uniqueness_percent = 10;  // best cost must beat all others (d beyond +-1) by this %, [0, 100)
+  int lr_max_diff = 1;          // px, left-right consistency tolerance; -1 disables the check
+  int speckle_window = 100;     // px, blobs smaller than this are removed; 0 disables
+  double speckle_range = 2.0;   // px, disparity step that separates blobs, > 0
+  bool subpixel = true;         // parabola fit on the aggregated costs
+  int median = 3;               // median filter on the disparity: 0 (off) or 3
+
+  template <class V>
+  void visit(V& v) {
+    v("max_disparity", max_disparity, "px, multiple of 16 in [16, 1024]");
+    v("census", census, "cs9x7 or 5x5");
+    v("paths", paths, "3, 5 or 8");
+    v("p1", p1, "census bits, [1, 100]");
+    v("p2", p2, "census bits, (p1, 220]");
+    v("p2_gamma", p2_gamma, "grey levels, intensity adaptation of p2, 0 = off");
+    v("uniqueness_percent", uniqueness_percent, "%, [0, 100)");
+    v("lr_max_diff", lr_max_diff, "px, -1 = no left-right check");
+    v("speckle_window", speckle_window, "px, 0 = no speckle filter");
+    v("speckle_range", speckle_range, "px");
+    v("subpixel", subpixel, "parabola sub-pixel refinement");
+    v("median", median, "median filter size, 0 or 3");
+  }
+  void check() const;
+};
+
+// OpenCV cv::StereoSGBM; P1/P2 = p1_scale/p2_scale * block_size^2 as in OpenCV's samples.
+struct OpenCvSgbmOptions {
+  int max_disparity = 64;        // px, multiple of 16
+  int block_size = 5;            // px, odd, [1, 11]
+  int p1_scale = 8;              // P1 = p1_scale * block_size^2
+  int p2_scale = 32;             // P2 = p2_scale * block_size^2, > p1_scale
+  int uniqueness_percent = 10;   // %
+  int lr_max_diff = 1;           // px, -1 disables
+  int speckle_window = 100;      // px, 0 disables
+  int speckle_range = 2;         // px
+  int pre_filter_cap = 63;       // [1, 63]
+  std::string mode = "3way";     // "3way", "sgbm" (5 paths) or "hh" (8 paths, full-size buffers)
+
+  template <class V>
+  void visit(V& v) {
+    v("max_disparity", max_disparity, "px, multiple of 16");
+    v("block_size", block_size, "px, odd in [1, 11]");
+    v("p1_scale", p1_scale, "P1 = p1_scale * block_size^2");
+    v("p2_scale", p2_scale, "P2 = p2_scale * block_size^2");
+    v("uniqueness_percent", uniqueness_percent, "%");
+    v("lr_max_diff", lr_max_diff, "px, -1 = off");
+    v("speckle_window", speckle_window, "px, 0 = off");
+    v("speckle_range", speckle_range, "px");
+    v("pre_filter_cap", pre_filter_cap, "[1, 63]");
+    v("mode", mode, "3way, sgbm or hh");
+  }
+  void check() const;
+};
+
+struct MatcherOptions {
+  std::string backend = "sgm";  // "sgm" or "opencv"
+  SgmOptions sgm;
+  OpenCvSgbmOptions opencv;
+
+  template <class V>
+  void visit(V& v) {
+    v("backend", backend, "sgm or opencv");
+    v("sgm", sgm);
+    v("opencv", opencv);
+  }
+  void check() const;
+  int max_disparity() const { return backend == "opencv" ? opencv.max_disparity : sgm.max_disparity; }
+  void set_max_disparity(int d) { sgm.max_disparity = opencv.max_disparity = d; }
+};
+
+class StereoMatcher {
+ public:
+  virtual ~StereoMatcher() = default;
+  virtual std::string name() const = 0;
+  virtual int max_disparity() const = 0;
+  // left/right: rectified CV_8UC1 images of the same size (else omni::Error naming
+  // "left_image"/"right_image"). disparity: CV_32FC1, +inf where invalid. confidence (optional):
+  // CV_32FC1 in [0, 1], 0 where invalid. Buffers are reused across calls of the same size.
+  virtual void compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
+                       cv::Mat* confidence = nullptr) = 0;
+};
+
+std::unique_ptr<StereoMatcher> make_matcher(const MatcherOptions& options);
+
+// Checks a rectified pair for compute(): non-empty, 8-bit single channel, same size, at least
+// max_disparity + 1 columns.
+void check_stereo_pair(const cv::Mat& left, const cv::Mat& right, int max_disparity);
+
+}  // namespace omni

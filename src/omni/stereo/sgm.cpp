@@ -1,0 +1,525 @@
+#include "omni/stereo/sgm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "omni/core/error.hpp"
+#include "omni/core/thread_pool.hpp"
+
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#define OMNI_SGM_SSE 1
+#else
+#define OMNI_SGM_SSE 0
+#endif
+
+namespace omni {
+
+namespace {
+
+constexpr std::uint16_t kInf = 0xFFFF;  // pad value around each pixel's disparity vector
+constexpr int kPad = 8;                 // pad entries before and after each disparity vector
+constexpr int kCensusPadX = 4, kCensusPadY = 3;
+
+// One aggregation path's input at one pixel.
+struct PathIn {
+  const std::uint16_t* prev;  // L of the previous pixel along the path, d = 0 (pads around it)
+  std::uint16_t prev_min;     // min over d of prev
+  std::uint16_t p2;           // the (adapted) P2 for this step
+  std::uint16_t* out;         // L of this pixel
+};
+
+#if OMNI_SGM_SSE
+inline __m128i loadu(const void* p) { return _mm_loadu_si128(static_cast<const __m128i*>(p)); }
+inline void storeu(void* p, __m128i v) { _mm_storeu_si128(static_cast<__m128i*>(p), v); }
+inline std::uint16_t hmin_u16(__m128i v) {
+  return std::uint16_t(_mm_cvtsi128_si32(_mm_minpos_epu16(v)) & 0xFFFF);
+}
+#endif
+
+// Aggregates NP paths at one pixel over all D disparities; sum = sum_in (or 0) + sum of the new
+// path costs. mins[p] receives min over d of path p's new costs.
+template <int NP>
+inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16_t p1, int D,
+                      const std::uint16_t* sum_in, std::uint16_t* sum, std::uint16_t* mins) {
+#if OMNI_SGM_SSE
+  const __m128i vp1 = _mm_set1_epi16(short(p1));
+  __m128i thr[NP], pm[NP], vmin[NP];
+  for (int p = 0; p < NP; ++p) {
+    thr[p] = _mm_set1_epi16(short(std::min<int>(paths[p].prev_min + paths[p].p2, 0xFFFF)));
+    pm[p] = _mm_set1_epi16(short(paths[p].prev_min));
+    vmin[p] = _mm_set1_epi16(-1);
+  }
+  for (int d = 0; d < D; d += 8) {
+    const __m128i c = _mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cost + d)));
+    __m128i acc = sum_in ? loadu(sum_in + d) : _mm_setzero_si128();
+    for (int p = 0; p < NP; ++p) {
+      const std::uint16_t* prev = paths[p].prev + d;
+      const __m128i a = loadu(prev);
+      const __m128i b = _mm_adds_epu16(loadu(prev - 1), vp1);
+      const __m128i e = _mm_adds_epu16(loadu(prev + 1), vp1);
+      const __m128i m = _mm_min_epu16(_mm_min_epu16(a, b), _mm_min_epu16(e, thr[p]));
+      const __m128i l = _mm_add_epi16(_mm_sub_epi16(m, pm[p]), c);
+      storeu(paths[p].out + d, l);
+      vmin[p] = _mm_min_epu16(vmin[p], l);
+      acc = _mm_add_epi16(acc, l);
+    }
+    storeu(sum + d, acc);
+  }
+  for (int p = 0; p < NP; ++p) mins[p] = hmin_u16(vmin[p]);
+#else
+  for (int p = 0; p < NP; ++p) mins[p] = kInf;
+  for (int d = 0; d < D; ++d) {
+    unsigned acc = sum_in ? sum_in[d] : 0u;
+    for (int p = 0; p < NP; ++p) {
+      const std::uint16_t* prev = paths[p].prev + d;
+      const unsigned thr = std::min<unsigned>(paths[p].prev_min + paths[p].p2, 0xFFFF);
+      const unsigned m = std::min({unsigned(prev[0]), std::min(prev[-1] + unsigned(p1), 0xFFFFu),
+                                   std::min(prev[1] + unsigned(p1), 0xFFFFu), thr});
+      const std::uint16_t l = std::uint16_t(m - paths[p].prev_min + cost[d]);
+      paths[p].out[d] = l;
+      mins[p] = std::min(mins[p], l);
+      acc += l;
+    }
+    sum[d] = std::uint16_t(acc);
+  }
+#endif
+}
+
+// Hamming costs of one row: cost[x * D + d] = popcount(cl[x] ^ cr[x - d]), kBorder where x < d.
+// rrev is the right census row reversed (rrev[j] = cr[W - 1 - j]) and padded by D entries, so
+// the D right pixels of one left pixel are contiguous.
+void cost_row(const std::uint32_t* cl, const std::uint32_t* rrev, int W, int D,
+              std::uint8_t border, std::uint8_t* cost) {
+#if OMNI_SGM_SSE
+  const __m128i lut = _mm_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
+  const __m128i low4 = _mm_set1_epi8(0x0F);
+  const __m128i ones = _mm_set1_epi8(1);
+  const __m128i vborder = _mm_set1_epi16(border);
+  const __m128i lane = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+  for (int x = 0; x < W; ++x) {
+    const __m128i l = _mm_set1_epi32(int(cl[x]));
+    const std::uint32_t* r = rrev + (W - 1 - x);
+    std::uint8_t* out = cost + std::size_t(x) * D;
+    for (int d = 0; d < D; d += 8) {
+      const __m128i x0 = _mm_xor_si128(l, loadu(r + d));
+      const __m128i x1 = _mm_xor_si128(l, loadu(r + d + 4));
+      const __m128i c0 = _mm_add_epi8(_mm_shuffle_epi8(lut, _mm_and_si128(x0, low4)),
+                                      _mm_shuffle_epi8(lut, _mm_and_si128(_mm_srli_epi16(x0, 4), low4)));
+      const __m128i c1 = _mm_add_epi8(_mm_shuffle_epi8(lut, _mm_and_si128(x1, low4)),
+                                      _mm_shuffle_epi8(lut, _mm_and_si128(_mm_srli_epi16(x1, 4), low4)));
+      __m128i c = _mm_hadd_epi16(_mm_maddubs_epi16(c0, ones), _mm_maddubs_epi16(c1, ones));
+      if (d + 8 > x) {  // some of these disparities reach left of the right image
+        const __m128i outside = _mm_cmpgt_epi16(_mm_add_epi16(lane, _mm_set1_epi16(short(d))),
+                                                _mm_set1_epi16(short(x)));
+        c = _mm_blendv_epi8(c, vborder, outside);
+      }
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + d), _mm_packus_epi16(c, c));
+    }
+  }
+#else
+  for (int x = 0; x < W; ++x) {
+    const std::uint32_t* r = rrev + (W - 1 - x);
+    std::uint8_t* out = cost + std::size_t(x) * D;
+    for (int d = 0; d < D; ++d)
+      out[d] = d > x ? border : std::uint8_t(__builtin_popcount(cl[x] ^ r[d]));
+  }
+#endif
+}
+
+}  // namespace
+
+// Per-strip buffers, allocated once per image size.
+struct SgmMatcher::Workspace {
+  int W = 0, D = 0, Dp = 0;
+  // Vertical/diagonal paths: [path][row parity] rows of (W + 2) pixels of Dp entries; pixel x is
+  // at index x + 1 so x = -1 and x = W are path starts (zeros).
+  std::vector<std::uint16_t> vert[3][2];
+  std::vector<std::uint16_t> vert_min[3][2];
+  std::vector<std::uint16_t> horiz[2];  // ping-pong pixel buffers for L-R / R-L
+  std::vector<std::uint16_t> sum;       // W x D
+  std::vector<std::uint8_t> cost;       // W x D
+  std::vector<std::uint32_t> rrev;      // reversed right census row, W + D + 8
+  std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
+  std::vector<std::int16_t> best;       // integer disparity per pixel of the row
+
+  void allocate(int width, int d) {
+    W = width;
+    D = d;
+    Dp = D + 2 * kPad;
+    const std::size_t row = std::size_t(W + 2) * Dp;
+    for (auto& pv : vert)
+      for (auto& v : pv) v.assign(row, 0);
+    for (auto& pm : vert_min)
+      for (auto& v : pm) v.assign(std::size_t(W + 2), 0);
+    for (auto& h : horiz) h.assign(std::size_t(Dp), 0);
+    reset_pads();
+    sum.assign(std::size_t(W) * D, 0);
+    cost.assign(std::size_t(W) * D, 0);
+    rrev.assign(std::size_t(W + D + 8), 0);
+    right_min.assign(std::size_t(W + D + 8), 0);
+    right_arg.assign(std::size_t(W + D + 8), 0);
+    best.assign(std::size_t(W), 0);
+  }
+  // Path starts: all zeros inside, kInf pads.
+  void reset_pads() {
+    for (auto& pv : vert)
+      for (auto& v : pv) {
+        std::fill(v.begin(), v.end(), 0);
+        for (int x = 0; x < W + 2; ++x) {
+          std::uint16_t* p = v.data() + std::size_t(x) * Dp;
+          std::fill(p, p + kPad, kInf);
+          std::fill(p + kPad + D, p + Dp, kInf);
+        }
+      }
+    for (auto& pm : vert_min)
+      for (auto& v : pm) std::fill(v.begin(), v.end(), 0);
+    for (auto& h : horiz) {
+      std::fill(h.begin(), h.end(), 0);
+      std::fill(h.begin(), h.begin() + kPad, kInf);
+      std::fill(h.begin() + kPad + D, h.end(), kInf);
+    }
+  }
+  std::uint16_t* vert_px(int path, int parity, int x) {
+    return vert[path][parity].data() + std::size_t(x + 1) * Dp + kPad;
+  }
+};
+
+bool is_valid_disparity(float d) { return std::isfinite(d); }
+
+void SgmOptions::check() const {
+  require(max_disparity >= 16 && max_disparity <= 1024 && max_disparity % 16 == 0,
+          "max_disparity", "a multiple of 16 in [16, 1024]");
+  require(census == "cs9x7" || census == "5x5", "census", "cs9x7 or 5x5");
+  require(paths == 3 || paths == 5 || paths == 8, "paths", "3, 5 or 8");
+  require(p1 >= 1 && p1 <= 100, "p1", "an integer in [1, 100]");
+  require(p2 > p1 && p2 <= 220, "p2", "an integer in (p1, 220]");
+  require(p2_gamma >= 0, "p2_gamma", "a non-negative number (0 = no adaptation)");
+  require(uniqueness_percent >= 0 && uniqueness_percent < 100, "uniqueness_percent",
+          "a percentage in [0, 100)");
+  require(lr_max_diff >= -1, "lr_max_diff", "-1 (off) or a tolerance >= 0 px");
+  require(speckle_window >= 0, "speckle_window", "a non-negative pixel count");
+  require(speckle_range > 0, "speckle_range", "a positive disparity step");
+  require(median == 0 || median == 3, "median", "0 or 3");
+}
+
+void check_stereo_pair(const cv::Mat& left, const cv::Mat& right, int max_disparity) {
+  const auto check_one = [](const cv::Mat& im, const char* field) {
+    if (im.empty()) throw Error("", field, "a non-empty image", "empty");
+    if (im.type() != CV_8UC1)
+      throw Error("", field, "an 8-bit single-channel image", "OpenCV type " + std::to_string(im.type()));
+  };
+  check_one(left, "left_image");
+  check_one(right, "right_image");
+  if (left.size() != right.size())
+    throw Error("", "right_image",
+                "the left image's size " + std::to_string(left.cols) + "x" + std::to_string(left.rows),
+                std::to_string(right.cols) + "x" + std::to_string(right.rows));
+  if (left.cols <= max_disparity)
+    throw Error("", "max_disparity", "fewer disparities than image columns (" +
+                                         std::to_string(left.cols) + ")",
+                std::to_string(max_disparity));
+}
+
+SgmMatcher::SgmMatcher(const SgmOptions& options) : options_(options) {
+  check_options(options_);
+  // P2 adapted to the intensity step: strong edges (likely depth edges) allow jumps cheaply.
+  p2_lut_.resize(256);
+  for (int di = 0; di < 256; ++di) {
+    double p2 = options_.p2;
+    if (options_.p2_gamma > 0) p2 = options_.p2 / (1.0 + di / options_.p2_gamma);
+    p2_lut_[std::size_t(di)] = std::uint16_t(std::max<double>(options_.p1 + 1, std::lround(p2)));
+  }
+}
+
+SgmMatcher::~SgmMatcher() = default;
+
+void SgmMatcher::prepare(int width, int height) {
+  if (width == width_ && height == height_ && !workspaces_.empty()) return;
+  width_ = width;
+  height_ = height;
+  const std::size_t n = std::size_t(width) * height;
+  census_left_.assign(n, 0);
+  census_right_.assign(n, 0);
+  if (options_.paths == 8) volume_.assign(n * std::size_t(options_.max_disparity), 0);
+  workspaces_.clear();
+  for (int s = 0; s < kStrips; ++s) {
+    workspaces_.push_back(std::make_unique<Workspace>());
+    workspaces_.back()->allocate(width, options_.max_disparity);
+  }
+}
+
+void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
+  cv::copyMakeBorder(image, padded_, kCensusPadY, kCensusPadY, kCensusPadX, kCensusPadX,
+                     cv::BORDER_REPLICATE);
+  const int W = width_;
+  const bool cs = options_.census == "cs9x7";
+  ThreadPool::shared().parallel_for(0, std::size_t(height_), [&](std::size_t b, std::size_t e) {
+    for (int y = int(b); y < int(e); ++y) {
+      std::uint32_t* o = out.data() + std::size_t(y) * W;
+      std::fill(o, o + W, 0u);
+      int bit = 0;
+      if (cs) {
+        // Centre-symmetric census: compare each pixel of the upper half window with its mirror.
+        for (int dy = 0; dy <= 3; ++dy) {
+          for (int dx = -4; dx <= 4; ++dx) {
+            if (dy == 0 && dx <= 0) continue;
+            const std::uint8_t* a = padded_.ptr<std::uint8_t>(y + kCensusPadY + dy) + kCensusPadX + dx;
+            const std::uint8_t* c = padded_.ptr<std::uint8_t>(y + kCensusPadY - dy) + kCensusPadX - dx;
+            for (int x = 0; x < W; ++x) o[x] |= std::uint32_t(a[x] > c[x]) << bit;
+            ++bit;
+          }
+        }
+      } else {
+        const std::uint8_t* c = padded_.ptr<std::uint8_t>(y + kCensusPadY) + kCensusPadX;
+        for (int dy = -2; dy <= 2; ++dy) {
+          for (int dx = -2; dx <= 2; ++dx) {
+            if (dy == 0 && dx == 0) continue;
+            const std::uint8_t* a = padded_.ptr<std::uint8_t>(y + kCensusPadY + dy) + kCensusPadX + dx;
+            for (int x = 0; x < W; ++x) o[x] |= std::uint32_t(a[x] > c[x]) << bit;
+            ++bit;
+          }
+        }
+      }
+    }
+  });
+}
+
+void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
+                         cv::Mat* confidence) {
+  check_stereo_pair(left, right, options_.max_disparity);
+  prepare(left.cols, left.rows);
+  census(left, census_left_);
+  census(right, census_right_);
+  disp16_.create(height_, width_, CV_16SC1);
+  confidence_.create(height_, width_, CV_32FC1);
+
+  const bool two_pass = options_.paths == 8;
+  ThreadPool::shared().parallel_for(0, kStrips, [&](std::size_t b, std::size_t e) {
+    for (std::size_t s = b; s < e; ++s) run_strip(int(s), true, !two_pass, left);
+  });
+  if (two_pass) {
+    ThreadPool::shared().parallel_for(0, kStrips, [&](std::size_t b, std::size_t e) {
+      for (std::size_t s = b; s < e; ++s) run_strip(int(s), false, true, left);
+    });
+  }
+
+  if (options_.speckle_window > 0)
+    cv::filterSpeckles(disp16_, -16, options_.speckle_window, options_.speckle_range * 16.0,
+                       speckle_buf_);
+  disparity.create(height_, width_, CV_32FC1);
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int y = 0; y < height_; ++y) {
+    const std::int16_t* s = disp16_.ptr<std::int16_t>(y);
+    float* d = disparity.ptr<float>(y);
+    for (int x = 0; x < width_; ++x) d[x] = s[x] < 0 ? inf : s[x] * (1.0f / 16.0f);
+  }
+  if (options_.median == 3) {
+    cv::medianBlur(disparity, median_, 3);
+    for (int y = 0; y < height_; ++y) {
+      float* d = disparity.ptr<float>(y);
+      const float* m = median_.ptr<float>(y);
+      for (int x = 0; x < width_; ++x)
+        if (std::isfinite(d[x])) d[x] = m[x];  // invalid stays invalid, never filled
+    }
+  }
+  if (confidence) {
+    confidence->create(height_, width_, CV_32FC1);
+    for (int y = 0; y < height_; ++y) {
+      const float* d = disparity.ptr<float>(y);
+      const float* c = confidence_.ptr<float>(y);
+      float* o = confidence->ptr<float>(y);
+      for (int x = 0; x < width_; ++x) o[x] = std::isfinite(d[x]) ? c[x] : 0.0f;
+    }
+  }
+}
+
+void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat& left) {
+  Workspace& ws = *workspaces_[std::size_t(strip)];
+  const int W = width_, H = height_, D = options_.max_disparity;
+  const int y0 = H * strip / kStrips, y1 = H * (strip + 1) / kStrips;
+  const int first = down ? std::max(0, y0 - kStripOverlapRows) : std::min(H, y1 + kStripOverlapRows) - 1;
+  const int last = down ? y1 - 1 : y0;
+  const int step = down ? 1 : -1;
+  const int n_vert = options_.paths == 3 ? 1 : 3;
+  // In the top-down pass the row paths (L-R, R-L) run too; the bottom-up pass has only the
+  // vertical and diagonal paths.
+  const bool two_pass = options_.paths == 8;
+  const std::uint16_t p1 = std::uint16_t(options_.p1);
+  const std::uint8_t border = options_.census == "cs9x7" ? 31 : 24;
+  const std::uint16_t* p2 = p2_lut_.data();
+  ws.reset_pads();
+  // Path dx of the previous pixel for the vertical paths: straight, then the two diagonals.
+  static constexpr int kDx[3] = {0, -1, 1};
+
+  int parity = 0;
+  bool first_row = true;
+  for (int y = first;; y += step) {
+    const bool output = down ? y >= y0 : y < y1;
+    // Row paths carry nothing from row to row: warm-up rows need only the vertical paths.
+    const bool horizontal = down && output;
+    const std::uint32_t* cl = census_left_.data() + std::size_t(y) * W;
+    const std::uint32_t* cr = census_right_.data() + std::size_t(y) * W;
+    for (int j = 0; j < W; ++j) ws.rrev[std::size_t(j)] = cr[W - 1 - j];
+    cost_row(cl, ws.rrev.data(), W, D, border, ws.cost.data());
+
+    const std::uint8_t* img = left.ptr<std::uint8_t>(y);
+    const std::uint8_t* img_prev = first_row ? img : left.ptr<std::uint8_t>(y - step);
+    const int cur = parity, prv = parity ^ 1;
+    // Sweep 1, x ascending: vertical paths and L-R.
+    const std::uint16_t* sum_in_row =
+        (two_pass && !down && output) ? volume_.data() + std::size_t(y) * W * D : nullptr;
+    PathIn in[4];
+    std::uint16_t mins[4];
+    std::uint16_t horiz_min = 0;
+    int hp = 0;
+    if (horizontal) {
+      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
+      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
+    }
+    for (int x = 0; x < W; ++x) {
+      const std::uint8_t* c = ws.cost.data() + std::size_t(x) * D;
+      int np = 0;
+      for (int p = 0; p < n_vert; ++p) {
+        const int px = x + kDx[p];
+        in[np].prev = ws.vert_px(p, prv, px);
+        in[np].prev_min = ws.vert_min[p][prv][std::size_t(px + 1)];
+        const int pxc = std::clamp(px, 0, W - 1);
+        in[np].p2 = p2[std::abs(int(img[x]) - int(img_prev[pxc]))];
+        in[np].out = ws.vert_px(p, cur, x);
+        ++np;
+      }
+      if (horizontal) {
+        in[np].prev = ws.horiz[hp].data() + kPad;
+        in[np].prev_min = horiz_min;
+        in[np].p2 = p2[std::abs(int(img[x]) - int(img[std::max(x - 1, 0)]))];
+        in[np].out = ws.horiz[hp ^ 1].data() + kPad;
+        ++np;
+      }
+      const std::uint16_t* sin = sum_in_row ? sum_in_row + std::size_t(x) * D : nullptr;
+      std::uint16_t* sout = ws.sum.data() + std::size_t(x) * D;
+      switch (np) {
+        case 1: aggregate<1>(in, c, p1, D, sin, sout, mins); break;
+        case 2: aggregate<2>(in, c, p1, D, sin, sout, mins); break;
+        case 3: aggregate<3>(in, c, p1, D, sin, sout, mins); break;
+        default: aggregate<4>(in, c, p1, D, sin, sout, mins); break;
+      }
+      for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
+      if (horizontal) {
+        horiz_min = mins[np - 1];
+        hp ^= 1;
+      }
+    }
+    // Sweep 2, x descending: R-L, added to the sums in place.
+    if (horizontal) {
+      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
+      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
+      horiz_min = 0;
+      hp = 0;
+      if (output) {
+        for (int x = W - 1; x >= 0; --x) {
+          in[0].prev = ws.horiz[hp].data() + kPad;
+          in[0].prev_min = horiz_min;
+          in[0].p2 = p2[std::abs(int(img[x]) - int(img[std::min(x + 1, W - 1)]))];
+          in[0].out = ws.horiz[hp ^ 1].data() + kPad;
+          std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
+          aggregate<1>(in, ws.cost.data() + std::size_t(x) * D, p1, D, s, s, mins);
+          horiz_min = mins[0];
+          hp ^= 1;
+        }
+      }
+    }
+    if (output) {
+      if (final_pass) {
+        // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities.
+        std::int16_t* out = disp16_.ptr<std::int16_t>(y);
+        float* conf = confidence_.ptr<float>(y);
+        std::fill(ws.right_min.begin(), ws.right_min.end(), std::int16_t(0x7FFF));
+        std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
+        const int uniq = options_.uniqueness_percent;
+        for (int x = 0; x < W; ++x) {
+          const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
+          int best = 0;
+          unsigned best_cost = 0xFFFF;
+#if OMNI_SGM_SSE
+          for (int d = 0; d < D; d += 8) {
+            const unsigned r = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(loadu(s + d))));
+            if ((r & 0xFFFF) < best_cost) {
+              best_cost = r & 0xFFFF;
+              best = d + int(r >> 16);
+            }
+          }
+          // Second best beyond best +- 1.
+          __m128i vmin2 = _mm_set1_epi16(-1);
+          const __m128i lo = _mm_set1_epi16(short(best - 2)), hi = _mm_set1_epi16(short(best + 2));
+          const __m128i lane = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+          std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
+          std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
+          for (int d = 0; d < D; d += 8) {
+            const __m128i v = loadu(s + d);
+            const __m128i dv = _mm_add_epi16(lane, _mm_set1_epi16(short(d)));
+            const __m128i near = _mm_and_si128(_mm_cmpgt_epi16(dv, lo), _mm_cmplt_epi16(dv, hi));
+            vmin2 = _mm_min_epu16(vmin2, _mm_or_si128(v, near));
+            // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
+            const __m128i rm = loadu(rmin + d);
+            const __m128i lt = _mm_cmplt_epi16(v, rm);
+            storeu(rmin + d, _mm_min_epi16(v, rm));
+            storeu(rarg + d, _mm_blendv_epi8(loadu(rarg + d), dv, lt));
+          }
+          const unsigned second = hmin_u16(vmin2);
+#else
+          for (int d = 0; d < D; ++d)
+            if (s[d] < best_cost) best_cost = s[d], best = d;
+          unsigned second = 0xFFFF;
+          std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
+          std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
+          for (int d = 0; d < D; ++d) {
+            if (d < best - 1 || d > best + 1) second = std::min<unsigned>(second, s[d]);
+            if (std::int16_t(s[d]) < rmin[d]) rmin[d] = std::int16_t(s[d]), rarg[d] = std::int16_t(d);
+          }
+#endif
+          ws.best[std::size_t(x)] = std::int16_t(best);
+          if (uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
+            out[x] = -16;
+            ws.best[std::size_t(x)] = -1;
+            conf[x] = 0;
+            continue;
+          }
+          int d16 = best * 16;
+          if (options_.subpixel && best > 0 && best < D - 1) {
+            const int cm = s[best - 1], cp = s[best + 1];
+            const int denom = cm + cp - 2 * int(best_cost);
+            if (denom > 0) d16 += ((cm - cp) * 16 + denom) / (2 * denom);
+          }
+          out[x] = std::int16_t(std::max(d16, 0));
+          conf[x] = second > 0 ? float(second - std::min(second, best_cost)) / float(second) : 0.0f;
+        }
+        if (options_.lr_max_diff >= 0) {
+          for (int x = 0; x < W; ++x) {
+            const int d = ws.best[std::size_t(x)];
+            if (d < 0) continue;
+            const int xr = x - d;
+            bool ok = xr >= 0;
+            if (ok) {
+              const int dr = ws.right_arg[std::size_t(W - 1 - xr)];
+              ok = dr >= 0 && std::abs(dr - d) <= options_.lr_max_diff;
+            }
+            if (!ok) out[x] = -16;
+          }
+        }
+      } else {
+        std::memcpy(volume_.data() + std::size_t(y) * W * D, ws.sum.data(),
+                    sizeof(std::uint16_t) * std::size_t(W) * D);
+      }
+    }
+    parity ^= 1;
+    first_row = false;
+    if (y == last) break;
+  }
+}
+
+}  // namespace omni

@@ -1,0 +1,56 @@
+#pragma once
+// Semi-global matching (Hirschmueller 2008) on census costs, written for two-core CPUs.
+//
+// Why our own and not cv::StereoSGBM: census costs are far more robust than SGBM's
+// Birchfield-Tomasi block costs on real (and fisheye-resampled) images, and a cost layout made
+// for SIMD makes it faster too. Pipeline per image:
+//   census (cs9x7: 31 centre-symmetric comparisons, or 5x5) -> Hamming cost row (uint8, SIMD
+//   popcount) -> path aggregation in 16-bit (L-R, R-L, T-B and the two top diagonals in one
+//   top-down pass; 8 paths add a bottom-up pass over a stored 16-bit cost sum) -> WTA with
+//   uniqueness test, parabola sub-pixel, right disparities from the same sums, L-R check ->
+//   speckle filter (cv::filterSpeckles) -> optional 3x3 median (invalid pixels stay invalid).
+// Rows are processed in a fixed number of horizontal strips in parallel on the shared thread
+// pool; each strip warms its top-down paths up over strip_overlap_rows rows above it. The strip
+// count is fixed (not the thread count), so the output does not depend on the number of threads.
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "omni/stereo/matcher.hpp"
+
+namespace omni {
+
+class SgmMatcher final : public StereoMatcher {
+ public:
+  explicit SgmMatcher(const SgmOptions& options = {});
+  ~SgmMatcher() override;
+  std::string name() const override { return "sgm"; }
+  int max_disparity() const override { return options_.max_disparity; }
+  const SgmOptions& options() const { return options_; }
+  void compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
+               cv::Mat* confidence = nullptr) override;
+
+  // The fixed strip layout (rows are split in this many strips, each warmed up over this many
+  // rows).
+  static constexpr int kStrips = 2;
+  static constexpr int kStripOverlapRows = 32;
+
+  struct Workspace;
+
+ private:
+  void prepare(int width, int height);
+  void census(const cv::Mat& image, std::vector<std::uint32_t>& out);
+  void run_strip(int strip, bool down, bool final_pass, const cv::Mat& left);
+
+  SgmOptions options_;
+  int width_ = 0, height_ = 0;
+  cv::Mat padded_;  // census input with replicated borders
+  std::vector<std::uint32_t> census_left_, census_right_;
+  std::vector<std::uint16_t> volume_;  // H x W x D cost sums of the first pass (8 paths only)
+  std::vector<std::unique_ptr<Workspace>> workspaces_;
+  std::vector<std::uint16_t> p2_lut_;  // |dI| -> P2
+  cv::Mat disp16_, confidence_, median_, speckle_buf_;
+};
+
+}  // namespace omni
