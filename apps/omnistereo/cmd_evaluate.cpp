@@ -1,0 +1,93 @@
+// `omnistereo evaluate --gt SEQ --pred OUT/obstacles.jsonl [--report FILE]`: detection recall and
+// precision per source (the paper's Table II) and DEM cell accuracy (docs/evaluation.md).
+// `omnistereo evaluate NAME ...` runs another evaluation registered with RegisterEvaluator.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "command.hpp"
+#include "omni/core/error.hpp"
+#include "omni/core/log.hpp"
+#include "omni/core/options.hpp"
+#include "omni/eval/detection.hpp"
+
+namespace omni::cli {
+namespace {
+
+struct EvaluateArgs {
+  std::string gt, pred, report, config;
+  bool dump_config = false;
+  bool skip_bad_lines = false;
+};
+
+int run_detection(const EvaluateArgs& a) {
+  EvalOptions options;
+  if (!a.config.empty()) load_options_file(a.config, options);
+  if (a.dump_config) {
+    std::cout << dump_options(options) << "\n";
+    return 0;
+  }
+  // Not CLI11-required: `evaluate NAME` subcommands have options of their own instead.
+  if (a.gt.empty() || a.pred.empty())
+    throw Error("", a.gt.empty() ? "--gt" : "--pred",
+                "--gt SEQ and --pred OUT/obstacles.jsonl (or an evaluation name: evaluate --help)");
+  EvalReport report;
+  try {
+    report = evaluate_files(a.gt, a.pred, options, a.skip_bad_lines);
+  } catch (const Error& e) {
+    // A run that crashed can leave its last line cut short; say how to keep the good ones.
+    if (!a.skip_bad_lines && e.file().rfind(a.pred + ":", 0) == 0)
+      log::info("--skip-bad-lines evaluates the good lines and notes the bad ones in the report");
+    throw;
+  }
+  std::cout << format_report(report);
+
+  const std::string report_path =
+      a.report.empty()
+          ? (std::filesystem::path(a.pred).parent_path() / "report.json").string()
+          : a.report;
+  std::ofstream out(report_path);
+  out << to_json(report).dump(2) << "\n";
+  if (!out) throw Error(report_path, "--report", "a writable file");
+  log::info("report written to {}", report_path);
+  return 0;
+}
+
+const RegisterCommand kEvaluate(
+    "evaluate", "Measure results against ground truth (detection; evaluate NAME for others)",
+    [](CLI::App& app) -> std::function<int()> {
+      auto args = std::make_shared<EvaluateArgs>();
+      app.add_option("--gt", args->gt,
+                     "Ground truth: a simulated sequence folder (uses its gt/objects.jsonl) or an "
+                     "objects.jsonl")
+          ->check(CLI::ExistingPath);
+      app.add_option("--pred", args->pred,
+                     "Predictions: obstacles.jsonl of omnistereo run (its dem/ folder, if any, "
+                     "gives the DEM cells)")
+          ->check(CLI::ExistingFile);
+      app.add_option("--report", args->report,
+                     "Report JSON to write (default: report.json beside --pred)");
+      app.add_option("--config", args->config, "Evaluation options (YAML)")
+          ->check(CLI::ExistingFile);
+      app.add_flag("--dump-config", args->dump_config, "Print the effective options and exit");
+      app.add_flag("--skip-bad-lines", args->skip_bad_lines,
+                   "Skip malformed prediction lines (noted in the report) instead of failing");
+
+      auto& list = evaluators();
+      std::sort(list.begin(), list.end(), [](auto& a, auto& b) { return a.name < b.name; });
+      app.require_subcommand(0, 1);
+      std::vector<std::pair<CLI::App*, std::function<int()>>> subs;
+      for (const auto& e : list) {
+        CLI::App* sub = app.add_subcommand(e.name, e.help);
+        subs.emplace_back(sub, e.setup(*sub));
+      }
+      return [args, subs] {
+        for (const auto& [sub, run] : subs)
+          if (sub->parsed()) return run();
+        return run_detection(*args);
+      };
+    });
+
+}  // namespace
+}  // namespace omni::cli
