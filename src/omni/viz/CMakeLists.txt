@@ -1,0 +1,1 @@
+omni_layer(viz DEPS omni_io)

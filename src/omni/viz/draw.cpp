@@ -1,0 +1,202 @@
+#include "omni/viz/draw.hpp"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "omni/core/error.hpp"
+#include "omni/core/log.hpp"
+
+namespace omni {
+
+cv::Scalar class_color(ObjectClass c) {
+  switch (c) {
+    case ObjectClass::kPedestrian: return {60, 220, 60};
+    case ObjectClass::kAgv: return {50, 50, 240};
+    case ObjectClass::kLargeObstacle: return {240, 120, 40};
+    case ObjectClass::kSmallObstacle: return {230, 200, 60};
+    case ObjectClass::kStructure: return {150, 150, 150};
+  }
+  return {255, 255, 255};
+}
+
+namespace {
+
+void draw_cuboid_fisheye(cv::Mat& img, const Fisheye& model, const Rigid3& camera_from_vehicle,
+                         const Cuboid& c, const cv::Scalar& color, int thickness) {
+  const auto k = c.corners();
+  static constexpr int kEdges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
+                                        {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  constexpr int kSteps = 12;
+  for (const auto& e : kEdges) {
+    std::vector<cv::Point> line;
+    for (int s = 0; s <= kSteps; ++s) {
+      const Eigen::Vector3d p = k[e[0]] + (k[e[1]] - k[e[0]]) * (double(s) / kSteps);
+      const Projection pr = model.project(camera_from_vehicle * p);
+      if (!pr.valid) {
+        line.clear();
+        continue;
+      }
+      line.emplace_back(int(std::lround(pr.pixel.x() * 16)), int(std::lround(pr.pixel.y() * 16)));
+    }
+    if (line.size() >= 2) cv::polylines(img, line, false, color, thickness, cv::LINE_AA, 4);
+  }
+}
+
+cv::Mat to_bgr(const cv::Mat& img) {
+  cv::Mat out;
+  if (img.channels() == 1) cv::cvtColor(img, out, cv::COLOR_GRAY2BGR);
+  else out = img.clone();
+  return out;
+}
+
+}  // namespace
+
+cv::Mat draw_fisheye_overlay(const cv::Mat& gray, const Rig& rig, Side side,
+                             const std::vector<Obstacle>& obstacles,
+                             const std::vector<GtObject>* ground_truth) {
+  cv::Mat out = to_bgr(gray);
+  const RigCamera& cam = rig.camera(side);
+  const Rigid3 camera_from_vehicle = cam.vehicle_from_camera.inverse();
+  if (ground_truth)
+    for (const GtObject& g : *ground_truth)
+      if (g.cls != ObjectClass::kStructure)
+        draw_cuboid_fisheye(out, cam.model, camera_from_vehicle, g.cuboid, {255, 255, 255}, 1);
+  for (const Obstacle& o : obstacles) {
+    const cv::Scalar color = class_color(o.cls);
+    draw_cuboid_fisheye(out, cam.model, camera_from_vehicle, o.cuboid, color, 2);
+    Eigen::Vector3d top = o.cuboid.center;
+    top.z() += o.cuboid.size.z() / 2;
+    const Projection pr = cam.model.project(camera_from_vehicle * top);
+    if (!pr.valid) continue;
+    const std::string label = (o.id >= 0 ? std::to_string(o.id) + " " : "") + std::string(class_name(o.cls));
+    cv::putText(out, label, {int(pr.pixel.x()) + 4, int(pr.pixel.y()) - 4}, cv::FONT_HERSHEY_SIMPLEX,
+                0.4, color, 1, cv::LINE_AA);
+  }
+  return out;
+}
+
+cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstacles,
+                      const ScanFrame* scan, const std::vector<GtObject>* ground_truth,
+                      const Rig& rig, const TopViewOptions& o) {
+  const int w = int(std::lround(2 * o.y_range_m * o.pixels_per_m));
+  const int h = int(std::lround(2 * o.x_range_m * o.pixels_per_m));
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(25, 25, 25));
+  // Vehicle (x, y) -> image: x up, y to the left.
+  auto px = [&](double x, double y) {
+    return cv::Point2d(w / 2.0 - y * o.pixels_per_m, h / 2.0 - x * o.pixels_per_m);
+  };
+  auto ipx = [&](const Eigen::Vector2d& p) {
+    const cv::Point2d q = px(p.x(), p.y());
+    return cv::Point(int(std::lround(q.x * 16)), int(std::lround(q.y * 16)));
+  };
+  if (cells && !cells->states.empty()) {
+    for (int iy = 0; iy < cells->states.rows; ++iy) {
+      for (int ix = 0; ix < cells->states.cols; ++ix) {
+        cv::Scalar color;
+        switch (cells->at(ix, iy)) {
+          case DemCellState::kGround: color = {90, 60, 40}; break;      // dark blue: ground
+          case DemCellState::kObstacle: color = {40, 40, 200}; break;   // red: obstacle
+          case DemCellState::kUnknown: color = {55, 55, 55}; break;
+          case DemCellState::kOutside: continue;
+        }
+        const double x0 = cells->x_min + ix * cells->cell_m, y0 = cells->y_min + iy * cells->cell_m;
+        const cv::Point2d a = px(x0, y0), b = px(x0 + cells->cell_m, y0 + cells->cell_m);
+        cv::rectangle(img, cv::Point(int(std::lround(a.x)), int(std::lround(a.y))),
+                      cv::Point(int(std::lround(b.x)) - 1, int(std::lround(b.y)) - 1), color, cv::FILLED);
+      }
+    }
+  }
+  // Range rings every 2 m and the axes, for scale.
+  for (int r = 2; r <= 12; r += 2)
+    cv::circle(img, px(0, 0), int(r * o.pixels_per_m), {70, 70, 70}, 1, cv::LINE_AA);
+  const EgoBody& body = rig.body();
+  if (body.size.minCoeff() > 0) {
+    Cuboid b{body.center, body.size, 0.0};
+    std::vector<cv::Point> fp;
+    for (const auto& c : b.footprint()) fp.push_back(ipx(c));
+    cv::fillConvexPoly(img, fp, {120, 120, 120}, cv::LINE_AA, 4);
+  }
+  if (ground_truth) {
+    for (const GtObject& g : *ground_truth) {
+      std::vector<cv::Point> fp;
+      for (const auto& c : g.cuboid.footprint()) fp.push_back(ipx(c));
+      cv::polylines(img, fp, true, g.cls == ObjectClass::kStructure ? cv::Scalar(110, 110, 110)
+                                                                     : cv::Scalar(255, 255, 255),
+                    1, cv::LINE_AA, 4);
+    }
+  }
+  if (scan) {
+    const double step = scan->bearing_step_deg * CV_PI / 180.0;
+    for (std::size_t i = 0; i < scan->ranges.size(); ++i) {
+      const float r = scan->ranges[i];
+      if (!std::isfinite(r)) continue;
+      const double a = i * step;
+      cv::circle(img, px(scan->origin.x() + r * std::cos(a), scan->origin.y() + r * std::sin(a)), 2,
+                 {0, 230, 255}, cv::FILLED, cv::LINE_AA);
+    }
+  }
+  for (const Obstacle& ob : obstacles) {
+    const cv::Scalar color = class_color(ob.cls);
+    std::vector<cv::Point> fp;
+    for (const auto& c : ob.cuboid.footprint()) fp.push_back(ipx(c));
+    cv::polylines(img, fp, true, color, 1, cv::LINE_AA, 4);
+    for (std::size_t i = 0; i + 1 < ob.polygon.size(); ++i) {
+      const bool visible = i < ob.polygon_visible.size() && ob.polygon_visible[i] &&
+                           i + 1 < ob.polygon_visible.size() && ob.polygon_visible[i + 1];
+      cv::line(img, ipx(ob.polygon[i]), ipx(ob.polygon[i + 1]), visible ? cv::Scalar(0, 255, 255) : color,
+               visible ? 2 : 1, cv::LINE_AA, 4);
+    }
+    if (ob.velocity.norm() > 0.05) {
+      const Eigen::Vector2d c = ob.cuboid.center.head<2>();
+      cv::arrowedLine(img, ipx(c), ipx(c + ob.velocity), color, 1, cv::LINE_AA, 4);
+    }
+  }
+  return img;
+}
+
+cv::Mat hstack(const std::vector<cv::Mat>& images, int height) {
+  std::vector<cv::Mat> parts;
+  for (const cv::Mat& m : images) {
+    if (m.empty()) continue;
+    cv::Mat bgr = to_bgr(m), r;
+    cv::resize(bgr, r, {int(std::lround(bgr.cols * double(height) / bgr.rows)), height}, 0, 0, cv::INTER_AREA);
+    parts.push_back(r);
+  }
+  cv::Mat out;
+  if (!parts.empty()) cv::hconcat(parts, out);
+  return out;
+}
+
+struct VideoSink::Impl {
+  cv::VideoWriter writer;
+};
+
+VideoSink::VideoSink(std::string path, double fps) : path_(std::move(path)), fps_(fps) {}
+
+VideoSink::~VideoSink() {
+  if (impl_) impl_->writer.release();
+  delete impl_;
+}
+
+void VideoSink::write(const cv::Mat& bgr) {
+  if (!impl_) {
+    impl_ = new Impl;
+    // Even dimensions keep every codec happy.
+    size_ = {bgr.cols & ~1, bgr.rows & ~1};
+    for (const char* fourcc : {"avc1", "mp4v"}) {
+      const auto& f = fourcc;
+      if (impl_->writer.open(path_, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(f[0], f[1], f[2], f[3]), fps_, size_))
+        break;
+    }
+    if (!impl_->writer.isOpened()) {
+      log::warn("{}: no MP4 codec available in this OpenCV build; video skipped", path_);
+      path_.clear();
+    }
+  }
+  if (!impl_->writer.isOpened()) return;
+  impl_->writer.write(bgr(cv::Rect(0, 0, size_.width, size_.height)));
+  ++frames_;
+}
+
+}  // namespace omni

@@ -1,0 +1,61 @@
+#pragma once
+// Pictures a person looks at: obstacles drawn into the fisheye image, a top view of the DEM with
+// clusters, cuboids, polygons and the virtual scan, side-by-side composition and video.
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "omni/camera/rig.hpp"
+#include "omni/detect/obstacle.hpp"
+#include "omni/io/dem_file.hpp"
+#include "omni/io/ground_truth.hpp"
+#include "omni/io/results.hpp"
+
+namespace omni {
+
+// The paper's colours (Fig. 9): pedestrian green, AGV red, other obstacles blue (BGR).
+cv::Scalar class_color(ObjectClass c);
+
+// Draws each obstacle's cuboid (edges sampled, so they bend as the lens bends them) and its id and
+// class into a BGR copy of the gray fisheye image of `side`. GT cuboids, when given, are drawn thin
+// in white underneath.
+cv::Mat draw_fisheye_overlay(const cv::Mat& gray, const Rig& rig, Side side,
+                             const std::vector<Obstacle>& obstacles,
+                             const std::vector<GtObject>* ground_truth = nullptr);
+
+struct TopViewOptions {
+  double pixels_per_m = 30.0;
+  double x_range_m = 12.0;  // shown: x in [-x_range, x_range], y in [-y_range, y_range]
+  double y_range_m = 6.0;
+};
+
+// Top view (x up, y left, as seen from above with the driving direction up): DEM cells coloured by
+// state, obstacle footprints (cuboid) and free-form polygons (visible sides thick), the virtual
+// scan's end points, GT footprints in white, the ego vehicle's body.
+cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstacles,
+                      const ScanFrame* scan, const std::vector<GtObject>* ground_truth,
+                      const Rig& rig, const TopViewOptions& options = {});
+
+// Places images side by side at a common height (BGR or gray inputs).
+cv::Mat hstack(const std::vector<cv::Mat>& images, int height);
+
+// Writes overlay frames to an MP4 (H.264 or MPEG-4 Part 2, whatever this OpenCV's FFmpeg offers).
+class VideoSink {
+ public:
+  VideoSink(std::string path, double fps);
+  ~VideoSink();
+  void write(const cv::Mat& bgr);
+  // The path written (empty when no codec could be opened; then frames are dropped).
+  const std::string& path() const { return path_; }
+  int frames() const { return frames_; }
+
+ private:
+  std::string path_;
+  double fps_;
+  int frames_ = 0;
+  cv::Size size_;
+  struct Impl;
+  Impl* impl_ = nullptr;
+};
+
+}  // namespace omni

@@ -1,0 +1,54 @@
+#include "omni/viz/draw.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/videoio.hpp>
+
+namespace omni {
+namespace {
+
+TEST(Viz, FisheyeOverlayDrawsTheCuboidWhereItProjects) {
+  const Rig rig = default_forklift_rig();
+  cv::Mat gray(1024, 1024, CV_8U, cv::Scalar(0));
+  Obstacle o;
+  o.cls = ObjectClass::kPedestrian;
+  o.cuboid = {{4.0, 0.15, 0.9}, {0.5, 0.5, 1.8}, 0.0};
+  const cv::Mat img = draw_fisheye_overlay(gray, rig, Side::kLeft, {o});
+  ASSERT_EQ(img.type(), CV_8UC3);
+  // The box's top centre lies inside its drawn outline: look for green pixels around it.
+  const Eigen::Vector3d top(4.0, 0.15, 1.8);
+  const Eigen::Vector2d p = rig.left().model.project(rig.left().vehicle_from_camera.inverse() * top).pixel;
+  const cv::Rect around(int(p.x()) - 25, int(p.y()) - 25, 50, 50);
+  std::vector<cv::Mat> ch;
+  cv::split(img(around), ch);
+  EXPECT_GT(cv::countNonZero(ch[1] > 150), 20);
+  std::vector<cv::Mat> full;
+  cv::split(img, full);
+  EXPECT_EQ(cv::countNonZero(full[1](cv::Rect(0, 900, 1024, 124))), 0);  // nothing behind the rig
+}
+
+TEST(Viz, TopViewShowsCellsAndWritesVideo) {
+  DemCells cells;
+  cells.states = cv::Mat(40, 40, CV_8U, cv::Scalar(int(DemCellState::kGround)));
+  cells.states(cv::Rect(30, 20, 3, 3)).setTo(int(DemCellState::kObstacle));
+  cells.x_min = -2;
+  cells.y_min = -2;
+  const cv::Mat top = draw_top_view(&cells, {}, nullptr, nullptr, default_forklift_rig());
+  // Cell ix = 31 (x = 1.15 m), iy = 21 (y = 0.15 m): 30 px/m, x up, y left from the centre.
+  const cv::Vec3b c = top.at<cv::Vec3b>(top.rows / 2 - int(1.15 * 30), top.cols / 2 - int(0.15 * 30));
+  EXPECT_GT(c[2], 150);
+  const std::string path = (std::filesystem::temp_directory_path() / "omni_viz_test.mp4").string();
+  {
+    VideoSink v(path, 10);
+    for (int i = 0; i < 5; ++i) v.write(top);
+    EXPECT_EQ(v.frames(), 5);
+  }
+  cv::VideoCapture cap(path);
+  ASSERT_TRUE(cap.isOpened());
+  cv::Mat f;
+  EXPECT_TRUE(cap.read(f));
+}
+
+}  // namespace
+}  // namespace omni
