@@ -1,0 +1,64 @@
+#pragma once
+// Obstacle hypotheses from the classified DEM (the paper, section III.A): obstacle cells grouped
+// into connected clusters on the ground plane, each with an oriented bounding box (the minimum-area
+// rectangle of its cells, by rotating calipers on the convex hull of their corners) and the height
+// range from the ground to the cluster's top.
+#include <cstdint>
+#include <vector>
+
+#include "omni/core/cuboid.hpp"
+#include "omni/core/options.hpp"
+#include "omni/dem/dem.hpp"
+
+namespace omni {
+
+struct DemClusterOptions {
+  // Obstacle cells at most this many free cells apart (Chebyshev) are connected; 0 is plain
+  // 8-connectivity. A stereo gap inside one object should not split it.
+  int gap_tolerance_cells = 1;  // cells, [0, 10]
+  int min_cells = 3;            // cells, >= 1: smaller clusters are noise
+  double min_height_m = 0.0;    // m, >= 0: clusters whose top is lower are dropped
+  // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
+  // holds enough of the object's points (and its visible side faces), about half a cell per side
+  // on average. Each side moves in by this much (the footprint never shrinks below one cell).
+  double footprint_inset_m = 0.05;  // m, [0, 1]
+  template <class V>
+  void visit(V& v) {
+    v("gap_tolerance_cells", gap_tolerance_cells, "cells, [0, 10], 0 = 8-connectivity");
+    v("min_cells", min_cells, "cells, >= 1");
+    v("min_height_m", min_height_m, "m, >= 0");
+    v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");
+  }
+  void check() const;
+};
+
+struct DemCluster {
+  int begin = 0, end = 0;   // its cells: DemClusters::cells[begin, end)
+  float max_height_m = 0;   // robust top above the ground, m
+  Cuboid cuboid;            // vehicle frame, yaw in (-pi/2, pi/2], length >= width
+  int num_cells() const { return end - begin; }
+};
+
+// Scratch for cells_cuboid, reused across clusters and frames.
+struct CuboidScratch {
+  std::vector<int> row_lo, row_hi;
+  std::vector<std::int64_t> corners, hull;
+};
+
+struct DemClusters {
+  std::vector<std::int32_t> label;  // per DEM cell: the cluster's index, -1 for none
+  std::vector<std::int32_t> cells;  // DEM cell indices grouped by cluster
+  std::vector<DemCluster> clusters;
+
+  CuboidScratch scratch;  // reused across frames
+};
+
+// Groups the DEM's obstacle cells; reuses out's buffers.
+void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& out);
+
+// The minimum-area oriented rectangle around DEM cells (cell indices), as a cuboid from the
+// ground to height_m above it.
+Cuboid cells_cuboid(const Dem& dem, const std::int32_t* cells, int num_cells, double height_m,
+                    CuboidScratch& scratch);
+
+}  // namespace omni

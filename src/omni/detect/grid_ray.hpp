@@ -1,0 +1,60 @@
+#pragma once
+// Exact traversal of the DEM cells a ground-plane ray crosses (Amanatides & Woo), nearest first:
+// the BorderScanner and the virtual scan walk the grid with it. Header-only so the per-cell
+// callback inlines.
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "omni/dem/dem.hpp"
+
+namespace omni {
+
+// Calls visit(cell_index, t_enter_m, t_exit_m) for each cell the ray origin + t * dir (dir a unit
+// vector, t >= 0) crosses, in order, until visit returns false or the ray leaves the grid. A ray
+// that starts outside the grid begins where it enters it.
+template <class Visit>
+void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
+              Visit&& visit) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double cs = dem.cell_size();
+  const int cols = dem.cols(), rows = dem.rows();
+  const double gx = (origin.x() - dem.origin().x()) / cs, gy = (origin.y() - dem.origin().y()) / cs;
+  const double dx = dir.x(), dy = dir.y();
+  // Clip to the grid box [0, cols] x [0, rows] (grid units).
+  double t0 = 0.0, t1 = kInf;
+  auto slab = [&](double p, double d, double hi) {
+    if (std::abs(d) < 1e-15) return p >= 0.0 && p <= hi;
+    double a = (0.0 - p) / d, b = (hi - p) / d;
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+    return t0 <= t1;
+  };
+  if (!slab(gx, dx, cols) || !slab(gy, dy, rows)) return;
+  double t = t0;
+  int cx = std::clamp(static_cast<int>(std::floor(gx + t * dx)), 0, cols - 1);
+  int cy = std::clamp(static_cast<int>(std::floor(gy + t * dy)), 0, rows - 1);
+  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  const double ddx = std::abs(dx) > 1e-15 ? 1.0 / std::abs(dx) : kInf;
+  const double ddy = std::abs(dy) > 1e-15 ? 1.0 / std::abs(dy) : kInf;
+  double tx = std::abs(dx) > 1e-15 ? ((cx + (dx > 0 ? 1 : 0)) - gx) / dx : kInf;
+  double ty = std::abs(dy) > 1e-15 ? ((cy + (dy > 0 ? 1 : 0)) - gy) / dy : kInf;
+  while (true) {
+    const double t_exit = std::min(tx, ty);
+    if (!visit(cy * cols + cx, t * cs, std::max(t, t_exit) * cs)) return;
+    t = std::max(t, t_exit);
+    if (tx < ty) {
+      cx += sx;
+      tx += ddx;
+      if (cx < 0 || cx >= cols) return;
+    } else {
+      cy += sy;
+      ty += ddy;
+      if (cy < 0 || cy >= rows) return;
+    }
+  }
+}
+
+}  // namespace omni

@@ -1,0 +1,83 @@
+#include "omni/detect/virtual_scan.hpp"
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "omni/detect/grid_ray.hpp"
+
+namespace omni {
+
+void ScanOptions::check() const {
+  require(num_bearings >= 4 && num_bearings <= 36000, "num_bearings", "an integer in [4, 36000]");
+  require(max_unknown_run_cells >= 0 && max_unknown_run_cells <= 100, "max_unknown_run_cells",
+          "an integer in [0, 100]");
+}
+
+void virtual_scan(const Dem& dem, const ScanOptions& options, VirtualScan& out) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  const int n = options.num_bearings;
+  out.bearing_step_rad = 2.0 * std::numbers::pi / n;
+  out.range_m.assign(n, kNaN);
+  const Eigen::Vector2d origin(options.origin_m[0], options.origin_m[1]);
+  for (int k = 0; k < n; ++k) {
+    const double a = k * out.bearing_step_rad;
+    bool entered = false;
+    int unknown_run = 0;
+    float result = kNaN;  // a ray that never enters the area of interest says nothing
+    walk_ray(dem, origin, Eigen::Vector2d(std::cos(a), std::sin(a)),
+             [&](int cell, double t_in, double) {
+               if (!dem.in_aoi(cell)) {
+                 // Cells before the area (the ego body) are skipped; leaving it ends the ray.
+                 if (!entered) return true;
+                 result = kInf;
+                 return false;
+               }
+               entered = true;
+               switch (dem.state(cell)) {
+                 case CellState::kObstacle: result = static_cast<float>(t_in); return false;
+                 case CellState::kGround: unknown_run = 0; return true;
+                 case CellState::kUnknown:
+                   if (++unknown_run > options.max_unknown_run_cells) {
+                     result = kNaN;
+                     return false;
+                   }
+                   return true;
+               }
+               return true;
+             });
+    // Walking off the grid inside the area: the grid's edge is the area's edge.
+    if (entered && std::isnan(result) && unknown_run <= options.max_unknown_run_cells) result = kInf;
+    out.range_m[k] = result;
+  }
+}
+
+VirtualScan virtual_scan(const Dem& dem, const ScanOptions& options) {
+  VirtualScan s;
+  virtual_scan(dem, options, s);
+  return s;
+}
+
+void to_json(nlohmann::json& j, const VirtualScan& scan) {
+  nlohmann::json ranges = nlohmann::json::array();
+  for (const float r : scan.range_m) {
+    if (std::isnan(r)) ranges.push_back(nullptr);
+    else if (std::isinf(r)) ranges.push_back("inf");
+    else ranges.push_back(std::round(r * 1000.0) / 1000.0);
+  }
+  j = {{"bearing_step_rad", scan.bearing_step_rad}, {"range_m", std::move(ranges)}};
+}
+
+void from_json(const nlohmann::json& j, VirtualScan& scan) {
+  scan.bearing_step_rad = j.at("bearing_step_rad").get<double>();
+  scan.range_m.clear();
+  for (const auto& r : j.at("range_m")) {
+    if (r.is_null()) scan.range_m.push_back(std::numeric_limits<float>::quiet_NaN());
+    else if (r.is_string()) scan.range_m.push_back(std::numeric_limits<float>::infinity());
+    else scan.range_m.push_back(r.get<float>());
+  }
+}
+
+}  // namespace omni

@@ -1,0 +1,48 @@
+#pragma once
+// The virtual 360-degree laser scan that an AGV's navigation and safety layer consumes: for each
+// bearing, the distance from the cameras' ground point to the nearest DEM obstacle cell, +inf when
+// the area of interest is observed free up to its boundary along that bearing, NaN when the ray
+// meets unobserved cells first.
+#include <nlohmann/json_fwd.hpp>
+
+#include <array>
+#include <vector>
+
+#include "omni/core/options.hpp"
+#include "omni/dem/dem.hpp"
+
+namespace omni {
+
+struct ScanOptions {
+  int num_bearings = 360;               // [4, 36000]: bearing k = k * 360 deg / num_bearings
+  // Runs of unknown cells up to this long between observed cells do not make the bearing
+  // unknown (stereo leaves single empty cells far away, where pixel rays are a cell apart).
+  int max_unknown_run_cells = 2;        // cells, [0, 100]
+  std::array<double, 2> origin_m{0.0, 0.0};  // m: the cameras' ground point (x, y)
+  template <class V>
+  void visit(V& v) {
+    v("num_bearings", num_bearings, "[4, 36000], bearing k = k * 360 deg / num_bearings");
+    v("max_unknown_run_cells", max_unknown_run_cells, "cells, [0, 100]");
+    v("origin_m", origin_m, "m, the cameras' ground point (x, y)");
+  }
+  void check() const;
+};
+
+struct VirtualScan {
+  // m, per bearing (0 = +x, counter-clockwise about +z): finite = nearest obstacle,
+  // +inf = free up to the area's boundary, NaN = unknown.
+  std::vector<float> range_m;
+  double bearing_step_rad = 0.0;
+  double bearing_rad(int k) const { return k * bearing_step_rad; }
+};
+
+// Reuses out's buffers.
+void virtual_scan(const Dem& dem, const ScanOptions& options, VirtualScan& out);
+VirtualScan virtual_scan(const Dem& dem, const ScanOptions& options);
+
+// {"bearing_step_rad": s, "range_m": [...]} with +inf written as the string "inf" and NaN as null
+// (JSON has neither); from_json reads that back.
+void to_json(nlohmann::json& j, const VirtualScan& scan);
+void from_json(const nlohmann::json& j, VirtualScan& scan);
+
+}  // namespace omni
