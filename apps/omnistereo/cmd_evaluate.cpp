@@ -44,9 +44,8 @@ int run_detection(const EvaluateArgs& a) {
   std::cout << format_report(report);
 
   const std::string report_path =
-      a.report.empty()
-          ? (std::filesystem::path(a.pred).parent_path() / "report.json").string()
-          : a.report;
+      a.report.empty() ? (std::filesystem::path(a.pred).parent_path() / "report.json").string()
+                       : a.report;
   std::ofstream out(report_path);
   out << to_json(report).dump(2) << "\n";
   if (!out) throw Error(report_path, "--report", "a writable file");

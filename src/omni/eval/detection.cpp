@@ -62,9 +62,12 @@ void add_gt(RowResult& row, const std::vector<GtObject>& gt, const std::vector<b
   for (std::size_t g = 0; g < gt.size(); ++g) {
     if (!counted[g] || !wanted[g]) continue;
     const int bin = distance_bin(gt[g], edges);
+    Counts& cls = row.by_class[std::string(class_name(gt[g].cls))];
     if (found[g]) {
+      ++cls.tp;
       if (bin >= 0) ++row.by_distance[bin].tp;
     } else {
+      ++cls.fn;
       ++row.counts.fn;
       if (bin >= 0) ++row.by_distance[bin].fn;
     }
@@ -83,23 +86,32 @@ json counts_json(const RowResult& r, const std::vector<double>& edges) {
                     {"recall", r.by_distance[i].recall()},
                     {"tp", r.by_distance[i].tp},
                     {"fn", r.by_distance[i].fn}});
-  return {{"recall", r.counts.recall()},  {"precision", r.counts.precision()},
-          {"tp", r.counts.tp},            {"fp", r.counts.fp},
-          {"fn", r.counts.fn},            {"ignored", r.counts.ignored},
-          {"by_distance", std::move(bins)}};
+  json classes = json::object();
+  for (const auto& [name, c] : r.by_class)
+    classes[name] = {{"recall", c.recall()}, {"tp", c.tp}, {"fn", c.fn}};
+  return {{"recall", r.counts.recall()},
+          {"precision", r.counts.precision()},
+          {"tp", r.counts.tp},
+          {"fp", r.counts.fp},
+          {"fn", r.counts.fn},
+          {"ignored", r.counts.ignored},
+          {"by_distance", std::move(bins)},
+          {"by_class", std::move(classes)}};
 }
 
 void add_row(RowResult& into, const RowResult& r) {
   into.counts += r.counts;
   if (into.by_distance.size() < r.by_distance.size()) into.by_distance.resize(r.by_distance.size());
   for (std::size_t i = 0; i < r.by_distance.size(); ++i) into.by_distance[i] += r.by_distance[i];
+  for (const auto& [name, c] : r.by_class) into.by_class[name] += c;
 }
 
 std::string percent(double v) { return std::isnan(v) ? "n/a" : fmt::format("{:.1f} %", 100 * v); }
 
 std::string join_frames(const std::vector<std::int64_t>& frames) {
   std::string s;
-  for (std::size_t i = 0; i < frames.size() && i < 10; ++i) s += (i ? ", " : "") + std::to_string(frames[i]);
+  for (std::size_t i = 0; i < frames.size() && i < 10; ++i)
+    s += (i ? ", " : "") + std::to_string(frames[i]);
   if (frames.size() > 10) s += fmt::format(", ... ({} in all)", frames.size());
   return s;
 }
@@ -237,7 +249,9 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
 }
 
 double DemCellCounts::accuracy() const { return ratio(obstacle_tp + ground_tn, observed()); }
-double DemCellCounts::obstacle_recall() const { return ratio(obstacle_tp, obstacle_tp + obstacle_fn); }
+double DemCellCounts::obstacle_recall() const {
+  return ratio(obstacle_tp, obstacle_tp + obstacle_fn);
+}
 double DemCellCounts::obstacle_precision() const {
   return ratio(obstacle_tp, obstacle_tp + obstacle_fp);
 }
@@ -269,7 +283,8 @@ DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObje
     const int iy1 = std::min(grid.rows - 1, int(std::floor((hi.y() - grid.y_min) / grid.cell_m)));
     for (int iy = iy0; iy <= iy1; ++iy)
       for (int ix = ix0; ix <= ix1; ++ix)
-        if (g.cuboid.footprint_contains(grid.cell_center(ix, iy))) truth.at<std::uint8_t>(iy, ix) = 1;
+        if (g.cuboid.footprint_contains(grid.cell_center(ix, iy)))
+          truth.at<std::uint8_t>(iy, ix) = 1;
   }
   DemCellCounts c;
   c.frames = 1;
@@ -284,10 +299,14 @@ DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObje
         ++c.unknown;
         continue;
       }
-      if (obstacle && t[ix]) ++c.obstacle_tp;
-      else if (obstacle) ++c.obstacle_fp;
-      else if (t[ix]) ++c.obstacle_fn;
-      else ++c.ground_tn;
+      if (obstacle && t[ix])
+        ++c.obstacle_tp;
+      else if (obstacle)
+        ++c.obstacle_fp;
+      else if (t[ix])
+        ++c.obstacle_fn;
+      else
+        ++c.ground_tn;
     }
   }
   return c;
@@ -300,12 +319,14 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
   std::map<std::int64_t, const GtFrame*> gt_by_frame;
   for (const GtFrame& f : gt)
     if (!gt_by_frame.emplace(f.frame, &f).second)
-      r.notes.push_back(fmt::format("ground truth frame {} appears twice; the first is used", f.frame));
+      r.notes.push_back(
+          fmt::format("ground truth frame {} appears twice; the first is used", f.frame));
   std::map<std::int64_t, const ResultFrame*> pred_by_frame;
   std::set<std::string> source_names;
   for (const ResultFrame& f : pred) {
     if (!pred_by_frame.emplace(f.frame, &f).second)
-      r.notes.push_back(fmt::format("prediction frame {} appears twice; the first is used", f.frame));
+      r.notes.push_back(
+          fmt::format("prediction frame {} appears twice; the first is used", f.frame));
     for (const auto& [name, list] : f.hypotheses) source_names.insert(name);
   }
   for (const auto& [frame, f] : gt_by_frame)
@@ -326,6 +347,12 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
     if (it == gt_by_frame.end()) continue;
     const std::vector<GtObject>& objects = it->second->objects;
     ++r.frames;
+    for (const GtObject& g : objects) {
+      const bool counted = counts_towards_recall(g, o);
+      r.gt_counted += counted;
+      r.gt_pedestrians_counted += counted && g.cls == ObjectClass::kPedestrian;
+      r.gt_not_counted += !counted;
+    }
     for (auto& [name, src] : r.sources) {
       const std::vector<Obstacle>* preds = &kNone;
       if (name == "fused") {
@@ -400,6 +427,10 @@ json to_json(const EvalReport& r) {
            {"frames_without_cells", r.dem_frames_missing}};
   }
   return {{"frames", r.frames},
+          {"gt",
+           {{"counted", r.gt_counted},
+            {"pedestrians_counted", r.gt_pedestrians_counted},
+            {"not_counted", r.gt_not_counted}}},
           {"detection", std::move(detection)},
           {"dem_cells", std::move(dem)},
           {"missing_in_pred", r.missing_in_pred},
@@ -417,7 +448,10 @@ std::string format_report(const EvalReport& r) {
     if (std::none_of(known.begin(), known.end(), [&](auto& k) { return k.first == name; }))
       rows.emplace_back(name, name);
 
-  std::string out = fmt::format("Detection, {} frames\n", r.frames);
+  std::string out = fmt::format(
+      "Detection, {} frames: {} GT objects count towards recall ({} pedestrians), {} do not "
+      "(structure, hidden, outside the area of interest)\n",
+      r.frames, r.gt_counted, r.gt_pedestrians_counted, r.gt_not_counted);
   const auto table = [&](const char* title, bool pedestrian) {
     out += fmt::format("\n{}\n{:<24} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}\n", title,
                        "APPROACH", "RECALL", "PRECISION", "TP", "FP", "FN", "IGNORED");
@@ -435,13 +469,37 @@ std::string format_report(const EvalReport& r) {
     }
   };
   table("Pedestrians (the paper's Table II)", true);
+  out +=
+      "(paper, Costea et al. 2015: Sliding Window 78 % / 96 %, DEM 85 % / 97 %, "
+      "DEM + Sliding Window 93 % / 94 %)\n";
   table("All obstacles", false);
+
+  // Recall per GT class of the all-obstacles row: which kinds of object a detector misses.
+  std::set<std::string> class_names;
+  for (const auto& [name, s] : r.sources)
+    for (const auto& [cls, c] : s.all.by_class) class_names.insert(cls);
+  if (!class_names.empty()) {
+    out += fmt::format("\nRecall by class\n{:<24} |", "APPROACH");
+    for (const std::string& cls : class_names) out += fmt::format(" {:>14}", cls);
+    out += "\n";
+    for (const auto& [name, label] : rows) {
+      const auto it = r.sources.find(name);
+      if (it == r.sources.end()) continue;
+      out += fmt::format("{:<24} |", label);
+      for (const std::string& cls : class_names) {
+        const auto c = it->second.all.by_class.find(cls);
+        out += fmt::format(
+            " {:>14}", c == it->second.all.by_class.end() ? "n/a" : percent(c->second.recall()));
+      }
+      out += "\n";
+    }
+  }
 
   if (r.distance_bins_m.size() >= 2) {
     out += "\nPedestrian recall by distance (m)\n" + fmt::format("{:<24} |", "APPROACH");
     for (std::size_t i = 0; i + 1 < r.distance_bins_m.size(); ++i)
-      out += fmt::format(" {:>9}", fmt::format("{:g}-{:g}", r.distance_bins_m[i],
-                                               r.distance_bins_m[i + 1]));
+      out += fmt::format(" {:>9}",
+                         fmt::format("{:g}-{:g}", r.distance_bins_m[i], r.distance_bins_m[i + 1]));
     out += "\n";
     for (const auto& [name, label] : rows) {
       const auto it = r.sources.find(name);

@@ -18,11 +18,11 @@
 namespace omni {
 
 struct EvalOptions {
-  double aoi_radius_x_m = 11.0;  // m, (0, 100]: area-of-interest ellipse radius along x
-  double aoi_radius_y_m = 4.0;   // m, (0, 100]: ellipse radius along y
-  double aoi_center_x_m = 0.0;   // m: ellipse centre in the vehicle frame
-  double aoi_center_y_m = 0.0;   // m
-  double min_visible = 0.5;      // [0, 1]: a GT object counts when this visible in either camera
+  double aoi_radius_x_m = 11.0;     // m, (0, 100]: area-of-interest ellipse radius along x
+  double aoi_radius_y_m = 4.0;      // m, (0, 100]: ellipse radius along y
+  double aoi_center_x_m = 0.0;      // m: ellipse centre in the vehicle frame
+  double aoi_center_y_m = 0.0;      // m
+  double min_visible = 0.5;         // [0, 1]: a GT object counts when this visible in either camera
   double pedestrian_match_m = 0.5;  // m, > 0: centre distance within which a pedestrian matches
   double object_match_m = 1.0;      // m, > 0: the same for every other class
   // Sources whose hypotheses carry no class (every hypothesis counts in the pedestrian row).
@@ -75,7 +75,8 @@ struct Counts {
 // One table row ("all" or "pedestrian") of one source.
 struct RowResult {
   Counts counts;
-  std::vector<Counts> by_distance;  // one per distance bin (tp and fn only)
+  std::vector<Counts> by_distance;         // one per distance bin (tp and fn only)
+  std::map<std::string, Counts> by_class;  // GT class name -> tp and fn (recall per class)
 };
 
 // The outcome of one frame for one source. pred_outcome: per prediction, for the "all" row and
@@ -115,10 +116,13 @@ DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObje
 
 struct EvalReport {
   std::int64_t frames = 0;  // frames in both GT and prediction
-  std::vector<std::int64_t> missing_in_pred;  // GT frames without a prediction line
-  std::vector<std::int64_t> missing_in_gt;    // prediction lines without a GT frame
-  std::map<std::string, SourceResult> sources;  // "fused", "dem", "window", ...
-  std::optional<DemCellCounts> dem_cells;       // when DEM cell images were available
+  // GT objects over the evaluated frames: counting towards recall (pedestrians among them), and
+  // not counting (structure, hidden, outside the area of interest).
+  std::int64_t gt_counted = 0, gt_pedestrians_counted = 0, gt_not_counted = 0;
+  std::vector<std::int64_t> missing_in_pred;     // GT frames without a prediction line
+  std::vector<std::int64_t> missing_in_gt;       // prediction lines without a GT frame
+  std::map<std::string, SourceResult> sources;   // "fused", "dem", "window", ...
+  std::optional<DemCellCounts> dem_cells;        // when DEM cell images were available
   std::vector<std::int64_t> dem_frames_missing;  // evaluated frames without a DEM image
   std::vector<double> distance_bins_m;
   std::vector<std::string> notes;  // skipped bad lines and the like

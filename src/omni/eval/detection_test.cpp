@@ -63,8 +63,8 @@ std::vector<GtFrame> scene(int frames) {
                   gt_object(4, ObjectClass::kLargeObstacle, 6, -1.5),
                   gt_object(5, ObjectClass::kAgv, -2, 2.5),
                   gt_object(6, ObjectClass::kSmallObstacle, 1, -3),
-                  gt_object(7, ObjectClass::kPedestrian, 8, 0, 0.2),     // hidden
-                  gt_object(8, ObjectClass::kLargeObstacle, 0, 6)};      // outside the ellipse
+                  gt_object(7, ObjectClass::kPedestrian, 8, 0, 0.2),  // hidden
+                  gt_object(8, ObjectClass::kLargeObstacle, 0, 6)};   // outside the ellipse
     GtObject wall = gt_object(9, ObjectClass::kStructure, 0, -3.8);
     wall.cuboid.size = {20, 0.4, 3};
     fr.objects.push_back(wall);
@@ -112,6 +112,12 @@ TEST(Eval, GroundTruthFedBackIsPerfect) {
   }
   // The window detector sees only pedestrians: all-obstacle recall 3 of 6.
   EXPECT_DOUBLE_EQ(r.sources.at("window").all.counts.recall(), 0.5);
+  EXPECT_EQ(r.gt_counted, 5 * 6);
+  EXPECT_EQ(r.gt_pedestrians_counted, 5 * 3);
+  EXPECT_EQ(r.gt_not_counted, 5 * 3);
+  EXPECT_EQ(r.sources.at("window").all.by_class.at("agv").tp, 0);
+  EXPECT_EQ(r.sources.at("window").all.by_class.at("agv").fn, 5);
+  EXPECT_EQ(r.sources.at("dem").all.by_class.at("pedestrian").tp, 5 * 3);
   EXPECT_FALSE(r.sources.at("dem").class_aware);
   EXPECT_TRUE(r.sources.at("window").class_aware);
 }
@@ -189,7 +195,7 @@ TEST(Eval, PredictionsOnStructureAreIgnored) {
     EXPECT_EQ(r.all_outcome[1], Outcome::kIgnored);
     EXPECT_EQ(r.all_outcome[2], Outcome::kIgnored);
     EXPECT_EQ(r.all_outcome[3], Outcome::kFalsePositive);  // off the rack: false
-    EXPECT_EQ(r.all.counts.fn, 0);                          // structure never counts
+    EXPECT_EQ(r.all.counts.fn, 0);                         // structure never counts
     EXPECT_EQ(r.pedestrian_outcome[2], Outcome::kIgnored);
   }
 }

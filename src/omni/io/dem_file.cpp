@@ -109,8 +109,7 @@ std::optional<DemCells> read_dem_cells(const fs::path& dem_dir, const DemGrid& g
   if (img.empty()) throw Error(path.string(), "", "an 8-bit PNG of DEM cell states", "unreadable");
   if (img.type() != CV_8UC1)
     throw Error(path.string(), "", "an 8-bit single-channel image",
-                std::to_string(img.channels()) + " channels, depth " +
-                    std::to_string(img.depth()));
+                std::to_string(img.channels()) + " channels, depth " + std::to_string(img.depth()));
   if (img.cols != grid.cols || img.rows != grid.rows)
     throw Error(path.string(), "",
                 "the size of grid.json (" + std::to_string(grid.cols) + "x" +

@@ -14,7 +14,7 @@
 namespace omni {
 
 enum class DemCellState : std::uint8_t {
-  kUnknown = 0,   // no or too few points to decide
+  kUnknown = 0,  // no or too few points to decide
   kGround = 1,
   kObstacle = 2,
   kOutside = 255  // outside the area of interest

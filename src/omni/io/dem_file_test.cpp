@@ -59,7 +59,8 @@ TEST(DemFile, ErrorsNameTheFile) {
   const fs::path dir = temp_dir("errors");
   fs::create_directories(dir);
   EXPECT_THROW(read_dem_grid(dir), Error);
-  std::ofstream(dir / "grid.json") << R"({"x_min": 0, "y_min": 0, "cell_m": -1, "cols": 2, "rows": 2})";
+  std::ofstream(dir / "grid.json")
+      << R"({"x_min": 0, "y_min": 0, "cell_m": -1, "cols": 2, "rows": 2})";
   try {
     read_dem_grid(dir);
     FAIL() << "no error";

@@ -139,7 +139,8 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
   // The rest is optional: early pipelines write no scores, visibility or track age.
   if (j.contains("scores")) {
     const json& s = j["scores"];
-    if (!s.is_object()) throw Error(where, p + "scores", "an object of class name -> score", s.dump());
+    if (!s.is_object())
+      throw Error(where, p + "scores", "an object of class name -> score", s.dump());
     for (const auto& [name, v] : s.items()) o.scores[name] = number(v, where, p + "scores." + name);
   }
   o.source = default_source;
@@ -167,8 +168,7 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
     }
   }
   if (j.contains("velocity")) o.velocity = vec2(j["velocity"], where, p + "velocity");
-  if (j.contains("track_age"))
-    o.track_age = int(integer(j["track_age"], where, p + "track_age"));
+  if (j.contains("track_age")) o.track_age = int(integer(j["track_age"], where, p + "track_age"));
   return o;
 }
 
@@ -185,9 +185,8 @@ ResultFrame result_frame_from_json(const json& j, const std::string& where) {
   ResultFrame f;
   f.frame = integer(need(j, "frame", where, "", "an integer"), where, "frame");
   f.timestamp_ns = integer(need(j, "timestamp_ns", where, "", "an integer"), where, "timestamp_ns");
-  f.obstacles =
-      obstacles_from_json(need(j, "obstacles", where, "", "a list of obstacles"), where,
-                          "obstacles", "dem");
+  f.obstacles = obstacles_from_json(need(j, "obstacles", where, "", "a list of obstacles"), where,
+                                    "obstacles", "dem");
   if (j.contains("hypotheses")) {
     const json& h = j["hypotheses"];
     if (!h.is_object())
@@ -212,8 +211,8 @@ ScanFrame scan_frame_from_json(const json& j, const std::string& where) {
   ScanFrame s;
   s.frame = integer(need(j, "frame", where, "", "an integer"), where, "frame");
   s.timestamp_ns = integer(need(j, "timestamp_ns", where, "", "an integer"), where, "timestamp_ns");
-  s.bearing_step_deg = number(need(j, "bearing_step_deg", where, "", "a number"), where,
-                              "bearing_step_deg");
+  s.bearing_step_deg =
+      number(need(j, "bearing_step_deg", where, "", "a number"), where, "bearing_step_deg");
   if (!(s.bearing_step_deg > 0))
     throw Error(where, "bearing_step_deg", "a positive number", j["bearing_step_deg"].dump());
   if (j.contains("origin")) s.origin = vec2(j["origin"], where, "origin");
@@ -237,7 +236,8 @@ RunTiming run_timing_from_json(const json& j, const std::string& where) {
   t.frames = integer(need(j, "frames", where, "", "an integer"), where, "frames");
   t.fps = number(need(j, "fps", where, "", "a number"), where, "fps");
   const json& stages = need(j, "stages", where, "", "an object of stage -> timing");
-  if (!stages.is_object()) throw Error(where, "stages", "an object of stage -> timing", stages.dump());
+  if (!stages.is_object())
+    throw Error(where, "stages", "an object of stage -> timing", stages.dump());
   for (const auto& [name, s] : stages.items()) {
     const std::string p = "stages." + name + ".";
     StageTiming st;

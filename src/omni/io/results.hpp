@@ -44,7 +44,7 @@ struct StageTiming {
 };
 struct RunTiming {
   std::int64_t frames = 0;
-  double fps = 0;                              // whole-pipeline frames per second
+  double fps = 0;                             // whole-pipeline frames per second
   std::map<std::string, StageTiming> stages;  // stage name -> statistics
 };
 

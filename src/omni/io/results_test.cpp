@@ -104,7 +104,8 @@ TEST(Results, MinimalObstacleFillsDefaults) {
   const fs::path path = temp_file("minimal.jsonl");
   std::ofstream(path) << R"({"frame": 0, "timestamp_ns": 0, "obstacles": [], "hypotheses": )"
                       << R"({"dem": [{"id": 0, "class": "large_obstacle", "cuboid": )"
-                      << R"({"center": [1, 2, 0.5], "size": [1, 1, 1], "yaw": 0}}]}})" << "\n";
+                      << R"({"center": [1, 2, 0.5], "size": [1, 1, 1], "yaw": 0}}]}})"
+                      << "\n";
   const auto back = read_obstacles(path.string());
   ASSERT_EQ(back.size(), 1u);
   const Obstacle& o = back[0].hypotheses.at("dem").at(0);
@@ -123,8 +124,10 @@ TEST(Results, CorruptLineNamesFileLineAndField) {
   }
   std::ofstream(path, std::ios::app)
       << R"({"frame": 1, "timestamp_ns": 5, "obstacles": [{"id": 1, "class": "tree", )"
-      << R"("cuboid": {"center": [0, 0, 0], "size": [1, 1, 1], "yaw": 0}}]})" << "\n"
-      << R"({"frame": 2, "timestamp_ns": 5, "obst)" << "\n";
+      << R"("cuboid": {"center": [0, 0, 0], "size": [1, 1, 1], "yaw": 0}}]})"
+      << "\n"
+      << R"({"frame": 2, "timestamp_ns": 5, "obst)"
+      << "\n";
   try {
     read_obstacles(path.string());
     FAIL() << "no error";
@@ -160,8 +163,8 @@ TEST(Results, ScanRoundTripsInfAndNaN) {
   s.timestamp_ns = 123;
   s.bearing_step_deg = 90;
   s.origin = {0.25, 0};
-  s.ranges = {1.5f, std::numeric_limits<float>::infinity(),
-              std::numeric_limits<float>::quiet_NaN(), 0.1f};
+  s.ranges = {1.5f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
+              0.1f};
   const std::string line = to_json(s).dump();
   EXPECT_NE(line.find("\"inf\""), std::string::npos) << line;
   EXPECT_NE(line.find("null"), std::string::npos) << line;
