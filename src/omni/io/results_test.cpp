@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 
@@ -13,8 +14,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Per build folder (OMNI_TEST_TMP, set by CMake) so that test runs of several builds on one
+// machine never share files.
+fs::path test_tmp() {
+  const char* dir = std::getenv("OMNI_TEST_TMP");
+  return dir && *dir ? fs::path(dir) : fs::temp_directory_path();
+}
+
 fs::path temp_file(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "omni_io_test_results";
+  const fs::path dir = test_tmp() / "omni_io_test_results";
   fs::create_directories(dir);
   const fs::path p = dir / name;
   fs::remove(p);
