@@ -1,0 +1,147 @@
+// `omnistereo run`: the per-frame pipeline over a sequence, writing obstacles, the virtual scan,
+// DEM cells, timings and (with --viz) overlay pictures and a video.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <regex>
+
+#include "command.hpp"
+#include "omni/core/error.hpp"
+#include "omni/core/log.hpp"
+#include "omni/core/progress.hpp"
+#include "omni/io/ground_truth.hpp"
+#include "omni/pipeline/pipeline.hpp"
+#include "omni/viz/draw.hpp"
+
+namespace omni::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Args {
+  std::string input, out, config, frames;
+  bool viz = false, force = false, dump_config = false;
+};
+
+// "A:B" (B exclusive), "A:" or "N": the frame indices (of frames.csv) to run.
+std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s) {
+  if (s.empty()) return {0, INT64_MAX};
+  std::smatch m;
+  static const std::regex re(R"((\d*):(\d*))");
+  if (std::regex_match(s, m, re)) {
+    const std::int64_t a = m[1].length() ? std::stoll(m[1]) : 0;
+    const std::int64_t b = m[2].length() ? std::stoll(m[2]) : INT64_MAX;
+    if (b <= a) throw Error("", "--frames", "A:B with A < B", "'" + s + "'");
+    return {a, b};
+  }
+  if (std::regex_match(s, std::regex(R"(\d+)"))) return {std::stoll(s), std::stoll(s) + 1};
+  throw Error("", "--frames", "A:B (B exclusive), A: or N", "'" + s + "'");
+}
+
+int run(const Args& a) {
+  PipelineOptions options;
+  if (!a.config.empty()) load_options_file(a.config, options);
+  if (a.dump_config) {
+    std::cout << dump_options(options) << "\n";
+    return 0;
+  }
+  if (a.input.empty() || a.out.empty()) throw Error("", "--input/--out", "both a sequence and an output folder");
+  SequenceReader seq(a.input);
+  for (const auto& bad : seq.bad_lines()) log::warn("{}: {} (line skipped)", a.input, bad);
+  if (fs::exists(a.out) && !fs::is_empty(a.out) && !a.force)
+    throw Error(a.out, "--out", "an empty or new folder (or --force)", "a non-empty folder");
+  fs::create_directories(a.out);
+  const fs::path out(a.out);
+
+  // Ground truth, when the sequence has it, is only drawn (thin white) in the pictures.
+  std::map<std::int64_t, GtFrame> gt;
+  if (a.viz && fs::exists(fs::path(a.input) / "gt/objects.jsonl")) {
+    try {
+      for (auto& f : read_gt_objects((fs::path(a.input) / "gt/objects.jsonl").string())) gt[f.frame] = std::move(f);
+    } catch (const Error& e) {
+      log::warn("ground truth not drawn: {}", e.what());
+    }
+  }
+
+  Pipeline pipeline(seq.rig(), options);
+  const auto [first, last] = parse_range(a.frames);
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < seq.frames().size(); ++i)
+    if (seq.frames()[i].index >= first && seq.frames()[i].index < last) todo.push_back(i);
+  if (todo.empty()) throw Error(a.input, "--frames", "a range containing frames of the sequence", "'" + a.frames + "'");
+
+  JsonlWriter obstacles_out(out / "obstacles.jsonl"), scan_out(out / "scan.jsonl");
+  DemCellsWriter cells_out(out / "dem");
+  std::unique_ptr<VideoSink> video;
+  if (a.viz) {
+    fs::create_directories(out / "viz");
+    const double dt = seq.frames().size() > 1
+                          ? (seq.frames().back().timestamp_ns - seq.frames().front().timestamp_ns) * 1e-9 /
+                                (seq.frames().size() - 1)
+                          : 0.1;
+    video = std::make_unique<VideoSink>((out / "overlay.mp4").string(), dt > 0 ? 1.0 / dt : 10.0);
+  }
+
+  StageTimer timer;
+  FrameOutput fo;
+  int done = 0, skipped = 0;
+  Progress progress("run", todo.size(), globals().quiet);
+  for (std::size_t i : todo) {
+    const FrameRecord& f = seq.frames()[i];
+    try {
+      Stopwatch sw;
+      Stopwatch load;
+      const StereoImages images = seq.load(i);
+      const double load_ms = load.ms();
+      pipeline.process(f, images, fo, &timer);
+      timer.add("load", load_ms);
+      timer.add_frame(sw.ms());
+      obstacles_out.write(to_json(fo.result));
+      scan_out.write(to_json(fo.scan));
+      cells_out.write(f.index, fo.cells);
+      if (a.viz) {
+        const auto g = gt.find(f.index);
+        const std::vector<GtObject>* gto = g == gt.end() ? nullptr : &g->second.objects;
+        const cv::Mat overlay = draw_fisheye_overlay(images.left, seq.rig(), Side::kLeft, fo.result.obstacles, gto);
+        const cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());
+        const cv::Mat both = hstack({overlay, top}, 720);
+        cv::imwrite((out / "viz" / frame_file_name(f.index)).string(), both);
+        video->write(both);
+      }
+      ++done;
+    } catch (const Error& e) {
+      ++skipped;
+      log::warn("frame {} skipped: {}", f.index, e.what());
+    }
+    progress.step();
+  }
+  progress.finish();
+  const RunTiming t = timer.summary();
+  write_timing((out / "timing.json").string(), t);
+
+  std::printf("%d frames processed, %d skipped -> %s\n", done, skipped, a.out.c_str());
+  std::printf("%-10s %9s %9s %9s\n", "stage", "median", "p95", "max ms");
+  for (const auto& [stage, s] : t.stages)
+    std::printf("%-10s %9.2f %9.2f %9.2f\n", stage.c_str(), s.median_ms, s.p95_ms, s.max_ms);
+  std::printf("%.1f frames/s (including image loading)\n", t.fps);
+  if (video && !video->path().empty()) std::printf("video: %s (%d frames)\n", video->path().c_str(), video->frames());
+  return done > 0 ? 0 : 1;
+}
+
+const RegisterCommand kRun(
+    "run", "Run the perception pipeline on a sequence: obstacles, virtual scan, DEM, timings",
+    [](CLI::App& app) -> std::function<int()> {
+      auto a = std::make_shared<Args>();
+      app.add_option("--input", a->input, "Sequence folder (rig.yaml, frames.csv, left/, right/)");
+      app.add_option("--out", a->out, "Output folder");
+      app.add_option("--config", a->config, "Pipeline options YAML (see --dump-config)");
+      app.add_option("--frames", a->frames, "Frame indices A:B (B exclusive), A: or N");
+      app.add_flag("--viz", a->viz, "Write overlay pictures (viz/) and overlay.mp4");
+      app.add_flag("--force", a->force, "Write into a non-empty output folder");
+      app.add_flag("--dump-config", a->dump_config, "Print the effective options as YAML and exit");
+      return [a] { return run(*a); };
+    });
+
+}  // namespace
+}  // namespace omni::cli

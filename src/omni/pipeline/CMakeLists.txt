@@ -1,0 +1,1 @@
+omni_layer(pipeline DEPS omni_stereo omni_detect omni_io)

@@ -1,0 +1,63 @@
+#include "omni/pipeline/pipeline.hpp"
+
+#include <cmath>
+
+namespace omni {
+
+Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
+    : rig_(rig), options_(options), stereo_(rig, options.stereo) {
+  options_.dem = dem_options_for_rig(rig, options.dem);
+  check_options(options_);
+}
+
+void Pipeline::process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,
+                       StageTimer* timer) {
+  StereoFrontendTiming st;
+  stereo_.process(images.left, images.right, cloud_, &st);
+  Stopwatch sw;
+  build_dem(cloud_, options_.dem, dem_);
+  const double dem_ms = sw.ms();
+  sw.restart();
+  std::vector<Obstacle>& dem_hyps = out.result.hypotheses["dem"];
+  detector_.detect(dem_, options_.detect, dem_hyps);
+  const double detect_ms = sw.ms();
+  sw.restart();
+  virtual_scan(dem_, options_.scan, scan_);
+  const double scan_ms = sw.ms();
+
+  out.result.frame = frame.index;
+  out.result.timestamp_ns = frame.timestamp_ns;
+  // Until fusion and classification exist, the final list is the DEM's hypotheses.
+  out.result.obstacles = dem_hyps;
+  out.scan.frame = frame.index;
+  out.scan.timestamp_ns = frame.timestamp_ns;
+  out.scan.bearing_step_deg = scan_.bearing_step_rad * 180.0 / M_PI;
+  out.scan.origin = {options_.scan.origin_m[0], options_.scan.origin_m[1]};
+  out.scan.ranges = scan_.range_m;
+  dem_to_cells(dem_, out.cells);
+
+  if (timer) {
+    timer->add("rectify", st.rectify_ms);
+    timer->add("match", st.match_ms);
+    timer->add("cloud", st.cloud_ms);
+    timer->add("dem", dem_ms);
+    timer->add("detect", detect_ms);
+    timer->add("scan", scan_ms);
+  }
+}
+
+void dem_to_cells(const Dem& dem, DemCells& out) {
+  out.x_min = dem.origin().x();
+  out.y_min = dem.origin().y();
+  out.cell_m = dem.cell_size();
+  out.states.create(dem.rows(), dem.cols(), CV_8U);
+  for (int row = 0; row < dem.rows(); ++row) {
+    auto* p = out.states.ptr<std::uint8_t>(row);
+    for (int col = 0; col < dem.cols(); ++col) {
+      const int i = dem.index(col, row);
+      p[col] = dem.in_aoi(i) ? std::uint8_t(dem.state(i)) : std::uint8_t(DemCellState::kOutside);
+    }
+  }
+}
+
+}  // namespace omni

@@ -1,0 +1,70 @@
+#pragma once
+// The per-frame pipeline: a chain of stages with plain inputs and outputs,
+//   fisheye pair -> stereo front end (rectify, match, cloud) -> DEM -> DEM obstacles + polygons
+//                -> virtual laser scan,
+// each stage timed. Later stages (window detector, fusion, tracking, classification) plug in
+// after detection.
+#include <opencv2/core.hpp>
+
+#include "omni/dem/dem.hpp"
+#include "omni/detect/dem_obstacles.hpp"
+#include "omni/detect/virtual_scan.hpp"
+#include "omni/io/dem_file.hpp"
+#include "omni/io/results.hpp"
+#include "omni/io/sequence.hpp"
+#include "omni/pipeline/timing.hpp"
+#include "omni/stereo/frontend.hpp"
+
+namespace omni {
+
+struct PipelineOptions {
+  StereoFrontendOptions stereo;
+  DemOptions dem;  // camera height and ego box are taken from the rig
+  DetectOptions detect;
+  ScanOptions scan;
+
+  template <class V>
+  void visit(V& v) {
+    v("stereo", stereo);
+    v("dem", dem);
+    v("detect", detect);
+    v("scan", scan);
+  }
+  void check() const {}
+};
+
+// Everything one frame produces.
+struct FrameOutput {
+  ResultFrame result;
+  ScanFrame scan;
+  DemCells cells;
+};
+
+class Pipeline {
+ public:
+  Pipeline(const Rig& rig, const PipelineOptions& options);
+
+  // Runs every stage on one frame; stage times (ms) go to timer when given.
+  void process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,
+               StageTimer* timer = nullptr);
+
+  const Rig& rig() const { return rig_; }
+  const PipelineOptions& options() const { return options_; }
+  const StereoFrontend& stereo() const { return stereo_; }
+  const PointCloud& cloud() const { return cloud_; }
+  const Dem& dem() const { return dem_; }
+
+ private:
+  Rig rig_;
+  PipelineOptions options_;
+  StereoFrontend stereo_;
+  PointCloud cloud_;
+  Dem dem_;
+  DemObstacleDetector detector_;
+  VirtualScan scan_;
+};
+
+// The DEM's cell states in the file form evaluation reads (outside the area of interest: kOutside).
+void dem_to_cells(const Dem& dem, DemCells& out);
+
+}  // namespace omni
