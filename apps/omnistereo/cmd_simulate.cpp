@@ -1,0 +1,76 @@
+// `omnistereo simulate`: renders a scenario into a sequence folder with ground truth.
+#include <filesystem>
+#include <iostream>
+
+#include "command.hpp"
+#include "omni/core/error.hpp"
+#include "omni/core/log.hpp"
+#include "omni/core/progress.hpp"
+#include "omni/core/thread_pool.hpp"
+#include "omni/sim/simulator.hpp"
+
+namespace omni::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimulateArgs {
+  std::string scenario = "warehouse-basic", out;
+  int frames = 0;
+  std::int64_t seed = 0;
+  bool seed_given = false, random = false, force = false, dump = false, list = false;
+  int threads = 0;
+};
+
+const RegisterCommand kSimulate(
+    "simulate", "Render a warehouse scenario into a fisheye stereo sequence with ground truth",
+    [](CLI::App& app) -> std::function<int()> {
+      auto a = std::make_shared<SimulateArgs>();
+      app.add_option("--scenario", a->scenario,
+                     "Built-in scenario name (see --list) or a scenario YAML file")
+          ->capture_default_str();
+      app.add_option("--frames", a->frames, "Frames to render (default: the scenario's duration)")
+          ->check(CLI::Range(1, 1000000));
+      app.add_option("--out", a->out, "Output sequence folder");
+      app.add_option("--seed", a->seed, "Seed for every random choice (default: the scenario's)")
+          ->each([a](const std::string&) { a->seed_given = true; });
+      app.add_flag("--random", a->random, "Generate a new warehouse and traffic from --seed");
+      app.add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+      app.add_flag("--force", a->force, "Write into a non-empty --out folder");
+      app.add_flag("--dump-config", a->dump, "Print the effective scenario as YAML and exit");
+      app.add_flag("--list", a->list, "List the built-in scenarios and exit");
+      return [a]() -> int {
+        if (a->list) {
+          for (const auto& n : sim::builtin_scenarios()) std::cout << n << "\n";
+          return 0;
+        }
+        if (a->threads > 0) ThreadPool::set_shared_size(std::size_t(a->threads));
+        // Everything is loaded and checked before anything is written.
+        sim::Scenario s = a->random ? sim::random_scenario(a->seed_given ? a->seed : 1)
+                                    : sim::load_scenario(a->scenario);
+        if (a->seed_given) s.seed = a->seed;
+        if (a->dump) {
+          std::cout << sim::scenario_to_yaml(s) << "\n";
+          return 0;
+        }
+        if (a->out.empty()) throw Error("", "--out", "an output folder");
+        const fs::path out = a->out;
+        if (fs::exists(out) && !fs::is_directory(out)) throw Error(a->out, "--out", "a folder", "a file");
+        if (fs::exists(out) && !fs::is_empty(out) && !a->force)
+          throw Error(a->out, "--out", "an empty or new folder (use --force to overwrite)",
+                      "a non-empty folder");
+        sim::Simulator simulator(s);
+        const int frames = a->frames > 0 ? a->frames : s.frame_count();
+        log::info("simulate: scenario '{}' ({} frames, {}x{} px, seed {}) -> {}", s.name, frames,
+                  simulator.rig().left().model.width(), simulator.rig().left().model.height(), s.seed,
+                  a->out);
+        Progress progress("simulate", std::size_t(frames), globals().quiet);
+        sim::write_sequence(simulator, out, frames, a->force, [&] { progress.step(); });
+        progress.finish();
+        log::info("simulate: wrote {} frames to {}", frames, a->out);
+        return 0;
+      };
+    });
+
+}  // namespace
+}  // namespace omni::cli

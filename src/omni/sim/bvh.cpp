@@ -1,0 +1,204 @@
+#include "omni/sim/bvh.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace omni::sim {
+
+namespace {
+constexpr int kBins = 12;
+constexpr std::uint32_t kLeafSize = 3;
+
+inline bool slab(const V3& lo, const V3& hi, V3 o, V3 inv, float tmin, float tmax, float& tnear) {
+  const float tx0 = (lo.x - o.x) * inv.x, tx1 = (hi.x - o.x) * inv.x;
+  const float ty0 = (lo.y - o.y) * inv.y, ty1 = (hi.y - o.y) * inv.y;
+  const float tz0 = (lo.z - o.z) * inv.z, tz1 = (hi.z - o.z) * inv.z;
+  const float t0 = std::max(std::max(std::min(tx0, tx1), std::min(ty0, ty1)),
+                            std::max(std::min(tz0, tz1), tmin));
+  const float t1 = std::min(std::min(std::max(tx0, tx1), std::max(ty0, ty1)),
+                            std::min(std::max(tz0, tz1), tmax));
+  tnear = t0;
+  return t0 <= t1;
+}
+
+inline V3 safe_inverse(V3 d) {
+  auto inv = [](float v) { return std::fabs(v) > 1e-20f ? 1.0f / v : (v >= 0 ? 1e30f : -1e30f); };
+  return {inv(d.x), inv(d.y), inv(d.z)};
+}
+}  // namespace
+
+void Bvh::build(std::vector<Primitive> prims) {
+  nodes_.clear();
+  prims_.clear();
+  if (prims.empty()) return;
+  const auto n = static_cast<std::uint32_t>(prims.size());
+  std::vector<std::uint32_t> idx(n);
+  std::vector<Aabb> boxes(n);
+  std::vector<V3> centers(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    idx[i] = i;
+    boxes[i] = bounds(prims[i]);
+    centers[i] = boxes[i].center();
+  }
+  nodes_.reserve(2 * n);
+  build_node(idx, boxes, centers, 0, n);
+  prims_.reserve(n);
+  for (std::uint32_t i : idx) prims_.push_back(prims[i]);
+}
+
+std::uint32_t Bvh::build_node(std::vector<std::uint32_t>& idx, std::vector<Aabb>& boxes,
+                              std::vector<V3>& centers, std::uint32_t begin, std::uint32_t end) {
+  const auto me = static_cast<std::uint32_t>(nodes_.size());
+  nodes_.push_back({});
+  Aabb box, cbox;
+  for (std::uint32_t i = begin; i < end; ++i) {
+    box.grow(boxes[idx[i]]);
+    cbox.grow(centers[idx[i]]);
+  }
+  nodes_[me].lo = box.lo;
+  nodes_[me].hi = box.hi;
+  const std::uint32_t count = end - begin;
+  auto make_leaf = [&] {
+    nodes_[me].first = begin;
+    nodes_[me].count = count;
+    return me;
+  };
+  if (count <= kLeafSize) return make_leaf();
+
+  // Binned SAH over the three axes.
+  float best_cost = 1e30f;
+  int best_axis = -1, best_split = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const float lo = cbox.lo[axis], hi = cbox.hi[axis];
+    if (hi - lo < 1e-6f) continue;
+    Aabb bin_box[kBins];
+    int bin_count[kBins] = {};
+    const float scale = kBins / (hi - lo);
+    for (std::uint32_t i = begin; i < end; ++i) {
+      const int b = std::min(kBins - 1, int((centers[idx[i]][axis] - lo) * scale));
+      bin_box[b].grow(boxes[idx[i]]);
+      ++bin_count[b];
+    }
+    float right_area[kBins];
+    int right_count[kBins];
+    Aabb acc;
+    int cnt = 0;
+    for (int b = kBins - 1; b > 0; --b) {
+      acc.grow(bin_box[b]);
+      cnt += bin_count[b];
+      right_area[b] = acc.area();
+      right_count[b] = cnt;
+    }
+    acc = Aabb();
+    cnt = 0;
+    for (int b = 0; b < kBins - 1; ++b) {
+      acc.grow(bin_box[b]);
+      cnt += bin_count[b];
+      if (cnt == 0 || right_count[b + 1] == 0) continue;
+      const float cost = acc.area() * cnt + right_area[b + 1] * right_count[b + 1];
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_axis = axis;
+        best_split = b;
+      }
+    }
+  }
+  std::uint32_t mid;
+  if (best_axis < 0) {
+    if (count <= 8) return make_leaf();  // coincident centres
+    mid = begin + count / 2;
+  } else {
+    const float lo = cbox.lo[best_axis], scale = kBins / (cbox.hi[best_axis] - lo);
+    auto* split = std::partition(idx.data() + begin, idx.data() + end, [&](std::uint32_t i) {
+      return std::min(kBins - 1, int((centers[i][best_axis] - lo) * scale)) <= best_split;
+    });
+    mid = static_cast<std::uint32_t>(split - idx.data());
+    if (mid == begin || mid == end) mid = begin + count / 2;
+  }
+  build_node(idx, boxes, centers, begin, mid);
+  const std::uint32_t right = build_node(idx, boxes, centers, mid, end);
+  nodes_[me].first = right;
+  nodes_[me].count = 0;
+  return me;
+}
+
+Hit Bvh::closest(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) const {
+  Hit hit;
+  if (nodes_.empty()) return hit;
+  const V3 inv = safe_inverse(d);
+  std::uint32_t stack[128];
+  float stack_t[128];
+  int sp = 0;
+  std::uint32_t node = 0;
+  float best = tmax;
+  for (;;) {
+    const Node& n = nodes_[node];
+    if (n.count > 0) {
+      for (std::uint32_t i = n.first; i < n.first + n.count; ++i) {
+        const Primitive& p = prims_[i];
+        if (only_object >= 0 && p.object != only_object) continue;
+        float t;
+        if (intersect(p, o, d, tmin, best, t)) {
+          best = t;
+          hit.prim = static_cast<std::int32_t>(i);
+        }
+      }
+    } else {
+      const std::uint32_t a = node + 1, b = n.first;
+      float ta, tb;
+      const bool ha = slab(nodes_[a].lo, nodes_[a].hi, o, inv, tmin, best, ta);
+      const bool hb = slab(nodes_[b].lo, nodes_[b].hi, o, inv, tmin, best, tb);
+      if (ha && hb) {
+        if (ta <= tb) {
+          stack_t[sp] = tb;
+          stack[sp++] = b;
+          node = a;
+        } else {
+          stack_t[sp] = ta;
+          stack[sp++] = a;
+          node = b;
+        }
+        continue;
+      }
+      if (ha) {
+        node = a;
+        continue;
+      }
+      if (hb) {
+        node = b;
+        continue;
+      }
+    }
+    // Far children pushed earlier may lie beyond a hit found since.
+    while (sp > 0 && stack_t[sp - 1] > best) --sp;
+    if (sp == 0) break;
+    node = stack[--sp];
+  }
+  hit.t = best;
+  return hit;
+}
+
+bool Bvh::any(V3 o, V3 d, float tmin, float tmax) const {
+  if (nodes_.empty()) return false;
+  const V3 inv = safe_inverse(d);
+  std::uint32_t stack[128];
+  int sp = 0;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const Node& n = nodes_[stack[--sp]];
+    float tn;
+    if (!slab(n.lo, n.hi, o, inv, tmin, tmax, tn)) continue;
+    if (n.count > 0) {
+      for (std::uint32_t i = n.first; i < n.first + n.count; ++i) {
+        float t;
+        if (intersect(prims_[i], o, d, tmin, tmax, t)) return true;
+      }
+    } else {
+      stack[sp++] = n.first;
+      stack[sp++] = static_cast<std::uint32_t>(&n - nodes_.data()) + 1;
+    }
+  }
+  return false;
+}
+
+}  // namespace omni::sim

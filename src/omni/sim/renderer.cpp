@@ -1,0 +1,280 @@
+#include "omni/sim/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "omni/camera/batch.hpp"
+#include "omni/core/thread_pool.hpp"
+#include "omni/sim/random.hpp"
+
+namespace omni::sim {
+
+namespace {
+
+// Scales scene light to the sensor's range: mid-gray concrete under a lamp is about 150 of 255.
+constexpr float kExposureScale = 0.28f;
+constexpr float kEps = 1e-4f;
+
+V3 v3(const Eigen::Vector3d& v) { return {float(v.x()), float(v.y()), float(v.z())}; }
+M3 world_from_camera_m3(const Rigid3& world_from_camera) {
+  // Rows of the world_from_camera rotation: world = R * camera.
+  const Eigen::Matrix3d& r = world_from_camera.rotation();
+  return {{float(r(0, 0)), float(r(0, 1)), float(r(0, 2))},
+          {float(r(1, 0)), float(r(1, 1)), float(r(1, 2))},
+          {float(r(2, 0)), float(r(2, 1)), float(r(2, 2))}};
+}
+inline V3 ray_at(const cv::Mat& rays, int y, int x) {
+  const cv::Vec3f& r = rays.at<cv::Vec3f>(y, x);
+  return {r[0], r[1], r[2]};
+}
+
+// A standard-normal-like value from a counter (sum of four uniforms): cheap, stateless, and the
+// same whatever the thread that computes it.
+inline float pixel_noise(std::uint64_t seed, std::uint32_t index) {
+  const std::uint64_t h = mix64(seed ^ (std::uint64_t(index) * 0x9e3779b97f4a7c15ull));
+  const float s = float(h & 0xffff) + float((h >> 16) & 0xffff) + float((h >> 32) & 0xffff) +
+                  float((h >> 48) & 0xffff);
+  return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+}
+
+}  // namespace
+
+Renderer::Renderer(const World& world, const Rig& rig) : world_(world), rig_(rig) {
+  const SensorSpec& sensor = world.scenario().sensor;
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    const Fisheye& m = rig.camera(side).model;
+    const RayImage ri = unproject_image(m);
+    rays_[int(side)] = ri.rays;
+    valid_[int(side)] = ri.valid;
+    pixel_angle_[int(side)] = float(1.0 / std::max(m.fx(), 1.0));
+    // Vignetting falls with the angle off the axis (quadratic in theta / theta_max).
+    cv::Mat vig(m.height(), m.width(), CV_32F);
+    for (int y = 0; y < m.height(); ++y)
+      for (int x = 0; x < m.width(); ++x) {
+        const cv::Vec3f r = ri.rays.at<cv::Vec3f>(y, x);
+        const double theta = std::atan2(std::hypot(r[0], r[1]), r[2]);
+        const double f = theta / m.max_theta_rad();
+        vig.at<float>(y, x) = float(1.0 - sensor.vignetting * f * f);
+      }
+    vignette_[int(side)] = vig;
+  }
+}
+
+V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb) const {
+  const LightingSpec& L = world_.scenario().lighting;
+  // Ambient light from the hall (brighter on surfaces facing up).
+  float e = float(L.ambient) * (0.6f + 0.4f * n.z);
+  // The four lamps around the point; the brightest casts a shadow.
+  const V3 o = world_.lamp_origin();
+  const float dx = world_.lamp_spacing_x(), dy = world_.lamp_spacing_y();
+  const int nx = world_.lamp_nx(), ny = world_.lamp_ny();
+  const int i0 = std::clamp(int(std::floor((p.x - o.x) / dx)), 0, std::max(0, nx - 2));
+  const int j0 = std::clamp(int(std::floor((p.y - o.y) / dy)), 0, std::max(0, ny - 2));
+  const float h2 = o.z * o.z;
+  float best = 0, total = 0;
+  V3 best_v{0, 0, 1};
+  for (int i = i0; i < std::min(nx, i0 + 2); ++i)
+    for (int j = j0; j < std::min(ny, j0 + 2); ++j) {
+      const V3 lamp{o.x + float(i) * dx, o.y + float(j) * dy, o.z};
+      const V3 v = lamp - p;
+      const float d2 = dot(v, v);
+      if (d2 < 1e-6f) continue;
+      const float inv = 1.0f / std::sqrt(d2);
+      const float cos_n = dot(n, v) * inv;
+      const float down = v.z * inv;  // the lamp's emission falls off away from straight down
+      if (cos_n <= 0 || down <= 0) continue;
+      const float c = cos_n * down * std::sqrt(down) * h2 / d2;
+      total += c;
+      if (c > best) {
+        best = c;
+        best_v = v;
+      }
+    }
+  if (L.shadows && best > 0) {
+    // Lamps are not points: a shadowed point still gets some of the lamp's light around the edge.
+    if (scene.bvh.any(p + n * 2e-3f, best_v, kEps, 1.0f)) total -= 0.85f * best;
+  }
+  e += float(L.intensity) * total;
+  return alb * e;
+}
+
+TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad) const {
+  TraceResult r;
+  const float ceiling = world_.ceiling_height();
+  float tmax = 1e30f;
+  int plane = 0;  // 1 floor, 2 ceiling
+  if (d.z < -1e-9f) {
+    tmax = -o.z / d.z;
+    plane = 1;
+  } else if (d.z > 1e-9f) {
+    tmax = (ceiling - o.z) / d.z;
+    plane = 2;
+  }
+  const Hit hit = scene.bvh.closest(o, d, kEps, tmax);
+  V3 p, n, alb;
+  if (hit.prim >= 0) {
+    const Primitive& prim = scene.bvh.prims()[std::size_t(hit.prim)];
+    r.t = hit.t;
+    p = o + d * hit.t;
+    const V3 q = to_local(prim, p);
+    const V3 nl = local_normal(prim, q);
+    n = mul_t(prim.rot, nl);
+    if (dot(n, d) > 0) n = -n;
+    const float fp = hit.t * footprint_rad / std::max(std::fabs(dot(n, d)), 0.2f);
+    alb = albedo(world_.materials()[prim.material], q, nl, prim.half, prim.seed, fp);
+    r.instance = scene.objects[prim.object].id;
+  } else if (plane == 1) {
+    r.t = tmax;
+    p = o + d * tmax;
+    p.z = 0;
+    n = {0, 0, 1};
+    alb = world_.floor().albedo(p.x, p.y, tmax * footprint_rad / std::max(-d.z, 0.2f));
+  } else if (plane == 2) {
+    r.t = tmax;
+    p = o + d * tmax;
+    n = {0, 0, -1};
+    const float fp = tmax * footprint_rad / std::max(d.z, 0.2f);
+    alb = albedo(world_.materials()[world_.ceiling_material()], p, {0, 0, -1}, {1, 1, 1}, 3, fp);
+    r.radiance = alb * 0.35f;  // lit only indirectly
+    return r;
+  } else {
+    return r;
+  }
+  r.radiance = shade(scene, p, n, alb);
+  return r;
+}
+
+void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noise_seed,
+                      CameraFrame& out) const {
+  const RigCamera& cam = rig_.camera(side);
+  const int w = cam.model.width(), h = cam.model.height();
+  out.radiance.create(h, w, CV_32FC3);
+  out.depth.create(h, w, CV_32F);
+  out.instance.create(h, w, CV_16U);
+  const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
+  const M3 rot = world_from_camera_m3(world_from_camera);
+  const V3 origin = v3(world_from_camera.translation());
+  const cv::Mat& rays = rays_[int(side)];
+  const cv::Mat& valid = valid_[int(side)];
+  const float fp = pixel_angle_[int(side)];
+  ThreadPool& pool = ThreadPool::shared();
+  const std::size_t chunks = std::size_t(std::max(1, h / 8));
+
+  pool.parallel_for(0, std::size_t(h), [&](std::size_t y0, std::size_t y1) {
+    for (int y = int(y0); y < int(y1); ++y) {
+      cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+      float* dep = out.depth.ptr<float>(y);
+      std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
+      const unsigned char* ok = valid.ptr<unsigned char>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!ok[x]) {
+          rad[x] = cv::Vec3f(0, 0, 0);
+          dep[x] = 0;
+          ins[x] = 0;
+          continue;
+        }
+        const TraceResult s = trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp);
+        rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
+        dep[x] = s.t;
+        ins[x] = s.instance;
+      }
+    }
+  }, chunks);
+
+  if (world_.scenario().sensor.antialias) {
+    // Edges: a different object or a depth jump next door. Four more rays inside the pixel,
+    // their directions interpolated from the neighbours' rays.
+    pool.parallel_for(1, std::size_t(h - 1), [&](std::size_t y0, std::size_t y1) {
+      for (int y = int(y0); y < int(y1); ++y) {
+        const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
+        const std::uint16_t* iu = out.instance.ptr<std::uint16_t>(y - 1);
+        const std::uint16_t* id = out.instance.ptr<std::uint16_t>(y + 1);
+        const float* d0 = out.depth.ptr<float>(y);
+        const float* du = out.depth.ptr<float>(y - 1);
+        const float* dd = out.depth.ptr<float>(y + 1);
+        const unsigned char* ok = valid.ptr<unsigned char>(y);
+        cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+        for (int x = 1; x < w - 1; ++x) {
+          if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !valid.at<unsigned char>(y - 1, x) ||
+              !valid.at<unsigned char>(y + 1, x))
+            continue;
+          const float dc = d0[x], tol = 0.04f * dc;
+          const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] || i0[x] != id[x] ||
+                            std::fabs(dc - d0[x - 1]) > tol || std::fabs(dc - d0[x + 1]) > tol ||
+                            std::fabs(dc - du[x]) > tol || std::fabs(dc - dd[x]) > tol;
+          if (!edge) continue;
+          const V3 rc = ray_at(rays, y, x);
+          const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
+          const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
+          V3 sum{rad[x][0], rad[x][1], rad[x][2]};
+          static constexpr float kOff[4][2] = {{-0.375f, -0.125f}, {0.125f, -0.375f}, {0.375f, 0.125f}, {-0.125f, 0.375f}};
+          for (const auto& off : kOff) {
+            const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
+            sum = sum + trace(scene, origin, mul(rot, r), fp).radiance;
+          }
+          sum = sum * 0.2f;
+          rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
+        }
+      }
+    }, chunks);
+  }
+
+  // The sensor.
+  const SensorSpec& sn = world_.scenario().sensor;
+  double gain = sn.exposure * (1.0 + sn.exposure_variation * std::sin(2 * M_PI * t / sn.exposure_period_s));
+  if (side == Side::kRight) gain *= sn.right_gain;
+  cv::Mat light;  // linear; the radiance's channels are R, G, B
+  if (sn.color) light = out.radiance;
+  else cv::transform(out.radiance, light, cv::Matx13f(0.2126f, 0.7152f, 0.0722f));
+  if (sn.blur_sigma_px > 0) cv::GaussianBlur(light, light, cv::Size(), sn.blur_sigma_px);
+  const cv::Mat& vig = vignette_[int(side)];
+  const int ch = sn.color ? 3 : 1;
+  out.image.create(h, w, sn.color ? CV_8UC3 : CV_8U);
+  const float g = float(gain) * kExposureScale;
+  const float read = float(sn.noise_sigma), shot = float(sn.shot_noise);
+  pool.parallel_for(0, std::size_t(h), [&](std::size_t y0, std::size_t y1) {
+    for (int y = int(y0); y < int(y1); ++y) {
+      const float* li = light.ptr<float>(y);
+      const float* vg = vig.ptr<float>(y);
+      const unsigned char* ok = valid.ptr<unsigned char>(y);
+      unsigned char* dst = out.image.ptr<unsigned char>(y);
+      for (int x = 0; x < w; ++x) {
+        for (int c = 0; c < ch; ++c) {
+          // Colour images are written B, G, R; the radiance is R, G, B.
+          const int src = sn.color ? 2 - c : 0;
+          if (!ok[x]) {
+            dst[x * ch + c] = 0;
+            continue;
+          }
+          const float lin = std::max(0.0f, li[x * ch + src] * g * vg[x]);
+          const float v = 255.0f * std::pow(std::min(lin, 1.0f), 1.0f / 2.2f);
+          const float sigma = std::sqrt(read * read + shot * shot * v / 128.0f);
+          const std::uint32_t index = std::uint32_t((y * w + x) * ch + c);
+          const float noisy = v + sigma * pixel_noise(noise_seed, index);
+          dst[x * ch + c] = static_cast<unsigned char>(std::clamp(std::lround(noisy), 0l, 255l));
+        }
+      }
+    }
+  }, chunks);
+}
+
+double Renderer::unoccluded_pixels(const Scene& scene, Side side, std::uint32_t object,
+                                   const cv::Rect& rect, int stride) const {
+  const RigCamera& cam = rig_.camera(side);
+  const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
+  const M3 rot = world_from_camera_m3(world_from_camera);
+  const V3 origin = v3(world_from_camera.translation());
+  const cv::Mat& rays = rays_[int(side)];
+  const cv::Mat& valid = valid_[int(side)];
+  std::int64_t count = 0;
+  for (int y = rect.y; y < rect.y + rect.height; y += stride)
+    for (int x = rect.x; x < rect.x + rect.width; x += stride) {
+      if (!valid.at<unsigned char>(y, x)) continue;
+      const V3 d = mul(rot, ray_at(rays, y, x));
+      if (scene.bvh.closest(origin, d, kEps, 1e30f, object).prim >= 0) ++count;
+    }
+  return double(count) * stride * stride;
+}
+
+}  // namespace omni::sim

@@ -1,0 +1,56 @@
+#pragma once
+// The fisheye ray caster. Every pixel's ray is the camera layer's unproject() of its centre, so the
+// images follow exactly the model the pipeline uses. Per pixel: closest hit in the BVH (floor and
+// ceiling analytically), procedural albedo, light from the nearest ceiling lamps with a shadow ray
+// to the brightest, supersampling on edges; then the sensor: exposure, vignetting, blur, noise.
+#include <cstdint>
+#include <opencv2/core.hpp>
+
+#include "omni/camera/rig.hpp"
+#include "omni/sim/world.hpp"
+
+namespace omni::sim {
+
+struct CameraFrame {
+  cv::Mat radiance;  // CV_32FC3, linear light
+  cv::Mat depth;     // CV_32F, metres along the ray (= distance from the optical centre); 0 = no hit
+  cv::Mat instance;  // CV_16U, object ids (world.hpp)
+  cv::Mat image;     // CV_8U (or CV_8UC3 with sensor.color), what the camera writes
+};
+
+struct TraceResult {
+  V3 radiance;
+  float t = 0;                // distance along the unit ray, 0 = nothing hit
+  std::uint16_t instance = 0;
+};
+
+class Renderer {
+ public:
+  Renderer(const World& world, const Rig& rig);
+
+  // Renders one camera of the scene; t: scene time (s) for exposure changes; noise_seed: the
+  // frame's sensor noise.
+  void render(const Scene& scene, Side side, double t, std::uint64_t noise_seed, CameraFrame& out) const;
+
+  // One ray in the world frame (dir unit); footprint_rad: the pixel's angular size.
+  TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad) const;
+
+  // Pixels of `object` (index into scene.objects) when nothing else is in the scene, counted
+  // every `stride` pixels inside rect (the count is scaled back by stride^2).
+  double unoccluded_pixels(const Scene& scene, Side side, std::uint32_t object, const cv::Rect& rect,
+                           int stride) const;
+
+  // Unit rays of a camera (CV_32FC3, camera frame) and its field-of-view mask.
+  const cv::Mat& rays(Side side) const { return rays_[int(side)]; }
+  const cv::Mat& valid(Side side) const { return valid_[int(side)]; }
+
+ private:
+  V3 shade(const Scene& scene, V3 p, V3 n, V3 albedo) const;
+
+  const World& world_;
+  Rig rig_;
+  cv::Mat rays_[2], valid_[2], vignette_[2];
+  float pixel_angle_[2] = {0.003f, 0.003f};
+};
+
+}  // namespace omni::sim

@@ -1,0 +1,275 @@
+#include "omni/sim/texture.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "omni/sim/random.hpp"
+
+namespace omni::sim {
+
+namespace {
+
+inline int ifloor(float v) {
+  const int i = int(v);
+  return i - (v < float(i));
+}
+inline float smooth(float t) { return t * t * (3 - 2 * t); }
+inline float lattice(int x, int y, std::uint32_t seed) {
+  const std::uint32_t h = hash32(std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^ seed);
+  return float(h) * (2.0f / 4294967296.0f) - 1.0f;
+}
+inline float lattice3(int x, int y, int z, std::uint32_t seed) {
+  const std::uint32_t h = hash32(std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^
+                                 std::uint32_t(z) * 0xcb1ab31fu ^ seed);
+  return float(h) * (2.0f / 4294967296.0f) - 1.0f;
+}
+inline float fract(float v) { return v - float(ifloor(v)); }
+inline float clamp01(float v) { return std::clamp(v, 0.0f, 1.0f); }
+// Weight of a feature of size `size` seen with a pixel footprint: 1 when well resolved, 0 when
+// below two pixels (so it averages out instead of aliasing).
+inline float resolve(float size, float footprint) { return clamp01(size / footprint - 1.0f); }
+// A filtered step of a band |d| < half: coverage of the band over the footprint.
+inline float band(float d, float half, float footprint) {
+  const float w = std::max(footprint, 1e-4f);
+  return clamp01((half - std::fabs(d)) / w + 0.5f);
+}
+// Box-filtered square wave in [0, 1] (0.5 when unresolved): 1 on the first half of each period.
+inline float square_wave(float u, float fw) {
+  if (fw > 1.0f) return 0.5f;
+  auto integral = [](float x) {
+    const float f = fract(x);
+    return float(ifloor(x)) * 0.5f + std::min(f, 0.5f);
+  };
+  if (fw < 1e-4f) return fract(u) < 0.5f ? 1.0f : 0.0f;
+  return (integral(u + fw * 0.5f) - integral(u - fw * 0.5f)) / fw;
+}
+// Nearest point of two local axes other than the normal's dominant one, for planar patterns.
+inline void plane_coords(V3 p, V3 n, float& u, float& v, int& axis) {
+  const V3 a = vabs(n);
+  if (a.z >= a.x && a.z >= a.y) {
+    u = p.x, v = p.y, axis = 2;
+  } else if (a.x >= a.y) {
+    u = p.y, v = p.z, axis = 0;
+  } else {
+    u = p.x, v = p.z, axis = 1;
+  }
+}
+
+}  // namespace
+
+float value_noise(float x, float y, std::uint32_t seed) {
+  const int xi = ifloor(x), yi = ifloor(y);
+  const float fx = smooth(x - float(xi)), fy = smooth(y - float(yi));
+  const float a = lattice(xi, yi, seed), b = lattice(xi + 1, yi, seed);
+  const float c = lattice(xi, yi + 1, seed), d = lattice(xi + 1, yi + 1, seed);
+  return a + (b - a) * fx + (c - a) * fy + (a - b - c + d) * fx * fy;
+}
+
+float value_noise3(float x, float y, float z, std::uint32_t seed) {
+  const int xi = ifloor(x), yi = ifloor(y), zi = ifloor(z);
+  const float fx = smooth(x - float(xi)), fy = smooth(y - float(yi)), fz = smooth(z - float(zi));
+  auto layer = [&](int zz) {
+    const float a = lattice3(xi, yi, zz, seed), b = lattice3(xi + 1, yi, zz, seed);
+    const float c = lattice3(xi, yi + 1, zz, seed), d = lattice3(xi + 1, yi + 1, zz, seed);
+    return a + (b - a) * fx + (c - a) * fy + (a - b - c + d) * fx * fy;
+  };
+  const float l0 = layer(zi), l1 = layer(zi + 1);
+  return l0 + (l1 - l0) * fz;
+}
+
+float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float footprint) {
+  float sum = 0, amp = 1, norm = 0, wl = base;
+  for (int o = 0; o < octaves; ++o) {
+    const float w = resolve(wl, 2 * footprint);
+    if (w <= 0) break;
+    // Rotate each octave a little so lattice rows do not line up.
+    const float inv = 1.0f / wl;
+    const float u = (x * 0.8f - y * 0.6f) * inv + 17.1f * float(o), v = (x * 0.6f + y * 0.8f) * inv;
+    sum += amp * w * value_noise(u, v, seed + std::uint32_t(o) * 101u);
+    norm += amp;
+    amp *= 0.6f;
+    wl *= 0.5f;
+    std::swap(x, y);
+  }
+  return norm > 0 ? sum / norm * 1.6f : 0.0f;
+}
+
+V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) {
+  float u, v;
+  int axis;
+  plane_coords(p, n, u, v, axis);
+  const std::uint32_t s = seed * 7919u + std::uint32_t(axis) * 31u;
+  // Fine noise common to every material: gives stereo matching something to hold on to.
+  const float fine = m.noise * fbm(u, v, s, 0.12f, 3, fp);
+  switch (m.pattern) {
+    case Pattern::kPlain: return m.a * (1.0f + fine);
+    case Pattern::kCardboard: {
+      V3 c = m.a * (1.0f + fine + 0.06f * fbm(u, v, s + 5, 0.5f, 2, fp));
+      if (axis == 2 && n.z > 0) {
+        // Tape along the flaps' seam.
+        const float tape = band(p.y, 0.025f, fp);
+        c = lerp(c, m.a * 1.25f + V3{0.05f, 0.05f, 0.03f}, 0.8f * tape);
+      } else {
+        // A label with a barcode in the upper part of one side, position from the seed.
+        const float ru = (float(hash32(s) & 255) / 255.0f - 0.5f) * 0.4f;
+        const float side_u = u - ru * (axis == 0 ? half.y : half.x);
+        const float side_v = v - 0.45f * half.z;
+        const float in = band(side_u, 0.06f, fp) * band(side_v, 0.04f, fp);
+        if (in > 0) {
+          const float bars = square_wave(side_u * 90.0f + float(hash32(s + 1) & 7), fp * 90.0f);
+          const V3 label = V3{0.85f, 0.85f, 0.82f} * (side_v > 0.0f ? 1.0f : 0.2f + 0.8f * bars);
+          c = lerp(c, label, in);
+        }
+      }
+      return c;
+    }
+    case Pattern::kWood: {
+      // Planks along x, 0.1-0.145 m wide with 3 cm gaps.
+      const float q = (axis == 2 ? p.y : v) / 0.13f;
+      const float gap = 1.0f - band(fract(q) - 0.5f, 0.38f, fp / 0.13f);
+      const float grain = 0.12f * fbm(u * 0.15f, q * 3.0f, s + 9, 0.05f, 3, fp);
+      const float plank = 0.1f * value_noise(float(ifloor(q)) * 3.1f, 0.0f, s + 3);
+      V3 c = m.a * (1.0f + grain + plank + fine);
+      return lerp(c, m.b, gap * (axis == 2 ? 1.0f : 0.3f));
+    }
+    case Pattern::kHazard: {
+      const float w = m.scale;
+      const float t = square_wave((u + v) / (2 * w), fp / (2 * w));
+      return lerp(m.b, m.a, t) * (1.0f + fine);
+    }
+    case Pattern::kChecker: {
+      // p in the board plane: x across, y down; squares of m.scale with a white margin.
+      const float sq = m.scale;
+      const float fw = fp / sq;
+      const float cu = p.x / sq + m.u0, cv = p.y / sq + m.v0;
+      // Filtered checker (product of two filtered square waves, mapped to +-1).
+      const float a = 2 * square_wave(cu * 0.5f, fw * 0.5f) - 1, b = 2 * square_wave(cv * 0.5f, fw * 0.5f) - 1;
+      const float black = 0.5f + 0.5f * a * b;
+      const float inside = band(p.x, half.x - sq, fp) * band(p.y, half.y - sq, fp);
+      return lerp(m.a, m.b, black * inside);
+    }
+    case Pattern::kVest: {
+      // Bands around the torso (local z of the ellipsoid) and braces over the shoulders.
+      const float zz = p.z / half.z, yy = std::fabs(p.y) / half.y;
+      float refl = std::max(band(zz + 0.45f, 0.08f, fp / half.z), band(zz - 0.05f, 0.08f, fp / half.z));
+      if (zz > 0.1f) refl = std::max(refl, band(yy - 0.42f, 0.1f, fp / half.y));
+      return lerp(m.a, m.b, refl) * (1.0f + 0.5f * fine);
+    }
+    case Pattern::kUpright: {
+      // Punched slots every 5 cm up the upright's face.
+      const float hole = (axis != 2) ? square_wave(p.z / 0.05f, fp / 0.05f) * band(u, 0.012f, fp) : 0.0f;
+      return lerp(m.a * (1.0f + fine), V3{0.03f, 0.03f, 0.03f}, 0.8f * hole);
+    }
+    case Pattern::kMesh: {
+      const float g = m.scale;
+      const float wire = std::max(band(fract(u / g) - 0.5f, 0.08f, fp / g), band(fract(v / g) - 0.5f, 0.08f, fp / g));
+      return lerp(m.b, m.a, wire) * (1.0f + fine);
+    }
+    case Pattern::kWrap: {
+      // Cartons seen through film: a grid of slightly different boxes, glossy streaks.
+      const float cw = m.scale;
+      const float cu = u / cw, cvv = v / (0.8f * cw);
+      const int iu = ifloor(cu), iv = ifloor(cvv);
+      const float tone = 0.15f * lattice(iu, iv, s + 21);
+      const float seam = std::max(band(fract(cu) - 0.5f, 0.47f, fp / cw), 0.0f);
+      const float seam2 = band(fract(cvv) - 0.5f, 0.47f, fp / (0.8f * cw));
+      const float streak = 0.12f * fbm(u * 4.0f, v * 0.3f, s + 22, 0.4f, 2, fp);
+      const V3 c = m.a * (1.0f + tone + fine + streak);
+      return lerp(m.b, c, seam * seam2);
+    }
+    case Pattern::kHead: {
+      // Hair above the brow and behind; skin on the face (local +x) below it.
+      const float face = clamp01((p.x / half.x - 0.15f) * 6.0f) * clamp01((0.25f - p.z / half.z) * 6.0f);
+      const V3 hair = m.b * (1.0f + 2.0f * fine);
+      return lerp(hair, m.a * (1.0f + fine), face);
+    }
+    case Pattern::kStripes: {
+      const float t = square_wave(p.z / m.scale, fp / m.scale);
+      return lerp(m.a, m.b, t) * (1.0f + fine);
+    }
+    case Pattern::kPlaid: {
+      const float t1 = square_wave(p.z / m.scale, fp / m.scale);
+      const float t2 = square_wave((p.x + p.y) / m.scale, fp / m.scale);
+      return lerp(m.a, m.b, 0.5f * (t1 + t2)) * (1.0f + fine);
+    }
+    case Pattern::kRibbed: {
+      const float ring = band(fract(p.z / (2 * half.z) * 3.0f + 0.5f) - 0.5f, 0.04f, fp / (0.67f * half.z));
+      V3 c = m.a * (1.0f + fine + 0.1f * fbm(u, v, s + 2, 0.3f, 2, fp));
+      if (axis == 2 && n.z > 0) {  // lid: rim and bung
+        const float r = std::sqrt(p.x * p.x + p.y * p.y) / half.x;
+        c = c * (1.0f - 0.35f * band(r - 0.9f, 0.04f, fp / half.x) -
+                 0.5f * band(std::hypot(p.x - 0.5f * half.x, p.y), 0.03f, fp));
+        return c;
+      }
+      return lerp(c, m.a * 0.6f, ring);
+    }
+    case Pattern::kWall: {
+      const float panel = band(fract(u / m.scale) - 0.5f, 0.49f, fp / m.scale);
+      V3 c = lerp(m.a * 0.7f, m.a * (1.0f + fine + 0.08f * fbm(u, v, s, 2.0f, 3, fp)), panel);
+      const float lower = band(p.z + half.z - 0.6f, 0.6f, fp);
+      return lerp(c, m.b * (1.0f + fine), lower);
+    }
+    case Pattern::kCeiling: {
+      const float beam = band(fract(u / m.scale) - 0.5f, 0.45f, fp / m.scale);
+      return lerp(m.b, m.a * (1.0f + fine), beam);
+    }
+    case Pattern::kCone: {
+      const float zz = p.z / half.z;
+      const float white = band(zz - 0.1f, 0.18f, fp / half.z);
+      return lerp(m.a, m.b, white) * (1.0f + fine);
+    }
+    case Pattern::kMetal: {
+      const float brushed = 0.06f * fbm(u * 0.05f, v * 2.0f, s + 4, 0.3f, 3, fp);
+      return m.a * (1.0f + fine + brushed);
+    }
+  }
+  return m.a;
+}
+
+V3 FloorTexture::albedo(float x, float y, float fp) const {
+  const float k = texture;
+  // Concrete: large pale/dark stains, mid-scale trowel marks, fine aggregate.
+  float g = brightness * (1.0f + k * (0.14f * fbm(x, y, seed, 6.0f, 3, fp) +
+                                      0.10f * fbm(x, y, seed + 50, 0.6f, 3, fp) +
+                                      0.12f * fbm(x, y, seed + 90, 0.06f, 3, fp)));
+  // Aggregate speckles: small dark and light dots on a 3 cm lattice.
+  if (fp < 0.03f) {
+    const float cu = x / 0.03f, cv = y / 0.03f;
+    const int iu = ifloor(cu), iv = ifloor(cv);
+    const std::uint32_t h = hash32(std::uint32_t(iu) * 73856093u ^ std::uint32_t(iv) * 19349663u ^ seed);
+    if ((h & 7) == 0) {
+      const float dx = fract(cu) - 0.5f, dy = fract(cv) - 0.5f;
+      const float d = std::sqrt(dx * dx + dy * dy) * 0.03f;
+      const float dot = band(d, 0.006f, fp) * resolve(0.012f, fp);
+      g *= 1.0f + k * dot * (((h >> 3) & 1) ? 0.35f : -0.35f);
+    }
+  }
+  // Expansion joints.
+  if (joint_spacing > 0) {
+    const float jx = (fract(x / joint_spacing + 0.5f) - 0.5f) * joint_spacing;
+    const float jy = (fract(y / joint_spacing + 0.5f) - 0.5f) * joint_spacing;
+    const float joint = std::max(band(jx, 0.006f, fp), band(jy, 0.006f, fp));
+    g *= 1.0f - 0.45f * joint;
+  }
+  V3 c{g, g, g * 0.97f};
+  for (const Lane& l : lanes) {
+    // Distance to the segment, with a cheap bounding test first.
+    const float pad = l.half_width + fp;
+    if (x < std::min(l.x0, l.x1) - pad || x > std::max(l.x0, l.x1) + pad ||
+        y < std::min(l.y0, l.y1) - pad || y > std::max(l.y0, l.y1) + pad)
+      continue;
+    const float dx = l.x1 - l.x0, dy = l.y1 - l.y0;
+    const float len2 = dx * dx + dy * dy;
+    const float t = std::clamp(((x - l.x0) * dx + (y - l.y0) * dy) / std::max(len2, 1e-6f), 0.0f, 1.0f);
+    const float ex = l.x0 + t * dx - x, ey = l.y0 + t * dy - y;
+    float cover = band(std::sqrt(ex * ex + ey * ey), l.half_width, fp);
+    if (cover <= 0) continue;
+    if (l.dashed) cover *= square_wave(t * std::sqrt(len2) / 1.6f, fp / 1.6f);
+    // Worn paint: the concrete shows through in patches.
+    const float wear = clamp01(0.85f + 0.5f * fbm(x, y, seed + 7, 0.3f, 3, fp));
+    c = lerp(c, l.color * (1.0f + 0.1f * fbm(x, y, seed + 8, 0.05f, 2, fp)), cover * wear);
+  }
+  return c;
+}
+
+}  // namespace omni::sim

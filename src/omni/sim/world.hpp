@@ -1,0 +1,119 @@
+#pragma once
+// The warehouse built from a scenario: static structure (walls, pillars, racks with loads),
+// obstacles, articulated pedestrians, AGVs, the ego vehicle's body and the calibration board, as
+// analytic primitives in the world frame at a given time, with each object's ground truth.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "omni/camera/rig.hpp"
+#include "omni/core/cuboid.hpp"
+#include "omni/core/rigid3.hpp"
+#include "omni/sim/bvh.hpp"
+#include "omni/sim/scenario.hpp"
+#include "omni/sim/texture.hpp"
+
+namespace omni::sim {
+
+// Instance ids: 0 = floor, ceiling and outside the field of view; objects 1..65534; the ego body:
+inline constexpr std::uint16_t kEgoInstance = 65535;
+
+struct SceneObject {
+  std::uint16_t id = 0;        // instance id
+  ObjectClass cls = ObjectClass::kStructure;
+  std::string kind;            // "pedestrian", "rack", "pallet", ...
+  Cuboid cuboid;               // world frame (centre z half-way up)
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  // m/s, world frame
+  bool ground_truth = true;    // listed in gt/objects.jsonl (not the ego body)
+};
+
+struct Scene {
+  std::vector<SceneObject> objects;  // Primitive::object indexes this
+  Bvh bvh;
+  Rigid3 world_from_vehicle;
+};
+
+// A path along waypoints walked at constant speed, back and forth when looping.
+class Path {
+ public:
+  Path() = default;
+  // reverse_back: vehicles reverse on the way back (heading kept); people turn around.
+  Path(const std::vector<Point2>& waypoints, double speed, double start_s, bool loop,
+       double yaw_deg, bool reverse_back);
+  struct State {
+    Eigen::Vector2d position = Eigen::Vector2d::Zero();
+    double heading = 0;    // rad
+    double speed = 0;      // m/s, current
+    double distance = 0;   // m travelled so far (drives the gait)
+  };
+  State at(double t) const;
+  double length() const { return length_; }
+
+ private:
+  Eigen::Vector2d point_at(double s) const;
+  std::vector<Eigen::Vector2d> pts_;
+  std::vector<double> cum_;
+  double length_ = 0, speed_ = 0, start_ = 0, yaw_ = 0;
+  bool loop_ = true, reverse_back_ = false;
+};
+
+struct Lamp {
+  V3 position;
+};
+
+class World {
+ public:
+  World(const Scenario& scenario, const Rig& rig);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Builds the scene at time t (s).
+  void build(double t, Scene& out) const;
+  Rigid3 world_from_vehicle(double t) const;
+  Eigen::Vector2d ego_velocity(double t) const;  // world frame
+
+  const std::vector<Material>& materials() const { return materials_; }
+  const FloorTexture& floor() const { return floor_; }
+  const Scenario& scenario() const { return scenario_; }
+  // Lamps on a regular grid: origin, spacing and count.
+  V3 lamp_origin() const { return lamp_origin_; }
+  float lamp_spacing_x() const { return lamp_dx_; }
+  float lamp_spacing_y() const { return lamp_dy_; }
+  int lamp_nx() const { return lamp_nx_; }
+  int lamp_ny() const { return lamp_ny_; }
+  float ceiling_height() const { return float(scenario_.structure.ceiling_height); }
+  std::uint16_t ceiling_material() const { return ceiling_material_; }
+  // The board's pose for a frame (vehicle frame), when the scenario has a board.
+  const std::vector<Rigid3>& board_poses() const { return board_poses_; }
+
+  struct Pedestrian;
+  struct Agv;
+
+ private:
+  std::uint16_t material(Pattern p, V3 a, V3 b = {0.1f, 0.1f, 0.1f}, float scale = 1.0f,
+                         float noise = 0.08f);
+  void build_static();
+  void add_rack(const RackSpec& r, std::uint32_t seed);
+  void add_obstacle(const ObstacleSpec& o, std::uint32_t seed);
+  void make_board_poses(const Rig& rig);
+
+  Scenario scenario_;
+  Rig rig_;
+  std::vector<Material> materials_;
+  FloorTexture floor_;
+  std::vector<Primitive> static_prims_;
+  std::vector<SceneObject> static_objects_;
+  std::vector<Pedestrian> peds_;
+  std::vector<Agv> agvs_;
+  Path ego_path_;
+  std::vector<Rigid3> board_poses_;
+  std::uint16_t ego_material_ = 0, board_material_ = 0, ceiling_material_ = 0;
+  std::uint16_t next_id_ = 1;
+  V3 lamp_origin_;
+  float lamp_dx_ = 6, lamp_dy_ = 6;
+  int lamp_nx_ = 1, lamp_ny_ = 1;
+};
+
+}  // namespace omni::sim
