@@ -153,6 +153,7 @@ void Dem::reset(const DemOptions& o) {
     const std::size_t n = static_cast<std::size_t>(cols_) * rows_;
     aoi_.assign(n, 0);
     range_.assign(n, 0.0f);
+    dist_.assign(n, 0.0f);
     sigma_.assign(n, 0.0f);
     min_points_.assign(n, 0.0f);
     obstacle_points_.assign(n, 0.0f);
@@ -160,6 +161,7 @@ void Dem::reset(const DemOptions& o) {
     height_.assign(n, 0.0f);
     state_.assign(n, CellState::kUnknown);
     stats_.assign(n, CellStats{});
+    above_.assign(n, 0);
     const double rx = o.aoi_radii_m[0], ry = o.aoi_radii_m[1];
     const bool has_ego = o.ego_box_m[1] > o.ego_box_m[0] && o.ego_box_m[3] > o.ego_box_m[2];
     for (int r = 0; r < rows_; ++r) {
@@ -172,6 +174,7 @@ void Dem::reset(const DemOptions& o) {
         aoi_[i] = in_ellipse && !in_ego;
         const double range = std::sqrt(x * x + y * y + o.camera_height_m * o.camera_height_m);
         range_[i] = static_cast<float>(range);
+        dist_[i] = static_cast<float>(std::hypot(x, y));
         sigma_[i] = static_cast<float>(o.sigma_at(range));
         min_points_[i] = static_cast<float>(o.min_points_at(range));
         obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
@@ -181,7 +184,13 @@ void Dem::reset(const DemOptions& o) {
   }
   options_ = o;
   std::fill(state_.begin(), state_.end(), CellState::kUnknown);
-  std::fill(stats_.begin(), stats_.end(), CellStats{});
+  // Empty cells start at -inf/+inf so that binning needs no first-point branch; classify() puts
+  // the empty ones back to 0.
+  CellStats empty;
+  empty.min_z = std::numeric_limits<float>::infinity();
+  empty.max_z = empty.max2_z = -std::numeric_limits<float>::infinity();
+  std::fill(stats_.begin(), stats_.end(), empty);
+  std::fill(above_.begin(), above_.end(), 0);
   std::fill(height_.begin(), height_.end(), 0.0f);
   ground_ = GroundModel{o.ground.seed_plane[0], o.ground.seed_plane[1], o.ground.seed_plane[2]};
 }
@@ -197,16 +206,17 @@ void Dem::fit_ground() {
   for (int i = 0; i < num_cells(); ++i) {
     const CellStats& s = stats_[i];
     if (!aoi_[i] || s.count < min_points_[i]) continue;
-    const float spread = s.spread_m();
-    if (spread > g.max_cell_spread_m + sigma_[i]) continue;
+    const float mean = s.sum_z / s.count;
+    const float var = s.sum_zz / s.count - mean * mean;
+    const float max_spread = static_cast<float>(g.max_cell_spread_m) + sigma_[i];
+    if (var > max_spread * max_spread) continue;
     const Eigen::Vector2d p = cell_center(i);
-    const double z = s.mean_z();
-    const double band = g.seed_band_m + p.norm() * tan_tilt;
-    if (std::abs(z - seed.height_at(p.x(), p.y())) > band) continue;
+    const double band = g.seed_band_m + dist_[i] * tan_tilt;
+    if (std::abs(mean - seed.height_at(p.x(), p.y())) > band) continue;
     // A cell mean's noise shrinks with its point count.
     const float tol = static_cast<float>(g.inlier_m + 2.0 * sigma_[i] / std::sqrt(s.count));
-    candidates_.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()),
-                           static_cast<float>(z), tol});
+    candidates_.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), mean, tol,
+                           0.5f / tol});
   }
   const std::size_t n = candidates_.size();
   if (n < static_cast<std::size_t>(g.min_cells)) return;
@@ -256,23 +266,33 @@ void Dem::fit_ground() {
     }
   }
 
-  // IRLS refinement with Tukey weights on all candidates (scale: each candidate's tolerance).
+  // IRLS refinement with Tukey weights (scale: each candidate's tolerance), on a strided subset
+  // of at most about 4 * max_samples candidates.
+  const std::size_t irls_stride =
+      std::max<std::size_t>(1, n / (4 * static_cast<std::size_t>(g.max_samples)));
   for (int it = 0; it <= g.irls_iterations; ++it) {
-    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d atb = Eigen::Vector3d::Zero();
-    double wsum = 0.0;
-    for (const Candidate& q : candidates_) {
-      const double r = q.z - (best[0] * q.x + best[1] * q.y + best[2]);
-      const double u = r / (2.0 * q.tol);
+    // Normal equations of the weighted plane fit, accumulated in registers.
+    double sxx = 0, sxy = 0, sx = 0, syy = 0, sy = 0, sw = 0, sxz = 0, syz = 0, sz = 0;
+    for (std::size_t k = 0; k < n; k += irls_stride) {
+      const Candidate& q = candidates_[k];
+      const double x = q.x, y = q.y, z = q.z;
+      const double u = (z - (best[0] * x + best[1] * y + best[2])) * q.inv_2tol;
       if (std::abs(u) >= 1.0) continue;
-      const double w = (1.0 - u * u) * (1.0 - u * u) / (q.tol * q.tol);
-      const Eigen::Vector3d row(q.x, q.y, 1.0);
-      ata += w * row * row.transpose();
-      atb += w * q.z * row;
-      wsum += w;
+      const double w = (1.0 - u * u) * (1.0 - u * u) * (4.0 * q.inv_2tol * q.inv_2tol);
+      sxx += w * x * x;
+      sxy += w * x * y;
+      sx += w * x;
+      syy += w * y * y;
+      sy += w * y;
+      sw += w;
+      sxz += w * x * z;
+      syz += w * y * z;
+      sz += w * z;
     }
-    if (wsum <= 0.0) break;
-    const Eigen::Vector3d sol = ata.ldlt().solve(atb);
+    if (sw <= 0.0) break;
+    Eigen::Matrix3d ata;
+    ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, sw;
+    const Eigen::Vector3d sol = ata.ldlt().solve(Eigen::Vector3d(sxz, syz, sz));
     if (!sol.allFinite() || !acceptable(sol[0], sol[1], sol[2])) break;
     best = sol;
   }
@@ -308,7 +328,10 @@ int Dem::obstacle_neighbors(int c, int r) const {
 void Dem::classify() {
   const DemOptions& o = options_;
   for (int i = 0; i < num_cells(); ++i) {
-    const CellStats& s = stats_[i];
+    CellStats& s = stats_[i];
+    s.above = above_[i];
+    if (s.count < 2) s.max2_z = s.max_z;
+    if (s.count == 0) s.min_z = s.max_z = s.max2_z = 0.0f;
     if (!aoi_[i] || s.count == 0) continue;
     const Eigen::Vector2d p = cell_center(i);
     const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
@@ -363,7 +386,9 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   const float zmin = static_cast<float>(o.min_z_m), zmax = static_cast<float>(o.max_z_m);
 
   // Pass 1: one sweep over the cloud into the preallocated grid; the accepted (cell, z) pairs are
-  // kept compactly for the second pass, which needs the ground first.
+  // kept compactly for the second pass, which needs the ground first. (Summing runs of points
+  // that share a cell in registers was tried: the cell-change branch mispredicts and it is
+  // slower.)
   if (out.binned_.size() < cloud.points.size()) out.binned_.resize(cloud.points.size());
   Dem::Binned* binned = out.binned_.data();
   CellStats* stats = out.stats_.data();
@@ -380,35 +405,32 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
     if (!aoi[cell]) continue;
     binned[nb++] = {cell, z};
     CellStats& s = stats[cell];
-    if (s.count == 0) {
-      s.min_z = s.max_z = s.max2_z = z;
-    } else {
-      if (z > s.max_z) {
-        s.max2_z = s.max_z;
-        s.max_z = z;
-      } else if (z > s.max2_z || s.count == 1) {
-        s.max2_z = z;
-      }
-      s.min_z = std::min(s.min_z, z);
-    }
     ++s.count;
     s.sum_z += z;
     s.sum_zz += z * z;
+    s.max2_z = std::max(s.max2_z, std::min(s.max_z, z));
+    s.max_z = std::max(s.max_z, z);
+    s.min_z = std::min(s.min_z, z);
   }
 
   out.fit_ground();
 
   // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
-  const int n = out.num_cells();
   float* thr = out.threshold_.data();
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d p = out.cell_center(i);
-    const double range = out.range_[i];
-    thr[i] = static_cast<float>(out.ground_.height_at(p.x(), p.y()) + o.obstacle_threshold_at(range));
+  const GroundModel& g = out.ground_;
+  for (int r = 0; r < out.rows_; ++r) {
+    const double y = out.origin_y_ + (r + 0.5) * o.cell_size_m;
+    for (int c = 0; c < cols; ++c) {
+      const int i = r * cols + c;
+      const double x = out.origin_x_ + (c + 0.5) * o.cell_size_m;
+      thr[i] = static_cast<float>(g.height_at(x, y) +
+                                  std::max(o.obstacle_height_m, o.obstacle_sigmas * out.sigma_[i]));
+    }
   }
+  std::int32_t* above = out.above_.data();
   for (std::size_t k = 0; k < nb; ++k) {
     const Dem::Binned b = binned[k];
-    stats[b.cell].above += b.z > thr[b.cell];
+    above[b.cell] += b.z > thr[b.cell];
   }
 
   out.classify();

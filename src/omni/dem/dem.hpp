@@ -133,7 +133,7 @@ enum class CellState : std::uint8_t { kUnknown = 0, kGround = 1, kObstacle = 2 }
 struct CellStats {
   std::int32_t count = 0;  // points in the cell
   std::int32_t above = 0;  // obstacle points (above the cell's threshold)
-  float min_z = 0.0f;      // m, vehicle frame; valid when count > 0
+  float min_z = 0.0f;      // m, vehicle frame (0 when count is 0)
   float max_z = 0.0f;      // m
   float max2_z = 0.0f;     // m, second highest point (a robust maximum); max_z when count < 2
   float sum_z = 0.0f;      // m
@@ -211,7 +211,7 @@ class Dem {
     float z;
   };
   struct Candidate {
-    float x, y, z, tol;
+    float x, y, z, tol, inv_2tol;
   };
 
   bool same_geometry(const DemOptions& o) const;
@@ -224,9 +224,10 @@ class Dem {
   double origin_x_ = 0.0, origin_y_ = 0.0;
   int cols_ = 0, rows_ = 0;
   std::vector<std::uint8_t> aoi_;
-  std::vector<float> range_, sigma_, min_points_, obstacle_points_, threshold_, height_;
+  std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, threshold_, height_;
   std::vector<CellState> state_;
   std::vector<CellStats> stats_;
+  std::vector<std::int32_t> above_;  // obstacle points per cell, apart so pass 2 stays in cache
   GroundModel ground_;
   // Scratch reused across frames.
   std::vector<Binned> binned_;

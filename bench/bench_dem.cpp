@@ -1,0 +1,93 @@
+// DEM and DEM-obstacle stages on a realistic frame: ~300k points, 20 objects (issue 5 target: DEM +
+// clustering + polygons together at most 3 ms a frame).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "omni/dem/dem.hpp"
+#include "omni/dem/synthetic_cloud.hpp"
+#include "omni/detect/dem_obstacles.hpp"
+#include "omni/detect/virtual_scan.hpp"
+
+namespace {
+
+// 12 pedestrians and 8 boxes/pallets spread over the area of interest, none touching.
+omni::SyntheticScene realistic_scene() {
+  omni::SyntheticScene scene;
+  scene.grid_half_size = 440;  // about 300k points inside the area
+  scene.noise_base_m = 0.01;
+  scene.noise_quad_per_m = 0.001;
+  const double people[12][2] = {{2.5, 1.5},  {3.5, -1.8}, {6.0, 2.5},  {7.0, -0.5},
+                                {9.0, 1.5},  {-2.5, 1.8}, {-3.5, -2.2}, {-6.0, 1.5},
+                                {-8.0, -1.0}, {0.5, 2.6}, {0.0, -2.5}, {10.0, -0.5}};
+  for (int k = 0; k < 12; ++k)
+    scene.cylinders.push_back({{people[k][0], people[k][1], 0.0}, 0.25, 1.6 + 0.03 * k});
+  const double boxes[8][2] = {{4.5, 0.2}, {5.0, -3.0}, {-4.8, 0.0}, {-1.5, -2.8},
+                              {-7.0, -2.5}, {8.0, -2.2}, {-2.0, 3.0}, {-9.5, 0.8}};
+  for (int k = 0; k < 8; ++k) {
+    omni::Cuboid b;
+    b.size = {1.2, 0.8, 0.3 + 0.2 * k};
+    b.center = {boxes[k][0], boxes[k][1], b.size.z() / 2};
+    b.yaw = 0.3 * k;
+    scene.boxes.push_back(b);
+  }
+  return scene;
+}
+
+const omni::PointCloud& realistic_cloud() {
+  static const omni::PointCloud cloud = omni::make_synthetic_cloud(realistic_scene());
+  return cloud;
+}
+
+void BM_DemBuild(benchmark::State& state) {
+  const omni::PointCloud& cloud = realistic_cloud();
+  omni::Dem dem;
+  for (auto _ : state) {
+    omni::build_dem(cloud, omni::DemOptions{}, dem);
+    benchmark::DoNotOptimize(dem.ground());
+  }
+  state.counters["points"] = static_cast<double>(cloud.size());
+}
+BENCHMARK(BM_DemBuild)->Unit(benchmark::kMillisecond);
+
+void BM_DemObstacles(benchmark::State& state) {
+  omni::Dem dem;
+  omni::build_dem(realistic_cloud(), omni::DemOptions{}, dem);
+  omni::DemObstacleDetector detector;
+  std::vector<omni::Obstacle> obstacles;
+  for (auto _ : state) {
+    detector.detect(dem, omni::DetectOptions{}, obstacles);
+    benchmark::DoNotOptimize(obstacles.data());
+  }
+  state.counters["obstacles"] = static_cast<double>(obstacles.size());
+}
+BENCHMARK(BM_DemObstacles)->Unit(benchmark::kMillisecond);
+
+void BM_VirtualScan(benchmark::State& state) {
+  omni::Dem dem;
+  omni::build_dem(realistic_cloud(), omni::DemOptions{}, dem);
+  omni::VirtualScan scan;
+  for (auto _ : state) {
+    omni::virtual_scan(dem, omni::ScanOptions{}, scan);
+    benchmark::DoNotOptimize(scan.range_m.data());
+  }
+}
+BENCHMARK(BM_VirtualScan)->Unit(benchmark::kMillisecond);
+
+// The issue's figure: DEM + clustering + cuboids + polygons for one frame.
+void BM_DemFrame(benchmark::State& state) {
+  const omni::PointCloud& cloud = realistic_cloud();
+  omni::Dem dem;
+  omni::DemObstacleDetector detector;
+  std::vector<omni::Obstacle> obstacles;
+  for (auto _ : state) {
+    omni::build_dem(cloud, omni::DemOptions{}, dem);
+    detector.detect(dem, omni::DetectOptions{}, obstacles);
+    benchmark::DoNotOptimize(obstacles.data());
+  }
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.counters["obstacles"] = static_cast<double>(obstacles.size());
+}
+BENCHMARK(BM_DemFrame)->Unit(benchmark::kMillisecond);
+
+}  // namespace
