@@ -6,6 +6,7 @@
 
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
+#include "omni/stereo/sgm.hpp"
 
 namespace omni {
 
@@ -19,8 +20,15 @@ StereoFrontend::StereoFrontend(const Rig& rig, const StereoFrontendOptions& opti
     : options_(options) {
   check_options(options_);
   rectifier_ = MultiChannelRectifier(rig, options_.rectify);
-  matcher_ = make_matcher(options_.matcher);
   const std::size_t n = rectifier_.size();
+  // One matcher a channel (each keeps its buffers). SGM strips: one per channel, and with an odd
+  // number of channels the last one split in two, so that two threads get equal work with a
+  // single warm-up overlap; fixed by the channel count, not the thread count (determinism).
+  for (std::size_t k = 0; k < n; ++k) {
+    matchers_.push_back(make_matcher(options_.matcher));
+    if (auto* sgm = dynamic_cast<SgmMatcher*>(matchers_.back().get()))
+      sgm->set_strips(n % 2 == 1 && k + 1 == n ? 2 : 1);
+  }
   left_rect_.resize(n);
   right_rect_.resize(n);
   disparity_.resize(n);
@@ -38,9 +46,33 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
   rectifier_.rectify(left_fisheye, right_fisheye, left_rect_, right_rect_);
   const double rectify_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
-  // Channels one after another: each match is itself parallel over row strips.
-  for (std::size_t k = 0; k < rectifier_.size(); ++k)
-    matcher_->compute(left_rect_[k], right_rect_[k], disparity_[k], &confidence_[k]);
+  const std::size_t n = rectifier_.size();
+  if (options_.matcher.backend == "sgm") {
+    // All strips of all channels in one parallel loop.
+    std::vector<std::pair<SgmMatcher*, int>> tasks;
+    for (std::size_t k = 0; k < n; ++k) {
+      auto* sgm = static_cast<SgmMatcher*>(matchers_[k].get());
+      sgm->begin(left_rect_[k], right_rect_[k], true);
+      for (int s = 0; s < sgm->strips(); ++s) tasks.emplace_back(sgm, s);
+    }
+    ThreadPool::shared().parallel_for(0, tasks.size(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) tasks[i].first->match_strip(tasks[i].second);
+    }, tasks.size());
+    if (options_.matcher.sgm.paths == 8) {
+      ThreadPool::shared().parallel_for(0, tasks.size(), [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i)
+          tasks[i].first->match_strip_second_pass(tasks[i].second);
+      }, tasks.size());
+    }
+    ThreadPool::shared().parallel_for(0, n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k)
+        static_cast<SgmMatcher*>(matchers_[k].get())->finish(disparity_[k], &confidence_[k]);
+    }, n);
+  } else {
+    // OpenCV parallelises inside compute().
+    for (std::size_t k = 0; k < n; ++k)
+      matchers_[k]->compute(left_rect_[k], right_rect_[k], disparity_[k], &confidence_[k]);
+  }
   const double match_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   ThreadPool::shared().parallel_for(0, rectifier_.size(), [&](std::size_t b, std::size_t e) {

@@ -84,7 +84,7 @@ class StereoFrontend {
 
   StereoFrontendOptions options_;
   MultiChannelRectifier rectifier_;
-  std::unique_ptr<StereoMatcher> matcher_;
+  std::vector<std::unique_ptr<StereoMatcher>> matchers_;
   std::vector<cv::Mat> left_rect_, right_rect_, disparity_, confidence_;
   std::vector<std::vector<CloudPoint>> channel_points_;
 };

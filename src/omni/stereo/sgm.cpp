@@ -21,16 +21,20 @@ namespace omni {
 
 namespace {
 
-constexpr std::uint16_t kInf = 0xFFFF;  // pad value around each pixel's disparity vector
-constexpr int kPad = 8;                 // pad entries before and after each disparity vector
+// Path costs are exact in 8 bits: after subtracting the previous pixel's minimum, a path cost is
+// at most max census cost + P2 <= 31 + 220 < 256 (checked in SgmOptions::check). 8-bit path costs
+// give 16 SIMD lanes; the sums over paths, which need more range, are 16-bit.
+using PathCost = std::uint8_t;
+constexpr PathCost kInf = 0xFF;  // pad value around each pixel's disparity vector
+constexpr int kPad = 16;         // pad entries before and after each disparity vector
 constexpr int kCensusPadX = 4, kCensusPadY = 3;
 
 // One aggregation path's input at one pixel.
 struct PathIn {
-  const std::uint16_t* prev;  // L of the previous pixel along the path, d = 0 (pads around it)
+  const PathCost* prev;       // L of the previous pixel along the path, d = 0 (pads around it)
   std::uint16_t prev_min;     // min over d of prev
   std::uint16_t p2;           // the (adapted) P2 for this step
-  std::uint16_t* out;         // L of this pixel
+  PathCost* out;              // L of this pixel
 };
 
 #if OMNI_SGM_SSE
@@ -47,42 +51,47 @@ template <int NP>
 inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16_t p1, int D,
                       const std::uint16_t* sum_in, std::uint16_t* sum, std::uint16_t* mins) {
 #if OMNI_SGM_SSE
-  const __m128i vp1 = _mm_set1_epi16(short(p1));
+  const __m128i vp1 = _mm_set1_epi8(char(p1));
+  const __m128i zero = _mm_setzero_si128();
   __m128i thr[NP], pm[NP], vmin[NP];
   for (int p = 0; p < NP; ++p) {
-    thr[p] = _mm_set1_epi16(short(std::min<int>(paths[p].prev_min + paths[p].p2, 0xFFFF)));
-    pm[p] = _mm_set1_epi16(short(paths[p].prev_min));
-    vmin[p] = _mm_set1_epi16(-1);
+    thr[p] = _mm_set1_epi8(char(std::min<int>(paths[p].prev_min + paths[p].p2, 0xFF)));
+    pm[p] = _mm_set1_epi8(char(paths[p].prev_min));
+    vmin[p] = _mm_set1_epi8(-1);
   }
-  for (int d = 0; d < D; d += 8) {
-    const __m128i c = _mm_cvtepu8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(cost + d)));
-    __m128i acc = sum_in ? loadu(sum_in + d) : _mm_setzero_si128();
+  for (int d = 0; d < D; d += 16) {
+    const __m128i c = loadu(cost + d);
+    __m128i lo = sum_in ? loadu(sum_in + d) : zero;
+    __m128i hi = sum_in ? loadu(sum_in + d + 8) : zero;
     for (int p = 0; p < NP; ++p) {
-      const std::uint16_t* prev = paths[p].prev + d;
-      const __m128i a = loadu(prev);
-      const __m128i b = _mm_adds_epu16(loadu(prev - 1), vp1);
-      const __m128i e = _mm_adds_epu16(loadu(prev + 1), vp1);
-      const __m128i m = _mm_min_epu16(_mm_min_epu16(a, b), _mm_min_epu16(e, thr[p]));
-      const __m128i l = _mm_add_epi16(_mm_sub_epi16(m, pm[p]), c);
+      const PathCost* prev = paths[p].prev + d;
+      const __m128i near = _mm_adds_epu8(_mm_min_epu8(loadu(prev - 1), loadu(prev + 1)), vp1);
+      const __m128i m = _mm_min_epu8(_mm_min_epu8(loadu(prev), near), thr[p]);
+      const __m128i l = _mm_adds_epu8(_mm_sub_epi8(m, pm[p]), c);
       storeu(paths[p].out + d, l);
-      vmin[p] = _mm_min_epu16(vmin[p], l);
-      acc = _mm_add_epi16(acc, l);
+      vmin[p] = _mm_min_epu8(vmin[p], l);
+      lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(l, zero));
+      hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(l, zero));
     }
-    storeu(sum + d, acc);
+    storeu(sum + d, lo);
+    storeu(sum + d + 8, hi);
   }
-  for (int p = 0; p < NP; ++p) mins[p] = hmin_u16(vmin[p]);
+  for (int p = 0; p < NP; ++p) {
+    const __m128i v = _mm_min_epu8(vmin[p], _mm_srli_epi16(vmin[p], 8));
+    mins[p] = hmin_u16(_mm_and_si128(v, _mm_set1_epi16(0xFF)));
+  }
 #else
   for (int p = 0; p < NP; ++p) mins[p] = kInf;
   for (int d = 0; d < D; ++d) {
     unsigned acc = sum_in ? sum_in[d] : 0u;
     for (int p = 0; p < NP; ++p) {
-      const std::uint16_t* prev = paths[p].prev + d;
-      const unsigned thr = std::min<unsigned>(paths[p].prev_min + paths[p].p2, 0xFFFF);
-      const unsigned m = std::min({unsigned(prev[0]), std::min(prev[-1] + unsigned(p1), 0xFFFFu),
-                                   std::min(prev[1] + unsigned(p1), 0xFFFFu), thr});
-      const std::uint16_t l = std::uint16_t(m - paths[p].prev_min + cost[d]);
+      const PathCost* prev = paths[p].prev + d;
+      const unsigned thr = std::min<unsigned>(paths[p].prev_min + paths[p].p2, 0xFF);
+      const unsigned near = std::min(std::min(prev[-1], prev[1]) + unsigned(p1), 0xFFu);
+      const unsigned m = std::min({unsigned(prev[0]), near, thr});
+      const PathCost l = PathCost(std::min(m - paths[p].prev_min + cost[d], 0xFFu));
       paths[p].out[d] = l;
-      mins[p] = std::min(mins[p], l);
+      mins[p] = std::min<std::uint16_t>(mins[p], l);
       acc += l;
     }
     sum[d] = std::uint16_t(acc);
@@ -90,43 +99,43 @@ inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16
 #endif
 }
 
-// Hamming costs of one row: cost[x * D + d] = popcount(cl[x] ^ cr[x - d]), kBorder where x < d.
-// rrev is the right census row reversed (rrev[j] = cr[W - 1 - j]) and padded by D entries, so
-// the D right pixels of one left pixel are contiguous.
-void cost_row(const std::uint32_t* cl, const std::uint32_t* rrev, int W, int D,
-              std::uint8_t border, std::uint8_t* cost) {
+// Hamming costs of one row: cost[x * D + d] = popcount(cl[x] ^ cr[x - d]), `border` where x < d.
+// The right census row is given as NP nibble planes, reversed: planes[k * stride + j] = nibble k
+// of cr[W - 1 - j], so the D right pixels of one left pixel are contiguous bytes and a 16-lane
+// byte shuffle counts the bits of 16 disparities at once (SSE has no popcount instruction).
+template <int NP>
+void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W,
+              int D, std::uint8_t border, std::uint8_t* cost) {
 #if OMNI_SGM_SSE
   const __m128i lut = _mm_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
-  const __m128i low4 = _mm_set1_epi8(0x0F);
-  const __m128i ones = _mm_set1_epi8(1);
-  const __m128i vborder = _mm_set1_epi16(border);
-  const __m128i lane = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m128i vborder = _mm_set1_epi8(char(border));
+  const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   for (int x = 0; x < W; ++x) {
-    const __m128i l = _mm_set1_epi32(int(cl[x]));
-    const std::uint32_t* r = rrev + (W - 1 - x);
+    __m128i lb[NP];
+    for (int k = 0; k < NP; ++k) lb[k] = _mm_set1_epi8(char((cl[x] >> (4 * k)) & 15));
+    const std::uint8_t* r = planes + (W - 1 - x);
     std::uint8_t* out = cost + std::size_t(x) * D;
-    for (int d = 0; d < D; d += 8) {
-      const __m128i x0 = _mm_xor_si128(l, loadu(r + d));
-      const __m128i x1 = _mm_xor_si128(l, loadu(r + d + 4));
-      const __m128i c0 = _mm_add_epi8(_mm_shuffle_epi8(lut, _mm_and_si128(x0, low4)),
-                                      _mm_shuffle_epi8(lut, _mm_and_si128(_mm_srli_epi16(x0, 4), low4)));
-      const __m128i c1 = _mm_add_epi8(_mm_shuffle_epi8(lut, _mm_and_si128(x1, low4)),
-                                      _mm_shuffle_epi8(lut, _mm_and_si128(_mm_srli_epi16(x1, 4), low4)));
-      __m128i c = _mm_hadd_epi16(_mm_maddubs_epi16(c0, ones), _mm_maddubs_epi16(c1, ones));
-      if (d + 8 > x) {  // some of these disparities reach left of the right image
-        const __m128i outside = _mm_cmpgt_epi16(_mm_add_epi16(lane, _mm_set1_epi16(short(d))),
-                                                _mm_set1_epi16(short(x)));
-        c = _mm_blendv_epi8(c, vborder, outside);
+    for (int d = 0; d < D; d += 16) {
+      __m128i c = _mm_shuffle_epi8(lut, _mm_xor_si128(lb[0], loadu(r + d)));
+      for (int k = 1; k < NP; ++k)
+        c = _mm_add_epi8(c, _mm_shuffle_epi8(lut, _mm_xor_si128(lb[k], loadu(r + k * stride + d))));
+      if (d + 15 > x) {  // some of these disparities reach left of the right image
+        const int t = std::max(x - d, -1);
+        c = _mm_blendv_epi8(c, vborder, _mm_cmpgt_epi8(lane, _mm_set1_epi8(char(t))));
       }
-      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + d), _mm_packus_epi16(c, c));
+      storeu(out + d, c);
     }
   }
 #else
   for (int x = 0; x < W; ++x) {
-    const std::uint32_t* r = rrev + (W - 1 - x);
+    const std::uint8_t* r = planes + (W - 1 - x);
     std::uint8_t* out = cost + std::size_t(x) * D;
-    for (int d = 0; d < D; ++d)
-      out[d] = d > x ? border : std::uint8_t(__builtin_popcount(cl[x] ^ r[d]));
+    for (int d = 0; d < D; ++d) {
+      int c = 0;
+      for (int k = 0; k < NP; ++k)
+        c += __builtin_popcount(((cl[x] >> (4 * k)) & 15) ^ r[k * stride + d]);
+      out[d] = d > x ? border : std::uint8_t(c);
+    }
   }
 #endif
 }
@@ -138,14 +147,16 @@ struct SgmMatcher::Workspace {
   int W = 0, D = 0, Dp = 0;
   // Vertical/diagonal paths: [path][row parity] rows of (W + 2) pixels of Dp entries; pixel x is
   // at index x + 1 so x = -1 and x = W are path starts (zeros).
-  std::vector<std::uint16_t> vert[3][2];
+  std::vector<PathCost> vert[3][2];
   std::vector<std::uint16_t> vert_min[3][2];
-  std::vector<std::uint16_t> horiz[2];  // ping-pong pixel buffers for L-R / R-L
+  std::vector<PathCost> horiz[2];  // ping-pong pixel buffers for L-R / R-L
   std::vector<std::uint16_t> sum;       // W x D
   std::vector<std::uint8_t> cost;       // W x D
-  std::vector<std::uint32_t> rrev;      // reversed right census row, W + D + 8
+  std::vector<std::uint8_t> planes;     // reversed right census row as nibble planes
+  std::size_t plane_stride = 0;
   std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
   std::vector<std::int16_t> best;       // integer disparity per pixel of the row
+  std::vector<unsigned> block_min;      // per 8-disparity block minimum of one pixel
 
   void allocate(int width, int d) {
     W = width;
@@ -160,10 +171,12 @@ struct SgmMatcher::Workspace {
     reset_pads();
     sum.assign(std::size_t(W) * D, 0);
     cost.assign(std::size_t(W) * D, 0);
-    rrev.assign(std::size_t(W + D + 8), 0);
+    plane_stride = std::size_t(W + D + 32);
+    planes.assign(8 * plane_stride, 0);
     right_min.assign(std::size_t(W + D + 8), 0);
     right_arg.assign(std::size_t(W + D + 8), 0);
     best.assign(std::size_t(W), 0);
+    block_min.assign(std::size_t(D / 8 + 1), 0);
   }
   // Path starts: all zeros inside, kInf pads.
   void reset_pads() {
@@ -171,7 +184,7 @@ struct SgmMatcher::Workspace {
       for (auto& v : pv) {
         std::fill(v.begin(), v.end(), 0);
         for (int x = 0; x < W + 2; ++x) {
-          std::uint16_t* p = v.data() + std::size_t(x) * Dp;
+          PathCost* p = v.data() + std::size_t(x) * Dp;
           std::fill(p, p + kPad, kInf);
           std::fill(p + kPad + D, p + Dp, kInf);
         }
@@ -184,7 +197,7 @@ struct SgmMatcher::Workspace {
       std::fill(h.begin() + kPad + D, h.end(), kInf);
     }
   }
-  std::uint16_t* vert_px(int path, int parity, int x) {
+  PathCost* vert_px(int path, int parity, int x) {
     return vert[path][parity].data() + std::size_t(x + 1) * Dp + kPad;
   }
 };
@@ -247,7 +260,7 @@ void SgmMatcher::prepare(int width, int height) {
   census_right_.assign(n, 0);
   if (options_.paths == 8) volume_.assign(n * std::size_t(options_.max_disparity), 0);
   workspaces_.clear();
-  for (int s = 0; s < kStrips; ++s) {
+  for (int s = 0; s < strips_; ++s) {
     workspaces_.push_back(std::make_unique<Workspace>());
     workspaces_.back()->allocate(width, options_.max_disparity);
   }
@@ -258,32 +271,58 @@ void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
                      cv::BORDER_REPLICATE);
   const int W = width_;
   const bool cs = options_.census == "cs9x7";
+  // The comparison list: (a, b) offsets; bit i of a pixel's census is I(p + a_i) > I(p + b_i).
+  struct Pair {
+    int ay, ax, by, bx;
+  };
+  std::vector<Pair> pairs;
+  if (cs) {
+    // Centre-symmetric census: each pixel of the upper half window against its mirror.
+    for (int dy = 0; dy <= 3; ++dy)
+      for (int dx = -4; dx <= 4; ++dx)
+        if (dy > 0 || dx > 0) pairs.push_back({dy, dx, -dy, -dx});
+  } else {
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx)
+        if (dy != 0 || dx != 0) pairs.push_back({dy, dx, 0, 0});
+  }
   ThreadPool::shared().parallel_for(0, std::size_t(height_), [&](std::size_t b, std::size_t e) {
     for (int y = int(b); y < int(e); ++y) {
       std::uint32_t* o = out.data() + std::size_t(y) * W;
-      std::fill(o, o + W, 0u);
-      int bit = 0;
-      if (cs) {
-        // Centre-symmetric census: compare each pixel of the upper half window with its mirror.
-        for (int dy = 0; dy <= 3; ++dy) {
-          for (int dx = -4; dx <= 4; ++dx) {
-            if (dy == 0 && dx <= 0) continue;
-            const std::uint8_t* a = padded_.ptr<std::uint8_t>(y + kCensusPadY + dy) + kCensusPadX + dx;
-            const std::uint8_t* c = padded_.ptr<std::uint8_t>(y + kCensusPadY - dy) + kCensusPadX - dx;
-            for (int x = 0; x < W; ++x) o[x] |= std::uint32_t(a[x] > c[x]) << bit;
-            ++bit;
-          }
+      const auto row = [&](int dy, int dx) {
+        return padded_.ptr<std::uint8_t>(y + kCensusPadY + dy) + kCensusPadX + dx;
+      };
+      int x = 0;
+#if OMNI_SGM_SSE
+      // 16 pixels at a time: byte compares build 4 bytes of 8 bits each, then interleave.
+      const __m128i sign = _mm_set1_epi8(char(0x80));
+      for (; x + 16 <= W; x += 16) {
+        __m128i bytes[4] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128(),
+                            _mm_setzero_si128()};
+        for (std::size_t i = 0; i < pairs.size(); ++i) {
+          const Pair& q = pairs[i];
+          const __m128i va = _mm_xor_si128(loadu(row(q.ay, q.ax) + x), sign);
+          const __m128i vb = _mm_xor_si128(loadu(row(q.by, q.bx) + x), sign);
+          const __m128i bit = _mm_set1_epi8(char(1 << (i & 7)));
+          bytes[i >> 3] = _mm_or_si128(bytes[i >> 3], _mm_and_si128(_mm_cmpgt_epi8(va, vb), bit));
         }
-      } else {
-        const std::uint8_t* c = padded_.ptr<std::uint8_t>(y + kCensusPadY) + kCensusPadX;
-        for (int dy = -2; dy <= 2; ++dy) {
-          for (int dx = -2; dx <= 2; ++dx) {
-            if (dy == 0 && dx == 0) continue;
-            const std::uint8_t* a = padded_.ptr<std::uint8_t>(y + kCensusPadY + dy) + kCensusPadX + dx;
-            for (int x = 0; x < W; ++x) o[x] |= std::uint32_t(a[x] > c[x]) << bit;
-            ++bit;
-          }
+        const __m128i lo01 = _mm_unpacklo_epi8(bytes[0], bytes[1]);
+        const __m128i hi01 = _mm_unpackhi_epi8(bytes[0], bytes[1]);
+        const __m128i lo23 = _mm_unpacklo_epi8(bytes[2], bytes[3]);
+        const __m128i hi23 = _mm_unpackhi_epi8(bytes[2], bytes[3]);
+        storeu(o + x, _mm_unpacklo_epi16(lo01, lo23));
+        storeu(o + x + 4, _mm_unpackhi_epi16(lo01, lo23));
+        storeu(o + x + 8, _mm_unpacklo_epi16(hi01, hi23));
+        storeu(o + x + 12, _mm_unpackhi_epi16(hi01, hi23));
+      }
+#endif
+      for (; x < W; ++x) {
+        std::uint32_t c = 0;
+        for (std::size_t i = 0; i < pairs.size(); ++i) {
+          const Pair& q = pairs[i];
+          c |= std::uint32_t(row(q.ay, q.ax)[x] > row(q.by, q.bx)[x]) << i;
         }
+        o[x] = c;
       }
     }
   });
@@ -291,23 +330,42 @@ void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
 
 void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
                          cv::Mat* confidence) {
+  begin(left, right, confidence != nullptr);
+  ThreadPool::shared().parallel_for(0, std::size_t(strips_), [&](std::size_t b, std::size_t e) {
+    for (std::size_t s = b; s < e; ++s) match_strip(int(s));
+  });
+  if (options_.paths == 8) {
+    ThreadPool::shared().parallel_for(0, std::size_t(strips_), [&](std::size_t b, std::size_t e) {
+      for (std::size_t s = b; s < e; ++s) match_strip_second_pass(int(s));
+    });
+  }
+  finish(disparity, confidence);
+}
+
+void SgmMatcher::set_strips(int strips) {
+  OMNI_CHECK(strips >= 1 && strips <= 64) << "strips " << strips;
+  if (strips != strips_) workspaces_.clear();
+  strips_ = strips;
+}
+
+void SgmMatcher::begin(const cv::Mat& left, const cv::Mat& right, bool want_confidence) {
   check_stereo_pair(left, right, options_.max_disparity);
   prepare(left.cols, left.rows);
   census(left, census_left_);
   census(right, census_right_);
+  left_ = left;
+  want_confidence_ = want_confidence;
   disp16_.create(height_, width_, CV_16SC1);
   confidence_.create(height_, width_, CV_32FC1);
+}
 
-  const bool two_pass = options_.paths == 8;
-  ThreadPool::shared().parallel_for(0, kStrips, [&](std::size_t b, std::size_t e) {
-    for (std::size_t s = b; s < e; ++s) run_strip(int(s), true, !two_pass, left);
-  });
-  if (two_pass) {
-    ThreadPool::shared().parallel_for(0, kStrips, [&](std::size_t b, std::size_t e) {
-      for (std::size_t s = b; s < e; ++s) run_strip(int(s), false, true, left);
-    });
-  }
+void SgmMatcher::match_strip(int strip) { run_strip(strip, true, options_.paths != 8, left_); }
 
+void SgmMatcher::match_strip_second_pass(int strip) {
+  if (options_.paths == 8) run_strip(strip, false, true, left_);
+}
+
+void SgmMatcher::finish(cv::Mat& disparity, cv::Mat* confidence) {
   if (options_.speckle_window > 0)
     cv::filterSpeckles(disp16_, -16, options_.speckle_window, options_.speckle_range * 16.0,
                        speckle_buf_);
@@ -336,12 +394,13 @@ void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& dis
       for (int x = 0; x < width_; ++x) o[x] = std::isfinite(d[x]) ? c[x] : 0.0f;
     }
   }
+  left_.release();
 }
 
 void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat& left) {
   Workspace& ws = *workspaces_[std::size_t(strip)];
   const int W = width_, H = height_, D = options_.max_disparity;
-  const int y0 = H * strip / kStrips, y1 = H * (strip + 1) / kStrips;
+  const int y0 = H * strip / strips_, y1 = H * (strip + 1) / strips_;
   const int first = down ? std::max(0, y0 - kStripOverlapRows) : std::min(H, y1 + kStripOverlapRows) - 1;
   const int last = down ? y1 - 1 : y0;
   const int step = down ? 1 : -1;
@@ -364,8 +423,15 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
     const bool horizontal = down && output;
     const std::uint32_t* cl = census_left_.data() + std::size_t(y) * W;
     const std::uint32_t* cr = census_right_.data() + std::size_t(y) * W;
-    for (int j = 0; j < W; ++j) ws.rrev[std::size_t(j)] = cr[W - 1 - j];
-    cost_row(cl, ws.rrev.data(), W, D, border, ws.cost.data());
+    const int n_planes = border == 31 ? 8 : 6;
+    for (int k = 0; k < n_planes; ++k) {
+      std::uint8_t* pl = ws.planes.data() + std::size_t(k) * ws.plane_stride;
+      for (int j = 0; j < W; ++j) pl[j] = std::uint8_t((cr[W - 1 - j] >> (4 * k)) & 15);
+    }
+    if (n_planes == 8)
+      cost_row<8>(cl, ws.planes.data(), ws.plane_stride, W, D, border, ws.cost.data());
+    else
+      cost_row<6>(cl, ws.planes.data(), ws.plane_stride, W, D, border, ws.cost.data());
 
     const std::uint8_t* img = left.ptr<std::uint8_t>(y);
     const std::uint8_t* img_prev = first_row ? img : left.ptr<std::uint8_t>(y - step);
@@ -441,36 +507,47 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
         std::fill(ws.right_min.begin(), ws.right_min.end(), std::int16_t(0x7FFF));
         std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
         const int uniq = options_.uniqueness_percent;
+        const bool need_second = uniq > 0 || want_confidence_;
         for (int x = 0; x < W; ++x) {
           const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
           int best = 0;
           unsigned best_cost = 0xFFFF;
 #if OMNI_SGM_SSE
-          for (int d = 0; d < D; d += 8) {
-            const unsigned r = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(loadu(s + d))));
-            if ((r & 0xFFFF) < best_cost) {
-              best_cost = r & 0xFFFF;
-              best = d + int(r >> 16);
-            }
-          }
-          // Second best beyond best +- 1.
-          __m128i vmin2 = _mm_set1_epi16(-1);
-          const __m128i lo = _mm_set1_epi16(short(best - 2)), hi = _mm_set1_epi16(short(best + 2));
+          // One branch-free pass: per-lane minima with their disparities, and the right image's
+          // running minima. Sums stay below 32768, so signed 16-bit compares are exact.
           const __m128i lane = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
           std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
           std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
+          __m128i vmin = _mm_set1_epi16(0x7FFF), vidx = _mm_setzero_si128();
           for (int d = 0; d < D; d += 8) {
             const __m128i v = loadu(s + d);
             const __m128i dv = _mm_add_epi16(lane, _mm_set1_epi16(short(d)));
-            const __m128i near = _mm_and_si128(_mm_cmpgt_epi16(dv, lo), _mm_cmplt_epi16(dv, hi));
-            vmin2 = _mm_min_epu16(vmin2, _mm_or_si128(v, near));
+            vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
+            vmin = _mm_min_epi16(v, vmin);
             // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
             const __m128i rm = loadu(rmin + d);
             const __m128i lt = _mm_cmplt_epi16(v, rm);
             storeu(rmin + d, _mm_min_epi16(v, rm));
             storeu(rarg + d, _mm_blendv_epi8(loadu(rarg + d), dv, lt));
           }
-          const unsigned second = hmin_u16(vmin2);
+          {
+            const unsigned r = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(vmin)));
+            alignas(16) std::int16_t idx[8];
+            _mm_store_si128(reinterpret_cast<__m128i*>(idx), vidx);
+            best_cost = r & 0xFFFF;
+            best = idx[r >> 16];
+          }
+          unsigned second = 0xFFFF;
+          if (need_second) {  // the best beyond best +- 1
+            __m128i vmin2 = _mm_set1_epi16(-1);
+            const __m128i lo = _mm_set1_epi16(short(best - 2)), hi = _mm_set1_epi16(short(best + 2));
+            for (int d = 0; d < D; d += 8) {
+              const __m128i dv = _mm_add_epi16(lane, _mm_set1_epi16(short(d)));
+              const __m128i near = _mm_and_si128(_mm_cmpgt_epi16(dv, lo), _mm_cmplt_epi16(dv, hi));
+              vmin2 = _mm_min_epu16(vmin2, _mm_or_si128(loadu(s + d), near));
+            }
+            second = hmin_u16(vmin2);
+          }
 #else
           for (int d = 0; d < D; ++d)
             if (s[d] < best_cost) best_cost = s[d], best = d;
@@ -483,7 +560,7 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
           }
 #endif
           ws.best[std::size_t(x)] = std::int16_t(best);
-          if (uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
+          if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
             out[x] = -16;
             ws.best[std::size_t(x)] = -1;
             conf[x] = 0;
@@ -496,19 +573,23 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
             if (denom > 0) d16 += ((cm - cp) * 16 + denom) / (2 * denom);
           }
           out[x] = std::int16_t(std::max(d16, 0));
-          conf[x] = second > 0 ? float(second - std::min(second, best_cost)) / float(second) : 0.0f;
+          conf[x] = !need_second ? 1.0f : second > 0 ? float(second - std::min(second, best_cost)) / float(second) : 0.0f;
         }
         if (options_.lr_max_diff >= 0) {
+          // Like OpenCV: the sub-pixel left disparity lands between two right pixels; the match
+          // is inconsistent only when neither of them points back within the tolerance.
+          const int tol = options_.lr_max_diff;
           for (int x = 0; x < W; ++x) {
-            const int d = ws.best[std::size_t(x)];
-            if (d < 0) continue;
-            const int xr = x - d;
-            bool ok = xr >= 0;
-            if (ok) {
+            const int d16 = out[x];
+            if (d16 < 0) continue;
+            const int d_lo = d16 >> 4, d_hi = (d16 + 15) >> 4;
+            const int x_lo = x - d_lo, x_hi = x - d_hi;
+            const auto bad = [&](int xr, int d) {
+              if (xr < 0 || xr >= W) return true;
               const int dr = ws.right_arg[std::size_t(W - 1 - xr)];
-              ok = dr >= 0 && std::abs(dr - d) <= options_.lr_max_diff;
-            }
-            if (!ok) out[x] = -16;
+              return dr < 0 || std::abs(dr - d) > tol;
+            };
+            if (bad(x_lo, d_lo) && bad(x_hi, d_hi)) out[x] = -16;
           }
         }
       } else {

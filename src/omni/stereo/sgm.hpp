@@ -10,7 +10,7 @@
 //   uniqueness test, parabola sub-pixel, right disparities from the same sums, L-R check ->
 //   speckle filter (cv::filterSpeckles) -> optional 3x3 median (invalid pixels stay invalid).
 // Rows are processed in a fixed number of horizontal strips in parallel on the shared thread
-// pool; each strip warms its top-down paths up over strip_overlap_rows rows above it. The strip
+// pool; each strip warms its top-down paths up over kStripOverlapRows rows above it. The strip
 // count is fixed (not the thread count), so the output does not depend on the number of threads.
 #include <cstdint>
 #include <memory>
@@ -31,10 +31,19 @@ class SgmMatcher final : public StereoMatcher {
   void compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
                cv::Mat* confidence = nullptr) override;
 
-  // The fixed strip layout (rows are split in this many strips, each warmed up over this many
-  // rows).
-  static constexpr int kStrips = 2;
+  // Rows are split into this many strips (default 2), matched in parallel; each strip's top-down
+  // paths are warmed up over kStripOverlapRows rows above it.
+  void set_strips(int strips);
+  int strips() const { return strips_; }
   static constexpr int kStripOverlapRows = 32;
+
+  // compute() in steps, for callers that run the strips of several images in one parallel loop
+  // (StereoFrontend): begin (checks, census), every match_strip, then (8 paths only) every
+  // match_strip_second_pass, then finish. left must stay alive until finish.
+  void begin(const cv::Mat& left, const cv::Mat& right, bool want_confidence);
+  void match_strip(int strip);
+  void match_strip_second_pass(int strip);
+  void finish(cv::Mat& disparity, cv::Mat* confidence);
 
   struct Workspace;
 
@@ -44,6 +53,9 @@ class SgmMatcher final : public StereoMatcher {
   void run_strip(int strip, bool down, bool final_pass, const cv::Mat& left);
 
   SgmOptions options_;
+  int strips_ = 2;
+  bool want_confidence_ = false;
+  cv::Mat left_;
   int width_ = 0, height_ = 0;
   cv::Mat padded_;  // census input with replicated borders
   std::vector<std::uint32_t> census_left_, census_right_;
