@@ -43,7 +43,12 @@ void Bvh::build(std::vector<Primitive> prims) {
   nodes_.reserve(2 * n);
   build_node(idx, boxes, centers, 0, n);
   prims_.reserve(n);
-  for (std::uint32_t i : idx) prims_.push_back(prims[i]);
+  for (std::uint32_t i : idx) {
+    Primitive p = prims[i];
+    const M3& r = p.rot;
+    p.aligned = p.shape == Shape::kBox && r.r0.x == 1.0f && r.r1.y == 1.0f && r.r2.z == 1.0f;
+    prims_.push_back(p);
+  }
 }
 
 std::uint32_t Bvh::build_node(std::vector<std::uint32_t>& idx, std::vector<Aabb>& boxes,

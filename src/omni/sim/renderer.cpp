@@ -61,41 +61,28 @@ Renderer::Renderer(const World& world, const Rig& rig) : world_(world), rig_(rig
   }
 }
 
-V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb) const {
+V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) const {
   const LightingSpec& L = world_.scenario().lighting;
   // Ambient light from the hall (brighter on surfaces facing up).
   float e = float(L.ambient) * (0.6f + 0.4f * n.z);
   // The four lamps around the point; the brightest casts a shadow.
-  const V3 o = world_.lamp_origin();
-  const float dx = world_.lamp_spacing_x(), dy = world_.lamp_spacing_y();
-  const int nx = world_.lamp_nx(), ny = world_.lamp_ny();
-  const int i0 = std::clamp(int(std::floor((p.x - o.x) / dx)), 0, std::max(0, nx - 2));
-  const int j0 = std::clamp(int(std::floor((p.y - o.y) / dy)), 0, std::max(0, ny - 2));
-  const float h2 = o.z * o.z;
-  float best = 0, total = 0;
-  V3 best_v{0, 0, 1};
-  for (int i = i0; i < std::min(nx, i0 + 2); ++i)
-    for (int j = j0; j < std::min(ny, j0 + 2); ++j) {
-      const V3 lamp{o.x + float(i) * dx, o.y + float(j) * dy, o.z};
-      const V3 v = lamp - p;
-      const float d2 = dot(v, v);
-      if (d2 < 1e-6f) continue;
-      const float inv = 1.0f / std::sqrt(d2);
-      const float cos_n = dot(n, v) * inv;
-      const float down = v.z * inv;  // the lamp's emission falls off away from straight down
-      if (cos_n <= 0 || down <= 0) continue;
-      const float c = cos_n * down * std::sqrt(down) * h2 / d2;
-      total += c;
-      if (c > best) {
-        best = c;
-        best_v = v;
-      }
+  LampLight light = world_.lamps(p, n);
+  if (L.shadows && light.best > 0) {
+    // Lamps are not points: a shadowed point still gets some of the lamp's light round the edge.
+    // Static shadows are baked (the floor's per texel, other static surfaces' per primitive);
+    // moving things cast theirs with a ray against the small dynamic tree.
+    float shadow;
+    if (baked_shadow >= 0) {
+      shadow = baked_shadow;
+      if (shadow < 1 && !scene.dynamic_bvh.empty() &&
+          scene.dynamic_bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f))
+        shadow = 1;
+    } else {
+      shadow = scene.bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f) ? 1.0f : 0.0f;
     }
-  if (L.shadows && best > 0) {
-    // Lamps are not points: a shadowed point still gets some of the lamp's light around the edge.
-    if (scene.bvh.any(p + n * 2e-3f, best_v, kEps, 1.0f)) total -= 0.85f * best;
+    light.total -= 0.85f * shadow * light.best;
   }
-  e += float(L.intensity) * total;
+  e += float(L.intensity) * light.total;
   return alb * e;
 }
 
@@ -113,6 +100,7 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad)
   }
   const Hit hit = scene.bvh.closest(o, d, kEps, tmax);
   V3 p, n, alb;
+  float baked = -1;
   if (hit.prim >= 0) {
     const Primitive& prim = scene.bvh.prims()[std::size_t(hit.prim)];
     r.t = hit.t;
@@ -124,12 +112,14 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad)
     const float fp = hit.t * footprint_rad / std::max(std::fabs(dot(n, d)), 0.2f);
     alb = albedo(world_.materials()[prim.material], q, nl, prim.half, prim.seed, fp);
     r.instance = scene.objects[prim.object].id;
+    baked = prim.shadow;
   } else if (plane == 1) {
     r.t = tmax;
     p = o + d * tmax;
     p.z = 0;
     n = {0, 0, 1};
     alb = world_.floor().albedo(p.x, p.y, tmax * footprint_rad / std::max(-d.z, 0.2f));
+    baked = world_.floor_shadow(p.x, p.y);
   } else if (plane == 2) {
     r.t = tmax;
     p = o + d * tmax;
@@ -141,7 +131,7 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad)
   } else {
     return r;
   }
-  r.radiance = shade(scene, p, n, alb);
+  r.radiance = shade(scene, p, n, alb, baked);
   return r;
 }
 

@@ -45,7 +45,8 @@ class Renderer {
   const cv::Mat& valid(Side side) const { return valid_[int(side)]; }
 
  private:
-  V3 shade(const Scene& scene, V3 p, V3 n, V3 albedo) const;
+  // baked_shadow: the static shadow when known, else -1 (a ray against everything).
+  V3 shade(const Scene& scene, V3 p, V3 n, V3 albedo, float baked_shadow) const;
 
   const World& world_;
   Rig rig_;

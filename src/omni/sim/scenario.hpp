@@ -227,11 +227,13 @@ struct LightingSpec {
   Point2 spacing{6, 6};       // m, ceiling lamp grid
   double height = 8.0;        // m, lamps (must be above the cameras)
   double intensity = 1.0;     // lamp brightness
+  Point2 offset{0, 0};        // m, shift of the lamp grid (centred on the floor by default)
   bool shadows = true;
   template <class V>
   void visit(V& v) {
     v("ambient", ambient, "uniform light, [0, 5]");
     v("spacing", spacing, "m, lamp grid [x, y], [1, 50]");
+    v("offset", offset, "m, shift of the lamp grid [x, y]");
     v("height", height, "m, lamps, above the cameras");
     v("intensity", intensity, "lamp brightness, [0, 10]");
     v("shadows", shadows, "cast shadows from the nearest lamp");

@@ -179,6 +179,7 @@ bool hit_cone(V3 o, V3 d, float r0, float r1, float h, float tmin, float tmax, f
 }  // namespace
 
 bool intersect(const Primitive& p, V3 origin, V3 dir, float tmin, float tmax, float& t) {
+  if (p.aligned) return hit_box(origin - p.center, dir, p.half, tmin, tmax, t);
   const V3 o = mul(p.rot, origin - p.center), d = mul(p.rot, dir);
   switch (p.shape) {
     case Shape::kBox: return hit_box(o, d, p.half, tmin, tmax, t);

@@ -17,9 +17,11 @@ struct Primitive {
   //   capsule: (radius, radius, half segment length) along z; cone: (r at -z, r at +z, half height).
   V3 half;
   Shape shape = Shape::kBox;
+  std::uint8_t aligned = 0;   // rot is the identity: intersect skips the transform (set by Bvh)
   std::uint16_t material = 0;
   std::uint32_t object = 0;   // index into the scene's objects
   std::uint32_t seed = 0;     // texture variation
+  float shadow = -1;          // baked static shadow from the brightest lamp, [0, 1]; -1 = cast rays
 };
 
 // Builders (world pose given as local_from_world rotation and centre).

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "omni/core/error.hpp"
+#include "omni/core/thread_pool.hpp"
 #include "omni/sim/random.hpp"
 
 namespace omni::sim {
@@ -312,7 +313,8 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
   lamp_dy_ = float(s.lighting.spacing[1]);
   lamp_nx_ = std::max(1, int(std::floor(s.floor.size[0] / lamp_dx_)));
   lamp_ny_ = std::max(1, int(std::floor(s.floor.size[1] / lamp_dy_)));
-  lamp_origin_ = {-0.5f * float(lamp_nx_ - 1) * lamp_dx_, -0.5f * float(lamp_ny_ - 1) * lamp_dy_,
+  lamp_origin_ = {-0.5f * float(lamp_nx_ - 1) * lamp_dx_ + float(s.lighting.offset[0]),
+                  -0.5f * float(lamp_ny_ - 1) * lamp_dy_ + float(s.lighting.offset[1]),
                   float(s.lighting.height)};
   ego_material_ = material(Pattern::kMesh, {0.55f, 0.45f, 0.05f}, {0.05f, 0.05f, 0.05f}, 0.15f);
   board_material_ = material(Pattern::kChecker, {0.85f, 0.85f, 0.85f}, {0.03f, 0.03f, 0.03f},
@@ -321,6 +323,7 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
   materials_[board_material_].v0 = 0.5f * float(s.board.rows + 1);
   ceiling_material_ = material(Pattern::kCeiling, {0.5f, 0.5f, 0.52f}, {0.2f, 0.2f, 0.22f}, 3.0f);
   build_static();
+  if (s.lighting.shadows) bake_floor_shadows();
 
   Random rng(mix64(std::uint64_t(s.seed) * 31 + 7));
   auto pick = [&](std::initializer_list<V3> options) {
@@ -649,6 +652,84 @@ void World::make_board_poses(const Rig& rig) {
                                                     std::to_string(b.poses) + " poses (smaller squares?)");
 }
 
+LampLight World::lamps(V3 p, V3 n) const {
+  LampLight out;
+  const V3 o = lamp_origin_;
+  const int i0 = std::clamp(int(std::floor((p.x - o.x) / lamp_dx_)), 0, std::max(0, lamp_nx_ - 2));
+  const int j0 = std::clamp(int(std::floor((p.y - o.y) / lamp_dy_)), 0, std::max(0, lamp_ny_ - 2));
+  const float h2 = o.z * o.z;
+  for (int i = i0; i < std::min(lamp_nx_, i0 + 2); ++i)
+    for (int j = j0; j < std::min(lamp_ny_, j0 + 2); ++j) {
+      const V3 lamp{o.x + float(i) * lamp_dx_, o.y + float(j) * lamp_dy_, o.z};
+      const V3 v = lamp - p;
+      const float d2 = dot(v, v);
+      if (d2 < 1e-6f) continue;
+      const float inv = 1.0f / std::sqrt(d2);
+      const float cos_n = dot(n, v) * inv;
+      const float down = v.z * inv;  // the lamp's emission falls off away from straight down
+      if (cos_n <= 0 || down <= 0) continue;
+      const float c = cos_n * down * std::sqrt(down) * h2 / d2;
+      out.total += c;
+      if (c > out.best) {
+        out.best = c;
+        out.best_dir = v;
+      }
+    }
+  return out;
+}
+
+void World::bake_floor_shadows() {
+  // Static things never move, so their shadows on the floor are computed once: one shadow ray a
+  // 4 cm texel, bilinear lookups give soft edges. Moving things cast theirs at render time.
+  Bvh bvh;
+  bvh.build(static_prims_);
+  const float hx = float(scenario_.floor.size[0] / 2), hy = float(scenario_.floor.size[1] / 2);
+  shadow_nx_ = int(std::ceil(2 * hx / shadow_cell_)) + 1;
+  shadow_ny_ = int(std::ceil(2 * hy / shadow_cell_)) + 1;
+  shadow_x0_ = -hx;
+  shadow_y0_ = -hy;
+  floor_shadow_.assign(std::size_t(shadow_nx_) * std::size_t(shadow_ny_), 0.0f);
+  // Static primitives get one shadow value each, averaged over points just above their top:
+  // the lower shelves of a rack sit in the shade of the upper ones. Rays for every pixel of every
+  // rack would cost more than the rest of the frame together.
+  ThreadPool::shared().parallel_for(0, static_prims_.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      Primitive& prim = static_prims_[k];
+      const Aabb box = bounds(prim);
+      const V3 c = box.center(), ext = (box.hi - box.lo) * 0.5f;
+      int shadowed = 0, n = 0;
+      for (float fx : {-0.6f, 0.0f, 0.6f})
+        for (float fy : {-0.6f, 0.0f, 0.6f}) {
+          const V3 p{c.x + fx * ext.x, c.y + fy * ext.y, box.hi.z + 2e-3f};
+          const LampLight l = lamps(p, {0, 0, 1});
+          ++n;
+          if (l.best > 0 && bvh.any(p, l.best_dir, 1e-4f, 1.0f)) ++shadowed;
+        }
+      prim.shadow = float(shadowed) / float(n);
+    }
+  });
+  ThreadPool::shared().parallel_for(0, std::size_t(shadow_ny_), [&](std::size_t j0, std::size_t j1) {
+    for (std::size_t j = j0; j < j1; ++j)
+      for (int i = 0; i < shadow_nx_; ++i) {
+        const V3 p{shadow_x0_ + float(i) * shadow_cell_, shadow_y0_ + float(j) * shadow_cell_, 0};
+        const LampLight l = lamps(p, {0, 0, 1});
+        if (l.best > 0 && bvh.any(p + V3{0, 0, 2e-3f}, l.best_dir, 1e-4f, 1.0f))
+          floor_shadow_[j * std::size_t(shadow_nx_) + std::size_t(i)] = 1.0f;
+      }
+  }, std::size_t(std::max(1, shadow_ny_ / 16)));
+}
+
+float World::floor_shadow(float x, float y) const {
+  if (floor_shadow_.empty()) return 0;
+  const float u = (x - shadow_x0_) / shadow_cell_, v = (y - shadow_y0_) / shadow_cell_;
+  if (!(u >= 0 && v >= 0 && u < float(shadow_nx_ - 1) && v < float(shadow_ny_ - 1))) return 0;
+  const int i = int(u), j = int(v);
+  const float fu = u - float(i), fv = v - float(j);
+  const float* row = floor_shadow_.data() + std::size_t(j) * std::size_t(shadow_nx_) + std::size_t(i);
+  const float* next = row + shadow_nx_;
+  return (row[0] * (1 - fu) + row[1] * fu) * (1 - fv) + (next[0] * (1 - fu) + next[1] * fu) * fv;
+}
+
 Rigid3 World::world_from_vehicle(double t) const {
   const Path::State st = ego_path_.at(t);
   return Rigid3::from_axis_angle(Eigen::Vector3d::UnitZ(), st.heading,
@@ -735,6 +816,7 @@ void World::build(double t, Scene& out) const {
     parts.place(v3(world_from_board.translation()), object_from_world(r), 0, prims);
     out.objects.back().cuboid = Cuboid{};
   }
+  out.dynamic_bvh.build(std::vector<Primitive>(prims.begin() + std::ptrdiff_t(static_prims_.size()), prims.end()));
   out.bvh.build(std::move(prims));
 }
 

@@ -30,8 +30,16 @@ struct SceneObject {
 
 struct Scene {
   std::vector<SceneObject> objects;  // Primitive::object indexes this
-  Bvh bvh;
+  Bvh bvh;                           // everything
+  Bvh dynamic_bvh;                   // what moves (people, AGVs, ego, board): floor shadows
   Rigid3 world_from_vehicle;
+};
+
+// Light reaching a point from the lamps around it; `best` is the brightest lamp's part of `total`
+// and best_dir the (unnormalised) vector to it, for the shadow ray.
+struct LampLight {
+  float total = 0, best = 0;
+  V3 best_dir{0, 0, 1};
 };
 
 // A path along waypoints walked at constant speed, back and forth when looping.
@@ -85,6 +93,10 @@ class World {
   int lamp_ny() const { return lamp_ny_; }
   float ceiling_height() const { return float(scenario_.structure.ceiling_height); }
   std::uint16_t ceiling_material() const { return ceiling_material_; }
+  LampLight lamps(V3 p, V3 n) const;
+  // Static geometry's shadow on the floor from each point's brightest lamp, [0, 1] (baked once).
+  float floor_shadow(float x, float y) const;
+
   // The board's pose for a frame (vehicle frame), when the scenario has a board.
   const std::vector<Rigid3>& board_poses() const { return board_poses_; }
 
@@ -98,12 +110,16 @@ class World {
   void add_rack(const RackSpec& r, std::uint32_t seed);
   void add_obstacle(const ObstacleSpec& o, std::uint32_t seed);
   void make_board_poses(const Rig& rig);
+  void bake_floor_shadows();
 
   Scenario scenario_;
   Rig rig_;
   std::vector<Material> materials_;
   FloorTexture floor_;
   std::vector<Primitive> static_prims_;
+  std::vector<float> floor_shadow_;  // row-major grid over the floor
+  float shadow_x0_ = 0, shadow_y0_ = 0, shadow_cell_ = 0.04f;
+  int shadow_nx_ = 0, shadow_ny_ = 0;
   std::vector<SceneObject> static_objects_;
   std::vector<Pedestrian> peds_;
   std::vector<Agv> agvs_;
