@@ -16,7 +16,7 @@ namespace omni::cli {
 namespace {
 
 struct EvaluateArgs {
-  std::string gt, pred, report, config;
+  std::string gt, pred, report, config, details;
   bool dump_config = false;
   bool skip_bad_lines = false;
 };
@@ -34,7 +34,7 @@ int run_detection(const EvaluateArgs& a) {
                 "--gt SEQ and --pred OUT/obstacles.jsonl (or an evaluation name: evaluate --help)");
   EvalReport report;
   try {
-    report = evaluate_files(a.gt, a.pred, options, a.skip_bad_lines);
+    report = evaluate_files(a.gt, a.pred, options, a.skip_bad_lines, !a.details.empty());
   } catch (const Error& e) {
     // A run that crashed can leave its last line cut short; say how to keep the good ones.
     if (!a.skip_bad_lines && e.file().rfind(a.pred + ":", 0) == 0)
@@ -50,6 +50,11 @@ int run_detection(const EvaluateArgs& a) {
   out << to_json(report).dump(2) << "\n";
   if (!out) throw Error(report_path, "--report", "a writable file");
   log::info("report written to {}", report_path);
+  if (!a.details.empty()) {
+    JsonlWriter details(a.details);
+    for (const auto& d : report.details) details.write(d);
+    log::info("per-frame details written to {}", a.details);
+  }
   return 0;
 }
 
@@ -67,6 +72,8 @@ const RegisterCommand kEvaluate(
           ->check(CLI::ExistingFile);
       app.add_option("--report", args->report,
                      "Report JSON to write (default: report.json beside --pred)");
+      app.add_option("--details", args->details,
+                     "Per-frame JSON Lines of every true/false positive and miss, per source");
       app.add_option("--config", args->config, "Evaluation options (YAML)")
           ->check(CLI::ExistingFile);
       app.add_flag("--dump-config", args->dump_config, "Print the effective options and exit");

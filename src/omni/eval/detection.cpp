@@ -116,6 +116,49 @@ std::string join_frames(const std::vector<std::int64_t>& frames) {
   return s;
 }
 
+json row_details(const std::vector<Obstacle>& preds, const std::vector<GtObject>& gt,
+                 const std::vector<int>& match, const std::vector<Outcome>& outcome,
+                 const std::vector<bool>& counted, const std::vector<bool>& wanted) {
+  json tp = json::array(), fp = json::array(), ignored = json::array(), fn = json::array();
+  std::vector<bool> found(gt.size(), false);
+  for (std::size_t p = 0; p < preds.size(); ++p) {
+    const Eigen::Vector2d xy = ground_xy(preds[p].cuboid);
+    const int g = match[p];
+    if (outcome[p] == Outcome::kTruePositive) {
+      found[g] = true;
+      tp.push_back({{"index", p},
+                    {"id", preds[p].id},
+                    {"gt_id", gt[g].id},
+                    {"distance_m", (xy - ground_xy(gt[g].cuboid)).norm()}});
+    } else if (outcome[p] == Outcome::kFalsePositive) {
+      fp.push_back({{"index", p}, {"id", preds[p].id}, {"xy", {xy.x(), xy.y()}}});
+    } else if (outcome[p] == Outcome::kIgnored) {
+      ignored.push_back(p);
+    }
+  }
+  for (std::size_t g = 0; g < gt.size(); ++g)
+    if (counted[g] && wanted[g] && !found[g])
+      fn.push_back({{"gt_id", gt[g].id},
+                    {"class", std::string(class_name(gt[g].cls))},
+                    {"xy", {gt[g].cuboid.center.x(), gt[g].cuboid.center.y()}}});
+  return {{"tp", std::move(tp)},
+          {"fp", std::move(fp)},
+          {"ignored", std::move(ignored)},
+          {"fn", std::move(fn)}};
+}
+
+json frame_details(const std::vector<Obstacle>& preds, const std::vector<GtObject>& gt,
+                   const FrameSourceResult& r, const EvalOptions& o) {
+  std::vector<bool> counted(gt.size()), is_ped(gt.size()), any(gt.size(), true);
+  for (std::size_t g = 0; g < gt.size(); ++g) {
+    counted[g] = counts_towards_recall(gt[g], o);
+    is_ped[g] = gt[g].cls == ObjectClass::kPedestrian;
+  }
+  return {{"all", row_details(preds, gt, r.match, r.all_outcome, counted, any)},
+          {"pedestrian",
+           row_details(preds, gt, r.pedestrian_match, r.pedestrian_outcome, counted, is_ped)}};
+}
+
 }  // namespace
 
 void EvalOptions::check() const {
@@ -202,6 +245,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
 
   // Pedestrians.
   r.pedestrian_outcome.assign(preds.size(), Outcome::kNotCounted);
+  r.pedestrian_match.assign(preds.size(), -1);
   std::vector<bool> ped_found(gt.size(), false);
   if (class_aware) {
     // Only pedestrian predictions count, matched against GT pedestrians only: one on any other
@@ -225,6 +269,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
       const int g = m[i] >= 0 ? gp_index[m[i]] : -1;
       const Outcome out = outcome_of(g, counted, pp[i], gt);
       r.pedestrian_outcome[pp_index[i]] = out;
+      r.pedestrian_match[pp_index[i]] = g;
       add_outcome(r.pedestrian.counts, out);
       if (g >= 0) ped_found[g] = true;
     }
@@ -240,6 +285,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
       else
         out = Outcome::kFalsePositive;
       r.pedestrian_outcome[p] = out;
+      r.pedestrian_match[p] = g;
       add_outcome(r.pedestrian.counts, out);
       if (g >= 0) ped_found[g] = true;
     }
@@ -313,7 +359,7 @@ DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObje
 }
 
 EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFrame>& pred,
-                    const EvalOptions& o, const DemCellsLoader& dem) {
+                    const EvalOptions& o, const DemCellsLoader& dem, bool details) {
   EvalReport r;
   r.distance_bins_m = o.distance_bins_m;
   std::map<std::int64_t, const GtFrame*> gt_by_frame;
@@ -347,6 +393,7 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
     if (it == gt_by_frame.end()) continue;
     const std::vector<GtObject>& objects = it->second->objects;
     ++r.frames;
+    json frame_detail = {{"frame", frame}, {"sources", json::object()}};
     for (const GtObject& g : objects) {
       const bool counted = counts_towards_recall(g, o);
       r.gt_counted += counted;
@@ -366,7 +413,9 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
       src.predictions += std::int64_t(preds->size());
       add_row(src.all, fr.all);
       add_row(src.pedestrian, fr.pedestrian);
+      if (details) frame_detail["sources"][name] = frame_details(*preds, objects, fr, o);
     }
+    if (details) r.details.push_back(std::move(frame_detail));
     if (dem) {
       if (const std::optional<DemCells> cells = dem(frame)) {
         if (!r.dem_cells) r.dem_cells = DemCellCounts{};
@@ -380,7 +429,7 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
 }
 
 EvalReport evaluate_files(const std::string& gt_path, const std::string& pred_path,
-                          const EvalOptions& o, bool skip_bad_lines) {
+                          const EvalOptions& o, bool skip_bad_lines, bool details) {
   std::string gt_file = gt_path;
   if (fs::is_directory(gt_path)) gt_file = (fs::path(gt_path) / "gt" / "objects.jsonl").string();
   if (!fs::exists(gt_file))
@@ -398,7 +447,7 @@ EvalReport evaluate_files(const std::string& gt_path, const std::string& pred_pa
     const DemGrid grid = read_dem_grid(dem_dir);
     loader = [dem_dir, grid](std::int64_t frame) { return read_dem_cells(dem_dir, grid, frame); };
   }
-  EvalReport r = evaluate(gt, pred, o, loader);
+  EvalReport r = evaluate(gt, pred, o, loader, details);
   for (const std::string& b : bad) r.notes.push_back("skipped " + b);
   return r;
 }

@@ -82,7 +82,8 @@ struct RowResult {
 // The outcome of one frame for one source. pred_outcome: per prediction, for the "all" row and
 // for the pedestrian row (kNotCounted: a class-aware source's non-pedestrian prediction).
 struct FrameSourceResult {
-  std::vector<int> match;  // per prediction, GT index or -1 (the "all"-row matching)
+  std::vector<int> match;             // per prediction, GT index or -1 (the "all"-row matching)
+  std::vector<int> pedestrian_match;  // the same for the pedestrian row
   std::vector<Outcome> all_outcome, pedestrian_outcome;
   RowResult all, pedestrian;
 };
@@ -126,6 +127,11 @@ struct EvalReport {
   std::vector<std::int64_t> dem_frames_missing;  // evaluated frames without a DEM image
   std::vector<double> distance_bins_m;
   std::vector<std::string> notes;  // skipped bad lines and the like
+  // With details requested: one JSON object per evaluated frame listing, per source and row, the
+  // true positives (prediction index, GT id, distance), false positives (prediction index, id,
+  // centre), ignored predictions and false negatives (GT id, class, centre): where a detector
+  // fails, for whoever tunes it.
+  std::vector<nlohmann::json> details;
 };
 
 // The DEM cells of a frame, or nullopt when there are none.
@@ -134,14 +140,14 @@ using DemCellsLoader = std::function<std::optional<DemCells>(std::int64_t frame)
 // Evaluates every frame present in both lists (matched by frame index). Sources: "fused" (the
 // obstacles list) and every hypotheses key that appears in any frame.
 EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFrame>& pred,
-                    const EvalOptions& o, const DemCellsLoader& dem = {});
+                    const EvalOptions& o, const DemCellsLoader& dem = {}, bool details = false);
 
 // Reads the files and evaluates: gt_path is a sequence folder (its gt/objects.jsonl is used) or an
 // objects.jsonl; the DEM cells come from <folder of pred_path>/dem when that folder exists.
 // skip_bad_lines: a malformed prediction line is noted in the report and skipped rather than an
 // error. Throws omni::Error naming the file for missing or corrupt input.
 EvalReport evaluate_files(const std::string& gt_path, const std::string& pred_path,
-                          const EvalOptions& o, bool skip_bad_lines = false);
+                          const EvalOptions& o, bool skip_bad_lines = false, bool details = false);
 
 nlohmann::json to_json(const EvalReport& r);
 // The Table II style text table (and the DEM cell accuracy) for the terminal.

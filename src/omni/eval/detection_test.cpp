@@ -273,6 +273,34 @@ TEST(Eval, MissingFramesAreReportedNotFatal) {
   EXPECT_DOUBLE_EQ(r.sources.at("fused").all.counts.recall(), 1.0);
 }
 
+TEST(Eval, DetailsListHitsFalsePositivesAndMisses) {
+  GtFrame g;
+  g.frame = 3;
+  g.objects.push_back(gt_object(7, ObjectClass::kPedestrian, 2, 1));
+  g.objects.push_back(gt_object(8, ObjectClass::kLargeObstacle, 5, -1));
+  ResultFrame p;
+  p.frame = 3;
+  p.obstacles.push_back(prediction(ObjectClass::kPedestrian, 2.1, 1));
+  p.obstacles.push_back(prediction(ObjectClass::kLargeObstacle, -4, 0));
+  const EvalReport r = evaluate({g}, {p}, EvalOptions{}, {}, /*details=*/true);
+  ASSERT_EQ(r.details.size(), 1u);
+  const nlohmann::json& d = r.details[0];
+  EXPECT_EQ(d["frame"], 3);
+  const nlohmann::json& all = d["sources"]["fused"]["all"];
+  ASSERT_EQ(all["tp"].size(), 1u);
+  EXPECT_EQ(all["tp"][0]["gt_id"], 7);
+  EXPECT_NEAR(all["tp"][0]["distance_m"].get<double>(), 0.1, 1e-9);
+  ASSERT_EQ(all["fp"].size(), 1u);
+  EXPECT_EQ(all["fp"][0]["index"], 1);
+  ASSERT_EQ(all["fn"].size(), 1u);
+  EXPECT_EQ(all["fn"][0]["gt_id"], 8);
+  const nlohmann::json& ped = d["sources"]["fused"]["pedestrian"];
+  EXPECT_EQ(ped["tp"].size(), 1u);
+  EXPECT_EQ(ped["fp"].size(), 0u);  // the large obstacle prediction does not count here
+  EXPECT_EQ(ped["fn"].size(), 0u);
+  EXPECT_TRUE(evaluate({g}, {p}, EvalOptions{}).details.empty());
+}
+
 TEST(Eval, RecallByDistance) {
   EvalOptions o;
   o.distance_bins_m = {0, 5, 11};
