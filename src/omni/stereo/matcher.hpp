@@ -25,7 +25,8 @@ struct SgmOptions {
   int lr_max_diff = 1;          // px, left-right consistency tolerance; -1 disables the check
   int speckle_window = 100;     // px, blobs smaller than this are removed; 0 disables
   double speckle_range = 2.0;   // px, disparity step that separates blobs, > 0
-  bool subpixel = true;         // parabola fit on the aggregated costs
+  bool subpixel = true;         // sub-pixel refinement on the aggregated costs
+  std::string subpixel_fit = "equiangular";  // "equiangular" (V-shaped) or "parabola"
   int median = 3;               // median filter on the disparity: 0 (off) or 3
 
   template <class V>
@@ -40,7 +41,8 @@ struct SgmOptions {
     v("lr_max_diff", lr_max_diff, "px, -1 = no left-right check");
     v("speckle_window", speckle_window, "px, 0 = no speckle filter");
     v("speckle_range", speckle_range, "px");
-    v("subpixel", subpixel, "parabola sub-pixel refinement");
+    v("subpixel", subpixel, "sub-pixel refinement");
+    v("subpixel_fit", subpixel_fit, "equiangular or parabola");
     v("median", median, "median filter size, 0 or 3");
   }
   void check() const;

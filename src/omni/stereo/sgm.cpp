@@ -218,6 +218,8 @@ void SgmOptions::check() const {
   require(speckle_window >= 0, "speckle_window", "a non-negative pixel count");
   require(speckle_range > 0, "speckle_range", "a positive disparity step");
   require(median == 0 || median == 3, "median", "0 or 3");
+  require(subpixel_fit == "equiangular" || subpixel_fit == "parabola", "subpixel_fit",
+          "equiangular or parabola");
 }
 
 void check_stereo_pair(const cv::Mat& left, const cv::Mat& right, int max_disparity) {
@@ -569,8 +571,15 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
           int d16 = best * 16;
           if (options_.subpixel && best > 0 && best < D - 1) {
             const int cm = s[best - 1], cp = s[best + 1];
-            const int denom = cm + cp - 2 * int(best_cost);
-            if (denom > 0) d16 += ((cm - cp) * 16 + denom) / (2 * denom);
+            if (options_.subpixel_fit == "parabola") {
+              const int denom = cm + cp - 2 * int(best_cost);
+              if (denom > 0) d16 += int(std::lround(8.0 * (cm - cp) / denom));
+            } else {
+              // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
+              // parabola, which pulls sub-pixel estimates towards whole pixels.
+              const int denom = std::max(cm, cp) - int(best_cost);
+              if (denom > 0) d16 += int(std::lround(8.0 * (cm - cp) / denom));
+            }
           }
           out[x] = std::int16_t(std::max(d16, 0));
           conf[x] = !need_second ? 1.0f : second > 0 ? float(second - std::min(second, best_cost)) / float(second) : 0.0f;

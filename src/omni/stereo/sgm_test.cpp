@@ -1,0 +1,215 @@
+#include "omni/stereo/sgm.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "omni/core/error.hpp"
+#include "omni/stereo/disparity_eval.hpp"
+#include "omni/stereo/disparity_io.hpp"
+#include "omni/stereo/opencv_sgbm.hpp"
+
+namespace omni {
+namespace {
+
+const std::string kMiddlebury = std::string(OMNI_SHARED_DIR) + "/data/middlebury/";
+
+// A random texture and its copy shifted by a constant disparity (bilinear, sub-pixel).
+void shifted_pair(int w, int h, double disparity, cv::Mat& left, cv::Mat& right) {
+  cv::Mat tex(h, w + 64, CV_8UC1);
+  cv::RNG rng(3);
+  rng.fill(tex, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(tex, tex, cv::Size(3, 3), 0.8);
+  left = tex(cv::Rect(32, 0, w, h)).clone();
+  cv::Mat mx(h, w, CV_32FC1), my(h, w, CV_32FC1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      // right(x) = left(x + d)
+      mx.at<float>(y, x) = float(x + 32 + disparity);
+      my.at<float>(y, x) = float(y);
+    }
+  cv::remap(tex, right, mx, my, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+}
+
+double median_error(const cv::Mat& disp, double truth, int min_x, double* valid = nullptr) {
+  std::vector<double> e;
+  std::size_t n = 0;
+  for (int y = 8; y < disp.rows - 8; ++y)
+    for (int x = min_x; x < disp.cols - 8; ++x) {
+      ++n;
+      if (std::isfinite(disp.at<float>(y, x))) e.push_back(std::abs(disp.at<float>(y, x) - truth));
+    }
+  if (valid) *valid = double(e.size()) / double(n);
+  if (e.empty()) return 1e9;
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  return e[e.size() / 2];
+}
+
+TEST(Sgm, ConstantDisparityWithSubpixelAccuracy) {
+  for (const double d : {7.0, 10.25, 20.5, 33.75}) {
+    cv::Mat l, r, disp;
+    shifted_pair(320, 120, d, l, r);
+    SgmMatcher sgm;
+    sgm.compute(l, r, disp);
+    double valid = 0;
+    EXPECT_LT(median_error(disp, d, 64, &valid), 0.15) << "d = " << d;
+    EXPECT_GT(valid, 0.97) << "d = " << d;
+  }
+}
+
+TEST(Sgm, AllPathCountsAndCensusWindowsWork) {
+  cv::Mat l, r;
+  shifted_pair(256, 96, 12.5, l, r);
+  for (const int paths : {3, 5, 8})
+    for (const std::string census : {"cs9x7", "5x5"}) {
+      SgmOptions o;
+      o.paths = paths;
+      o.census = census;
+      SgmMatcher sgm(o);
+      cv::Mat disp;
+      sgm.compute(l, r, disp);
+      EXPECT_LT(median_error(disp, 12.5, 64), 0.2) << paths << " paths, " << census;
+    }
+}
+
+TEST(Sgm, OcclusionsAreInvalidNotGuessed) {
+  // A textured square at disparity 24 in front of a background at disparity 8: the background
+  // strip just left of the square is visible in the left image only.
+  cv::Mat bl, br, fl, fr;
+  shifted_pair(320, 160, 8, bl, br);
+  shifted_pair(320, 160, 24, fl, fr);
+  cv::Mat l = bl.clone(), r = br.clone();
+  const cv::Rect sq(140, 40, 80, 80);
+  fl(sq).copyTo(l(sq));
+  fr(sq - cv::Point(16, 0)).copyTo(r(sq - cv::Point(16, 0)));
+  // The right image sees the square 24 px left of where the left does; fr was built with shift 24
+  // relative to fl, so take the right square from fr at the same texture position.
+  cv::Mat r2 = br.clone();
+  fl(sq).copyTo(r2(sq - cv::Point(24, 0)));
+  SgmMatcher sgm;
+  cv::Mat disp;
+  sgm.compute(l, r2, disp);
+  // Inside the square: 24; on the background far from it: 8.
+  EXPECT_NEAR(disp.at<float>(80, 180), 24.0, 0.5);
+  EXPECT_NEAR(disp.at<float>(80, 290), 8.0, 0.5);
+  // The occluded strip [140 - 16, 140): mostly invalid, and whatever is valid is not the
+  // foreground's disparity smeared into it.
+  int invalid = 0, total = 0;
+  for (int y = 50; y < 110; ++y)
+    for (int x = 128; x < 138; ++x) {
+      ++total;
+      if (!std::isfinite(disp.at<float>(y, x))) ++invalid;
+    }
+  EXPECT_GT(invalid, total * 6 / 10);
+}
+
+TEST(Sgm, DeterministicAcrossCalls) {
+  cv::Mat l, r, d1, d2;
+  shifted_pair(200, 80, 9.5, l, r);
+  SgmMatcher a, b;
+  b.set_strips(1);
+  a.compute(l, r, d1);
+  a.compute(l, r, d2);
+  EXPECT_EQ(cv::norm(d1 != d2, cv::NORM_L1), 0.0);
+}
+
+struct MiddleburyCase {
+  std::string left, right, gt;
+  double gt_scale;
+  int max_disp;
+};
+
+void compare_with_opencv(const MiddleburyCase& c) {
+  const cv::Mat l = cv::imread(kMiddlebury + c.left, cv::IMREAD_GRAYSCALE);
+  const cv::Mat r = cv::imread(kMiddlebury + c.right, cv::IMREAD_GRAYSCALE);
+  const cv::Mat gt = cv::imread(kMiddlebury + c.gt, cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(l.empty() || r.empty() || gt.empty()) << "Middlebury data under " << kMiddlebury;
+  MatcherOptions o;
+  o.set_max_disparity(c.max_disp);
+  o.backend = "sgm";
+  cv::Mat ds, dc;
+  make_matcher(o)->compute(l, r, ds);
+  o.backend = "opencv";
+  make_matcher(o)->compute(l, r, dc);
+  const DisparityScore s = score_disparity(ds, gt, c.gt_scale, c.max_disp, 2.0);
+  const DisparityScore v = score_disparity(dc, gt, c.gt_scale, c.max_disp, 2.0);
+  ::testing::Test::RecordProperty("sgm_bad2", std::to_string(s.bad_rate));
+  ::testing::Test::RecordProperty("opencv_bad2", std::to_string(v.bad_rate));
+  std::printf("%s: bad-2 sgm %.2f %% (density %.1f %%), opencv %.2f %% (density %.1f %%)\n",
+              c.left.c_str(), 100 * s.bad_rate, 100 * s.density, 100 * v.bad_rate, 100 * v.density);
+  EXPECT_LT(s.bad_rate, v.bad_rate);
+}
+
+TEST(Sgm, BeatsOpenCvOnCones) {
+  compare_with_opencv({"cones/im2.png", "cones/im6.png", "cones/disp2.png", 4.0, 64});
+}
+TEST(Sgm, BeatsOpenCvOnAloe) {
+  compare_with_opencv({"aloe/aloeL.jpg", "aloe/aloeR.jpg", "aloe/aloeGT.png", 1.0, 256});
+}
+
+TEST(Sgm, BadInputIsAnError) {
+  SgmMatcher sgm;
+  cv::Mat d;
+  const cv::Mat a(100, 200, CV_8UC1, cv::Scalar(0));
+  EXPECT_THROW(sgm.compute(a, cv::Mat(100, 201, CV_8UC1), d), Error);  // different sizes
+  EXPECT_THROW(sgm.compute(cv::Mat(), a, d), Error);                    // empty
+  EXPECT_THROW(sgm.compute(a, cv::Mat(100, 200, CV_8UC3), d), Error);   // colour
+  EXPECT_THROW(sgm.compute(a(cv::Rect(0, 0, 60, 100)), a(cv::Rect(0, 0, 60, 100)), d), Error);
+  SgmOptions o;
+  o.max_disparity = 60;  // not a multiple of 16
+  EXPECT_THROW(SgmMatcher{o}, Error);
+  o = {};
+  o.p2 = 250;  // would overflow 8-bit path costs
+  EXPECT_THROW(SgmMatcher{o}, Error);
+  o = {};
+  o.paths = 4;
+  EXPECT_THROW(SgmMatcher{o}, Error);
+  try {
+    sgm.compute(a, cv::Mat(100, 201, CV_8UC1), d);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "right_image");
+  }
+  OpenCvSgbmOptions c;
+  c.max_disparity = 50;
+  EXPECT_THROW(OpenCvSgbmMatcher{c}, Error);
+  MatcherOptions m;
+  m.backend = "cuda";
+  EXPECT_THROW(make_matcher(m), Error);
+}
+
+TEST(DisparityIo, PfmRoundTripKeepsInfinity) {
+  cv::Mat d(7, 5, CV_32FC1);
+  for (int y = 0; y < 7; ++y)
+    for (int x = 0; x < 5; ++x) d.at<float>(y, x) = float(y * 10 + x) + 0.25f;
+  d.at<float>(3, 2) = std::numeric_limits<float>::infinity();
+  const std::string dir = std::getenv("OMNI_TEST_TMP") ? std::getenv("OMNI_TEST_TMP") : "/tmp";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/roundtrip.pfm";
+  write_pfm(path, d);
+  cv::Mat back = read_pfm(path);
+  ASSERT_EQ(back.size(), d.size());
+  EXPECT_TRUE(std::isinf(back.at<float>(3, 2)));
+  back.at<float>(3, 2) = d.at<float>(3, 2) = 0;
+  EXPECT_EQ(cv::norm(back, d, cv::NORM_INF), 0.0);
+  EXPECT_THROW(read_pfm(dir + "/missing.pfm"), Error);
+  EXPECT_NEAR(valid_fraction(d), 1.0, 1e-12);
+}
+
+TEST(DisparityEval, CountsInvalidAsBadAndChecksSizes) {
+  cv::Mat pred(4, 8, CV_32FC1, cv::Scalar(5.0f));
+  cv::Mat gt(4, 8, CV_8UC1, cv::Scalar(20));  // 20 / 4 = 5 px
+  pred.at<float>(0, 6) = std::numeric_limits<float>::infinity();
+  pred.at<float>(1, 6) = 8.0f;
+  gt.at<std::uint8_t>(2, 6) = 0;  // unknown
+  const DisparityScore s = score_disparity(pred, gt, 4.0, 4, 2.0);
+  EXPECT_EQ(s.counted, 15u);  // columns 4..7, minus one unknown
+  EXPECT_NEAR(s.bad_rate, 2.0 / 15, 1e-12);
+  EXPECT_NEAR(s.density, 14.0 / 15, 1e-12);
+  EXPECT_THROW(score_disparity(pred, cv::Mat(5, 8, CV_8UC1), 4.0, 4, 2.0), Error);
+}
+
+}  // namespace
+}  // namespace omni
