@@ -40,6 +40,20 @@ Eigen::Vector2d vec2(const json& v, const std::string& where, const std::string&
 
 json vec2_json(const Eigen::Vector2d& v) { return json::array({v.x(), v.y()}); }
 
+// Scores and velocities may be NaN (a new track has no speed yet); JSON writes NaN as null, so
+// null reads back as NaN there rather than failing the whole line.
+double number_or_nan(const json& v, const std::string& where, const std::string& field) {
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!v.is_number()) throw Error(where, field, "a number (or null for NaN)", v.dump());
+  return v.get<double>();
+}
+
+Eigen::Vector2d vec2_or_nan(const json& v, const std::string& where, const std::string& field) {
+  if (!v.is_array() || v.size() != 2)
+    throw Error(where, field, "a list of 2 numbers (null for NaN)", v.dump());
+  return {number_or_nan(v[0], where, field), number_or_nan(v[1], where, field)};
+}
+
 // JSON has no inf or NaN: +inf/-inf are written as the strings "inf"/"-inf", NaN as null.
 json range_json(float r) {
   if (std::isnan(r)) return nullptr;
@@ -141,7 +155,8 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
     const json& s = j["scores"];
     if (!s.is_object())
       throw Error(where, p + "scores", "an object of class name -> score", s.dump());
-    for (const auto& [name, v] : s.items()) o.scores[name] = number(v, where, p + "scores." + name);
+    for (const auto& [name, v] : s.items())
+      o.scores[name] = number_or_nan(v, where, p + "scores." + name);
   }
   o.source = default_source;
   if (j.contains("source")) {
@@ -167,7 +182,7 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
       o.polygon_visible.push_back(v.is_boolean() ? v.get<bool>() : v.get<std::int64_t>() != 0);
     }
   }
-  if (j.contains("velocity")) o.velocity = vec2(j["velocity"], where, p + "velocity");
+  if (j.contains("velocity")) o.velocity = vec2_or_nan(j["velocity"], where, p + "velocity");
   if (j.contains("track_age")) o.track_age = int(integer(j["track_age"], where, p + "track_age"));
   return o;
 }

@@ -152,6 +152,17 @@ TEST(Results, CorruptLineNamesFileLineAndField) {
   EXPECT_THROW(read_obstacles((path.string() + ".missing")), Error);
 }
 
+TEST(Results, NaNScoresAndVelocityReadBack) {
+  Obstacle o = make_obstacle(1, ObjectClass::kAgv, "dem");
+  o.scores["agv"] = std::numeric_limits<double>::quiet_NaN();
+  o.velocity = {std::numeric_limits<double>::quiet_NaN(), 0};
+  const Obstacle back =
+      obstacle_from_json(nlohmann::json::parse(to_json(o).dump()), "f:1", "obstacles[0]");
+  EXPECT_TRUE(std::isnan(back.scores.at("agv")));
+  EXPECT_TRUE(std::isnan(back.velocity.x()));
+  EXPECT_EQ(back.velocity.y(), 0);
+}
+
 TEST(Results, PolygonVisibleMustMatchPolygon) {
   Obstacle o = make_obstacle(1, ObjectClass::kAgv, "dem");
   nlohmann::json j = to_json(o);
