@@ -55,6 +55,7 @@ void DemOptions::check() const {
   require(max_z_m > min_z_m, "max_z_m", "greater than min_z_m");
   require(noise_base_m >= 0, "noise_base_m", "a non-negative number of metres");
   require(noise_quad_per_m >= 0, "noise_quad_per_m", "a non-negative number");
+  require(noise_ring_m >= 0.1 && noise_ring_m <= 5, "noise_ring_m", "metres in [0.1, 5]");
   require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
   require(min_points_ref > 0, "min_points_ref", "a positive number of points");
@@ -135,12 +136,14 @@ bool Dem::same_geometry(const DemOptions& o) const {
          p.obstacle_height_m == o.obstacle_height_m && p.obstacle_sigmas == o.obstacle_sigmas &&
          p.min_points_ref == o.min_points_ref && p.ref_range_m == o.ref_range_m &&
          p.density_exponent == o.density_exponent && p.min_points_floor == o.min_points_floor &&
-         p.obstacle_min_points == o.obstacle_min_points;
+         p.obstacle_min_points == o.obstacle_min_points && p.noise_ring_m == o.noise_ring_m;
 }
 
 void Dem::reset(const DemOptions& o) {
+  // Cheap enough per frame, and options may change between frames.
+  o.check();
+  o.ground.check();
   if (!same_geometry(o)) {
-    o.check();
     const double cs = o.cell_size_m;
     // The grid is the ellipse's bounding box; radii that are a whole number of cells give a grid
     // symmetric about the origin.
@@ -155,6 +158,8 @@ void Dem::reset(const DemOptions& o) {
     range_.assign(n, 0.0f);
     dist_.assign(n, 0.0f);
     sigma_.assign(n, 0.0f);
+    frame_sigma_.assign(n, 0.0f);
+    ring_.assign(n, 0);
     min_points_.assign(n, 0.0f);
     obstacle_points_.assign(n, 0.0f);
     threshold_.assign(n, 0.0f);
@@ -176,10 +181,15 @@ void Dem::reset(const DemOptions& o) {
         range_[i] = static_cast<float>(range);
         dist_[i] = static_cast<float>(std::hypot(x, y));
         sigma_[i] = static_cast<float>(o.sigma_at(range));
+        ring_[i] = static_cast<std::int16_t>((range - o.camera_height_m) / o.noise_ring_m);
         min_points_[i] = static_cast<float>(o.min_points_at(range));
         obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
       }
     }
+    int rings = 0;
+    for (int i = 0; i < static_cast<int>(n); ++i) rings = std::max(rings, ring_[i] + 1);
+    ring_rms_.resize(rings);
+    ring_sigma_.assign(rings, 0.0f);
     configured_ = true;
   }
   options_ = o;
@@ -311,6 +321,34 @@ void Dem::fit_ground() {
                         std::sqrt(sq / std::max(1, inliers))};
 }
 
+void Dem::measure_noise() {
+  std::copy(sigma_.begin(), sigma_.end(), frame_sigma_.begin());
+  if (!options_.measure_noise) {
+    std::fill(ring_sigma_.begin(), ring_sigma_.end(), 0.0f);
+    return;
+  }
+  for (auto& r : ring_rms_) r.clear();
+  for (int i = 0; i < num_cells(); ++i) {
+    const CellStats& s = stats_[i];
+    if (!aoi_[i] || s.count < 2) continue;
+    const Eigen::Vector2d p = cell_center(i);
+    const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
+    // Mean squared height about the ground: E[z^2] - 2 g E[z] + g^2.
+    const float ms = (s.sum_zz - 2.0f * g * s.sum_z) / s.count + g * g;
+    ring_rms_[ring_[i]].push_back(std::sqrt(std::max(0.0f, ms)));
+  }
+  constexpr std::size_t kMinCells = 30;  // fewer: the ring's median says little
+  for (std::size_t k = 0; k < ring_rms_.size(); ++k) {
+    std::vector<float>& v = ring_rms_[k];
+    ring_sigma_[k] = 0.0f;
+    if (v.size() < kMinCells) continue;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    ring_sigma_[k] = v[v.size() / 2];
+  }
+  for (int i = 0; i < num_cells(); ++i)
+    frame_sigma_[i] = std::max(sigma_[i], ring_sigma_[ring_[i]]);
+}
+
 int Dem::obstacle_neighbors(int c, int r) const {
   int n = 0;
   for (int dr = -1; dr <= 1; ++dr) {
@@ -414,6 +452,7 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   }
 
   out.fit_ground();
+  out.measure_noise();
 
   // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
   float* thr = out.threshold_.data();
@@ -424,7 +463,7 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
       const int i = r * cols + c;
       const double x = out.origin_x_ + (c + 0.5) * o.cell_size_m;
       thr[i] = static_cast<float>(g.height_at(x, y) +
-                                  std::max(o.obstacle_height_m, o.obstacle_sigmas * out.sigma_[i]));
+                                  std::max(o.obstacle_height_m, o.obstacle_sigmas * out.frame_sigma_[i]));
     }
   }
   std::int32_t* above = out.above_.data();

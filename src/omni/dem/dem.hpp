@@ -70,6 +70,11 @@ struct DemOptions {
   // times cos(angle from the nadir) = camera_height / R.
   double noise_base_m = 0.02;         // m, >= 0
   double noise_quad_per_m = 0.001;    // 1/m, >= 0
+  // The model is a floor: each frame the noise is also measured, per ring of noise_ring_m in R,
+  // as the median over the ring's cells of the points' RMS height about the fitted ground
+  // (objects are a minority of any ring's cells), and the larger of the two is used.
+  bool measure_noise = true;
+  double noise_ring_m = 0.5;          // m, [0.1, 5]
   // A point is an obstacle point when it lies higher above the ground than
   // max(obstacle_height_m, obstacle_sigmas * sigma(R)).
   double obstacle_height_m = 0.15;    // m, > 0
@@ -103,6 +108,8 @@ struct DemOptions {
     v("max_z_m", max_z_m, "m, > min_z_m");
     v("noise_base_m", noise_base_m, "m, >= 0, range noise base + quad R^2 along the ray");
     v("noise_quad_per_m", noise_quad_per_m, "1/m, >= 0");
+    v("measure_noise", measure_noise, "also measure the noise per range ring each frame");
+    v("noise_ring_m", noise_ring_m, "m, [0.1, 5], range ring width for measure_noise");
     v("obstacle_height_m", obstacle_height_m, "m, > 0");
     v("obstacle_sigmas", obstacle_sigmas, ">= 0, threshold max(height, sigmas * sigma(R))");
     v("min_points_ref", min_points_ref, "points at ref_range_m, > 0");
@@ -188,6 +195,11 @@ class Dem {
   float range(int index) const { return range_[index]; }
   float threshold(int index) const { return threshold_[index]; }
   float min_points(int index) const { return min_points_[index]; }
+  // One point's height noise used this frame (model, or measured when larger), m.
+  float sigma(int index) const { return frame_sigma_[index]; }
+  // The measured noise per range ring (ring k covers R in [camera_height + k * ring, ...)), m;
+  // 0 where a ring had too few observed cells. Empty unless measure_noise.
+  const std::vector<float>& measured_sigma() const { return ring_sigma_; }
   float obstacle_points(int index) const { return obstacle_points_[index]; }
 
   // Whole-grid views (row-major, num_cells() long) for viz and eval.
@@ -216,6 +228,7 @@ class Dem {
 
   bool same_geometry(const DemOptions& o) const;
   void fit_ground();
+  void measure_noise();
   void classify();
   int obstacle_neighbors(int col, int row) const;
 
@@ -225,6 +238,9 @@ class Dem {
   int cols_ = 0, rows_ = 0;
   std::vector<std::uint8_t> aoi_;
   std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, threshold_, height_;
+  std::vector<float> frame_sigma_, ring_sigma_;
+  std::vector<std::int16_t> ring_;  // per cell: its range ring
+  std::vector<std::vector<float>> ring_rms_;
   std::vector<CellState> state_;
   std::vector<CellStats> stats_;
   std::vector<std::int32_t> above_;  // obstacle points per cell, apart so pass 2 stays in cache

@@ -155,6 +155,7 @@ TEST(Dem, TiltedGroundIsFittedAndBoxesStillFound) {
   DemOptions flat;
   flat.ground.max_tilt_deg = 0.0;
   flat.ground.max_offset_m = 1e-6;
+  flat.measure_noise = false;  // it would take the slope for noise
   Dem dem_flat;
   build_dem(cloud, flat, dem_flat);
   EXPECT_GT(check_cells(dem_flat, scene.boxes, 0.1, 0.3).false_obstacle, 50);

@@ -60,6 +60,8 @@ void douglas_peucker(const std::vector<Eigen::Vector2d>& points, int begin, int 
 void border_scan(const Dem& dem, const DemClusters& clusters, const BorderScanOptions& options,
                  BorderScan& out) {
   const int nc = static_cast<int>(clusters.clusters.size());
+  out.polygons.resize(nc);
+  if (nc == 0) return;
   const int rays = std::max(1, static_cast<int>(std::lround(360.0 / options.angle_step_deg)));
   const double step = 2.0 * std::numbers::pi / rays;
   const Eigen::Vector2d origin(options.origin_m[0], options.origin_m[1]);
@@ -89,7 +91,6 @@ void border_scan(const Dem& dem, const DemClusters& clusters, const BorderScanOp
     for (const int k : out.hits_) out.delimiters_[k].push_back(out.current_[k]);
   }
 
-  out.polygons.resize(nc);
   for (int k = 0; k < nc; ++k) {
     BorderPolygon& poly = out.polygons[k];
     const std::vector<BorderScan::Delimiter>& dl = out.delimiters_[k];
