@@ -493,9 +493,11 @@ std::string format_report(const EvalReport& r) {
   const std::vector<std::pair<std::string, std::string>> known = {
       {"window", "Sliding Window"}, {"dem", "DEM"}, {"fused", "DEM + Sliding Window"}};
   std::vector<std::pair<std::string, std::string>> rows = known;
-  for (const auto& [name, s] : r.sources)
+  for (const auto& entry : r.sources) {
+    const std::string& name = entry.first;  // not a structured binding: clang cannot capture one
     if (std::none_of(known.begin(), known.end(), [&](auto& k) { return k.first == name; }))
       rows.emplace_back(name, name);
+  }
 
   std::string out = fmt::format(
       "Detection, {} frames: {} GT objects count towards recall ({} pedestrians), {} do not "
