@@ -78,6 +78,7 @@ class StereoFrontend {
   }
   const cv::Mat& disparity(std::size_t k) const { return disparity_.at(k); }
   const cv::Mat& confidence(std::size_t k) const { return confidence_.at(k); }
+  MatchStats match_stats(std::size_t k) const { return matchers_.at(k)->stats(); }
 
  private:
   void build_cloud(std::size_t k, std::vector<CloudPoint>& out) const;

@@ -93,6 +93,13 @@ struct MatcherOptions {
   void set_max_disparity(int d) { sgm.max_disparity = opencv.max_disparity = d; }
 };
 
+// What the last compute() decided, for reports (e.g. the left-right consistency rate).
+struct MatchStats {
+  std::size_t candidates = 0;     // pixels with a winning disparity before the left-right check
+  std::size_t lr_consistent = 0;  // of those, the ones the left-right check kept
+  double lr_consistency() const { return candidates ? double(lr_consistent) / double(candidates) : 0.0; }
+};
+
 class StereoMatcher {
  public:
   virtual ~StereoMatcher() = default;
@@ -103,6 +110,8 @@ class StereoMatcher {
   // CV_32FC1 in [0, 1], 0 where invalid. Buffers are reused across calls of the same size.
   virtual void compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
                        cv::Mat* confidence = nullptr) = 0;
+  // Of the last compute(); zeros where a backend does not report them.
+  virtual MatchStats stats() const { return {}; }
 };
 
 std::unique_ptr<StereoMatcher> make_matcher(const MatcherOptions& options);

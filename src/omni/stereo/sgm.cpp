@@ -157,6 +157,7 @@ struct SgmMatcher::Workspace {
   std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
   std::vector<std::int16_t> best;       // integer disparity per pixel of the row
   std::vector<unsigned> block_min;      // per 8-disparity block minimum of one pixel
+  std::size_t candidates = 0, lr_consistent = 0;  // MatchStats of this strip
 
   void allocate(int width, int d) {
     W = width;
@@ -368,6 +369,12 @@ void SgmMatcher::match_strip_second_pass(int strip) {
 }
 
 void SgmMatcher::finish(cv::Mat& disparity, cv::Mat* confidence) {
+  stats_ = {};
+  for (auto& ws : workspaces_) {
+    stats_.candidates += ws->candidates;
+    stats_.lr_consistent += ws->lr_consistent;
+    ws->candidates = ws->lr_consistent = 0;
+  }
   if (options_.speckle_window > 0)
     cv::filterSpeckles(disp16_, -16, options_.speckle_window, options_.speckle_range * 16.0,
                        speckle_buf_);
@@ -598,7 +605,11 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
               const int dr = ws.right_arg[std::size_t(W - 1 - xr)];
               return dr < 0 || std::abs(dr - d) > tol;
             };
-            if (bad(x_lo, d_lo) && bad(x_hi, d_hi)) out[x] = -16;
+            ++ws.candidates;
+            if (bad(x_lo, d_lo) && bad(x_hi, d_hi))
+              out[x] = -16;
+            else
+              ++ws.lr_consistent;
           }
         }
       } else {

@@ -28,6 +28,7 @@ class SgmMatcher final : public StereoMatcher {
   std::string name() const override { return "sgm"; }
   int max_disparity() const override { return options_.max_disparity; }
   const SgmOptions& options() const { return options_; }
+  MatchStats stats() const override { return stats_; }
   void compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
                cv::Mat* confidence = nullptr) override;
 
@@ -55,6 +56,7 @@ class SgmMatcher final : public StereoMatcher {
   SgmOptions options_;
   int strips_ = 2;
   bool want_confidence_ = false;
+  MatchStats stats_;
   cv::Mat left_;
   int width_ = 0, height_ = 0;
   cv::Mat padded_;  // census input with replicated borders
