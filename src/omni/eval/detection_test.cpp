@@ -138,6 +138,10 @@ TEST(Eval, EmptyPredictionHasZeroRecall) {
     EXPECT_EQ(s.all.counts.fn, 3 * 6);
     EXPECT_TRUE(std::isnan(s.all.counts.precision()));  // nothing claimed: undefined, not 1
   }
+  EXPECT_TRUE(to_json(r)["detection"]["dem"]["all"]["precision"].is_null());
+  const std::string table = format_report(r);
+  EXPECT_NE(table.find("not in the results"), std::string::npos) << table;  // no window source
+  EXPECT_NE(table.find("n/a"), std::string::npos) << table;
 }
 
 TEST(Eval, PredictionsShiftedByOneAndAHalfMetresMatchNoPedestrian) {
