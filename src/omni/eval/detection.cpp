@@ -78,19 +78,22 @@ double ratio(std::int64_t num, std::int64_t den) {
   return den > 0 ? double(num) / double(den) : kNaN;
 }
 
+// An undefined ratio is null in the report, in memory as in the file (JSON has no NaN).
+json ratio_json(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
+
 json counts_json(const RowResult& r, const std::vector<double>& edges) {
   json bins = json::array();
   for (std::size_t i = 0; i < r.by_distance.size(); ++i)
     bins.push_back({{"min_m", edges[i]},
                     {"max_m", edges[i + 1]},
-                    {"recall", r.by_distance[i].recall()},
+                    {"recall", ratio_json(r.by_distance[i].recall())},
                     {"tp", r.by_distance[i].tp},
                     {"fn", r.by_distance[i].fn}});
   json classes = json::object();
   for (const auto& [name, c] : r.by_class)
-    classes[name] = {{"recall", c.recall()}, {"tp", c.tp}, {"fn", c.fn}};
-  return {{"recall", r.counts.recall()},
-          {"precision", r.counts.precision()},
+    classes[name] = {{"recall", ratio_json(c.recall())}, {"tp", c.tp}, {"fn", c.fn}};
+  return {{"recall", ratio_json(r.counts.recall())},
+          {"precision", ratio_json(r.counts.precision())},
           {"tp", r.counts.tp},
           {"fp", r.counts.fp},
           {"fn", r.counts.fn},
@@ -464,9 +467,9 @@ json to_json(const EvalReport& r) {
   if (r.dem_cells) {
     const DemCellCounts& c = *r.dem_cells;
     dem = {{"frames", c.frames},
-           {"accuracy", c.accuracy()},
-           {"obstacle_recall", c.obstacle_recall()},
-           {"obstacle_precision", c.obstacle_precision()},
+           {"accuracy", ratio_json(c.accuracy())},
+           {"obstacle_recall", ratio_json(c.obstacle_recall())},
+           {"obstacle_precision", ratio_json(c.obstacle_precision())},
            {"observed", c.observed()},
            {"obstacle_tp", c.obstacle_tp},
            {"obstacle_fp", c.obstacle_fp},
