@@ -1,6 +1,8 @@
 // `omnistereo simulate`: renders a scenario into a sequence folder with ground truth.
 #include <filesystem>
 #include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "command.hpp"
 #include "omni/core/error.hpp"
@@ -18,6 +20,7 @@ struct SimulateArgs {
   std::string scenario = "warehouse-basic", out;
   int frames = 0;
   std::int64_t seed = 0;
+  std::string contact_sheet;
   bool seed_given = false, random = false, force = false, dump = false, list = false;
   int threads = 0;
 };
@@ -39,6 +42,8 @@ const RegisterCommand kSimulate(
       app.add_flag("--force", a->force, "Write into a non-empty --out folder");
       app.add_flag("--dump-config", a->dump, "Print the effective scenario as YAML and exit");
       app.add_flag("--list", a->list, "List the built-in scenarios and exit");
+      app.add_option("--contact-sheet", a->contact_sheet,
+                     "Also write a PNG of up to 8 frames (left and right) of the run, to look at");
       return [a]() -> int {
         if (a->list) {
           for (const auto& n : sim::builtin_scenarios()) std::cout << n << "\n";
@@ -65,8 +70,36 @@ const RegisterCommand kSimulate(
                   simulator.rig().left().model.width(), simulator.rig().left().model.height(), s.seed,
                   a->out);
         Progress progress("simulate", std::size_t(frames), globals().quiet);
-        sim::write_sequence(simulator, out, frames, a->force, [&] { progress.step(); });
+        // Frames picked for the contact sheet: up to 8, evenly spread.
+        const int picks = std::min(frames, 8);
+        std::vector<cv::Mat> tiles;
+        int done = 0;
+        sim::write_sequence(simulator, out, frames, a->force, [&] {
+          progress.step();
+          const int i = done++;
+          if (a->contact_sheet.empty() || (i * picks) / frames == ((i + 1) * picks) / frames) return;
+          for (const char* sub : {"left", "right"}) {
+            cv::Mat img = cv::imread((out / sub / frame_file_name(i)).string(), cv::IMREAD_COLOR);
+            const int tile = std::min(img.cols, 512);
+            cv::resize(img, img, cv::Size(tile, tile), 0, 0, cv::INTER_AREA);
+            cv::putText(img, s.name + " #" + std::to_string(i) + " " + sub, {8, 22},
+                        cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 255, 255}, 1, cv::LINE_AA);
+            tiles.push_back(img);
+          }
+        });
         progress.finish();
+        if (!a->contact_sheet.empty() && !tiles.empty()) {
+          // Two tiles (left, right) a frame, four frames a row.
+          const int cols = std::min<int>(8, int(tiles.size()));
+          const int rows = (int(tiles.size()) + cols - 1) / cols;
+          const int tile = tiles[0].cols;
+          cv::Mat sheet(rows * tile, cols * tile, CV_8UC3, cv::Scalar(0, 0, 0));
+          for (std::size_t k = 0; k < tiles.size(); ++k)
+            tiles[k].copyTo(sheet(cv::Rect(int(k % cols) * tile, int(k / cols) * tile, tile, tile)));
+          if (!cv::imwrite(a->contact_sheet, sheet))
+            throw Error(a->contact_sheet, "--contact-sheet", "a writable PNG path");
+          log::info("simulate: contact sheet {}", a->contact_sheet);
+        }
         log::info("simulate: wrote {} frames to {}", frames, a->out);
         return 0;
       };
