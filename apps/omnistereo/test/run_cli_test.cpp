@@ -1,0 +1,104 @@
+// simulate -> run -> evaluate through the command line, and how `run` copes with damaged input.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+
+namespace omni::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> lines(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+// A 4-frame warehouse-basic clip shared by the tests (simulated once).
+const fs::path& sequence() {
+  static const fs::path seq = [] {
+    const fs::path dir = fresh_dir("run_seq") / "seq";
+    const CommandResult r = omnistereo("--quiet simulate --scenario warehouse-basic --frames 4 --out " + dir.string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return dir;
+  }();
+  return seq;
+}
+
+TEST(RunCli, SimulateRunEvaluate) {
+  const fs::path out = fresh_dir("run_out") / "out";
+  const CommandResult r = omnistereo("--quiet run --input " + sequence().string() + " --out " + out.string() + " --viz");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(lines(out / "obstacles.jsonl").size(), 4u);
+  EXPECT_EQ(lines(out / "scan.jsonl").size(), 4u);
+  EXPECT_TRUE(fs::exists(out / "dem" / "grid.json"));
+  EXPECT_TRUE(fs::exists(out / "viz" / "000003.png"));
+  EXPECT_TRUE(fs::exists(out / "overlay.mp4"));
+  std::ifstream t(out / "timing.json");
+  const auto timing = nlohmann::json::parse(t);
+  EXPECT_GT(timing["fps"].get<double>(), 0.0);
+  EXPECT_TRUE(timing["stages"].contains("match"));
+
+  const CommandResult e = omnistereo("evaluate --gt " + sequence().string() + " --pred " +
+                                     (out / "obstacles.jsonl").string() + " --report " + (out / "report.json").string());
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_NE(e.output.find("DEM"), std::string::npos);
+  std::ifstream rep(out / "report.json");
+  const auto report = nlohmann::json::parse(rep);
+  EXPECT_EQ(report["frames"], 4);
+  EXPECT_GT(report["detection"]["dem"]["all"]["tp"].get<int>(), 0);
+  EXPECT_TRUE(report.contains("dem_cells"));
+
+  // The output folder is never overwritten without --force.
+  EXPECT_EQ(omnistereo("--quiet run --input " + sequence().string() + " --out " + out.string()).exit_code, 1);
+  const CommandResult missing = omnistereo("evaluate --gt " + sequence().string() + " --pred " + (out / "nope.jsonl").string());
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.output.find("nope.jsonl"), std::string::npos) << missing.output;
+}
+
+TEST(RunCli, DamagedSequenceKeepsTheGoodFrames) {
+  const fs::path dir = fresh_dir("run_damaged");
+  const fs::path seq = dir / "seq";
+  fs::copy(sequence(), seq, fs::copy_options::recursive);
+  fs::remove(seq / "right" / "000001.png");
+  {
+    std::ofstream csv(seq / "frames.csv", std::ios::app);
+    csv << "7,not-a-time,0,0,0,1,0,0,0\n";
+  }
+  const CommandResult r = omnistereo("run --input " + seq.string() + " --out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("right/000001.png"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("frames.csv:6"), std::string::npos) << r.output;
+  EXPECT_EQ(lines(dir / "out" / "obstacles.jsonl").size(), 3u);
+}
+
+TEST(RunCli, BadRigAndConfigAreNamed) {
+  const fs::path dir = fresh_dir("run_bad");
+  const fs::path seq = dir / "seq";
+  fs::copy(sequence(), seq, fs::copy_options::recursive);
+  std::ofstream(dir / "bad.yaml") << "dem:\n  cell_size_m: 0.1\n  no_such_key: 3\n";
+  const CommandResult c = omnistereo("run --input " + seq.string() + " --out " + (dir / "o1").string() +
+                                     " --config " + (dir / "bad.yaml").string());
+  EXPECT_EQ(c.exit_code, 1);
+  EXPECT_NE(c.output.find("dem.no_such_key"), std::string::npos) << c.output;
+  EXPECT_FALSE(fs::exists(dir / "o1"));
+
+  // A rig.yaml whose image size does not match the images: every frame is reported, none lost
+  // silently, and the run fails.
+  std::ifstream in(seq / "rig.yaml");
+  std::string rig((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  for (std::size_t p = rig.find("[ 1024, 1024 ]"); p != std::string::npos; p = rig.find("[ 1024, 1024 ]"))
+    rig.replace(p, 14, "[ 800, 800 ]");
+  std::ofstream(seq / "rig.yaml") << rig;
+  const CommandResult r = omnistereo("run --input " + seq.string() + " --out " + (dir / "o2").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("800x800"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace omni::test

@@ -1,0 +1,106 @@
+// End to end on simulated frames: the simulator renders warehouse-basic, the pipeline turns the
+// fisheye pairs into obstacles, and the evaluation compares them with the exact ground truth.
+#include "omni/pipeline/pipeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "omni/eval/detection.hpp"
+#include "omni/sim/simulator.hpp"
+
+namespace omni {
+namespace {
+
+struct Clip {
+  std::vector<GtFrame> gt;
+  std::vector<ResultFrame> results;
+  std::vector<DemCells> cells;
+  std::vector<ScanFrame> scans;
+  RunTiming timing;
+};
+
+// Three frames a second apart, rendered once for all tests.
+const Clip& clip() {
+  static const Clip c = [] {
+    Clip out;
+    sim::Simulator simulator(sim::load_scenario("warehouse-basic"));
+    Pipeline pipeline(simulator.rig(), PipelineOptions{});
+    StageTimer timer;
+    sim::SimFrame frame;
+    FrameOutput fo;
+    for (std::int64_t index : {5, 15, 25}) {
+      simulator.render(index, frame);
+      pipeline.process(frame.record, frame.images, fo, &timer);
+      out.gt.push_back(frame.gt);
+      out.results.push_back(fo.result);
+      out.cells.push_back(fo.cells);
+      out.scans.push_back(fo.scan);
+    }
+    out.timing = timer.summary();
+    return out;
+  }();
+  return c;
+}
+
+TEST(Pipeline, EveryStageProducesItsOutput) {
+  const Clip& c = clip();
+  ASSERT_EQ(c.results.size(), 3u);
+  for (std::size_t i = 0; i < c.results.size(); ++i) {
+    EXPECT_EQ(c.results[i].frame, c.gt[i].frame);
+    EXPECT_FALSE(c.results[i].obstacles.empty());
+    EXPECT_EQ(c.results[i].hypotheses.at("dem").size(), c.results[i].obstacles.size());
+    EXPECT_EQ(c.scans[i].ranges.size(), 360u);
+    EXPECT_GT(cv::countNonZero(c.cells[i].states == int(DemCellState::kGround)), 1000);
+    for (const Obstacle& o : c.results[i].obstacles) {
+      EXPECT_EQ(o.source, "dem");
+      EXPECT_GT(o.cuboid.size.z(), 0.0);
+      EXPECT_GE(o.polygon.size(), 1u);
+    }
+  }
+  for (const char* stage : {"rectify", "match", "cloud", "dem", "detect", "scan"})
+    EXPECT_EQ(c.timing.stages.count(stage), 1u) << stage;
+}
+
+TEST(Pipeline, FindsTheWarehouseObstaclesAgainstGroundTruth) {
+  const Clip& c = clip();
+  const EvalReport r = evaluate(c.gt, c.results, EvalOptions{}, [&](std::int64_t frame) -> std::optional<DemCells> {
+    for (std::size_t i = 0; i < c.gt.size(); ++i)
+      if (c.gt[i].frame == frame) return c.cells[i];
+    return std::nullopt;
+  });
+  ASSERT_EQ(r.frames, 3);
+  const SourceResult& dem = r.sources.at("dem");
+  EXPECT_GE(dem.all.counts.recall(), 0.7) << "tp " << dem.all.counts.tp << " fn " << dem.all.counts.fn;
+  EXPECT_GE(dem.pedestrian.counts.recall(), 0.4);
+  ASSERT_TRUE(r.dem_cells.has_value());
+  EXPECT_GE(r.dem_cells->accuracy(), 0.9);
+  EXPECT_GE(r.dem_cells->obstacle_recall(), 0.7);
+}
+
+TEST(Pipeline, ScanSeesTheNearestObstacle) {
+  // Along each bearing the scan reports the nearest obstacle: never farther than a GT object
+  // that stands fully inside the area of interest on that bearing and is well visible.
+  const Clip& c = clip();
+  int checked = 0, ok = 0;
+  for (std::size_t i = 0; i < c.gt.size(); ++i) {
+    const ScanFrame& s = c.scans[i];
+    for (const GtObject& g : c.gt[i].objects) {
+      if (g.cls == ObjectClass::kStructure || std::max(g.visible_left, g.visible_right) < 0.8) continue;
+      const Eigen::Vector2d xy = g.cuboid.center.head<2>() - s.origin;
+      const double d = xy.norm();
+      if (d < 2.0 || std::pow(g.cuboid.center.x() / 10.0, 2) + std::pow(g.cuboid.center.y() / 3.5, 2) > 1) continue;
+      double bearing = std::atan2(xy.y(), xy.x());
+      if (bearing < 0) bearing += 2 * M_PI;
+      const int k = int(std::lround(bearing * 180 / M_PI / s.bearing_step_deg)) % int(s.ranges.size());
+      ++checked;
+      const float r = s.ranges[k];
+      if (std::isfinite(r) && r <= d + 0.5) ++ok;
+    }
+  }
+  ASSERT_GT(checked, 5);
+  EXPECT_GE(double(ok) / checked, 0.8) << ok << " of " << checked;
+}
+
+}  // namespace
+}  // namespace omni
