@@ -1,5 +1,7 @@
 #include "omni/sim/bvh.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -42,6 +44,20 @@ void Bvh::build(std::vector<Primitive> prims) {
   }
   nodes_.reserve(2 * n);
   build_node(idx, boxes, centers, 0, n);
+  wide_.clear();
+  wide_.reserve(nodes_.size() / 2 + 1);
+  if (nodes_[0].count > 0) {
+    // A single leaf: wrap it so traversal always starts at a Node4.
+    Node4 w{};
+    w.lo_x[0] = nodes_[0].lo.x, w.lo_y[0] = nodes_[0].lo.y, w.lo_z[0] = nodes_[0].lo.z;
+    w.hi_x[0] = nodes_[0].hi.x, w.hi_y[0] = nodes_[0].hi.y, w.hi_z[0] = nodes_[0].hi.z;
+    w.child[0] = ~std::int32_t(nodes_[0].first);
+    w.count[0] = nodes_[0].count;
+    w.valid = 1;
+    wide_.push_back(w);
+  } else {
+    collapse(0);
+  }
   prims_.reserve(n);
   for (std::uint32_t i : idx) {
     Primitive p = prims[i];
@@ -127,7 +143,125 @@ std::uint32_t Bvh::build_node(std::vector<std::uint32_t>& idx, std::vector<Aabb>
   return me;
 }
 
+std::int32_t Bvh::collapse(std::uint32_t node) {
+  // Open the largest inner child until there are four.
+  std::uint32_t kids[4] = {node + 1, nodes_[node].first, 0, 0};
+  int n = 2;
+  while (n < 4) {
+    int best = -1;
+    float best_area = -1;
+    for (int i = 0; i < n; ++i) {
+      const Node& c = nodes_[kids[i]];
+      if (c.count > 0) continue;
+      const float area = Aabb{c.lo, c.hi}.area();
+      if (area > best_area) {
+        best_area = area;
+        best = i;
+      }
+    }
+    if (best < 0) break;
+    const std::uint32_t open = kids[best];
+    kids[best] = open + 1;
+    kids[n++] = nodes_[open].first;
+  }
+  const auto me = std::int32_t(wide_.size());
+  wide_.push_back({});
+  Node4 w{};
+  for (int i = 0; i < n; ++i) {
+    const Node& c = nodes_[kids[i]];
+    w.lo_x[i] = c.lo.x, w.lo_y[i] = c.lo.y, w.lo_z[i] = c.lo.z;
+    w.hi_x[i] = c.hi.x, w.hi_y[i] = c.hi.y, w.hi_z[i] = c.hi.z;
+    if (c.count > 0) {
+      w.child[i] = ~std::int32_t(c.first);
+      w.count[i] = c.count;
+    } else {
+      w.child[i] = collapse(kids[i]);
+      w.count[i] = 0;
+    }
+    w.valid |= 1u << i;
+  }
+  wide_[std::size_t(me)] = w;
+  return me;
+}
+
+namespace {
+struct Ray4 {
+  __m128 ox, oy, oz, ix, iy, iz;
+};
+inline Ray4 ray4(V3 o, V3 inv) {
+  return {_mm_set1_ps(o.x), _mm_set1_ps(o.y), _mm_set1_ps(o.z),
+          _mm_set1_ps(inv.x), _mm_set1_ps(inv.y), _mm_set1_ps(inv.z)};
+}
+// Slab test of the four boxes; returns the hit mask and their entry distances.
+template <class N>
+inline int slab4(const N& n, const Ray4& r, float tmin, float tmax, float tnear[4]) {
+  const __m128 x0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.lo_x), r.ox), r.ix);
+  const __m128 x1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.hi_x), r.ox), r.ix);
+  const __m128 y0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.lo_y), r.oy), r.iy);
+  const __m128 y1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.hi_y), r.oy), r.iy);
+  const __m128 z0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.lo_z), r.oz), r.iz);
+  const __m128 z1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.hi_z), r.oz), r.iz);
+  const __m128 t0 = _mm_max_ps(_mm_max_ps(_mm_min_ps(x0, x1), _mm_min_ps(y0, y1)),
+                               _mm_max_ps(_mm_min_ps(z0, z1), _mm_set1_ps(tmin)));
+  const __m128 t1 = _mm_min_ps(_mm_min_ps(_mm_max_ps(x0, x1), _mm_max_ps(y0, y1)),
+                               _mm_min_ps(_mm_max_ps(z0, z1), _mm_set1_ps(tmax)));
+  _mm_storeu_ps(tnear, t0);
+  return _mm_movemask_ps(_mm_cmple_ps(t0, t1)) & int(n.valid);
+}
+}  // namespace
+
 Hit Bvh::closest(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) const {
+  Hit hit;
+  if (wide_.empty()) return hit;
+  const Ray4 r = ray4(o, safe_inverse(d));
+  std::int32_t stack[256];
+  float stack_t[256];
+  int sp = 0;
+  stack[sp] = 0;
+  stack_t[sp++] = tmin;
+  float best = tmax;
+  while (sp > 0) {
+    --sp;
+    if (stack_t[sp] > best) continue;
+    const Node4& n = wide_[std::size_t(stack[sp])];
+    float tn[4];
+    int mask = slab4(n, r, tmin, best, tn);
+    // Leaves now; inner children pushed farthest first so the nearest comes off next.
+    int order[4], k = 0;
+    while (mask) {
+      const int i = __builtin_ctz(unsigned(mask));
+      mask &= mask - 1;
+      if (n.child[i] < 0) {
+        const std::uint32_t first = std::uint32_t(~n.child[i]);
+        for (std::uint32_t j = first; j < first + n.count[i]; ++j) {
+          const Primitive& p = prims_[j];
+          if (only_object >= 0 && p.object != only_object) continue;
+          float t;
+          if (intersect(p, o, d, tmin, best, t)) {
+            best = t;
+            hit.prim = static_cast<std::int32_t>(j);
+          }
+        }
+      } else {
+        int m = k++;
+        while (m > 0 && tn[order[m - 1]] < tn[i]) {
+          order[m] = order[m - 1];
+          --m;
+        }
+        order[m] = i;
+      }
+    }
+    for (int m = 0; m < k; ++m) {
+      if (tn[order[m]] > best) continue;
+      stack[sp] = n.child[order[m]];
+      stack_t[sp++] = tn[order[m]];
+    }
+  }
+  hit.t = best;
+  return hit;
+}
+
+Hit Bvh::closest_binary(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) const {
   Hit hit;
   if (nodes_.empty()) return hit;
   const V3 inv = safe_inverse(d);
@@ -184,23 +318,27 @@ Hit Bvh::closest(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) c
 }
 
 bool Bvh::any(V3 o, V3 d, float tmin, float tmax) const {
-  if (nodes_.empty()) return false;
-  const V3 inv = safe_inverse(d);
-  std::uint32_t stack[128];
+  if (wide_.empty()) return false;
+  const Ray4 r = ray4(o, safe_inverse(d));
+  std::int32_t stack[256];
   int sp = 0;
   stack[sp++] = 0;
   while (sp > 0) {
-    const Node& n = nodes_[stack[--sp]];
-    float tn;
-    if (!slab(n.lo, n.hi, o, inv, tmin, tmax, tn)) continue;
-    if (n.count > 0) {
-      for (std::uint32_t i = n.first; i < n.first + n.count; ++i) {
-        float t;
-        if (intersect(prims_[i], o, d, tmin, tmax, t)) return true;
+    const Node4& n = wide_[std::size_t(stack[--sp])];
+    float tn[4];
+    int mask = slab4(n, r, tmin, tmax, tn);
+    while (mask) {
+      const int i = __builtin_ctz(unsigned(mask));
+      mask &= mask - 1;
+      if (n.child[i] < 0) {
+        const std::uint32_t first = std::uint32_t(~n.child[i]);
+        for (std::uint32_t j = first; j < first + n.count[i]; ++j) {
+          float t;
+          if (intersect(prims_[j], o, d, tmin, tmax, t)) return true;
+        }
+      } else {
+        stack[sp++] = n.child[i];
       }
-    } else {
-      stack[sp++] = n.first;
-      stack[sp++] = static_cast<std::uint32_t>(&n - nodes_.data()) + 1;
     }
   }
   return false;
