@@ -58,6 +58,7 @@ void DemOptions::check() const {
   require(noise_ring_m >= 0.1 && noise_ring_m <= 5, "noise_ring_m", "metres in [0.1, 5]");
   require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
+  require(mean_sigmas >= 0, "mean_sigmas", "a non-negative number");
   require(min_points_ref > 0, "min_points_ref", "a positive number of points");
   require(ref_range_m > 0, "ref_range_m", "a positive range (m)");
   require(density_exponent >= 0 && density_exponent <= 4, "density_exponent", "a number in [0, 4]");
@@ -68,6 +69,8 @@ void DemOptions::check() const {
   require(min_obstacle_neighbors >= 0 && min_obstacle_neighbors <= 8, "min_obstacle_neighbors",
           "an integer in [0, 8]");
   require(fill_min_neighbors >= 0 && fill_min_neighbors <= 8, "fill_min_neighbors",
+          "an integer in [0, 8]");
+  require(open_min_neighbors >= 0 && open_min_neighbors <= 8, "open_min_neighbors",
           "an integer in [0, 8]");
 }
 
@@ -374,7 +377,13 @@ void Dem::classify() {
     const Eigen::Vector2d p = cell_center(i);
     const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
     height_[i] = std::max(0.0f, (s.count >= 3 ? s.max2_z : s.max_z) - g);
-    if (s.above >= obstacle_points_[i] && s.above >= o.obstacle_min_fraction * s.count) {
+    bool obstacle = s.above >= obstacle_points_[i] && s.above >= o.obstacle_min_fraction * s.count;
+    if (!obstacle && o.mean_sigmas > 0 && s.count >= 3 && s.count >= min_points_[i]) {
+      const float rest = static_cast<float>(s.count - 1);
+      const float trimmed_mean = (s.sum_z - s.max_z) / rest - g;
+      obstacle = trimmed_mean > o.obstacle_height_m + o.mean_sigmas * frame_sigma_[i] / std::sqrt(rest);
+    }
+    if (obstacle) {
       state_[i] = CellState::kObstacle;
     } else if (s.count >= min_points_[i]) {
       state_[i] = CellState::kGround;
@@ -408,6 +417,28 @@ void Dem::classify() {
       height_[i] = h;
     }
     for (const int i : revert_) state_[i] = CellState::kObstacle;
+  }
+  if (o.open_min_neighbors > 0) {
+    core_.assign(num_cells(), 0);
+    for (int r = 0; r < rows_; ++r)
+      for (int c = 0; c < cols_; ++c) {
+        const int i = r * cols_ + c;
+        core_[i] = state_[i] == CellState::kObstacle &&
+                   obstacle_neighbors(c, r) >= o.open_min_neighbors;
+      }
+    revert_.clear();
+    for (int r = 0; r < rows_; ++r)
+      for (int c = 0; c < cols_; ++c) {
+        const int i = r * cols_ + c;
+        if (state_[i] != CellState::kObstacle) continue;
+        bool near_core = false;
+        for (int rr = std::max(0, r - 1); rr <= std::min(rows_ - 1, r + 1) && !near_core; ++rr)
+          for (int cc = std::max(0, c - 1); cc <= std::min(cols_ - 1, c + 1); ++cc)
+            near_core |= core_[rr * cols_ + cc] != 0;
+        if (!near_core) revert_.push_back(i);
+      }
+    for (const int i : revert_)
+      state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
   }
 }
 

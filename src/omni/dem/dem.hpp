@@ -78,7 +78,12 @@ struct DemOptions {
   // A point is an obstacle point when it lies higher above the ground than
   // max(obstacle_height_m, obstacle_sigmas * sigma(R)).
   double obstacle_height_m = 0.15;    // m, > 0
-  double obstacle_sigmas = 3.0;       // >= 0
+  double obstacle_sigmas = 4.0;       // >= 0
+  // A second, cell-level test that averages the noise down (far away one point's noise can be
+  // as large as a pallet): a cell whose mean height without its highest point (one mismatch)
+  // lies more than obstacle_height_m + mean_sigmas * sigma(R) / sqrt(n - 1) above the ground,
+  // with n >= max(3, min_points(R)), is an obstacle too (0 disables).
+  double mean_sigmas = 3.0;           // >= 0
   // A cell is observed (ground unless obstacle) with at least
   // max(min_points_floor, min_points_ref * (ref_range_m / R)^density_exponent) points.
   double min_points_ref = 6.0;        // points, > 0
@@ -96,6 +101,10 @@ struct DemOptions {
   // Unknown cells with at least this many obstacle 8-neighbours become obstacles: far away the
   // pixel rays are about a cell apart and leave empty cells inside objects (0 disables).
   int fill_min_neighbors = 5;         // [0, 8]
+  // Opening: obstacle cells that are not within one cell of a "core" cell (an obstacle cell
+  // with at least this many obstacle 8-neighbours) revert. It cuts the one- and two-cell wide
+  // bridges and fringes that range noise smears between nearby objects and keeps blobs (0 = off).
+  int open_min_neighbors = 6;         // [0, 8]
   GroundOptions ground;
 
   template <class V>
@@ -112,6 +121,7 @@ struct DemOptions {
     v("noise_ring_m", noise_ring_m, "m, [0.1, 5], range ring width for measure_noise");
     v("obstacle_height_m", obstacle_height_m, "m, > 0");
     v("obstacle_sigmas", obstacle_sigmas, ">= 0, threshold max(height, sigmas * sigma(R))");
+    v("mean_sigmas", mean_sigmas, ">= 0, cell-mean test (0 disables)");
     v("min_points_ref", min_points_ref, "points at ref_range_m, > 0");
     v("ref_range_m", ref_range_m, "m, > 0");
     v("density_exponent", density_exponent, "[0, 4]");
@@ -120,6 +130,7 @@ struct DemOptions {
     v("obstacle_min_fraction", obstacle_min_fraction, "(0, 1]");
     v("min_obstacle_neighbors", min_obstacle_neighbors, "[0, 8], 0 keeps isolated cells");
     v("fill_min_neighbors", fill_min_neighbors, "[0, 8], 0 disables filling");
+    v("open_min_neighbors", open_min_neighbors, "[0, 8], 0 disables the opening");
     v("ground", ground);
   }
   void check() const;
@@ -249,6 +260,7 @@ class Dem {
   std::vector<Binned> binned_;
   std::vector<Candidate> candidates_;
   std::vector<std::int32_t> revert_;
+  std::vector<std::uint8_t> core_;
 };
 
 // Bins the cloud into the grid, fits the ground, classifies the cells and removes isolated

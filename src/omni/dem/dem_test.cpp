@@ -71,7 +71,8 @@ TEST(Dem, GeometryCoversTheEllipseAndExcludesTheEgoBody) {
 
 TEST(Dem, ThresholdsGrowAndMinimumCountsFallWithRange) {
   const DemOptions o;
-  EXPECT_DOUBLE_EQ(o.obstacle_threshold_at(4.5), o.obstacle_height_m);
+  EXPECT_LT(o.obstacle_threshold_at(4.5), 0.2);
+  EXPECT_GE(o.obstacle_threshold_at(4.5), o.obstacle_height_m);
   EXPECT_GT(o.obstacle_threshold_at(12.0), o.obstacle_threshold_at(8.0));
   EXPECT_GT(o.obstacle_threshold_at(12.0), o.obstacle_height_m);
   EXPECT_GT(o.min_points_at(4.5), o.min_points_at(8.0));
@@ -176,8 +177,11 @@ TEST(Dem, RangeDependentThresholdAbsorbsGrowingDepthNoise) {
   EXPECT_GE(r.inside_obstacle, 0.9 * r.inside);
   EXPECT_EQ(r.false_obstacle, 0);
   // A fixed near-range threshold everywhere turns the noisy far floor into obstacles.
-  DemOptions fixed = o;
+  DemOptions fixed = o;  // a naive DEM: one threshold, no cell-mean test, no clean-up
   fixed.obstacle_sigmas = 0.0;
+  fixed.mean_sigmas = 0.0;
+  fixed.measure_noise = false;
+  fixed.open_min_neighbors = 0;
   fixed.obstacle_min_fraction = 0.05;
   Dem dem_fixed;
   build_dem(cloud, fixed, dem_fixed);
@@ -225,6 +229,7 @@ TEST(Dem, IsolatedNoiseCellsAreRemoved) {
   EXPECT_EQ(dem.stats(i).above, 6);
   DemOptions keep;
   keep.min_obstacle_neighbors = 0;
+  keep.open_min_neighbors = 0;
   build_dem(cloud, keep, dem);
   EXPECT_EQ(dem.state(i), CellState::kObstacle);
 }

@@ -15,8 +15,8 @@ namespace omni {
 struct DemClusterOptions {
   // Obstacle cells at most this many free cells apart (Chebyshev) are connected; 0 is plain
   // 8-connectivity. A stereo gap inside one object should not split it.
-  int gap_tolerance_cells = 1;  // cells, [0, 10]
-  int min_cells = 3;            // cells, >= 1: smaller clusters are noise
+  int gap_tolerance_cells = 0;  // cells, [0, 10]
+  int min_cells = 8;            // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;    // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
   // holds enough of the object's points (and its visible side faces), about half a cell per side
