@@ -14,14 +14,16 @@ bool is_valid_disparity(float d);
 
 struct SgmOptions {
   int max_disparity = 64;       // px, disparities [0, max_disparity), multiple of 16 in [16, 1024]
-  std::string census = "cs9x7"; // census window: "cs9x7" (centre-symmetric, 31 bits) or "5x5"
-  int paths = 5;                // aggregation directions: 3, 5 (one pass, top-down) or 8 (two passes)
-  int p1 = 5;                   // penalty for a disparity change of 1, in census bits, [1, 100]
+  std::string census = "5x5";   // census window: "5x5" (24 bits) or "cs9x7" (centre-symmetric, 31)
+  // Directions: 3 (L-R, R-L, T-B), 4 (+ top-left diagonal), 5 (+ both top diagonals; one
+  // top-down pass) or 8 (two passes over a stored cost sum).
+  int paths = 4;
+  int p1 = 8;                   // penalty for a disparity change of 1, in census bits, [1, 100]
   int p2 = 72;                  // penalty for a larger change, in census bits, (p1, 220]
   // Intensity-adaptive P2: p2 / (1 + |I(p) - I(p - r)| / p2_gamma), never below p1 + 1;
   // 0 disables adaptation. Grey levels.
   double p2_gamma = 24.0;
-  int uniqueness_percent = 10;  // best cost must beat all others (d beyond +-1) by this %, [0, 100)
+  int uniqueness_percent = 5;   // best cost must beat all others (d beyond +-1) by this %, [0, 100)
   int lr_max_diff = 1;          // px, left-right consistency tolerance; -1 disables the check
   int speckle_window = 100;     // px, blobs smaller than this are removed; 0 disables
   double speckle_range = 2.0;   // px, disparity step that separates blobs, > 0
@@ -33,7 +35,7 @@ struct SgmOptions {
   void visit(V& v) {
     v("max_disparity", max_disparity, "px, multiple of 16 in [16, 1024]");
     v("census", census, "cs9x7 or 5x5");
-    v("paths", paths, "3, 5 or 8");
+    v("paths", paths, "3, 4, 5 or 8");
     v("p1", p1, "census bits, [1, 100]");
     v("p2", p2, "census bits, (p1, 220]");
     v("p2_gamma", p2_gamma, "grey levels, intensity adaptation of p2, 0 = off");

@@ -37,6 +37,9 @@ struct PathIn {
   PathCost* out;              // L of this pixel
 };
 
+// a / b rounded to nearest, b > 0.
+inline int div_round(int a, int b) { return a >= 0 ? (a + b / 2) / b : -((-a + b / 2) / b); }
+
 #if OMNI_SGM_SSE
 inline __m128i loadu(const void* p) { return _mm_loadu_si128(static_cast<const __m128i*>(p)); }
 inline void storeu(void* p, __m128i v) { _mm_storeu_si128(static_cast<__m128i*>(p), v); }
@@ -47,7 +50,9 @@ inline std::uint16_t hmin_u16(__m128i v) {
 
 // Aggregates NP paths at one pixel over all D disparities; sum = sum_in (or 0) + sum of the new
 // path costs. mins[p] receives min over d of path p's new costs.
-template <int NP>
+// PAIR: path costs are below 128 (max census cost + P2 < 128), so two paths add exactly in 8 bits
+// before widening to the 16-bit sum.
+template <int NP, bool PAIR = false>
 inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16_t p1, int D,
                       const std::uint16_t* sum_in, std::uint16_t* sum, std::uint16_t* mins) {
 #if OMNI_SGM_SSE
@@ -63,6 +68,7 @@ inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16
     const __m128i c = loadu(cost + d);
     __m128i lo = sum_in ? loadu(sum_in + d) : zero;
     __m128i hi = sum_in ? loadu(sum_in + d + 8) : zero;
+    __m128i held = zero;
     for (int p = 0; p < NP; ++p) {
       const PathCost* prev = paths[p].prev + d;
       const __m128i near = _mm_adds_epu8(_mm_min_epu8(loadu(prev - 1), loadu(prev + 1)), vp1);
@@ -70,8 +76,13 @@ inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16
       const __m128i l = _mm_adds_epu8(_mm_sub_epi8(m, pm[p]), c);
       storeu(paths[p].out + d, l);
       vmin[p] = _mm_min_epu8(vmin[p], l);
-      lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(l, zero));
-      hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(l, zero));
+      if (PAIR && p % 2 == 0 && p + 1 < NP) {
+        held = l;
+        continue;
+      }
+      const __m128i w = (PAIR && p % 2 == 1) ? _mm_add_epi8(held, l) : l;
+      lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(w, zero));
+      hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(w, zero));
     }
     storeu(sum + d, lo);
     storeu(sum + d + 8, hi);
@@ -108,11 +119,15 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
               int D, std::uint8_t border, std::uint8_t* cost) {
 #if OMNI_SGM_SSE
   const __m128i lut = _mm_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
+  const __m128i low4 = _mm_set1_epi8(0x0F);
   const __m128i vborder = _mm_set1_epi8(char(border));
   const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   for (int x = 0; x < W; ++x) {
+    // Nibble k of the left census in all 16 lanes: bytes 0-3 low nibbles, 4-7 high nibbles.
+    const __m128i v = _mm_cvtsi32_si128(int(cl[x]));
+    const __m128i nib = _mm_and_si128(_mm_unpacklo_epi32(v, _mm_srli_epi32(v, 4)), low4);
     __m128i lb[NP];
-    for (int k = 0; k < NP; ++k) lb[k] = _mm_set1_epi8(char((cl[x] >> (4 * k)) & 15));
+    for (int k = 0; k < NP; ++k) lb[k] = _mm_shuffle_epi8(nib, _mm_set1_epi8(char((k >> 1) + 4 * (k & 1))));
     const std::uint8_t* r = planes + (W - 1 - x);
     std::uint8_t* out = cost + std::size_t(x) * D;
     for (int d = 0; d < D; d += 16) {
@@ -152,8 +167,6 @@ struct SgmMatcher::Workspace {
   std::vector<PathCost> horiz[2];  // ping-pong pixel buffers for L-R / R-L
   std::vector<std::uint16_t> sum;       // W x D
   std::vector<std::uint8_t> cost;       // W x D
-  std::vector<std::uint8_t> planes;     // reversed right census row as nibble planes
-  std::size_t plane_stride = 0;
   std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
   std::vector<std::int16_t> best;       // integer disparity per pixel of the row
   std::vector<unsigned> block_min;      // per 8-disparity block minimum of one pixel
@@ -172,8 +185,6 @@ struct SgmMatcher::Workspace {
     reset_pads();
     sum.assign(std::size_t(W) * D, 0);
     cost.assign(std::size_t(W) * D, 0);
-    plane_stride = std::size_t(W + D + 32);
-    planes.assign(8 * plane_stride, 0);
     right_min.assign(std::size_t(W + D + 8), 0);
     right_arg.assign(std::size_t(W + D + 8), 0);
     best.assign(std::size_t(W), 0);
@@ -209,7 +220,7 @@ void SgmOptions::check() const {
   require(max_disparity >= 16 && max_disparity <= 1024 && max_disparity % 16 == 0,
           "max_disparity", "a multiple of 16 in [16, 1024]");
   require(census == "cs9x7" || census == "5x5", "census", "cs9x7 or 5x5");
-  require(paths == 3 || paths == 5 || paths == 8, "paths", "3, 5 or 8");
+  require(paths == 3 || paths == 4 || paths == 5 || paths == 8, "paths", "3, 4, 5 or 8");
   require(p1 >= 1 && p1 <= 100, "p1", "an integer in [1, 100]");
   require(p2 > p1 && p2 <= 220, "p2", "an integer in (p1, 220]");
   require(p2_gamma >= 0, "p2_gamma", "a non-negative number (0 = no adaptation)");
@@ -261,6 +272,8 @@ void SgmMatcher::prepare(int width, int height) {
   const std::size_t n = std::size_t(width) * height;
   census_left_.assign(n, 0);
   census_right_.assign(n, 0);
+  plane_stride_ = std::size_t(width + options_.max_disparity + 32);
+  right_planes_.assign(std::size_t(height) * 8 * plane_stride_, 0);
   if (options_.paths == 8) volume_.assign(n * std::size_t(options_.max_disparity), 0);
   workspaces_.clear();
   for (int s = 0; s < strips_; ++s) {
@@ -331,6 +344,39 @@ void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
   });
 }
 
+void SgmMatcher::make_right_planes() {
+  const int W = width_;
+  const int np = options_.census == "cs9x7" ? 8 : 6;
+  ThreadPool::shared().parallel_for(0, std::size_t(height_), [&](std::size_t b, std::size_t e) {
+    for (int y = int(b); y < int(e); ++y) {
+      const std::uint32_t* cr = census_right_.data() + std::size_t(y) * W;
+      std::uint8_t* planes = right_planes_.data() + std::size_t(y) * 8 * plane_stride_;
+      int x = 0;
+#if OMNI_SGM_SSE
+      const __m128i low4 = _mm_set1_epi8(0x0F);
+      const __m128i reverse = _mm_setr_epi8(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+      for (; x + 16 <= W; x += 16) {
+        const __m128i c0 = loadu(cr + x), c1 = loadu(cr + x + 4), c2 = loadu(cr + x + 8),
+                      c3 = loadu(cr + x + 12);
+        for (int k = 0; k < np; ++k) {
+          const int sh = 4 * k;
+          const __m128i s01 = _mm_packus_epi32(_mm_and_si128(_mm_srli_epi32(c0, sh), _mm_set1_epi32(15)),
+                                               _mm_and_si128(_mm_srli_epi32(c1, sh), _mm_set1_epi32(15)));
+          const __m128i s23 = _mm_packus_epi32(_mm_and_si128(_mm_srli_epi32(c2, sh), _mm_set1_epi32(15)),
+                                               _mm_and_si128(_mm_srli_epi32(c3, sh), _mm_set1_epi32(15)));
+          const __m128i bytes = _mm_and_si128(_mm_packus_epi16(s01, s23), low4);
+          // Reversed: plane index j = W - 1 - x.
+          storeu(planes + std::size_t(k) * plane_stride_ + (W - 16 - x), _mm_shuffle_epi8(bytes, reverse));
+        }
+      }
+#endif
+      for (; x < W; ++x)
+        for (int k = 0; k < np; ++k)
+          planes[std::size_t(k) * plane_stride_ + (W - 1 - x)] = std::uint8_t((cr[x] >> (4 * k)) & 15);
+    }
+  });
+}
+
 void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
                          cv::Mat* confidence) {
   begin(left, right, confidence != nullptr);
@@ -356,6 +402,7 @@ void SgmMatcher::begin(const cv::Mat& left, const cv::Mat& right, bool want_conf
   prepare(left.cols, left.rows);
   census(left, census_left_);
   census(right, census_right_);
+  make_right_planes();
   left_ = left;
   want_confidence_ = want_confidence;
   disp16_.create(height_, width_, CV_16SC1);
@@ -413,13 +460,15 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
   const int first = down ? std::max(0, y0 - kStripOverlapRows) : std::min(H, y1 + kStripOverlapRows) - 1;
   const int last = down ? y1 - 1 : y0;
   const int step = down ? 1 : -1;
-  const int n_vert = options_.paths == 3 ? 1 : 3;
+  // 3: T-B; 4: + top-left diagonal; 5 and 8: both top diagonals.
+  const int n_vert = options_.paths == 3 ? 1 : options_.paths == 4 ? 2 : 3;
   // In the top-down pass the row paths (L-R, R-L) run too; the bottom-up pass has only the
   // vertical and diagonal paths.
   const bool two_pass = options_.paths == 8;
   const std::uint16_t p1 = std::uint16_t(options_.p1);
   const std::uint8_t border = options_.census == "cs9x7" ? 31 : 24;
   const std::uint16_t* p2 = p2_lut_.data();
+  const bool pair_sums = border + options_.p2 < 128;
   ws.reset_pads();
   // Path dx of the previous pixel for the vertical paths: straight, then the two diagonals.
   static constexpr int kDx[3] = {0, -1, 1};
@@ -431,16 +480,11 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
     // Row paths carry nothing from row to row: warm-up rows need only the vertical paths.
     const bool horizontal = down && output;
     const std::uint32_t* cl = census_left_.data() + std::size_t(y) * W;
-    const std::uint32_t* cr = census_right_.data() + std::size_t(y) * W;
-    const int n_planes = border == 31 ? 8 : 6;
-    for (int k = 0; k < n_planes; ++k) {
-      std::uint8_t* pl = ws.planes.data() + std::size_t(k) * ws.plane_stride;
-      for (int j = 0; j < W; ++j) pl[j] = std::uint8_t((cr[W - 1 - j] >> (4 * k)) & 15);
-    }
-    if (n_planes == 8)
-      cost_row<8>(cl, ws.planes.data(), ws.plane_stride, W, D, border, ws.cost.data());
+    const std::uint8_t* planes = right_planes_.data() + std::size_t(y) * 8 * plane_stride_;
+    if (border == 31)
+      cost_row<8>(cl, planes, plane_stride_, W, D, border, ws.cost.data());
     else
-      cost_row<6>(cl, ws.planes.data(), ws.plane_stride, W, D, border, ws.cost.data());
+      cost_row<6>(cl, planes, plane_stride_, W, D, border, ws.cost.data());
 
     const std::uint8_t* img = left.ptr<std::uint8_t>(y);
     const std::uint8_t* img_prev = first_row ? img : left.ptr<std::uint8_t>(y - step);
@@ -477,11 +521,20 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
       }
       const std::uint16_t* sin = sum_in_row ? sum_in_row + std::size_t(x) * D : nullptr;
       std::uint16_t* sout = ws.sum.data() + std::size_t(x) * D;
-      switch (np) {
-        case 1: aggregate<1>(in, c, p1, D, sin, sout, mins); break;
-        case 2: aggregate<2>(in, c, p1, D, sin, sout, mins); break;
-        case 3: aggregate<3>(in, c, p1, D, sin, sout, mins); break;
-        default: aggregate<4>(in, c, p1, D, sin, sout, mins); break;
+      if (pair_sums) {
+        switch (np) {
+          case 1: aggregate<1, true>(in, c, p1, D, sin, sout, mins); break;
+          case 2: aggregate<2, true>(in, c, p1, D, sin, sout, mins); break;
+          case 3: aggregate<3, true>(in, c, p1, D, sin, sout, mins); break;
+          default: aggregate<4, true>(in, c, p1, D, sin, sout, mins); break;
+        }
+      } else {
+        switch (np) {
+          case 1: aggregate<1>(in, c, p1, D, sin, sout, mins); break;
+          case 2: aggregate<2>(in, c, p1, D, sin, sout, mins); break;
+          case 3: aggregate<3>(in, c, p1, D, sin, sout, mins); break;
+          default: aggregate<4>(in, c, p1, D, sin, sout, mins); break;
+        }
       }
       for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
       if (horizontal) {
@@ -489,35 +542,19 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
         hp ^= 1;
       }
     }
-    // Sweep 2, x descending: R-L, added to the sums in place.
-    if (horizontal) {
-      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
-      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
-      horiz_min = 0;
-      hp = 0;
-      if (output) {
-        for (int x = W - 1; x >= 0; --x) {
-          in[0].prev = ws.horiz[hp].data() + kPad;
-          in[0].prev_min = horiz_min;
-          in[0].p2 = p2[std::abs(int(img[x]) - int(img[std::min(x + 1, W - 1)]))];
-          in[0].out = ws.horiz[hp ^ 1].data() + kPad;
-          std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
-          aggregate<1>(in, ws.cost.data() + std::size_t(x) * D, p1, D, s, s, mins);
-          horiz_min = mins[0];
-          hp ^= 1;
-        }
-      }
+    // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities, per pixel as
+    // soon as its sums are final.
+    std::int16_t* out = disp16_.ptr<std::int16_t>(y);
+    float* conf = confidence_.ptr<float>(y);
+    const int uniq = options_.uniqueness_percent;
+    const bool need_second = uniq > 0 || want_confidence_;
+    const bool wta = output && final_pass;
+    const bool track_right = options_.lr_max_diff >= 0;
+    if (wta) {
+      std::fill(ws.right_min.begin(), ws.right_min.end(), std::int16_t(0x7FFF));
+      std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
     }
-    if (output) {
-      if (final_pass) {
-        // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities.
-        std::int16_t* out = disp16_.ptr<std::int16_t>(y);
-        float* conf = confidence_.ptr<float>(y);
-        std::fill(ws.right_min.begin(), ws.right_min.end(), std::int16_t(0x7FFF));
-        std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
-        const int uniq = options_.uniqueness_percent;
-        const bool need_second = uniq > 0 || want_confidence_;
-        for (int x = 0; x < W; ++x) {
+    const auto wta_pixel = [&](int x) {
           const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
           int best = 0;
           unsigned best_cost = 0xFFFF;
@@ -533,6 +570,7 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
             const __m128i dv = _mm_add_epi16(lane, _mm_set1_epi16(short(d)));
             vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
             vmin = _mm_min_epi16(v, vmin);
+            if (!track_right) continue;
             // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
             const __m128i rm = loadu(rmin + d);
             const __m128i lt = _mm_cmplt_epi16(v, rm);
@@ -573,24 +611,46 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
             out[x] = -16;
             ws.best[std::size_t(x)] = -1;
             conf[x] = 0;
-            continue;
+            return;
           }
           int d16 = best * 16;
           if (options_.subpixel && best > 0 && best < D - 1) {
             const int cm = s[best - 1], cp = s[best + 1];
             if (options_.subpixel_fit == "parabola") {
               const int denom = cm + cp - 2 * int(best_cost);
-              if (denom > 0) d16 += int(std::lround(8.0 * (cm - cp) / denom));
+              if (denom > 0) d16 += div_round(8 * (cm - cp), denom);
             } else {
               // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
               // parabola, which pulls sub-pixel estimates towards whole pixels.
               const int denom = std::max(cm, cp) - int(best_cost);
-              if (denom > 0) d16 += int(std::lround(8.0 * (cm - cp) / denom));
+              if (denom > 0) d16 += div_round(8 * (cm - cp), denom);
             }
           }
           out[x] = std::int16_t(std::max(d16, 0));
           conf[x] = !need_second ? 1.0f : second > 0 ? float(second - std::min(second, best_cost)) / float(second) : 0.0f;
-        }
+    };
+    // Sweep 2, x descending: R-L, added to the sums in place, then WTA (fused: the sums are in L1).
+    if (horizontal) {
+      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
+      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
+      horiz_min = 0;
+      hp = 0;
+      for (int x = W - 1; x >= 0; --x) {
+        in[0].prev = ws.horiz[hp].data() + kPad;
+        in[0].prev_min = horiz_min;
+        in[0].p2 = p2[std::abs(int(img[x]) - int(img[std::min(x + 1, W - 1)]))];
+        in[0].out = ws.horiz[hp ^ 1].data() + kPad;
+        std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
+        aggregate<1>(in, ws.cost.data() + std::size_t(x) * D, p1, D, s, s, mins);
+        horiz_min = mins[0];
+        hp ^= 1;
+        if (wta) wta_pixel(x);
+      }
+    } else if (wta) {
+      for (int x = 0; x < W; ++x) wta_pixel(x);
+    }
+    if (output) {
+      if (final_pass) {
         if (options_.lr_max_diff >= 0) {
           // Like OpenCV: the sub-pixel left disparity lands between two right pixels; the match
           // is inconsistent only when neither of them points back within the tolerance.

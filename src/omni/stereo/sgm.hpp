@@ -51,6 +51,7 @@ class SgmMatcher final : public StereoMatcher {
  private:
   void prepare(int width, int height);
   void census(const cv::Mat& image, std::vector<std::uint32_t>& out);
+  void make_right_planes();
   void run_strip(int strip, bool down, bool final_pass, const cv::Mat& left);
 
   SgmOptions options_;
@@ -61,6 +62,9 @@ class SgmMatcher final : public StereoMatcher {
   int width_ = 0, height_ = 0;
   cv::Mat padded_;  // census input with replicated borders
   std::vector<std::uint32_t> census_left_, census_right_;
+  // The right census as nibble planes, each row reversed (see cost_row): H x 8 x plane_stride_.
+  std::vector<std::uint8_t> right_planes_;
+  std::size_t plane_stride_ = 0;
   std::vector<std::uint16_t> volume_;  // H x W x D cost sums of the first pass (8 paths only)
   std::vector<std::unique_ptr<Workspace>> workspaces_;
   std::vector<std::uint16_t> p2_lut_;  // |dI| -> P2

@@ -63,7 +63,7 @@ TEST(Sgm, ConstantDisparityWithSubpixelAccuracy) {
 TEST(Sgm, AllPathCountsAndCensusWindowsWork) {
   cv::Mat l, r;
   shifted_pair(256, 96, 12.5, l, r);
-  for (const int paths : {3, 5, 8})
+  for (const int paths : {3, 4, 5, 8})
     for (const std::string census : {"cs9x7", "5x5"}) {
       SgmOptions o;
       o.paths = paths;
@@ -165,7 +165,7 @@ TEST(Sgm, BadInputIsAnError) {
   o.p2 = 250;  // would overflow 8-bit path costs
   EXPECT_THROW(SgmMatcher{o}, Error);
   o = {};
-  o.paths = 4;
+  o.paths = 6;
   EXPECT_THROW(SgmMatcher{o}, Error);
   try {
     sgm.compute(a, cv::Mat(100, 201, CV_8UC1), d);
