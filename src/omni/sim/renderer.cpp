@@ -173,7 +173,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   }, chunks);
 
   if (world_.scenario().sensor.antialias) {
-    // Edges: a different object or a depth jump next door. Four more rays inside the pixel,
+    // Edges: a different object or a depth jump next door. Three more rays inside the pixel,
     // their directions interpolated from the neighbours' rays.
     pool.parallel_for(1, std::size_t(h - 1), [&](std::size_t y0, std::size_t y1) {
       for (int y = int(y0); y < int(y1); ++y) {
@@ -198,12 +198,13 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
           const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
           V3 sum{rad[x][0], rad[x][1], rad[x][2]};
-          static constexpr float kOff[4][2] = {{-0.375f, -0.125f}, {0.125f, -0.375f}, {0.375f, 0.125f}, {-0.125f, 0.375f}};
+          // Three rays on a rotated grid with the centre one: four samples a pixel.
+          static constexpr float kOff[3][2] = {{-0.33f, -0.2f}, {0.33f, -0.2f}, {0.0f, 0.38f}};
           for (const auto& off : kOff) {
             const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
             sum = sum + trace(scene, origin, mul(rot, r), fp).radiance;
           }
-          sum = sum * 0.2f;
+          sum = sum * 0.25f;
           rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
         }
       }
@@ -249,7 +250,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   }, chunks);
 }
 
-double Renderer::unoccluded_pixels(const Scene& scene, Side side, std::uint32_t object,
+double Renderer::unoccluded_pixels(const Scene& scene, Side side, const Bvh& alone,
                                    const cv::Rect& rect, int stride) const {
   const RigCamera& cam = rig_.camera(side);
   const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
@@ -262,7 +263,7 @@ double Renderer::unoccluded_pixels(const Scene& scene, Side side, std::uint32_t 
     for (int x = rect.x; x < rect.x + rect.width; x += stride) {
       if (!valid.at<unsigned char>(y, x)) continue;
       const V3 d = mul(rot, ray_at(rays, y, x));
-      if (scene.bvh.closest(origin, d, kEps, 1e30f, object).prim >= 0) ++count;
+      if (alone.any(origin, d, kEps, 1e30f)) ++count;
     }
   return double(count) * stride * stride;
 }

@@ -35,9 +35,9 @@ class Renderer {
   // One ray in the world frame (dir unit); footprint_rad: the pixel's angular size.
   TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad) const;
 
-  // Pixels of `object` (index into scene.objects) when nothing else is in the scene, counted
-  // every `stride` pixels inside rect (the count is scaled back by stride^2).
-  double unoccluded_pixels(const Scene& scene, Side side, std::uint32_t object, const cv::Rect& rect,
+  // Pixels an object covers when nothing else is in the scene (`alone`: a tree of its
+  // primitives only), counted every `stride` pixels inside rect and scaled back by stride^2.
+  double unoccluded_pixels(const Scene& scene, Side side, const Bvh& alone, const cv::Rect& rect,
                            int stride) const;
 
   // Unit rays of a camera (CV_32FC3, camera frame) and its field-of-view mask.

@@ -152,11 +152,19 @@ void Simulator::ground_truth(SimFrame& out) const {
     g.velocity = {round5(g.velocity.x()), round5(g.velocity.y())};
     pending.push_back({i, g});
   }
+  // Each listed object's own primitives, for rendering it alone.
+  std::vector<std::int32_t> slot(sc.objects.size(), -1);
+  for (std::size_t k = 0; k < pending.size(); ++k) slot[pending[k].object] = std::int32_t(k);
+  std::vector<std::vector<Primitive>> own(pending.size());
+  for (const Primitive& prim : sc.bvh.prims())
+    if (slot[prim.object] >= 0) own[std::size_t(slot[prim.object])].push_back(prim);
   // Visible fractions: visible pixels over the pixels the object would cover alone.
   ThreadPool::shared().parallel_for(0, pending.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       Pending& p = pending[k];
       const SceneObject& o = sc.objects[p.object];
+      Bvh alone;
+      bool built = false;
       for (Side side : {Side::kLeft, Side::kRight}) {
         const int s = int(side);
         const std::int64_t vis = visible[s][o.id];
@@ -165,10 +173,14 @@ void Simulator::ground_truth(SimFrame& out) const {
           const RigCamera& cam = rig_.camera(side);
           const Rigid3 camera_from_world = (wv * cam.vehicle_from_camera).inverse();
           const cv::Rect r = projected_bounds(o.cuboid, cam, camera_from_world);
+          if (!built) {
+            alone.build(std::move(own[k]));
+            built = true;
+          }
           // Large objects are sampled sparsely: the fraction needs no more precision.
-          const int stride = std::max(1, int(std::sqrt(double(r.area()) / 6000.0)));
-          const double alone = renderer_->unoccluded_pixels(sc, side, p.object, r, stride);
-          fraction = alone > 0 ? std::min(1.0, double(vis) / alone) : 1.0;
+          const int stride = std::max(1, int(std::sqrt(double(r.area()) / 4000.0)));
+          const double alone_px = renderer_->unoccluded_pixels(sc, side, alone, r, stride);
+          fraction = alone_px > 0 ? std::min(1.0, double(vis) / alone_px) : 1.0;
         }
         (s == 0 ? p.gt.visible_left : p.gt.visible_right) = fraction;
       }
