@@ -1,6 +1,8 @@
 #pragma once
 // Analytic primitives for the ray caster: boxes, ellipsoids (and spheres), cylinders, capsules and
 // truncated cones, each in its own local frame so that textures stick to the moving object.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "omni/sim/vec.hpp"
@@ -33,13 +35,155 @@ Primitive make_cylinder(V3 center, float radius, float half_height, const M3& ro
 Primitive make_capsule(V3 a, V3 b, float radius);
 Primitive make_cone(V3 center, float r_bottom, float r_top, float half_height, const M3& rot = {});
 
-// First intersection with t in (tmin, tmax); writes t. Ray direction need not be unit (t is in
-// units of the direction's length).
-bool intersect(const Primitive& p, V3 origin, V3 dir, float tmin, float tmax, float& t);
 // Local-frame point and unit normal at a world point on the surface.
 V3 to_local(const Primitive& p, V3 world);
 V3 local_normal(const Primitive& p, V3 local_point);
 // World bounds.
 Aabb bounds(const Primitive& p);
+
+// First intersection with t in (tmin, tmax); writes t. Ray direction need not be unit (t is in
+// units of the direction's length).
+namespace shape_detail {
+
+inline bool accept(float t, float tmin, float tmax, float& best) {
+  if (t > tmin && t < best && t < tmax) {
+    best = t;
+    return true;
+  }
+  return false;
+}
+
+// Roots of a t^2 + 2 b t + c = 0 (b is the half coefficient).
+inline bool roots(float a, float b, float c, float& t0, float& t1) {
+  if (std::fabs(a) < 1e-12f) return false;
+  const float disc = b * b - a * c;
+  if (disc < 0) return false;
+  const float s = std::sqrt(disc);
+  t0 = (-b - s) / a;
+  t1 = (-b + s) / a;
+  if (t0 > t1) std::swap(t0, t1);
+  return true;
+}
+
+inline bool hit_box(V3 o, V3 d, V3 h, float tmin, float tmax, float& t) {
+  // A ray parallel to a slab gets +-inf there; one exactly on a slab plane (NaN) misses.
+  const float ix = 1.0f / d.x, iy = 1.0f / d.y, iz = 1.0f / d.z;
+  const float x0 = (-h.x - o.x) * ix, x1 = (h.x - o.x) * ix;
+  const float y0 = (-h.y - o.y) * iy, y1 = (h.y - o.y) * iy;
+  const float z0 = (-h.z - o.z) * iz, z1 = (h.z - o.z) * iz;
+  const float t0 = std::max(std::max(std::min(x0, x1), std::min(y0, y1)), std::min(z0, z1));
+  const float t1 = std::min(std::min(std::max(x0, x1), std::max(y0, y1)), std::max(z0, z1));
+  if (!(t0 <= t1)) return false;
+  if (t0 > tmin && t0 < tmax) {
+    t = t0;
+    return true;
+  }
+  if (t1 > tmin && t1 < tmax) {
+    t = t1;
+    return true;
+  }
+  return false;
+}
+
+inline bool hit_ellipsoid(V3 o, V3 d, V3 r, float tmin, float tmax, float& t) {
+  const V3 inv{1.0f / r.x, 1.0f / r.y, 1.0f / r.z};
+  const V3 os = o * inv, ds = d * inv;
+  float t0, t1;
+  if (!roots(dot(ds, ds), dot(os, ds), dot(os, os) - 1.0f, t0, t1)) return false;
+  float best = tmax;
+  if (!accept(t0, tmin, tmax, best)) accept(t1, tmin, tmax, best);
+  if (best < tmax) {
+    t = best;
+    return true;
+  }
+  return false;
+}
+
+inline bool hit_cylinder(V3 o, V3 d, float r, float h, float tmin, float tmax, float& t) {
+  float best = tmax, t0, t1;
+  if (roots(d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y, o.x * o.x + o.y * o.y - r * r, t0, t1)) {
+    for (float c : {t0, t1}) {
+      const float z = o.z + c * d.z;
+      if (std::fabs(z) <= h) accept(c, tmin, tmax, best);
+    }
+  }
+  if (std::fabs(d.z) > 1e-12f) {
+    for (float zc : {-h, h}) {
+      const float c = (zc - o.z) / d.z;
+      const float x = o.x + c * d.x, y = o.y + c * d.y;
+      if (x * x + y * y <= r * r) accept(c, tmin, tmax, best);
+    }
+  }
+  if (best < tmax) {
+    t = best;
+    return true;
+  }
+  return false;
+}
+
+inline bool hit_capsule(V3 o, V3 d, float r, float h, float tmin, float tmax, float& t) {
+  float best = tmax, t0, t1;
+  if (roots(d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y, o.x * o.x + o.y * o.y - r * r, t0, t1)) {
+    for (float c : {t0, t1}) {
+      const float z = o.z + c * d.z;
+      if (std::fabs(z) <= h) accept(c, tmin, tmax, best);
+    }
+  }
+  for (float zc : {-h, h}) {
+    const V3 oc{o.x, o.y, o.z - zc};
+    if (roots(dot(d, d), dot(oc, d), dot(oc, oc) - r * r, t0, t1)) {
+      accept(t0, tmin, tmax, best) || accept(t1, tmin, tmax, best);
+    }
+  }
+  if (best < tmax) {
+    t = best;
+    return true;
+  }
+  return false;
+}
+
+inline bool hit_cone(V3 o, V3 d, float r0, float r1, float h, float tmin, float tmax, float& t) {
+  float best = tmax, t0, t1;
+  const float k = (r1 - r0) / (2 * h), a0 = 0.5f * (r0 + r1);
+  const float ro = a0 + k * o.z;  // radius at the origin's height
+  if (roots(d.x * d.x + d.y * d.y - k * k * d.z * d.z, o.x * d.x + o.y * d.y - k * d.z * ro,
+            o.x * o.x + o.y * o.y - ro * ro, t0, t1)) {
+    for (float c : {t0, t1}) {
+      const float z = o.z + c * d.z;
+      if (std::fabs(z) <= h && a0 + k * z >= 0) accept(c, tmin, tmax, best);
+    }
+  }
+  if (std::fabs(d.z) > 1e-12f) {
+    for (int s = 0; s < 2; ++s) {
+      const float zc = s ? h : -h, rc = s ? r1 : r0;
+      const float c = (zc - o.z) / d.z;
+      const float x = o.x + c * d.x, y = o.y + c * d.y;
+      if (x * x + y * y <= rc * rc) accept(c, tmin, tmax, best);
+    }
+  }
+  if (best < tmax) {
+    t = best;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace shape_detail
+
+// Inline: the BVH calls this for every candidate primitive.
+inline bool intersect(const Primitive& p, V3 origin, V3 dir, float tmin, float tmax, float& t) {
+  using namespace shape_detail;
+  if (p.aligned) return hit_box(origin - p.center, dir, p.half, tmin, tmax, t);
+  const V3 o = mul(p.rot, origin - p.center), d = mul(p.rot, dir);
+  switch (p.shape) {
+    case Shape::kBox: return hit_box(o, d, p.half, tmin, tmax, t);
+    case Shape::kEllipsoid: return hit_ellipsoid(o, d, p.half, tmin, tmax, t);
+    case Shape::kCylinder: return hit_cylinder(o, d, p.half.x, p.half.z, tmin, tmax, t);
+    case Shape::kCapsule: return hit_capsule(o, d, p.half.x, p.half.z, tmin, tmax, t);
+    case Shape::kCone: return hit_cone(o, d, p.half.x, p.half.y, p.half.z, tmin, tmax, t);
+  }
+  return false;
+}
+
 
 }  // namespace omni::sim

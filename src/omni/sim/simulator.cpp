@@ -178,7 +178,7 @@ void Simulator::ground_truth(SimFrame& out) const {
             built = true;
           }
           // Large objects are sampled sparsely: the fraction needs no more precision.
-          const int stride = std::max(1, int(std::sqrt(double(r.area()) / 4000.0)));
+          const int stride = std::max(1, int(std::sqrt(double(r.area()) / 2000.0)));
           const double alone_px = renderer_->unoccluded_pixels(sc, side, alone, r, stride);
           fraction = alone_px > 0 ? std::min(1.0, double(vis) / alone_px) : 1.0;
         }

@@ -14,9 +14,20 @@ inline int ifloor(float v) {
   return i - (v < float(i));
 }
 inline float smooth(float t) { return t * t * (3 - 2 * t); }
+// Lattice values come from a 256 x 256 table (a hash would cost four multiplies a corner); the
+// seed shifts where in the table an octave reads, and octaves are rotated, so the 256-cell period
+// never shows.
+struct LatticeTable {
+  float v[256 * 256];
+  LatticeTable() {
+    for (std::uint32_t i = 0; i < 256 * 256; ++i)
+      v[i] = float(hash32(i * 0x9e3779b9u + 0x1234567u)) * (2.0f / 4294967296.0f) - 1.0f;
+  }
+};
+const LatticeTable kLattice;
 inline float lattice(int x, int y, std::uint32_t seed) {
-  const std::uint32_t h = hash32(std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^ seed);
-  return float(h) * (2.0f / 4294967296.0f) - 1.0f;
+  const std::uint32_t sx = seed & 255u, sy = (seed >> 8) & 255u;
+  return kLattice.v[((std::uint32_t(y) + sy) & 255u) * 256u + ((std::uint32_t(x) + sx) & 255u)];
 }
 inline float lattice3(int x, int y, int z, std::uint32_t seed) {
   const std::uint32_t h = hash32(std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^
@@ -60,8 +71,12 @@ inline void plane_coords(V3 p, V3 n, float& u, float& v, int& axis) {
 float value_noise(float x, float y, std::uint32_t seed) {
   const int xi = ifloor(x), yi = ifloor(y);
   const float fx = smooth(x - float(xi)), fy = smooth(y - float(yi));
-  const float a = lattice(xi, yi, seed), b = lattice(xi + 1, yi, seed);
-  const float c = lattice(xi, yi + 1, seed), d = lattice(xi + 1, yi + 1, seed);
+  seed = hash32(seed);
+  const std::uint32_t sx = seed & 255u, sy = (seed >> 8) & 255u;
+  const std::uint32_t x0 = (std::uint32_t(xi) + sx) & 255u, x1 = (x0 + 1) & 255u;
+  const std::uint32_t y0 = ((std::uint32_t(yi) + sy) & 255u) * 256u, y1 = (y0 + 256u) & 0xffffu;
+  const float a = kLattice.v[y0 + x0], b = kLattice.v[y0 + x1];
+  const float c = kLattice.v[y1 + x0], d = kLattice.v[y1 + x1];
   return a + (b - a) * fx + (c - a) * fy + (a - b - c + d) * fx * fy;
 }
 

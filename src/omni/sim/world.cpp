@@ -1,5 +1,7 @@
 #include "omni/sim/world.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -653,28 +655,34 @@ void World::make_board_poses(const Rig& rig) {
 }
 
 LampLight World::lamps(V3 p, V3 n) const {
+  // The 2x2 lamps around the point, all four at once (SSE): this runs for every shaded ray.
   LampLight out;
   const V3 o = lamp_origin_;
   const int i0 = std::clamp(int(std::floor((p.x - o.x) / lamp_dx_)), 0, std::max(0, lamp_nx_ - 2));
   const int j0 = std::clamp(int(std::floor((p.y - o.y) / lamp_dy_)), 0, std::max(0, lamp_ny_ - 2));
-  const float h2 = o.z * o.z;
-  for (int i = i0; i < std::min(lamp_nx_, i0 + 2); ++i)
-    for (int j = j0; j < std::min(lamp_ny_, j0 + 2); ++j) {
-      const V3 lamp{o.x + float(i) * lamp_dx_, o.y + float(j) * lamp_dy_, o.z};
-      const V3 v = lamp - p;
-      const float d2 = dot(v, v);
-      if (d2 < 1e-6f) continue;
-      const float inv = 1.0f / std::sqrt(d2);
-      const float cos_n = dot(n, v) * inv;
-      const float down = v.z * inv;  // the lamp's emission falls off away from straight down
-      if (cos_n <= 0 || down <= 0) continue;
-      const float c = cos_n * down * std::sqrt(down) * h2 / d2;
-      out.total += c;
-      if (c > out.best) {
-        out.best = c;
-        out.best_dir = v;
-      }
+  const float x0 = o.x + float(i0) * lamp_dx_ - p.x, y0 = o.y + float(j0) * lamp_dy_ - p.y;
+  const float x1 = lamp_nx_ > 1 ? x0 + lamp_dx_ : 1e6f, y1 = lamp_ny_ > 1 ? y0 + lamp_dy_ : 1e6f;
+  const __m128 vx = _mm_setr_ps(x0, x1, x0, x1), vy = _mm_setr_ps(y0, y0, y1, y1);
+  const __m128 vz = _mm_set1_ps(o.z - p.z);
+  const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz));
+  const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(_mm_max_ps(d2, _mm_set1_ps(1e-6f))));
+  const __m128 cos_n = _mm_mul_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, _mm_set1_ps(n.x)), _mm_mul_ps(vy, _mm_set1_ps(n.y))),
+                                             _mm_mul_ps(vz, _mm_set1_ps(n.z))), inv);
+  const __m128 down = _mm_mul_ps(vz, inv);  // the lamp's emission falls off away from straight down
+  const __m128 inv2 = _mm_mul_ps(inv, inv);
+  __m128 c = _mm_mul_ps(_mm_mul_ps(cos_n, _mm_mul_ps(down, down)), _mm_mul_ps(inv2, _mm_set1_ps(o.z * o.z)));
+  const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(cos_n, _mm_setzero_ps()), _mm_cmpgt_ps(down, _mm_setzero_ps()));
+  c = _mm_and_ps(c, ok);
+  alignas(16) float cv[4];
+  _mm_store_ps(cv, c);
+  const float lx[4] = {x0, x1, x0, x1}, ly[4] = {y0, y0, y1, y1};
+  for (int k = 0; k < 4; ++k) {
+    out.total += cv[k];
+    if (cv[k] > out.best) {
+      out.best = cv[k];
+      out.best_dir = {lx[k], ly[k], o.z - p.z};
     }
+  }
   return out;
 }
 
