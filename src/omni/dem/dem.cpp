@@ -72,6 +72,8 @@ void DemOptions::check() const {
           "an integer in [0, 8]");
   require(open_min_neighbors >= 0 && open_min_neighbors <= 8, "open_min_neighbors",
           "an integer in [0, 8]");
+  require(ground_fill_min_neighbors >= 0 && ground_fill_min_neighbors <= 8,
+          "ground_fill_min_neighbors", "an integer in [0, 8]");
 }
 
 double DemOptions::sigma_at(double range_m) const {
@@ -95,15 +97,29 @@ double DemOptions::obstacle_points_at(double range_m) const {
 }
 
 DemOptions dem_options_for_rig(const Rig& rig, DemOptions base) {
-  base.camera_height_m = 0.5 * (rig.left().vehicle_from_camera.translation().z() +
-                                rig.right().vehicle_from_camera.translation().z());
+  const Eigen::Vector3d cams[2] = {rig.left().vehicle_from_camera.translation(),
+                                   rig.right().vehicle_from_camera.translation()};
+  base.camera_height_m = 0.5 * (cams[0].z() + cams[1].z());
   const EgoBody& body = rig.body();
-  if (body.size.x() > 0 && body.size.y() > 0) {
-    base.ego_box_m = {body.center.x() - body.size.x() / 2, body.center.x() + body.size.x() / 2,
-                      body.center.y() - body.size.y() / 2, body.center.y() + body.size.y() / 2};
-  } else {
+  if (!(body.size.x() > 0 && body.size.y() > 0)) {
     base.ego_box_m = {0, 0, 0, 0};
+    return base;
   }
+  // Not only the body's footprint but also the floor its top hides from each camera: the top
+  // rectangle projected from the camera onto the ground (similar triangles, factor H / (H - top)).
+  const double x0 = body.center.x() - body.size.x() / 2, x1 = body.center.x() + body.size.x() / 2;
+  const double y0 = body.center.y() - body.size.y() / 2, y1 = body.center.y() + body.size.y() / 2;
+  const double top = body.center.z() + body.size.z() / 2;
+  std::array<double, 4> box{x0, x1, y0, y1};
+  for (const Eigen::Vector3d& c : cams) {
+    if (c.z() <= top + 0.1) continue;  // a camera not above the body: no usable shadow model
+    const double s = c.z() / (c.z() - top);
+    box[0] = std::min(box[0], c.x() + (x0 - c.x()) * s);
+    box[1] = std::max(box[1], c.x() + (x1 - c.x()) * s);
+    box[2] = std::min(box[2], c.y() + (y0 - c.y()) * s);
+    box[3] = std::max(box[3], c.y() + (y1 - c.y()) * s);
+  }
+  base.ego_box_m = box;
   return base;
 }
 
@@ -352,7 +368,9 @@ void Dem::measure_noise() {
     frame_sigma_[i] = std::max(sigma_[i], ring_sigma_[ring_[i]]);
 }
 
-int Dem::obstacle_neighbors(int c, int r) const {
+int Dem::obstacle_neighbors(int c, int r) const { return neighbors(c, r, CellState::kObstacle); }
+
+int Dem::neighbors(int c, int r, CellState state) const {
   int n = 0;
   for (int dr = -1; dr <= 1; ++dr) {
     const int rr = r + dr;
@@ -360,7 +378,7 @@ int Dem::obstacle_neighbors(int c, int r) const {
     for (int dc = -1; dc <= 1; ++dc) {
       const int cc = c + dc;
       if ((dr == 0 && dc == 0) || cc < 0 || cc >= cols_) continue;
-      n += state_[rr * cols_ + cc] == CellState::kObstacle;
+      n += state_[rr * cols_ + cc] == state;
     }
   }
   return n;
@@ -439,6 +457,18 @@ void Dem::classify() {
       }
     for (const int i : revert_)
       state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
+  }
+  if (o.ground_fill_min_neighbors > 0) {
+    revert_.clear();
+    for (int r = 1; r + 1 < rows_; ++r)
+      for (int c = 1; c + 1 < cols_; ++c) {
+        const int i = r * cols_ + c;
+        if (aoi_[i] && state_[i] == CellState::kUnknown &&
+            neighbors(c, r, CellState::kGround) >= o.ground_fill_min_neighbors &&
+            obstacle_neighbors(c, r) == 0)
+          revert_.push_back(i);
+      }
+    for (const int i : revert_) state_[i] = CellState::kGround;
   }
 }
 

@@ -59,8 +59,9 @@ struct GroundOptions {
 struct DemOptions {
   double cell_size_m = 0.1;                       // m, [0.02, 1]
   std::array<double, 2> aoi_radii_m{11.0, 4.0};   // m, > 0: area-of-interest ellipse along x, y
-  // The forklift's own body (x_min, x_max, y_min, y_max), m: not part of the area of interest
-  // (the stereo masks it out, so it would read as unknown). All zero: no exclusion.
+  // The forklift's own body and the floor it hides (x_min, x_max, y_min, y_max), m: not part of
+  // the area of interest (the stereo never sees it, so it would read as unknown). All zero: no
+  // exclusion. dem_options_for_rig sets it from the rig.
   std::array<double, 4> ego_box_m{-1.6, 0.8, -0.6, 0.6};
   double camera_height_m = 4.5;   // m, > 0: cameras above the ground at (0, 0): the range model
   double min_z_m = -1.0;          // m: points lower than this above the seed plane are ignored
@@ -101,6 +102,9 @@ struct DemOptions {
   // Unknown cells with at least this many obstacle 8-neighbours become obstacles: far away the
   // pixel rays are about a cell apart and leave empty cells inside objects (0 disables).
   int fill_min_neighbors = 5;         // [0, 8]
+  // Unknown cells with at least this many ground and no obstacle 8-neighbours become ground: far
+  // away many cells get no point although the floor around them is observed (0 disables).
+  int ground_fill_min_neighbors = 4;  // [0, 8]
   // Opening: obstacle cells that are not within one cell of a "core" cell (an obstacle cell
   // with at least this many obstacle 8-neighbours) revert. It cuts the one- and two-cell wide
   // bridges and fringes that range noise smears between nearby objects and keeps blobs (0 = off).
@@ -130,6 +134,7 @@ struct DemOptions {
     v("obstacle_min_fraction", obstacle_min_fraction, "(0, 1]");
     v("min_obstacle_neighbors", min_obstacle_neighbors, "[0, 8], 0 keeps isolated cells");
     v("fill_min_neighbors", fill_min_neighbors, "[0, 8], 0 disables filling");
+    v("ground_fill_min_neighbors", ground_fill_min_neighbors, "[0, 8], 0 disables");
     v("open_min_neighbors", open_min_neighbors, "[0, 8], 0 disables the opening");
     v("ground", ground);
   }
@@ -143,7 +148,9 @@ struct DemOptions {
   double obstacle_points_at(double range_m) const;
 };
 
-// Options adapted to a rig: camera height from its mounting and the ego box from its body.
+// Options adapted to a rig: camera height from its mounting; the ego box from its body, grown to
+// the floor the body hides from the cameras (its shadow seen from each camera), which no stereo
+// point can ever cover.
 DemOptions dem_options_for_rig(const Rig& rig, DemOptions base = {});
 
 enum class CellState : std::uint8_t { kUnknown = 0, kGround = 1, kObstacle = 2 };
@@ -242,6 +249,7 @@ class Dem {
   void measure_noise();
   void classify();
   int obstacle_neighbors(int col, int row) const;
+  int neighbors(int col, int row, CellState state) const;
 
   DemOptions options_;
   bool configured_ = false;

@@ -193,7 +193,9 @@ TEST(Dem, SparseFarCellsAreObservedWithFewerPoints) {
   scene.grid_half_size = 160;  // a coarse cloud: a few points per far cell
   const PointCloud cloud = make_synthetic_cloud(scene);
   Dem dem;
-  build_dem(cloud, DemOptions{}, dem);
+  DemOptions o;
+  o.ground_fill_min_neighbors = 0;  // keep the empty cells unknown here
+  build_dem(cloud, o, dem);
   int far_cells = 0, far_ground = 0, far_unknown_with_points = 0;
   for (int i = 0; i < dem.num_cells(); ++i) {
     if (!dem.in_aoi(i) || dem.cell_center(i).norm() < 8.0) continue;
@@ -209,6 +211,11 @@ TEST(Dem, SparseFarCellsAreObservedWithFewerPoints) {
   }
   EXPECT_GT(far_cells, 100);
   EXPECT_EQ(far_ground, far_cells);
+  EXPECT_EQ(dem.count(CellState::kObstacle), 0);
+  // With the ground fill, empty cells inside observed floor become ground.
+  const int unknown = dem.count(CellState::kUnknown);
+  build_dem(cloud, DemOptions{}, dem);
+  EXPECT_LT(dem.count(CellState::kUnknown), unknown);
   EXPECT_EQ(dem.count(CellState::kObstacle), 0);
 }
 
@@ -292,10 +299,15 @@ TEST(Dem, OptionsCheckLoadAndRig) {
   EXPECT_EQ(q.ground.seed, 5);
   EXPECT_THROW(load_options(YAML::Load("cell_size: 0.1"), q), Error);
 
+  // The default body (x in [-1.6, 0.8], y in [-0.6, 0.6], 2.2 m tall) under cameras at 4.5 m,
+  // y = +-0.15: its shadow scales by 4.5 / 2.3 about each camera.
   const DemOptions r = dem_options_for_rig(default_forklift_rig());
+  const double s = 4.5 / 2.3;
   EXPECT_NEAR(r.camera_height_m, 4.5, 1e-9);
-  EXPECT_NEAR(r.ego_box_m[0], -1.6, 1e-9);
-  EXPECT_NEAR(r.ego_box_m[3], 0.6, 1e-9);
+  EXPECT_NEAR(r.ego_box_m[0], -1.6 * s, 1e-6);
+  EXPECT_NEAR(r.ego_box_m[1], 0.8 * s, 1e-6);
+  EXPECT_NEAR(r.ego_box_m[2], 0.15 + (-0.6 - 0.15) * s, 1e-6);  // the far camera's shadow
+  EXPECT_NEAR(r.ego_box_m[3], -0.15 + (0.6 + 0.15) * s, 1e-6);
 }
 
 }  // namespace

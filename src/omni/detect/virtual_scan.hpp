@@ -17,7 +17,7 @@ struct ScanOptions {
   int num_bearings = 360;               // [4, 36000]: bearing k = k * 360 deg / num_bearings
   // Runs of unknown cells up to this long between observed cells do not make the bearing
   // unknown (stereo leaves single empty cells far away, where pixel rays are a cell apart).
-  int max_unknown_run_cells = 2;        // cells, [0, 100]
+  int max_unknown_run_cells = 5;        // cells, [0, 100]
   std::array<double, 2> origin_m{0.0, 0.0};  // m: the cameras' ground point (x, y)
   template <class V>
   void visit(V& v) {

@@ -89,6 +89,7 @@ TEST(VirtualScan, ShortUnknownRunsAreToleratedLongOnesAreNot) {
     return (x > 3.0 && x < 3.2 && std::abs(y) < 0.5) || (y > 1.0 && y < 1.5 && std::abs(x) < 0.5);
   });
   ScanOptions o;
+  o.max_unknown_run_cells = 2;
   VirtualScan s;
   virtual_scan(dem, o, s);
   EXPECT_TRUE(std::isinf(s.range_m[0]));
