@@ -83,8 +83,12 @@ pedestrians:
   - {waypoints: [[11, -3.15]], yaw_deg: 90, clothing: patterned}
   - {waypoints: [[-20, -16.5], [20, -16.5]], speed: 1.3, clothing: light}
   - {waypoints: [[3, 16.5], [-20, 16.5]], speed: 1.4}
+  # Near the ego early on: a pair walking along with it, one crossing just ahead, one waiting.
+  - {waypoints: [[-17, -2.05], [16, -2.05]], speed: 1.4, group: 2, clothing: vest}
+  - {waypoints: [[-12.5, -2.6], [-12.5, 2.6]], speed: 1.3, loop: false}
+  - {waypoints: [[-6, 2.3]], yaw_deg: -90, clothing: dark, helmet: yes}
 agvs:
-  - {type: forklift, waypoints: [[20, -1.0], [-20, -1.0]], speed: 1.6, start_s: 2}
+  - {type: forklift, waypoints: [[20, -0.9], [-20, -0.9]], speed: 1.6, start_s: 2}
   - {type: pallet_agv, waypoints: [[-0.9, -16], [-0.9, 16]], speed: 1.0}
   - {type: tugger, waypoints: [[-22, 12.6], [22, 12.6]], speed: 1.8}
   - {type: forklift, waypoints: [[16, 6.0]], yaw_deg: 180, load: false}
