@@ -12,12 +12,12 @@ floor:
     - {from: [-17, 1.6], to: [17, 1.6], width: 0.1, color: yellow}
 lighting: {spacing: [6, 6], offset: [3, 3]}
 racks:
-  - {start: [-16, 2.4], length: 13.5, height: 4.0, levels: 4, fill: 0.9}
-  - {start: [1.5, 2.4], length: 13.5, height: 4.0, levels: 4, fill: 0.9}
+  - {start: [-16, 2.4], length: 13.5, height: 3.0, levels: 3, fill: 0.55}
+  - {start: [1.5, 2.4], length: 13.5, height: 3.0, levels: 3, fill: 0.55}
   - {start: [-16, 7.0], length: 13.5, height: 4.0, levels: 4}
   - {start: [1.5, 7.0], length: 13.5, height: 4.0, levels: 4}
-  - {start: [-16, -3.5], length: 13.5, height: 4.0, levels: 4, fill: 0.9}
-  - {start: [1.5, -3.5], length: 13.5, height: 4.0, levels: 4, fill: 0.9}
+  - {start: [-16, -3.5], length: 13.5, height: 3.0, levels: 3, fill: 0.55}
+  - {start: [1.5, -3.5], length: 13.5, height: 3.0, levels: 3, fill: 0.55}
   - {start: [-16, -8.1], length: 13.5, height: 4.0, levels: 4}
   - {start: [1.5, -8.1], length: 13.5, height: 4.0, levels: 4}
 obstacles:
