@@ -304,6 +304,42 @@ TEST(Simulator, RefusesANonEmptyFolderWithoutOverwrite) {
   EXPECT_TRUE(fs::exists(dir / "frames.csv"));
 }
 
+TEST(Simulator, RandomWarehousesRenderWithGroundTruth) {
+  for (std::int64_t seed : {5, 6}) {
+    Scenario s = random_scenario(seed);
+    s.rig.image_size = 96;
+    Simulator sim(s);
+    SimFrame f;
+    sim.render(3, f);
+    EXPECT_FALSE(f.gt.objects.empty());
+    EXPECT_GT(cv::countNonZero(f.camera[0].instance), 100);
+  }
+}
+
+TEST(Simulator, ColourImagesAndSensorOptions) {
+  Scenario s = test_scenario(64);
+  s.sensor.color = true;
+  s.sensor.blur_sigma_px = 0.8;
+  Simulator sim(s);
+  SimFrame f;
+  sim.render(0, f, false);
+  EXPECT_EQ(f.images.left.type(), CV_8UC3);
+  // Vests, lanes and skin: the channels differ somewhere.
+  std::vector<cv::Mat> ch;
+  cv::split(f.images.left, ch);
+  EXPECT_GT(cv::norm(ch[0], ch[2], cv::NORM_L1), 1000.0);
+  // Gain: a brighter exposure gives a brighter image, the depth stays.
+  Scenario b = test_scenario(64);
+  Scenario c = b;
+  c.sensor.exposure = 2.0;
+  Simulator sb(b), sc(c);
+  SimFrame fb, fc;
+  sb.render(0, fb, false);
+  sc.render(0, fc, false);
+  EXPECT_GT(cv::mean(fc.images.left)[0], cv::mean(fb.images.left)[0] + 10);
+  EXPECT_EQ(cv::norm(fb.camera[0].depth, fc.camera[0].depth, cv::NORM_INF), 0.0);
+}
+
 TEST(Simulator, CalibrationBoardIsSeenWholeByBothCameras) {
   Scenario s = load_scenario("calibration-board");
   s.rig.image_size = 160;
