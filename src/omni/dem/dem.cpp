@@ -51,6 +51,8 @@ void DemOptions::check() const {
           "aoi_radii_m", "at most 5000 cells per radius");
   require(ego_box_m[0] <= ego_box_m[1] && ego_box_m[2] <= ego_box_m[3], "ego_box_m",
           "x_min <= x_max and y_min <= y_max");
+  require(ego_shadow_m[0] <= ego_shadow_m[1] && ego_shadow_m[2] <= ego_shadow_m[3], "ego_shadow_m",
+          "x_min <= x_max and y_min <= y_max");
   require(camera_height_m > 0, "camera_height_m", "a positive height (m)");
   require(max_z_m > min_z_m, "max_z_m", "greater than min_z_m");
   require(noise_base_m >= 0, "noise_base_m", "a non-negative number of metres");
@@ -103,6 +105,7 @@ DemOptions dem_options_for_rig(const Rig& rig, DemOptions base) {
   const EgoBody& body = rig.body();
   if (!(body.size.x() > 0 && body.size.y() > 0)) {
     base.ego_box_m = {0, 0, 0, 0};
+    base.ego_shadow_m = {0, 0, 0, 0};
     return base;
   }
   // Not only the body's footprint but also the floor its top hides from each camera: the top
@@ -119,7 +122,8 @@ DemOptions dem_options_for_rig(const Rig& rig, DemOptions base) {
     box[2] = std::min(box[2], c.y() + (y0 - c.y()) * s);
     box[3] = std::max(box[3], c.y() + (y1 - c.y()) * s);
   }
-  base.ego_box_m = box;
+  base.ego_box_m = {x0, x1, y0, y1};
+  base.ego_shadow_m = box;
   return base;
 }
 
@@ -150,7 +154,8 @@ bool Dem::cell_of(double x, double y, int& col, int& row) const {
 bool Dem::same_geometry(const DemOptions& o) const {
   const DemOptions& p = options_;
   return configured_ && p.cell_size_m == o.cell_size_m && p.aoi_radii_m == o.aoi_radii_m &&
-         p.ego_box_m == o.ego_box_m && p.camera_height_m == o.camera_height_m &&
+         p.ego_box_m == o.ego_box_m && p.ego_shadow_m == o.ego_shadow_m &&
+         p.camera_height_m == o.camera_height_m &&
          p.noise_base_m == o.noise_base_m && p.noise_quad_per_m == o.noise_quad_per_m &&
          p.obstacle_height_m == o.obstacle_height_m && p.obstacle_sigmas == o.obstacle_sigmas &&
          p.min_points_ref == o.min_points_ref && p.ref_range_m == o.ref_range_m &&
@@ -174,6 +179,7 @@ void Dem::reset(const DemOptions& o) {
     origin_y_ = -half_rows * cs;
     const std::size_t n = static_cast<std::size_t>(cols_) * rows_;
     aoi_.assign(n, 0);
+    shadow_.assign(n, 0);
     range_.assign(n, 0.0f);
     dist_.assign(n, 0.0f);
     sigma_.assign(n, 0.0f);
@@ -196,6 +202,9 @@ void Dem::reset(const DemOptions& o) {
         const bool in_ego = has_ego && x >= o.ego_box_m[0] && x <= o.ego_box_m[1] &&
                             y >= o.ego_box_m[2] && y <= o.ego_box_m[3];
         aoi_[i] = in_ellipse && !in_ego;
+        const auto& sh = o.ego_shadow_m;
+        shadow_[i] = aoi_[i] && x >= sh[0] && x <= sh[1] && y >= sh[2] && y <= sh[3] &&
+                     sh[1] > sh[0] && sh[3] > sh[2];
         const double range = std::sqrt(x * x + y * y + o.camera_height_m * o.camera_height_m);
         range_[i] = static_cast<float>(range);
         dist_[i] = static_cast<float>(std::hypot(x, y));

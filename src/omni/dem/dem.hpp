@@ -59,10 +59,13 @@ struct GroundOptions {
 struct DemOptions {
   double cell_size_m = 0.1;                       // m, [0.02, 1]
   std::array<double, 2> aoi_radii_m{11.0, 4.0};   // m, > 0: area-of-interest ellipse along x, y
-  // The forklift's own body and the floor it hides (x_min, x_max, y_min, y_max), m: not part of
-  // the area of interest (the stereo never sees it, so it would read as unknown). All zero: no
-  // exclusion. dem_options_for_rig sets it from the rig.
+  // The forklift's own body (x_min, x_max, y_min, y_max), m: not part of the area of interest
+  // (the stereo masks it out, so it would read as unknown). All zero: no exclusion.
   std::array<double, 4> ego_box_m{-1.6, 0.8, -0.6, 0.6};
+  // The floor the body hides from the cameras (same form): its cells stay in the area (a person
+  // standing there is seen) but are expected to be unknown; the virtual scan does not count them
+  // as unknown. All zero: none. dem_options_for_rig sets both boxes from the rig.
+  std::array<double, 4> ego_shadow_m{0.0, 0.0, 0.0, 0.0};
   double camera_height_m = 4.5;   // m, > 0: cameras above the ground at (0, 0): the range model
   double min_z_m = -1.0;          // m: points lower than this above the seed plane are ignored
   double max_z_m = 3.5;           // m, > min_z_m: points higher are ignored (mast, ceiling)
@@ -116,6 +119,7 @@ struct DemOptions {
     v("cell_size_m", cell_size_m, "m, [0.02, 1]");
     v("aoi_radii_m", aoi_radii_m, "m, > 0, area-of-interest ellipse semi-axes along x and y");
     v("ego_box_m", ego_box_m, "m, x_min, x_max, y_min, y_max of the own body; all 0 = none");
+    v("ego_shadow_m", ego_shadow_m, "m, the floor the body hides, same form; all 0 = none");
     v("camera_height_m", camera_height_m, "m, > 0");
     v("min_z_m", min_z_m, "m, above the seed plane");
     v("max_z_m", max_z_m, "m, > min_z_m");
@@ -148,9 +152,8 @@ struct DemOptions {
   double obstacle_points_at(double range_m) const;
 };
 
-// Options adapted to a rig: camera height from its mounting; the ego box from its body, grown to
-// the floor the body hides from the cameras (its shadow seen from each camera), which no stereo
-// point can ever cover.
+// Options adapted to a rig: camera height from its mounting; the ego box from its body and the
+// ego shadow from the floor the body hides from the cameras (its top seen from each camera).
 DemOptions dem_options_for_rig(const Rig& rig, DemOptions base = {});
 
 enum class CellState : std::uint8_t { kUnknown = 0, kGround = 1, kObstacle = 2 };
@@ -205,6 +208,7 @@ class Dem {
 
   // Per cell, by index.
   bool in_aoi(int index) const { return aoi_[index] != 0; }
+  bool in_ego_shadow(int index) const { return shadow_[index] != 0; }
   CellState state(int index) const { return state_[index]; }
   const CellStats& stats(int index) const { return stats_[index]; }
   // Robust top of the cell above the ground, m (0 when empty).
@@ -255,7 +259,7 @@ class Dem {
   bool configured_ = false;
   double origin_x_ = 0.0, origin_y_ = 0.0;
   int cols_ = 0, rows_ = 0;
-  std::vector<std::uint8_t> aoi_;
+  std::vector<std::uint8_t> aoi_, shadow_;
   std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, threshold_, height_;
   std::vector<float> frame_sigma_, ring_sigma_;
   std::vector<std::int16_t> ring_;  // per cell: its range ring

@@ -304,10 +304,12 @@ TEST(Dem, OptionsCheckLoadAndRig) {
   const DemOptions r = dem_options_for_rig(default_forklift_rig());
   const double s = 4.5 / 2.3;
   EXPECT_NEAR(r.camera_height_m, 4.5, 1e-9);
-  EXPECT_NEAR(r.ego_box_m[0], -1.6 * s, 1e-6);
-  EXPECT_NEAR(r.ego_box_m[1], 0.8 * s, 1e-6);
-  EXPECT_NEAR(r.ego_box_m[2], 0.15 + (-0.6 - 0.15) * s, 1e-6);  // the far camera's shadow
-  EXPECT_NEAR(r.ego_box_m[3], -0.15 + (0.6 + 0.15) * s, 1e-6);
+  EXPECT_NEAR(r.ego_box_m[0], -1.6, 1e-9);
+  EXPECT_NEAR(r.ego_box_m[3], 0.6, 1e-9);
+  EXPECT_NEAR(r.ego_shadow_m[0], -1.6 * s, 1e-6);
+  EXPECT_NEAR(r.ego_shadow_m[1], 0.8 * s, 1e-6);
+  EXPECT_NEAR(r.ego_shadow_m[2], 0.15 + (-0.6 - 0.15) * s, 1e-6);  // the far camera's shadow
+  EXPECT_NEAR(r.ego_shadow_m[3], -0.15 + (0.6 + 0.15) * s, 1e-6);
 }
 
 }  // namespace

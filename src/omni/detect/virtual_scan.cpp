@@ -40,6 +40,7 @@ void virtual_scan(const Dem& dem, const ScanOptions& options, VirtualScan& out) 
                  case CellState::kObstacle: result = static_cast<float>(t_in); return false;
                  case CellState::kGround: unknown_run = 0; return true;
                  case CellState::kUnknown:
+                   if (dem.in_ego_shadow(cell)) return true;  // no evidence either way
                    if (++unknown_run > options.max_unknown_run_cells) {
                      result = kNaN;
                      return false;

@@ -2,7 +2,7 @@
 // The virtual 360-degree laser scan that an AGV's navigation and safety layer consumes: for each
 // bearing, the distance from the cameras' ground point to the nearest DEM obstacle cell, +inf when
 // the area of interest is observed free up to its boundary along that bearing, NaN when the ray
-// meets unobserved cells first.
+// meets unobserved cells first (unknown cells in the floor the ego body hides do not count).
 #include <nlohmann/json_fwd.hpp>
 
 #include <array>

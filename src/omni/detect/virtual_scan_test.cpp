@@ -121,6 +121,25 @@ TEST(VirtualScan, FromASyntheticCloud) {
   EXPECT_TRUE(std::isnan(s.range_m[165]));
 }
 
+TEST(VirtualScan, UnknownFloorHiddenByTheEgoBodyIsNoEvidence) {
+  DemOptions o;
+  o.ego_shadow_m = {-3.0, 1.6, -1.3, 1.3};
+  Dem dem{o};
+  for (int i = 0; i < dem.num_cells(); ++i) {
+    if (!dem.in_aoi(i)) continue;
+    const Eigen::Vector2d p = dem.cell_center(i);
+    const bool hidden = p.x() >= -3.0 && p.x() <= 1.6 && std::abs(p.y()) <= 1.3;
+    EXPECT_EQ(dem.in_ego_shadow(i), hidden);
+    const bool obstacle = std::abs(p.x() - 1.25) < 0.1 && std::abs(p.y()) < 0.3;  // in the shadow
+    dem.set_state(i, obstacle ? CellState::kObstacle : hidden ? CellState::kUnknown : CellState::kGround);
+  }
+  const VirtualScan s = virtual_scan(dem, ScanOptions{});
+  EXPECT_NEAR(s.range_m[0], 1.1, 1e-4);  // an obstacle seen in the shadow still counts
+  EXPECT_TRUE(std::isinf(s.range_m[90]));
+  EXPECT_TRUE(std::isinf(s.range_m[180]));
+  EXPECT_TRUE(std::isinf(s.range_m[225]));
+}
+
 TEST(VirtualScan, JsonRoundTrip) {
   VirtualScan s;
   s.bearing_step_rad = 0.5;
