@@ -58,3 +58,24 @@ TEST(CalibrateCli, FewerThanThreeViewsAndBadSizeFail) {
 
 }  // namespace
 }  // namespace omni::test
+
+namespace omni::test {
+namespace {
+
+TEST(CalibrateCli, RecoversTheSimulatedRigFromRenderedChessboards) {
+  const std::string d = fresh_dir("calibrate_board").string();
+  const CommandResult sim = omnistereo("--quiet simulate --scenario calibration-board --frames 12 --out " + d + "/cal");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const CommandResult r = omnistereo("calibrate --left-images '" + d + "/cal/left/*.png' --right-images '" + d +
+                                     "/cal/right/*.png' --board 9x6 --square 0.12 --out " + d + "/rig.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Rig truth = read_rig(d + "/cal/rig.yaml"), rig = read_rig(d + "/rig.yaml");
+  for (Side s : {Side::kLeft, Side::kRight}) {
+    EXPECT_NEAR(rig.camera(s).model.fx() / truth.camera(s).model.fx(), 1.0, 0.01);
+    EXPECT_NEAR(rig.camera(s).model.fy() / truth.camera(s).model.fy(), 1.0, 0.01);
+  }
+  EXPECT_NEAR(rig.baseline(), truth.baseline(), 0.003);
+}
+
+}  // namespace
+}  // namespace omni::test
