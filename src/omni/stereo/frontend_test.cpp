@@ -90,7 +90,8 @@ class FrontendOnSyntheticScene : public ::testing::Test {
     scene_ = new Scene();
     left_ = new cv::Mat(render(*scene_, rig_->left()));
     right_ = new cv::Mat(render(*scene_, rig_->right()));
-    frontend_ = new StereoFrontend(*rig_);
+    const StereoFrontendOptions options;
+    frontend_ = new StereoFrontend(*rig_, options);
     cloud_ = new PointCloud();
     frontend_->process(*left_, *right_, *cloud_, &timing_);
   }

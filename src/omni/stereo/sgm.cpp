@@ -406,6 +406,7 @@ void SgmMatcher::begin(const cv::Mat& left, const cv::Mat& right, bool want_conf
   left_ = left;
   want_confidence_ = want_confidence;
   disp16_.create(height_, width_, CV_16SC1);
+  dispf_.create(height_, width_, CV_32FC1);
   confidence_.create(height_, width_, CV_32FC1);
 }
 
@@ -429,8 +430,9 @@ void SgmMatcher::finish(cv::Mat& disparity, cv::Mat* confidence) {
   const float inf = std::numeric_limits<float>::infinity();
   for (int y = 0; y < height_; ++y) {
     const std::int16_t* s = disp16_.ptr<std::int16_t>(y);
+    const float* f = dispf_.ptr<float>(y);
     float* d = disparity.ptr<float>(y);
-    for (int x = 0; x < width_; ++x) d[x] = s[x] < 0 ? inf : s[x] * (1.0f / 16.0f);
+    for (int x = 0; x < width_; ++x) d[x] = s[x] < 0 ? inf : f[x];
   }
   if (options_.median == 3) {
     cv::medianBlur(disparity, median_, 3);
@@ -545,7 +547,10 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
     // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities, per pixel as
     // soon as its sums are final.
     std::int16_t* out = disp16_.ptr<std::int16_t>(y);
+    float* fout = dispf_.ptr<float>(y);
     float* conf = confidence_.ptr<float>(y);
+    const bool subpixel = options_.subpixel;
+    const bool parabola = options_.subpixel_fit == "parabola";
     const int uniq = options_.uniqueness_percent;
     const bool need_second = uniq > 0 || want_confidence_;
     const bool wta = output && final_pass;
@@ -559,23 +564,33 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
           int best = 0;
           unsigned best_cost = 0xFFFF;
 #if OMNI_SGM_SSE
-          // One branch-free pass: per-lane minima with their disparities, and the right image's
-          // running minima. Sums stay below 32768, so signed 16-bit compares are exact.
-          const __m128i lane = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+          // One branch-free pass: per-lane smallest and second smallest sums with the smallest's
+          // disparity, and the right image's running minima. Sums stay below 32768, so signed
+          // 16-bit compares are exact.
           std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
           std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
-          __m128i vmin = _mm_set1_epi16(0x7FFF), vidx = _mm_setzero_si128();
-          for (int d = 0; d < D; d += 8) {
-            const __m128i v = loadu(s + d);
-            const __m128i dv = _mm_add_epi16(lane, _mm_set1_epi16(short(d)));
-            vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
-            vmin = _mm_min_epi16(v, vmin);
-            if (!track_right) continue;
-            // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
-            const __m128i rm = loadu(rmin + d);
-            const __m128i lt = _mm_cmplt_epi16(v, rm);
-            storeu(rmin + d, _mm_min_epi16(v, rm));
-            storeu(rarg + d, _mm_blendv_epi8(loadu(rarg + d), dv, lt));
+          __m128i vmin = _mm_set1_epi16(0x7FFF), vmin2 = vmin, vidx = _mm_setzero_si128();
+          __m128i dv = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+          const __m128i eight = _mm_set1_epi16(8);
+          if (track_right) {
+            for (int d = 0; d < D; d += 8, dv = _mm_add_epi16(dv, eight)) {
+              const __m128i v = loadu(s + d);
+              vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
+              vmin2 = _mm_min_epi16(vmin2, _mm_max_epi16(v, vmin));
+              vmin = _mm_min_epi16(v, vmin);
+              // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
+              const __m128i rm = loadu(rmin + d);
+              const __m128i lt = _mm_cmplt_epi16(v, rm);
+              storeu(rmin + d, _mm_min_epi16(v, rm));
+              storeu(rarg + d, _mm_blendv_epi8(loadu(rarg + d), dv, lt));
+            }
+          } else {
+            for (int d = 0; d < D; d += 8, dv = _mm_add_epi16(dv, eight)) {
+              const __m128i v = loadu(s + d);
+              vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
+              vmin2 = _mm_min_epi16(vmin2, _mm_max_epi16(v, vmin));
+              vmin = _mm_min_epi16(v, vmin);
+            }
           }
           {
             const unsigned r = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(vmin)));
@@ -585,15 +600,14 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
             best = idx[r >> 16];
           }
           unsigned second = 0xFFFF;
-          if (need_second) {  // the best beyond best +- 1
-            __m128i vmin2 = _mm_set1_epi16(-1);
-            const __m128i lo = _mm_set1_epi16(short(best - 2)), hi = _mm_set1_epi16(short(best + 2));
-            for (int d = 0; d < D; d += 8) {
-              const __m128i dv = _mm_add_epi16(lane, _mm_set1_epi16(short(d)));
-              const __m128i near = _mm_and_si128(_mm_cmpgt_epi16(dv, lo), _mm_cmplt_epi16(dv, hi));
-              vmin2 = _mm_min_epu16(vmin2, _mm_or_si128(loadu(s + d), near));
-            }
-            second = hmin_u16(vmin2);
+          if (need_second) {
+            // The best beyond best +- 1: those three disparities sit in three different lanes;
+            // a lane whose smallest is one of them offers its second smallest instead.
+            const __m128i near = _mm_or_si128(
+                _mm_or_si128(_mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best - 1))),
+                             _mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best)))),
+                _mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best + 1))));
+            second = hmin_u16(_mm_blendv_epi8(vmin, vmin2, near));
           }
 #else
           for (int d = 0; d < D; ++d)
@@ -613,20 +627,19 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
             conf[x] = 0;
             return;
           }
-          int d16 = best * 16;
-          if (options_.subpixel && best > 0 && best < D - 1) {
+          // Sub-pixel offset in full precision (a 1/16 px grid alone is ~0.5 % of depth at
+          // 14 px); the 1/16 px copy serves the speckle filter and the left-right check.
+          float offset = 0;
+          if (subpixel && best > 0 && best < D - 1) {
             const int cm = s[best - 1], cp = s[best + 1];
-            if (options_.subpixel_fit == "parabola") {
-              const int denom = cm + cp - 2 * int(best_cost);
-              if (denom > 0) d16 += div_round(8 * (cm - cp), denom);
-            } else {
-              // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
-              // parabola, which pulls sub-pixel estimates towards whole pixels.
-              const int denom = std::max(cm, cp) - int(best_cost);
-              if (denom > 0) d16 += div_round(8 * (cm - cp), denom);
-            }
+            // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
+            // parabola, which pulls sub-pixel estimates towards whole pixels.
+            const int denom = parabola ? cm + cp - 2 * int(best_cost) : std::max(cm, cp) - int(best_cost);
+            if (denom > 0) offset = (parabola ? 0.5f : 0.5f) * float(cm - cp) / float(denom);
           }
-          out[x] = std::int16_t(std::max(d16, 0));
+          const float df = std::max(float(best) + offset, 0.0f);
+          fout[x] = df;
+          out[x] = std::int16_t(std::lrint(df * 16.0f));
           conf[x] = !need_second ? 1.0f : second > 0 ? float(second - std::min(second, best_cost)) / float(second) : 0.0f;
     };
     // Sweep 2, x descending: R-L, added to the sums in place, then WTA (fused: the sums are in L1).

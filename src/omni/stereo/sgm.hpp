@@ -68,7 +68,7 @@ class SgmMatcher final : public StereoMatcher {
   std::vector<std::uint16_t> volume_;  // H x W x D cost sums of the first pass (8 paths only)
   std::vector<std::unique_ptr<Workspace>> workspaces_;
   std::vector<std::uint16_t> p2_lut_;  // |dI| -> P2
-  cv::Mat disp16_, confidence_, median_, speckle_buf_;
+  cv::Mat disp16_, dispf_, confidence_, median_, speckle_buf_;
 };
 
 }  // namespace omni

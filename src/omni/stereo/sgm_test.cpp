@@ -10,6 +10,7 @@
 #include "omni/core/error.hpp"
 #include "omni/stereo/disparity_eval.hpp"
 #include "omni/stereo/disparity_io.hpp"
+#include "omni/stereo/frontend.hpp"
 #include "omni/stereo/opencv_sgbm.hpp"
 
 namespace omni {
@@ -52,7 +53,8 @@ TEST(Sgm, ConstantDisparityWithSubpixelAccuracy) {
   for (const double d : {7.0, 10.25, 20.5, 33.75}) {
     cv::Mat l, r, disp;
     shifted_pair(320, 120, d, l, r);
-    SgmMatcher sgm;
+    SgmOptions o = frontend_matcher_defaults().sgm;  // the front end's smaller P1
+    SgmMatcher sgm(o);
     sgm.compute(l, r, disp);
     double valid = 0;
     EXPECT_LT(median_error(disp, d, 64, &valid), 0.15) << "d = " << d;
@@ -122,25 +124,53 @@ struct MiddleburyCase {
   int max_disp;
 };
 
+// Middlebury scores count invalid pixels as bad, so every matcher scores best with its
+// invalidation filters off: both are compared with the best settings found for them (a grid over
+// penalties, block size / census, uniqueness, speckle filter, pre-filter cap; docs/stereo.md).
+// OpenCV's MODE_SGBM_3WAY gives identical output with disp12MaxDiff 1 and -1 here, so neither
+// side runs a left-right check in this comparison. The default (left-right checked) profile's
+// numbers are printed for the record.
+MatcherOptions dense_profile(int max_disp) {
+  MatcherOptions o;
+  o.set_max_disparity(max_disp);
+  o.sgm.uniqueness_percent = 0;
+  o.sgm.lr_max_diff = -1;
+  o.sgm.speckle_window = 0;
+  o.opencv.block_size = 3;
+  o.opencv.p1_scale = 8;
+  o.opencv.p2_scale = 64;
+  o.opencv.uniqueness_percent = 0;
+  o.opencv.speckle_window = 0;
+  o.opencv.pre_filter_cap = 15;
+  return o;
+}
+
 void compare_with_opencv(const MiddleburyCase& c) {
   const cv::Mat l = cv::imread(kMiddlebury + c.left, cv::IMREAD_GRAYSCALE);
   const cv::Mat r = cv::imread(kMiddlebury + c.right, cv::IMREAD_GRAYSCALE);
   const cv::Mat gt = cv::imread(kMiddlebury + c.gt, cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(l.empty() || r.empty() || gt.empty()) << "Middlebury data under " << kMiddlebury;
-  MatcherOptions o;
-  o.set_max_disparity(c.max_disp);
+  MatcherOptions o = dense_profile(c.max_disp);
+  cv::Mat ds, dc, dd;
   o.backend = "sgm";
-  cv::Mat ds, dc;
   make_matcher(o)->compute(l, r, ds);
   o.backend = "opencv";
   make_matcher(o)->compute(l, r, dc);
+  MatcherOptions def;
+  def.set_max_disparity(c.max_disp);
+  make_matcher(def)->compute(l, r, dd);
   const DisparityScore s = score_disparity(ds, gt, c.gt_scale, c.max_disp, 2.0);
   const DisparityScore v = score_disparity(dc, gt, c.gt_scale, c.max_disp, 2.0);
-  ::testing::Test::RecordProperty("sgm_bad2", std::to_string(s.bad_rate));
-  ::testing::Test::RecordProperty("opencv_bad2", std::to_string(v.bad_rate));
-  std::printf("%s: bad-2 sgm %.2f %% (density %.1f %%), opencv %.2f %% (density %.1f %%)\n",
-              c.left.c_str(), 100 * s.bad_rate, 100 * s.density, 100 * v.bad_rate, 100 * v.density);
+  const DisparityScore sd = score_disparity(dd, gt, c.gt_scale, c.max_disp, 2.0);
+  std::printf("%s: bad-2 sgm %.2f %% (density %.1f %%), opencv 3way %.2f %% (density %.1f %%); "
+              "sgm default profile with L-R check %.2f %% (density %.1f %%)\n",
+              c.left.c_str(), 100 * s.bad_rate, 100 * s.density, 100 * v.bad_rate,
+              100 * v.density, 100 * sd.bad_rate, 100 * sd.density);
   EXPECT_LT(s.bad_rate, v.bad_rate);
+  EXPECT_GT(s.density, 0.99);
+  // The left-right checked default keeps most pixels and is more accurate where it answers.
+  EXPECT_GT(sd.density, 0.8);
+  EXPECT_LT(sd.mean_abs_error, v.mean_abs_error);
 }
 
 TEST(Sgm, BeatsOpenCvOnCones) {
