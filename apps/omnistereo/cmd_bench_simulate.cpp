@@ -49,7 +49,14 @@ const RegisterBench kBenchSimulate(
         std::printf("simulate bench: scenario %s, %dx%d px, %zu threads, %zu primitives, setup %.2f s\n",
                     s.name.c_str(), a->size, a->size, ThreadPool::shared().size(),
                     simulator.scene().bvh.prims().size(), setup);
-        for (bool gt : {false, true}) {
+        struct Run {
+          const char* name;
+          bool gt, tiles;
+        };
+        for (const Run& run : {Run{"render (BVH only):", false, false}, Run{"render:", false, true},
+                               Run{"render + ground truth:", true, true}}) {
+          simulator.set_use_tiles(run.tiles);
+          const bool gt = run.gt;
           const auto start = std::chrono::steady_clock::now();
           const double cpu0 = cpu_seconds();
           for (int i = 1; i <= a->frames; ++i) simulator.render(i, frame, gt);
@@ -58,7 +65,7 @@ const RegisterBench kBenchSimulate(
           // CPU time tells the speed on a busy machine too: frames/s if every thread had a core.
           std::printf("  %-24s %6.2f stereo frames/s wall (%.0f ms a frame), CPU %.0f ms a frame "
                       "= %.2f frames/s on %zu free cores\n",
-                      gt ? "render + ground truth:" : "render only:", a->frames / sec,
+                      run.name, a->frames / sec,
                       1000.0 * sec / a->frames, 1000.0 * cpu / a->frames,
                       a->frames / cpu * double(ThreadPool::shared().size()), ThreadPool::shared().size());
         }

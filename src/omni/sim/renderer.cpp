@@ -86,7 +86,162 @@ V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) c
   return alb * e;
 }
 
-TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad) const {
+namespace {
+
+constexpr std::uint32_t kMaxTileList = 96;
+
+Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tmax, int px, int py) {
+  const auto& prims = scene.bvh.prims();
+  Hit hit;
+  float best = tmax, t;
+  for (std::uint32_t i : b.always)
+    if (intersect(prims[i], o, d, kEps, best, t)) {
+      best = t;
+      hit.prim = std::int32_t(i);
+    }
+  const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
+  const std::size_t k = std::size_t(ty) * std::size_t(b.nx) + std::size_t(tx);
+  if (b.use_bvh[k]) {
+    const Hit h = scene.bvh.closest(o, d, kEps, best);
+    if (h.prim >= 0) return h;
+  } else {
+    for (std::uint32_t j = b.start[k]; j < b.start[k + 1]; ++j) {
+      if (b.near[j] >= best) break;
+      if (intersect(prims[b.prim[j]], o, d, kEps, best, t)) {
+        best = t;
+        hit.prim = std::int32_t(b.prim[j]);
+      }
+    }
+  }
+  hit.t = best;
+  return hit;
+}
+
+}  // namespace
+
+void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
+  const RigCamera& cam = rig_.camera(side);
+  const Fisheye& m = cam.model;
+  const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
+  const Rigid3 camera_from_world = world_from_camera.inverse();
+  const Eigen::Vector3d eye = world_from_camera.translation();
+  b.nx = (m.width() + b.tile - 1) / b.tile;
+  b.ny = (m.height() + b.tile - 1) / b.tile;
+  const std::size_t tiles = std::size_t(b.nx) * std::size_t(b.ny);
+  const auto& prims = scene.bvh.prims();
+  b.always.clear();
+  struct Span {
+    int x0, y0, x1, y1;  // tile range, inclusive
+    float near;
+  };
+  std::vector<Span> spans(prims.size());
+  std::vector<std::uint32_t> count(tiles + 1, 0);
+  ThreadPool::shared().parallel_for(0, prims.size(), [&](std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      Span& sp = spans[i];
+      sp.x0 = 1;  // empty unless set below
+      sp.x1 = 0;
+      const Aabb box = bounds(prims[i]);
+      const Eigen::Vector3d lo(box.lo.x, box.lo.y, box.lo.z), hi(box.hi.x, box.hi.y, box.hi.z);
+      const Eigen::Vector3d ext = hi - lo;
+      const Eigen::Vector3d closest = eye.cwiseMax(lo).cwiseMin(hi);
+      sp.near = float((closest - eye).norm());
+      if (ext.maxCoeff() > 6.0 || sp.near < 0.05f) {
+        sp.near = -1;  // always tested
+        continue;
+      }
+      // The box's edges, sampled densely enough that the fisheye's bending stays inside the pad.
+      // Where an edge leaves the field of view, the crossing is found by bisection so the visible
+      // part is bounded exactly; a box wholly outside it is never binned.
+      const int steps = ext.maxCoeff() > 1.5 ? 12 : 4;
+      double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+      int valid = 0;
+      auto grow = [&](const Eigen::Vector2d& px) {
+        u0 = std::min(u0, px.x());
+        v0 = std::min(v0, px.y());
+        u1 = std::max(u1, px.x());
+        v1 = std::max(v1, px.y());
+        ++valid;
+      };
+      for (int e = 0; e < 12; ++e) {
+        const int axis = e / 4, a = (axis + 1) % 3, c = (axis + 2) % 3;
+        Eigen::Vector3d p0 = lo;
+        if (e & 1) p0[a] = hi[a];
+        if (e & 2) p0[c] = hi[c];
+        Eigen::Vector3d prev = p0;
+        bool prev_ok = false;
+        for (int k = 0; k <= steps; ++k) {
+          Eigen::Vector3d p = p0;
+          p[axis] = lo[axis] + ext[axis] * k / steps;
+          const Projection pr = m.project(camera_from_world * p);
+          if (pr.valid) grow(pr.pixel);
+          if (k > 0 && pr.valid != prev_ok) {
+            Eigen::Vector3d in = prev_ok ? prev : p, out = prev_ok ? p : prev;
+            for (int it = 0; it < 10; ++it) {
+              const Eigen::Vector3d mid = 0.5 * (in + out);
+              (m.project(camera_from_world * mid).valid ? in : out) = mid;
+            }
+            grow(m.project(camera_from_world * in).pixel);
+          }
+          prev = p;
+          prev_ok = pr.valid;
+        }
+      }
+      if (valid == 0) continue;  // wholly outside the field of view
+      const double pad = 3.0 + 0.04 * std::max(u1 - u0, v1 - v0);
+      sp.x0 = std::clamp(int(std::floor((u0 - pad) / b.tile)), 0, b.nx - 1);
+      sp.y0 = std::clamp(int(std::floor((v0 - pad) / b.tile)), 0, b.ny - 1);
+      sp.x1 = std::clamp(int(std::floor((u1 + pad) / b.tile)), 0, b.nx - 1);
+      sp.y1 = std::clamp(int(std::floor((v1 + pad) / b.tile)), 0, b.ny - 1);
+      if (u1 + pad < 0 || v1 + pad < 0 || u0 - pad > m.width() || v0 - pad > m.height()) sp.x0 = 1, sp.x1 = 0;
+    }
+  });
+  for (std::size_t i = 0; i < prims.size(); ++i) {
+    const Span& sp = spans[i];
+    if (sp.near < 0) {
+      b.always.push_back(std::uint32_t(i));
+      continue;
+    }
+    for (int y = sp.y0; y <= sp.y1; ++y)
+      for (int x = sp.x0; x <= sp.x1; ++x) ++count[std::size_t(y) * std::size_t(b.nx) + std::size_t(x)];
+  }
+  b.start.assign(tiles + 1, 0);
+  for (std::size_t k = 0; k < tiles; ++k) b.start[k + 1] = b.start[k] + count[k];
+  b.prim.resize(b.start[tiles]);
+  b.near.resize(b.start[tiles]);
+  std::vector<std::uint32_t> fill(b.start.begin(), b.start.end() - 1);
+  for (std::size_t i = 0; i < prims.size(); ++i) {
+    const Span& sp = spans[i];
+    if (sp.near < 0) continue;
+    for (int y = sp.y0; y <= sp.y1; ++y)
+      for (int x = sp.x0; x <= sp.x1; ++x) {
+        const std::size_t k = std::size_t(y) * std::size_t(b.nx) + std::size_t(x);
+        b.prim[fill[k]] = std::uint32_t(i);
+        b.near[fill[k]++] = sp.near;
+      }
+  }
+  b.use_bvh.assign(tiles, 0);
+  ThreadPool::shared().parallel_for(0, tiles, [&](std::size_t k0, std::size_t k1) {
+    std::vector<std::pair<float, std::uint32_t>> tmp;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::uint32_t a = b.start[k], e = b.start[k + 1];
+      if (e - a > kMaxTileList) {
+        b.use_bvh[k] = 1;
+        continue;
+      }
+      tmp.clear();
+      for (std::uint32_t j = a; j < e; ++j) tmp.emplace_back(b.near[j], b.prim[j]);
+      std::sort(tmp.begin(), tmp.end());
+      for (std::uint32_t j = a; j < e; ++j) {
+        b.near[j] = tmp[j - a].first;
+        b.prim[j] = tmp[j - a].second;
+      }
+    }
+  }, 64);
+}
+
+TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
+                            const CameraBins* bins, int px, int py) const {
   TraceResult r;
   const float ceiling = world_.ceiling_height();
   float tmax = 1e30f;
@@ -98,7 +253,8 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad)
     tmax = (ceiling - o.z) / d.z;
     plane = 2;
   }
-  const Hit hit = scene.bvh.closest(o, d, kEps, tmax);
+  const Hit hit = bins ? closest_binned(scene, *bins, o, d, tmax, px, py)
+                       : scene.bvh.closest(o, d, kEps, tmax);
   V3 p, n, alb;
   float baked = -1;
   if (hit.prim >= 0) {
@@ -150,6 +306,12 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   const float fp = pixel_angle_[int(side)];
   ThreadPool& pool = ThreadPool::shared();
   const std::size_t chunks = std::size_t(std::max(1, h / 8));
+  CameraBins bins;
+  const CameraBins* bp = nullptr;
+  if (use_tiles_) {
+    bin(scene, side, bins);
+    bp = &bins;
+  }
 
   pool.parallel_for(0, std::size_t(h), [&](std::size_t y0, std::size_t y1) {
     for (int y = int(y0); y < int(y1); ++y) {
@@ -164,7 +326,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           ins[x] = 0;
           continue;
         }
-        const TraceResult s = trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp);
+        const TraceResult s = trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y);
         rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
         dep[x] = s.t;
         ins[x] = s.instance;
@@ -202,7 +364,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           static constexpr float kOff[3][2] = {{-0.33f, -0.2f}, {0.33f, -0.2f}, {0.0f, 0.38f}};
           for (const auto& off : kOff) {
             const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
-            sum = sum + trace(scene, origin, mul(rot, r), fp).radiance;
+            sum = sum + trace(scene, origin, mul(rot, r), fp, bp, x, y).radiance;
           }
           sum = sum * 0.25f;
           rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);

@@ -4,6 +4,7 @@
 // ceiling analytically), procedural albedo, light from the nearest ceiling lamps with a shadow ray
 // to the brightest, supersampling on edges; then the sensor: exposure, vignetting, blur, noise.
 #include <cstdint>
+#include <vector>
 #include <opencv2/core.hpp>
 
 #include "omni/camera/rig.hpp"
@@ -16,6 +17,20 @@ struct CameraFrame {
   cv::Mat depth;     // CV_32F, metres along the ray (= distance from the optical centre); 0 = no hit
   cv::Mat instance;  // CV_16U, object ids (world.hpp)
   cv::Mat image;     // CV_8U (or CV_8UC3 with sensor.color), what the camera writes
+};
+
+// Primary rays all start at the camera, so the primitives can be binned by where they project:
+// each 16 x 16 pixel tile lists the primitives whose projection may cover it, nearest first, and
+// a pixel tests them in that order until the next is farther than its hit. Built per frame and
+// camera; tiles with long lists, and primitives that are too big or reach behind the lens, fall
+// back to the BVH.
+struct CameraBins {
+  int tile = 16, nx = 0, ny = 0;
+  std::vector<std::uint32_t> start;  // nx * ny + 1 offsets into prim / near
+  std::vector<std::uint32_t> prim;   // indices into the scene's bvh.prims()
+  std::vector<float> near;           // distance from the camera to the primitive's bounds
+  std::vector<std::uint8_t> use_bvh; // per tile
+  std::vector<std::uint32_t> always; // tested by every pixel
 };
 
 struct TraceResult {
@@ -32,8 +47,15 @@ class Renderer {
   // frame's sensor noise.
   void render(const Scene& scene, Side side, double t, std::uint64_t noise_seed, CameraFrame& out) const;
 
-  // One ray in the world frame (dir unit); footprint_rad: the pixel's angular size.
-  TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad) const;
+  // One ray in the world frame (dir unit); footprint_rad: the pixel's angular size. With bins,
+  // the primary hit comes from pixel (px, py)'s tile list instead of the BVH.
+  TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad,
+                    const CameraBins* bins = nullptr, int px = 0, int py = 0) const;
+
+  // Bins for one camera at the scene's pose (see CameraBins); use_tiles = false renders with the
+  // BVH alone (the reference the tests compare with).
+  void bin(const Scene& scene, Side side, CameraBins& out) const;
+  void set_use_tiles(bool on) { use_tiles_ = on; }
 
   // Pixels an object covers when nothing else is in the scene (`alone`: a tree of its
   // primitives only), counted every `stride` pixels inside rect and scaled back by stride^2.
@@ -52,6 +74,7 @@ class Renderer {
   Rig rig_;
   cv::Mat rays_[2], valid_[2], vignette_[2];
   float pixel_angle_[2] = {0.003f, 0.003f};
+  bool use_tiles_ = true;
 };
 
 }  // namespace omni::sim

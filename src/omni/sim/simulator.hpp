@@ -34,6 +34,8 @@ class Simulator {
   const Renderer& renderer() const { return *renderer_; }
   // The scene of the last rendered frame.
   const Scene& scene() const { return scene_; }
+  // Primary rays from per-tile primitive lists (default) or from the BVH alone.
+  void set_use_tiles(bool on) { renderer_->set_use_tiles(on); }
   double frame_time(std::int64_t index) const { return double(index) / scenario_.frame_rate_hz; }
 
   // Renders frame `index`; with_gt computes the objects' ground truth (visibility, boxes).

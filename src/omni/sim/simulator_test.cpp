@@ -304,6 +304,27 @@ TEST(Simulator, RefusesANonEmptyFolderWithoutOverwrite) {
   EXPECT_TRUE(fs::exists(dir / "frames.csv"));
 }
 
+TEST(Renderer, TileBinsGiveTheSameHitsAsTheBvh) {
+  for (const char* name : {"warehouse-busy", "occlusion"}) {
+    Scenario s = load_scenario(name);
+    s.rig.image_size = 160;
+    const Rig rig = scenario_rig(s);
+    World world(s, rig);
+    Renderer r(world, rig);
+    Scene scene;
+    world.build(2.0, scene);
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      CameraFrame tiles, bvh;
+      r.set_use_tiles(true);
+      r.render(scene, side, 2.0, 1, tiles);
+      r.set_use_tiles(false);
+      r.render(scene, side, 2.0, 1, bvh);
+      EXPECT_LT(cv::norm(tiles.depth, bvh.depth, cv::NORM_INF), 1e-4) << name;
+      EXPECT_EQ(cv::countNonZero(tiles.instance != bvh.instance), 0) << name;
+    }
+  }
+}
+
 TEST(Simulator, RandomWarehousesRenderWithGroundTruth) {
   for (std::int64_t seed : {5, 6}) {
     Scenario s = random_scenario(seed);
