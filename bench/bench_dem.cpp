@@ -39,16 +39,20 @@ const omni::PointCloud& realistic_cloud() {
   return cloud;
 }
 
+// Arg: DemOptions::bin_parts (1 = serial, 2 = both cores). Real time: the binning threads' CPU
+// time is not the calling thread's.
 void BM_DemBuild(benchmark::State& state) {
   const omni::PointCloud& cloud = realistic_cloud();
+  omni::DemOptions options;
+  options.bin_parts = static_cast<int>(state.range(0));
   omni::Dem dem;
   for (auto _ : state) {
-    omni::build_dem(cloud, omni::DemOptions{}, dem);
+    omni::build_dem(cloud, options, dem);
     benchmark::DoNotOptimize(dem.ground());
   }
   state.counters["points"] = static_cast<double>(cloud.size());
 }
-BENCHMARK(BM_DemBuild)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DemBuild)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_DemObstacles(benchmark::State& state) {
   omni::Dem dem;
@@ -77,17 +81,19 @@ BENCHMARK(BM_VirtualScan)->Unit(benchmark::kMillisecond);
 // The figure: DEM + clustering + cuboids + polygons for one frame.
 void BM_DemFrame(benchmark::State& state) {
   const omni::PointCloud& cloud = realistic_cloud();
+  omni::DemOptions options;
+  options.bin_parts = static_cast<int>(state.range(0));
   omni::Dem dem;
   omni::DemObstacleDetector detector;
   std::vector<omni::Obstacle> obstacles;
   for (auto _ : state) {
-    omni::build_dem(cloud, omni::DemOptions{}, dem);
+    omni::build_dem(cloud, options, dem);
     detector.detect(dem, omni::DetectOptions{}, obstacles);
     benchmark::DoNotOptimize(obstacles.data());
   }
   state.counters["points"] = static_cast<double>(cloud.size());
   state.counters["obstacles"] = static_cast<double>(obstacles.size());
 }
-BENCHMARK(BM_DemFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DemFrame)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -7,12 +7,15 @@
 #include <numbers>
 
 #include "omni/camera/rig.hpp"
+#include "omni/core/thread_pool.hpp"
 
 namespace omni {
 
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+// Smaller clouds are binned in fewer parts: below this a part is not worth a thread.
+constexpr std::size_t kMinPointsPerPart = 20000;
 
 // splitmix64: a tiny, portable, seeded generator (std distributions differ between libraries).
 struct SplitMix {
@@ -46,6 +49,7 @@ void GroundOptions::check() const {
 
 void DemOptions::check() const {
   require(cell_size_m >= 0.02 && cell_size_m <= 1.0, "cell_size_m", "metres in [0.02, 1]");
+  require(bin_parts >= 1 && bin_parts <= 16, "bin_parts", "an integer in [1, 16]");
   require(aoi_radii_m[0] > 0 && aoi_radii_m[1] > 0, "aoi_radii_m", "two positive radii (m)");
   require(aoi_radii_m[0] / cell_size_m <= 5000 && aoi_radii_m[1] / cell_size_m <= 5000,
           "aoi_radii_m", "at most 5000 cells per radius");
@@ -496,29 +500,69 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   // Pass 1: one sweep over the cloud into the preallocated grid; the accepted (cell, z) pairs are
   // kept compactly for the second pass, which needs the ground first. (Summing runs of points
   // that share a cell in registers was tried: the cell-change branch mispredicts and it is
-  // slower.)
-  if (out.binned_.size() < cloud.points.size()) out.binned_.resize(cloud.points.size());
+  // slower.) The cloud is cut into a fixed number of parts binned in parallel into their own
+  // grids and merged in order, so the sums do not depend on the number of threads.
+  const std::size_t np = cloud.points.size();
+  const int parts = static_cast<int>(
+      std::clamp<std::size_t>(np / kMinPointsPerPart, 1, static_cast<std::size_t>(o.bin_parts)));
+  if (out.binned_.size() < np) out.binned_.resize(np);
+  if (static_cast<int>(out.part_stats_.size()) < parts - 1) out.part_stats_.resize(parts - 1);
+  out.part_count_.assign(parts, 0);
+  const CellStats empty = out.stats_[0];  // reset() left every cell empty
+  for (int k = 1; k < parts; ++k) out.part_stats_[k - 1].assign(out.stats_.size(), empty);
   Dem::Binned* binned = out.binned_.data();
-  CellStats* stats = out.stats_.data();
   const std::uint8_t* aoi = out.aoi_.data();
-  std::size_t nb = 0;
-  for (const CloudPoint& cp : cloud.points) {
-    const float x = cp.p_vehicle.x(), y = cp.p_vehicle.y(), z = cp.p_vehicle.z();
-    const float fx = (x - ox) * inv_cell, fy = (y - oy) * inv_cell;
-    const float dz = z - (sa * x + sb * y + sc);
-    // Written so that NaN fails every test.
-    if (!(fx >= 0.0f && fx < fcols && fy >= 0.0f && fy < frows && dz >= zmin && dz <= zmax))
-      continue;
-    const int cell = static_cast<int>(fy) * cols + static_cast<int>(fx);
-    if (!aoi[cell]) continue;
-    binned[nb++] = {cell, z};
-    CellStats& s = stats[cell];
-    ++s.count;
-    s.sum_z += z;
-    s.sum_zz += z * z;
-    s.max2_z = std::max(s.max2_z, std::min(s.max_z, z));
-    s.max_z = std::max(s.max_z, z);
-    s.min_z = std::min(s.min_z, z);
+  const CloudPoint* pts = cloud.points.data();
+  auto bin_part = [&](int k) {
+    const std::size_t begin = np * k / parts, end = np * (k + 1) / parts;
+    CellStats* stats = k == 0 ? out.stats_.data() : out.part_stats_[k - 1].data();
+    Dem::Binned* bn = binned + begin;
+    std::size_t nb = 0;
+    for (std::size_t j = begin; j < end; ++j) {
+      const CloudPoint& cp = pts[j];
+      const float x = cp.p_vehicle.x(), y = cp.p_vehicle.y(), z = cp.p_vehicle.z();
+      const float fx = (x - ox) * inv_cell, fy = (y - oy) * inv_cell;
+      const float dz = z - (sa * x + sb * y + sc);
+      // Written so that NaN fails every test.
+      if (!(fx >= 0.0f && fx < fcols && fy >= 0.0f && fy < frows && dz >= zmin && dz <= zmax))
+        continue;
+      const int cell = static_cast<int>(fy) * cols + static_cast<int>(fx);
+      if (!aoi[cell]) continue;
+      bn[nb++] = {cell, z};
+      CellStats& s = stats[cell];
+      ++s.count;
+      s.sum_z += z;
+      s.sum_zz += z * z;
+      s.max2_z = std::max(s.max2_z, std::min(s.max_z, z));
+      s.max_z = std::max(s.max_z, z);
+      s.min_z = std::min(s.min_z, z);
+    }
+    out.part_count_[k] = nb;
+  };
+  if (parts == 1) {
+    bin_part(0);
+  } else {
+    // One captured reference keeps the std::function in its small buffer (no allocation).
+    ThreadPool::shared().parallel_for(
+        0, parts, [&bin_part](std::size_t b, std::size_t e) {
+          for (std::size_t k = b; k < e; ++k) bin_part(static_cast<int>(k));
+        },
+        parts);
+    CellStats* stats = out.stats_.data();
+    for (int k = 1; k < parts; ++k) {
+      const CellStats* ps = out.part_stats_[k - 1].data();
+      for (int i = 0; i < out.num_cells(); ++i) {
+        const CellStats& q = ps[i];
+        if (q.count == 0) continue;
+        CellStats& s = stats[i];
+        s.count += q.count;
+        s.sum_z += q.sum_z;
+        s.sum_zz += q.sum_zz;
+        s.max2_z = std::max(std::max(s.max2_z, q.max2_z), std::min(s.max_z, q.max_z));
+        s.max_z = std::max(s.max_z, q.max_z);
+        s.min_z = std::min(s.min_z, q.min_z);
+      }
+    }
   }
 
   out.fit_ground();
@@ -537,9 +581,9 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
     }
   }
   std::int32_t* above = out.above_.data();
-  for (std::size_t k = 0; k < nb; ++k) {
-    const Dem::Binned b = binned[k];
-    above[b.cell] += b.z > thr[b.cell];
+  for (int k = 0; k < parts; ++k) {
+    const Dem::Binned* bn = binned + np * k / parts;
+    for (std::size_t j = 0; j < out.part_count_[k]; ++j) above[bn[j].cell] += bn[j].z > thr[bn[j].cell];
   }
 
   out.classify();

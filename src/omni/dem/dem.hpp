@@ -112,6 +112,10 @@ struct DemOptions {
   // with at least this many obstacle 8-neighbours) revert. It cuts the one- and two-cell wide
   // bridges and fringes that range noise smears between nearby objects and keeps blobs (0 = off).
   int open_min_neighbors = 6;         // [0, 8]
+  // The cloud is binned in up to this many fixed parts in parallel on ThreadPool::shared()
+  // (results do not depend on the pool's size; 1 = on the calling thread only). 1 by default:
+  // on the shared 2-core development machine 2 parts were slower in real time (busy cores).
+  int bin_parts = 1;                  // [1, 16]
   GroundOptions ground;
 
   template <class V>
@@ -140,6 +144,7 @@ struct DemOptions {
     v("fill_min_neighbors", fill_min_neighbors, "[0, 8], 0 disables filling");
     v("ground_fill_min_neighbors", ground_fill_min_neighbors, "[0, 8], 0 disables");
     v("open_min_neighbors", open_min_neighbors, "[0, 8], 0 disables the opening");
+    v("bin_parts", bin_parts, "[1, 16], parallel binning parts (1 = calling thread only)");
     v("ground", ground);
   }
   void check() const;
@@ -270,13 +275,16 @@ class Dem {
   GroundModel ground_;
   // Scratch reused across frames.
   std::vector<Binned> binned_;
+  std::vector<std::vector<CellStats>> part_stats_;
+  std::vector<std::size_t> part_count_;
   std::vector<Candidate> candidates_;
   std::vector<std::int32_t> revert_;
   std::vector<std::uint8_t> core_;
 };
 
 // Bins the cloud into the grid, fits the ground, classifies the cells and removes isolated
-// obstacle cells. Reuses out's buffers: no allocation once their sizes have settled.
+// obstacle cells. Reuses out's buffers: no allocation once their sizes have settled. With
+// bin_parts > 1 it uses ThreadPool::shared(), so do not call it from inside a task of that pool.
 void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out);
 
 }  // namespace omni

@@ -278,6 +278,30 @@ TEST(Dem, DeterministicAndReusable) {
   EXPECT_DOUBLE_EQ(a.ground().c, b.ground().c);
 }
 
+TEST(Dem, ParallelBinningMatchesSerial) {
+  SyntheticScene scene;
+  scene.boxes = {box_at(5.0, 1.5, 1.2, 0.8, 1.0, 30), box_at(-6.0, -1.0, 0.6, 0.6, 0.4, 0)};
+  scene.noise_base_m = 0.03;
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  DemOptions serial;
+  serial.bin_parts = 1;
+  Dem a, b;
+  build_dem(cloud, serial, a);
+  for (const int parts : {2, 5}) {
+    DemOptions o;
+    o.bin_parts = parts;
+    build_dem(cloud, o, b);
+    EXPECT_EQ(a.states(), b.states()) << parts;
+    for (int i = 0; i < a.num_cells(); ++i) {
+      ASSERT_EQ(a.stats(i).count, b.stats(i).count);
+      ASSERT_EQ(a.stats(i).above, b.stats(i).above);
+      ASSERT_EQ(a.stats(i).max_z, b.stats(i).max_z);
+      ASSERT_EQ(a.stats(i).max2_z, b.stats(i).max2_z);
+      ASSERT_NEAR(a.stats(i).sum_z, b.stats(i).sum_z, 1e-3);
+    }
+  }
+}
+
 TEST(Dem, OptionsCheckLoadAndRig) {
   DemOptions o;
   EXPECT_NO_THROW(check_options(o));
