@@ -74,7 +74,7 @@ V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) c
     float shadow;
     if (baked_shadow >= 0) {
       shadow = baked_shadow;
-      if (shadow < 1 && !scene.dynamic_bvh.empty() &&
+      if (shadow < 1 && !scene.dynamic_bvh.empty() && scene.may_be_shadowed(p.x, p.y) &&
           scene.dynamic_bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f))
         shadow = 1;
     } else {

@@ -824,6 +824,28 @@ void World::build(double t, Scene& out) const {
     parts.place(v3(world_from_board.translation()), object_from_world(r), 0, prims);
     out.objects.back().cuboid = Cuboid{};
   }
+  // Where moving things can shade: their footprints grown by how far a shadow reaches from the
+  // brightest of the four lamps around a point (at most a lamp cell's diagonal away).
+  {
+    const float hx = float(scenario_.floor.size[0] / 2), hy = float(scenario_.floor.size[1] / 2);
+    out.cells_x0 = -hx - 1;
+    out.cells_y0 = -hy - 1;
+    out.cells_nx = int(std::ceil(2 * hx)) + 2;
+    out.cells_ny = int(std::ceil(2 * hy)) + 2;
+    out.shadow_cells.assign(std::size_t(out.cells_nx) * std::size_t(out.cells_ny), 0);
+    const float lamp_h = lamp_origin_.z, reach_xy = std::hypot(lamp_dx_, lamp_dy_);
+    for (auto it = prims.begin() + std::ptrdiff_t(static_prims_.size()); it != prims.end(); ++it) {
+      const Aabb b = bounds(*it);
+      const float top = std::min(b.hi.z, lamp_h - 0.5f);
+      const float grow = reach_xy * std::max(0.0f, top) / (lamp_h - top) + 0.5f;
+      const int i0 = std::max(0, int(std::floor(b.lo.x - grow - out.cells_x0)));
+      const int i1 = std::min(out.cells_nx - 1, int(std::floor(b.hi.x + grow - out.cells_x0)));
+      const int j0 = std::max(0, int(std::floor(b.lo.y - grow - out.cells_y0)));
+      const int j1 = std::min(out.cells_ny - 1, int(std::floor(b.hi.y + grow - out.cells_y0)));
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) out.shadow_cells[std::size_t(j) * std::size_t(out.cells_nx) + std::size_t(i)] = 1;
+    }
+  }
   out.dynamic_bvh.build(std::vector<Primitive>(prims.begin() + std::ptrdiff_t(static_prims_.size()), prims.end()));
   out.bvh.build(std::move(prims));
 }

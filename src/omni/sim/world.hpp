@@ -3,6 +3,7 @@
 // obstacles, articulated pedestrians, AGVs, the ego vehicle's body and the calibration board, as
 // analytic primitives in the world frame at a given time, with each object's ground truth.
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -33,6 +34,16 @@ struct Scene {
   Bvh bvh;                           // everything
   Bvh dynamic_bvh;                   // what moves (people, AGVs, ego, board): floor shadows
   Rigid3 world_from_vehicle;
+  // 1 m cells of the floor where something that moves can cast a shadow: elsewhere the shadow
+  // ray against dynamic_bvh is skipped.
+  std::vector<std::uint8_t> shadow_cells;
+  float cells_x0 = 0, cells_y0 = 0;
+  int cells_nx = 0, cells_ny = 0;
+  bool may_be_shadowed(float x, float y) const {
+    const int i = int(std::floor(x - cells_x0)), j = int(std::floor(y - cells_y0));
+    if (i < 0 || j < 0 || i >= cells_nx || j >= cells_ny) return true;
+    return shadow_cells[std::size_t(j) * std::size_t(cells_nx) + std::size_t(i)] != 0;
+  }
 };
 
 // Light reaching a point from the lamps around it; `best` is the brightest lamp's part of `total`
