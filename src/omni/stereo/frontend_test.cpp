@@ -208,11 +208,12 @@ TEST(Frontend, BadInputIsAnError) {
   StereoFrontendOptions o;
   o.matcher.sgm.max_disparity = 50;
   EXPECT_THROW(StereoFrontend(rig, o), Error);
-  o = {};
-  o.rectify.width_px = 64;
-  o.matcher.set_max_disparity(64);
-  EXPECT_THROW(StereoFrontend(rig, o), Error);
-  StereoFrontend fe(rig);
+  StereoFrontendOptions narrow;
+  narrow.rectify.width_px = 64;
+  narrow.matcher.set_max_disparity(64);
+  EXPECT_THROW(StereoFrontend(rig, narrow), Error);
+  const StereoFrontendOptions defaults;
+  StereoFrontend fe(rig, defaults);
   PointCloud cloud;
   EXPECT_THROW(fe.process(cv::Mat(), cv::Mat(), cloud), Error);
   EXPECT_THROW(fe.process(cv::Mat(1024, 1024, CV_8UC1), cv::Mat(1000, 1024, CV_8UC1), cloud), Error);

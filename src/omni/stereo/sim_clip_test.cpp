@@ -1,0 +1,90 @@
+// End to end on the simulator: a short warehouse-basic clip rendered in-process, its exact
+// per-pixel depth as ground truth for the front end's cloud.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "omni/sim/simulator.hpp"
+#include "omni/stereo/frontend.hpp"
+
+namespace omni {
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 1e9;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
+  sim::Simulator simulator(sim::load_scenario("warehouse-basic"));
+  const Rig& rig = simulator.rig();
+  const StereoFrontendOptions options;
+  StereoFrontend fe(rig, options);
+  const Rigid3 left_from_vehicle = rig.left().vehicle_from_camera.inverse();
+  const Fisheye& fish = rig.left().model;
+  std::vector<double> near_err, far_err;
+  std::size_t aoi_textured = 0, aoi_with_depth = 0;
+  sim::SimFrame frame;
+  PointCloud cloud;
+  for (const std::int64_t index : {0, 10}) {
+    simulator.render(index, frame, false);
+    fe.process(frame.images.left, frame.images.right, cloud);
+    const cv::Mat& depth = frame.camera[0].depth;
+    const auto gt_range = [&](const Eigen::Vector3d& p_cam) {
+      const Projection pr = fish.project(p_cam);
+      if (!pr.valid || !fish.in_image(pr.pixel)) return 0.0;
+      return double(depth.at<float>(int(std::lround(pr.pixel.y())), int(std::lround(pr.pixel.x()))));
+    };
+    for (const CloudPoint& p : cloud.points) {
+      const Eigen::Vector3d q = left_from_vehicle * p.p_vehicle.cast<double>();
+      const double truth = gt_range(q);
+      if (!(truth > 0)) continue;
+      const double err = std::abs(q.norm() - truth) / truth;
+      const double ground = std::hypot(p.p_vehicle.x(), p.p_vehicle.y());
+      if (ground <= 5.0) near_err.push_back(err);
+      if (ground >= 10.0 && ground <= 11.0) far_err.push_back(err);
+    }
+    // Density over textured pixels (local grey-level spread) that see the area of interest.
+    for (std::size_t k = 0; k < fe.num_channels(); ++k) {
+      const RectifiedChannel& ch = fe.channel(k);
+      cv::Mat mean, sq, img;
+      fe.rectified(k, Side::kLeft).convertTo(img, CV_32F);
+      cv::blur(img, mean, cv::Size(7, 7));
+      cv::blur(img.mul(img), sq, cv::Size(7, 7));
+      const cv::Mat& disp = fe.disparity(k);
+      const Eigen::Matrix3d left_from_channel = ch.channel_from_left.transpose();
+      for (int v = ch.own_row_begin; v < ch.own_row_end; ++v)
+        for (int u = options.matcher.max_disparity(); u < disp.cols; ++u) {
+          if (!ch.valid.at<std::uint8_t>(v, u)) continue;
+          const float var = sq.at<float>(v, u) - mean.at<float>(v, u) * mean.at<float>(v, u);
+          if (var < 16.0f) continue;  // < 4 grey levels spread: untextured
+          const Eigen::Vector3d ray =
+              (left_from_channel * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(),
+                                                   (v - ch.camera.cy()) / ch.camera.fy(), 1))
+                  .normalized();
+          const double t = gt_range(ray);
+          if (!(t > 0)) continue;
+          const Eigen::Vector3d pv = rig.left().vehicle_from_camera * (t * ray);
+          if (pv.x() * pv.x() / 121 + pv.y() * pv.y() / 16 > 1) continue;
+          ++aoi_textured;
+          aoi_with_depth += std::isfinite(disp.at<float>(v, u)) ? 1 : 0;
+        }
+    }
+  }
+  const double density = double(aoi_with_depth) / double(std::max<std::size_t>(aoi_textured, 1));
+  std::printf("warehouse-basic: median depth error %.2f %% within 5 m (%zu points), %.2f %% at "
+              "10-11 m (%zu); valid depth on %.1f %% of %zu textured area-of-interest pixels\n",
+              100 * median(near_err), near_err.size(), 100 * median(far_err), far_err.size(),
+              100 * density, aoi_textured);
+  ASSERT_GT(near_err.size(), 10000u);
+  ASSERT_GT(far_err.size(), 1000u);
+  EXPECT_LT(median(near_err), 0.01);
+  EXPECT_LT(median(far_err), 0.03);
+  EXPECT_GT(density, 0.90);
+}
+
+}  // namespace
+}  // namespace omni
