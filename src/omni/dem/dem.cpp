@@ -213,7 +213,7 @@ void Dem::reset(const DemOptions& o) {
         range_[i] = static_cast<float>(range);
         dist_[i] = static_cast<float>(std::hypot(x, y));
         sigma_[i] = static_cast<float>(o.sigma_at(range));
-        ring_[i] = static_cast<std::int16_t>((range - o.camera_height_m) / o.noise_ring_m);
+        ring_[i] = static_cast<std::int32_t>((range - o.camera_height_m) / o.noise_ring_m);
         min_points_[i] = static_cast<float>(o.min_points_at(range));
         obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
       }

@@ -267,7 +267,7 @@ class Dem {
   std::vector<std::uint8_t> aoi_, shadow_;
   std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, threshold_, height_;
   std::vector<float> frame_sigma_, ring_sigma_;
-  std::vector<std::int16_t> ring_;  // per cell: its range ring
+  std::vector<std::int32_t> ring_;  // per cell: its range ring
   std::vector<std::vector<float>> ring_rms_;
   std::vector<CellState> state_;
   std::vector<CellStats> stats_;
