@@ -136,6 +136,15 @@ Path::State Path::at(double t) const {
   const Eigen::Vector2d d = point_at(s + kChord) - point_at(s - kChord);
   double heading = d.norm() > 1e-9 ? std::atan2(d.y(), d.x()) : yaw_;
   if (back && !reverse_back_) heading += kPi;
+  if (loop_ && !reverse_back_ && travelled > length_) {
+    // People turn round over the first metre after an end instead of flipping at once.
+    const double since = back ? std::fmod(travelled, 2 * length_) - length_ : std::fmod(travelled, 2 * length_);
+    constexpr double kTurn = 1.0;
+    if (since < kTurn) {
+      const double f = since / kTurn;
+      heading += kPi * (1.0 - f * f * (3 - 2 * f));
+    }
+  }
   st.heading = heading;
   st.speed = moving ? speed_ : 0;
   return st;
