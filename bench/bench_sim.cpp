@@ -36,7 +36,8 @@ void BM_SimClosestHit(benchmark::State& state) {
   Random rng(3);
   std::vector<V3> dirs(4096);
   for (V3& d : dirs)
-    d = normalize(V3{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(-1, -0.05))});
+    d = normalize(
+        V3{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(-1, -0.05))});
   const Eigen::Vector3d o = scene.world_from_vehicle * Eigen::Vector3d(0, 0, 4.5);
   const V3 origin{float(o.x()), float(o.y()), float(o.z())};
   std::size_t i = 0;

@@ -20,7 +20,8 @@ struct BenchSimArgs {
 double cpu_seconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 double peak_rss_mib() {
@@ -33,22 +34,30 @@ const RegisterBench kBenchSimulate(
     "simulate", "Simulator speed: stereo frames/s on a scenario, and peak memory",
     [](CLI::App& app) -> std::function<int()> {
       auto a = std::make_shared<BenchSimArgs>();
-      app.add_option("--scenario", a->scenario, "Built-in name or scenario file")->capture_default_str();
-      app.add_option("--frames", a->frames, "Frames to time")->check(CLI::Range(1, 10000))->capture_default_str();
-      app.add_option("--size", a->size, "Image size, px")->check(CLI::Range(32, 4096))->capture_default_str();
-      app.add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+      app.add_option("--scenario", a->scenario, "Built-in name or scenario file")
+          ->capture_default_str();
+      app.add_option("--frames", a->frames, "Frames to time")
+          ->check(CLI::Range(1, 10000))
+          ->capture_default_str();
+      app.add_option("--size", a->size, "Image size, px")
+          ->check(CLI::Range(32, 4096))
+          ->capture_default_str();
+      app.add_option("--threads", a->threads, "Worker threads (0 = all cores)")
+          ->check(CLI::Range(0, 256));
       return [a]() -> int {
         if (a->threads > 0) ThreadPool::set_shared_size(std::size_t(a->threads));
         sim::Scenario s = sim::load_scenario(a->scenario);
         s.rig.image_size = a->size;
         const auto t0 = std::chrono::steady_clock::now();
         sim::Simulator simulator(s);
-        const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double setup =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         sim::SimFrame frame;
         simulator.render(0, frame, true);  // warm-up
-        std::printf("simulate bench: scenario %s, %dx%d px, %zu threads, %zu primitives, setup %.2f s\n",
-                    s.name.c_str(), a->size, a->size, ThreadPool::shared().size(),
-                    simulator.scene().bvh.prims().size(), setup);
+        std::printf(
+            "simulate bench: scenario %s, %dx%d px, %zu threads, %zu primitives, setup %.2f s\n",
+            s.name.c_str(), a->size, a->size, ThreadPool::shared().size(),
+            simulator.scene().bvh.prims().size(), setup);
         struct Run {
           const char* name;
           bool gt, tiles;
@@ -60,14 +69,15 @@ const RegisterBench kBenchSimulate(
           const auto start = std::chrono::steady_clock::now();
           const double cpu0 = cpu_seconds();
           for (int i = 1; i <= a->frames; ++i) simulator.render(i, frame, gt);
-          const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          const double sec =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           const double cpu = cpu_seconds() - cpu0;
           // CPU time tells the speed on a busy machine too: frames/s if every thread had a core.
-          std::printf("  %-24s %6.2f stereo frames/s wall (%.0f ms a frame), CPU %.0f ms a frame "
-                      "= %.2f frames/s on %zu free cores\n",
-                      run.name, a->frames / sec,
-                      1000.0 * sec / a->frames, 1000.0 * cpu / a->frames,
-                      a->frames / cpu * double(ThreadPool::shared().size()), ThreadPool::shared().size());
+          std::printf(
+              "  %-24s %6.2f stereo frames/s wall (%.0f ms a frame), CPU %.0f ms a frame "
+              "= %.2f frames/s on %zu free cores\n",
+              run.name, a->frames / sec, 1000.0 * sec / a->frames, 1000.0 * cpu / a->frames,
+              a->frames / cpu * double(ThreadPool::shared().size()), ThreadPool::shared().size());
         }
         std::printf("  peak memory: %.0f MiB\n", peak_rss_mib());
         return 0;

@@ -38,7 +38,8 @@ const RegisterCommand kSimulate(
       app.add_option("--seed", a->seed, "Seed for every random choice (default: the scenario's)")
           ->each([a](const std::string&) { a->seed_given = true; });
       app.add_flag("--random", a->random, "Generate a new warehouse and traffic from --seed");
-      app.add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+      app.add_option("--threads", a->threads, "Worker threads (0 = all cores)")
+          ->check(CLI::Range(0, 256));
       app.add_flag("--force", a->force, "Write into a non-empty --out folder");
       app.add_flag("--dump-config", a->dump, "Print the effective scenario as YAML and exit");
       app.add_flag("--list", a->list, "List the built-in scenarios and exit");
@@ -60,15 +61,16 @@ const RegisterCommand kSimulate(
         }
         if (a->out.empty()) throw Error("", "--out", "an output folder");
         const fs::path out = a->out;
-        if (fs::exists(out) && !fs::is_directory(out)) throw Error(a->out, "--out", "a folder", "a file");
+        if (fs::exists(out) && !fs::is_directory(out))
+          throw Error(a->out, "--out", "a folder", "a file");
         if (fs::exists(out) && !fs::is_empty(out) && !a->force)
           throw Error(a->out, "--out", "an empty or new folder (use --force to overwrite)",
                       "a non-empty folder");
         sim::Simulator simulator(s);
         const int frames = a->frames > 0 ? a->frames : s.frame_count();
         log::info("simulate: scenario '{}' ({} frames, {}x{} px, seed {}) -> {}", s.name, frames,
-                  simulator.rig().left().model.width(), simulator.rig().left().model.height(), s.seed,
-                  a->out);
+                  simulator.rig().left().model.width(), simulator.rig().left().model.height(),
+                  s.seed, a->out);
         Progress progress("simulate", std::size_t(frames), globals().quiet);
         // Frames picked for the contact sheet: up to 8, evenly spread.
         const int picks = std::min(frames, 8);
@@ -77,7 +79,8 @@ const RegisterCommand kSimulate(
         sim::write_sequence(simulator, out, frames, a->force, [&] {
           progress.step();
           const int i = done++;
-          if (a->contact_sheet.empty() || (i * picks) / frames == ((i + 1) * picks) / frames) return;
+          if (a->contact_sheet.empty() || (i * picks) / frames == ((i + 1) * picks) / frames)
+            return;
           for (const char* sub : {"left", "right"}) {
             cv::Mat img = cv::imread((out / sub / frame_file_name(i)).string(), cv::IMREAD_COLOR);
             const int tile = std::min(img.cols, 512);
@@ -95,7 +98,8 @@ const RegisterCommand kSimulate(
           const int tile = tiles[0].cols;
           cv::Mat sheet(rows * tile, cols * tile, CV_8UC3, cv::Scalar(0, 0, 0));
           for (std::size_t k = 0; k < tiles.size(); ++k)
-            tiles[k].copyTo(sheet(cv::Rect(int(k % cols) * tile, int(k / cols) * tile, tile, tile)));
+            tiles[k].copyTo(
+                sheet(cv::Rect(int(k % cols) * tile, int(k / cols) * tile, tile, tile)));
           if (!cv::imwrite(a->contact_sheet, sheet))
             throw Error(a->contact_sheet, "--contact-sheet", "a writable PNG path");
           log::info("simulate: contact sheet {}", a->contact_sheet);

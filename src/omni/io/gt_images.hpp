@@ -21,9 +21,9 @@ std::filesystem::path gt_depth_path(Side side, std::int64_t index);
 std::filesystem::path gt_instance_path(Side side, std::int64_t index);
 
 // Write (creating folders) or read one image; errors name the file.
-void write_depth_image(const std::filesystem::path& path, const cv::Mat& depth_m);       // CV_32F
-void write_instance_image(const std::filesystem::path& path, const cv::Mat& instance);   // CV_16U
-cv::Mat read_depth_image(const std::filesystem::path& path);     // CV_32F
-cv::Mat read_instance_image(const std::filesystem::path& path);  // CV_16U
+void write_depth_image(const std::filesystem::path& path, const cv::Mat& depth_m);      // CV_32F
+void write_instance_image(const std::filesystem::path& path, const cv::Mat& instance);  // CV_16U
+cv::Mat read_depth_image(const std::filesystem::path& path);                            // CV_32F
+cv::Mat read_instance_image(const std::filesystem::path& path);                         // CV_16U
 
 }  // namespace omni

@@ -189,7 +189,7 @@ struct Ray4 {
   __m128 ox, oy, oz, ix, iy, iz;
 };
 inline Ray4 ray4(V3 o, V3 inv) {
-  return {_mm_set1_ps(o.x), _mm_set1_ps(o.y), _mm_set1_ps(o.z),
+  return {_mm_set1_ps(o.x),   _mm_set1_ps(o.y),   _mm_set1_ps(o.z),
           _mm_set1_ps(inv.x), _mm_set1_ps(inv.y), _mm_set1_ps(inv.z)};
 }
 // Slab test of the four boxes; returns the hit mask and their entry distances.

@@ -26,7 +26,8 @@ class Bvh {
   // Closest hit with t in (tmin, tmax). With only_object >= 0, other objects are transparent.
   Hit closest(V3 origin, V3 dir, float tmin, float tmax, std::int64_t only_object = -1) const;
   // The same on the binary tree (kept as the reference for tests).
-  Hit closest_binary(V3 origin, V3 dir, float tmin, float tmax, std::int64_t only_object = -1) const;
+  Hit closest_binary(V3 origin, V3 dir, float tmin, float tmax,
+                     std::int64_t only_object = -1) const;
   // Whether anything is hit with t in (tmin, tmax).
   bool any(V3 origin, V3 dir, float tmin, float tmax) const;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
 
 #include "omni/camera/batch.hpp"
@@ -90,7 +91,8 @@ namespace {
 
 constexpr std::uint32_t kMaxTileList = 96;
 
-Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tmax, int px, int py) {
+Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tmax, int px,
+                   int py) {
   const auto& prims = scene.bvh.prims();
   Hit hit;
   float best = tmax, t;
@@ -193,7 +195,8 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       sp.y0 = std::clamp(int(std::floor((v0 - pad) / b.tile)), 0, b.ny - 1);
       sp.x1 = std::clamp(int(std::floor((u1 + pad) / b.tile)), 0, b.nx - 1);
       sp.y1 = std::clamp(int(std::floor((v1 + pad) / b.tile)), 0, b.ny - 1);
-      if (u1 + pad < 0 || v1 + pad < 0 || u0 - pad > m.width() || v0 - pad > m.height()) sp.x0 = 1, sp.x1 = 0;
+      if (u1 + pad < 0 || v1 + pad < 0 || u0 - pad > m.width() || v0 - pad > m.height())
+        sp.x0 = 1, sp.x1 = 0;
     }
   });
   for (std::size_t i = 0; i < prims.size(); ++i) {
@@ -203,7 +206,8 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       continue;
     }
     for (int y = sp.y0; y <= sp.y1; ++y)
-      for (int x = sp.x0; x <= sp.x1; ++x) ++count[std::size_t(y) * std::size_t(b.nx) + std::size_t(x)];
+      for (int x = sp.x0; x <= sp.x1; ++x)
+        ++count[std::size_t(y) * std::size_t(b.nx) + std::size_t(x)];
   }
   b.start.assign(tiles + 1, 0);
   for (std::size_t k = 0; k < tiles; ++k) b.start[k + 1] = b.start[k] + count[k];
@@ -221,23 +225,26 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       }
   }
   b.use_bvh.assign(tiles, 0);
-  ThreadPool::shared().parallel_for(0, tiles, [&](std::size_t k0, std::size_t k1) {
-    std::vector<std::pair<float, std::uint32_t>> tmp;
-    for (std::size_t k = k0; k < k1; ++k) {
-      const std::uint32_t a = b.start[k], e = b.start[k + 1];
-      if (e - a > kMaxTileList) {
-        b.use_bvh[k] = 1;
-        continue;
-      }
-      tmp.clear();
-      for (std::uint32_t j = a; j < e; ++j) tmp.emplace_back(b.near[j], b.prim[j]);
-      std::sort(tmp.begin(), tmp.end());
-      for (std::uint32_t j = a; j < e; ++j) {
-        b.near[j] = tmp[j - a].first;
-        b.prim[j] = tmp[j - a].second;
-      }
-    }
-  }, 64);
+  ThreadPool::shared().parallel_for(
+      0, tiles,
+      [&](std::size_t k0, std::size_t k1) {
+        std::vector<std::pair<float, std::uint32_t>> tmp;
+        for (std::size_t k = k0; k < k1; ++k) {
+          const std::uint32_t a = b.start[k], e = b.start[k + 1];
+          if (e - a > kMaxTileList) {
+            b.use_bvh[k] = 1;
+            continue;
+          }
+          tmp.clear();
+          for (std::uint32_t j = a; j < e; ++j) tmp.emplace_back(b.near[j], b.prim[j]);
+          std::sort(tmp.begin(), tmp.end());
+          for (std::uint32_t j = a; j < e; ++j) {
+            b.near[j] = tmp[j - a].first;
+            b.prim[j] = tmp[j - a].second;
+          }
+        }
+      },
+      64);
 }
 
 TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
@@ -253,8 +260,8 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
     tmax = (ceiling - o.z) / d.z;
     plane = 2;
   }
-  const Hit hit = bins ? closest_binned(scene, *bins, o, d, tmax, px, py)
-                       : scene.bvh.closest(o, d, kEps, tmax);
+  const Hit hit =
+      bins ? closest_binned(scene, *bins, o, d, tmax, px, py) : scene.bvh.closest(o, d, kEps, tmax);
   V3 p, n, alb;
   float baked = -1;
   if (hit.prim >= 0) {
@@ -313,103 +320,117 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
     bp = &bins;
   }
 
-  pool.parallel_for(0, std::size_t(h), [&](std::size_t y0, std::size_t y1) {
-    for (int y = int(y0); y < int(y1); ++y) {
-      cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-      float* dep = out.depth.ptr<float>(y);
-      std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
-      const unsigned char* ok = valid.ptr<unsigned char>(y);
-      for (int x = 0; x < w; ++x) {
-        if (!ok[x]) {
-          rad[x] = cv::Vec3f(0, 0, 0);
-          dep[x] = 0;
-          ins[x] = 0;
-          continue;
+  pool.parallel_for(
+      0, std::size_t(h),
+      [&](std::size_t y0, std::size_t y1) {
+        for (int y = int(y0); y < int(y1); ++y) {
+          cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+          float* dep = out.depth.ptr<float>(y);
+          std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
+          const unsigned char* ok = valid.ptr<unsigned char>(y);
+          for (int x = 0; x < w; ++x) {
+            if (!ok[x]) {
+              rad[x] = cv::Vec3f(0, 0, 0);
+              dep[x] = 0;
+              ins[x] = 0;
+              continue;
+            }
+            const TraceResult s = trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y);
+            rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
+            dep[x] = s.t;
+            ins[x] = s.instance;
+          }
         }
-        const TraceResult s = trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y);
-        rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
-        dep[x] = s.t;
-        ins[x] = s.instance;
-      }
-    }
-  }, chunks);
+      },
+      chunks);
 
   if (world_.scenario().sensor.antialias) {
     // Edges: a different object or a depth jump next door. Three more rays inside the pixel,
     // their directions interpolated from the neighbours' rays.
-    pool.parallel_for(1, std::size_t(h - 1), [&](std::size_t y0, std::size_t y1) {
-      for (int y = int(y0); y < int(y1); ++y) {
-        const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
-        const std::uint16_t* iu = out.instance.ptr<std::uint16_t>(y - 1);
-        const std::uint16_t* id = out.instance.ptr<std::uint16_t>(y + 1);
-        const float* d0 = out.depth.ptr<float>(y);
-        const float* du = out.depth.ptr<float>(y - 1);
-        const float* dd = out.depth.ptr<float>(y + 1);
-        const unsigned char* ok = valid.ptr<unsigned char>(y);
-        cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-        for (int x = 1; x < w - 1; ++x) {
-          if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !valid.at<unsigned char>(y - 1, x) ||
-              !valid.at<unsigned char>(y + 1, x))
-            continue;
-          const float dc = d0[x], tol = 0.04f * dc;
-          const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] || i0[x] != id[x] ||
-                            std::fabs(dc - d0[x - 1]) > tol || std::fabs(dc - d0[x + 1]) > tol ||
-                            std::fabs(dc - du[x]) > tol || std::fabs(dc - dd[x]) > tol;
-          if (!edge) continue;
-          const V3 rc = ray_at(rays, y, x);
-          const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
-          const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
-          V3 sum{rad[x][0], rad[x][1], rad[x][2]};
-          // Three rays on a rotated grid with the centre one: four samples a pixel.
-          static constexpr float kOff[3][2] = {{-0.33f, -0.2f}, {0.33f, -0.2f}, {0.0f, 0.38f}};
-          for (const auto& off : kOff) {
-            const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
-            sum = sum + trace(scene, origin, mul(rot, r), fp, bp, x, y).radiance;
+    pool.parallel_for(
+        1, std::size_t(h - 1),
+        [&](std::size_t y0, std::size_t y1) {
+          for (int y = int(y0); y < int(y1); ++y) {
+            const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
+            const std::uint16_t* iu = out.instance.ptr<std::uint16_t>(y - 1);
+            const std::uint16_t* id = out.instance.ptr<std::uint16_t>(y + 1);
+            const float* d0 = out.depth.ptr<float>(y);
+            const float* du = out.depth.ptr<float>(y - 1);
+            const float* dd = out.depth.ptr<float>(y + 1);
+            const unsigned char* ok = valid.ptr<unsigned char>(y);
+            cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+            for (int x = 1; x < w - 1; ++x) {
+              if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !valid.at<unsigned char>(y - 1, x) ||
+                  !valid.at<unsigned char>(y + 1, x))
+                continue;
+              const float dc = d0[x], tol = 0.04f * dc;
+              const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
+                                i0[x] != id[x] || std::fabs(dc - d0[x - 1]) > tol ||
+                                std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
+                                std::fabs(dc - dd[x]) > tol;
+              if (!edge) continue;
+              const V3 rc = ray_at(rays, y, x);
+              const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
+              const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
+              V3 sum{rad[x][0], rad[x][1], rad[x][2]};
+              // Three rays on a rotated grid with the centre one: four samples a pixel.
+              static constexpr float kOff[3][2] = {{-0.33f, -0.2f}, {0.33f, -0.2f}, {0.0f, 0.38f}};
+              for (const auto& off : kOff) {
+                const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
+                sum = sum + trace(scene, origin, mul(rot, r), fp, bp, x, y).radiance;
+              }
+              sum = sum * 0.25f;
+              rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
+            }
           }
-          sum = sum * 0.25f;
-          rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
-        }
-      }
-    }, chunks);
+        },
+        chunks);
   }
 
   // The sensor.
   const SensorSpec& sn = world_.scenario().sensor;
-  double gain = sn.exposure * (1.0 + sn.exposure_variation * std::sin(2 * M_PI * t / sn.exposure_period_s));
+  double gain =
+      sn.exposure * (1.0 + sn.exposure_variation * std::sin(2 * std::numbers::pi * t / sn.exposure_period_s));
   if (side == Side::kRight) gain *= sn.right_gain;
   cv::Mat light;  // linear; the radiance's channels are R, G, B
-  if (sn.color) light = out.radiance;
-  else cv::transform(out.radiance, light, cv::Matx13f(0.2126f, 0.7152f, 0.0722f));
+  if (sn.color)
+    light = out.radiance;
+  else
+    cv::transform(out.radiance, light, cv::Matx13f(0.2126f, 0.7152f, 0.0722f));
   if (sn.blur_sigma_px > 0) cv::GaussianBlur(light, light, cv::Size(), sn.blur_sigma_px);
   const cv::Mat& vig = vignette_[int(side)];
   const int ch = sn.color ? 3 : 1;
   out.image.create(h, w, sn.color ? CV_8UC3 : CV_8U);
   const float g = float(gain) * kExposureScale;
   const float read = float(sn.noise_sigma), shot = float(sn.shot_noise);
-  pool.parallel_for(0, std::size_t(h), [&](std::size_t y0, std::size_t y1) {
-    for (int y = int(y0); y < int(y1); ++y) {
-      const float* li = light.ptr<float>(y);
-      const float* vg = vig.ptr<float>(y);
-      const unsigned char* ok = valid.ptr<unsigned char>(y);
-      unsigned char* dst = out.image.ptr<unsigned char>(y);
-      for (int x = 0; x < w; ++x) {
-        for (int c = 0; c < ch; ++c) {
-          // Colour images are written B, G, R; the radiance is R, G, B.
-          const int src = sn.color ? 2 - c : 0;
-          if (!ok[x]) {
-            dst[x * ch + c] = 0;
-            continue;
+  pool.parallel_for(
+      0, std::size_t(h),
+      [&](std::size_t y0, std::size_t y1) {
+        for (int y = int(y0); y < int(y1); ++y) {
+          const float* li = light.ptr<float>(y);
+          const float* vg = vig.ptr<float>(y);
+          const unsigned char* ok = valid.ptr<unsigned char>(y);
+          unsigned char* dst = out.image.ptr<unsigned char>(y);
+          for (int x = 0; x < w; ++x) {
+            for (int c = 0; c < ch; ++c) {
+              // Colour images are written B, G, R; the radiance is R, G, B.
+              const int src = sn.color ? 2 - c : 0;
+              if (!ok[x]) {
+                dst[x * ch + c] = 0;
+                continue;
+              }
+              const float lin = std::max(0.0f, li[x * ch + src] * g * vg[x]);
+              const float v = 255.0f * std::pow(std::min(lin, 1.0f), 1.0f / 2.2f);
+              const float sigma = std::sqrt(read * read + shot * shot * v / 128.0f);
+              const std::uint32_t index = std::uint32_t((y * w + x) * ch + c);
+              const float noisy = v + sigma * pixel_noise(noise_seed, index);
+              dst[x * ch + c] =
+                  static_cast<unsigned char>(std::clamp(std::lround(noisy), 0l, 255l));
+            }
           }
-          const float lin = std::max(0.0f, li[x * ch + src] * g * vg[x]);
-          const float v = 255.0f * std::pow(std::min(lin, 1.0f), 1.0f / 2.2f);
-          const float sigma = std::sqrt(read * read + shot * shot * v / 128.0f);
-          const std::uint32_t index = std::uint32_t((y * w + x) * ch + c);
-          const float noisy = v + sigma * pixel_noise(noise_seed, index);
-          dst[x * ch + c] = static_cast<unsigned char>(std::clamp(std::lround(noisy), 0l, 255l));
         }
-      }
-    }
-  }, chunks);
+      },
+      chunks);
 }
 
 double Renderer::unoccluded_pixels(const Scene& scene, Side side, const Bvh& alone,

@@ -4,8 +4,8 @@
 // ceiling analytically), procedural albedo, light from the nearest ceiling lamps with a shadow ray
 // to the brightest, supersampling on edges; then the sensor: exposure, vignetting, blur, noise.
 #include <cstdint>
-#include <vector>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "omni/camera/rig.hpp"
 #include "omni/sim/world.hpp"
@@ -14,7 +14,7 @@ namespace omni::sim {
 
 struct CameraFrame {
   cv::Mat radiance;  // CV_32FC3, linear light
-  cv::Mat depth;     // CV_32F, metres along the ray (= distance from the optical centre); 0 = no hit
+  cv::Mat depth;  // CV_32F, metres along the ray (= distance from the optical centre); 0 = no hit
   cv::Mat instance;  // CV_16U, object ids (world.hpp)
   cv::Mat image;     // CV_8U (or CV_8UC3 with sensor.color), what the camera writes
 };
@@ -26,16 +26,16 @@ struct CameraFrame {
 // back to the BVH.
 struct CameraBins {
   int tile = 16, nx = 0, ny = 0;
-  std::vector<std::uint32_t> start;  // nx * ny + 1 offsets into prim / near
-  std::vector<std::uint32_t> prim;   // indices into the scene's bvh.prims()
-  std::vector<float> near;           // distance from the camera to the primitive's bounds
-  std::vector<std::uint8_t> use_bvh; // per tile
-  std::vector<std::uint32_t> always; // tested by every pixel
+  std::vector<std::uint32_t> start;   // nx * ny + 1 offsets into prim / near
+  std::vector<std::uint32_t> prim;    // indices into the scene's bvh.prims()
+  std::vector<float> near;            // distance from the camera to the primitive's bounds
+  std::vector<std::uint8_t> use_bvh;  // per tile
+  std::vector<std::uint32_t> always;  // tested by every pixel
 };
 
 struct TraceResult {
   V3 radiance;
-  float t = 0;                // distance along the unit ray, 0 = nothing hit
+  float t = 0;  // distance along the unit ray, 0 = nothing hit
   std::uint16_t instance = 0;
 };
 
@@ -45,7 +45,8 @@ class Renderer {
 
   // Renders one camera of the scene; t: scene time (s) for exposure changes; noise_seed: the
   // frame's sensor noise.
-  void render(const Scene& scene, Side side, double t, std::uint64_t noise_seed, CameraFrame& out) const;
+  void render(const Scene& scene, Side side, double t, std::uint64_t noise_seed,
+              CameraFrame& out) const;
 
   // One ray in the world frame (dir unit); footprint_rad: the pixel's angular size. With bins,
   // the primary hit comes from pixel (px, py)'s tile list instead of the BVH.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -156,7 +157,8 @@ void RackSpec::check() const {
 }
 
 void ObstacleSpec::check() const {
-  need_one_of(type, {"pallet", "loaded_pallet", "boxes", "box", "barrel", "cone", "bin", "crate", "bag"},
+  need_one_of(type,
+              {"pallet", "loaded_pallet", "boxes", "box", "barrel", "cone", "bin", "crate", "bag"},
               "type");
   need_range(stack, 1, 6, "stack", "");
   need(std::isfinite(yaw_deg), "yaw_deg", "a finite angle", yaw_deg);
@@ -228,7 +230,8 @@ void GtSpec::check() const { need_range(max_range_m, 1, 500, "max_range_m", " m"
 void Scenario::check() const {
   need(frame_rate_hz > 0 && frame_rate_hz <= 200, "frame_rate_hz", "a rate in (0, 200] Hz",
        frame_rate_hz);
-  need(duration_s > 0 && duration_s <= 36000, "duration_s", "a duration in (0, 36000] s", duration_s);
+  need(duration_s > 0 && duration_s <= 36000, "duration_s", "a duration in (0, 36000] s",
+       duration_s);
   check_one(floor, "floor");
   check_one(structure, "structure");
   check_each(pillars, "pillars");
@@ -256,7 +259,7 @@ void Scenario::check() const {
     check_on_floor(floor, {pillars[i].at}, "pillars[" + std::to_string(i) + "].at", 0);
   for (std::size_t i = 0; i < racks.size(); ++i) {
     const RackSpec& r = racks[i];
-    const double a = r.yaw_deg * M_PI / 180;
+    const double a = r.yaw_deg * std::numbers::pi / 180;
     const Point2 end{r.start[0] + r.length * std::cos(a), r.start[1] + r.length * std::sin(a)};
     check_on_floor(floor, {r.start, end}, "racks[" + std::to_string(i) + "].start", 0);
     if (r.height >= structure.ceiling_height)
@@ -321,9 +324,10 @@ Scenario load_scenario(const std::string& name_or_file) {
     if (name_or_file.find('/') != std::string::npos || !fs::is_regular_file(builtin)) {
       std::string list;
       for (const auto& n : builtin_scenarios()) list += (list.empty() ? "" : ", ") + n;
-      throw Error(name_or_file, "--scenario",
-                  "a scenario file or a built-in name (" + (list.empty() ? "none found" : list) + ")",
-                  "no such file or scenario");
+      throw Error(
+          name_or_file, "--scenario",
+          "a scenario file or a built-in name (" + (list.empty() ? "none found" : list) + ")",
+          "no such file or scenario");
     }
     path = builtin;
   }
@@ -374,8 +378,8 @@ Scenario random_scenario(std::int64_t seed) {
   Random rng(mix64(std::uint64_t(seed) ^ 0x5ce4a110ull));
   Scenario s;
   s.name = "random-" + std::to_string(seed);
-  s.description = "A generated warehouse (omnistereo simulate --random --seed " +
-                  std::to_string(seed) + ")";
+  s.description =
+      "A generated warehouse (omnistereo simulate --random --seed " + std::to_string(seed) + ")";
   s.seed = seed;
   const double fx = std::round(rng.uniform(36, 60)), fy = std::round(rng.uniform(28, 44));
   s.floor.size = {fx, fy};
@@ -432,7 +436,8 @@ Scenario random_scenario(std::int64_t seed) {
     }
   }
   // Lanes: the aisle edges of the main cross aisle and the open area's border.
-  s.floor.lanes.push_back({{-hx + 1, open_y1 - 0.3}, {hx - 1, open_y1 - 0.3}, 0.12, "yellow", false});
+  s.floor.lanes.push_back(
+      {{-hx + 1, open_y1 - 0.3}, {hx - 1, open_y1 - 0.3}, 0.12, "yellow", false});
   s.floor.lanes.push_back({{-0.6, -hy + 1}, {-0.6, hy - 1}, 0.1, "yellow", false});
   s.floor.lanes.push_back({{0.6, -hy + 1}, {0.6, hy - 1}, 0.1, "yellow", false});
   if (rng.chance(0.6))
@@ -466,8 +471,8 @@ Scenario random_scenario(std::int64_t seed) {
   const std::size_t ego_lane = taken.size();
   taken.push_back({-hx, ego_y - 1.6, hx, ego_y + 1.6});  // keep the ego's lane clear
 
-  const char* kinds[] = {"pallet", "loaded_pallet", "boxes", "box", "barrel", "cone", "bin", "crate",
-                         "bag"};
+  const char* kinds[] = {"pallet", "loaded_pallet", "boxes", "box", "barrel",
+                         "cone",   "bin",           "crate", "bag"};
   const int n_obstacles = rng.integer(6, 24);
   for (int i = 0; i < n_obstacles; ++i) {
     Point2 p;
@@ -507,8 +512,10 @@ Scenario random_scenario(std::int64_t seed) {
       }
       if (!clear) b = a;
       p.waypoints = {a, b};
-      if (b == a) p.speed = 0;
-      else p.speed = rng.uniform(0.7, 1.7);
+      if (b == a)
+        p.speed = 0;
+      else
+        p.speed = rng.uniform(0.7, 1.7);
       p.start_s = rng.uniform(0, 3);
       p.group = rng.chance(0.15) ? rng.integer(2, 3) : 1;
       if (p.group > 1 && p.speed > 0) {

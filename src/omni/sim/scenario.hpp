@@ -51,9 +51,9 @@ struct FloorSpec {
 };
 
 struct StructureSpec {
-  bool walls = true;             // walls along the floor's edges
-  double wall_height = 8.0;      // m
-  double ceiling_height = 9.0;   // m, above the floor (must be above the cameras)
+  bool walls = true;            // walls along the floor's edges
+  double wall_height = 8.0;     // m
+  double ceiling_height = 9.0;  // m, above the floor (must be above the cameras)
   template <class V>
   void visit(V& v) {
     v("walls", walls, "walls along the floor's edges");
@@ -100,9 +100,9 @@ struct RackSpec {
 struct ObstacleSpec {
   // pallet | loaded_pallet | boxes | box | barrel | cone | bin | crate | bag
   std::string type = "pallet";
-  Point2 at{0, 0};   // m, world
+  Point2 at{0, 0};  // m, world
   double yaw_deg = 0;
-  int stack = 1;     // boxes: layers; pallet: pallets stacked
+  int stack = 1;  // boxes: layers; pallet: pallets stacked
   template <class V>
   void visit(V& v) {
     v("type", type, "pallet | loaded_pallet | boxes | box | barrel | cone | bin | crate | bag");
@@ -114,17 +114,17 @@ struct ObstacleSpec {
 };
 
 struct PedestrianSpec {
-  std::vector<Point2> waypoints;  // m, world; one point = standing
-  double speed = 1.3;             // m/s, [0, 3]
-  double start_s = 0;             // s, walking starts (stands at the first waypoint before)
-  bool loop = true;               // back and forth along the waypoints, else stop at the end
-  double yaw_deg = 0;             // heading while standing
-  double height = 0;              // m, [1.5, 1.95]; 0 = random
-  double build = 0;               // width factor, [0.8, 1.25]; 0 = random
+  std::vector<Point2> waypoints;    // m, world; one point = standing
+  double speed = 1.3;               // m/s, [0, 3]
+  double start_s = 0;               // s, walking starts (stands at the first waypoint before)
+  bool loop = true;                 // back and forth along the waypoints, else stop at the end
+  double yaw_deg = 0;               // heading while standing
+  double height = 0;                // m, [1.5, 1.95]; 0 = random
+  double build = 0;                 // width factor, [0.8, 1.25]; 0 = random
   std::string clothing = "random";  // random | vest | dark | light | patterned
   std::string helmet = "random";    // random | yes | no
   std::string carry = "none";       // none | box
-  int group = 1;                  // people walking side by side along the same path, [1, 5]
+  int group = 1;                    // people walking side by side along the same path, [1, 5]
   template <class V>
   void visit(V& v) {
     v("waypoints", waypoints, "m, world [[x, y], ...]; one point = standing");
@@ -196,16 +196,16 @@ struct RigSpec {
 };
 
 struct SensorSpec {
-  double noise_sigma = 1.5;       // gray levels (of 255), read noise, [0, 30]
-  double shot_noise = 0.6;        // gray levels at mid-gray, grows with sqrt(signal), [0, 30]
-  double exposure = 1.0;          // scale of the light reaching the sensor, (0, 10]
+  double noise_sigma = 1.5;          // gray levels (of 255), read noise, [0, 30]
+  double shot_noise = 0.6;           // gray levels at mid-gray, grows with sqrt(signal), [0, 30]
+  double exposure = 1.0;             // scale of the light reaching the sensor, (0, 10]
   double exposure_variation = 0.08;  // relative auto-exposure swing, [0, 0.9]
-  double exposure_period_s = 7;   // s, period of the swing
-  double right_gain = 1.03;       // right camera's gain relative to the left, [0.5, 2]
-  double vignetting = 0.35;       // fraction of light lost at the image border, [0, 0.95]
-  double blur_sigma_px = 0.0;     // Gaussian optical blur, px, [0, 5]
-  bool antialias = true;          // supersample pixels on edges
-  bool color = false;             // write BGR images instead of 8-bit gray
+  double exposure_period_s = 7;      // s, period of the swing
+  double right_gain = 1.03;          // right camera's gain relative to the left, [0.5, 2]
+  double vignetting = 0.35;          // fraction of light lost at the image border, [0, 0.95]
+  double blur_sigma_px = 0.0;        // Gaussian optical blur, px, [0, 5]
+  bool antialias = true;             // supersample pixels on edges
+  bool color = false;                // write BGR images instead of 8-bit gray
   template <class V>
   void visit(V& v) {
     v("noise_sigma", noise_sigma, "gray levels, [0, 30]");
@@ -223,11 +223,11 @@ struct SensorSpec {
 };
 
 struct LightingSpec {
-  double ambient = 0.3;       // uniform light, relative to one lamp under it
-  Point2 spacing{6, 6};       // m, ceiling lamp grid
-  double height = 8.0;        // m, lamps (must be above the cameras)
-  double intensity = 1.0;     // lamp brightness
-  Point2 offset{0, 0};        // m, shift of the lamp grid (centred on the floor by default)
+  double ambient = 0.3;    // uniform light, relative to one lamp under it
+  Point2 spacing{6, 6};    // m, ceiling lamp grid
+  double height = 8.0;     // m, lamps (must be above the cameras)
+  double intensity = 1.0;  // lamp brightness
+  Point2 offset{0, 0};     // m, shift of the lamp grid (centred on the floor by default)
   bool shadows = true;
   template <class V>
   void visit(V& v) {
@@ -244,10 +244,10 @@ struct LightingSpec {
 // A chessboard moved in front of the rig, one pose a frame (for `omnistereo calibrate`).
 struct BoardSpec {
   bool enabled = false;
-  int cols = 9;            // inner corners along the board's width (OpenCV patternSize.width)
-  int rows = 6;            // inner corners along its height
-  double square_m = 0.12;  // m
-  int poses = 24;          // distinct poses, cycled when there are more frames
+  int cols = 9;               // inner corners along the board's width (OpenCV patternSize.width)
+  int rows = 6;               // inner corners along its height
+  double square_m = 0.12;     // m
+  int poses = 24;             // distinct poses, cycled when there are more frames
   double max_angle_deg = 65;  // every corner within this angle of each camera's axis
   template <class V>
   void visit(V& v) {
@@ -262,9 +262,9 @@ struct BoardSpec {
 };
 
 struct GtSpec {
-  bool depth = true;         // gt/depth_{left,right}/NNNNNN.tiff
-  bool instance = true;      // gt/instance_{left,right}/NNNNNN.png
-  double max_range_m = 25;   // objects listed up to this horizontal distance from the vehicle
+  bool depth = true;        // gt/depth_{left,right}/NNNNNN.tiff
+  bool instance = true;     // gt/instance_{left,right}/NNNNNN.png
+  double max_range_m = 25;  // objects listed up to this horizontal distance from the vehicle
   template <class V>
   void visit(V& v) {
     v("depth", depth, "write float depth images");
@@ -277,9 +277,9 @@ struct GtSpec {
 struct Scenario {
   std::string name = "unnamed";
   std::string description;
-  std::int64_t seed = 1;     // every random choice (textures, clothing, noise)
+  std::int64_t seed = 1;  // every random choice (textures, clothing, noise)
   double frame_rate_hz = 10;
-  double duration_s = 10;    // frames = duration x rate unless --frames
+  double duration_s = 10;  // frames = duration x rate unless --frames
   FloorSpec floor;
   StructureSpec structure;
   std::vector<PillarSpec> pillars;

@@ -66,10 +66,12 @@ TEST(Scenario, NegativeSpeedIsAnError) {
 }
 
 TEST(Scenario, OtherBadValuesNameTheirField) {
-  EXPECT_NE(parse_error("obstacles:\n  - {type: piano}\n").find("obstacles[0].type"), std::string::npos);
+  EXPECT_NE(parse_error("obstacles:\n  - {type: piano}\n").find("obstacles[0].type"),
+            std::string::npos);
   EXPECT_NE(parse_error("pedestrians:\n  - {waypoints: []}\n").find("pedestrians[0].waypoints"),
             std::string::npos);
-  EXPECT_NE(parse_error("sensor: {noise_sigma: -1}\n").find("sensor.noise_sigma"), std::string::npos);
+  EXPECT_NE(parse_error("sensor: {noise_sigma: -1}\n").find("sensor.noise_sigma"),
+            std::string::npos);
   EXPECT_NE(parse_error("floor: [1, 2]\n").find("floor"), std::string::npos);
   EXPECT_NE(parse_error("name: [unclosed\n").find("valid YAML"), std::string::npos);
   EXPECT_THROW(load_scenario("no-such-scenario"), Error);

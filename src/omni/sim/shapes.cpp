@@ -29,7 +29,9 @@ Primitive make_ellipsoid(V3 center, V3 radii, const M3& rot) {
   p.shape = Shape::kEllipsoid;
   return p;
 }
-Primitive make_sphere(V3 center, float radius) { return make_ellipsoid(center, {radius, radius, radius}); }
+Primitive make_sphere(V3 center, float radius) {
+  return make_ellipsoid(center, {radius, radius, radius});
+}
 Primitive make_cylinder(V3 center, float radius, float half_height, const M3& rot) {
   Primitive p = make_box(center, {radius, radius, half_height}, rot);
   p.shape = Shape::kCylinder;
@@ -59,7 +61,8 @@ V3 local_normal(const Primitive& p, V3 q) {
       if (ay >= az) return {0, q.y > 0 ? 1.0f : -1.0f, 0};
       return {0, 0, q.z > 0 ? 1.0f : -1.0f};
     }
-    case Shape::kEllipsoid: return normalize(q / (h * h));
+    case Shape::kEllipsoid:
+      return normalize(q / (h * h));
     case Shape::kCylinder: {
       const float rr = std::sqrt(q.x * q.x + q.y * q.y) / h.x, zz = std::fabs(q.z) / h.z;
       if (zz > rr && zz > 0.999f) return {0, 0, q.z > 0 ? 1.0f : -1.0f};
@@ -85,7 +88,9 @@ V3 local_normal(const Primitive& p, V3 q) {
 Aabb bounds(const Primitive& p) {
   V3 e;  // local half extents of a box that bounds the shape
   switch (p.shape) {
-    case Shape::kBox: e = p.half; break;
+    case Shape::kBox:
+      e = p.half;
+      break;
     case Shape::kEllipsoid: {
       // Exact extents of a rotated ellipsoid: sqrt(sum_j (R_ji r_j)^2) per world axis i.
       const M3& r = p.rot;
@@ -93,7 +98,8 @@ Aabb bounds(const Primitive& p) {
       auto ext = [&](float a, float b, float c) {
         return std::sqrt(a * a * h.x * h.x + b * b * h.y * h.y + c * c * h.z * h.z);
       };
-      const V3 w{ext(r.r0.x, r.r1.x, r.r2.x), ext(r.r0.y, r.r1.y, r.r2.y), ext(r.r0.z, r.r1.z, r.r2.z)};
+      const V3 w{ext(r.r0.x, r.r1.x, r.r2.x), ext(r.r0.y, r.r1.y, r.r2.y),
+                 ext(r.r0.z, r.r1.z, r.r2.z)};
       return {p.center - w, p.center + w};
     }
     case Shape::kCylinder:
@@ -105,7 +111,8 @@ Aabb bounds(const Primitive& p) {
       if (p.shape == Shape::kCylinder) {
         const V3 u = p.rot.r2;
         g = V3{std::sqrt(std::fmax(0.f, 1 - u.x * u.x)), std::sqrt(std::fmax(0.f, 1 - u.y * u.y)),
-               std::sqrt(std::fmax(0.f, 1 - u.z * u.z))} * r;
+               std::sqrt(std::fmax(0.f, 1 - u.z * u.z))} *
+            r;
       }
       return {vmin(a, b) - g, vmax(a, b) + g};
     }

@@ -12,18 +12,19 @@ namespace omni::sim {
 enum class Shape : std::uint8_t { kBox, kEllipsoid, kCylinder, kCapsule, kCone };
 
 struct Primitive {
-  M3 rot;       // local_from_world rotation (rows: local axes in the world)
-  V3 center;    // world position of the local origin
+  M3 rot;     // local_from_world rotation (rows: local axes in the world)
+  V3 center;  // world position of the local origin
   // Shape parameters in the local frame:
   //   box: half extents; ellipsoid: radii; cylinder: (radius, radius, half height) along z;
-  //   capsule: (radius, radius, half segment length) along z; cone: (r at -z, r at +z, half height).
+  //   capsule: (radius, radius, half segment length) along z; cone: (r at -z, r at +z, half
+  //   height).
   V3 half;
   Shape shape = Shape::kBox;
-  std::uint8_t aligned = 0;   // rot is the identity: intersect skips the transform (set by Bvh)
+  std::uint8_t aligned = 0;  // rot is the identity: intersect skips the transform (set by Bvh)
   std::uint16_t material = 0;
-  std::uint32_t object = 0;   // index into the scene's objects
-  std::uint32_t seed = 0;     // texture variation
-  float shadow = -1;          // baked static shadow from the brightest lamp, [0, 1]; -1 = cast rays
+  std::uint32_t object = 0;  // index into the scene's objects
+  std::uint32_t seed = 0;    // texture variation
+  float shadow = -1;         // baked static shadow from the brightest lamp, [0, 1]; -1 = cast rays
 };
 
 // Builders (world pose given as local_from_world rotation and centre).
@@ -176,14 +177,18 @@ inline bool intersect(const Primitive& p, V3 origin, V3 dir, float tmin, float t
   if (p.aligned) return hit_box(origin - p.center, dir, p.half, tmin, tmax, t);
   const V3 o = mul(p.rot, origin - p.center), d = mul(p.rot, dir);
   switch (p.shape) {
-    case Shape::kBox: return hit_box(o, d, p.half, tmin, tmax, t);
-    case Shape::kEllipsoid: return hit_ellipsoid(o, d, p.half, tmin, tmax, t);
-    case Shape::kCylinder: return hit_cylinder(o, d, p.half.x, p.half.z, tmin, tmax, t);
-    case Shape::kCapsule: return hit_capsule(o, d, p.half.x, p.half.z, tmin, tmax, t);
-    case Shape::kCone: return hit_cone(o, d, p.half.x, p.half.y, p.half.z, tmin, tmax, t);
+    case Shape::kBox:
+      return hit_box(o, d, p.half, tmin, tmax, t);
+    case Shape::kEllipsoid:
+      return hit_ellipsoid(o, d, p.half, tmin, tmax, t);
+    case Shape::kCylinder:
+      return hit_cylinder(o, d, p.half.x, p.half.z, tmin, tmax, t);
+    case Shape::kCapsule:
+      return hit_capsule(o, d, p.half.x, p.half.z, tmin, tmax, t);
+    case Shape::kCone:
+      return hit_cone(o, d, p.half.x, p.half.y, p.half.z, tmin, tmax, t);
   }
   return false;
 }
-
 
 }  // namespace omni::sim

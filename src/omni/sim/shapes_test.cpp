@@ -25,16 +25,19 @@ float surface_distance(const Primitive& p, V3 q) {
       const V3 d = vabs(q) - h;
       return std::fmax(d.x, std::fmax(d.y, d.z));
     }
-    case Shape::kEllipsoid: return length(q / h) - 1.0f;
-    case Shape::kCylinder: return std::fmax(std::hypot(q.x, q.y) - h.x, std::fabs(q.z) - h.z);
+    case Shape::kEllipsoid:
+      return length(q / h) - 1.0f;
+    case Shape::kCylinder:
+      return std::fmax(std::hypot(q.x, q.y) - h.x, std::fabs(q.z) - h.z);
     case Shape::kCapsule: {
       const float z = std::fmax(-h.z, std::fmin(h.z, q.z));
       return length(V3{q.x, q.y, q.z - z}) - h.x;
     }
     case Shape::kCone: {
       const float r = h.x + (h.y - h.x) * (q.z + h.z) / (2 * h.z);
-      return std::fmax((std::hypot(q.x, q.y) - r) / std::sqrt(1 + std::pow((h.y - h.x) / (2 * h.z), 2.0f)),
-                       std::fabs(q.z) - h.z);
+      return std::fmax(
+          (std::hypot(q.x, q.y) - r) / std::sqrt(1 + std::pow((h.y - h.x) / (2 * h.z), 2.0f)),
+          std::fabs(q.z) - h.z);
     }
   }
   return 0;
@@ -45,15 +48,28 @@ std::vector<Primitive> random_prims(Random& r, int n) {
   for (int i = 0; i < n; ++i) {
     const V3 c{float(r.uniform(-5, 5)), float(r.uniform(-5, 5)), float(r.uniform(0, 3))};
     const M3 rot = local_from_world_z_axis(random_unit(r), random_unit(r));
-    const float a = float(r.uniform(0.1, 0.8)), b = float(r.uniform(0.1, 0.8)), c2 = float(r.uniform(0.1, 0.8));
+    const float a = float(r.uniform(0.1, 0.8)), b = float(r.uniform(0.1, 0.8)),
+                c2 = float(r.uniform(0.1, 0.8));
     Primitive p;
     switch (i % 6) {
-      case 0: p = make_box(c, {a, b, c2}, rot); break;
-      case 1: p = make_box(c, {a, b, c2}); break;  // axis-aligned fast path
-      case 2: p = make_ellipsoid(c, {a, b, c2}, rot); break;
-      case 3: p = make_cylinder(c, a, b, rot); break;
-      case 4: p = make_capsule(c, c + random_unit(r) * b * 2, a * 0.5f); break;
-      default: p = make_cone(c, a, a * 0.3f, b, rot); break;
+      case 0:
+        p = make_box(c, {a, b, c2}, rot);
+        break;
+      case 1:
+        p = make_box(c, {a, b, c2});
+        break;  // axis-aligned fast path
+      case 2:
+        p = make_ellipsoid(c, {a, b, c2}, rot);
+        break;
+      case 3:
+        p = make_cylinder(c, a, b, rot);
+        break;
+      case 4:
+        p = make_capsule(c, c + random_unit(r) * b * 2, a * 0.5f);
+        break;
+      default:
+        p = make_cone(c, a, a * 0.3f, b, rot);
+        break;
     }
     p.object = std::uint32_t(i);
     out.push_back(p);
@@ -68,11 +84,13 @@ TEST(Shapes, HitsLieOnTheSurfaceWithOutwardNormals) {
   for (const Primitive& p : prims) {
     for (int k = 0; k < 200; ++k) {
       const V3 o = p.center + random_unit(r) * 4.0f;
-      const V3 target = p.center + V3{float(r.uniform(-0.3, 0.3)), float(r.uniform(-0.3, 0.3)), float(r.uniform(-0.3, 0.3))};
+      const V3 target = p.center + V3{float(r.uniform(-0.3, 0.3)), float(r.uniform(-0.3, 0.3)),
+                                      float(r.uniform(-0.3, 0.3))};
       const V3 d = normalize(target - o);
       float t;
       Primitive q = p;
-      q.aligned = q.shape == Shape::kBox && q.rot.r0.x == 1.0f && q.rot.r1.y == 1.0f && q.rot.r2.z == 1.0f;
+      q.aligned =
+          q.shape == Shape::kBox && q.rot.r0.x == 1.0f && q.rot.r1.y == 1.0f && q.rot.r2.z == 1.0f;
       if (!intersect(q, o, d, 1e-4f, 1e30f, t)) continue;
       ++hits;
       const V3 local = to_local(p, o + d * t);
@@ -82,7 +100,8 @@ TEST(Shapes, HitsLieOnTheSurfaceWithOutwardNormals) {
       // Bounds contain the hit.
       const Aabb b = bounds(p);
       const V3 w = o + d * t;
-      EXPECT_TRUE(w.x >= b.lo.x - 1e-3f && w.x <= b.hi.x + 1e-3f && w.z >= b.lo.z - 1e-3f && w.z <= b.hi.z + 1e-3f);
+      EXPECT_TRUE(w.x >= b.lo.x - 1e-3f && w.x <= b.hi.x + 1e-3f && w.z >= b.lo.z - 1e-3f &&
+                  w.z <= b.hi.z + 1e-3f);
     }
   }
   EXPECT_GT(hits, 3000);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <fstream>
 
 #include "omni/core/error.hpp"
@@ -13,8 +14,7 @@ namespace omni::sim {
 
 namespace fs = std::filesystem;
 
-Simulator::Simulator(const Scenario& scenario)
-    : scenario_(scenario), rig_(scenario_rig(scenario)) {
+Simulator::Simulator(const Scenario& scenario) : scenario_(scenario), rig_(scenario_rig(scenario)) {
   world_ = std::make_unique<World>(scenario_, rig_);
   renderer_ = std::make_unique<Renderer>(*world_, rig_);
 }
@@ -28,8 +28,8 @@ void Simulator::render(std::int64_t index, SimFrame& out, bool with_gt) {
   out.record.timestamp_ns = std::int64_t(std::llround(t * 1e9));
   out.record.world_from_vehicle = scene_.world_from_vehicle;
   for (Side side : {Side::kLeft, Side::kRight}) {
-    const std::uint64_t noise_seed =
-        mix64(std::uint64_t(scenario_.seed) * 1000003ull + std::uint64_t(index) * 2 + std::uint64_t(side));
+    const std::uint64_t noise_seed = mix64(std::uint64_t(scenario_.seed) * 1000003ull +
+                                           std::uint64_t(index) * 2 + std::uint64_t(side));
     renderer_->render(scene_, side, t, noise_seed, out.camera[int(side)]);
   }
   out.images.left = out.camera[0].image;
@@ -60,8 +60,10 @@ cv::Rect projected_bounds(const Cuboid& c, const RigCamera& cam, const Rigid3& c
     }
   if (n == 0) return {};
   const int w = cam.model.width(), h = cam.model.height();
-  const int ix0 = std::clamp(int(std::floor(x0)) - 3, 0, w), iy0 = std::clamp(int(std::floor(y0)) - 3, 0, h);
-  const int ix1 = std::clamp(int(std::ceil(x1)) + 4, 0, w), iy1 = std::clamp(int(std::ceil(y1)) + 4, 0, h);
+  const int ix0 = std::clamp(int(std::floor(x0)) - 3, 0, w),
+            iy0 = std::clamp(int(std::floor(y0)) - 3, 0, h);
+  const int ix1 = std::clamp(int(std::ceil(x1)) + 4, 0, w),
+            iy1 = std::clamp(int(std::ceil(y1)) + 4, 0, h);
   return {ix0, iy0, std::max(0, ix1 - ix0), std::max(0, iy1 - iy0)};
 }
 
@@ -71,7 +73,8 @@ RotatedBox radial_box(const Cuboid& c, const RigCamera& cam, const Rigid3& camer
   const Eigen::Vector2d centre(cam.model.cx(), cam.model.cy());
   const auto corners = c.corners();
   // Direction of the radius through the projected foot point.
-  const Projection foot = cam.model.project(camera_from_world * Eigen::Vector3d(c.center.x(), c.center.y(), 0));
+  const Projection foot =
+      cam.model.project(camera_from_world * Eigen::Vector3d(c.center.x(), c.center.y(), 0));
   Eigen::Vector2d radial = foot.pixel - centre;
   if (radial.norm() < 1e-6) radial = {0, -1};
   radial.normalize();
@@ -91,7 +94,7 @@ RotatedBox radial_box(const Cuboid& c, const RigCamera& cam, const Rigid3& camer
   box.center = centre + across * (0.5 * (a0 + a1)) + radial * (0.5 * (r0 + r1));
   box.size = {a1 - a0, r1 - r0};
   // cv::RotatedRect's angle: the width axis's direction, clockwise in the image (y down).
-  box.angle_deg = std::atan2(across.y(), across.x()) * 180.0 / M_PI;
+  box.angle_deg = std::atan2(across.y(), across.x()) * 180.0 / std::numbers::pi;
   return box;
 }
 
@@ -131,7 +134,7 @@ void Simulator::ground_truth(SimFrame& out) const {
     if (!o.ground_truth) continue;
     Cuboid c = o.cuboid;
     c.center = vehicle_from_world * o.cuboid.center;
-    c.yaw = std::remainder(o.cuboid.yaw - ego_yaw, 2 * M_PI);
+    c.yaw = std::remainder(o.cuboid.yaw - ego_yaw, 2 * std::numbers::pi);
     // Distance from the vehicle to the cuboid's footprint (big structure counts when near).
     const Eigen::Vector2d rel = c.center.head<2>();
     const double reach = 0.5 * std::hypot(c.size.x(), c.size.y());
@@ -228,7 +231,8 @@ void write_sequence(Simulator& sim, const fs::path& dir, int frames, bool overwr
     }
     writer.write(frame.record, frame.images);
     for (Side side : {Side::kLeft, Side::kRight}) {
-      if (s.ground_truth.depth) write_depth_image(dir / gt_depth_path(side, i), frame.camera[int(side)].depth);
+      if (s.ground_truth.depth)
+        write_depth_image(dir / gt_depth_path(side, i), frame.camera[int(side)].depth);
       if (s.ground_truth.instance)
         write_instance_image(dir / gt_instance_path(side, i), frame.camera[int(side)].instance);
     }

@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
   const char* root = std::getenv("OMNI_TEST_TMP");
-  const fs::path p = (root && *root ? fs::path(root) : fs::temp_directory_path()) / ("omni_sim_test_" + name);
+  const fs::path p =
+      (root && *root ? fs::path(root) : fs::temp_directory_path()) / ("omni_sim_test_" + name);
   fs::remove_all(p);
   return p;
 }
@@ -44,7 +45,8 @@ pedestrians:
 agvs:
   - {type: forklift, waypoints: [[-6, -6], [6, -6]], speed: 1.0}
 ego: {waypoints: [[0, 0]]}
-)", "test.yaml");
+)",
+                              "test.yaml");
   s.rig.image_size = size;
   return s;
 }
@@ -111,7 +113,8 @@ TEST_F(SimulatorFrame, ProjectedCuboidCentresAndTopCornersLandOnTheirInstance) {
       ASSERT_NE(obj, nullptr);
       if (obj->kind == "box" || obj->kind == "crate" || obj->kind == "pallet") {
         const auto corners = g.cuboid.corners();
-        const Eigen::Vector3d top = g.cuboid.center + Eigen::Vector3d(0, 0, g.cuboid.size.z() / 2 - 0.002);
+        const Eigen::Vector3d top =
+            g.cuboid.center + Eigen::Vector3d(0, 0, g.cuboid.size.z() / 2 - 0.002);
         for (int i = 4; i < 8; ++i) points.push_back(corners[i] + 0.25 * (top - corners[i]));
       }
       for (const Eigen::Vector3d& p : points) {
@@ -119,7 +122,8 @@ TEST_F(SimulatorFrame, ProjectedCuboidCentresAndTopCornersLandOnTheirInstance) {
         ASSERT_TRUE(pr.valid);
         const int u = int(std::lround(pr.pixel.x())), v = int(std::lround(pr.pixel.y()));
         ASSERT_TRUE(u >= 0 && v >= 0 && u < ins.cols && v < ins.rows);
-        EXPECT_EQ(ins.at<std::uint16_t>(v, u), g.id) << class_name(g.cls) << " id " << g.id << " point " << (&p - points.data());
+        EXPECT_EQ(ins.at<std::uint16_t>(v, u), g.id)
+            << class_name(g.cls) << " id " << g.id << " point " << (&p - points.data());
         ++checked;
       }
     }
@@ -135,7 +139,8 @@ TEST_F(SimulatorFrame, DepthIsTheAnalyticRayDistance) {
     const cv::Mat& depth = frame_->camera[int(side)].depth;
     const cv::Mat& ins = frame_->camera[int(side)].instance;
     const cv::Mat& rays = r.rays(side);
-    const Rigid3 world_from_camera = scene.world_from_vehicle * rig.camera(side).vehicle_from_camera;
+    const Rigid3 world_from_camera =
+        scene.world_from_vehicle * rig.camera(side).vehicle_from_camera;
     const Eigen::Vector3d o = world_from_camera.translation();
     int floor_px = 0, box_px = 0;
     for (int y = 0; y < depth.rows; ++y)
@@ -145,7 +150,8 @@ TEST_F(SimulatorFrame, DepthIsTheAnalyticRayDistance) {
           continue;
         }
         const cv::Vec3f rc = rays.at<cv::Vec3f>(y, x);
-        const Eigen::Vector3d d = world_from_camera.rotation() * Eigen::Vector3d(rc[0], rc[1], rc[2]);
+        const Eigen::Vector3d d =
+            world_from_camera.rotation() * Eigen::Vector3d(rc[0], rc[1], rc[2]);
         const double t = depth.at<float>(y, x);
         const std::uint16_t id = ins.at<std::uint16_t>(y, x);
         if (id == 0 && d.z() < -0.05) {  // the floor: the ray meets z = 0
@@ -184,7 +190,8 @@ TEST_F(SimulatorFrame, LeftPixelsReprojectIntoTheRightOnTheSameInstanceAndDepth)
       const std::uint16_t id = il.at<std::uint16_t>(y, x);
       if (id == kEgoInstance) continue;
       const cv::Vec3f rc = r.rays(Side::kLeft).at<cv::Vec3f>(y, x);
-      const Eigen::Vector3d p_right = right_from_left * (double(t) * Eigen::Vector3d(rc[0], rc[1], rc[2]));
+      const Eigen::Vector3d p_right =
+          right_from_left * (double(t) * Eigen::Vector3d(rc[0], rc[1], rc[2]));
       const Projection pr = rig.right().model.project(p_right);
       if (!pr.valid || !rig.right().model.in_image(pr.pixel)) continue;
       const int u = int(std::lround(pr.pixel.x())), v = int(std::lround(pr.pixel.y()));
@@ -193,7 +200,8 @@ TEST_F(SimulatorFrame, LeftPixelsReprojectIntoTheRightOnTheSameInstanceAndDepth)
       const std::uint16_t id_right = ir.at<std::uint16_t>(v, u);
       bool interior = true;
       for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) interior = interior && ir.at<std::uint16_t>(v + dy, u + dx) == id_right;
+        for (int dx = -1; dx <= 1; ++dx)
+          interior = interior && ir.at<std::uint16_t>(v + dy, u + dx) == id_right;
       if (!interior) continue;
       ++checked;
       if (id_right != id) continue;  // occluded in the right view: rare with a 0.3 m baseline

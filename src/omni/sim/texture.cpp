@@ -117,7 +117,8 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
   // Fine noise common to every material: gives stereo matching something to hold on to.
   const float fine = m.noise * fbm(u, v, s, 0.12f, 3, fp);
   switch (m.pattern) {
-    case Pattern::kPlain: return m.a * (1.0f + fine);
+    case Pattern::kPlain:
+      return m.a * (1.0f + fine);
     case Pattern::kCardboard: {
       V3 c = m.a * (1.0f + fine + 0.06f * fbm(u, v, s + 5, 0.5f, 2, fp));
       if (axis == 2 && n.z > 0) {
@@ -158,7 +159,8 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
       const float fw = fp / sq;
       const float cu = p.x / sq + m.u0, cv = p.y / sq + m.v0;
       // Filtered checker (product of two filtered square waves, mapped to +-1).
-      const float a = 2 * square_wave(cu * 0.5f, fw * 0.5f) - 1, b = 2 * square_wave(cv * 0.5f, fw * 0.5f) - 1;
+      const float a = 2 * square_wave(cu * 0.5f, fw * 0.5f) - 1,
+                  b = 2 * square_wave(cv * 0.5f, fw * 0.5f) - 1;
       const float black = 0.5f + 0.5f * a * b;
       const float inside = band(p.x, half.x - sq, fp) * band(p.y, half.y - sq, fp);
       return lerp(m.a, m.b, black * inside);
@@ -166,18 +168,21 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
     case Pattern::kVest: {
       // Bands around the torso (local z of the ellipsoid) and braces over the shoulders.
       const float zz = p.z / half.z, yy = std::fabs(p.y) / half.y;
-      float refl = std::max(band(zz + 0.45f, 0.08f, fp / half.z), band(zz - 0.05f, 0.08f, fp / half.z));
+      float refl =
+          std::max(band(zz + 0.45f, 0.08f, fp / half.z), band(zz - 0.05f, 0.08f, fp / half.z));
       if (zz > 0.1f) refl = std::max(refl, band(yy - 0.42f, 0.1f, fp / half.y));
       return lerp(m.a, m.b, refl) * (1.0f + 0.5f * fine);
     }
     case Pattern::kUpright: {
       // Punched slots every 5 cm up the upright's face.
-      const float hole = (axis != 2) ? square_wave(p.z / 0.05f, fp / 0.05f) * band(u, 0.012f, fp) : 0.0f;
+      const float hole =
+          (axis != 2) ? square_wave(p.z / 0.05f, fp / 0.05f) * band(u, 0.012f, fp) : 0.0f;
       return lerp(m.a * (1.0f + fine), V3{0.03f, 0.03f, 0.03f}, 0.8f * hole);
     }
     case Pattern::kMesh: {
       const float g = m.scale;
-      const float wire = std::max(band(fract(u / g) - 0.5f, 0.08f, fp / g), band(fract(v / g) - 0.5f, 0.08f, fp / g));
+      const float wire = std::max(band(fract(u / g) - 0.5f, 0.08f, fp / g),
+                                  band(fract(v / g) - 0.5f, 0.08f, fp / g));
       return lerp(m.b, m.a, wire) * (1.0f + fine);
     }
     case Pattern::kWrap: {
@@ -194,7 +199,8 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
     }
     case Pattern::kHead: {
       // Hair above the brow and behind; skin on the face (local +x) below it.
-      const float face = clamp01((p.x / half.x - 0.15f) * 6.0f) * clamp01((0.25f - p.z / half.z) * 6.0f);
+      const float face =
+          clamp01((p.x / half.x - 0.15f) * 6.0f) * clamp01((0.25f - p.z / half.z) * 6.0f);
       const V3 hair = m.b * (1.0f + 2.0f * fine);
       return lerp(hair, m.a * (1.0f + fine), face);
     }
@@ -208,7 +214,8 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
       return lerp(m.a, m.b, 0.5f * (t1 + t2)) * (1.0f + fine);
     }
     case Pattern::kRibbed: {
-      const float ring = band(fract(p.z / (2 * half.z) * 3.0f + 0.5f) - 0.5f, 0.04f, fp / (0.67f * half.z));
+      const float ring =
+          band(fract(p.z / (2 * half.z) * 3.0f + 0.5f) - 0.5f, 0.04f, fp / (0.67f * half.z));
       V3 c = m.a * (1.0f + fine + 0.1f * fbm(u, v, s + 2, 0.3f, 2, fp));
       if (axis == 2 && n.z > 0) {  // lid: rim and bung
         const float r = std::sqrt(p.x * p.x + p.y * p.y) / half.x;
@@ -251,7 +258,8 @@ V3 FloorTexture::albedo(float x, float y, float fp) const {
   if (fp < 0.03f) {
     const float cu = x / 0.03f, cv = y / 0.03f;
     const int iu = ifloor(cu), iv = ifloor(cv);
-    const std::uint32_t h = hash32(std::uint32_t(iu) * 73856093u ^ std::uint32_t(iv) * 19349663u ^ seed);
+    const std::uint32_t h =
+        hash32(std::uint32_t(iu) * 73856093u ^ std::uint32_t(iv) * 19349663u ^ seed);
     if ((h & 7) == 0) {
       const float dx = fract(cu) - 0.5f, dy = fract(cv) - 0.5f;
       const float d = std::sqrt(dx * dx + dy * dy) * 0.03f;
@@ -275,7 +283,8 @@ V3 FloorTexture::albedo(float x, float y, float fp) const {
       continue;
     const float dx = l.x1 - l.x0, dy = l.y1 - l.y0;
     const float len2 = dx * dx + dy * dy;
-    const float t = std::clamp(((x - l.x0) * dx + (y - l.y0) * dy) / std::max(len2, 1e-6f), 0.0f, 1.0f);
+    const float t =
+        std::clamp(((x - l.x0) * dx + (y - l.y0) * dy) / std::max(len2, 1e-6f), 0.0f, 1.0f);
     const float ex = l.x0 + t * dx - x, ey = l.y0 + t * dy - y;
     float cover = band(std::sqrt(ex * ex + ey * ey), l.half_width, fp);
     if (cover <= 0) continue;

@@ -33,9 +33,10 @@ enum class Pattern : std::uint8_t {
 struct Material {
   Pattern pattern = Pattern::kPlain;
   V3 a{0.5f, 0.5f, 0.5f}, b{0.1f, 0.1f, 0.1f};  // linear albedo colours
-  float scale = 1.0f;     // pattern size, m
-  float noise = 0.08f;    // fine noise amplitude
-  float u0 = 0, v0 = 0;   // pattern offsets (the board: half its squares, so corners fall on the grid)
+  float scale = 1.0f;                           // pattern size, m
+  float noise = 0.08f;                          // fine noise amplitude
+  float u0 = 0,
+        v0 = 0;  // pattern offsets (the board: half its squares, so corners fall on the grid)
 };
 
 // Value noise in [-1, 1].

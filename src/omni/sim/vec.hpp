@@ -27,8 +27,12 @@ inline V3 normalize(V3 a) {
   const float l = length(a);
   return l > 0 ? a * (1.0f / l) : V3{0, 0, 1};
 }
-inline V3 vmin(V3 a, V3 b) { return {std::fmin(a.x, b.x), std::fmin(a.y, b.y), std::fmin(a.z, b.z)}; }
-inline V3 vmax(V3 a, V3 b) { return {std::fmax(a.x, b.x), std::fmax(a.y, b.y), std::fmax(a.z, b.z)}; }
+inline V3 vmin(V3 a, V3 b) {
+  return {std::fmin(a.x, b.x), std::fmin(a.y, b.y), std::fmin(a.z, b.z)};
+}
+inline V3 vmax(V3 a, V3 b) {
+  return {std::fmax(a.x, b.x), std::fmax(a.y, b.y), std::fmax(a.z, b.z)};
+}
 inline V3 vabs(V3 a) { return {std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}; }
 inline V3 lerp(V3 a, V3 b, float t) { return a + (b - a) * t; }
 

@@ -82,7 +82,11 @@ V3 lane_color(const std::string& c) {
 
 Path::Path(const std::vector<Point2>& wps, double speed, double start_s, bool loop, double yaw_deg,
            bool reverse_back)
-    : speed_(speed), start_(start_s), yaw_(yaw_deg * kPi / 180), loop_(loop), reverse_back_(reverse_back) {
+    : speed_(speed),
+      start_(start_s),
+      yaw_(yaw_deg * kPi / 180),
+      loop_(loop),
+      reverse_back_(reverse_back) {
   for (const Point2& w : wps) {
     const Eigen::Vector2d p(w[0], w[1]);
     if (!pts_.empty() && (p - pts_.back()).norm() < 1e-9) continue;
@@ -90,7 +94,8 @@ Path::Path(const std::vector<Point2>& wps, double speed, double start_s, bool lo
   }
   if (pts_.empty()) pts_.push_back(Eigen::Vector2d::Zero());
   cum_.push_back(0);
-  for (std::size_t i = 1; i < pts_.size(); ++i) cum_.push_back(cum_.back() + (pts_[i] - pts_[i - 1]).norm());
+  for (std::size_t i = 1; i < pts_.size(); ++i)
+    cum_.push_back(cum_.back() + (pts_[i] - pts_[i - 1]).norm());
   length_ = cum_.back();
   if (pts_.size() >= 2 && wps.size() >= 2) {
     const Eigen::Vector2d d = pts_[1] - pts_[0];
@@ -102,7 +107,8 @@ Eigen::Vector2d Path::point_at(double s) const {
   if (pts_.size() == 1) return pts_[0];
   s = std::clamp(s, 0.0, length_);
   const auto it = std::upper_bound(cum_.begin(), cum_.end(), s);
-  const std::size_t i = std::min<std::size_t>(std::max<std::ptrdiff_t>(1, it - cum_.begin()), pts_.size() - 1);
+  const std::size_t i =
+      std::min<std::size_t>(std::max<std::ptrdiff_t>(1, it - cum_.begin()), pts_.size() - 1);
   const double seg = cum_[i] - cum_[i - 1];
   const double f = seg > 0 ? (s - cum_[i - 1]) / seg : 0;
   return pts_[i - 1] + f * (pts_[i] - pts_[i - 1]);
@@ -138,7 +144,8 @@ Path::State Path::at(double t) const {
   if (back && !reverse_back_) heading += kPi;
   if (loop_ && !reverse_back_ && travelled > length_) {
     // People turn round over the first metre after an end instead of flipping at once.
-    const double since = back ? std::fmod(travelled, 2 * length_) - length_ : std::fmod(travelled, 2 * length_);
+    const double since =
+        back ? std::fmod(travelled, 2 * length_) - length_ : std::fmod(travelled, 2 * length_);
     constexpr double kTurn = 1.0;
     if (since < kTurn) {
       const double f = since / kTurn;
@@ -214,7 +221,8 @@ void build_pedestrian(const World::Pedestrian& p, double phase, double gait, Par
   }
   const float lean = 0.04f * g;  // forward lean while walking
   // Pelvis and torso.
-  parts.add(make_ellipsoid(V3{0.0f, 0, 0.545f * h} + up, {0.11f * w, 0.165f * w, 0.085f * h}), p.trousers);
+  parts.add(make_ellipsoid(V3{0.0f, 0, 0.545f * h} + up, {0.11f * w, 0.165f * w, 0.085f * h}),
+            p.trousers);
   const V3 torso_c = V3{lean * 0.3f, 0, 0.69f * h} + up;
   parts.add(make_ellipsoid(torso_c, {0.115f * w, 0.19f * w, 0.155f * h},
                            local_from_world_z_axis(normalize(V3{lean, 0, 1}))),
@@ -222,14 +230,17 @@ void build_pedestrian(const World::Pedestrian& p, double phase, double gait, Par
   // Shoulders: a bar across gives the broad top silhouette people have from above.
   const float sh_z = 0.815f * h, sh_y = 0.185f * w;
   const V3 shl = V3{lean * 0.5f, sh_y, sh_z} + up, shr = V3{lean * 0.5f, -sh_y, sh_z} + up;
-  parts.add(make_capsule(shl - V3{0, 0.02f, 0.01f}, shr + V3{0, 0.02f, -0.01f}, 0.062f * w), p.shirt);
+  parts.add(make_capsule(shl - V3{0, 0.02f, 0.01f}, shr + V3{0, 0.02f, -0.01f}, 0.062f * w),
+            p.shirt);
   // Neck, head, helmet.
-  parts.add(make_capsule(V3{lean, 0, 0.82f * h} + up, V3{lean, 0, 0.875f * h} + up, 0.05f * s), p.hands);
+  parts.add(make_capsule(V3{lean, 0, 0.82f * h} + up, V3{lean, 0, 0.875f * h} + up, 0.05f * s),
+            p.hands);
   const V3 head_c = V3{lean + 0.01f * s, 0, 0.933f * h} + up;
   parts.add(make_ellipsoid(head_c, {0.1f * s, 0.078f * s, 0.115f * s}), p.head);
   if (p.has_helmet)
-    parts.add(make_ellipsoid(head_c + V3{-0.005f, 0, 0.045f * s}, {0.135f * s, 0.115f * s, 0.085f * s}),
-              p.helmet);
+    parts.add(
+        make_ellipsoid(head_c + V3{-0.005f, 0, 0.045f * s}, {0.135f * s, 0.115f * s, 0.085f * s}),
+        p.helmet);
   // Arms swing against the legs; carrying bends them forward round the box.
   for (int side = 0; side < 2; ++side) {
     const float sign = side ? -1.0f : 1.0f;
@@ -243,7 +254,8 @@ void build_pedestrian(const World::Pedestrian& p, double phase, double gait, Par
     }
     const V3 sh = side ? shr : shl;
     const V3 e = sh + normalize(V3{std::sin(a), sign * out, -std::cos(a)}) * (0.175f * h);
-    const V3 wr = e + normalize(V3{std::sin(a + elbow), sign * out * 0.5f, -std::cos(a + elbow)}) * (0.155f * h);
+    const V3 wr = e + normalize(V3{std::sin(a + elbow), sign * out * 0.5f, -std::cos(a + elbow)}) *
+                          (0.155f * h);
     parts.add(make_capsule(sh, e, 0.045f * w), p.sleeves);
     parts.add(make_capsule(e, wr, 0.038f * w), p.sleeves == p.shirt ? p.sleeves : p.hands);
     parts.add(make_sphere(wr + normalize(wr - e) * 0.04f, 0.045f * s), p.hands);
@@ -253,30 +265,33 @@ void build_pedestrian(const World::Pedestrian& p, double phase, double gait, Par
 
 void build_agv(const World::Agv& a, Parts& parts) {
   if (a.type == "forklift") {
-    parts.box({-0.1f, 0, 0.6f}, {0.85f, 0.55f, 0.45f}, a.body);                 // chassis
-    parts.box({-0.95f, 0, 0.55f}, {0.2f, 0.56f, 0.42f}, a.stripes);            // counterweight
-    parts.box({-0.35f, 0, 1.15f}, {0.25f, 0.3f, 0.12f}, a.dark);               // seat
+    parts.box({-0.1f, 0, 0.6f}, {0.85f, 0.55f, 0.45f}, a.body);      // chassis
+    parts.box({-0.95f, 0, 0.55f}, {0.2f, 0.56f, 0.42f}, a.stripes);  // counterweight
+    parts.box({-0.35f, 0, 1.15f}, {0.25f, 0.3f, 0.12f}, a.dark);     // seat
     for (float x : {-0.55f, 0.4f})
       for (float y : {-0.5f, 0.5f}) parts.box({x, y, 1.55f}, {0.03f, 0.03f, 0.52f}, a.dark);
-    parts.box({-0.07f, 0, 2.1f}, {0.52f, 0.53f, 0.03f}, a.mesh);               // overhead guard
-    for (float y : {-0.33f, 0.33f}) parts.box({0.82f, y, 1.25f}, {0.05f, 0.05f, 1.2f}, a.metal);  // mast
+    parts.box({-0.07f, 0, 2.1f}, {0.52f, 0.53f, 0.03f}, a.mesh);  // overhead guard
+    for (float y : {-0.33f, 0.33f})
+      parts.box({0.82f, y, 1.25f}, {0.05f, 0.05f, 1.2f}, a.metal);  // mast
     parts.box({0.82f, 0, 2.4f}, {0.05f, 0.38f, 0.05f}, a.metal);
-    parts.box({0.9f, 0, 0.45f}, {0.03f, 0.4f, 0.3f}, a.metal);                 // carriage
-    for (float y : {-0.3f, 0.3f}) parts.box({1.5f, y, 0.2f}, {0.58f, 0.06f, 0.025f}, a.dark);  // forks
+    parts.box({0.9f, 0, 0.45f}, {0.03f, 0.4f, 0.3f}, a.metal);  // carriage
+    for (float y : {-0.3f, 0.3f})
+      parts.box({1.5f, y, 0.2f}, {0.58f, 0.06f, 0.025f}, a.dark);  // forks
     for (float x : {-0.7f, 0.55f})
       for (float y : {-0.48f, 0.48f})
-        parts.add(make_cylinder({x, y, 0.25f}, 0.25f, 0.1f, local_from_world_z_axis({0, 1, 0})), a.rubber);
+        parts.add(make_cylinder({x, y, 0.25f}, 0.25f, 0.1f, local_from_world_z_axis({0, 1, 0})),
+                  a.rubber);
     parts.add(make_cylinder({-0.55f, 0.4f, 2.18f}, 0.06f, 0.05f), a.beacon);
     if (a.load) {
       parts.box({1.5f, 0, 0.3f}, {0.6f, 0.4f, 0.075f}, a.wood);
       parts.box({1.5f, 0, 0.83f}, {0.58f, 0.39f, 0.45f}, a.load_mat);
     }
   } else if (a.type == "pallet_agv") {
-    parts.box({-0.45f, 0, 0.5f}, {0.5f, 0.45f, 0.42f}, a.body);                // drive unit
-    parts.box({-0.45f, 0, 0.95f}, {0.38f, 0.3f, 0.03f}, a.stripes);            // top panel
-    parts.add(make_cylinder({-0.75f, 0, 1.05f}, 0.07f, 0.07f), a.dark);        // lidar
+    parts.box({-0.45f, 0, 0.5f}, {0.5f, 0.45f, 0.42f}, a.body);          // drive unit
+    parts.box({-0.45f, 0, 0.95f}, {0.38f, 0.3f, 0.03f}, a.stripes);      // top panel
+    parts.add(make_cylinder({-0.75f, 0, 1.05f}, 0.07f, 0.07f), a.dark);  // lidar
     parts.add(make_cylinder({-0.2f, 0.3f, 1.0f}, 0.04f, 0.06f), a.beacon);
-    parts.box({0.08f, 0, 0.7f}, {0.04f, 0.4f, 0.6f}, a.metal);                 // backrest
+    parts.box({0.08f, 0, 0.7f}, {0.04f, 0.4f, 0.6f}, a.metal);  // backrest
     for (float y : {-0.28f, 0.28f}) parts.box({0.7f, y, 0.07f}, {0.6f, 0.09f, 0.04f}, a.dark);
     if (a.load) {
       parts.box({0.7f, 0, 0.19f}, {0.6f, 0.4f, 0.075f}, a.wood);
@@ -286,13 +301,14 @@ void build_agv(const World::Agv& a, Parts& parts) {
     parts.box({0.6f, 0, 0.6f}, {0.55f, 0.45f, 0.5f}, a.body);
     parts.box({0.6f, 0, 1.12f}, {0.35f, 0.3f, 0.02f}, a.stripes);
     parts.add(make_cylinder({0.9f, 0, 1.2f}, 0.06f, 0.06f), a.dark);
-    parts.box({-0.15f, 0, 0.3f}, {0.2f, 0.04f, 0.03f}, a.metal);               // drawbar
-    parts.box({-1.2f, 0, 0.4f}, {0.85f, 0.45f, 0.04f}, a.metal);               // cart deck
+    parts.box({-0.15f, 0, 0.3f}, {0.2f, 0.04f, 0.03f}, a.metal);  // drawbar
+    parts.box({-1.2f, 0, 0.4f}, {0.85f, 0.45f, 0.04f}, a.metal);  // cart deck
     for (float x : {-2.0f, -0.4f})
       for (float y : {-0.42f, 0.42f}) parts.box({x, y, 0.75f}, {0.025f, 0.025f, 0.35f}, a.metal);
     for (float x : {-1.8f, -0.6f})
       for (float y : {-0.4f, 0.4f})
-        parts.add(make_cylinder({x, y, 0.15f}, 0.15f, 0.05f, local_from_world_z_axis({0, 1, 0})), a.rubber);
+        parts.add(make_cylinder({x, y, 0.15f}, 0.15f, 0.05f, local_from_world_z_axis({0, 1, 0})),
+                  a.rubber);
     if (a.load) parts.box({-1.2f, 0, 0.75f}, {0.7f, 0.38f, 0.31f}, a.load_mat);
   }
 }
@@ -371,9 +387,18 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
         const double r = rng.uniform();
         clothing = r < 0.4 ? "vest" : r < 0.6 ? "dark" : r < 0.8 ? "light" : "patterned";
       }
-      const V3 top = clothing == "dark"    ? pick({{0.04f, 0.04f, 0.05f}, {0.05f, 0.07f, 0.16f}, {0.12f, 0.04f, 0.04f}, {0.06f, 0.12f, 0.06f}})
-                     : clothing == "light" ? pick({{0.7f, 0.7f, 0.68f}, {0.55f, 0.6f, 0.7f}, {0.65f, 0.5f, 0.3f}, {0.5f, 0.12f, 0.1f}})
-                                           : pick({{0.1f, 0.2f, 0.5f}, {0.3f, 0.3f, 0.32f}, {0.45f, 0.08f, 0.08f}, {0.06f, 0.06f, 0.07f}});
+      const V3 top = clothing == "dark"    ? pick({{0.04f, 0.04f, 0.05f},
+                                                   {0.05f, 0.07f, 0.16f},
+                                                   {0.12f, 0.04f, 0.04f},
+                                                   {0.06f, 0.12f, 0.06f}})
+                     : clothing == "light" ? pick({{0.7f, 0.7f, 0.68f},
+                                                   {0.55f, 0.6f, 0.7f},
+                                                   {0.65f, 0.5f, 0.3f},
+                                                   {0.5f, 0.12f, 0.1f}})
+                                           : pick({{0.1f, 0.2f, 0.5f},
+                                                   {0.3f, 0.3f, 0.32f},
+                                                   {0.45f, 0.08f, 0.08f},
+                                                   {0.06f, 0.06f, 0.07f}});
       if (clothing == "vest") {
         p.shirt = material(Pattern::kVest, pick({{0.75f, 0.85f, 0.08f}, {0.9f, 0.35f, 0.04f}}),
                            {0.75f, 0.75f, 0.75f}, 1.0f, 0.06f);
@@ -388,18 +413,29 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
         p.sleeves = rng.chance(0.3) ? p.shirt : p.shirt;
       }
       p.trousers = material(Pattern::kPlain,
-                            pick({{0.05f, 0.07f, 0.14f}, {0.03f, 0.03f, 0.03f}, {0.3f, 0.26f, 0.17f}, {0.16f, 0.16f, 0.17f}}),
+                            pick({{0.05f, 0.07f, 0.14f},
+                                  {0.03f, 0.03f, 0.03f},
+                                  {0.3f, 0.26f, 0.17f},
+                                  {0.16f, 0.16f, 0.17f}}),
                             {}, 1.0f, 0.12f);
       const float skin = float(rng.uniform(0.15, 0.55));
       const V3 skin_c{skin, skin * 0.72f, skin * 0.58f};
       p.hands = material(Pattern::kPlain, skin_c, {}, 1.0f, 0.05f);
       p.head = material(Pattern::kHead, skin_c,
-                        pick({{0.02f, 0.02f, 0.02f}, {0.07f, 0.04f, 0.02f}, {0.35f, 0.28f, 0.12f}, {0.35f, 0.35f, 0.35f}}),
+                        pick({{0.02f, 0.02f, 0.02f},
+                              {0.07f, 0.04f, 0.02f},
+                              {0.35f, 0.28f, 0.12f},
+                              {0.35f, 0.35f, 0.35f}}),
                         1.0f, 0.1f);
-      p.shoes = material(Pattern::kPlain, pick({{0.03f, 0.03f, 0.03f}, {0.2f, 0.15f, 0.1f}}), {}, 1.0f, 0.05f);
-      p.has_helmet = spec.helmet == "yes" || (spec.helmet == "random" && rng.chance(clothing == "vest" ? 0.6 : 0.15));
+      p.shoes = material(Pattern::kPlain, pick({{0.03f, 0.03f, 0.03f}, {0.2f, 0.15f, 0.1f}}), {},
+                         1.0f, 0.05f);
+      p.has_helmet = spec.helmet == "yes" ||
+                     (spec.helmet == "random" && rng.chance(clothing == "vest" ? 0.6 : 0.15));
       p.helmet = material(Pattern::kPlain,
-                          pick({{0.85f, 0.85f, 0.85f}, {0.85f, 0.7f, 0.05f}, {0.9f, 0.35f, 0.05f}, {0.1f, 0.2f, 0.6f}}),
+                          pick({{0.85f, 0.85f, 0.85f},
+                                {0.85f, 0.7f, 0.05f},
+                                {0.9f, 0.35f, 0.05f},
+                                {0.1f, 0.2f, 0.6f}}),
                           {}, 1.0f, 0.03f);
       p.carry = spec.carry == "box";
       p.box = material(Pattern::kCardboard, {0.45f, 0.32f, 0.18f});
@@ -413,15 +449,18 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
     a.type = spec.type;
     a.load = spec.load;
     a.seed = std::uint32_t(rng.bits());
-    const V3 paint = pick({{0.8f, 0.6f, 0.04f}, {0.85f, 0.35f, 0.04f}, {0.15f, 0.3f, 0.6f}, {0.6f, 0.08f, 0.05f}});
+    const V3 paint = pick(
+        {{0.8f, 0.6f, 0.04f}, {0.85f, 0.35f, 0.04f}, {0.15f, 0.3f, 0.6f}, {0.6f, 0.08f, 0.05f}});
     a.body = material(Pattern::kMetal, paint, {}, 1.0f, 0.08f);
-    a.stripes = material(Pattern::kHazard, {0.8f, 0.65f, 0.04f}, {0.03f, 0.03f, 0.03f}, 0.08f, 0.05f);
+    a.stripes =
+        material(Pattern::kHazard, {0.8f, 0.65f, 0.04f}, {0.03f, 0.03f, 0.03f}, 0.08f, 0.05f);
     a.dark = material(Pattern::kPlain, {0.06f, 0.06f, 0.06f}, {}, 1.0f, 0.15f);
     a.mesh = material(Pattern::kMesh, {0.08f, 0.08f, 0.08f}, paint * 0.8f, 0.12f);
     a.metal = material(Pattern::kMetal, {0.25f, 0.25f, 0.26f}, {}, 1.0f, 0.1f);
     a.beacon = material(Pattern::kPlain, {0.9f, 0.45f, 0.05f}, {}, 1.0f, 0.02f);
-    a.load_mat = rng.chance(0.5) ? material(Pattern::kWrap, {0.45f, 0.33f, 0.2f}, {0.25f, 0.2f, 0.12f}, 0.4f)
-                                 : material(Pattern::kCardboard, {0.48f, 0.34f, 0.19f});
+    a.load_mat = rng.chance(0.5)
+                     ? material(Pattern::kWrap, {0.45f, 0.33f, 0.2f}, {0.25f, 0.2f, 0.12f}, 0.4f)
+                     : material(Pattern::kCardboard, {0.48f, 0.34f, 0.19f});
     a.wood = material(Pattern::kWood, {0.5f, 0.4f, 0.26f}, {0.05f, 0.04f, 0.03f});
     a.rubber = material(Pattern::kPlain, {0.03f, 0.03f, 0.03f}, {}, 1.0f, 0.1f);
     a.id = next_id_++;
@@ -444,7 +483,8 @@ void World::build_static() {
   };
   const std::uint32_t base_seed = std::uint32_t(mix64(std::uint64_t(s.seed) + 99));
   if (s.structure.walls) {
-    const std::uint16_t wall = material(Pattern::kWall, {0.55f, 0.55f, 0.55f}, {0.6f, 0.5f, 0.08f}, 1.2f);
+    const std::uint16_t wall =
+        material(Pattern::kWall, {0.55f, 0.55f, 0.55f}, {0.6f, 0.5f, 0.08f}, 1.2f);
     const float h = float(s.structure.wall_height), t = 0.15f;
     const V3 boxes[4][2] = {{{0, hy + t, h / 2}, {hx + 2 * t, t, h / 2}},
                             {{0, -hy - t, h / 2}, {hx + 2 * t, t, h / 2}},
@@ -455,23 +495,26 @@ void World::build_static() {
       // Walls along y use a frame turned by 90 degrees so the panel pattern runs along them.
       const bool along_y = i >= 2;
       Parts parts(obj, base_seed + obj);
-      parts.box({0, 0, boxes[i][0].z}, along_y ? V3{boxes[i][1].y, boxes[i][1].x, boxes[i][1].z} : boxes[i][1],
-                wall);
-      static_objects_[obj].cuboid = parts.place({boxes[i][0].x, boxes[i][0].y, 0},
-                                                along_y ? kPiF / 2 : 0.0f, static_prims_);
+      parts.box({0, 0, boxes[i][0].z},
+                along_y ? V3{boxes[i][1].y, boxes[i][1].x, boxes[i][1].z} : boxes[i][1], wall);
+      static_objects_[obj].cuboid =
+          parts.place({boxes[i][0].x, boxes[i][0].y, 0}, along_y ? kPiF / 2 : 0.0f, static_prims_);
     }
   }
   const std::uint16_t concrete = material(Pattern::kPlain, {0.5f, 0.5f, 0.5f}, {}, 1.0f, 0.15f);
-  const std::uint16_t hazard = material(Pattern::kHazard, {0.8f, 0.62f, 0.04f}, {0.03f, 0.03f, 0.03f}, 0.1f);
+  const std::uint16_t hazard =
+      material(Pattern::kHazard, {0.8f, 0.62f, 0.04f}, {0.03f, 0.03f, 0.03f}, 0.1f);
   for (const PillarSpec& p : s.pillars) {
     const std::uint32_t obj = add_object(ObjectClass::kStructure, "pillar");
     Parts parts(obj, base_seed + obj);
     const float hs = float(p.size / 2), top = float(s.structure.ceiling_height);
     parts.box({0, 0, 0.75f}, {hs + 0.01f, hs + 0.01f, 0.75f}, hazard);
     parts.box({0, 0, 1.5f + (top - 1.5f) / 2}, {hs, hs, (top - 1.5f) / 2}, concrete);
-    static_objects_[obj].cuboid = parts.place({float(p.at[0]), float(p.at[1]), 0}, 0, static_prims_);
+    static_objects_[obj].cuboid =
+        parts.place({float(p.at[0]), float(p.at[1]), 0}, 0, static_prims_);
   }
-  for (std::size_t i = 0; i < s.racks.size(); ++i) add_rack(s.racks[i], base_seed + 1000u * std::uint32_t(i));
+  for (std::size_t i = 0; i < s.racks.size(); ++i)
+    add_rack(s.racks[i], base_seed + 1000u * std::uint32_t(i));
   for (std::size_t i = 0; i < s.obstacles.size(); ++i)
     add_obstacle(s.obstacles[i], base_seed + 77777u + 613u * std::uint32_t(i));
 }
@@ -486,7 +529,8 @@ void World::add_rack(const RackSpec& r, std::uint32_t seed) {
   const auto obj = std::uint32_t(static_objects_.size() - 1);
   const std::uint16_t upright = material(Pattern::kUpright, {0.08f, 0.15f, 0.45f}, {}, 1.0f, 0.06f);
   const std::uint16_t beam = material(Pattern::kMetal, {0.85f, 0.32f, 0.04f}, {}, 1.0f, 0.06f);
-  const std::uint16_t deck = material(Pattern::kMesh, {0.45f, 0.45f, 0.47f}, {0.05f, 0.05f, 0.05f}, 0.1f);
+  const std::uint16_t deck =
+      material(Pattern::kMesh, {0.45f, 0.45f, 0.47f}, {0.05f, 0.05f, 0.05f}, 0.1f);
   const std::uint16_t wood = material(Pattern::kWood, {0.5f, 0.4f, 0.26f}, {0.05f, 0.04f, 0.03f});
   const std::uint16_t loads[4] = {
       material(Pattern::kCardboard, {0.47f, 0.33f, 0.18f}),
@@ -531,7 +575,8 @@ void World::add_rack(const RackSpec& r, std::uint32_t seed) {
     }
   }
   const float yaw = float(r.yaw_deg * kPi / 180);
-  static_objects_[obj].cuboid = parts.place({float(r.start[0]), float(r.start[1]), 0}, yaw, static_prims_);
+  static_objects_[obj].cuboid =
+      parts.place({float(r.start[0]), float(r.start[1]), 0}, yaw, static_prims_);
 }
 
 void World::add_obstacle(const ObstacleSpec& spec, std::uint32_t seed) {
@@ -549,7 +594,8 @@ void World::add_obstacle(const ObstacleSpec& spec, std::uint32_t seed) {
   };
   auto pallet = [&](float z) {
     parts.box({0, 0, z + 0.133f}, {0.6f, 0.4f, 0.011f}, wood);
-    for (float y : {-0.35f, 0.0f, 0.35f}) parts.box({0, y, z + 0.061f}, {0.6f, 0.05f, 0.061f}, wood);
+    for (float y : {-0.35f, 0.0f, 0.35f})
+      parts.box({0, y, z + 0.061f}, {0.6f, 0.05f, 0.061f}, wood);
   };
   const std::string& t = spec.type;
   if (t == "pallet") {
@@ -566,7 +612,8 @@ void World::add_obstacle(const ObstacleSpec& spec, std::uint32_t seed) {
       for (int l = 0; l < layers; ++l)
         for (int i = 0; i < 3; ++i)
           for (int j = 0; j < 2; ++j)
-            parts.box({-0.4f + 0.4f * float(i), -0.2f + 0.4f * float(j), 0.144f + 0.15f + 0.3f * float(l)},
+            parts.box({-0.4f + 0.4f * float(i), -0.2f + 0.4f * float(j),
+                       0.144f + 0.15f + 0.3f * float(l)},
                       {0.195f, 0.195f, 0.148f}, carton(), float(rng.uniform(-0.03, 0.03)));
     }
   } else if (t == "boxes") {
@@ -583,23 +630,33 @@ void World::add_obstacle(const ObstacleSpec& spec, std::uint32_t seed) {
       z += bh;
     }
   } else if (t == "box") {
-    const float l = float(rng.uniform(0.3, 0.6)), w = float(rng.uniform(0.25, 0.45)), h = float(rng.uniform(0.2, 0.45));
+    const float l = float(rng.uniform(0.3, 0.6)), w = float(rng.uniform(0.25, 0.45)),
+                h = float(rng.uniform(0.2, 0.45));
     parts.box({0, 0, h / 2}, {l / 2, w / 2, h / 2}, carton());
   } else if (t == "barrel") {
-    const V3 c = rng.chance(0.5) ? V3{0.08f, 0.15f, 0.45f} : (rng.chance(0.5) ? V3{0.05f, 0.05f, 0.05f} : V3{0.1f, 0.3f, 0.1f});
-    parts.add(make_cylinder({0, 0, 0.44f}, 0.29f, 0.44f), material(Pattern::kRibbed, c, {}, 1.0f, 0.1f));
+    const V3 c = rng.chance(0.5)
+                     ? V3{0.08f, 0.15f, 0.45f}
+                     : (rng.chance(0.5) ? V3{0.05f, 0.05f, 0.05f} : V3{0.1f, 0.3f, 0.1f});
+    parts.add(make_cylinder({0, 0, 0.44f}, 0.29f, 0.44f),
+              material(Pattern::kRibbed, c, {}, 1.0f, 0.1f));
   } else if (t == "cone") {
-    const std::uint16_t m = material(Pattern::kCone, {0.85f, 0.25f, 0.03f}, {0.85f, 0.85f, 0.85f}, 1.0f, 0.04f);
-    parts.box({0, 0, 0.015f}, {0.18f, 0.18f, 0.015f}, material(Pattern::kPlain, {0.1f, 0.1f, 0.1f}, {}, 1.0f, 0.1f));
+    const std::uint16_t m =
+        material(Pattern::kCone, {0.85f, 0.25f, 0.03f}, {0.85f, 0.85f, 0.85f}, 1.0f, 0.04f);
+    parts.box({0, 0, 0.015f}, {0.18f, 0.18f, 0.015f},
+              material(Pattern::kPlain, {0.1f, 0.1f, 0.1f}, {}, 1.0f, 0.1f));
     parts.add(make_cone({0, 0, 0.24f}, 0.13f, 0.025f, 0.21f), m);
   } else if (t == "bin") {
-    const std::uint16_t m = material(Pattern::kPlain, rng.chance(0.5) ? V3{0.05f, 0.2f, 0.08f} : V3{0.1f, 0.1f, 0.12f}, {}, 1.0f, 0.1f);
+    const std::uint16_t m =
+        material(Pattern::kPlain, rng.chance(0.5) ? V3{0.05f, 0.2f, 0.08f} : V3{0.1f, 0.1f, 0.12f},
+                 {}, 1.0f, 0.1f);
     parts.box({0, 0, 0.5f}, {0.36f, 0.29f, 0.5f}, m);
     parts.box({-0.02f, 0, 1.02f}, {0.4f, 0.31f, 0.025f}, m);
   } else if (t == "crate") {
-    const std::uint16_t m = material(Pattern::kMesh, rng.chance(0.5) ? V3{0.1f, 0.25f, 0.55f} : V3{0.6f, 0.1f, 0.08f},
-                                     {0.04f, 0.04f, 0.04f}, 0.05f);
-    for (int i = 0; i < spec.stack; ++i) parts.box({0, 0, 0.16f + 0.32f * float(i)}, {0.3f, 0.2f, 0.155f}, m);
+    const std::uint16_t m =
+        material(Pattern::kMesh, rng.chance(0.5) ? V3{0.1f, 0.25f, 0.55f} : V3{0.6f, 0.1f, 0.08f},
+                 {0.04f, 0.04f, 0.04f}, 0.05f);
+    for (int i = 0; i < spec.stack; ++i)
+      parts.box({0, 0, 0.16f + 0.32f * float(i)}, {0.3f, 0.2f, 0.155f}, m);
   } else {  // bag
     parts.add(make_ellipsoid({0, 0, 0.1f}, {0.35f, 0.22f, 0.11f}),
               material(Pattern::kPlain, {0.55f, 0.52f, 0.45f}, {}, 1.0f, 0.2f));
@@ -640,11 +697,13 @@ void World::make_board_poses(const Rig& rig) {
     bool ok = true;
     for (int i = 0; i < 4 && ok; ++i) {
       const Eigen::Vector3d corner =
-          vehicle_from_board * Eigen::Vector3d((i & 1 ? 1 : -1) * half_w, (i & 2 ? 1 : -1) * half_h, 0);
+          vehicle_from_board *
+          Eigen::Vector3d((i & 1 ? 1 : -1) * half_w, (i & 2 ? 1 : -1) * half_h, 0);
       if (corner.z() < 0.3) ok = false;
       // Clear of the ego body (with a margin), so nothing occludes the board.
       const Eigen::Vector3d rel = corner - body.center;
-      if (std::fabs(rel.x()) < body.size.x() / 2 + 0.3 && std::fabs(rel.y()) < body.size.y() / 2 + 0.3 &&
+      if (std::fabs(rel.x()) < body.size.x() / 2 + 0.3 &&
+          std::fabs(rel.y()) < body.size.y() / 2 + 0.3 &&
           corner.z() < body.center.z() + body.size.z() / 2 + 0.3)
         ok = false;
       for (Side side : {Side::kLeft, Side::kRight}) {
@@ -659,8 +718,9 @@ void World::make_board_poses(const Rig& rig) {
     if (ok) board_poses_.push_back(vehicle_from_board);
   }
   if (int(board_poses_.size()) < b.poses)
-    throw Error(scenario_.source_file, "board", "a board that fits the cameras' view in " +
-                                                    std::to_string(b.poses) + " poses (smaller squares?)");
+    throw Error(scenario_.source_file, "board",
+                "a board that fits the cameras' view in " + std::to_string(b.poses) +
+                    " poses (smaller squares?)");
 }
 
 LampLight World::lamps(V3 p, V3 n) const {
@@ -673,14 +733,19 @@ LampLight World::lamps(V3 p, V3 n) const {
   const float x1 = lamp_nx_ > 1 ? x0 + lamp_dx_ : 1e6f, y1 = lamp_ny_ > 1 ? y0 + lamp_dy_ : 1e6f;
   const __m128 vx = _mm_setr_ps(x0, x1, x0, x1), vy = _mm_setr_ps(y0, y0, y1, y1);
   const __m128 vz = _mm_set1_ps(o.z - p.z);
-  const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz));
+  const __m128 d2 =
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz));
   const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(_mm_max_ps(d2, _mm_set1_ps(1e-6f))));
-  const __m128 cos_n = _mm_mul_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, _mm_set1_ps(n.x)), _mm_mul_ps(vy, _mm_set1_ps(n.y))),
-                                             _mm_mul_ps(vz, _mm_set1_ps(n.z))), inv);
+  const __m128 cos_n = _mm_mul_ps(
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, _mm_set1_ps(n.x)), _mm_mul_ps(vy, _mm_set1_ps(n.y))),
+                 _mm_mul_ps(vz, _mm_set1_ps(n.z))),
+      inv);
   const __m128 down = _mm_mul_ps(vz, inv);  // the lamp's emission falls off away from straight down
   const __m128 inv2 = _mm_mul_ps(inv, inv);
-  __m128 c = _mm_mul_ps(_mm_mul_ps(cos_n, _mm_mul_ps(down, down)), _mm_mul_ps(inv2, _mm_set1_ps(o.z * o.z)));
-  const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(cos_n, _mm_setzero_ps()), _mm_cmpgt_ps(down, _mm_setzero_ps()));
+  __m128 c = _mm_mul_ps(_mm_mul_ps(cos_n, _mm_mul_ps(down, down)),
+                        _mm_mul_ps(inv2, _mm_set1_ps(o.z * o.z)));
+  const __m128 ok =
+      _mm_and_ps(_mm_cmpgt_ps(cos_n, _mm_setzero_ps()), _mm_cmpgt_ps(down, _mm_setzero_ps()));
   c = _mm_and_ps(c, ok);
   alignas(16) float cv[4];
   _mm_store_ps(cv, c);
@@ -725,15 +790,19 @@ void World::bake_floor_shadows() {
       prim.shadow = float(shadowed) / float(n);
     }
   });
-  ThreadPool::shared().parallel_for(0, std::size_t(shadow_ny_), [&](std::size_t j0, std::size_t j1) {
-    for (std::size_t j = j0; j < j1; ++j)
-      for (int i = 0; i < shadow_nx_; ++i) {
-        const V3 p{shadow_x0_ + float(i) * shadow_cell_, shadow_y0_ + float(j) * shadow_cell_, 0};
-        const LampLight l = lamps(p, {0, 0, 1});
-        if (l.best > 0 && bvh.any(p + V3{0, 0, 2e-3f}, l.best_dir, 1e-4f, 1.0f))
-          floor_shadow_[j * std::size_t(shadow_nx_) + std::size_t(i)] = 1.0f;
-      }
-  }, std::size_t(std::max(1, shadow_ny_ / 16)));
+  ThreadPool::shared().parallel_for(
+      0, std::size_t(shadow_ny_),
+      [&](std::size_t j0, std::size_t j1) {
+        for (std::size_t j = j0; j < j1; ++j)
+          for (int i = 0; i < shadow_nx_; ++i) {
+            const V3 p{shadow_x0_ + float(i) * shadow_cell_, shadow_y0_ + float(j) * shadow_cell_,
+                       0};
+            const LampLight l = lamps(p, {0, 0, 1});
+            if (l.best > 0 && bvh.any(p + V3{0, 0, 2e-3f}, l.best_dir, 1e-4f, 1.0f))
+              floor_shadow_[j * std::size_t(shadow_nx_) + std::size_t(i)] = 1.0f;
+          }
+      },
+      std::size_t(std::max(1, shadow_ny_ / 16)));
 }
 
 float World::floor_shadow(float x, float y) const {
@@ -742,7 +811,8 @@ float World::floor_shadow(float x, float y) const {
   if (!(u >= 0 && v >= 0 && u < float(shadow_nx_ - 1) && v < float(shadow_ny_ - 1))) return 0;
   const int i = int(u), j = int(v);
   const float fu = u - float(i), fv = v - float(j);
-  const float* row = floor_shadow_.data() + std::size_t(j) * std::size_t(shadow_nx_) + std::size_t(i);
+  const float* row =
+      floor_shadow_.data() + std::size_t(j) * std::size_t(shadow_nx_) + std::size_t(i);
   const float* next = row + shadow_nx_;
   return (row[0] * (1 - fu) + row[1] * fu) * (1 - fv) + (next[0] * (1 - fu) + next[1] * fu) * fv;
 }
@@ -812,12 +882,13 @@ void World::build(double t, Scene& out) const {
     out.objects.push_back(o);
     Parts parts(std::uint32_t(out.objects.size() - 1), 4242);
     parts.add(make_box(v3(body.center), v3(body.size / 2)), ego_material_);
-    out.objects.back().cuboid = parts.place(v3(out.world_from_vehicle.translation()), object_from_world(wr),
-                                            float(ego_yaw), prims);
+    out.objects.back().cuboid = parts.place(v3(out.world_from_vehicle.translation()),
+                                            object_from_world(wr), float(ego_yaw), prims);
   }
   if (!board_poses_.empty()) {
     const int frame = int(std::lround(t * scenario_.frame_rate_hz));
-    const Rigid3 world_from_board = out.world_from_vehicle * board_poses_[std::size_t(frame) % board_poses_.size()];
+    const Rigid3 world_from_board =
+        out.world_from_vehicle * board_poses_[std::size_t(frame) % board_poses_.size()];
     SceneObject o;
     o.id = next_id_;
     o.cls = ObjectClass::kStructure;
@@ -827,7 +898,7 @@ void World::build(double t, Scene& out) const {
     Parts parts(std::uint32_t(out.objects.size() - 1), 1);
     const float sq = float(scenario_.board.square_m);
     parts.add(make_box({0, 0, -0.005f}, {0.5f * float(scenario_.board.cols + 3) * sq,
-                                          0.5f * float(scenario_.board.rows + 3) * sq, 0.005f}),
+                                         0.5f * float(scenario_.board.rows + 3) * sq, 0.005f}),
               board_material_);
     const Eigen::Matrix3d r = world_from_board.rotation();
     parts.place(v3(world_from_board.translation()), object_from_world(r), 0, prims);
@@ -852,10 +923,12 @@ void World::build(double t, Scene& out) const {
       const int j0 = std::max(0, int(std::floor(b.lo.y - grow - out.cells_y0)));
       const int j1 = std::min(out.cells_ny - 1, int(std::floor(b.hi.y + grow - out.cells_y0)));
       for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) out.shadow_cells[std::size_t(j) * std::size_t(out.cells_nx) + std::size_t(i)] = 1;
+        for (int i = i0; i <= i1; ++i)
+          out.shadow_cells[std::size_t(j) * std::size_t(out.cells_nx) + std::size_t(i)] = 1;
     }
   }
-  out.dynamic_bvh.build(std::vector<Primitive>(prims.begin() + std::ptrdiff_t(static_prims_.size()), prims.end()));
+  out.dynamic_bvh.build(
+      std::vector<Primitive>(prims.begin() + std::ptrdiff_t(static_prims_.size()), prims.end()));
   out.bvh.build(std::move(prims));
 }
 

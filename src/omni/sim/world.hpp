@@ -21,12 +21,12 @@ namespace omni::sim {
 inline constexpr std::uint16_t kEgoInstance = 65535;
 
 struct SceneObject {
-  std::uint16_t id = 0;        // instance id
+  std::uint16_t id = 0;  // instance id
   ObjectClass cls = ObjectClass::kStructure;
-  std::string kind;            // "pedestrian", "rack", "pallet", ...
-  Cuboid cuboid;               // world frame (centre z half-way up)
+  std::string kind;                                    // "pedestrian", "rack", "pallet", ...
+  Cuboid cuboid;                                       // world frame (centre z half-way up)
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  // m/s, world frame
-  bool ground_truth = true;    // listed in gt/objects.jsonl (not the ego body)
+  bool ground_truth = true;  // listed in gt/objects.jsonl (not the ego body)
 };
 
 struct Scene {
@@ -62,9 +62,9 @@ class Path {
        double yaw_deg, bool reverse_back);
   struct State {
     Eigen::Vector2d position = Eigen::Vector2d::Zero();
-    double heading = 0;    // rad
-    double speed = 0;      // m/s, current
-    double distance = 0;   // m travelled so far (drives the gait)
+    double heading = 0;   // rad
+    double speed = 0;     // m/s, current
+    double distance = 0;  // m travelled so far (drives the gait)
   };
   State at(double t) const;
   double length() const { return length_; }
