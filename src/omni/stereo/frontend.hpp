@@ -35,11 +35,13 @@ struct CloudOptions {
   }
 };
 
-// The matcher defaults for rectified fisheye channels: a smaller P1 than the Middlebury-tuned
-// SgmOptions default keeps sub-pixel estimates smoother (depth accuracy: 0.9 % instead of 1.3 %
-// median error at 5 m on the synthetic ground), at a small cost in occlusion handling.
+// The matcher defaults for rectified fisheye channels: the 9x7 centre-symmetric census copes
+// better with the weakly textured, noisy warehouse floor than the Middlebury-tuned 5x5 default
+// (warehouse-basic: 1.42 % instead of 1.75 % median depth error within 5 m), and the smaller P1
+// keeps sub-pixel estimates smoother (docs/stereo.md).
 inline MatcherOptions frontend_matcher_defaults() {
   MatcherOptions m;
+  m.sgm.census = "cs9x7";
   m.sgm.p1 = 5;
   return m;
 }
