@@ -32,7 +32,7 @@ double median(std::vector<double> v) {
 }
 
 struct BenchArgs {
-  std::string left, right, gt, config;
+  std::string left, right, gt, config, frame_config;
   double gt_scale = 1.0;
   int max_disp = 256, repeat = 7, threads = 2;
   bool json = false, no_frame = false;
@@ -87,6 +87,8 @@ const RegisterBench kBenchStereo(
       app.add_option("--bench-threads", a->threads, "Threads for both matchers")
           ->check(CLI::Range(1, 64));
       app.add_option("--config", a->config, "Matcher options (YAML: sgm:, opencv:)");
+      app.add_option("--frame-config", a->frame_config,
+                     "StereoFrontendOptions for the default-rig frame (YAML)");
       app.add_flag("--no-frame", a->no_frame, "Skip the 3-channel default-rig frame benchmark");
       app.add_flag("--json", a->json, "Print JSON");
       return [a]() -> int {
@@ -130,6 +132,7 @@ const RegisterBench kBenchStereo(
         if (!a->no_frame) {
           const Rig rig = default_forklift_rig();
           StereoFrontendOptions fo;
+          if (!a->frame_config.empty()) load_options_file(a->frame_config, fo);
           StereoFrontend fe(rig, fo);
           cv::Mat fl, fr;
           synthetic_rig_pair(rig, fl, fr);
