@@ -19,5 +19,6 @@ if(OMNI_BUILD_TESTS)
   target_compile_definitions(omni_cli_test PRIVATE OMNISTEREO_BIN="$<TARGET_FILE:omnistereo>"
     OMNI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OMNI_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
   add_dependencies(omni_cli_test omnistereo)
-  gtest_discover_tests(omni_cli_test TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(omni_cli_test TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "OMNI_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
 endif()

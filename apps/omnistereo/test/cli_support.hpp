@@ -2,8 +2,12 @@
 // Runs the omnistereo binary for end-to-end CLI tests.
 #include <array>
 #include <cstdio>
+#include <cstdlib>
+#include <unistd.h>
 #include <filesystem>
 #include <string>
+
+#include "omni/core/testing.hpp"
 
 namespace omni::test {
 
@@ -24,12 +28,9 @@ inline CommandResult omnistereo(const std::string& args) {
   return r;
 }
 
-// A fresh, empty folder for one test.
+// A fresh, empty folder for one test (see omni::testing::fresh_temp_dir).
 inline std::filesystem::path fresh_dir(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("omni_cli_" + name);
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p;
+  return omni::testing::fresh_temp_dir("cli_" + name);
 }
 
 }  // namespace omni::test

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "omni/core/testing.hpp"
+
 #include <filesystem>
 #include <fstream>
 
@@ -51,9 +53,7 @@ TEST(Calibration, FewerThanThreeViewsIsAClearError) {
 class CornerFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "omni_corner_files";
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = testing::fresh_temp_dir("corner_files");
     views_ = synthesize_board_views(test_rig(), {9, 6}, 0.08, 5, 0.0, 3);
     write_corner_files(views_, p("left.yaml"), p("right.yaml"), p("object.yaml"));
   }

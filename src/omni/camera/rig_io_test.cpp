@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "omni/core/testing.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -14,8 +16,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string temp(const std::string& name) {
-  fs::create_directories(fs::temp_directory_path() / "omni_rig_io");
-  return (fs::temp_directory_path() / "omni_rig_io" / name).string();
+  static const fs::path dir = testing::fresh_temp_dir("rig_io");
+  return (dir / name).string();
 }
 
 std::string slurp(const std::string& p) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "omni/core/testing.hpp"
+
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
@@ -14,9 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("omni_io_test_" + name);
-  fs::remove_all(p);
-  return p;
+  return testing::fresh_temp_dir("io_" + name) / "seq";
 }
 
 TEST(Sequence, WriteThenReadRoundTripsFramesAndImages) {

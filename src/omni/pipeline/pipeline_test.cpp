@@ -25,7 +25,8 @@ const Clip& clip() {
   static const Clip c = [] {
     Clip out;
     sim::Simulator simulator(sim::load_scenario("warehouse-basic"));
-    Pipeline pipeline(simulator.rig(), PipelineOptions{});
+    const PipelineOptions options;
+    Pipeline pipeline(simulator.rig(), options);
     StageTimer timer;
     sim::SimFrame frame;
     FrameOutput fo;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "omni/core/testing.hpp"
+
 #include <filesystem>
 #include <opencv2/videoio.hpp>
 
@@ -38,7 +40,7 @@ TEST(Viz, TopViewShowsCellsAndWritesVideo) {
   // Cell ix = 31 (x = 1.15 m), iy = 21 (y = 0.15 m): 30 px/m, x up, y left from the centre.
   const cv::Vec3b c = top.at<cv::Vec3b>(top.rows / 2 - int(1.15 * 30), top.cols / 2 - int(0.15 * 30));
   EXPECT_GT(c[2], 150);
-  const std::string path = (std::filesystem::temp_directory_path() / "omni_viz_test.mp4").string();
+  const std::string path = (testing::fresh_temp_dir("viz") / "video.mp4").string();
   {
     VideoSink v(path, 10);
     for (int i = 0; i < 5; ++i) v.write(top);
