@@ -345,7 +345,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
       chunks);
 
   if (world_.scenario().sensor.antialias) {
-    // Edges: a different object or a depth jump next door. Three more rays inside the pixel,
+    // Edges: a different object or a depth jump next door. Two more rays inside the pixel,
     // their directions interpolated from the neighbours' rays.
     pool.parallel_for(
         1, std::size_t(h - 1),
@@ -363,7 +363,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !valid.at<unsigned char>(y - 1, x) ||
                   !valid.at<unsigned char>(y + 1, x))
                 continue;
-              const float dc = d0[x], tol = 0.04f * dc;
+              const float dc = d0[x], tol = 0.06f * dc;
               const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
                                 i0[x] != id[x] || std::fabs(dc - d0[x - 1]) > tol ||
                                 std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
@@ -373,13 +373,14 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
               const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
               V3 sum{rad[x][0], rad[x][1], rad[x][2]};
-              // Three rays on a rotated grid with the centre one: four samples a pixel.
-              static constexpr float kOff[3][2] = {{-0.33f, -0.2f}, {0.33f, -0.2f}, {0.0f, 0.38f}};
+              // Two rays on the diagonal with the centre one: three samples a pixel (each more
+              // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
+              static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
               for (const auto& off : kOff) {
                 const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
                 sum = sum + trace(scene, origin, mul(rot, r), fp, bp, x, y).radiance;
               }
-              sum = sum * 0.25f;
+              sum = sum * (1.0f / 3.0f);
               rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
             }
           }
