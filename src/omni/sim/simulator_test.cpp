@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "omni/camera/calibration.hpp"
 #include "omni/core/error.hpp"
 #include "omni/io/gt_images.hpp"
 
@@ -384,6 +385,32 @@ TEST(Simulator, CalibrationBoardIsSeenWholeByBothCameras) {
     for (int side = 0; side < 2; ++side)
       EXPECT_GT(cv::countNonZero(f.camera[side].instance == board_id), 150) << "frame " << i;
   }
+}
+
+// The acceptance check: calibrate on calibration-board output recovers the rig it was
+// rendered with (focal within 1 %, baseline within 3 mm). At 512 px to keep the test short.
+TEST(Simulator, CalibrationBoardSequenceRecoversTheRig) {
+  Scenario s = load_scenario("calibration-board");
+  s.rig.image_size = 512;
+  s.ground_truth.depth = false;
+  s.ground_truth.instance = false;
+  const fs::path dir = temp_dir("calibration");
+  Simulator sim(s);
+  write_sequence(sim, dir, 24, false);
+  const CornerViews views =
+      detect_chessboard_views(expand_glob((dir / "left" / "*.png").string(), "left"),
+                              expand_glob((dir / "right" / "*.png").string(), "right"),
+                              cv::Size(s.board.cols, s.board.rows), s.board.square_m);
+  EXPECT_GE(views.left.size(), 20u) << "boards found";
+  // The boards cover 65 degrees off the axis; past that the fitted polynomial is free to bend,
+  // so the rig is written with the field of view the data supports.
+  CalibrationOptions options;
+  options.fov_deg = 140;
+  const CalibrationResult r = calibrate_stereo(views, options);
+  const Fisheye& truth = sim.rig().left().model;
+  EXPECT_NEAR(r.left.K(0, 0), truth.fx(), 0.01 * truth.fx());
+  EXPECT_NEAR(r.right.K(1, 1), truth.fy(), 0.01 * truth.fy());
+  EXPECT_NEAR(cv::norm(r.T), sim.rig().baseline(), 0.003);
 }
 
 }  // namespace
