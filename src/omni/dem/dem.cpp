@@ -65,6 +65,7 @@ void DemOptions::check() const {
   require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
   require(mean_sigmas >= 0, "mean_sigmas", "a non-negative number");
+  require(open_min_sigma_m >= 0, "open_min_sigma_m", "a non-negative number of metres");
   require(min_points_ref > 0, "min_points_ref", "a positive number of points");
   require(ref_range_m > 0, "ref_range_m", "a positive range (m)");
   require(density_exponent >= 0 && density_exponent <= 4, "density_exponent", "a number in [0, 4]");
@@ -461,7 +462,7 @@ void Dem::classify() {
     for (int r = 0; r < rows_; ++r)
       for (int c = 0; c < cols_; ++c) {
         const int i = r * cols_ + c;
-        if (state_[i] != CellState::kObstacle) continue;
+        if (state_[i] != CellState::kObstacle || frame_sigma_[i] <= o.open_min_sigma_m) continue;
         bool near_core = false;
         for (int rr = std::max(0, r - 1); rr <= std::min(rows_ - 1, r + 1) && !near_core; ++rr)
           for (int cc = std::max(0, c - 1); cc <= std::min(cols_ - 1, c + 1); ++cc)

@@ -112,6 +112,9 @@ struct DemOptions {
   // with at least this many obstacle 8-neighbours) revert. It cuts the one- and two-cell wide
   // bridges and fringes that range noise smears between nearby objects and keeps blobs (0 = off).
   int open_min_neighbors = 6;         // [0, 8]
+  // ... applied only where one point's noise (Dem::sigma) exceeds this: near the rig, where the
+  // cloud is clean, small objects (a few cells, no core) are kept.
+  double open_min_sigma_m = 0.1;      // m, >= 0
   // The cloud is binned in up to this many fixed parts in parallel on ThreadPool::shared()
   // (results do not depend on the pool's size; 1 = on the calling thread only). 1 by default:
   // on the shared 2-core development machine 2 parts were slower in real time (busy cores).
@@ -144,6 +147,7 @@ struct DemOptions {
     v("fill_min_neighbors", fill_min_neighbors, "[0, 8], 0 disables filling");
     v("ground_fill_min_neighbors", ground_fill_min_neighbors, "[0, 8], 0 disables");
     v("open_min_neighbors", open_min_neighbors, "[0, 8], 0 disables the opening");
+    v("open_min_sigma_m", open_min_sigma_m, "m, >= 0, open only where sigma(R) is larger");
     v("bin_parts", bin_parts, "[1, 16], parallel binning parts (1 = calling thread only)");
     v("ground", ground);
   }
