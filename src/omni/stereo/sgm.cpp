@@ -10,7 +10,7 @@
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
 
-#if defined(__SSE4_1__)
+#if defined(__SSE4_1__) && !defined(OMNI_SGM_FORCE_SCALAR)
 #include <smmintrin.h>
 #define OMNI_SGM_SSE 1
 #else
@@ -617,7 +617,7 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
           std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
           for (int d = 0; d < D; ++d) {
             if (d < best - 1 || d > best + 1) second = std::min<unsigned>(second, s[d]);
-            if (std::int16_t(s[d]) < rmin[d]) rmin[d] = std::int16_t(s[d]), rarg[d] = std::int16_t(d);
+            if (track_right && std::int16_t(s[d]) < rmin[d]) rmin[d] = std::int16_t(s[d]), rarg[d] = std::int16_t(d);
           }
 #endif
           ws.best[std::size_t(x)] = std::int16_t(best);
