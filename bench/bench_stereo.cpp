@@ -51,8 +51,8 @@ const Pair& rig_frame() {
           const Eigen::Vector3d o = cam.vehicle_from_camera.translation();
           if (d.z() > -1e-3) continue;
           const Eigen::Vector3d g = o - d * (o.z() / d.z());
-          img.at<std::uint8_t>(v, u) =
-              tex.at<std::uint8_t>(int(std::floor(g.y() * 40)) & 1023, int(std::floor(g.x() * 40)) & 1023);
+          img.at<std::uint8_t>(v, u) = tex.at<std::uint8_t>(int(std::floor(g.y() * 40)) & 1023,
+                                                            int(std::floor(g.x() * 40)) & 1023);
         }
       (s == 0 ? out.left : out.right) = img;
     }

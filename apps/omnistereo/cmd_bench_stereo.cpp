@@ -58,7 +58,8 @@ void synthetic_rig_pair(const Rig& rig, cv::Mat& left, cv::Mat& right) {
           const Eigen::Vector3d o = cam.vehicle_from_camera.translation();
           if (dir.z() < -1e-3) {
             const Eigen::Vector3d p = o - dir * (o.z() / dir.z());
-            const int tx = int(std::floor(p.x() * 40.0)) & 1023, ty = int(std::floor(p.y() * 40.0)) & 1023;
+            const int tx = int(std::floor(p.x() * 40.0)) & 1023,
+                      ty = int(std::floor(p.y() * 40.0)) & 1023;
             g = texture.at<std::uint8_t>(ty, tx);
           }
         }
@@ -119,10 +120,10 @@ const RegisterBench kBenchStereo(
           tc.push_back(ms_since(t0));
         }
         const double ms_sgm = median(ts), ms_cv = median(tc);
-        nlohmann::json j{{"width", left.cols}, {"height", left.rows}, {"max_disp", a->max_disp},
-                         {"threads", a->threads}, {"repeat", a->repeat},
-                         {"sgm_ms", ms_sgm}, {"opencv_ms", ms_cv},
-                         {"speedup", ms_cv / std::max(ms_sgm, 1e-9)}};
+        nlohmann::json j{{"width", left.cols},      {"height", left.rows},
+                         {"max_disp", a->max_disp}, {"threads", a->threads},
+                         {"repeat", a->repeat},     {"sgm_ms", ms_sgm},
+                         {"opencv_ms", ms_cv},      {"speedup", ms_cv / std::max(ms_sgm, 1e-9)}};
         if (!a->gt.empty()) {
           const cv::Mat gt = cv::imread(a->gt, cv::IMREAD_UNCHANGED);
           if (gt.empty()) throw Error(a->gt, "--gt", "a readable image");
@@ -160,10 +161,11 @@ const RegisterBench kBenchStereo(
           std::cout << j.dump() << "\n";
           return 0;
         }
-        std::printf("stereo pair %dx%d, %d disparities, %d threads, median of %d runs\n",
-                    left.cols, left.rows, a->max_disp, a->threads, a->repeat);
+        std::printf("stereo pair %dx%d, %d disparities, %d threads, median of %d runs\n", left.cols,
+                    left.rows, a->max_disp, a->threads, a->repeat);
         std::printf("  %-28s %9.1f ms", "sgm (omnistereo)", ms_sgm);
-        if (j.contains("sgm_bad2")) std::printf("   bad-2 %5.2f %%", 100 * j["sgm_bad2"].get<double>());
+        if (j.contains("sgm_bad2"))
+          std::printf("   bad-2 %5.2f %%", 100 * j["sgm_bad2"].get<double>());
         std::printf("\n  %-28s %9.1f ms", "opencv StereoSGBM", ms_cv);
         if (j.contains("opencv_bad2"))
           std::printf("   bad-2 %5.2f %%", 100 * j["opencv_bad2"].get<double>());

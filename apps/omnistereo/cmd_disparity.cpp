@@ -59,14 +59,18 @@ const RegisterCommand kDisparity(
         const auto t0 = std::chrono::steady_clock::now();
         matcher->compute(left, right, disp);
         const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
         if (!a->out.empty()) write_pfm(a->out, disp);
         if (!a->png.empty() && !cv::imwrite(a->png, colorize_disparity(disp, a->max_disp)))
           throw Error(a->png, "--png", "a writable .png path");
         const double vf = valid_fraction(disp);
         if (a->json) {
-          nlohmann::json j{{"ms", ms}, {"width", disp.cols}, {"height", disp.rows},
-                           {"max_disp", a->max_disp}, {"valid_fraction", vf}};
+          nlohmann::json j{{"ms", ms},
+                           {"width", disp.cols},
+                           {"height", disp.rows},
+                           {"max_disp", a->max_disp},
+                           {"valid_fraction", vf}};
           std::cout << j.dump() << "\n";
         } else {
           log::info("{}: {}x{}, {} disparities, {:.1f} ms, {:.1f} % valid", matcher->name(),

@@ -22,7 +22,9 @@ const RegisterEvaluator kEvaluateDisparity(
     "disparity", "Bad-pixel rate and density of a disparity PFM against a GT image",
     [](CLI::App& app) -> std::function<int()> {
       auto a = std::make_shared<EvalArgs>();
-      app.add_option("--pred", a->pred, "Predicted disparity (.pfm)")->required()->check(kExistingPath);
+      app.add_option("--pred", a->pred, "Predicted disparity (.pfm)")
+          ->required()
+          ->check(kExistingPath);
       app.add_option("--gt", a->gt, "Ground-truth disparity image (0 = unknown)")
           ->required()
           ->check(kExistingPath);
@@ -55,16 +57,19 @@ const RegisterEvaluator kEvaluateDisparity(
           throw Error(a->gt, e.field(), e.expected());
         }
         if (a->json) {
-          std::cout << nlohmann::json{{"bad_rate", s.bad_rate}, {"density", s.density},
+          std::cout << nlohmann::json{{"bad_rate", s.bad_rate},
+                                      {"density", s.density},
                                       {"mean_abs_error", s.mean_abs_error},
-                                      {"counted", s.counted}, {"max_err", a->max_err},
+                                      {"counted", s.counted},
+                                      {"max_err", a->max_err},
                                       {"min_column", max_disp}}
                            .dump()
                     << "\n";
         } else {
-          std::cout << "bad-" << a->max_err << ": " << 100 * s.bad_rate << " %  density: "
-                    << 100 * s.density << " %  mean |err|: " << s.mean_abs_error << " px  ("
-                    << s.counted << " pixels with GT in columns x >= " << max_disp << ")\n";
+          std::cout << "bad-" << a->max_err << ": " << 100 * s.bad_rate
+                    << " %  density: " << 100 * s.density << " %  mean |err|: " << s.mean_abs_error
+                    << " px  (" << s.counted << " pixels with GT in columns x >= " << max_disp
+                    << ")\n";
         }
         return 0;
       };

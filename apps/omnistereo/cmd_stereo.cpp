@@ -25,11 +25,10 @@ Rig t265_rig(const std::string& which) {
   const bool wang = which == "wang";
   if (!wang && which != "fs" && which != "robot")
     throw Error("", "--t265", "fs, robot or wang", which);
-  const Fisheye model =
-      wang ? Fisheye(848, 800, 286.518, 286.602, 423.142, 393.321,
-                     {-0.00727452, 0.05200624, -0.0510574, 0.01108238}, 170.0)
-           : Fisheye(848, 800, 285.722, 286.759, 420.135, 403.394,
-                     {-0.00659769, 0.0473251, -0.0458264, 0.00897725}, 170.0);
+  const Fisheye model = wang ? Fisheye(848, 800, 286.518, 286.602, 423.142, 393.321,
+                                       {-0.00727452, 0.05200624, -0.0510574, 0.01108238}, 170.0)
+                             : Fisheye(848, 800, 285.722, 286.759, 420.135, 403.394,
+                                       {-0.00659769, 0.0473251, -0.0458264, 0.00897725}, 170.0);
   const Eigen::Vector3d t = wang ? Eigen::Vector3d(-0.0639505, 0.000184912, -0.0000766807)
                                  : Eigen::Vector3d(-0.0641854, -0.000218299, 0.000111253);
   // Camera (x right, y down, z forward) in the vehicle frame (x forward, y left, z up).
@@ -96,7 +95,8 @@ const RegisterCommand kStereo(
       app.add_option("--t265", a->t265,
                      "Built-in rig of the T265 pairs in ../shared/data/t265-fisheye: fs, robot, "
                      "wang");
-      app.add_option("--mask", a->mask, "Valid-pixel mask (non-zero = valid) applied to both images")
+      app.add_option("--mask", a->mask,
+                     "Valid-pixel mask (non-zero = valid) applied to both images")
           ->check(kExistingPath);
       app.add_option("--write-rig", a->write_rig, "Also write the rig used as rig.yaml here");
       app.add_option("--out", a->out, "Output folder");
@@ -119,8 +119,8 @@ const RegisterCommand kStereo(
         const auto masked = [&](cv::Mat im) {
           if (!mask.empty()) {
             if (mask.size() != im.size())
-              throw Error(a->mask, "--mask", "the images' size", std::to_string(mask.cols) + "x" +
-                                                                      std::to_string(mask.rows));
+              throw Error(a->mask, "--mask", "the images' size",
+                          std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
             im.setTo(0, mask == 0);
           }
           return im;
@@ -153,11 +153,13 @@ const RegisterCommand kStereo(
             const StereoImages im = seq.load(i);
             StereoFrontendTiming t;
             fe.process(masked(im.left), masked(im.right), cloud, &t);
-            auto f = write_frame(fe, cloud, t, fs::path(a->out) / frame_file_name(seq.frames()[i].index).substr(0, 6), !a->no_ply);
+            auto f = write_frame(
+                fe, cloud, t,
+                fs::path(a->out) / frame_file_name(seq.frames()[i].index).substr(0, 6), !a->no_ply);
             f["index"] = seq.frames()[i].index;
             summary["frames"].push_back(f);
-            log::info("frame {}: {} points, rectify {:.1f} ms, match {:.1f} ms", seq.frames()[i].index,
-                      cloud.size(), t.rectify_ms, t.match_ms);
+            log::info("frame {}: {} points, rectify {:.1f} ms, match {:.1f} ms",
+                      seq.frames()[i].index, cloud.size(), t.rectify_ms, t.match_ms);
           }
         }
         std::ofstream((fs::path(a->out) / "summary.json").string()) << summary.dump(2) << "\n";

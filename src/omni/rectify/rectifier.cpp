@@ -17,11 +17,12 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 void RectifyOptions::check() const {
   require(!angles_deg.empty() && angles_deg.size() <= 16, "angles_deg", "1 to 16 channel angles");
   for (std::size_t i = 0; i < angles_deg.size(); ++i) {
-    require(angles_deg[i] > -90 && angles_deg[i] < 90, "angles_deg",
-            "angles in (-90, 90) degrees");
-    if (i > 0) require(angles_deg[i] > angles_deg[i - 1], "angles_deg", "strictly increasing angles");
+    require(angles_deg[i] > -90 && angles_deg[i] < 90, "angles_deg", "angles in (-90, 90) degrees");
+    if (i > 0)
+      require(angles_deg[i] > angles_deg[i - 1], "angles_deg", "strictly increasing angles");
   }
-  require(along_fov_deg > 0 && along_fov_deg < 170, "along_fov_deg", "a field of view in (0, 170) deg");
+  require(along_fov_deg > 0 && along_fov_deg < 170, "along_fov_deg",
+          "a field of view in (0, 170) deg");
   require(across_fov_deg > 0 && across_fov_deg < 170, "across_fov_deg",
           "a field of view in (0, 170) deg");
   require(width_px >= 64 && width_px <= 4096 && width_px % 16 == 0, "width_px",
@@ -38,7 +39,8 @@ MultiChannelRectifier::MultiChannelRectifier(const Rig& rig, const RectifyOption
   const double baseline = c_right.norm();
   if (!(baseline > 1e-6)) throw Error("", "rig", "two cameras at distinct positions", "baseline 0");
   const Eigen::Vector3d e1 = c_right / baseline;
-  const Eigen::Vector3d z_mean = (Eigen::Vector3d::UnitZ() + r_rl.transpose() * Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d z_mean =
+      (Eigen::Vector3d::UnitZ() + r_rl.transpose() * Eigen::Vector3d::UnitZ());
   Eigen::Vector3d e3 = z_mean - z_mean.dot(e1) * e1;
   if (e3.norm() < 1e-6) throw Error("", "rig", "optical axes not along the baseline");
   e3.normalize();

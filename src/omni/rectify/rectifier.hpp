@@ -44,7 +44,7 @@ struct RectifiedChannel {
   double baseline_m = 0;              // right camera at +baseline_m on the channel's x axis
   Eigen::Matrix3d channel_from_left;  // rotation, left fisheye camera frame -> channel frame
   Eigen::Matrix3d channel_from_right;
-  Rigid3 vehicle_from_channel;        // the left channel camera in the vehicle frame
+  Rigid3 vehicle_from_channel;  // the left channel camera in the vehicle frame
   // Fixed-point remap tables (cv::convertMaps: CV_16SC2 + CV_16UC1), channel pixel -> fisheye.
   cv::Mat map_left_xy, map_left_frac, map_right_xy, map_right_frac;
   // CV_8U, 255 where the channel's left pixel sees inside both fisheye fields of view and not the

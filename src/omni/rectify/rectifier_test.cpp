@@ -16,13 +16,13 @@ namespace {
 Rig perturbed_rig() {
   const Rig base = default_forklift_rig();
   RigCamera right = base.right();
-  const Eigen::Matrix3d tweak =
-      (Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-0.015, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
-  right.vehicle_from_camera = Rigid3(right.vehicle_from_camera.rotation() * tweak,
-                                     right.vehicle_from_camera.translation() +
-                                         Eigen::Vector3d(0.02, 0.01, -0.015));
+  const Eigen::Matrix3d tweak = (Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitX()) *
+                                 Eigen::AngleAxisd(-0.015, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitZ()))
+                                    .toRotationMatrix();
+  right.vehicle_from_camera =
+      Rigid3(right.vehicle_from_camera.rotation() * tweak,
+             right.vehicle_from_camera.translation() + Eigen::Vector3d(0.02, 0.01, -0.015));
   return Rig(base.left(), right, base.body());
 }
 
@@ -75,8 +75,9 @@ void check_epipolar_rows(const Rig& rig) {
       // rows of the rectified images agree to the table's precision.
       const int u = int(std::lround(l.pixel.x())), v = int(std::lround(l.pixel.y()));
       const RectifiedChannel& ch = rect.channels()[k];
-      const Eigen::Vector3d ray = ch.channel_from_left.transpose() *
-                                  Eigen::Vector3d((u - cam.cx()) / cam.fx(), (v - cam.cy()) / cam.fy(), 1);
+      const Eigen::Vector3d ray =
+          ch.channel_from_left.transpose() *
+          Eigen::Vector3d((u - cam.cx()) / cam.fx(), (v - cam.cy()) / cam.fy(), 1);
       const Projection f = rig.left().model.project(ray);
       ASSERT_TRUE(f.valid);
       if (!rig.left().model.in_image(f.pixel)) continue;
@@ -126,7 +127,8 @@ TEST(Rectifier, ChannelsCoverTheAreaOfInterestWithoutHoles) {
       int owners = 0;
       for (std::size_t k = 0; k < rect.size(); ++k) {
         const RectifiedChannel& ch = rect.channels()[k];
-        const Projection pr = rect.project(k, Side::kLeft, left_from_vehicle * Eigen::Vector3d(x, y, 0));
+        const Projection pr =
+            rect.project(k, Side::kLeft, left_from_vehicle * Eigen::Vector3d(x, y, 0));
         if (!pr.valid || !ch.camera.in_image(pr.pixel)) continue;
         const int u = int(std::lround(pr.pixel.x())), v = int(std::lround(pr.pixel.y()));
         if (u < 0 || v < 0 || u >= ch.camera.width() || v >= ch.camera.height()) continue;

@@ -13,9 +13,10 @@ DisparityScore score_disparity(const cv::Mat& pred, const cv::Mat& gt, double gt
   if (gt.empty() || gt.channels() != 1 || (gt.depth() != CV_8U && gt.depth() != CV_16U))
     throw Error("", "gt", "a non-empty 8- or 16-bit single-channel disparity image");
   if (gt.size() != pred.size())
-    throw Error("", "gt", "the prediction's size " + std::to_string(pred.cols) + "x" +
-                              std::to_string(pred.rows),
-                std::to_string(gt.cols) + "x" + std::to_string(gt.rows));
+    throw Error(
+        "", "gt",
+        "the prediction's size " + std::to_string(pred.cols) + "x" + std::to_string(pred.rows),
+        std::to_string(gt.cols) + "x" + std::to_string(gt.rows));
   if (!(gt_scale > 0)) throw Error("", "gt_scale", "a positive scale");
   if (!(max_error > 0)) throw Error("", "max_error", "a positive error threshold");
   cv::Mat g;

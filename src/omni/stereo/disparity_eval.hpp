@@ -6,8 +6,8 @@
 namespace omni {
 
 struct DisparityScore {
-  double bad_rate = 0;     // fraction of counted pixels with |error| > max_error or invalid
-  double density = 0;      // fraction of counted pixels with a valid prediction
+  double bad_rate = 0;        // fraction of counted pixels with |error| > max_error or invalid
+  double density = 0;         // fraction of counted pixels with a valid prediction
   double mean_abs_error = 0;  // px, over counted pixels with a valid prediction
   std::size_t counted = 0;    // pixels with known GT in the columns x >= min_column
 };

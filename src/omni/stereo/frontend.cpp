@@ -55,19 +55,28 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
       sgm->begin(left_rect_[k], right_rect_[k], true);
       for (int s = 0; s < sgm->strips(); ++s) tasks.emplace_back(sgm, s);
     }
-    ThreadPool::shared().parallel_for(0, tasks.size(), [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) tasks[i].first->match_strip(tasks[i].second);
-    }, tasks.size());
+    ThreadPool::shared().parallel_for(
+        0, tasks.size(),
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t i = b; i < e; ++i) tasks[i].first->match_strip(tasks[i].second);
+        },
+        tasks.size());
     if (options_.matcher.sgm.paths == 8) {
-      ThreadPool::shared().parallel_for(0, tasks.size(), [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i)
-          tasks[i].first->match_strip_second_pass(tasks[i].second);
-      }, tasks.size());
+      ThreadPool::shared().parallel_for(
+          0, tasks.size(),
+          [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i)
+              tasks[i].first->match_strip_second_pass(tasks[i].second);
+          },
+          tasks.size());
     }
-    ThreadPool::shared().parallel_for(0, n, [&](std::size_t b, std::size_t e) {
-      for (std::size_t k = b; k < e; ++k)
-        static_cast<SgmMatcher*>(matchers_[k].get())->finish(disparity_[k], &confidence_[k]);
-    }, n);
+    ThreadPool::shared().parallel_for(
+        0, n,
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t k = b; k < e; ++k)
+            static_cast<SgmMatcher*>(matchers_[k].get())->finish(disparity_[k], &confidence_[k]);
+        },
+        n);
   } else {
     // OpenCV parallelises inside compute().
     for (std::size_t k = 0; k < n; ++k)
@@ -99,9 +108,8 @@ void StereoFrontend::build_cloud(std::size_t k, std::vector<CloudPoint>& out) co
 }
 
 void disparity_to_points(const RectifiedChannel& ch, std::uint8_t channel_index,
-                         const cv::Mat& disparity, const cv::Mat& confidence,
-                         const CloudOptions& o, const EgoBody& body,
-                         std::vector<CloudPoint>& out) {
+                         const cv::Mat& disparity, const cv::Mat& confidence, const CloudOptions& o,
+                         const EgoBody& body, std::vector<CloudPoint>& out) {
   OMNI_CHECK(disparity.type() == CV_32FC1 && disparity.rows == ch.camera.height() &&
              disparity.cols == ch.camera.width())
       << "disparity of the channel's size";

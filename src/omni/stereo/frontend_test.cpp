@@ -60,10 +60,14 @@ struct Scene {
     }
     if (face < 0) return false;
     const Eigen::Vector3d p = o + t * d;
-    if (face == 3) grey = tex(p.x(), p.y());
-    else if (face == 2) grey = tex(p.x() + 7.1, p.y() + 3.3);
-    else if (face == 1) grey = tex(p.x() + 11.7, p.z() + 5.1);
-    else grey = tex(p.y() + 13.3, p.z() + 17.9);
+    if (face == 3)
+      grey = tex(p.x(), p.y());
+    else if (face == 2)
+      grey = tex(p.x() + 7.1, p.y() + 3.3);
+    else if (face == 1)
+      grey = tex(p.x() + 11.7, p.z() + 5.1);
+    else
+      grey = tex(p.y() + 13.3, p.z() + 17.9);
     return true;
   }
 };
@@ -78,7 +82,8 @@ cv::Mat render(const Scene& scene, const RigCamera& cam) {
       const cv::Vec3f r = rays.rays.at<cv::Vec3f>(v, u);
       const Eigen::Vector3d d = cam.vehicle_from_camera.rotate(Eigen::Vector3d(r[0], r[1], r[2]));
       double t, g;
-      if (scene.cast(o, d, t, g)) img.at<std::uint8_t>(v, u) = cv::saturate_cast<std::uint8_t>(30 + 200 * g);
+      if (scene.cast(o, d, t, g))
+        img.at<std::uint8_t>(v, u) = cv::saturate_cast<std::uint8_t>(30 + 200 * g);
     }
   return img;
 }
@@ -159,9 +164,9 @@ TEST_F(FrontendOnSyntheticScene, MostOfTheAreaOfInterestGetsADepth) {
     for (int v = ch.own_row_begin; v < ch.own_row_end; ++v)
       for (int u = 0; u < disp.cols; ++u) {
         if (!ch.valid.at<std::uint8_t>(v, u)) continue;
-        const Eigen::Vector3d d =
-            (r * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(), (v - ch.camera.cy()) / ch.camera.fy(), 1))
-                .normalized();
+        const Eigen::Vector3d d = (r * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(),
+                                                       (v - ch.camera.cy()) / ch.camera.fy(), 1))
+                                      .normalized();
         double t, g;
         if (!scene_->cast(o, d, t, g)) continue;
         const Eigen::Vector3d p = o + t * d;
@@ -218,7 +223,8 @@ TEST(Frontend, BadInputIsAnError) {
   StereoFrontend fe(rig, defaults);
   PointCloud cloud;
   EXPECT_THROW(fe.process(cv::Mat(), cv::Mat(), cloud), Error);
-  EXPECT_THROW(fe.process(cv::Mat(1024, 1024, CV_8UC1), cv::Mat(1000, 1024, CV_8UC1), cloud), Error);
+  EXPECT_THROW(fe.process(cv::Mat(1024, 1024, CV_8UC1), cv::Mat(1000, 1024, CV_8UC1), cloud),
+               Error);
   // Options load from YAML with unknown keys rejected.
   StereoFrontendOptions y;
   EXPECT_THROW(load_options(YAML::Load("matcher: {sgm: {p3: 1}}"), y, "x.yaml"), Error);

@@ -13,23 +13,23 @@ namespace omni {
 bool is_valid_disparity(float d);
 
 struct SgmOptions {
-  int max_disparity = 64;       // px, disparities [0, max_disparity), multiple of 16 in [16, 1024]
-  std::string census = "5x5";   // census window: "5x5" (24 bits) or "cs9x7" (centre-symmetric, 31)
+  int max_disparity = 64;      // px, disparities [0, max_disparity), multiple of 16 in [16, 1024]
+  std::string census = "5x5";  // census window: "5x5" (24 bits) or "cs9x7" (centre-symmetric, 31)
   // Directions: 3 (L-R, R-L, T-B), 4 (+ top-left diagonal), 5 (+ both top diagonals; one
   // top-down pass) or 8 (two passes over a stored cost sum).
   int paths = 4;
-  int p1 = 8;                   // penalty for a disparity change of 1, in census bits, [1, 100]
-  int p2 = 72;                  // penalty for a larger change, in census bits, (p1, 220]
+  int p1 = 8;   // penalty for a disparity change of 1, in census bits, [1, 100]
+  int p2 = 72;  // penalty for a larger change, in census bits, (p1, 220]
   // Intensity-adaptive P2: p2 / (1 + |I(p) - I(p - r)| / p2_gamma), never below p1 + 1;
   // 0 disables adaptation. Grey levels.
   double p2_gamma = 24.0;
-  int uniqueness_percent = 5;   // best cost must beat all others (d beyond +-1) by this %, [0, 100)
-  int lr_max_diff = 1;          // px, left-right consistency tolerance; -1 disables the check
-  int speckle_window = 100;     // px, blobs smaller than this are removed; 0 disables
-  double speckle_range = 2.0;   // px, disparity step that separates blobs, > 0
-  bool subpixel = true;         // sub-pixel refinement on the aggregated costs
+  int uniqueness_percent = 5;  // best cost must beat all others (d beyond +-1) by this %, [0, 100)
+  int lr_max_diff = 1;         // px, left-right consistency tolerance; -1 disables the check
+  int speckle_window = 100;    // px, blobs smaller than this are removed; 0 disables
+  double speckle_range = 2.0;  // px, disparity step that separates blobs, > 0
+  bool subpixel = true;        // sub-pixel refinement on the aggregated costs
   std::string subpixel_fit = "equiangular";  // "equiangular" (V-shaped) or "parabola"
-  int median = 3;               // median filter on the disparity: 0 (off) or 3
+  int median = 3;                            // median filter on the disparity: 0 (off) or 3
 
   template <class V>
   void visit(V& v) {
@@ -52,16 +52,16 @@ struct SgmOptions {
 
 // OpenCV cv::StereoSGBM; P1/P2 = p1_scale/p2_scale * block_size^2 as in OpenCV's samples.
 struct OpenCvSgbmOptions {
-  int max_disparity = 64;        // px, multiple of 16
-  int block_size = 5;            // px, odd, [1, 11]
-  int p1_scale = 8;              // P1 = p1_scale * block_size^2
-  int p2_scale = 32;             // P2 = p2_scale * block_size^2, > p1_scale
-  int uniqueness_percent = 10;   // %
-  int lr_max_diff = 1;           // px, -1 disables
-  int speckle_window = 100;      // px, 0 disables
-  int speckle_range = 2;         // px
-  int pre_filter_cap = 63;       // [1, 63]
-  std::string mode = "3way";     // "3way", "sgbm" (5 paths) or "hh" (8 paths, full-size buffers)
+  int max_disparity = 64;       // px, multiple of 16
+  int block_size = 5;           // px, odd, [1, 11]
+  int p1_scale = 8;             // P1 = p1_scale * block_size^2
+  int p2_scale = 32;            // P2 = p2_scale * block_size^2, > p1_scale
+  int uniqueness_percent = 10;  // %
+  int lr_max_diff = 1;          // px, -1 disables
+  int speckle_window = 100;     // px, 0 disables
+  int speckle_range = 2;        // px
+  int pre_filter_cap = 63;      // [1, 63]
+  std::string mode = "3way";    // "3way", "sgbm" (5 paths) or "hh" (8 paths, full-size buffers)
 
   template <class V>
   void visit(V& v) {
@@ -91,7 +91,9 @@ struct MatcherOptions {
     v("opencv", opencv);
   }
   void check() const;
-  int max_disparity() const { return backend == "opencv" ? opencv.max_disparity : sgm.max_disparity; }
+  int max_disparity() const {
+    return backend == "opencv" ? opencv.max_disparity : sgm.max_disparity;
+  }
   void set_max_disparity(int d) { sgm.max_disparity = opencv.max_disparity = d; }
 };
 
@@ -99,7 +101,9 @@ struct MatcherOptions {
 struct MatchStats {
   std::size_t candidates = 0;     // pixels with a winning disparity before the left-right check
   std::size_t lr_consistent = 0;  // of those, the ones the left-right check kept
-  double lr_consistency() const { return candidates ? double(lr_consistent) / double(candidates) : 0.0; }
+  double lr_consistency() const {
+    return candidates ? double(lr_consistent) / double(candidates) : 0.0;
+  }
 };
 
 class StereoMatcher {

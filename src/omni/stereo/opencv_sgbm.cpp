@@ -8,8 +8,8 @@
 namespace omni {
 
 void OpenCvSgbmOptions::check() const {
-  require(max_disparity >= 16 && max_disparity <= 1024 && max_disparity % 16 == 0,
-          "max_disparity", "a multiple of 16 in [16, 1024]");
+  require(max_disparity >= 16 && max_disparity <= 1024 && max_disparity % 16 == 0, "max_disparity",
+          "a multiple of 16 in [16, 1024]");
   require(block_size >= 1 && block_size <= 11 && block_size % 2 == 1, "block_size",
           "an odd size in [1, 11]");
   require(p1_scale >= 0 && p2_scale > p1_scale, "p2_scale", "p2_scale > p1_scale >= 0");
@@ -32,11 +32,10 @@ OpenCvSgbmMatcher::OpenCvSgbmMatcher(const OpenCvSgbmOptions& options) : options
   const int mode = options_.mode == "3way" ? cv::StereoSGBM::MODE_SGBM_3WAY
                    : options_.mode == "hh" ? cv::StereoSGBM::MODE_HH
                                            : cv::StereoSGBM::MODE_SGBM;
-  sgbm_ = cv::StereoSGBM::create(0, options_.max_disparity, options_.block_size,
-                                 options_.p1_scale * area, options_.p2_scale * area,
-                                 options_.lr_max_diff, options_.pre_filter_cap,
-                                 options_.uniqueness_percent, options_.speckle_window,
-                                 options_.speckle_range, mode);
+  sgbm_ = cv::StereoSGBM::create(
+      0, options_.max_disparity, options_.block_size, options_.p1_scale * area,
+      options_.p2_scale * area, options_.lr_max_diff, options_.pre_filter_cap,
+      options_.uniqueness_percent, options_.speckle_window, options_.speckle_range, mode);
 }
 
 void OpenCvSgbmMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,

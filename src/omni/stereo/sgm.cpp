@@ -31,10 +31,10 @@ constexpr int kCensusPadX = 4, kCensusPadY = 3;
 
 // One aggregation path's input at one pixel.
 struct PathIn {
-  const PathCost* prev;       // L of the previous pixel along the path, d = 0 (pads around it)
-  std::uint16_t prev_min;     // min over d of prev
-  std::uint16_t p2;           // the (adapted) P2 for this step
-  PathCost* out;              // L of this pixel
+  const PathCost* prev;    // L of the previous pixel along the path, d = 0 (pads around it)
+  std::uint16_t prev_min;  // min over d of prev
+  std::uint16_t p2;        // the (adapted) P2 for this step
+  PathCost* out;           // L of this pixel
 };
 
 // a / b rounded to nearest, b > 0.
@@ -115,8 +115,8 @@ inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16
 // of cr[W - 1 - j], so the D right pixels of one left pixel are contiguous bytes and a 16-lane
 // byte shuffle counts the bits of 16 disparities at once (SSE has no popcount instruction).
 template <int NP>
-void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W,
-              int D, std::uint8_t border, std::uint8_t* cost) {
+void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W, int D,
+              std::uint8_t border, std::uint8_t* cost) {
 #if OMNI_SGM_SSE
   const __m128i lut = _mm_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
   const __m128i low4 = _mm_set1_epi8(0x0F);
@@ -127,7 +127,8 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
     const __m128i v = _mm_cvtsi32_si128(int(cl[x]));
     const __m128i nib = _mm_and_si128(_mm_unpacklo_epi32(v, _mm_srli_epi32(v, 4)), low4);
     __m128i lb[NP];
-    for (int k = 0; k < NP; ++k) lb[k] = _mm_shuffle_epi8(nib, _mm_set1_epi8(char((k >> 1) + 4 * (k & 1))));
+    for (int k = 0; k < NP; ++k)
+      lb[k] = _mm_shuffle_epi8(nib, _mm_set1_epi8(char((k >> 1) + 4 * (k & 1))));
     const std::uint8_t* r = planes + (W - 1 - x);
     std::uint8_t* out = cost + std::size_t(x) * D;
     for (int d = 0; d < D; d += 16) {
@@ -164,13 +165,13 @@ struct SgmMatcher::Workspace {
   // at index x + 1 so x = -1 and x = W are path starts (zeros).
   std::vector<PathCost> vert[3][2];
   std::vector<std::uint16_t> vert_min[3][2];
-  std::vector<PathCost> horiz[2];  // ping-pong pixel buffers for L-R / R-L
-  std::vector<std::uint16_t> sum;       // W x D
-  std::vector<std::uint8_t> cost;       // W x D
+  std::vector<PathCost> horiz[2];                  // ping-pong pixel buffers for L-R / R-L
+  std::vector<std::uint16_t> sum;                  // W x D
+  std::vector<std::uint8_t> cost;                  // W x D
   std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
-  std::vector<std::int16_t> best;       // integer disparity per pixel of the row
-  std::vector<unsigned> block_min;      // per 8-disparity block minimum of one pixel
-  std::size_t candidates = 0, lr_consistent = 0;  // MatchStats of this strip
+  std::vector<std::int16_t> best;                  // integer disparity per pixel of the row
+  std::vector<unsigned> block_min;                 // per 8-disparity block minimum of one pixel
+  std::size_t candidates = 0, lr_consistent = 0;   // MatchStats of this strip
 
   void allocate(int width, int d) {
     W = width;
@@ -217,8 +218,8 @@ struct SgmMatcher::Workspace {
 bool is_valid_disparity(float d) { return std::isfinite(d); }
 
 void SgmOptions::check() const {
-  require(max_disparity >= 16 && max_disparity <= 1024 && max_disparity % 16 == 0,
-          "max_disparity", "a multiple of 16 in [16, 1024]");
+  require(max_disparity >= 16 && max_disparity <= 1024 && max_disparity % 16 == 0, "max_disparity",
+          "a multiple of 16 in [16, 1024]");
   require(census == "cs9x7" || census == "5x5", "census", "cs9x7 or 5x5");
   require(paths == 3 || paths == 4 || paths == 5 || paths == 8, "paths", "3, 4, 5 or 8");
   require(p1 >= 1 && p1 <= 100, "p1", "an integer in [1, 100]");
@@ -238,17 +239,19 @@ void check_stereo_pair(const cv::Mat& left, const cv::Mat& right, int max_dispar
   const auto check_one = [](const cv::Mat& im, const char* field) {
     if (im.empty()) throw Error("", field, "a non-empty image", "empty");
     if (im.type() != CV_8UC1)
-      throw Error("", field, "an 8-bit single-channel image", "OpenCV type " + std::to_string(im.type()));
+      throw Error("", field, "an 8-bit single-channel image",
+                  "OpenCV type " + std::to_string(im.type()));
   };
   check_one(left, "left_image");
   check_one(right, "right_image");
   if (left.size() != right.size())
-    throw Error("", "right_image",
-                "the left image's size " + std::to_string(left.cols) + "x" + std::to_string(left.rows),
-                std::to_string(right.cols) + "x" + std::to_string(right.rows));
+    throw Error(
+        "", "right_image",
+        "the left image's size " + std::to_string(left.cols) + "x" + std::to_string(left.rows),
+        std::to_string(right.cols) + "x" + std::to_string(right.rows));
   if (left.cols <= max_disparity)
-    throw Error("", "max_disparity", "fewer disparities than image columns (" +
-                                         std::to_string(left.cols) + ")",
+    throw Error("", "max_disparity",
+                "fewer disparities than image columns (" + std::to_string(left.cols) + ")",
                 std::to_string(max_disparity));
 }
 
@@ -360,19 +363,23 @@ void SgmMatcher::make_right_planes() {
                       c3 = loadu(cr + x + 12);
         for (int k = 0; k < np; ++k) {
           const int sh = 4 * k;
-          const __m128i s01 = _mm_packus_epi32(_mm_and_si128(_mm_srli_epi32(c0, sh), _mm_set1_epi32(15)),
-                                               _mm_and_si128(_mm_srli_epi32(c1, sh), _mm_set1_epi32(15)));
-          const __m128i s23 = _mm_packus_epi32(_mm_and_si128(_mm_srli_epi32(c2, sh), _mm_set1_epi32(15)),
-                                               _mm_and_si128(_mm_srli_epi32(c3, sh), _mm_set1_epi32(15)));
+          const __m128i s01 =
+              _mm_packus_epi32(_mm_and_si128(_mm_srli_epi32(c0, sh), _mm_set1_epi32(15)),
+                               _mm_and_si128(_mm_srli_epi32(c1, sh), _mm_set1_epi32(15)));
+          const __m128i s23 =
+              _mm_packus_epi32(_mm_and_si128(_mm_srli_epi32(c2, sh), _mm_set1_epi32(15)),
+                               _mm_and_si128(_mm_srli_epi32(c3, sh), _mm_set1_epi32(15)));
           const __m128i bytes = _mm_and_si128(_mm_packus_epi16(s01, s23), low4);
           // Reversed: plane index j = W - 1 - x.
-          storeu(planes + std::size_t(k) * plane_stride_ + (W - 16 - x), _mm_shuffle_epi8(bytes, reverse));
+          storeu(planes + std::size_t(k) * plane_stride_ + (W - 16 - x),
+                 _mm_shuffle_epi8(bytes, reverse));
         }
       }
 #endif
       for (; x < W; ++x)
         for (int k = 0; k < np; ++k)
-          planes[std::size_t(k) * plane_stride_ + (W - 1 - x)] = std::uint8_t((cr[x] >> (4 * k)) & 15);
+          planes[std::size_t(k) * plane_stride_ + (W - 1 - x)] =
+              std::uint8_t((cr[x] >> (4 * k)) & 15);
     }
   });
 }
@@ -459,7 +466,8 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
   Workspace& ws = *workspaces_[std::size_t(strip)];
   const int W = width_, H = height_, D = options_.max_disparity;
   const int y0 = H * strip / strips_, y1 = H * (strip + 1) / strips_;
-  const int first = down ? std::max(0, y0 - kStripOverlapRows) : std::min(H, y1 + kStripOverlapRows) - 1;
+  const int first =
+      down ? std::max(0, y0 - kStripOverlapRows) : std::min(H, y1 + kStripOverlapRows) - 1;
   const int last = down ? y1 - 1 : y0;
   const int step = down ? 1 : -1;
   // 3: T-B; 4: + top-left diagonal; 5 and 8: both top diagonals.
@@ -525,17 +533,33 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
       std::uint16_t* sout = ws.sum.data() + std::size_t(x) * D;
       if (pair_sums) {
         switch (np) {
-          case 1: aggregate<1, true>(in, c, p1, D, sin, sout, mins); break;
-          case 2: aggregate<2, true>(in, c, p1, D, sin, sout, mins); break;
-          case 3: aggregate<3, true>(in, c, p1, D, sin, sout, mins); break;
-          default: aggregate<4, true>(in, c, p1, D, sin, sout, mins); break;
+          case 1:
+            aggregate<1, true>(in, c, p1, D, sin, sout, mins);
+            break;
+          case 2:
+            aggregate<2, true>(in, c, p1, D, sin, sout, mins);
+            break;
+          case 3:
+            aggregate<3, true>(in, c, p1, D, sin, sout, mins);
+            break;
+          default:
+            aggregate<4, true>(in, c, p1, D, sin, sout, mins);
+            break;
         }
       } else {
         switch (np) {
-          case 1: aggregate<1>(in, c, p1, D, sin, sout, mins); break;
-          case 2: aggregate<2>(in, c, p1, D, sin, sout, mins); break;
-          case 3: aggregate<3>(in, c, p1, D, sin, sout, mins); break;
-          default: aggregate<4>(in, c, p1, D, sin, sout, mins); break;
+          case 1:
+            aggregate<1>(in, c, p1, D, sin, sout, mins);
+            break;
+          case 2:
+            aggregate<2>(in, c, p1, D, sin, sout, mins);
+            break;
+          case 3:
+            aggregate<3>(in, c, p1, D, sin, sout, mins);
+            break;
+          default:
+            aggregate<4>(in, c, p1, D, sin, sout, mins);
+            break;
         }
       }
       for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
@@ -560,87 +584,91 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
       std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
     }
     const auto wta_pixel = [&](int x) {
-          const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
-          int best = 0;
-          unsigned best_cost = 0xFFFF;
+      const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
+      int best = 0;
+      unsigned best_cost = 0xFFFF;
 #if OMNI_SGM_SSE
-          // One branch-free pass: per-lane smallest and second smallest sums with the smallest's
-          // disparity, and the right image's running minima. Sums stay below 32768, so signed
-          // 16-bit compares are exact.
-          std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
-          std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
-          __m128i vmin = _mm_set1_epi16(0x7FFF), vmin2 = vmin, vidx = _mm_setzero_si128();
-          __m128i dv = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
-          const __m128i eight = _mm_set1_epi16(8);
-          if (track_right) {
-            for (int d = 0; d < D; d += 8, dv = _mm_add_epi16(dv, eight)) {
-              const __m128i v = loadu(s + d);
-              vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
-              vmin2 = _mm_min_epi16(vmin2, _mm_max_epi16(v, vmin));
-              vmin = _mm_min_epi16(v, vmin);
-              // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
-              const __m128i rm = loadu(rmin + d);
-              const __m128i lt = _mm_cmplt_epi16(v, rm);
-              storeu(rmin + d, _mm_min_epi16(v, rm));
-              storeu(rarg + d, _mm_blendv_epi8(loadu(rarg + d), dv, lt));
-            }
-          } else {
-            for (int d = 0; d < D; d += 8, dv = _mm_add_epi16(dv, eight)) {
-              const __m128i v = loadu(s + d);
-              vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
-              vmin2 = _mm_min_epi16(vmin2, _mm_max_epi16(v, vmin));
-              vmin = _mm_min_epi16(v, vmin);
-            }
-          }
-          {
-            const unsigned r = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(vmin)));
-            alignas(16) std::int16_t idx[8];
-            _mm_store_si128(reinterpret_cast<__m128i*>(idx), vidx);
-            best_cost = r & 0xFFFF;
-            best = idx[r >> 16];
-          }
-          unsigned second = 0xFFFF;
-          if (need_second) {
-            // The best beyond best +- 1: those three disparities sit in three different lanes;
-            // a lane whose smallest is one of them offers its second smallest instead.
-            const __m128i near = _mm_or_si128(
-                _mm_or_si128(_mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best - 1))),
-                             _mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best)))),
-                _mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best + 1))));
-            second = hmin_u16(_mm_blendv_epi8(vmin, vmin2, near));
-          }
+      // One branch-free pass: per-lane smallest and second smallest sums with the smallest's
+      // disparity, and the right image's running minima. Sums stay below 32768, so signed
+      // 16-bit compares are exact.
+      std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
+      std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
+      __m128i vmin = _mm_set1_epi16(0x7FFF), vmin2 = vmin, vidx = _mm_setzero_si128();
+      __m128i dv = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+      const __m128i eight = _mm_set1_epi16(8);
+      if (track_right) {
+        for (int d = 0; d < D; d += 8, dv = _mm_add_epi16(dv, eight)) {
+          const __m128i v = loadu(s + d);
+          vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
+          vmin2 = _mm_min_epi16(vmin2, _mm_max_epi16(v, vmin));
+          vmin = _mm_min_epi16(v, vmin);
+          // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
+          const __m128i rm = loadu(rmin + d);
+          const __m128i lt = _mm_cmplt_epi16(v, rm);
+          storeu(rmin + d, _mm_min_epi16(v, rm));
+          storeu(rarg + d, _mm_blendv_epi8(loadu(rarg + d), dv, lt));
+        }
+      } else {
+        for (int d = 0; d < D; d += 8, dv = _mm_add_epi16(dv, eight)) {
+          const __m128i v = loadu(s + d);
+          vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
+          vmin2 = _mm_min_epi16(vmin2, _mm_max_epi16(v, vmin));
+          vmin = _mm_min_epi16(v, vmin);
+        }
+      }
+      {
+        const unsigned r = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(vmin)));
+        alignas(16) std::int16_t idx[8];
+        _mm_store_si128(reinterpret_cast<__m128i*>(idx), vidx);
+        best_cost = r & 0xFFFF;
+        best = idx[r >> 16];
+      }
+      unsigned second = 0xFFFF;
+      if (need_second) {
+        // The best beyond best +- 1: those three disparities sit in three different lanes;
+        // a lane whose smallest is one of them offers its second smallest instead.
+        const __m128i near =
+            _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best - 1))),
+                                      _mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best)))),
+                         _mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best + 1))));
+        second = hmin_u16(_mm_blendv_epi8(vmin, vmin2, near));
+      }
 #else
-          for (int d = 0; d < D; ++d)
-            if (s[d] < best_cost) best_cost = s[d], best = d;
-          unsigned second = 0xFFFF;
-          std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
-          std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
-          for (int d = 0; d < D; ++d) {
-            if (d < best - 1 || d > best + 1) second = std::min<unsigned>(second, s[d]);
-            if (track_right && std::int16_t(s[d]) < rmin[d]) rmin[d] = std::int16_t(s[d]), rarg[d] = std::int16_t(d);
-          }
+      for (int d = 0; d < D; ++d)
+        if (s[d] < best_cost) best_cost = s[d], best = d;
+      unsigned second = 0xFFFF;
+      std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
+      std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
+      for (int d = 0; d < D; ++d) {
+        if (d < best - 1 || d > best + 1) second = std::min<unsigned>(second, s[d]);
+        if (track_right && std::int16_t(s[d]) < rmin[d])
+          rmin[d] = std::int16_t(s[d]), rarg[d] = std::int16_t(d);
+      }
 #endif
-          ws.best[std::size_t(x)] = std::int16_t(best);
-          if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
-            out[x] = -16;
-            ws.best[std::size_t(x)] = -1;
-            conf[x] = 0;
-            return;
-          }
-          // Sub-pixel offset in full precision (a 1/16 px grid alone is ~0.5 % of depth at
-          // 14 px); the 1/16 px copy serves the speckle filter and the left-right check.
-          float offset = 0;
-          if (subpixel && best > 0 && best < D - 1) {
-            const int cm = s[best - 1], cp = s[best + 1];
-            // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
-            // parabola, which pulls sub-pixel estimates towards whole pixels.
-            const int denom = parabola ? cm + cp - 2 * int(best_cost) : std::max(cm, cp) - int(best_cost);
-            if (denom > 0) offset = (parabola ? 0.5f : 0.5f) * float(cm - cp) / float(denom);
-          }
-          const float df = std::max(float(best) + offset, 0.0f);
-          fout[x] = df;
-          out[x] = std::int16_t(std::lrint(df * 16.0f));
-          conf[x] = !need_second ? 1.0f : second > 0 ? float(second - std::min(second, best_cost)) / float(second) : 0.0f;
+      ws.best[std::size_t(x)] = std::int16_t(best);
+      if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
+        out[x] = -16;
+        ws.best[std::size_t(x)] = -1;
+        conf[x] = 0;
+        return;
+      }
+      // Sub-pixel offset in full precision (a 1/16 px grid alone is ~0.5 % of depth at
+      // 14 px); the 1/16 px copy serves the speckle filter and the left-right check.
+      float offset = 0;
+      if (subpixel && best > 0 && best < D - 1) {
+        const int cm = s[best - 1], cp = s[best + 1];
+        // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
+        // parabola, which pulls sub-pixel estimates towards whole pixels.
+        const int denom =
+            parabola ? cm + cp - 2 * int(best_cost) : std::max(cm, cp) - int(best_cost);
+        if (denom > 0) offset = (parabola ? 0.5f : 0.5f) * float(cm - cp) / float(denom);
+      }
+      const float df = std::max(float(best) + offset, 0.0f);
+      fout[x] = df;
+      out[x] = std::int16_t(std::lrint(df * 16.0f));
+      conf[x] = !need_second ? 1.0f
+                : second > 0 ? float(second - std::min(second, best_cost)) / float(second)
+                             : 0.0f;
     };
     // Sweep 2, x descending: R-L, added to the sums in place, then WTA (fused: the sums are in L1).
     if (horizontal) {

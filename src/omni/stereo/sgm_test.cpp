@@ -162,10 +162,11 @@ void compare_with_opencv(const MiddleburyCase& c) {
   const DisparityScore s = score_disparity(ds, gt, c.gt_scale, c.max_disp, 2.0);
   const DisparityScore v = score_disparity(dc, gt, c.gt_scale, c.max_disp, 2.0);
   const DisparityScore sd = score_disparity(dd, gt, c.gt_scale, c.max_disp, 2.0);
-  std::printf("%s: bad-2 sgm %.2f %% (density %.1f %%), opencv 3way %.2f %% (density %.1f %%); "
-              "sgm default profile with L-R check %.2f %% (density %.1f %%)\n",
-              c.left.c_str(), 100 * s.bad_rate, 100 * s.density, 100 * v.bad_rate,
-              100 * v.density, 100 * sd.bad_rate, 100 * sd.density);
+  std::printf(
+      "%s: bad-2 sgm %.2f %% (density %.1f %%), opencv 3way %.2f %% (density %.1f %%); "
+      "sgm default profile with L-R check %.2f %% (density %.1f %%)\n",
+      c.left.c_str(), 100 * s.bad_rate, 100 * s.density, 100 * v.bad_rate, 100 * v.density,
+      100 * sd.bad_rate, 100 * sd.density);
   EXPECT_LT(s.bad_rate, v.bad_rate);
   EXPECT_GT(s.density, 0.99);
   // The left-right checked default keeps most pixels and is more accurate where it answers.
@@ -185,8 +186,8 @@ TEST(Sgm, BadInputIsAnError) {
   cv::Mat d;
   const cv::Mat a(100, 200, CV_8UC1, cv::Scalar(0));
   EXPECT_THROW(sgm.compute(a, cv::Mat(100, 201, CV_8UC1), d), Error);  // different sizes
-  EXPECT_THROW(sgm.compute(cv::Mat(), a, d), Error);                    // empty
-  EXPECT_THROW(sgm.compute(a, cv::Mat(100, 200, CV_8UC3), d), Error);   // colour
+  EXPECT_THROW(sgm.compute(cv::Mat(), a, d), Error);                   // empty
+  EXPECT_THROW(sgm.compute(a, cv::Mat(100, 200, CV_8UC3), d), Error);  // colour
   EXPECT_THROW(sgm.compute(a(cv::Rect(0, 0, 60, 100)), a(cv::Rect(0, 0, 60, 100)), d), Error);
   SgmOptions o;
   o.max_disparity = 60;  // not a multiple of 16

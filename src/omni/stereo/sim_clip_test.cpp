@@ -39,7 +39,8 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
     const auto gt_range = [&](const Eigen::Vector3d& p_cam) {
       const Projection pr = fish.project(p_cam);
       if (!pr.valid || !fish.in_image(pr.pixel)) return 0.0;
-      return double(depth.at<float>(int(std::lround(pr.pixel.y())), int(std::lround(pr.pixel.x()))));
+      return double(
+          depth.at<float>(int(std::lround(pr.pixel.y())), int(std::lround(pr.pixel.x()))));
     };
     for (const CloudPoint& p : cloud.points) {
       const Eigen::Vector3d q = left_from_vehicle * p.p_vehicle.cast<double>();
@@ -81,10 +82,11 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
   std::printf("signed median depth error %.2f %% (no bias: the spread is matching noise)\n",
               100 * median(signed_err));
   const double density = double(aoi_with_depth) / double(std::max<std::size_t>(aoi_textured, 1));
-  std::printf("warehouse-basic: median depth error %.2f %% within 5 m (%zu points), %.2f %% at "
-              "10-11 m (%zu); valid depth on %.1f %% of %zu textured area-of-interest pixels\n",
-              100 * median(near_err), near_err.size(), 100 * median(far_err), far_err.size(),
-              100 * density, aoi_textured);
+  std::printf(
+      "warehouse-basic: median depth error %.2f %% within 5 m (%zu points), %.2f %% at "
+      "10-11 m (%zu); valid depth on %.1f %% of %zu textured area-of-interest pixels\n",
+      100 * median(near_err), near_err.size(), 100 * median(far_err), far_err.size(), 100 * density,
+      aoi_textured);
   ASSERT_GT(near_err.size(), 10000u);
   ASSERT_GT(far_err.size(), 1000u);
   // Regression bounds, NOT the targets (1 % within 5 m, 3 % at 11 m), which the default
