@@ -2,12 +2,7 @@
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 if(bench_sources)
   add_executable(omni_bench ${bench_sources})
-  set(bench_layers)
-  foreach(layer IN LISTS OMNI_LAYERS)
-    if(TARGET omni_${layer})
-      list(APPEND bench_layers omni_${layer})
-    endif()
-  endforeach()
+  omni_existing_layers(bench_layers)
   target_link_libraries(omni_bench PRIVATE ${bench_layers} benchmark::benchmark
                                            benchmark::benchmark_main omni_flags)
   target_compile_definitions(omni_bench PRIVATE OMNI_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")

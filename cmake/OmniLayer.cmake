@@ -26,3 +26,15 @@ function(omni_layer name)
                          PROPERTIES ENVIRONMENT "OMNI_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
   endif()
 endfunction()
+
+# omni_existing_layers(VAR): the layer libraries that exist, lowest first (for executables that
+# link everything: the CLI and the benchmarks).
+function(omni_existing_layers var)
+  set(out)
+  foreach(layer IN LISTS OMNI_LAYERS)
+    if(TARGET omni_${layer})
+      list(APPEND out omni_${layer})
+    endif()
+  endforeach()
+  set(${var} ${out} PARENT_SCOPE)
+endfunction()

@@ -1,9 +1,10 @@
 #pragma once
-// The subcommand registry: each cmd_*.cpp registers one subcommand (or bench) with a static
-// Register object, so adding a command never touches main.cpp.
+// The subcommand registry: each cmd_*.cpp registers one subcommand with a static Register object,
+// so adding a command never touches main.cpp.
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,36 +26,29 @@ struct CommandInfo {
   std::string name, help;
   Setup setup;
 };
-std::vector<CommandInfo>& commands();
+
+// The subcommands of a parent command: "" is the top level; "bench" (benchmarks that compare
+// implementations in one run) and "evaluate" (evaluations other than the default detection one)
+// have subcommands of their own.
+std::vector<CommandInfo>& commands(const std::string& parent = "");
+inline std::vector<CommandInfo>& benches() { return commands("bench"); }
+inline std::vector<CommandInfo>& evaluators() { return commands("evaluate"); }
 
 struct RegisterCommand {
-  RegisterCommand(std::string name, std::string help, Setup setup) {
-    commands().push_back({std::move(name), std::move(help), std::move(setup)});
+  RegisterCommand(std::string name, std::string help, Setup setup, const std::string& parent = "") {
+    commands(parent).push_back({std::move(name), std::move(help), std::move(setup)});
   }
 };
-
-// `omnistereo bench NAME`: benchmarks that compare implementations in one run.
-struct BenchInfo {
-  std::string name, help;
-  Setup setup;
+struct RegisterBench : RegisterCommand {
+  RegisterBench(std::string name, std::string help, Setup setup)
+      : RegisterCommand(std::move(name), std::move(help), std::move(setup), "bench") {}
 };
-std::vector<BenchInfo>& benches();
-struct RegisterBench {
-  RegisterBench(std::string name, std::string help, Setup setup) {
-    benches().push_back({std::move(name), std::move(help), std::move(setup)});
-  }
+struct RegisterEvaluator : RegisterCommand {
+  RegisterEvaluator(std::string name, std::string help, Setup setup)
+      : RegisterCommand(std::move(name), std::move(help), std::move(setup), "evaluate") {}
 };
 
-// `omnistereo evaluate NAME`: evaluations other than the default (detection) one.
-std::vector<BenchInfo>& evaluators();
-struct RegisterEvaluator {
-  RegisterEvaluator(std::string name, std::string help, Setup setup) {
-    evaluators().push_back({std::move(name), std::move(help), std::move(setup)});
-  }
-};
-
-// Adds --dump-config style helpers: checks that a path given by the user exists (CLI11 validator
-// messages name the option).
+// Checks that a path given by the user exists (CLI11's message names the option).
 inline const auto& kExistingPath = CLI::ExistingPath;
 
 }  // namespace omni::cli

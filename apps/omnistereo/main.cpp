@@ -14,17 +14,9 @@ namespace {
 Globals g_globals;
 }
 const Globals& globals() { return g_globals; }
-std::vector<CommandInfo>& commands() {
-  static std::vector<CommandInfo> c;
-  return c;
-}
-std::vector<BenchInfo>& benches() {
-  static std::vector<BenchInfo> b;
-  return b;
-}
-std::vector<BenchInfo>& evaluators() {
-  static std::vector<BenchInfo> e;
-  return e;
+std::vector<CommandInfo>& commands(const std::string& parent) {
+  static std::map<std::string, std::vector<CommandInfo>> by_parent;
+  return by_parent[parent];
 }
 
 int main(int argc, char** argv) {

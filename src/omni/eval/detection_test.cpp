@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "omni/core/testing.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -359,19 +361,7 @@ TEST(Eval, DemCellsAgainstFootprints) {
   EXPECT_NEAR(c.accuracy(), double(inside - 4) / double(inside - 2), 1e-12);
 }
 
-// Per build folder (OMNI_TEST_TMP, set by CMake) so that test runs of several builds on one
-// machine never share files.
-fs::path test_tmp() {
-  const char* dir = std::getenv("OMNI_TEST_TMP");
-  return dir && *dir ? fs::path(dir) : fs::temp_directory_path();
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path p = test_tmp() / ("omni_eval_test_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path temp_dir(const std::string& name) { return testing::fresh_temp_dir("eval_" + name); }
 
 TEST(Eval, FilesEndToEnd) {
   const fs::path dir = temp_dir("files");

@@ -7,23 +7,16 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "omni/core/error.hpp"
+#include "omni/core/testing.hpp"
 
 namespace omni {
 namespace {
 
 namespace fs = std::filesystem;
 
-// Per build folder (OMNI_TEST_TMP, set by CMake) so that test runs of several builds on one
-// machine never share files.
-fs::path test_tmp() {
-  const char* dir = std::getenv("OMNI_TEST_TMP");
-  return dir && *dir ? fs::path(dir) : fs::temp_directory_path();
-}
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path p = test_tmp() / ("omni_io_test_dem_" + name);
-  fs::remove_all(p);
-  return p;
+  return testing::fresh_temp_dir("io_dem_" + name);
 }
 
 DemCells make_cells() {

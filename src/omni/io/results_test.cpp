@@ -8,22 +8,16 @@
 #include <limits>
 
 #include "omni/core/error.hpp"
+#include "omni/core/testing.hpp"
 
 namespace omni {
 namespace {
 
 namespace fs = std::filesystem;
 
-// Per build folder (OMNI_TEST_TMP, set by CMake) so that test runs of several builds on one
-// machine never share files.
-fs::path test_tmp() {
-  const char* dir = std::getenv("OMNI_TEST_TMP");
-  return dir && *dir ? fs::path(dir) : fs::temp_directory_path();
-}
 
 fs::path temp_file(const std::string& name) {
-  const fs::path dir = test_tmp() / "omni_io_test_results";
-  fs::create_directories(dir);
+  static const fs::path dir = testing::fresh_temp_dir("io_results");
   const fs::path p = dir / name;
   fs::remove(p);
   return p;
