@@ -59,6 +59,38 @@ Renderer::Renderer(const World& world, const Rig& rig) : world_(world), rig_(rig
         vig.at<float>(y, x) = float(1.0 - sensor.vignetting * f * f);
       }
     vignette_[int(side)] = vig;
+    // Each tile's ray cone: the mean direction and the widest angle from it, padded by two
+    // pixels for the edge samples inside border pixels and for rounding.
+    constexpr int kTile = CameraBins{}.tile;
+    const int nx = (m.width() + kTile - 1) / kTile, ny = (m.height() + kTile - 1) / kTile;
+    std::vector<TileCone>& cones = cones_[int(side)];
+    cones.assign(std::size_t(nx) * std::size_t(ny), TileCone{});
+    for (int ty = 0; ty < ny; ++ty)
+      for (int tx = 0; tx < nx; ++tx) {
+        const int x0 = tx * kTile, y0 = ty * kTile;
+        const int x1 = std::min(m.width(), x0 + kTile), y1 = std::min(m.height(), y0 + kTile);
+        V3 sum{0, 0, 0};
+        int n = 0;
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x)
+            if (ri.valid.at<unsigned char>(y, x)) {
+              sum = sum + ray_at(ri.rays, y, x);
+              ++n;
+            }
+        if (n == 0 || length(sum) < 1e-3f) continue;
+        const V3 axis = normalize(sum);
+        float min_cos = 1;
+        for (int y = y0; y < y1; ++y)
+          for (int x = x0; x < x1; ++x)
+            if (ri.valid.at<unsigned char>(y, x))
+              min_cos = std::min(min_cos, dot(axis, ray_at(ri.rays, y, x)));
+        const float half = std::acos(std::clamp(min_cos, -1.0f, 1.0f)) +
+                           2.0f * pixel_angle_[int(side)] + 1e-3f;
+        if (half > 0.5f) continue;  // never culled
+        TileCone& c = cones[std::size_t(ty) * std::size_t(nx) + std::size_t(tx)];
+        c.axis = axis;
+        c.sin_half = std::sin(half);
+      }
   }
 }
 
@@ -96,13 +128,17 @@ Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tm
   const auto& prims = scene.bvh.prims();
   Hit hit;
   float best = tmax, t;
-  for (std::uint32_t i : b.always)
+  const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
+  const std::size_t k = std::size_t(ty) * std::size_t(b.nx) + std::size_t(tx);
+  const std::uint32_t mask = b.always_mask[k];
+  for (std::size_t a = 0; a < b.always.size(); ++a) {
+    if (a < 32 && !(mask >> a & 1u)) continue;
+    const std::uint32_t i = b.always[a];
     if (intersect(prims[i], o, d, kEps, best, t)) {
       best = t;
       hit.prim = std::int32_t(i);
     }
-  const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
-  const std::size_t k = std::size_t(ty) * std::size_t(b.nx) + std::size_t(tx);
+  }
   if (b.use_bvh[k]) {
     const Hit h = scene.bvh.closest(o, d, kEps, best);
     if (h.prim >= 0) return h;
@@ -208,6 +244,49 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
     for (int y = sp.y0; y <= sp.y1; ++y)
       for (int x = sp.x0; x <= sp.x1; ++x)
         ++count[std::size_t(y) * std::size_t(b.nx) + std::size_t(x)];
+  }
+  // The big primitives, culled per tile: a ray within the tile's cone (half-angle h round its
+  // axis) meets a point at distance <= far from the eye only within far * sin(h) of the axis,
+  // so the axis missing the box grown by that much proves every ray of the tile misses it.
+  b.always_mask.assign(tiles, ~0u);
+  if (!b.always.empty()) {
+    const M3 rot = world_from_camera_m3(world_from_camera);
+    const V3 e = v3(eye);
+    const std::vector<TileCone>& cones = cones_[int(side)];
+    for (std::size_t k = 0; k < tiles && k < cones.size(); ++k) {
+      const TileCone& c = cones[k];
+      if (c.sin_half > 1) continue;
+      const V3 d = mul(rot, c.axis);
+      std::uint32_t mask = 0;
+      for (std::size_t a = 0; a < b.always.size(); ++a) {
+        if (a >= 32) break;
+        const Aabb box = bounds(prims[b.always[a]]);
+        const V3 far{std::max(std::fabs(box.lo.x - e.x), std::fabs(box.hi.x - e.x)),
+                     std::max(std::fabs(box.lo.y - e.y), std::fabs(box.hi.y - e.y)),
+                     std::max(std::fabs(box.lo.z - e.z), std::fabs(box.hi.z - e.z))};
+        const float r = length(far) * c.sin_half + 1e-3f;
+        const V3 lo = box.lo - V3{r, r, r}, hi = box.hi + V3{r, r, r};
+        // Slab test of the axis ray for t >= 0.
+        float t0 = 0, t1 = 1e30f;
+        bool hit = true;
+        const float dv[3] = {d.x, d.y, d.z}, ev[3] = {e.x, e.y, e.z};
+        const float lv[3] = {lo.x, lo.y, lo.z}, hv[3] = {hi.x, hi.y, hi.z};
+        for (int ax = 0; ax < 3 && hit; ++ax) {
+          if (std::fabs(dv[ax]) < 1e-12f) {
+            if (ev[ax] < lv[ax] || ev[ax] > hv[ax]) hit = false;
+            continue;
+          }
+          float ta = (lv[ax] - ev[ax]) / dv[ax], tb = (hv[ax] - ev[ax]) / dv[ax];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta);
+          t1 = std::min(t1, tb);
+          if (t0 > t1) hit = false;
+        }
+        if (hit) mask |= 1u << a;
+      }
+      // Past 32 big primitives there are no bits for them all: no culling then.
+      b.always_mask[k] = b.always.size() > 32 ? ~0u : mask;
+    }
   }
   b.start.assign(tiles + 1, 0);
   for (std::size_t k = 0; k < tiles; ++k) b.start[k + 1] = b.start[k] + count[k];

@@ -30,7 +30,15 @@ struct CameraBins {
   std::vector<std::uint32_t> prim;    // indices into the scene's bvh.prims()
   std::vector<float> near;            // distance from the camera to the primitive's bounds
   std::vector<std::uint8_t> use_bvh;  // per tile
-  std::vector<std::uint32_t> always;  // tested by every pixel
+  std::vector<std::uint32_t> always;  // too big to bin: tested by every pixel whose tile's
+  // bit is set in always_mask (bit i: always[i]; all bits when there are more than 32)
+  std::vector<std::uint32_t> always_mask;  // per tile
+};
+
+// The cone that holds every ray of a tile (camera frame), for culling big primitives per tile.
+struct TileCone {
+  V3 axis{0, 0, 1};
+  float sin_half = 2;  // > 1: no valid pixel, or too wide to cull with
 };
 
 struct TraceResult {
@@ -74,6 +82,7 @@ class Renderer {
   const World& world_;
   Rig rig_;
   cv::Mat rays_[2], valid_[2], vignette_[2];
+  std::vector<TileCone> cones_[2];  // per 16 x 16 tile, row-major
   float pixel_angle_[2] = {0.003f, 0.003f};
   bool use_tiles_ = true;
 };
