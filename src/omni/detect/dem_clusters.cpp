@@ -39,6 +39,7 @@ void DemClusterOptions::check() const {
   require(gap_tolerance_cells >= 0 && gap_tolerance_cells <= 10, "gap_tolerance_cells",
           "an integer in [0, 10]");
   require(min_cells >= 1, "min_cells", "an integer >= 1");
+  require(max_height_step_m >= 0, "max_height_step_m", "a non-negative height step (m)");
   require(min_height_m >= 0, "min_height_m", "a non-negative height (m)");
   require(footprint_inset_m >= 0 && footprint_inset_m <= 1, "footprint_inset_m",
           "metres in [0, 1]");
@@ -125,6 +126,7 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   out.cells.clear();
   out.clusters.clear();
   const int reach = options.gap_tolerance_cells + 1;
+  const float max_step = static_cast<float>(options.max_height_step_m);
   constexpr std::int32_t kDropped = -2;
   for (int seed = 0; seed < n; ++seed) {
     if (dem.state(seed) != CellState::kObstacle || out.label[seed] != -1) continue;
@@ -144,6 +146,7 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
         for (int cc = c0; cc <= c1; ++cc) {
           const int j = rr * cols + cc;
           if (out.label[j] != -1 || dem.state(j) != CellState::kObstacle) continue;
+          if (max_step > 0 && std::abs(dem.height(j) - dem.height(cell)) > max_step) continue;
           out.label[j] = id;
           out.cells.push_back(j);
         }

@@ -16,6 +16,9 @@ struct DemClusterOptions {
   // Obstacle cells at most this many free cells apart (Chebyshev) are connected; 0 is plain
   // 8-connectivity. A stereo gap inside one object should not split it.
   int gap_tolerance_cells = 0;  // cells, [0, 10]
+  // Neighbouring cells whose tops differ by more than this belong to different objects: a person
+  // beside a rack face or a stack of boxes stays separate (0 = no height criterion).
+  double max_height_step_m = 0.3;  // m, >= 0
   int min_cells = 8;            // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;    // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
@@ -25,6 +28,7 @@ struct DemClusterOptions {
   template <class V>
   void visit(V& v) {
     v("gap_tolerance_cells", gap_tolerance_cells, "cells, [0, 10], 0 = 8-connectivity");
+    v("max_height_step_m", max_height_step_m, "m, >= 0, 0 = no height criterion");
     v("min_cells", min_cells, "cells, >= 1");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");
