@@ -117,7 +117,7 @@ void disparity_to_points(const RectifiedChannel& ch, std::uint8_t channel_index,
   const double fb = f * ch.baseline_m;
   const Eigen::Matrix3d r = ch.vehicle_from_channel.rotation();
   const Eigen::Vector3d t = ch.vehicle_from_channel.translation();
-  const Eigen::Vector3d half = body.size / 2;
+  const Eigen::Vector3d half = body.size / 2 + Eigen::Vector3d::Constant(o.body_margin_m);
   const bool has_body = body.size.minCoeff() > 0;
   const double max_range2 = o.max_range_m > 0 ? o.max_range_m * o.max_range_m : 1e300;
   for (int v = ch.own_row_begin; v < ch.own_row_end; v += o.step_px) {

@@ -19,6 +19,9 @@ struct CloudOptions {
   double max_range_m = 25.0;      // m, from the left camera; 0 = no limit
   double min_confidence = 0.0;    // [0, 1], matcher confidence below this is dropped
   int step_px = 1;                // px, take every step-th pixel in u and v, [1, 16]
+  // Points within this of the ego body's box are the body itself (its edges, mismatched at the
+  // mask's border), not obstacles beside it.
+  double body_margin_m = 0.15;    // m, [0, 1]
 
   template <class V>
   void visit(V& v) {
@@ -26,12 +29,14 @@ struct CloudOptions {
     v("max_range_m", max_range_m, "m, 0 = no limit");
     v("min_confidence", min_confidence, "[0, 1]");
     v("step_px", step_px, "px, [1, 16]");
+    v("body_margin_m", body_margin_m, "m, [0, 1], around the ego body's box");
   }
   void check() const {
     require(min_disparity_px > 0, "min_disparity_px", "a positive disparity");
     require(max_range_m >= 0, "max_range_m", ">= 0 (0 = no limit)");
     require(min_confidence >= 0 && min_confidence <= 1, "min_confidence", "[0, 1]");
     require(step_px >= 1 && step_px <= 16, "step_px", "an integer in [1, 16]");
+    require(body_margin_m >= 0 && body_margin_m <= 1, "body_margin_m", "metres in [0, 1]");
   }
 };
 
