@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "omni/camera/rig.hpp"
+#include "omni/core/random.hpp"
 #include "omni/core/thread_pool.hpp"
 
 namespace omni {
@@ -17,17 +18,6 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 // Smaller clouds are binned in fewer parts: below this a part is not worth a thread.
 constexpr std::size_t kMinPointsPerPart = 20000;
 
-// splitmix64: a tiny, portable, seeded generator (std distributions differ between libraries).
-struct SplitMix {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  std::size_t below(std::size_t n) { return static_cast<std::size_t>(next() % n); }
-};
 
 }  // namespace
 
@@ -271,7 +261,7 @@ void Dem::fit_ground() {
 
   // RANSAC, scored on a deterministic strided subset.
   const std::size_t stride = std::max<std::size_t>(1, n / static_cast<std::size_t>(g.max_samples));
-  SplitMix rng{static_cast<std::uint64_t>(g.seed) * 0x2545F4914F6CDD1DULL + 1};
+  SplitMix64 rng{static_cast<std::uint64_t>(g.seed) * 0x2545F4914F6CDD1DULL + 1};
   int best_score = -1;
   Eigen::Vector3d best(seed.a, seed.b, seed.c);
   for (int it = 0; it < g.ransac_iterations; ++it) {

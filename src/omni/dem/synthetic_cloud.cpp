@@ -4,25 +4,11 @@
 #include <limits>
 #include <numbers>
 
+#include "omni/core/random.hpp"
+
 namespace omni {
 
 namespace {
-
-// Portable seeded noise (the std distributions differ between standard libraries).
-struct Rng {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return (next() >> 11) * (1.0 / 9007199254740992.0); }
-  double gauss() {
-    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-  }
-};
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -75,7 +61,7 @@ double hit_cylinder(const SynthCylinder& cy, const Eigen::Vector3d& o, const Eig
 
 void make_synthetic_cloud(const SyntheticScene& sc, PointCloud& out) {
   out.points.clear();
-  Rng rng{sc.seed * 0x2545F4914F6CDD1DULL + 3};
+  SplitMix64 rng{sc.seed * 0x2545F4914F6CDD1DULL + 3};
   const Eigen::Vector3d cam(0.0, 0.0, sc.camera_height_m);
   const int n = sc.grid_half_size;
   const double theta_max = sc.theta_max_deg * std::numbers::pi / 180.0;

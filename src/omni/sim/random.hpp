@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <random>
 
+#include "omni/core/random.hpp"
+
 namespace omni::sim {
 
 class Random {
@@ -29,13 +31,7 @@ class Random {
   std::mt19937_64 engine_;
 };
 
-// A well-mixed 64-bit hash (splitmix64's finaliser).
-inline std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
+using ::omni::mix64;  // splitmix64's finaliser (core/random.hpp)
 
 inline std::uint32_t hash32(std::uint32_t x) {
   x ^= x >> 16;
