@@ -1,2 +1,2 @@
 # detect: obstacle hypotheses. DEM clusters, cuboids, BorderScanner polygons, virtual laser scan.
-omni_layer(detect DEPS omni_dem nlohmann_json::nlohmann_json)
+omni_layer(detect DEPS omni_dem)

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "omni/detect/grid_ray.hpp"
@@ -59,26 +58,6 @@ VirtualScan virtual_scan(const Dem& dem, const ScanOptions& options) {
   VirtualScan s;
   virtual_scan(dem, options, s);
   return s;
-}
-
-void to_json(nlohmann::json& j, const VirtualScan& scan) {
-  nlohmann::json ranges = nlohmann::json::array();
-  for (const float r : scan.range_m) {
-    if (std::isnan(r)) ranges.push_back(nullptr);
-    else if (std::isinf(r)) ranges.push_back("inf");
-    else ranges.push_back(std::round(r * 1000.0) / 1000.0);
-  }
-  j = {{"bearing_step_rad", scan.bearing_step_rad}, {"range_m", std::move(ranges)}};
-}
-
-void from_json(const nlohmann::json& j, VirtualScan& scan) {
-  scan.bearing_step_rad = j.at("bearing_step_rad").get<double>();
-  scan.range_m.clear();
-  for (const auto& r : j.at("range_m")) {
-    if (r.is_null()) scan.range_m.push_back(std::numeric_limits<float>::quiet_NaN());
-    else if (r.is_string()) scan.range_m.push_back(std::numeric_limits<float>::infinity());
-    else scan.range_m.push_back(r.get<float>());
-  }
 }
 
 }  // namespace omni

@@ -3,7 +3,6 @@
 // bearing, the distance from the cameras' ground point to the nearest DEM obstacle cell, +inf when
 // the area of interest is observed free up to its boundary along that bearing, NaN when the ray
 // meets unobserved cells first (unknown cells in the floor the ego body hides do not count).
-#include <nlohmann/json_fwd.hpp>
 
 #include <array>
 #include <vector>
@@ -40,9 +39,6 @@ struct VirtualScan {
 void virtual_scan(const Dem& dem, const ScanOptions& options, VirtualScan& out);
 VirtualScan virtual_scan(const Dem& dem, const ScanOptions& options);
 
-// {"bearing_step_rad": s, "range_m": [...]} with +inf written as the string "inf" and NaN as null
-// (JSON has neither); from_json reads that back.
-void to_json(nlohmann::json& j, const VirtualScan& scan);
-void from_json(const nlohmann::json& j, VirtualScan& scan);
+// On disk a scan is a line of scan.jsonl (io/results.hpp ScanFrame; the pipeline converts).
 
 }  // namespace omni

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "omni/dem/synthetic_cloud.hpp"
@@ -138,20 +137,6 @@ TEST(VirtualScan, UnknownFloorHiddenByTheEgoBodyIsNoEvidence) {
   EXPECT_TRUE(std::isinf(s.range_m[90]));
   EXPECT_TRUE(std::isinf(s.range_m[180]));
   EXPECT_TRUE(std::isinf(s.range_m[225]));
-}
-
-TEST(VirtualScan, JsonRoundTrip) {
-  VirtualScan s;
-  s.bearing_step_rad = 0.5;
-  s.range_m = {1.25f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()};
-  const nlohmann::json j = s;
-  EXPECT_EQ(j.dump(), R"({"bearing_step_rad":0.5,"range_m":[1.25,"inf",null]})");
-  const VirtualScan t = j.get<VirtualScan>();
-  EXPECT_DOUBLE_EQ(t.bearing_step_rad, 0.5);
-  ASSERT_EQ(t.range_m.size(), 3u);
-  EXPECT_FLOAT_EQ(t.range_m[0], 1.25f);
-  EXPECT_TRUE(std::isinf(t.range_m[1]));
-  EXPECT_TRUE(std::isnan(t.range_m[2]));
 }
 
 TEST(ScanOptions, Check) {
