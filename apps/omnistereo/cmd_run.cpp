@@ -1,7 +1,6 @@
 // `omnistereo run`: the per-frame pipeline over a sequence, writing obstacles, the virtual scan,
 // DEM cells, timings and (with --viz) overlay pictures and a video.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
@@ -91,9 +90,8 @@ int run(const Args& a) {
     const FrameRecord& f = seq.frames()[i];
     try {
       Stopwatch sw;
-      Stopwatch load;
       const StereoImages images = seq.load(i);
-      const double load_ms = load.ms();
+      const double load_ms = sw.ms();
       pipeline.process(f, images, fo, &timer);
       timer.add("load", load_ms);
       timer.add_frame(sw.ms());

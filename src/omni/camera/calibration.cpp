@@ -57,7 +57,7 @@ cv::FileStorage open_storage(const std::string& path) {
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
+  } catch (const cv::Exception&) {
     throw Error(path, "", "an OpenCV FileStorage file (YAML/XML/JSON)", "unparsable (truncated?)");
   }
   if (!fs.isOpened()) throw Error(path, "", "an OpenCV FileStorage file", "unreadable");

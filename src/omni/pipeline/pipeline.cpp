@@ -1,6 +1,6 @@
 #include "omni/pipeline/pipeline.hpp"
 
-#include <cmath>
+#include <numbers>
 
 namespace omni {
 
@@ -31,7 +31,7 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
   out.result.obstacles = dem_hyps;
   out.scan.frame = frame.index;
   out.scan.timestamp_ns = frame.timestamp_ns;
-  out.scan.bearing_step_deg = scan_.bearing_step_rad * 180.0 / M_PI;
+  out.scan.bearing_step_deg = scan_.bearing_step_rad * 180.0 / std::numbers::pi;
   out.scan.origin = {options_.scan.origin_m[0], options_.scan.origin_m[1]};
   out.scan.ranges = scan_.range_m;
   dem_to_cells(dem_, out.cells);

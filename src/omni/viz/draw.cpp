@@ -184,11 +184,10 @@ void VideoSink::write(const cv::Mat& bgr) {
     impl_ = new Impl;
     // Even dimensions keep every codec happy.
     size_ = {bgr.cols & ~1, bgr.rows & ~1};
-    for (const char* fourcc : {"avc1", "mp4v"}) {
-      const auto& f = fourcc;
-      if (impl_->writer.open(path_, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(f[0], f[1], f[2], f[3]), fps_, size_))
+    for (const char* f : {"avc1", "mp4v"})
+      if (impl_->writer.open(path_, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(f[0], f[1], f[2], f[3]),
+                             fps_, size_))
         break;
-    }
     if (!impl_->writer.isOpened()) {
       log::warn("{}: no MP4 codec available in this OpenCV build; video skipped", path_);
       path_.clear();
