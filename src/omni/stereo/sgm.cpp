@@ -11,10 +11,16 @@
 #include "omni/core/thread_pool.hpp"
 
 #if defined(__SSE4_1__) && !defined(OMNI_SGM_FORCE_SCALAR)
-#include <smmintrin.h>
+#include <immintrin.h>
 #define OMNI_SGM_SSE 1
 #else
 #define OMNI_SGM_SSE 0
+#endif
+// AVX2 kernels beside the SSE4.1 ones, picked at run time (GCC/clang target pragma, x86 only).
+#if OMNI_SGM_SSE && (defined(__GNUC__) || defined(__clang__)) && !defined(OMNI_SGM_NO_AVX2)
+#define OMNI_SGM_AVX2 1
+#else
+#define OMNI_SGM_AVX2 0
 #endif
 
 namespace omni {
@@ -47,114 +53,6 @@ inline std::uint16_t hmin_u16(__m128i v) {
   return std::uint16_t(_mm_cvtsi128_si32(_mm_minpos_epu16(v)) & 0xFFFF);
 }
 #endif
-
-// Aggregates NP paths at one pixel over all D disparities; sum = sum_in (or 0) + sum of the new
-// path costs. mins[p] receives min over d of path p's new costs.
-// PAIR: path costs are below 128 (max census cost + P2 < 128), so two paths add exactly in 8 bits
-// before widening to the 16-bit sum.
-template <int NP, bool PAIR = false>
-inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16_t p1, int D,
-                      const std::uint16_t* sum_in, std::uint16_t* sum, std::uint16_t* mins) {
-#if OMNI_SGM_SSE
-  const __m128i vp1 = _mm_set1_epi8(char(p1));
-  const __m128i zero = _mm_setzero_si128();
-  __m128i thr[NP], pm[NP], vmin[NP];
-  for (int p = 0; p < NP; ++p) {
-    thr[p] = _mm_set1_epi8(char(std::min<int>(paths[p].prev_min + paths[p].p2, 0xFF)));
-    pm[p] = _mm_set1_epi8(char(paths[p].prev_min));
-    vmin[p] = _mm_set1_epi8(-1);
-  }
-  for (int d = 0; d < D; d += 16) {
-    const __m128i c = loadu(cost + d);
-    __m128i lo = sum_in ? loadu(sum_in + d) : zero;
-    __m128i hi = sum_in ? loadu(sum_in + d + 8) : zero;
-    __m128i held = zero;
-    for (int p = 0; p < NP; ++p) {
-      const PathCost* prev = paths[p].prev + d;
-      const __m128i near = _mm_adds_epu8(_mm_min_epu8(loadu(prev - 1), loadu(prev + 1)), vp1);
-      const __m128i m = _mm_min_epu8(_mm_min_epu8(loadu(prev), near), thr[p]);
-      const __m128i l = _mm_adds_epu8(_mm_sub_epi8(m, pm[p]), c);
-      storeu(paths[p].out + d, l);
-      vmin[p] = _mm_min_epu8(vmin[p], l);
-      if (PAIR && p % 2 == 0 && p + 1 < NP) {
-        held = l;
-        continue;
-      }
-      const __m128i w = (PAIR && p % 2 == 1) ? _mm_add_epi8(held, l) : l;
-      lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(w, zero));
-      hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(w, zero));
-    }
-    storeu(sum + d, lo);
-    storeu(sum + d + 8, hi);
-  }
-  for (int p = 0; p < NP; ++p) {
-    const __m128i v = _mm_min_epu8(vmin[p], _mm_srli_epi16(vmin[p], 8));
-    mins[p] = hmin_u16(_mm_and_si128(v, _mm_set1_epi16(0xFF)));
-  }
-#else
-  for (int p = 0; p < NP; ++p) mins[p] = kInf;
-  for (int d = 0; d < D; ++d) {
-    unsigned acc = sum_in ? sum_in[d] : 0u;
-    for (int p = 0; p < NP; ++p) {
-      const PathCost* prev = paths[p].prev + d;
-      const unsigned thr = std::min<unsigned>(paths[p].prev_min + paths[p].p2, 0xFF);
-      const unsigned near = std::min(std::min(prev[-1], prev[1]) + unsigned(p1), 0xFFu);
-      const unsigned m = std::min({unsigned(prev[0]), near, thr});
-      const PathCost l = PathCost(std::min(m - paths[p].prev_min + cost[d], 0xFFu));
-      paths[p].out[d] = l;
-      mins[p] = std::min<std::uint16_t>(mins[p], l);
-      acc += l;
-    }
-    sum[d] = std::uint16_t(acc);
-  }
-#endif
-}
-
-// Hamming costs of one row: cost[x * D + d] = popcount(cl[x] ^ cr[x - d]), `border` where x < d.
-// The right census row is given as NP nibble planes, reversed: planes[k * stride + j] = nibble k
-// of cr[W - 1 - j], so the D right pixels of one left pixel are contiguous bytes and a 16-lane
-// byte shuffle counts the bits of 16 disparities at once (SSE has no popcount instruction).
-template <int NP>
-void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W, int D,
-              std::uint8_t border, std::uint8_t* cost) {
-#if OMNI_SGM_SSE
-  const __m128i lut = _mm_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
-  const __m128i low4 = _mm_set1_epi8(0x0F);
-  const __m128i vborder = _mm_set1_epi8(char(border));
-  const __m128i lane = _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  for (int x = 0; x < W; ++x) {
-    // Nibble k of the left census in all 16 lanes: bytes 0-3 low nibbles, 4-7 high nibbles.
-    const __m128i v = _mm_cvtsi32_si128(int(cl[x]));
-    const __m128i nib = _mm_and_si128(_mm_unpacklo_epi32(v, _mm_srli_epi32(v, 4)), low4);
-    __m128i lb[NP];
-    for (int k = 0; k < NP; ++k)
-      lb[k] = _mm_shuffle_epi8(nib, _mm_set1_epi8(char((k >> 1) + 4 * (k & 1))));
-    const std::uint8_t* r = planes + (W - 1 - x);
-    std::uint8_t* out = cost + std::size_t(x) * D;
-    for (int d = 0; d < D; d += 16) {
-      __m128i c = _mm_shuffle_epi8(lut, _mm_xor_si128(lb[0], loadu(r + d)));
-      for (int k = 1; k < NP; ++k)
-        c = _mm_add_epi8(c, _mm_shuffle_epi8(lut, _mm_xor_si128(lb[k], loadu(r + k * stride + d))));
-      if (d + 15 > x) {  // some of these disparities reach left of the right image
-        const int t = std::max(x - d, -1);
-        c = _mm_blendv_epi8(c, vborder, _mm_cmpgt_epi8(lane, _mm_set1_epi8(char(t))));
-      }
-      storeu(out + d, c);
-    }
-  }
-#else
-  for (int x = 0; x < W; ++x) {
-    const std::uint8_t* r = planes + (W - 1 - x);
-    std::uint8_t* out = cost + std::size_t(x) * D;
-    for (int d = 0; d < D; ++d) {
-      int c = 0;
-      for (int k = 0; k < NP; ++k)
-        c += __builtin_popcount(((cl[x] >> (4 * k)) & 15) ^ r[k * stride + d]);
-      out[d] = d > x ? border : std::uint8_t(c);
-    }
-  }
-#endif
-}
 
 }  // namespace
 
@@ -462,266 +360,180 @@ void SgmMatcher::finish(cv::Mat& disparity, cv::Mat* confidence) {
   left_.release();
 }
 
-void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat& left) {
-  Workspace& ws = *workspaces_[std::size_t(strip)];
-  const int W = width_, H = height_, D = options_.max_disparity;
-  const int y0 = H * strip / strips_, y1 = H * (strip + 1) / strips_;
-  const int first =
-      down ? std::max(0, y0 - kStripOverlapRows) : std::min(H, y1 + kStripOverlapRows) - 1;
-  const int last = down ? y1 - 1 : y0;
-  const int step = down ? 1 : -1;
-  // 3: T-B; 4: + top-left diagonal; 5 and 8: both top diagonals.
-  const int n_vert = options_.paths == 3 ? 1 : options_.paths == 4 ? 2 : 3;
-  // In the top-down pass the row paths (L-R, R-L) run too; the bottom-up pass has only the
-  // vertical and diagonal paths.
-  const bool two_pass = options_.paths == 8;
-  const std::uint16_t p1 = std::uint16_t(options_.p1);
-  const std::uint8_t border = options_.census == "cs9x7" ? 31 : 24;
-  const std::uint16_t* p2 = p2_lut_.data();
-  const bool pair_sums = border + options_.p2 < 128;
-  ws.reset_pads();
-  // Path dx of the previous pixel for the vertical paths: straight, then the two diagonals.
-  static constexpr int kDx[3] = {0, -1, 1};
 
-  int parity = 0;
-  bool first_row = true;
-  for (int y = first;; y += step) {
-    const bool output = down ? y >= y0 : y < y1;
-    // Row paths carry nothing from row to row: warm-up rows need only the vertical paths.
-    const bool horizontal = down && output;
-    const std::uint32_t* cl = census_left_.data() + std::size_t(y) * W;
-    const std::uint8_t* planes = right_planes_.data() + std::size_t(y) * 8 * plane_stride_;
-    if (border == 31)
-      cost_row<8>(cl, planes, plane_stride_, W, D, border, ws.cost.data());
-    else
-      cost_row<6>(cl, planes, plane_stride_, W, D, border, ws.cost.data());
+// Everything one strip pass needs (built by SgmMatcher::run_strip, run by run_strip_kernel).
+struct StripJob {
+  SgmMatcher::Workspace* ws;
+  const SgmOptions* options;
+  int W, H, y0, y1;
+  bool down, final_pass, want_confidence;
+  const std::uint32_t* census_left;
+  const std::uint8_t* right_planes;
+  std::size_t plane_stride;
+  std::uint16_t* volume;
+  const cv::Mat* left;
+  cv::Mat *disp16, *dispf, *confidence;
+  const std::uint16_t* p2_lut;
+};
 
-    const std::uint8_t* img = left.ptr<std::uint8_t>(y);
-    const std::uint8_t* img_prev = first_row ? img : left.ptr<std::uint8_t>(y - step);
-    const int cur = parity, prv = parity ^ 1;
-    // Sweep 1, x ascending: vertical paths and L-R.
-    const std::uint16_t* sum_in_row =
-        (two_pass && !down && output) ? volume_.data() + std::size_t(y) * W * D : nullptr;
-    PathIn in[4];
-    std::uint16_t mins[4];
-    std::uint16_t horiz_min = 0;
-    int hp = 0;
-    if (horizontal) {
-      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
-      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
-    }
-    for (int x = 0; x < W; ++x) {
-      const std::uint8_t* c = ws.cost.data() + std::size_t(x) * D;
-      int np = 0;
-      for (int p = 0; p < n_vert; ++p) {
-        const int px = x + kDx[p];
-        in[np].prev = ws.vert_px(p, prv, px);
-        in[np].prev_min = ws.vert_min[p][prv][std::size_t(px + 1)];
-        const int pxc = std::clamp(px, 0, W - 1);
-        in[np].p2 = p2[std::abs(int(img[x]) - int(img_prev[pxc]))];
-        in[np].out = ws.vert_px(p, cur, x);
-        ++np;
-      }
-      if (horizontal) {
-        in[np].prev = ws.horiz[hp].data() + kPad;
-        in[np].prev_min = horiz_min;
-        in[np].p2 = p2[std::abs(int(img[x]) - int(img[std::max(x - 1, 0)]))];
-        in[np].out = ws.horiz[hp ^ 1].data() + kPad;
-        ++np;
-      }
-      const std::uint16_t* sin = sum_in_row ? sum_in_row + std::size_t(x) * D : nullptr;
-      std::uint16_t* sout = ws.sum.data() + std::size_t(x) * D;
-      if (pair_sums) {
-        switch (np) {
-          case 1:
-            aggregate<1, true>(in, c, p1, D, sin, sout, mins);
-            break;
-          case 2:
-            aggregate<2, true>(in, c, p1, D, sin, sout, mins);
-            break;
-          case 3:
-            aggregate<3, true>(in, c, p1, D, sin, sout, mins);
-            break;
-          default:
-            aggregate<4, true>(in, c, p1, D, sin, sout, mins);
-            break;
-        }
-      } else {
-        switch (np) {
-          case 1:
-            aggregate<1>(in, c, p1, D, sin, sout, mins);
-            break;
-          case 2:
-            aggregate<2>(in, c, p1, D, sin, sout, mins);
-            break;
-          case 3:
-            aggregate<3>(in, c, p1, D, sin, sout, mins);
-            break;
-          default:
-            aggregate<4>(in, c, p1, D, sin, sout, mins);
-            break;
-        }
-      }
-      for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
-      if (horizontal) {
-        horiz_min = mins[np - 1];
-        hp ^= 1;
-      }
-    }
-    // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities, per pixel as
-    // soon as its sums are final.
-    std::int16_t* out = disp16_.ptr<std::int16_t>(y);
-    float* fout = dispf_.ptr<float>(y);
-    float* conf = confidence_.ptr<float>(y);
-    const bool subpixel = options_.subpixel;
-    const bool parabola = options_.subpixel_fit == "parabola";
-    const int uniq = options_.uniqueness_percent;
-    const bool need_second = uniq > 0 || want_confidence_;
-    const bool wta = output && final_pass;
-    const bool track_right = options_.lr_max_diff >= 0;
-    if (wta) {
-      std::fill(ws.right_min.begin(), ws.right_min.end(), std::int16_t(0x7FFF));
-      std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
-    }
-    const auto wta_pixel = [&](int x) {
-      const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
-      int best = 0;
-      unsigned best_cost = 0xFFFF;
+namespace {
+
 #if OMNI_SGM_SSE
-      // One branch-free pass: per-lane smallest and second smallest sums with the smallest's
-      // disparity, and the right image's running minima. Sums stay below 32768, so signed
-      // 16-bit compares are exact.
-      std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
-      std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
-      __m128i vmin = _mm_set1_epi16(0x7FFF), vmin2 = vmin, vidx = _mm_setzero_si128();
-      __m128i dv = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
-      const __m128i eight = _mm_set1_epi16(8);
-      if (track_right) {
-        for (int d = 0; d < D; d += 8, dv = _mm_add_epi16(dv, eight)) {
-          const __m128i v = loadu(s + d);
-          vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
-          vmin2 = _mm_min_epi16(vmin2, _mm_max_epi16(v, vmin));
-          vmin = _mm_min_epi16(v, vmin);
-          // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
-          const __m128i rm = loadu(rmin + d);
-          const __m128i lt = _mm_cmplt_epi16(v, rm);
-          storeu(rmin + d, _mm_min_epi16(v, rm));
-          storeu(rarg + d, _mm_blendv_epi8(loadu(rarg + d), dv, lt));
-        }
-      } else {
-        for (int d = 0; d < D; d += 8, dv = _mm_add_epi16(dv, eight)) {
-          const __m128i v = loadu(s + d);
-          vidx = _mm_blendv_epi8(vidx, dv, _mm_cmplt_epi16(v, vmin));
-          vmin2 = _mm_min_epi16(vmin2, _mm_max_epi16(v, vmin));
-          vmin = _mm_min_epi16(v, vmin);
-        }
-      }
-      {
-        const unsigned r = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(vmin)));
-        alignas(16) std::int16_t idx[8];
-        _mm_store_si128(reinterpret_cast<__m128i*>(idx), vidx);
-        best_cost = r & 0xFFFF;
-        best = idx[r >> 16];
-      }
-      unsigned second = 0xFFFF;
-      if (need_second) {
-        // The best beyond best +- 1: those three disparities sit in three different lanes;
-        // a lane whose smallest is one of them offers its second smallest instead.
-        const __m128i near =
-            _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best - 1))),
-                                      _mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best)))),
-                         _mm_cmpeq_epi16(vidx, _mm_set1_epi16(short(best + 1))));
-        second = hmin_u16(_mm_blendv_epi8(vmin, vmin2, near));
-      }
-#else
-      for (int d = 0; d < D; ++d)
-        if (s[d] < best_cost) best_cost = s[d], best = d;
-      unsigned second = 0xFFFF;
-      std::int16_t* rmin = ws.right_min.data() + (W - 1 - x);
-      std::int16_t* rarg = ws.right_arg.data() + (W - 1 - x);
-      for (int d = 0; d < D; ++d) {
-        if (d < best - 1 || d > best + 1) second = std::min<unsigned>(second, s[d]);
-        if (track_right && std::int16_t(s[d]) < rmin[d])
-          rmin[d] = std::int16_t(s[d]), rarg[d] = std::int16_t(d);
-      }
-#endif
-      ws.best[std::size_t(x)] = std::int16_t(best);
-      if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
-        out[x] = -16;
-        ws.best[std::size_t(x)] = -1;
-        conf[x] = 0;
-        return;
-      }
-      // Sub-pixel offset in full precision (a 1/16 px grid alone is ~0.5 % of depth at
-      // 14 px); the 1/16 px copy serves the speckle filter and the left-right check.
-      float offset = 0;
-      if (subpixel && best > 0 && best < D - 1) {
-        const int cm = s[best - 1], cp = s[best + 1];
-        // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
-        // parabola, which pulls sub-pixel estimates towards whole pixels.
-        const int denom =
-            parabola ? cm + cp - 2 * int(best_cost) : std::max(cm, cp) - int(best_cost);
-        if (denom > 0) offset = (parabola ? 0.5f : 0.5f) * float(cm - cp) / float(denom);
-      }
-      const float df = std::max(float(best) + offset, 0.0f);
-      fout[x] = df;
-      out[x] = std::int16_t(std::lrint(df * 16.0f));
-      conf[x] = !need_second ? 1.0f
-                : second > 0 ? float(second - std::min(second, best_cost)) / float(second)
-                             : 0.0f;
-    };
-    // Sweep 2, x descending: R-L, added to the sums in place, then WTA (fused: the sums are in L1).
-    if (horizontal) {
-      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
-      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
-      horiz_min = 0;
-      hp = 0;
-      for (int x = W - 1; x >= 0; --x) {
-        in[0].prev = ws.horiz[hp].data() + kPad;
-        in[0].prev_min = horiz_min;
-        in[0].p2 = p2[std::abs(int(img[x]) - int(img[std::min(x + 1, W - 1)]))];
-        in[0].out = ws.horiz[hp ^ 1].data() + kPad;
-        std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
-        aggregate<1>(in, ws.cost.data() + std::size_t(x) * D, p1, D, s, s, mins);
-        horiz_min = mins[0];
-        hp ^= 1;
-        if (wta) wta_pixel(x);
-      }
-    } else if (wta) {
-      for (int x = 0; x < W; ++x) wta_pixel(x);
-    }
-    if (output) {
-      if (final_pass) {
-        if (options_.lr_max_diff >= 0) {
-          // Like OpenCV: the sub-pixel left disparity lands between two right pixels; the match
-          // is inconsistent only when neither of them points back within the tolerance.
-          const int tol = options_.lr_max_diff;
-          for (int x = 0; x < W; ++x) {
-            const int d16 = out[x];
-            if (d16 < 0) continue;
-            const int d_lo = d16 >> 4, d_hi = (d16 + 15) >> 4;
-            const int x_lo = x - d_lo, x_hi = x - d_hi;
-            const auto bad = [&](int xr, int d) {
-              if (xr < 0 || xr >= W) return true;
-              const int dr = ws.right_arg[std::size_t(W - 1 - xr)];
-              return dr < 0 || std::abs(dr - d) > tol;
-            };
-            ++ws.candidates;
-            if (bad(x_lo, d_lo) && bad(x_hi, d_hi))
-              out[x] = -16;
-            else
-              ++ws.lr_consistent;
-          }
-        }
-      } else {
-        std::memcpy(volume_.data() + std::size_t(y) * W * D, ws.sum.data(),
-                    sizeof(std::uint16_t) * std::size_t(W) * D);
-      }
-    }
-    parity ^= 1;
-    first_row = false;
-    if (y == last) break;
+// SSE4.1, the x86-64-v2 baseline: 16 8-bit lanes.
+namespace sse {
+struct S {
+  static constexpr int kBytes = 16;
+  using V = __m128i;
+  static V load(const void* p) { return _mm_loadu_si128(static_cast<const __m128i*>(p)); }
+  static void store(void* p, V v) { _mm_storeu_si128(static_cast<__m128i*>(p), v); }
+  static V set1_8(int x) { return _mm_set1_epi8(char(x)); }
+  static V set1_16(int x) { return _mm_set1_epi16(short(x)); }
+  static V zero() { return _mm_setzero_si128(); }
+  static V min_u8(V a, V b) { return _mm_min_epu8(a, b); }
+  static V adds_u8(V a, V b) { return _mm_adds_epu8(a, b); }
+  static V sub_8(V a, V b) { return _mm_sub_epi8(a, b); }
+  static V add_8(V a, V b) { return _mm_add_epi8(a, b); }
+  static V cmpgt_8(V a, V b) { return _mm_cmpgt_epi8(a, b); }
+  static V blend(V a, V b, V mask) { return _mm_blendv_epi8(a, b, mask); }
+  static V add_16(V a, V b) { return _mm_add_epi16(a, b); }
+  static V min_16(V a, V b) { return _mm_min_epi16(a, b); }
+  static V max_16(V a, V b) { return _mm_max_epi16(a, b); }
+  static V cmplt_16(V a, V b) { return _mm_cmplt_epi16(a, b); }
+  static V xor_(V a, V b) { return _mm_xor_si128(a, b); }
+  static V shuffle(V a, V b) { return _mm_shuffle_epi8(a, b); }
+  static V widen_lo(V v) { return _mm_unpacklo_epi8(v, _mm_setzero_si128()); }
+  static V widen_hi(V v) { return _mm_unpackhi_epi8(v, _mm_setzero_si128()); }
+  static V bcast128(__m128i v) { return v; }
+  static V lanes8() { return _mm_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15); }
+  static V lanes16() { return _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7); }
+  static std::uint16_t hmin_u8(V v) {
+    const __m128i m = _mm_min_epu8(v, _mm_srli_epi16(v, 8));
+    return hmin_u16(_mm_and_si128(m, _mm_set1_epi16(0xFF)));
   }
+  static void to8lanes(V vmin, V vmin2, V vidx, __m128i& m, __m128i& m2, __m128i& idx) {
+    m = vmin;
+    m2 = vmin2;
+    idx = vidx;
+  }
+};
+#define OMNI_SGM_KERNEL_SIMD 1
+#include "omni/stereo/sgm_kernels.inl"
+#undef OMNI_SGM_KERNEL_SIMD
+}  // namespace sse
+
+#if OMNI_SGM_AVX2
+// AVX2 (x86-64-v3), chosen at run time: 32 8-bit lanes. Compiled for AVX2 by the target pragma
+// only, so the rest of the binary stays x86-64-v2.
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+struct S {
+  static constexpr int kBytes = 32;
+  using V = __m256i;
+  static V load(const void* p) { return _mm256_loadu_si256(static_cast<const __m256i*>(p)); }
+  static void store(void* p, V v) { _mm256_storeu_si256(static_cast<__m256i*>(p), v); }
+  static V set1_8(int x) { return _mm256_set1_epi8(char(x)); }
+  static V set1_16(int x) { return _mm256_set1_epi16(short(x)); }
+  static V zero() { return _mm256_setzero_si256(); }
+  static V min_u8(V a, V b) { return _mm256_min_epu8(a, b); }
+  static V adds_u8(V a, V b) { return _mm256_adds_epu8(a, b); }
+  static V sub_8(V a, V b) { return _mm256_sub_epi8(a, b); }
+  static V add_8(V a, V b) { return _mm256_add_epi8(a, b); }
+  static V cmpgt_8(V a, V b) { return _mm256_cmpgt_epi8(a, b); }
+  static V blend(V a, V b, V mask) { return _mm256_blendv_epi8(a, b, mask); }
+  static V add_16(V a, V b) { return _mm256_add_epi16(a, b); }
+  static V min_16(V a, V b) { return _mm256_min_epi16(a, b); }
+  static V max_16(V a, V b) { return _mm256_max_epi16(a, b); }
+  static V cmplt_16(V a, V b) { return _mm256_cmpgt_epi16(b, a); }
+  static V xor_(V a, V b) { return _mm256_xor_si256(a, b); }
+  static V shuffle(V a, V b) { return _mm256_shuffle_epi8(a, b); }  // within 128-bit lanes
+  static V widen_lo(V v) { return _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v)); }
+  static V widen_hi(V v) { return _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1)); }
+  static V bcast128(__m128i v) { return _mm256_broadcastsi128_si256(v); }
+  static V lanes8() {
+    return _mm256_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19,
+                            20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31);
+  }
+  static V lanes16() {
+    return _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  }
+  static std::uint16_t hmin_u8(V v) {
+    __m128i m = _mm_min_epu8(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+    m = _mm_min_epu8(m, _mm_srli_epi16(m, 8));
+    return hmin_u16(_mm_and_si128(m, _mm_set1_epi16(0xFF)));
+  }
+  // 16 lanes (d mod 16) -> 8 lanes (d mod 8), exactly what the SSE path holds: per lane the
+  // smallest sum, its first disparity, and the second smallest.
+  static void to8lanes(V vmin, V vmin2, V vidx, __m128i& m, __m128i& m2, __m128i& idx) {
+    const __m128i ml = _mm256_castsi256_si128(vmin), mh = _mm256_extracti128_si256(vmin, 1);
+    const __m128i il = _mm256_castsi256_si128(vidx), ih = _mm256_extracti128_si256(vidx, 1);
+    const __m128i take_hi =
+        _mm_or_si128(_mm_cmpgt_epi16(ml, mh),
+                     _mm_and_si128(_mm_cmpeq_epi16(ml, mh), _mm_cmpgt_epi16(il, ih)));
+    m = _mm_min_epi16(ml, mh);
+    idx = _mm_blendv_epi8(il, ih, take_hi);
+    m2 = _mm_min_epi16(_mm_min_epi16(_mm256_castsi256_si128(vmin2),
+                                     _mm256_extracti128_si256(vmin2, 1)),
+                       _mm_max_epi16(ml, mh));
+  }
+};
+#define OMNI_SGM_KERNEL_SIMD 1
+#include "omni/stereo/sgm_kernels.inl"
+#undef OMNI_SGM_KERNEL_SIMD
+}  // namespace avx2
+#pragma GCC pop_options
+#endif  // OMNI_SGM_AVX2
+
+#else
+namespace scalar {
+#define OMNI_SGM_KERNEL_SIMD 0
+#include "omni/stereo/sgm_kernels.inl"
+#undef OMNI_SGM_KERNEL_SIMD
+}  // namespace scalar
+#endif  // OMNI_SGM_SSE
+
+}  // namespace
+
+bool SgmMatcher::avx2_available() {
+#if OMNI_SGM_AVX2
+  static const bool ok = __builtin_cpu_supports("avx2");
+  return ok;
+#else
+  return false;
+#endif
+}
+
+void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat& left) {
+  StripJob j;
+  j.ws = workspaces_[std::size_t(strip)].get();
+  j.options = &options_;
+  j.W = width_;
+  j.H = height_;
+  j.y0 = height_ * strip / strips_;
+  j.y1 = height_ * (strip + 1) / strips_;
+  j.down = down;
+  j.final_pass = final_pass;
+  j.want_confidence = want_confidence_;
+  j.census_left = census_left_.data();
+  j.right_planes = right_planes_.data();
+  j.plane_stride = plane_stride_;
+  j.volume = volume_.data();
+  j.left = &left;
+  j.disp16 = &disp16_;
+  j.dispf = &dispf_;
+  j.confidence = &confidence_;
+  j.p2_lut = p2_lut_.data();
+#if OMNI_SGM_SSE
+#if OMNI_SGM_AVX2
+  if (use_avx2_ && avx2_available() && options_.max_disparity % 32 == 0) {
+    avx2::run_strip_kernel(j);
+    return;
+  }
+#endif
+  sse::run_strip_kernel(j);
+#else
+  scalar::run_strip_kernel(j);
+#endif
 }
 
 }  // namespace omni

@@ -38,6 +38,12 @@ class SgmMatcher final : public StereoMatcher {
   int strips() const { return strips_; }
   static constexpr int kStripOverlapRows = 32;
 
+  // The aggregation and WTA kernels run with AVX2 where the CPU has it (runtime dispatch; the
+  // build baseline is SSE4.1) and max_disparity is a multiple of 32. Both give the same output;
+  // set_use_avx2(false) forces the SSE4.1 kernels (tests compare the two).
+  static bool avx2_available();
+  void set_use_avx2(bool on) { use_avx2_ = on; }
+
   // compute() in steps, for callers that run the strips of several images in one parallel loop
   // (StereoFrontend): begin (checks, census), every match_strip, then (8 paths only) every
   // match_strip_second_pass, then finish. left must stay alive until finish.
@@ -56,6 +62,7 @@ class SgmMatcher final : public StereoMatcher {
 
   SgmOptions options_;
   int strips_ = 2;
+  bool use_avx2_ = true;
   bool want_confidence_ = false;
   MatchStats stats_;
   cv::Mat left_;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -116,6 +117,33 @@ TEST(Sgm, DeterministicAcrossCalls) {
   a.compute(l, r, d1);
   a.compute(l, r, d2);
   EXPECT_EQ(cv::norm(d1 != d2, cv::NORM_L1), 0.0);
+}
+
+// The AVX2 kernels (runtime dispatch) and the SSE4.1 ones give the same disparities and
+// confidences bit for bit: same lanes per disparity class, same tie-breaking.
+TEST(Sgm, Avx2AndSseKernelsAgree) {
+  if (!SgmMatcher::avx2_available()) GTEST_SKIP() << "no AVX2 on this CPU";
+  const cv::Mat l = cv::imread(kMiddlebury + "cones/im2.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat r = cv::imread(kMiddlebury + "cones/im6.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(l.empty());
+  for (const int paths : {4, 8})
+    for (const std::string census : {"5x5", "cs9x7"}) {
+      SgmOptions o;
+      o.paths = paths;
+      o.census = census;
+      SgmMatcher a(o), b(o);
+      b.set_use_avx2(false);
+      cv::Mat da, db, ca, cb;
+      a.compute(l, r, da, &ca);
+      b.compute(l, r, db, &cb);
+      ASSERT_EQ(da.size(), db.size());
+      EXPECT_EQ(0, std::memcmp(da.data, db.data, da.total() * da.elemSize()))
+          << paths << " paths, " << census;
+      EXPECT_EQ(0, std::memcmp(ca.data, cb.data, ca.total() * ca.elemSize()))
+          << paths << " paths, " << census;
+      EXPECT_EQ(a.stats().lr_consistent, b.stats().lr_consistent);
+      EXPECT_GT(a.stats().lr_consistent, l.total() / 2);
+    }
 }
 
 struct MiddleburyCase {

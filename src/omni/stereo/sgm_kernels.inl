@@ -1,0 +1,410 @@
+// SGM inner loops, written once over a SIMD policy S and compiled once per instruction set by
+// sgm.cpp (SSE4.1 baseline, AVX2 under `#pragma GCC target` for runtime dispatch, or scalar).
+// Included inside a namespace that defines S:
+//   S::kBytes        bytes per vector (16 or 32), 0 for the scalar path
+//   S::V             the vector type; load/store/set1_8/set1_16/zero; 8-bit min_u8, adds_u8,
+//                    sub_8, add_8, cmpgt_8, blend; 16-bit add_16, min_16, max_16, cmplt_16,
+//                    cmpeq_16; bitwise or_, and_, xor_; shuffle (per 128-bit lane pshufb)
+//   S::widen_lo/hi   bytes [0, kBytes/2) / [kBytes/2, kBytes) zero-extended to 16 bits, in order
+//   S::bcast128      a 128-bit vector in every 128-bit lane
+//   S::lanes8        bytes 0, 1, ..., kBytes - 1;  S::lanes16: 16-bit 0, 1, ..., kBytes/2 - 1
+//   S::hmin_u8(v)    min over the bytes
+//   S::wta_reduce(vmin, vmin2, vidx, best_cost, best, near3 fn): see wta below
+// Everything here sees the per-ISA S; helpers that do not depend on it live in sgm.cpp.
+
+// Aggregates NP paths at one pixel over all D disparities; sum = sum_in (or 0) + sum of the new
+// path costs. mins[p] receives min over d of path p's new costs.
+// PAIR: path costs are below 128 (max census cost + P2 < 128), so two paths add exactly in 8 bits
+// before widening to the 16-bit sum.
+template <int NP, bool PAIR = false>
+inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16_t p1, int D,
+                      const std::uint16_t* sum_in, std::uint16_t* sum, std::uint16_t* mins) {
+#if OMNI_SGM_KERNEL_SIMD
+  {
+    using V = typename S::V;
+    constexpr int L = S::kBytes, H = S::kBytes / 2;
+    const V vp1 = S::set1_8(p1);
+    const V zero = S::zero();
+    V thr[NP], pm[NP], vmin[NP];
+    for (int p = 0; p < NP; ++p) {
+      thr[p] = S::set1_8(std::min<int>(paths[p].prev_min + paths[p].p2, 0xFF));
+      pm[p] = S::set1_8(paths[p].prev_min);
+      vmin[p] = S::set1_8(0xFF);
+    }
+    for (int d = 0; d < D; d += L) {
+      const V c = S::load(cost + d);
+      V lo = sum_in ? S::load(sum_in + d) : zero;
+      V hi = sum_in ? S::load(sum_in + d + H) : zero;
+      V held = zero;
+      for (int p = 0; p < NP; ++p) {
+        const PathCost* prev = paths[p].prev + d;
+        const V near = S::adds_u8(S::min_u8(S::load(prev - 1), S::load(prev + 1)), vp1);
+        const V m = S::min_u8(S::min_u8(S::load(prev), near), thr[p]);
+        const V l = S::adds_u8(S::sub_8(m, pm[p]), c);
+        S::store(paths[p].out + d, l);
+        vmin[p] = S::min_u8(vmin[p], l);
+        if (PAIR && p % 2 == 0 && p + 1 < NP) {
+          held = l;
+          continue;
+        }
+        const V w = (PAIR && p % 2 == 1) ? S::add_8(held, l) : l;
+        lo = S::add_16(lo, S::widen_lo(w));
+        hi = S::add_16(hi, S::widen_hi(w));
+      }
+      S::store(sum + d, lo);
+      S::store(sum + d + H, hi);
+    }
+    for (int p = 0; p < NP; ++p) mins[p] = S::hmin_u8(vmin[p]);
+  }
+#else
+  {
+    for (int p = 0; p < NP; ++p) mins[p] = kInf;
+    for (int d = 0; d < D; ++d) {
+      unsigned acc = sum_in ? sum_in[d] : 0u;
+      for (int p = 0; p < NP; ++p) {
+        const PathCost* prev = paths[p].prev + d;
+        const unsigned thr = std::min<unsigned>(paths[p].prev_min + paths[p].p2, 0xFF);
+        const unsigned near = std::min(std::min(prev[-1], prev[1]) + unsigned(p1), 0xFFu);
+        const unsigned m = std::min({unsigned(prev[0]), near, thr});
+        const PathCost l = PathCost(std::min(m - paths[p].prev_min + cost[d], 0xFFu));
+        paths[p].out[d] = l;
+        mins[p] = std::min<std::uint16_t>(mins[p], l);
+        acc += l;
+      }
+      sum[d] = std::uint16_t(acc);
+    }
+  }
+#endif
+}
+
+// Hamming costs of one row: cost[x * D + d] = popcount(cl[x] ^ cr[x - d]), `border` where x < d.
+// The right census row is given as NP nibble planes, reversed: planes[k * stride + j] = nibble k
+// of cr[W - 1 - j], so the D right pixels of one left pixel are contiguous bytes and a 16-lane
+// byte shuffle counts the bits of 16 disparities at once (SSE has no popcount instruction).
+template <int NP>
+void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W, int D,
+              std::uint8_t border, std::uint8_t* cost) {
+#if OMNI_SGM_KERNEL_SIMD
+  {
+    using V = typename S::V;
+    constexpr int L = S::kBytes;
+    const V lut = S::bcast128(_mm_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4));
+    const V vborder = S::set1_8(border);
+    const V lane = S::lanes8();
+    const __m128i low4 = _mm_set1_epi8(0x0F);
+    for (int x = 0; x < W; ++x) {
+      // Nibble k of the left census in all lanes: bytes 0-3 low nibbles, 4-7 high nibbles.
+      const __m128i v = _mm_cvtsi32_si128(int(cl[x]));
+      const V nib = S::bcast128(_mm_and_si128(_mm_unpacklo_epi32(v, _mm_srli_epi32(v, 4)), low4));
+      V lb[NP];
+      for (int k = 0; k < NP; ++k) lb[k] = S::shuffle(nib, S::set1_8((k >> 1) + 4 * (k & 1)));
+      const std::uint8_t* r = planes + (W - 1 - x);
+      std::uint8_t* out = cost + std::size_t(x) * D;
+      for (int d = 0; d < D; d += L) {
+        V c = S::shuffle(lut, S::xor_(lb[0], S::load(r + d)));
+        for (int k = 1; k < NP; ++k)
+          c = S::add_8(c, S::shuffle(lut, S::xor_(lb[k], S::load(r + k * stride + d))));
+        if (d + L - 1 > x) {  // some of these disparities reach left of the right image
+          const int t = std::max(x - d, -1);
+          c = S::blend(c, vborder, S::cmpgt_8(lane, S::set1_8(t)));
+        }
+        S::store(out + d, c);
+      }
+    }
+  }
+#else
+  {
+    for (int x = 0; x < W; ++x) {
+      const std::uint8_t* r = planes + (W - 1 - x);
+      std::uint8_t* out = cost + std::size_t(x) * D;
+      for (int d = 0; d < D; ++d) {
+        int c = 0;
+        for (int k = 0; k < NP; ++k)
+          c += __builtin_popcount(((cl[x] >> (4 * k)) & 15) ^ r[k * stride + d]);
+        out[d] = d > x ? border : std::uint8_t(c);
+      }
+    }
+  }
+#endif
+}
+
+// Winner-take-all over one pixel's D sums: best disparity and cost, and the smallest sum beyond
+// best +- 1 (when need_second); with track_right, the right image's running minima (rmin/rarg
+// indexed by disparity, pointing at right pixel x - d).
+inline void wta_sums(const std::uint16_t* s, int D, bool track_right, bool need_second,
+                     std::int16_t* rmin, std::int16_t* rarg, int& best, unsigned& best_cost,
+                     unsigned& second) {
+#if OMNI_SGM_KERNEL_SIMD
+  {
+    // One branch-free pass: per-lane smallest and second smallest sums with the smallest's
+    // disparity (first occurrence), and the right image's running minima. Sums stay below 32768,
+    // so signed 16-bit compares are exact.
+    using V = typename S::V;
+    constexpr int H = S::kBytes / 2;  // 16-bit lanes
+    V vmin = S::set1_16(0x7FFF), vmin2 = vmin, vidx = S::zero();
+    V dv = S::lanes16();
+    const V step = S::set1_16(H);
+    if (track_right) {
+      for (int d = 0; d < D; d += H, dv = S::add_16(dv, step)) {
+        const V v = S::load(s + d);
+        vidx = S::blend(vidx, dv, S::cmplt_16(v, vmin));
+        vmin2 = S::min_16(vmin2, S::max_16(v, vmin));
+        vmin = S::min_16(v, vmin);
+        // Right pixel x - d: keep the smallest sum over the left pixels that map to it.
+        const V rm = S::load(rmin + d);
+        const V lt = S::cmplt_16(v, rm);
+        S::store(rmin + d, S::min_16(v, rm));
+        S::store(rarg + d, S::blend(S::load(rarg + d), dv, lt));
+      }
+    } else {
+      for (int d = 0; d < D; d += H, dv = S::add_16(dv, step)) {
+        const V v = S::load(s + d);
+        vidx = S::blend(vidx, dv, S::cmplt_16(v, vmin));
+        vmin2 = S::min_16(vmin2, S::max_16(v, vmin));
+        vmin = S::min_16(v, vmin);
+      }
+    }
+    // 8 lanes, lane l: the disparities d = l (mod 8), the same for every vector width.
+    __m128i m, m2, idx;
+    S::to8lanes(vmin, vmin2, vidx, m, m2, idx);
+    const unsigned r = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(m)));
+    alignas(16) std::int16_t ids[8];
+    _mm_store_si128(reinterpret_cast<__m128i*>(ids), idx);
+    best_cost = r & 0xFFFF;
+    best = ids[r >> 16];
+    second = 0xFFFF;
+    if (need_second) {
+      // The best beyond best +- 1: those three disparities sit in three different lanes;
+      // a lane whose smallest is one of them offers its second smallest instead.
+      const __m128i near =
+          _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi16(idx, _mm_set1_epi16(short(best - 1))),
+                                    _mm_cmpeq_epi16(idx, _mm_set1_epi16(short(best)))),
+                       _mm_cmpeq_epi16(idx, _mm_set1_epi16(short(best + 1))));
+      second = unsigned(_mm_cvtsi128_si32(_mm_minpos_epu16(_mm_blendv_epi8(m, m2, near)))) & 0xFFFF;
+    }
+  }
+#else
+  {
+    best = 0;
+    best_cost = 0xFFFF;
+    for (int d = 0; d < D; ++d)
+      if (s[d] < best_cost) best_cost = s[d], best = d;
+    second = 0xFFFF;
+    for (int d = 0; d < D; ++d) {
+      if (need_second && (d < best - 1 || d > best + 1)) second = std::min<unsigned>(second, s[d]);
+      if (track_right && std::int16_t(s[d]) < rmin[d])
+        rmin[d] = std::int16_t(s[d]), rarg[d] = std::int16_t(d);
+    }
+  }
+#endif
+}
+
+// One strip (or its bottom-up second pass): cost rows, aggregation, WTA, left-right check.
+inline void run_strip_kernel(const StripJob& j) {
+  SgmMatcher::Workspace& ws = *j.ws;
+  const SgmOptions& o = *j.options;
+  const int W = j.W, D = o.max_disparity;
+  const bool down = j.down, final_pass = j.final_pass;
+  const int y0 = j.y0, y1 = j.y1;
+  const int first =
+      down ? std::max(0, y0 - SgmMatcher::kStripOverlapRows)
+           : std::min(j.H, y1 + SgmMatcher::kStripOverlapRows) - 1;
+  const int last = down ? y1 - 1 : y0;
+  const int step = down ? 1 : -1;
+  // 3: T-B; 4: + top-left diagonal; 5 and 8: both top diagonals.
+  const int n_vert = o.paths == 3 ? 1 : o.paths == 4 ? 2 : 3;
+  // In the top-down pass the row paths (L-R, R-L) run too; the bottom-up pass has only the
+  // vertical and diagonal paths.
+  const bool two_pass = o.paths == 8;
+  const std::uint16_t p1 = std::uint16_t(o.p1);
+  const std::uint8_t border = o.census == "cs9x7" ? 31 : 24;
+  const std::uint16_t* p2 = j.p2_lut;
+  const bool pair_sums = border + o.p2 < 128;
+  const bool subpixel = o.subpixel;
+  const bool parabola = o.subpixel_fit == "parabola";
+  const int uniq = o.uniqueness_percent;
+  const bool need_second = uniq > 0 || j.want_confidence;
+  const bool track_right = o.lr_max_diff >= 0;
+  ws.reset_pads();
+  // Path dx of the previous pixel for the vertical paths: straight, then the two diagonals.
+  static constexpr int kDx[3] = {0, -1, 1};
+
+  int parity = 0;
+  bool first_row = true;
+  for (int y = first;; y += step) {
+    const bool output = down ? y >= y0 : y < y1;
+    // Row paths carry nothing from row to row: warm-up rows need only the vertical paths.
+    const bool horizontal = down && output;
+    const std::uint32_t* cl = j.census_left + std::size_t(y) * W;
+    const std::uint8_t* planes = j.right_planes + std::size_t(y) * 8 * j.plane_stride;
+    if (border == 31)
+      cost_row<8>(cl, planes, j.plane_stride, W, D, border, ws.cost.data());
+    else
+      cost_row<6>(cl, planes, j.plane_stride, W, D, border, ws.cost.data());
+
+    const std::uint8_t* img = j.left->ptr<std::uint8_t>(y);
+    const std::uint8_t* img_prev = first_row ? img : j.left->ptr<std::uint8_t>(y - step);
+    const int cur = parity, prv = parity ^ 1;
+    // Sweep 1, x ascending: vertical paths and L-R.
+    const std::uint16_t* sum_in_row =
+        (two_pass && !down && output) ? j.volume + std::size_t(y) * W * D : nullptr;
+    PathIn in[4];
+    std::uint16_t mins[4];
+    std::uint16_t horiz_min = 0;
+    int hp = 0;
+    if (horizontal) {
+      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
+      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
+    }
+    for (int x = 0; x < W; ++x) {
+      const std::uint8_t* c = ws.cost.data() + std::size_t(x) * D;
+      int np = 0;
+      for (int p = 0; p < n_vert; ++p) {
+        const int px = x + kDx[p];
+        in[np].prev = ws.vert_px(p, prv, px);
+        in[np].prev_min = ws.vert_min[p][prv][std::size_t(px + 1)];
+        const int pxc = std::clamp(px, 0, W - 1);
+        in[np].p2 = p2[std::abs(int(img[x]) - int(img_prev[pxc]))];
+        in[np].out = ws.vert_px(p, cur, x);
+        ++np;
+      }
+      if (horizontal) {
+        in[np].prev = ws.horiz[hp].data() + kPad;
+        in[np].prev_min = horiz_min;
+        in[np].p2 = p2[std::abs(int(img[x]) - int(img[std::max(x - 1, 0)]))];
+        in[np].out = ws.horiz[hp ^ 1].data() + kPad;
+        ++np;
+      }
+      const std::uint16_t* sin = sum_in_row ? sum_in_row + std::size_t(x) * D : nullptr;
+      std::uint16_t* sout = ws.sum.data() + std::size_t(x) * D;
+      if (pair_sums) {
+        switch (np) {
+          case 1:
+            aggregate<1, true>(in, c, p1, D, sin, sout, mins);
+            break;
+          case 2:
+            aggregate<2, true>(in, c, p1, D, sin, sout, mins);
+            break;
+          case 3:
+            aggregate<3, true>(in, c, p1, D, sin, sout, mins);
+            break;
+          default:
+            aggregate<4, true>(in, c, p1, D, sin, sout, mins);
+            break;
+        }
+      } else {
+        switch (np) {
+          case 1:
+            aggregate<1>(in, c, p1, D, sin, sout, mins);
+            break;
+          case 2:
+            aggregate<2>(in, c, p1, D, sin, sout, mins);
+            break;
+          case 3:
+            aggregate<3>(in, c, p1, D, sin, sout, mins);
+            break;
+          default:
+            aggregate<4>(in, c, p1, D, sin, sout, mins);
+            break;
+        }
+      }
+      for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
+      if (horizontal) {
+        horiz_min = mins[np - 1];
+        hp ^= 1;
+      }
+    }
+    // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities, per pixel as
+    // soon as its sums are final.
+    std::int16_t* out = j.disp16->ptr<std::int16_t>(y);
+    float* fout = j.dispf->ptr<float>(y);
+    float* conf = j.confidence->ptr<float>(y);
+    const bool wta = output && final_pass;
+    if (wta) {
+      std::fill(ws.right_min.begin(), ws.right_min.end(), std::int16_t(0x7FFF));
+      std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
+    }
+    const auto wta_pixel = [&](int x) {
+      const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
+      int best = 0;
+      unsigned best_cost = 0xFFFF, second = 0xFFFF;
+      wta_sums(s, D, track_right, need_second, ws.right_min.data() + (W - 1 - x),
+               ws.right_arg.data() + (W - 1 - x), best, best_cost, second);
+      ws.best[std::size_t(x)] = std::int16_t(best);
+      if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
+        out[x] = -16;
+        ws.best[std::size_t(x)] = -1;
+        conf[x] = 0;
+        return;
+      }
+      // Sub-pixel offset in full precision (a 1/16 px grid alone is ~0.5 % of depth at
+      // 14 px); the 1/16 px copy serves the speckle filter and the left-right check.
+      float offset = 0;
+      if (subpixel && best > 0 && best < D - 1) {
+        const int cm = s[best - 1], cp = s[best + 1];
+        // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
+        // parabola, which pulls sub-pixel estimates towards whole pixels.
+        const int denom =
+            parabola ? cm + cp - 2 * int(best_cost) : std::max(cm, cp) - int(best_cost);
+        if (denom > 0) offset = 0.5f * float(cm - cp) / float(denom);
+      }
+      const float df = std::max(float(best) + offset, 0.0f);
+      fout[x] = df;
+      out[x] = std::int16_t(int(df * 16.0f + 0.5f));  // df >= 0: round half up
+      conf[x] = !need_second ? 1.0f
+                : second > 0 ? float(second - std::min(second, best_cost)) / float(second)
+                             : 0.0f;
+    };
+    // Sweep 2, x descending: R-L, added to the sums in place, then WTA (fused: the sums are in L1).
+    if (horizontal) {
+      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
+      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
+      horiz_min = 0;
+      hp = 0;
+      for (int x = W - 1; x >= 0; --x) {
+        in[0].prev = ws.horiz[hp].data() + kPad;
+        in[0].prev_min = horiz_min;
+        in[0].p2 = p2[std::abs(int(img[x]) - int(img[std::min(x + 1, W - 1)]))];
+        in[0].out = ws.horiz[hp ^ 1].data() + kPad;
+        std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
+        aggregate<1>(in, ws.cost.data() + std::size_t(x) * D, p1, D, s, s, mins);
+        horiz_min = mins[0];
+        hp ^= 1;
+        if (wta) wta_pixel(x);
+      }
+    } else if (wta) {
+      for (int x = 0; x < W; ++x) wta_pixel(x);
+    }
+    if (output) {
+      if (final_pass) {
+        if (track_right) {
+          // Like OpenCV: the sub-pixel left disparity lands between two right pixels; the match
+          // is inconsistent only when neither of them points back within the tolerance.
+          const int tol = o.lr_max_diff;
+          for (int x = 0; x < W; ++x) {
+            const int d16 = out[x];
+            if (d16 < 0) continue;
+            const int d_lo = d16 >> 4, d_hi = (d16 + 15) >> 4;
+            const int x_lo = x - d_lo, x_hi = x - d_hi;
+            const auto bad = [&](int xr, int d) {
+              if (xr < 0 || xr >= W) return true;
+              const int dr = ws.right_arg[std::size_t(W - 1 - xr)];
+              return dr < 0 || std::abs(dr - d) > tol;
+            };
+            ++ws.candidates;
+            if (bad(x_lo, d_lo) && bad(x_hi, d_hi))
+              out[x] = -16;
+            else
+              ++ws.lr_consistent;
+          }
+        }
+      } else {
+        std::memcpy(j.volume + std::size_t(y) * W * D, ws.sum.data(),
+                    sizeof(std::uint16_t) * std::size_t(W) * D);
+      }
+    }
+    parity ^= 1;
+    first_row = false;
+    if (y == last) break;
+  }
+}
