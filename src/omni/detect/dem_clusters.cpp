@@ -1,7 +1,9 @@
 #include "omni/detect/dem_clusters.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 
@@ -40,6 +42,10 @@ void DemClusterOptions::check() const {
           "an integer in [0, 10]");
   require(min_cells >= 1, "min_cells", "an integer >= 1");
   require(max_height_step_m >= 0, "max_height_step_m", "a non-negative height step (m)");
+  require(split_prominence_m >= 0, "split_prominence_m", "a non-negative height (m)");
+  require(split_summit_cells >= 1 && split_summit_cells <= 8, "split_summit_cells",
+          "an integer in [1, 8]");
+  require(split_min_cells >= 1, "split_min_cells", "an integer >= 1");
   require(min_height_m >= 0, "min_height_m", "a non-negative height (m)");
   require(footprint_inset_m >= 0 && footprint_inset_m <= 1, "footprint_inset_m",
           "metres in [0, 1]");
@@ -120,6 +126,130 @@ Cuboid cells_cuboid(const Dem& dem, const std::int32_t* cells, int num_cells, do
   return out;
 }
 
+namespace {
+
+std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+// Splits one connected component (cells, n of them) at the saddles between its summits: cells are
+// flooded from the highest down (union-find over the cells reached so far, within `reach`
+// cells); where a cell joins parts with different summits, a part whose summit rises less than
+// the prominence above the cell merges into the one with the higher summit (persistence-based
+// merging, as in topological watersheds). Parts under min_cells then rejoin the neighbour they
+// touch most. Writes the cells regrouped by part to s.part_cells and each part's end offset to
+// part_ends.
+void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
+                   const DemClusterOptions& o, CuboidScratch& s, std::vector<int>& part_ends) {
+  const int cols = dem.cols(), rows = dem.rows();
+  for (int i = 0; i < n; ++i) s.local[cells[i]] = i;
+  s.order.resize(n);
+  for (int i = 0; i < n; ++i) s.order[i] = i;
+  std::sort(s.order.begin(), s.order.end(), [&](std::int32_t a, std::int32_t b) {
+    const float ha = dem.height(cells[a]), hb = dem.height(cells[b]);
+    return ha != hb ? ha > hb : cells[a] < cells[b];
+  });
+  s.parent.assign(n, -1);
+  s.size.assign(n, 0);
+  s.summit.resize(n);
+  // Each part keeps its k highest heights (cells arrive in descending height order); its summit is
+  // the k-th, -inf while it has fewer cells.
+  const int k_top = o.split_summit_cells;
+  auto summit = [&](std::int32_t root) {
+    return s.size[root] >= k_top ? s.summit[root][k_top - 1]
+                                 : -std::numeric_limits<float>::infinity();
+  };
+  auto absorb = [&](std::int32_t into, std::int32_t from) {  // merges part `from` into `into`
+    std::array<float, 16> merged{};
+    const int na = std::min(s.size[into], k_top), nb = std::min(s.size[from], k_top);
+    std::merge(s.summit[into].begin(), s.summit[into].begin() + na, s.summit[from].begin(),
+               s.summit[from].begin() + nb, merged.begin(), std::greater<float>());
+    std::copy(merged.begin(), merged.begin() + 8, s.summit[into].begin());
+    s.parent[from] = into;
+    s.size[into] += s.size[from];
+  };
+  const float prominence = static_cast<float>(o.split_prominence_m);
+  std::array<std::int32_t, 128> roots{};
+  auto neighbour_roots = [&](int i, bool reached_only) {
+    int count = 0;
+    const int c = dem.col_of(cells[i]), r = dem.row_of(cells[i]);
+    for (int rr = std::max(0, r - reach); rr <= std::min(rows - 1, r + reach); ++rr)
+      for (int cc = std::max(0, c - reach); cc <= std::min(cols - 1, c + reach); ++cc) {
+        const std::int32_t j = s.local[rr * cols + cc];
+        if (j < 0 || j == i || (reached_only && s.parent[j] < 0)) continue;
+        const std::int32_t root = find_root(s.parent, j);
+        if (std::find(roots.begin(), roots.begin() + count, root) == roots.begin() + count &&
+            count < int(roots.size()))
+          roots[count++] = root;
+      }
+    return count;
+  };
+  for (const std::int32_t i : s.order) {
+    const float h = dem.height(cells[i]);
+    const int count = neighbour_roots(i, true);
+    s.parent[i] = i;
+    s.size[i] = 1;
+    s.summit[i][0] = h;
+    if (count == 0) continue;  // a new summit
+    std::sort(roots.begin(), roots.begin() + count, [&](std::int32_t a, std::int32_t b) {
+      const float sa = summit(a), sb = summit(b);
+      if (sa != sb) return sa > sb;
+      return s.summit[a][0] != s.summit[b][0] ? s.summit[a][0] > s.summit[b][0] : a < b;
+    });
+    const std::int32_t top = roots[0];
+    absorb(top, i);
+    for (int k = 1; k < count; ++k)
+      if (summit(roots[k]) - h < prominence) absorb(top, roots[k]);  // else: a summit of its own
+  }
+  // Small parts rejoin the neighbouring part they touch most, smallest first.
+  std::vector<std::int32_t>& parts = s.parts;
+  parts.clear();
+  for (int i = 0; i < n; ++i)
+    if (s.parent[i] == i) parts.push_back(i);
+  if (parts.size() > 1) {
+    std::sort(parts.begin(), parts.end(), [&](std::int32_t a, std::int32_t b) {
+      return s.size[a] != s.size[b] ? s.size[a] < s.size[b] : a < b;
+    });
+    std::vector<std::int32_t>& contacts = s.contacts;  // per root
+    for (const std::int32_t p : parts) {
+      if (s.parent[p] != p || s.size[p] >= o.split_min_cells) continue;
+      contacts.assign(n, 0);
+      for (int i = 0; i < n; ++i) {
+        if (find_root(s.parent, i) != p) continue;
+        const int count = neighbour_roots(i, false);
+        for (int k = 0; k < count; ++k)
+          if (roots[k] != p) ++contacts[roots[k]];
+      }
+      const auto best = std::max_element(contacts.begin(), contacts.end()) - contacts.begin();
+      if (contacts[best] == 0) continue;
+      absorb(static_cast<std::int32_t>(best), p);
+    }
+  }
+  // Regroup the cells by part, parts in order of their first cell.
+  s.part_cells.resize(n);
+  std::vector<std::int32_t>& position = s.order;  // reused: each root's part position
+  std::fill(position.begin(), position.end(), -1);
+  part_ends.clear();
+  for (int i = 0; i < n; ++i) {
+    const std::int32_t root = find_root(s.parent, i);
+    if (position[root] < 0) {
+      position[root] = static_cast<std::int32_t>(part_ends.size());
+      part_ends.push_back(s.size[root]);
+    }
+  }
+  for (std::size_t k = 1; k < part_ends.size(); ++k) part_ends[k] += part_ends[k - 1];
+  std::vector<int> fill(part_ends.size(), 0);
+  for (std::size_t k = 1; k < part_ends.size(); ++k) fill[k] = part_ends[k - 1];
+  for (int i = 0; i < n; ++i) s.part_cells[fill[position[find_root(s.parent, i)]]++] = cells[i];
+  for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
+}
+
+}  // namespace
+
 void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& out) {
   const int n = dem.num_cells(), cols = dem.cols(), rows = dem.rows();
   out.label.assign(n, -1);
@@ -127,18 +257,18 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   out.clusters.clear();
   const int reach = options.gap_tolerance_cells + 1;
   const float max_step = static_cast<float>(options.max_height_step_m);
+  const bool split = options.split_prominence_m > 0;
+  if (split) out.scratch.local.assign(n, -1);
   constexpr std::int32_t kDropped = -2;
+  std::vector<int> part_ends;
   for (int seed = 0; seed < n; ++seed) {
     if (dem.state(seed) != CellState::kObstacle || out.label[seed] != -1) continue;
-    // Breadth-first search; out.cells doubles as the queue.
-    const std::int32_t id = static_cast<std::int32_t>(out.clusters.size());
+    // Breadth-first search over one connected component; out.cells doubles as the queue.
     const int begin = static_cast<int>(out.cells.size());
     out.cells.push_back(seed);
-    out.label[seed] = id;
-    float top = 0.0f;
+    out.label[seed] = kDropped;  // "reached"; the parts below get their labels
     for (std::size_t q = begin; q < out.cells.size(); ++q) {
       const int cell = out.cells[q];
-      top = std::max(top, dem.height(cell));
       const int c = cell % cols, r = cell / cols;
       const int r0 = std::max(0, r - reach), r1 = std::min(rows - 1, r + reach);
       const int c0 = std::max(0, c - reach), c1 = std::min(cols - 1, c + reach);
@@ -147,28 +277,48 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
           const int j = rr * cols + cc;
           if (out.label[j] != -1 || dem.state(j) != CellState::kObstacle) continue;
           if (max_step > 0 && std::abs(dem.height(j) - dem.height(cell)) > max_step) continue;
-          out.label[j] = id;
+          out.label[j] = kDropped;
           out.cells.push_back(j);
         }
       }
     }
-    const int end = static_cast<int>(out.cells.size());
-    if (end - begin < options.min_cells || top < options.min_height_m) {
-      for (int k = begin; k < end; ++k) out.label[out.cells[k]] = kDropped;
-      out.cells.resize(begin);
-      continue;
+    const int size = static_cast<int>(out.cells.size()) - begin;
+    if (split && size >= 2 * options.split_min_cells) {
+      split_summits(dem, out.cells.data() + begin, size, reach, options, out.scratch, part_ends);
+      std::copy(out.scratch.part_cells.begin(), out.scratch.part_cells.begin() + size,
+                out.cells.begin() + begin);
+    } else {
+      part_ends.assign(1, size);
     }
-    DemCluster cl;
-    cl.begin = begin;
-    cl.end = end;
-    cl.max_height_m = top;
-    cl.cuboid = cells_cuboid(dem, out.cells.data() + begin, end - begin, top, out.scratch);
-    const double min_side = dem.cell_size();
-    for (int a = 0; a < 2; ++a) {
-      double& side = cl.cuboid.size[a];
-      side = std::max(std::min(side, min_side), side - 2 * options.footprint_inset_m);
+    // Keep the parts that are large and high enough, compacted in place.
+    int write = begin, read = begin;
+    for (const int part_end : part_ends) {
+      const int part_begin = read, count = begin + part_end - part_begin;
+      read = begin + part_end;
+      float top = 0.0f;
+      bool in_aoi = false;  // a part wholly in the context margin is not reported
+      for (int k = part_begin; k < read; ++k) {
+        top = std::max(top, dem.height(out.cells[k]));
+        in_aoi = in_aoi || dem.in_aoi(out.cells[k]);
+      }
+      if (count < options.min_cells || top < options.min_height_m || !in_aoi) continue;
+      const std::int32_t id = static_cast<std::int32_t>(out.clusters.size());
+      std::copy(out.cells.begin() + part_begin, out.cells.begin() + read, out.cells.begin() + write);
+      DemCluster cl;
+      cl.begin = write;
+      cl.end = write + count;
+      for (int k = cl.begin; k < cl.end; ++k) out.label[out.cells[k]] = id;
+      write = cl.end;
+      cl.max_height_m = top;
+      cl.cuboid = cells_cuboid(dem, out.cells.data() + cl.begin, count, top, out.scratch);
+      const double min_side = dem.cell_size();
+      for (int a = 0; a < 2; ++a) {
+        double& side = cl.cuboid.size[a];
+        side = std::max(std::min(side, min_side), side - 2 * options.footprint_inset_m);
+      }
+      out.clusters.push_back(cl);
     }
-    out.clusters.push_back(cl);
+    out.cells.resize(write);
   }
   for (auto& l : out.label)
     if (l == kDropped) l = -1;

@@ -3,6 +3,7 @@
 // into connected clusters on the ground plane, each with an oriented bounding box (the minimum-area
 // rectangle of its cells, by rotating calipers on the convex hull of their corners) and the height
 // range from the ground to the cluster's top.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -19,6 +20,16 @@ struct DemClusterOptions {
   // Neighbouring cells whose tops differ by more than this belong to different objects: a person
   // beside a rack face or a stack of boxes stays separate (0 = no height criterion).
   double max_height_step_m = 0.3;  // m, >= 0
+  // A cluster with several summits is split at the saddles between them (a watershed on the
+  // cells' heights): flooding from the top, two summits stay apart when the lower one rises at
+  // least this much above the highest saddle joining them. People walking side by side have a dip
+  // between their heads; a smear of noisy cells between a person and a rack face has one below
+  // the head. A part's summit is the height of its split_summit_cells-th highest cell, so one- or
+  // two-cell spikes (mismatches) on a flat top are no summits. A part with fewer than
+  // split_min_cells cells rejoins the neighbour it touches most (prominence 0 = no split).
+  double split_prominence_m = 0.25;  // m, >= 0
+  int split_summit_cells = 3;        // cells, [1, 8]
+  int split_min_cells = 6;           // cells, >= 1
   int min_cells = 8;            // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;    // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
@@ -29,6 +40,9 @@ struct DemClusterOptions {
   void visit(V& v) {
     v("gap_tolerance_cells", gap_tolerance_cells, "cells, [0, 10], 0 = 8-connectivity");
     v("max_height_step_m", max_height_step_m, "m, >= 0, 0 = no height criterion");
+    v("split_prominence_m", split_prominence_m, "m, >= 0, summit split, 0 = off");
+    v("split_summit_cells", split_summit_cells, "cells, [1, 8], a summit's height is its n-th cell's");
+    v("split_min_cells", split_min_cells, "cells, >= 1, smaller split parts rejoin");
     v("min_cells", min_cells, "cells, >= 1");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");
@@ -43,10 +57,14 @@ struct DemCluster {
   int num_cells() const { return end - begin; }
 };
 
-// Scratch for cells_cuboid, reused across clusters and frames.
+// Scratch for cells_cuboid and the summit split, reused across clusters and frames.
 struct CuboidScratch {
   std::vector<int> row_lo, row_hi;
   std::vector<std::int64_t> corners, hull;
+  // Summit split: union-find over a component's cells, its parts and their contacts.
+  std::vector<std::int32_t> order, parent, size, local, parts, contacts;
+  std::vector<std::array<float, 8>> summit;  // per part: its highest cells' heights, descending
+  std::vector<std::int32_t> part_cells;
 };
 
 struct DemClusters {

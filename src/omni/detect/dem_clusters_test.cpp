@@ -2,10 +2,39 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace omni {
 namespace {
 
 // A person (tops at 1.7 m) standing against a rack face (tops at 3.5 m): touching obstacle cells.
+// Sets the cells of [x0, x1) x [y0, y1) (bounds on the 0.1 m cell edges) to obstacles of height h.
+void paint(Dem& dem, double x0, double x1, double y0, double y1, float h) {
+  const double cs = dem.cell_size();
+  const int nx = int(std::lround((x1 - x0) / cs)), ny = int(std::lround((y1 - y0) / cs));
+  int col = 0, row = 0;
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j)
+      if (dem.cell_of(x0 + (i + 0.5) * cs, y0 + (j + 0.5) * cs, col, row)) {
+        dem.set_state(dem.index(col, row), CellState::kObstacle);
+        dem.set_height(dem.index(col, row), h);
+      }
+}
+
+// Every cluster's cells carry its label, and no other cell does.
+void expect_consistent_labels(const DemClusters& out) {
+  std::size_t labelled = 0;
+  for (const auto l : out.label) labelled += l >= 0;
+  std::size_t cells = 0;
+  for (std::size_t k = 0; k < out.clusters.size(); ++k) {
+    const DemCluster& c = out.clusters[k];
+    cells += c.num_cells();
+    for (int i = c.begin; i < c.end; ++i) ASSERT_EQ(out.label[out.cells[i]], int(k));
+  }
+  EXPECT_EQ(labelled, cells);
+}
+
 Dem person_beside_rack() {
   DemOptions o;
   Dem dem(o);
@@ -40,6 +69,91 @@ TEST(DemClusters, HeightStepSeparatesAPersonFromTheRackBesideThem) {
   o.max_height_step_m = 0.0;  // without the criterion they are one cluster
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 1u);
+}
+
+// Two people walking side by side, shoulders touching: heads (1.75 m) and shoulders (1.5 m) with a
+// lower dip (arms, 1.3 m) between them, all obstacle cells connected with small height steps.
+Dem two_people_side_by_side() {
+  Dem dem(DemOptions{});
+  for (const double y : {1.0, 1.6}) {
+    paint(dem, 3.0, 3.4, y, y + 0.5, 1.5f);              // shoulders
+    paint(dem, 3.1, 3.3, y + 0.1, y + 0.4, 1.75f);       // head
+  }
+  paint(dem, 3.0, 3.4, 1.5, 1.6, 1.3f);                 // the arms between them
+  return dem;
+}
+
+TEST(DemClusters, SummitSplitSeparatesPeopleWalkingSideBySide) {
+  const Dem dem = two_people_side_by_side();
+  DemClusterOptions o;
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  ASSERT_EQ(out.clusters.size(), 2u);
+  expect_consistent_labels(out);
+  std::vector<double> ys{out.clusters[0].cuboid.center.y(), out.clusters[1].cuboid.center.y()};
+  std::sort(ys.begin(), ys.end());
+  EXPECT_NEAR(ys[0], 1.25, 0.1);
+  EXPECT_NEAR(ys[1], 1.85, 0.1);
+  for (const auto& c : out.clusters) EXPECT_NEAR(c.max_height_m, 1.75, 1e-6);
+
+  o.split_prominence_m = 0.0;  // without the split: one cluster
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 1u);
+  o.split_prominence_m = 0.4;  // a dip of 0.45 m below the heads is still a split at 0.4 m...
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+  o.split_prominence_m = 0.6;  // ... but not at 0.6 m
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 1u);
+}
+
+TEST(DemClusters, SummitSplitCutsASmearBetweenAPersonAndARack) {
+  // Range noise smears cells of intermediate height between a person and a rack face: the height
+  // steps are all small, so only the dip below the head separates them.
+  Dem dem(DemOptions{});
+  paint(dem, 3.0, 6.0, 2.0, 2.5, 3.5f);  // the rack face
+  for (int k = 0; k < 6; ++k)  // a smear ramping down from the rack to 1.7 m
+    paint(dem, 4.3, 4.8, 1.9 - 0.1 * k, 2.0 - 0.1 * k, 3.2f - 0.3f * float(k));
+  paint(dem, 4.3, 4.8, 1.0, 1.4, 1.5f);   // the person's shoulders
+  paint(dem, 4.4, 4.7, 1.1, 1.3, 1.8f);    // and head
+  DemClusterOptions o;
+  o.max_height_step_m = 0.0;  // the steps are small anyway: the split alone must do it
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  ASSERT_EQ(out.clusters.size(), 2u);
+  expect_consistent_labels(out);
+  const DemCluster& person = out.clusters[0].max_height_m < 2 ? out.clusters[0] : out.clusters[1];
+  EXPECT_NEAR(person.max_height_m, 1.8, 1e-6);
+  EXPECT_NEAR(person.cuboid.center.x(), 4.55, 0.1);
+  EXPECT_LT(person.cuboid.center.y(), 1.5);
+}
+
+TEST(DemClusters, SummitSplitKeepsOneObjectWithNoisySpikesWhole) {
+  // A pallet with a few one-cell mismatches sticking up: the spikes are summits, but too small
+  // to stand alone, so they rejoin the pallet.
+  Dem dem(DemOptions{});
+  paint(dem, 2.0, 3.2, 1.0, 1.8, 1.0f);
+  paint(dem, 2.2, 2.3, 1.2, 1.3, 1.6f);
+  paint(dem, 2.9, 3.0, 1.5, 1.6, 1.7f);
+  DemClusterOptions o;
+  o.max_height_step_m = 0.0;  // the step criterion would cut the spikes off on its own
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  ASSERT_EQ(out.clusters.size(), 1u);
+  expect_consistent_labels(out);
+  EXPECT_EQ(out.clusters[0].num_cells(), 12 * 8);
+}
+
+TEST(DemClusters, OptionsAreChecked) {
+  DemClusterOptions o;
+  o.split_prominence_m = -0.1;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.split_min_cells = 0;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.split_summit_cells = 9;
+  EXPECT_THROW(o.check(), std::exception);
 }
 
 }  // namespace
