@@ -43,6 +43,7 @@ void DemOptions::check() const {
   require(aoi_radii_m[0] > 0 && aoi_radii_m[1] > 0, "aoi_radii_m", "two positive radii (m)");
   require(aoi_radii_m[0] / cell_size_m <= 5000 && aoi_radii_m[1] / cell_size_m <= 5000,
           "aoi_radii_m", "at most 5000 cells per radius");
+  require(context_margin_m >= 0 && context_margin_m <= 5, "context_margin_m", "metres in [0, 5]");
   require(ego_box_m[0] <= ego_box_m[1] && ego_box_m[2] <= ego_box_m[3], "ego_box_m",
           "x_min <= x_max and y_min <= y_max");
   require(ego_shadow_m[0] <= ego_shadow_m[1] && ego_shadow_m[2] <= ego_shadow_m[3], "ego_shadow_m",
@@ -149,6 +150,7 @@ bool Dem::cell_of(double x, double y, int& col, int& row) const {
 bool Dem::same_geometry(const DemOptions& o) const {
   const DemOptions& p = options_;
   return configured_ && p.cell_size_m == o.cell_size_m && p.aoi_radii_m == o.aoi_radii_m &&
+         p.context_margin_m == o.context_margin_m &&
          p.ego_box_m == o.ego_box_m && p.ego_shadow_m == o.ego_shadow_m &&
          p.camera_height_m == o.camera_height_m &&
          p.noise_base_m == o.noise_base_m && p.noise_quad_per_m == o.noise_quad_per_m &&
@@ -164,16 +166,18 @@ void Dem::reset(const DemOptions& o) {
   o.ground.check();
   if (!same_geometry(o)) {
     const double cs = o.cell_size_m;
-    // The grid is the ellipse's bounding box; radii that are a whole number of cells give a grid
-    // symmetric about the origin.
-    const int half_cols = static_cast<int>(std::ceil(o.aoi_radii_m[0] / cs - 1e-6));
-    const int half_rows = static_cast<int>(std::ceil(o.aoi_radii_m[1] / cs - 1e-6));
+    // The grid is the bounding box of the ellipse grown by the context margin; radii that are a
+    // whole number of cells give a grid symmetric about the origin.
+    const double mx = o.aoi_radii_m[0] + o.context_margin_m, my = o.aoi_radii_m[1] + o.context_margin_m;
+    const int half_cols = static_cast<int>(std::ceil(mx / cs - 1e-6));
+    const int half_rows = static_cast<int>(std::ceil(my / cs - 1e-6));
     cols_ = 2 * half_cols;
     rows_ = 2 * half_rows;
     origin_x_ = -half_cols * cs;
     origin_y_ = -half_rows * cs;
     const std::size_t n = static_cast<std::size_t>(cols_) * rows_;
     aoi_.assign(n, 0);
+    classified_.assign(n, 0);
     shadow_.assign(n, 0);
     range_.assign(n, 0.0f);
     dist_.assign(n, 0.0f);
@@ -197,6 +201,7 @@ void Dem::reset(const DemOptions& o) {
         const bool in_ego = has_ego && x >= o.ego_box_m[0] && x <= o.ego_box_m[1] &&
                             y >= o.ego_box_m[2] && y <= o.ego_box_m[3];
         aoi_[i] = in_ellipse && !in_ego;
+        classified_[i] = (x * x) / (mx * mx) + (y * y) / (my * my) <= 1.0 && !in_ego;
         const auto& sh = o.ego_shadow_m;
         shadow_[i] = aoi_[i] && x >= sh[0] && x <= sh[1] && y >= sh[2] && y <= sh[3] &&
                      sh[1] > sh[0] && sh[3] > sh[2];
@@ -238,7 +243,7 @@ void Dem::fit_ground() {
   candidates_.clear();
   for (int i = 0; i < num_cells(); ++i) {
     const CellStats& s = stats_[i];
-    if (!aoi_[i] || s.count < min_points_[i]) continue;
+    if (!classified_[i] || s.count < min_points_[i]) continue;
     const float mean = s.sum_z / s.count;
     const float var = s.sum_zz / s.count - mean * mean;
     const float max_spread = static_cast<float>(g.max_cell_spread_m) + sigma_[i];
@@ -353,7 +358,7 @@ void Dem::measure_noise() {
   for (auto& r : ring_rms_) r.clear();
   for (int i = 0; i < num_cells(); ++i) {
     const CellStats& s = stats_[i];
-    if (!aoi_[i] || s.count < 2) continue;
+    if (!classified_[i] || s.count < 2) continue;
     const Eigen::Vector2d p = cell_center(i);
     const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
     // Mean squared height about the ground: E[z^2] - 2 g E[z] + g^2.
@@ -395,7 +400,7 @@ void Dem::classify() {
     s.above = above_[i];
     if (s.count < 2) s.max2_z = s.max_z;
     if (s.count == 0) s.min_z = s.max_z = s.max2_z = 0.0f;
-    if (!aoi_[i] || s.count == 0) continue;
+    if (!classified_[i] || s.count == 0) continue;
     const Eigen::Vector2d p = cell_center(i);
     const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
     height_[i] = std::max(0.0f, (s.count >= 3 ? s.max2_z : s.max_z) - g);
@@ -428,7 +433,7 @@ void Dem::classify() {
     for (int r = 1; r + 1 < rows_; ++r)
       for (int c = 1; c + 1 < cols_; ++c) {
         const int i = r * cols_ + c;
-        if (aoi_[i] && state_[i] == CellState::kUnknown &&
+        if (classified_[i] && state_[i] == CellState::kUnknown &&
             obstacle_neighbors(c, r) >= o.fill_min_neighbors)
           revert_.push_back(i);
       }
@@ -467,7 +472,7 @@ void Dem::classify() {
     for (int r = 1; r + 1 < rows_; ++r)
       for (int c = 1; c + 1 < cols_; ++c) {
         const int i = r * cols_ + c;
-        if (aoi_[i] && state_[i] == CellState::kUnknown &&
+        if (classified_[i] && state_[i] == CellState::kUnknown &&
             neighbors(c, r, CellState::kGround) >= o.ground_fill_min_neighbors &&
             obstacle_neighbors(c, r) == 0)
           revert_.push_back(i);
@@ -502,7 +507,7 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   const CellStats empty = out.stats_[0];  // reset() left every cell empty
   for (int k = 1; k < parts; ++k) out.part_stats_[k - 1].assign(out.stats_.size(), empty);
   Dem::Binned* binned = out.binned_.data();
-  const std::uint8_t* aoi = out.aoi_.data();
+  const std::uint8_t* classified = out.classified_.data();
   const CloudPoint* pts = cloud.points.data();
   auto bin_part = [&](int k) {
     const std::size_t begin = np * k / parts, end = np * (k + 1) / parts;
@@ -518,7 +523,7 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
       if (!(fx >= 0.0f && fx < fcols && fy >= 0.0f && fy < frows && dz >= zmin && dz <= zmax))
         continue;
       const int cell = static_cast<int>(fy) * cols + static_cast<int>(fx);
-      if (!aoi[cell]) continue;
+      if (!classified[cell]) continue;
       bn[nb++] = {cell, z};
       CellStats& s = stats[cell];
       ++s.count;

@@ -59,6 +59,11 @@ struct GroundOptions {
 struct DemOptions {
   double cell_size_m = 0.1;                       // m, [0.02, 1]
   std::array<double, 2> aoi_radii_m{11.0, 4.0};   // m, > 0: area-of-interest ellipse along x, y
+  // Cells up to this far outside the area of interest are classified too, as context: an object
+  // straddling the border (a rack face, a person walking in) is clustered whole, so its cuboid is
+  // the object's and not the sliver inside. Only the area of interest is reported (cell states,
+  // the scan) and hypotheses need a cell inside it.
+  double context_margin_m = 1.0;                   // m, [0, 5]
   // The forklift's own body (x_min, x_max, y_min, y_max), m: not part of the area of interest
   // (the stereo masks it out, so it would read as unknown). All zero: no exclusion.
   std::array<double, 4> ego_box_m{-1.6, 0.8, -0.6, 0.6};
@@ -125,6 +130,7 @@ struct DemOptions {
   void visit(V& v) {
     v("cell_size_m", cell_size_m, "m, [0.02, 1]");
     v("aoi_radii_m", aoi_radii_m, "m, > 0, area-of-interest ellipse semi-axes along x and y");
+    v("context_margin_m", context_margin_m, "m, [0, 5], classified band outside the area");
     v("ego_box_m", ego_box_m, "m, x_min, x_max, y_min, y_max of the own body; all 0 = none");
     v("ego_shadow_m", ego_shadow_m, "m, the floor the body hides, same form; all 0 = none");
     v("camera_height_m", camera_height_m, "m, > 0");
@@ -215,8 +221,9 @@ class Dem {
   }
   Eigen::Vector2d cell_center(int index) const { return cell_center(col_of(index), row_of(index)); }
 
-  // Per cell, by index.
+  // Per cell, by index. Classified cells are the area of interest plus the context margin.
   bool in_aoi(int index) const { return aoi_[index] != 0; }
+  bool classified(int index) const { return classified_[index] != 0; }
   bool in_ego_shadow(int index) const { return shadow_[index] != 0; }
   CellState state(int index) const { return state_[index]; }
   const CellStats& stats(int index) const { return stats_[index]; }
@@ -268,7 +275,7 @@ class Dem {
   bool configured_ = false;
   double origin_x_ = 0.0, origin_y_ = 0.0;
   int cols_ = 0, rows_ = 0;
-  std::vector<std::uint8_t> aoi_, shadow_;
+  std::vector<std::uint8_t> aoi_, classified_, shadow_;
   std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, threshold_, height_;
   std::vector<float> frame_sigma_, ring_sigma_;
   std::vector<std::int32_t> ring_;  // per cell: its range ring

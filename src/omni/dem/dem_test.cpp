@@ -51,7 +51,9 @@ CellCheck check_cells(const Dem& dem, const std::vector<Cuboid>& boxes, double i
 }
 
 TEST(Dem, GeometryCoversTheEllipseAndExcludesTheEgoBody) {
-  Dem dem{DemOptions{}};
+  DemOptions o;
+  o.context_margin_m = 0.0;
+  Dem dem{o};
   EXPECT_EQ(dem.cols(), 220);
   EXPECT_EQ(dem.rows(), 80);
   EXPECT_DOUBLE_EQ(dem.origin().x(), -11.0);
@@ -61,12 +63,30 @@ TEST(Dem, GeometryCoversTheEllipseAndExcludesTheEgoBody) {
   EXPECT_NEAR(dem.cell_center(col, row).x(), 5.05, 1e-9);
   EXPECT_NEAR(dem.cell_center(col, row).y(), -0.05, 1e-9);
   EXPECT_TRUE(dem.in_aoi(dem.index(col, row)));
+  EXPECT_TRUE(dem.classified(dem.index(col, row)));
   ASSERT_TRUE(dem.cell_of(10.0, 3.9, col, row));  // in the bounding box, outside the ellipse
   EXPECT_FALSE(dem.in_aoi(dem.index(col, row)));
+  EXPECT_FALSE(dem.classified(dem.index(col, row)));
   ASSERT_TRUE(dem.cell_of(0.0, 0.0, col, row));   // under the rig: the forklift itself
   EXPECT_FALSE(dem.in_aoi(dem.index(col, row)));
   EXPECT_FALSE(dem.cell_of(11.0, 0.0, col, row));
   EXPECT_FALSE(dem.cell_of(std::nan(""), 0.0, col, row));
+}
+
+TEST(Dem, TheContextMarginIsClassifiedButOutsideTheArea) {
+  Dem dem{DemOptions{}};  // default margin 1 m
+  EXPECT_EQ(dem.cols(), 240);
+  EXPECT_EQ(dem.rows(), 100);
+  EXPECT_DOUBLE_EQ(dem.origin().x(), -12.0);
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(0.05, 4.45, col, row));  // 0.45 m beyond the ellipse
+  EXPECT_FALSE(dem.in_aoi(dem.index(col, row)));
+  EXPECT_TRUE(dem.classified(dem.index(col, row)));
+  ASSERT_TRUE(dem.cell_of(11.55, 0.05, col, row));
+  EXPECT_FALSE(dem.in_aoi(dem.index(col, row)));
+  EXPECT_TRUE(dem.classified(dem.index(col, row)));
+  ASSERT_TRUE(dem.cell_of(11.95, 4.95, col, row));  // the grid's corner: outside both
+  EXPECT_FALSE(dem.classified(dem.index(col, row)));
 }
 
 TEST(Dem, ThresholdsGrowAndMinimumCountsFallWithRange) {

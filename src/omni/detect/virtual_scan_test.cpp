@@ -28,7 +28,9 @@ Dem painted(F obstacle, G unknown) {
 }
 
 TEST(GridRay, VisitsEveryCrossedCellInOrder) {
-  const Dem dem{DemOptions{}};
+  DemOptions grid;
+  grid.context_margin_m = 0.0;  // the grid is the ellipse's bounding box, x in [-11, 11], |y| <= 4
+  const Dem dem{grid};
   const Eigen::Vector2d o(0.03, 0.02), d = Eigen::Vector2d(1.0, 0.37).normalized();
   double last = 0.0;
   int cells = 0;
