@@ -74,7 +74,7 @@ int run(const Args& a) {
   DemCellsWriter cells_out(out / "dem");
   std::unique_ptr<VideoSink> video;
   if (a.viz) {
-    fs::create_directories(out / "viz");
+    fs::create_directories(out / "viz" / "top");
     const double dt = seq.frames().size() > 1
                           ? (seq.frames().back().timestamp_ns - seq.frames().front().timestamp_ns) * 1e-9 /
                                 (seq.frames().size() - 1)
@@ -105,6 +105,9 @@ int run(const Args& a) {
         const cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());
         const cv::Mat both = hstack({overlay, top}, 720);
         cv::imwrite((out / "viz" / frame_file_name(f.index)).string(), both);
+        // The top view at full scale (10 cm cells as 6 px), to read single cells.
+        const cv::Mat top_full = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig(), {.pixels_per_m = 60.0});
+        cv::imwrite((out / "viz" / "top" / frame_file_name(f.index)).string(), top_full);
         video->write(both);
       }
       ++done;
