@@ -1,20 +1,29 @@
 // `omnistereo bench stereo`: our SGM and OpenCV StereoSGBM on the same pair, disparity range and
 // thread count, interleaved and repeated in one run (medians), so that the ratio is fair on a busy
-// machine; then the real-time budget: rectify + match all channels of a default-rig frame.
+// machine; each side's bad-2 and density from the same runs, for each named settings profile;
+// then the real-time budget: rectify + match all channels of a default-rig frame.
+// `omnistereo bench stereo-depth`: the front end's depth error per range band on a simulated
+// sequence with ground-truth depth (`omnistereo simulate ... --out SEQ`).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <sstream>
 
 #include "command.hpp"
 #include "omni/camera/rig.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
+#include "omni/io/gt_images.hpp"
+#include "omni/io/sequence.hpp"
 #include "omni/stereo/disparity_eval.hpp"
 #include "omni/stereo/frontend.hpp"
 #include "omni/stereo/matcher.hpp"
@@ -26,9 +35,23 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// CPU time of the whole process (all threads), ms: less disturbed by other processes than wall
+// time on a shared machine.
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
 }
 
 struct BenchArgs {
@@ -37,6 +60,87 @@ struct BenchArgs {
   int max_disp = 256, repeat = 7, threads = 2;
   bool json = false, no_frame = false;
 };
+
+// The settings of one side, in words, for the printed table.
+std::string describe(const MatcherOptions& o, bool sgm) {
+  std::ostringstream s;
+  if (sgm) {
+    const SgmOptions& g = o.sgm;
+    s << "census " << g.census << ", " << g.paths << " paths, P1 " << g.p1 << ", P2 " << g.p2
+      << ", uniq " << g.uniqueness_percent << " %, L-R "
+      << (g.lr_max_diff < 0 ? std::string("off") : std::to_string(g.lr_max_diff) + " px")
+      << ", speckle " << g.speckle_window << ", median " << g.median;
+  } else {
+    const OpenCvSgbmOptions& c = o.opencv;
+    s << c.mode << ", block " << c.block_size << ", P1 " << c.p1_scale << "*b^2, P2 "
+      << c.p2_scale << "*b^2, uniq " << c.uniqueness_percent << " %, disp12 " << c.lr_max_diff
+      << ", speckle " << c.speckle_window << ", prefilter " << c.pre_filter_cap;
+  }
+  return s.str();
+}
+
+struct PairSpec {
+  std::string name, left, right, gt;
+  double gt_scale;
+  int max_disp;
+};
+
+struct Profile {
+  std::string name;
+  MatcherOptions options;
+};
+
+// Both matchers of one profile on one pair, interleaved; bad-2 and density of the last output.
+nlohmann::json bench_pair(const PairSpec& p, const Profile& prof, int repeat) {
+  const cv::Mat left = cv::imread(p.left, cv::IMREAD_GRAYSCALE);
+  const cv::Mat right = cv::imread(p.right, cv::IMREAD_GRAYSCALE);
+  if (left.empty()) throw Error(p.left, "--left", "a readable image");
+  if (right.empty()) throw Error(p.right, "--right", "a readable image");
+  MatcherOptions os = prof.options, oc = prof.options;
+  os.set_max_disparity(p.max_disp);
+  oc.set_max_disparity(p.max_disp);
+  os.backend = "sgm";
+  oc.backend = "opencv";
+  auto sgm = make_matcher(os);
+  auto ocv = make_matcher(oc);
+  cv::Mat ds, dc;
+  sgm->compute(left, right, ds);  // warm-up: buffers, page faults
+  ocv->compute(left, right, dc);
+  std::vector<double> ts, tc, cs, cc;
+  for (int i = 0; i < repeat; ++i) {
+    auto t0 = std::chrono::steady_clock::now();
+    double c0 = cpu_ms();
+    sgm->compute(left, right, ds);
+    ts.push_back(ms_since(t0));
+    cs.push_back(cpu_ms() - c0);
+    t0 = std::chrono::steady_clock::now();
+    c0 = cpu_ms();
+    ocv->compute(left, right, dc);
+    tc.push_back(ms_since(t0));
+    cc.push_back(cpu_ms() - c0);
+  }
+  nlohmann::json side_s{{"settings", describe(os, true)},
+                        {"ms", median(ts)},
+                        {"cpu_ms", median(cs)}};
+  nlohmann::json side_c{{"settings", describe(oc, false)},
+                        {"ms", median(tc)},
+                        {"cpu_ms", median(cc)}};
+  if (!p.gt.empty()) {
+    const cv::Mat gt = cv::imread(p.gt, cv::IMREAD_UNCHANGED);
+    if (gt.empty()) throw Error(p.gt, "--gt", "a readable image");
+    const DisparityScore s = score_disparity(ds, gt, p.gt_scale, p.max_disp, 2.0);
+    const DisparityScore c = score_disparity(dc, gt, p.gt_scale, p.max_disp, 2.0);
+    side_s["bad2"] = s.bad_rate;
+    side_s["density"] = s.density;
+    side_c["bad2"] = c.bad_rate;
+    side_c["density"] = c.density;
+  }
+  return {{"profile", prof.name},
+          {"sgm", side_s},
+          {"opencv", side_c},
+          {"speedup", median(tc) / std::max(median(ts), 1e-9)},
+          {"cpu_speedup", median(cc) / std::max(median(cs), 1e-9)}};
+}
 
 // A textured fisheye pair of the default rig: a random-texture ground plane seen through both
 // cameras (enough texture for the matcher to do its normal amount of work).
@@ -70,24 +174,23 @@ void synthetic_rig_pair(const Rig& rig, cv::Mat& left, cv::Mat& right) {
 }
 
 const RegisterBench kBenchStereo(
-    "stereo", "SGM vs OpenCV StereoSGBM (same pair, range, threads) and the 3-channel frame time",
+    "stereo",
+    "SGM vs OpenCV StereoSGBM (same pairs, ranges, threads): time and bad-2 per settings profile, "
+    "and the 3-channel frame time",
     [](CLI::App& app) -> std::function<int()> {
       auto a = std::make_shared<BenchArgs>();
-      // Relative to the project root, where the shared data sits beside it (README).
-      const std::string mb = "../shared/data/middlebury/aloe/";
-      a->left = mb + "aloeL.jpg";
-      a->right = mb + "aloeR.jpg";
-      a->gt = mb + "aloeGT.png";
-      app.add_option("--left", a->left, "Left rectified image (default: Middlebury aloe)");
+      app.add_option("--left", a->left,
+                     "Left rectified image (default: the Middlebury aloe and cones pairs)");
       app.add_option("--right", a->right, "Right rectified image");
-      app.add_option("--gt", a->gt, "GT disparity image for bad-2 (optional, '' = none)");
+      app.add_option("--gt", a->gt, "GT disparity image for bad-2 (optional)");
       app.add_option("--gt-scale", a->gt_scale, "GT disparity = value / scale");
-      app.add_option("--max-disp", a->max_disp, "Disparities (multiple of 16)");
+      app.add_option("--max-disp", a->max_disp, "Disparities (multiple of 16), with --left");
       app.add_option("--repeat", a->repeat, "Runs of each matcher (median reported)")
           ->check(CLI::Range(1, 1000));
       app.add_option("--bench-threads", a->threads, "Threads for both matchers")
           ->check(CLI::Range(1, 64));
-      app.add_option("--config", a->config, "Matcher options (YAML: sgm:, opencv:)");
+      app.add_option("--config", a->config,
+                     "Matcher options (YAML: sgm:, opencv:); replaces the two built-in profiles");
       app.add_option("--frame-config", a->frame_config,
                      "StereoFrontendOptions for the default-rig frame (YAML)");
       app.add_flag("--no-frame", a->no_frame, "Skip the 3-channel default-rig frame benchmark");
@@ -95,40 +198,41 @@ const RegisterBench kBenchStereo(
       return [a]() -> int {
         ThreadPool::set_shared_size(std::size_t(a->threads));
         cv::setNumThreads(a->threads);
-        const cv::Mat left = cv::imread(a->left, cv::IMREAD_GRAYSCALE);
-        const cv::Mat right = cv::imread(a->right, cv::IMREAD_GRAYSCALE);
-        if (left.empty()) throw Error(a->left, "--left", "a readable image");
-        if (right.empty()) throw Error(a->right, "--right", "a readable image");
-        MatcherOptions o;
-        if (!a->config.empty()) load_options_file(a->config, o);
-        o.set_max_disparity(a->max_disp);
-        MatcherOptions os = o, oc = o;
-        os.backend = "sgm";
-        oc.backend = "opencv";
-        auto sgm = make_matcher(os);
-        auto ocv = make_matcher(oc);
-        cv::Mat ds, dc;
-        sgm->compute(left, right, ds);  // warm-up: buffers, page faults
-        ocv->compute(left, right, dc);
-        std::vector<double> ts, tc;
-        for (int i = 0; i < a->repeat; ++i) {
-          auto t0 = std::chrono::steady_clock::now();
-          sgm->compute(left, right, ds);
-          ts.push_back(ms_since(t0));
-          t0 = std::chrono::steady_clock::now();
-          ocv->compute(left, right, dc);
-          tc.push_back(ms_since(t0));
+        std::vector<PairSpec> pairs;
+        if (!a->left.empty() || !a->right.empty()) {
+          if (a->left.empty() || a->right.empty())
+            throw Error("", "--left/--right", "both images of the pair");
+          pairs.push_back({"pair", a->left, a->right, a->gt, a->gt_scale, a->max_disp});
+        } else {
+          // Relative to the project root, where the shared data sits beside it (README).
+          const std::string mb = "../shared/data/middlebury/";
+          pairs.push_back({"aloe", mb + "aloe/aloeL.jpg", mb + "aloe/aloeR.jpg",
+                           mb + "aloe/aloeGT.png", 1.0, 256});
+          pairs.push_back({"cones", mb + "cones/im2.png", mb + "cones/im6.png",
+                           mb + "cones/disp2.png", 4.0, 64});
         }
-        const double ms_sgm = median(ts), ms_cv = median(tc);
-        nlohmann::json j{{"width", left.cols},      {"height", left.rows},
-                         {"max_disp", a->max_disp}, {"threads", a->threads},
-                         {"repeat", a->repeat},     {"sgm_ms", ms_sgm},
-                         {"opencv_ms", ms_cv},      {"speedup", ms_cv / std::max(ms_sgm, 1e-9)}};
-        if (!a->gt.empty()) {
-          const cv::Mat gt = cv::imread(a->gt, cv::IMREAD_UNCHANGED);
-          if (gt.empty()) throw Error(a->gt, "--gt", "a readable image");
-          j["sgm_bad2"] = score_disparity(ds, gt, a->gt_scale, a->max_disp, 2.0).bad_rate;
-          j["opencv_bad2"] = score_disparity(dc, gt, a->gt_scale, a->max_disp, 2.0).bad_rate;
+        std::vector<Profile> profiles;
+        if (!a->config.empty()) {
+          MatcherOptions o;
+          load_options_file(a->config, o);
+          profiles.push_back({a->config, o});
+        } else {
+          profiles.push_back({"defaults", MatcherOptions{}});
+          profiles.push_back({"dense", dense_matcher_options()});
+        }
+        nlohmann::json j{{"threads", a->threads}, {"repeat", a->repeat}};
+        j["pairs"] = nlohmann::json::array();
+        for (const PairSpec& p : pairs) {
+          const cv::Mat probe = cv::imread(p.left, cv::IMREAD_GRAYSCALE);
+          if (probe.empty()) throw Error(p.left, "--left", "a readable image");
+          nlohmann::json jp{{"name", p.name},
+                            {"width", probe.cols},
+                            {"height", probe.rows},
+                            {"max_disp", p.max_disp}};
+          jp["profiles"] = nlohmann::json::array();
+          for (const Profile& prof : profiles)
+            jp["profiles"].push_back(bench_pair(p, prof, a->repeat));
+          j["pairs"].push_back(jp);
         }
         if (!a->no_frame) {
           const Rig rig = default_forklift_rig();
@@ -139,10 +243,12 @@ const RegisterBench kBenchStereo(
           synthetic_rig_pair(rig, fl, fr);
           PointCloud cloud;
           fe.process(fl, fr, cloud);
-          std::vector<double> tr, tm, tt;
+          std::vector<double> tr, tm, tt, tc;
           for (int i = 0; i < a->repeat; ++i) {
             StereoFrontendTiming t;
+            const double c0 = cpu_ms();
             fe.process(fl, fr, cloud, &t);
+            tc.push_back(cpu_ms() - c0);
             tr.push_back(t.rectify_ms);
             tm.push_back(t.match_ms);
             tt.push_back(t.rectify_ms + t.match_ms);
@@ -155,30 +261,182 @@ const RegisterBench kBenchStereo(
                         {"rectify_ms", median(tr)},
                         {"match_ms", median(tm)},
                         {"rectify_match_ms", median(tt)},
+                        {"process_cpu_ms", median(tc)},
                         {"points", cloud.size()}};
         }
         if (a->json) {
           std::cout << j.dump() << "\n";
           return 0;
         }
-        std::printf("stereo pair %dx%d, %d disparities, %d threads, median of %d runs\n", left.cols,
-                    left.rows, a->max_disp, a->threads, a->repeat);
-        std::printf("  %-28s %9.1f ms", "sgm (omnistereo)", ms_sgm);
-        if (j.contains("sgm_bad2"))
-          std::printf("   bad-2 %5.2f %%", 100 * j["sgm_bad2"].get<double>());
-        std::printf("\n  %-28s %9.1f ms", "opencv StereoSGBM", ms_cv);
-        if (j.contains("opencv_bad2"))
-          std::printf("   bad-2 %5.2f %%", 100 * j["opencv_bad2"].get<double>());
-        std::printf("\n  speed-up %.2fx\n", ms_cv / std::max(ms_sgm, 1e-9));
+        std::printf(
+            "SGM (omnistereo) vs OpenCV StereoSGBM: %d threads, median of %d interleaved runs; "
+            "wall ms, cpu ms (all threads);\nbad-2: |d - GT| > 2 px or invalid, GT pixels in "
+            "columns x >= max disp\n",
+            a->threads, a->repeat);
+        for (const auto& jp : j["pairs"]) {
+          std::printf("\n%s %dx%d, %d disparities\n", jp["name"].get<std::string>().c_str(),
+                      jp["width"].get<int>(), jp["height"].get<int>(), jp["max_disp"].get<int>());
+          for (const auto& r : jp["profiles"]) {
+            std::printf("  profile %s:\n", r["profile"].get<std::string>().c_str());
+            for (const char* side : {"sgm", "opencv"}) {
+              const auto& s = r[side];
+              std::printf("    %-7s %8.1f ms %8.1f cpu-ms", side, s["ms"].get<double>(),
+                          s["cpu_ms"].get<double>());
+              if (s.contains("bad2"))
+                std::printf("   bad-2 %5.2f %%  density %5.1f %%", 100 * s["bad2"].get<double>(),
+                            100 * s["density"].get<double>());
+              std::printf("   (%s)\n", s["settings"].get<std::string>().c_str());
+            }
+            std::printf("    speed-up %.2fx (cpu %.2fx)\n", r["speedup"].get<double>(),
+                        r["cpu_speedup"].get<double>());
+          }
+        }
         if (j.contains("frame")) {
           const auto& f = j["frame"];
-          std::printf("default-rig frame: %d channels of %dx%d, %d disparities\n",
+          std::printf("\ndefault-rig frame: %d channels of %dx%d, %d disparities\n",
                       f["channels"].get<int>(), f["channel_width"].get<int>(),
                       f["channel_height"].get<int>(), f["max_disp"].get<int>());
-          std::printf("  rectify %.2f ms + match %.2f ms = %.2f ms (budget 20 ms), %zu points\n",
-                      f["rectify_ms"].get<double>(), f["match_ms"].get<double>(),
-                      f["rectify_match_ms"].get<double>(), f["points"].get<std::size_t>());
+          std::printf(
+              "  rectify %.2f ms + match %.2f ms = %.2f ms (budget 20 ms), %zu points; whole "
+              "process() %.1f cpu-ms\n",
+              f["rectify_ms"].get<double>(), f["match_ms"].get<double>(),
+              f["rectify_match_ms"].get<double>(), f["points"].get<std::size_t>(),
+              f["process_cpu_ms"].get<double>());
         }
+        return 0;
+      };
+    });
+
+struct DepthArgs {
+  std::string input, frame_config;
+  int frames = 0, threads = 2;
+  bool json = false;
+};
+
+// Median |range error| / range per horizontal-distance band of the front end's cloud against the
+// simulator's depth (range along each left-camera ray), and the share of textured area-of-interest
+// pixels with a valid disparity.
+const RegisterBench kBenchStereoDepth(
+    "stereo-depth", "Front-end depth error per range band on a simulated sequence with GT depth",
+    [](CLI::App& app) -> std::function<int()> {
+      auto a = std::make_shared<DepthArgs>();
+      app.add_option("--input", a->input, "Sequence with gt/depth_left (omnistereo simulate)")
+          ->required();
+      app.add_option("--frames", a->frames, "Frames to use (0 = all)")->check(CLI::Range(0, 100000));
+      app.add_option("--frame-config", a->frame_config, "StereoFrontendOptions (YAML)");
+      app.add_option("--bench-threads", a->threads, "Threads")->check(CLI::Range(1, 64));
+      app.add_flag("--json", a->json, "Print JSON");
+      return [a]() -> int {
+        ThreadPool::set_shared_size(std::size_t(a->threads));
+        const SequenceReader seq(a->input);
+        const Rig& rig = seq.rig();
+        StereoFrontendOptions fo;
+        if (!a->frame_config.empty()) load_options_file(a->frame_config, fo);
+        StereoFrontend fe(rig, fo);
+        const Rigid3 left_from_vehicle = rig.left().vehicle_from_camera.inverse();
+        const Fisheye& fish = rig.left().model;
+        // Bands of horizontal distance from the rig centre, m.
+        const std::vector<std::pair<double, double>> bands = {
+            {0, 2}, {2, 4}, {4, 5}, {0, 5}, {5, 7}, {7, 9}, {9, 10}, {10, 11}};
+        const std::size_t nch = fe.num_channels();
+        std::vector<std::vector<double>> abs_err(bands.size()), sgn_err(bands.size());
+        std::vector<std::vector<std::vector<double>>> ch_err(
+            nch, std::vector<std::vector<double>>(bands.size()));
+        std::size_t textured = 0, with_depth = 0, frames_used = 0;
+        const std::size_t n =
+            a->frames > 0 ? std::min<std::size_t>(std::size_t(a->frames), seq.frames().size())
+                          : seq.frames().size();
+        PointCloud cloud;
+        for (std::size_t i = 0; i < n; ++i) {
+          const StereoImages im = seq.load(i);
+          const std::int64_t index = seq.frames()[i].index;
+          const cv::Mat depth = read_depth_image(seq.dir() / "gt" / "depth_left" /
+                                                 (frame_file_name(index).substr(0, 6) + ".tiff"));
+          fe.process(im.left, im.right, cloud);
+          ++frames_used;
+          const auto gt_range = [&](const Eigen::Vector3d& p_cam) {
+            const Projection pr = fish.project(p_cam);
+            if (!pr.valid || !fish.in_image(pr.pixel)) return 0.0;
+            return double(depth.at<float>(int(std::lround(pr.pixel.y())),
+                                          int(std::lround(pr.pixel.x()))));
+          };
+          for (const CloudPoint& p : cloud.points) {
+            const Eigen::Vector3d q = left_from_vehicle * p.p_vehicle.cast<double>();
+            const double truth = gt_range(q);
+            if (!(truth > 0)) continue;
+            const double e = (q.norm() - truth) / truth;
+            const double ground = std::hypot(p.p_vehicle.x(), p.p_vehicle.y());
+            for (std::size_t b = 0; b < bands.size(); ++b)
+              if (ground >= bands[b].first && ground <= bands[b].second) {
+                abs_err[b].push_back(std::abs(e));
+                sgn_err[b].push_back(e);
+                if (p.channel < nch) ch_err[p.channel][b].push_back(std::abs(e));
+              }
+          }
+          for (std::size_t k = 0; k < nch; ++k) {
+            const RectifiedChannel& ch = fe.channel(k);
+            cv::Mat mean, sq, img;
+            fe.rectified(k, Side::kLeft).convertTo(img, CV_32F);
+            cv::blur(img, mean, cv::Size(7, 7));
+            cv::blur(img.mul(img), sq, cv::Size(7, 7));
+            const cv::Mat& disp = fe.disparity(k);
+            const Eigen::Matrix3d left_from_channel = ch.channel_from_left.transpose();
+            for (int v = ch.own_row_begin; v < ch.own_row_end; ++v)
+              for (int u = fo.matcher.max_disparity(); u < disp.cols; ++u) {
+                if (!ch.valid.at<std::uint8_t>(v, u)) continue;
+                const float var = sq.at<float>(v, u) - mean.at<float>(v, u) * mean.at<float>(v, u);
+                if (var < 16.0f) continue;  // < 4 grey levels spread: untextured
+                const Eigen::Vector3d ray =
+                    (left_from_channel * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(),
+                                                         (v - ch.camera.cy()) / ch.camera.fy(), 1))
+                        .normalized();
+                const double t = gt_range(ray);
+                if (!(t > 0)) continue;
+                const Eigen::Vector3d pv = rig.left().vehicle_from_camera * (t * ray);
+                if (pv.x() * pv.x() / 121 + pv.y() * pv.y() / 16 > 1) continue;
+                ++textured;
+                with_depth += std::isfinite(disp.at<float>(v, u)) ? 1 : 0;
+              }
+          }
+        }
+        nlohmann::json j{{"input", a->input}, {"frames", frames_used}};
+        j["bands"] = nlohmann::json::array();
+        for (std::size_t b = 0; b < bands.size(); ++b) {
+          nlohmann::json per_ch = nlohmann::json::array();
+          for (std::size_t k = 0; k < nch; ++k)
+            per_ch.push_back({{"points", ch_err[k][b].size()},
+                              {"median_rel_error", median(ch_err[k][b])}});
+          j["bands"].push_back({{"from_m", bands[b].first},
+                                {"to_m", bands[b].second},
+                                {"points", abs_err[b].size()},
+                                {"median_rel_error", median(abs_err[b])},
+                                {"p90_rel_error", quantile(abs_err[b], 0.9)},
+                                {"signed_median", median(sgn_err[b])},
+                                {"channels", per_ch}});
+        }
+        j["aoi_textured_pixels"] = textured;
+        j["aoi_valid_fraction"] = double(with_depth) / double(std::max<std::size_t>(textured, 1));
+        if (a->json) {
+          std::cout << j.dump() << "\n";
+          return 0;
+        }
+        std::printf("%s: %zu frames; |range error| / range of the cloud (targets: 1 %% within 5 m, "
+                    "3 %% at 11 m)\n", a->input.c_str(), frames_used);
+        std::printf("  %-9s %9s %9s %9s %9s   per channel (median %%)\n", "band m", "points",
+                    "median %", "p90 %", "signed %");
+        for (const auto& b : j["bands"]) {
+          std::printf("  %4.0f-%-4.0f %9zu %9.2f %9.2f %9.2f  ", b["from_m"].get<double>(),
+                      b["to_m"].get<double>(), b["points"].get<std::size_t>(),
+                      100 * b["median_rel_error"].get<double>(),
+                      100 * b["p90_rel_error"].get<double>(),
+                      100 * b["signed_median"].get<double>());
+          for (const auto& c : b["channels"])
+            std::printf(" %6.2f (%zu)", 100 * c["median_rel_error"].get<double>(),
+                        c["points"].get<std::size_t>());
+          std::printf("\n");
+        }
+        std::printf("  valid disparity on %.1f %% of %zu textured area-of-interest pixels\n",
+                    100 * j["aoi_valid_fraction"].get<double>(), textured);
         return 0;
       };
     });

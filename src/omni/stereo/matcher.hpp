@@ -97,6 +97,24 @@ struct MatcherOptions {
   void set_max_disparity(int d) { sgm.max_disparity = opencv.max_disparity = d; }
 };
 
+// The "dense" profile: each backend's best bad-2 on the Middlebury pairs (which count invalid
+// pixels as bad, so every matcher scores best with its invalidation filters off): SGM without
+// uniqueness test, left-right check and speckle filter; OpenCV with the best of a grid over block
+// size, P1/P2 scales, uniqueness, speckle filter and pre-filter cap (docs/stereo.md).
+inline MatcherOptions dense_matcher_options() {
+  MatcherOptions o;
+  o.sgm.uniqueness_percent = 0;
+  o.sgm.lr_max_diff = -1;
+  o.sgm.speckle_window = 0;
+  o.opencv.block_size = 3;
+  o.opencv.p1_scale = 8;
+  o.opencv.p2_scale = 64;
+  o.opencv.uniqueness_percent = 0;
+  o.opencv.speckle_window = 0;
+  o.opencv.pre_filter_cap = 15;
+  return o;
+}
+
 // What the last compute() decided, for reports (e.g. the left-right consistency rate).
 struct MatchStats {
   std::size_t candidates = 0;     // pixels with a winning disparity before the left-right check

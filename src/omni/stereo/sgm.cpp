@@ -186,6 +186,9 @@ void SgmMatcher::prepare(int width, int height) {
 void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
   cv::copyMakeBorder(image, padded_, kCensusPadY, kCensusPadY, kCensusPadX, kCensusPadX,
                      cv::BORDER_REPLICATE);
+  // Grey levels biased by 128 once, so that the byte compares below can be signed (SSE has no
+  // unsigned byte compare): a > b  <=>  int8(a ^ 0x80) > int8(b ^ 0x80).
+  cv::bitwise_xor(padded_, cv::Scalar(0x80), padded_);
   const int W = width_;
   const bool cs = options_.census == "cs9x7";
   // The comparison list: (a, b) offsets; bit i of a pixel's census is I(p + a_i) > I(p + b_i).
@@ -203,25 +206,33 @@ void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
       for (int dx = -2; dx <= 2; ++dx)
         if (dy != 0 || dx != 0) pairs.push_back({dy, dx, 0, 0});
   }
+  // Byte offsets of each comparison's two pixels from the centre pixel in padded_.
+  const std::ptrdiff_t stride = std::ptrdiff_t(padded_.step[0]);
+  std::vector<std::ptrdiff_t> off_a, off_b;
+  for (const Pair& q : pairs) {
+    off_a.push_back(q.ay * stride + q.ax);
+    off_b.push_back(q.by * stride + q.bx);
+  }
+  const int n = int(pairs.size());
   ThreadPool::shared().parallel_for(0, std::size_t(height_), [&](std::size_t b, std::size_t e) {
     for (int y = int(b); y < int(e); ++y) {
       std::uint32_t* o = out.data() + std::size_t(y) * W;
-      const auto row = [&](int dy, int dx) {
-        return padded_.ptr<std::uint8_t>(y + kCensusPadY + dy) + kCensusPadX + dx;
-      };
+      const std::uint8_t* centre = padded_.ptr<std::uint8_t>(y + kCensusPadY) + kCensusPadX;
       int x = 0;
 #if OMNI_SGM_SSE
-      // 16 pixels at a time: byte compares build 4 bytes of 8 bits each, then interleave.
-      const __m128i sign = _mm_set1_epi8(char(0x80));
+      // 16 pixels at a time: byte compares shifted into 4 bytes of (up to) 8 bits each (bit
+      // 7 - j of byte g is comparison 8 g + j), then interleaved into 32-bit words.
       for (; x + 16 <= W; x += 16) {
-        __m128i bytes[4] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128(),
-                            _mm_setzero_si128()};
-        for (std::size_t i = 0; i < pairs.size(); ++i) {
-          const Pair& q = pairs[i];
-          const __m128i va = _mm_xor_si128(loadu(row(q.ay, q.ax) + x), sign);
-          const __m128i vb = _mm_xor_si128(loadu(row(q.by, q.bx) + x), sign);
-          const __m128i bit = _mm_set1_epi8(char(1 << (i & 7)));
-          bytes[i >> 3] = _mm_or_si128(bytes[i >> 3], _mm_and_si128(_mm_cmpgt_epi8(va, vb), bit));
+        __m128i bytes[4];
+        for (int g = 0; g < 4; ++g) {
+          __m128i acc = _mm_setzero_si128();
+          for (int i = 8 * g; i < std::min(n, 8 * g + 8); ++i) {
+            const __m128i gt =
+                _mm_cmpgt_epi8(loadu(centre + off_a[std::size_t(i)] + x),
+                               loadu(centre + off_b[std::size_t(i)] + x));
+            acc = _mm_sub_epi8(_mm_add_epi8(acc, acc), gt);  // acc * 2 + (a > b)
+          }
+          bytes[g] = acc;
         }
         const __m128i lo01 = _mm_unpacklo_epi8(bytes[0], bytes[1]);
         const __m128i hi01 = _mm_unpackhi_epi8(bytes[0], bytes[1]);
@@ -235,9 +246,12 @@ void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
 #endif
       for (; x < W; ++x) {
         std::uint32_t c = 0;
-        for (std::size_t i = 0; i < pairs.size(); ++i) {
-          const Pair& q = pairs[i];
-          c |= std::uint32_t(row(q.ay, q.ax)[x] > row(q.by, q.bx)[x]) << i;
+        for (int g = 0; g < 4; ++g) {
+          std::uint32_t acc = 0;
+          for (int i = 8 * g; i < std::min(n, 8 * g + 8); ++i)
+            acc = acc * 2 + std::uint32_t(std::int8_t(centre[off_a[std::size_t(i)] + x]) >
+                                          std::int8_t(centre[off_b[std::size_t(i)] + x]));
+          c |= (acc & 0xFF) << (8 * g);
         }
         o[x] = c;
       }
@@ -509,8 +523,17 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
   j.options = &options_;
   j.W = width_;
   j.H = height_;
-  j.y0 = height_ * strip / strips_;
-  j.y1 = height_ * (strip + 1) / strips_;
+  // Equal work per strip: a warm-up row (cost row and vertical paths only) costs about 0.4 of an
+  // output row, so the strips after the first are shorter by the warm-up's cost.
+  const auto boundary = [&](int s) {
+    if (s <= 0) return 0;
+    if (s >= strips_) return height_;
+    const double warm = 0.4 * kStripOverlapRows;
+    const double share = (height_ + (strips_ - 1) * warm) / strips_;
+    return std::clamp(int(std::lround(s * share - (s - 1) * warm)), 0, height_);
+  };
+  j.y0 = boundary(strip);
+  j.y1 = boundary(strip + 1);
   j.down = down;
   j.final_pass = final_pass;
   j.want_confidence = want_confidence_;

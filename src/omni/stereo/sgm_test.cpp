@@ -159,17 +159,8 @@ struct MiddleburyCase {
 // side runs a left-right check in this comparison. The default (left-right checked) profile's
 // numbers are printed for the record.
 MatcherOptions dense_profile(int max_disp) {
-  MatcherOptions o;
+  MatcherOptions o = dense_matcher_options();
   o.set_max_disparity(max_disp);
-  o.sgm.uniqueness_percent = 0;
-  o.sgm.lr_max_diff = -1;
-  o.sgm.speckle_window = 0;
-  o.opencv.block_size = 3;
-  o.opencv.p1_scale = 8;
-  o.opencv.p2_scale = 64;
-  o.opencv.uniqueness_percent = 0;
-  o.opencv.speckle_window = 0;
-  o.opencv.pre_filter_cap = 15;
   return o;
 }
 
