@@ -41,6 +41,8 @@ void DemClusterOptions::check() const {
   require(gap_tolerance_cells >= 0 && gap_tolerance_cells <= 10, "gap_tolerance_cells",
           "an integer in [0, 10]");
   require(min_cells >= 1, "min_cells", "an integer >= 1");
+  require(sliver_contact_fraction >= 0 && sliver_contact_fraction <= 1, "sliver_contact_fraction",
+          "a fraction in [0, 1]");
   require(max_height_step_m >= 0, "max_height_step_m", "a non-negative height step (m)");
   require(split_prominence_m >= 0, "split_prominence_m", "a non-negative height (m)");
   require(split_summit_cells >= 1 && split_summit_cells <= 8, "split_summit_cells",
@@ -248,6 +250,84 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
   for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
 }
 
+// A cluster most of whose cells touch one bigger cluster of another component is a fringe of it
+// (a rack face's smear cut off by the height step) and joins it; smallest first, so a chain of
+// slivers ends up in the big one. Regroups out.cells and relabels; cuboids are not computed yet.
+void merge_slivers(const Dem& dem, const DemClusterOptions& o, DemClusters& out) {
+  const int nc = static_cast<int>(out.clusters.size());
+  if (nc < 2) return;
+  const int cols = dem.cols(), rows = dem.rows();
+  CuboidScratch& s = out.scratch;
+  s.parent.resize(nc);
+  for (int k = 0; k < nc; ++k) s.parent[k] = k;
+  s.order.resize(nc);
+  for (int k = 0; k < nc; ++k) s.order[k] = k;
+  auto size_of = [&](int k) { return out.clusters[k].num_cells(); };
+  std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
+    return size_of(a) != size_of(b) ? size_of(a) < size_of(b) : a < b;
+  });
+  s.contacts.assign(nc, 0);
+  s.size.resize(nc);
+  for (int k = 0; k < nc; ++k) s.size[k] = size_of(k);
+  std::vector<std::int32_t>& touched = s.parts;  // roots with contacts, for resetting
+  bool merged = false;
+  for (const int a : s.order) {
+    const DemCluster& ca = out.clusters[a];
+    touched.clear();
+    for (int i = ca.begin; i < ca.end; ++i) {
+      const int cell = out.cells[i], c = dem.col_of(cell), r = dem.row_of(cell);
+      std::array<std::int32_t, 8> seen{};
+      int n_seen = 0;
+      for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr)
+        for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1); ++cc) {
+          const std::int32_t l = out.label[rr * cols + cc];
+          if (l < 0 || s.component[l] == s.component[a]) continue;
+          const std::int32_t root = find_root(s.parent, l);
+          if (root == find_root(s.parent, a) ||
+              std::find(seen.begin(), seen.begin() + n_seen, root) != seen.begin() + n_seen)
+            continue;
+          seen[n_seen++] = root;
+          if (s.contacts[root]++ == 0) touched.push_back(root);
+        }
+    }
+    std::int32_t best = -1;
+    for (const std::int32_t t : touched)
+      if (best < 0 || s.contacts[t] > s.contacts[best] || (s.contacts[t] == s.contacts[best] && t < best))
+        best = t;
+    const std::int32_t ra = find_root(s.parent, a);
+    if (best >= 0 && s.size[best] > s.size[ra] &&
+        s.contacts[best] >= o.sliver_contact_fraction * ca.num_cells()) {
+      s.parent[ra] = best;
+      s.size[best] += s.size[ra];
+      out.clusters[best].max_height_m =
+          std::max(out.clusters[best].max_height_m, out.clusters[ra].max_height_m);
+      merged = true;
+    }
+    for (const std::int32_t t : touched) s.contacts[t] = 0;
+  }
+  if (!merged) return;
+  // Regroup the cells by root, roots in their original order.
+  std::vector<std::int32_t>& cells = s.part_cells;
+  cells.clear();
+  std::vector<DemCluster> clusters;
+  for (int root = 0; root < nc; ++root) {
+    if (find_root(s.parent, root) != root) continue;
+    DemCluster cl;
+    cl.begin = static_cast<int>(cells.size());
+    cl.max_height_m = out.clusters[root].max_height_m;
+    for (int k = 0; k < nc; ++k) {
+      if (find_root(s.parent, k) != root) continue;
+      const DemCluster& ck = out.clusters[k];
+      cells.insert(cells.end(), out.cells.begin() + ck.begin, out.cells.begin() + ck.end);
+    }
+    cl.end = static_cast<int>(cells.size());
+    for (int i = cl.begin; i < cl.end; ++i) out.label[cells[i]] = static_cast<std::int32_t>(clusters.size());
+    clusters.push_back(cl);
+  }
+  out.cells.assign(cells.begin(), cells.end());
+  out.clusters = std::move(clusters);
+}
+
 }  // namespace
 
 void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& out) {
@@ -261,8 +341,11 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   if (split) out.scratch.local.assign(n, -1);
   constexpr std::int32_t kDropped = -2;
   std::vector<int> part_ends;
+  out.scratch.component.clear();
+  std::int32_t component = -1;
   for (int seed = 0; seed < n; ++seed) {
     if (dem.state(seed) != CellState::kObstacle || out.label[seed] != -1) continue;
+    ++component;
     // Breadth-first search over one connected component; out.cells doubles as the queue.
     const int begin = static_cast<int>(out.cells.size());
     out.cells.push_back(seed);
@@ -296,32 +379,44 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
       const int part_begin = read, count = begin + part_end - part_begin;
       read = begin + part_end;
       float top = 0.0f;
-      bool in_aoi = false;  // a part wholly in the context margin is not reported
-      for (int k = part_begin; k < read; ++k) {
-        top = std::max(top, dem.height(out.cells[k]));
-        in_aoi = in_aoi || dem.in_aoi(out.cells[k]);
-      }
-      if (count < options.min_cells || top < options.min_height_m || !in_aoi) continue;
+      for (int k = part_begin; k < read; ++k) top = std::max(top, dem.height(out.cells[k]));
+      if (count < options.min_cells || top < options.min_height_m) continue;
       const std::int32_t id = static_cast<std::int32_t>(out.clusters.size());
+      out.scratch.component.push_back(component);
       std::copy(out.cells.begin() + part_begin, out.cells.begin() + read, out.cells.begin() + write);
       DemCluster cl;
       cl.begin = write;
       cl.end = write + count;
+      cl.max_height_m = top;
       for (int k = cl.begin; k < cl.end; ++k) out.label[out.cells[k]] = id;
       write = cl.end;
-      cl.max_height_m = top;
-      cl.cuboid = cells_cuboid(dem, out.cells.data() + cl.begin, count, top, out.scratch);
-      const double min_side = dem.cell_size();
-      for (int a = 0; a < 2; ++a) {
-        double& side = cl.cuboid.size[a];
-        side = std::max(std::min(side, min_side), side - 2 * options.footprint_inset_m);
-      }
       out.clusters.push_back(cl);
     }
     out.cells.resize(write);
   }
   for (auto& l : out.label)
     if (l == kDropped) l = -1;
+  if (options.sliver_contact_fraction > 0) merge_slivers(dem, options, out);
+
+  // Cuboids; a cluster wholly in the context margin is not reported.
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < out.clusters.size(); ++k) {
+    DemCluster cl = out.clusters[k];
+    bool in_aoi = false;
+    for (int i = cl.begin; i < cl.end && !in_aoi; ++i) in_aoi = dem.in_aoi(out.cells[i]);
+    const std::int32_t id = in_aoi ? static_cast<std::int32_t>(kept) : -1;
+    for (int i = cl.begin; i < cl.end; ++i) out.label[out.cells[i]] = id;
+    if (!in_aoi) continue;
+    cl.cuboid = cells_cuboid(dem, out.cells.data() + cl.begin, cl.num_cells(), cl.max_height_m,
+                             out.scratch);
+    const double min_side = dem.cell_size();
+    for (int a = 0; a < 2; ++a) {
+      double& side = cl.cuboid.size[a];
+      side = std::max(std::min(side, min_side), side - 2 * options.footprint_inset_m);
+    }
+    out.clusters[kept++] = cl;
+  }
+  out.clusters.resize(kept);
 }
 
 }  // namespace omni

@@ -30,6 +30,11 @@ struct DemClusterOptions {
   double split_prominence_m = 0.25;  // m, >= 0
   int split_summit_cells = 3;        // cells, [1, 8]
   int split_min_cells = 6;           // cells, >= 1
+  // A cluster at least this fraction of whose cells touch one bigger cluster of another connected
+  // component is a fringe of it (smear along a rack face or an arm, cut off by the height step)
+  // and joins it. People beside a rack touch it along one side only; parts of one component that
+  // the summit split made are left apart (0 = off).
+  double sliver_contact_fraction = 0.5;  // [0, 1]
   int min_cells = 8;            // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;    // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
@@ -43,6 +48,7 @@ struct DemClusterOptions {
     v("split_prominence_m", split_prominence_m, "m, >= 0, summit split, 0 = off");
     v("split_summit_cells", split_summit_cells, "cells, [1, 8], a summit's height is its n-th cell's");
     v("split_min_cells", split_min_cells, "cells, >= 1, smaller split parts rejoin");
+    v("sliver_contact_fraction", sliver_contact_fraction, "[0, 1], fringe clusters join, 0 = off");
     v("min_cells", min_cells, "cells, >= 1");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");
@@ -63,6 +69,7 @@ struct CuboidScratch {
   std::vector<std::int64_t> corners, hull;
   // Summit split: union-find over a component's cells, its parts and their contacts.
   std::vector<std::int32_t> order, parent, size, local, parts, contacts;
+  std::vector<std::int32_t> component;  // per cluster: its connected component (sliver merge)
   std::vector<std::array<float, 8>> summit;  // per part: its highest cells' heights, descending
   std::vector<std::int32_t> part_cells;
 };

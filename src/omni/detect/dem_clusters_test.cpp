@@ -144,6 +144,29 @@ TEST(DemClusters, SummitSplitKeepsOneObjectWithNoisySpikesWhole) {
   EXPECT_EQ(out.clusters[0].num_cells(), 12 * 8);
 }
 
+TEST(DemClusters, ASliverAlongARackFaceJoinsTheRack) {
+  // Smear along a rack face, a cell or two deep and lower than the rack's top by more than the
+  // height step: without the sliver rule it is a cluster of its own beside the rack.
+  Dem dem(DemOptions{});
+  paint(dem, 3.0, 6.0, 2.0, 3.0, 3.5f);  // the rack
+  paint(dem, 3.5, 5.0, 1.8, 2.0, 2.2f);  // the sliver, 1.5 m x 0.2 m
+  paint(dem, 4.0, 4.5, 1.2, 1.7, 1.7f);  // a person 0.1 m in front of the sliver
+  DemClusterOptions o;
+  o.sliver_contact_fraction = 0.0;
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 3u);
+  o.sliver_contact_fraction = 0.5;  // one of its two rows touches the rack
+  cluster_dem(dem, o, out);
+  ASSERT_EQ(out.clusters.size(), 2u);
+  expect_consistent_labels(out);
+  const DemCluster& rack = out.clusters[0].num_cells() > out.clusters[1].num_cells() ? out.clusters[0] : out.clusters[1];
+  const DemCluster& person = &rack == &out.clusters[0] ? out.clusters[1] : out.clusters[0];
+  EXPECT_EQ(rack.num_cells(), 300 + 30);
+  EXPECT_EQ(person.num_cells(), 25);
+  EXPECT_NEAR(person.cuboid.center.y(), 1.45, 0.05);
+}
+
 TEST(DemClusters, OptionsAreChecked) {
   DemClusterOptions o;
   o.split_prominence_m = -0.1;
@@ -153,6 +176,9 @@ TEST(DemClusters, OptionsAreChecked) {
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.split_summit_cells = 9;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.sliver_contact_fraction = 1.5;
   EXPECT_THROW(o.check(), std::exception);
 }
 
