@@ -15,6 +15,7 @@ namespace {
 struct BenchSimArgs {
   std::string scenario = "warehouse-busy";
   int frames = 20, size = 1024, threads = 0;
+  bool gt_only = false;
 };
 
 double cpu_seconds() {
@@ -44,6 +45,7 @@ const RegisterBench kBenchSimulate(
           ->capture_default_str();
       app.add_option("--threads", a->threads, "Worker threads (0 = all cores)")
           ->check(CLI::Range(0, 256));
+      app.add_flag("--gt-only", a->gt_only, "Time only the full run (render + ground truth)");
       return [a]() -> int {
         if (a->threads > 0) ThreadPool::set_shared_size(std::size_t(a->threads));
         sim::Scenario s = sim::load_scenario(a->scenario);
@@ -64,11 +66,26 @@ const RegisterBench kBenchSimulate(
         };
         for (const Run& run : {Run{"render (BVH only):", false, false}, Run{"render:", false, true},
                                Run{"render + ground truth:", true, true}}) {
+          if (a->gt_only && !run.gt) continue;
           simulator.set_use_tiles(run.tiles);
           const bool gt = run.gt;
           const auto start = std::chrono::steady_clock::now();
           const double cpu0 = cpu_seconds();
-          for (int i = 1; i <= a->frames; ++i) simulator.render(i, frame, gt);
+          // Wall ms a frame in each part: scene, bins, primary rays, anti-aliasing, sensor, GT.
+          double part[6] = {};
+          std::int64_t edge_px = 0;
+          for (int i = 1; i <= a->frames; ++i) {
+            simulator.render(i, frame, gt);
+            part[0] += frame.world_s;
+            for (const sim::CameraFrame& c : frame.camera) {
+              part[1] += c.stats.bin_s;
+              part[2] += c.stats.primary_s;
+              part[3] += c.stats.antialias_s;
+              part[4] += c.stats.sensor_s;
+              edge_px += c.stats.edge_pixels;
+            }
+            part[5] += frame.ground_truth_s;
+          }
           const double sec =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           const double cpu = cpu_seconds() - cpu0;
@@ -78,6 +95,14 @@ const RegisterBench kBenchSimulate(
               "= %.2f frames/s on %zu free cores\n",
               run.name, a->frames / sec, 1000.0 * sec / a->frames, 1000.0 * cpu / a->frames,
               a->frames / cpu * double(ThreadPool::shared().size()), ThreadPool::shared().size());
+          const double k = 1000.0 / a->frames;
+          std::printf(
+              "    wall ms a frame: scene %.1f, bins %.1f, primary %.1f, anti-aliasing %.1f "
+              "(%.1f%% of pixels), sensor %.1f, ground truth %.1f\n",
+              part[0] * k, part[1] * k, part[2] * k, part[3] * k,
+              100.0 * double(edge_px) /
+                  (double(a->frames) * 2.0 * double(a->size) * double(a->size)),
+              part[4] * k, part[5] * k);
         }
         std::printf("  peak memory: %.0f MiB\n", peak_rss_mib());
         return 0;

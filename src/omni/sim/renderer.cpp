@@ -1,6 +1,8 @@
 #include "omni/sim/renderer.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -43,6 +45,16 @@ inline float pixel_noise(std::uint64_t seed, std::uint32_t index) {
 
 Renderer::Renderer(const World& world, const Rig& rig) : world_(world), rig_(rig) {
   const SensorSpec& sensor = world.scenario().sensor;
+  // The sensor's response: gray level 255 lin^(1 / 2.2) and the noise's sigma there (read noise
+  // and shot noise growing with the square root of the signal), tabulated on sqrt(lin) in [0, 1]
+  // where both are smooth enough for linear interpolation (well under 0.01 gray levels off).
+  tone_.resize(kToneSteps + 1);
+  const double read = sensor.noise_sigma, shot = sensor.shot_noise;
+  for (int i = 0; i <= kToneSteps; ++i) {
+    const double root = double(i) / kToneSteps;
+    const double v = 255.0 * std::pow(root * root, 1.0 / 2.2);
+    tone_[std::size_t(i)] = {float(v), float(std::sqrt(read * read + shot * shot * v / 128.0))};
+  }
   for (Side side : {Side::kLeft, Side::kRight}) {
     const Fisheye& m = rig.camera(side).model;
     const RayImage ri = unproject_image(m);
@@ -392,12 +404,21 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   const float fp = pixel_angle_[int(side)];
   ThreadPool& pool = ThreadPool::shared();
   const std::size_t chunks = std::size_t(std::max(1, h / 8));
+  using Clock = std::chrono::steady_clock;
+  auto lap = [t0 = Clock::now()]() mutable {
+    const auto now = Clock::now();
+    const double s = std::chrono::duration<double>(now - t0).count();
+    t0 = now;
+    return s;
+  };
+  out.stats = RenderStats{};
   CameraBins bins;
   const CameraBins* bp = nullptr;
   if (use_tiles_) {
     bin(scene, side, bins);
     bp = &bins;
   }
+  out.stats.bin_s = lap();
 
   pool.parallel_for(
       0, std::size_t(h),
@@ -422,13 +443,16 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
         }
       },
       chunks);
+  out.stats.primary_s = lap();
 
+  std::atomic<std::int64_t> edges{0};
   if (world_.scenario().sensor.antialias) {
     // Edges: a different object or a depth jump next door. Two more rays inside the pixel,
     // their directions interpolated from the neighbours' rays.
     pool.parallel_for(
         1, std::size_t(h - 1),
         [&](std::size_t y0, std::size_t y1) {
+          std::int64_t n_edges = 0;
           for (int y = int(y0); y < int(y1); ++y) {
             const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
             const std::uint16_t* iu = out.instance.ptr<std::uint16_t>(y - 1);
@@ -448,6 +472,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
                                 std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
                                 std::fabs(dc - dd[x]) > tol;
               if (!edge) continue;
+              ++n_edges;
               const V3 rc = ray_at(rays, y, x);
               const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
               const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
@@ -463,9 +488,12 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
             }
           }
+          edges += n_edges;
         },
         chunks);
   }
+  out.stats.edge_pixels = edges;
+  out.stats.antialias_s = lap();
 
   // The sensor.
   const SensorSpec& sn = world_.scenario().sensor;
@@ -482,7 +510,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   const int ch = sn.color ? 3 : 1;
   out.image.create(h, w, sn.color ? CV_8UC3 : CV_8U);
   const float g = float(gain) * kExposureScale;
-  const float read = float(sn.noise_sigma), shot = float(sn.shot_noise);
+  const ToneEntry* tone = tone_.data();
   pool.parallel_for(
       0, std::size_t(h),
       [&](std::size_t y0, std::size_t y1) {
@@ -500,17 +528,22 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
                 continue;
               }
               const float lin = std::max(0.0f, li[x * ch + src] * g * vg[x]);
-              const float v = 255.0f * std::pow(std::min(lin, 1.0f), 1.0f / 2.2f);
-              const float sigma = std::sqrt(read * read + shot * shot * v / 128.0f);
+              // Gamma and noise level from the table, on the square root of the light.
+              const float q = std::sqrt(std::min(lin, 1.0f)) * float(kToneSteps);
+              const int i = std::min(int(q), kToneSteps - 1);
+              const float f = q - float(i);
+              const float v = tone[i].v + (tone[i + 1].v - tone[i].v) * f;
+              const float sigma = tone[i].sigma + (tone[i + 1].sigma - tone[i].sigma) * f;
               const std::uint32_t index = std::uint32_t((y * w + x) * ch + c);
               const float noisy = v + sigma * pixel_noise(noise_seed, index);
               dst[x * ch + c] =
-                  static_cast<unsigned char>(std::clamp(std::lround(noisy), 0l, 255l));
+                  static_cast<unsigned char>(int(std::clamp(noisy, 0.0f, 255.0f) + 0.5f));
             }
           }
         }
       },
       chunks);
+  out.stats.sensor_s = lap();
 }
 
 double Renderer::unoccluded_pixels(const Scene& scene, Side side, const Bvh& alone,

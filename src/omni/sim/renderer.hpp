@@ -12,7 +12,14 @@
 
 namespace omni::sim {
 
+// Where a camera's render spent its time (wall seconds), for `omnistereo bench simulate`.
+struct RenderStats {
+  double bin_s = 0, primary_s = 0, antialias_s = 0, sensor_s = 0;
+  std::int64_t edge_pixels = 0;  // pixels that got the extra anti-aliasing samples
+};
+
 struct CameraFrame {
+  RenderStats stats;
   cv::Mat radiance;  // CV_32FC3, linear light
   cv::Mat depth;  // CV_32F, metres along the ray (= distance from the optical centre); 0 = no hit
   cv::Mat instance;  // CV_16U, object ids (world.hpp)
@@ -79,8 +86,14 @@ class Renderer {
   // baked_shadow: the static shadow when known, else -1 (a ray against everything).
   V3 shade(const Scene& scene, V3 p, V3 n, V3 albedo, float baked_shadow) const;
 
+  struct ToneEntry {
+    float v, sigma;  // gray level and noise sigma, gray levels
+  };
+  static constexpr int kToneSteps = 1024;
+
   const World& world_;
   Rig rig_;
+  std::vector<ToneEntry> tone_;  // kToneSteps + 1 entries on sqrt(linear light)
   cv::Mat rays_[2], valid_[2], vignette_[2];
   std::vector<TileCone> cones_[2];  // per 16 x 16 tile, row-major
   float pixel_angle_[2] = {0.003f, 0.003f};

@@ -1,6 +1,7 @@
 #include "omni/sim/simulator.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <fstream>
@@ -21,9 +22,17 @@ Simulator::Simulator(const Scenario& scenario) : scenario_(scenario), rig_(scena
 
 Simulator::~Simulator() = default;
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
 void Simulator::render(std::int64_t index, SimFrame& out, bool with_gt) {
   const double t = frame_time(index);
+  auto t0 = std::chrono::steady_clock::now();
   world_->build(t, scene_);
+  out.world_s = seconds_since(t0);
   out.record.index = index;
   out.record.timestamp_ns = std::int64_t(std::llround(t * 1e9));
   out.record.world_from_vehicle = scene_.world_from_vehicle;
@@ -34,7 +43,9 @@ void Simulator::render(std::int64_t index, SimFrame& out, bool with_gt) {
   }
   out.images.left = out.camera[0].image;
   out.images.right = out.camera[1].image;
+  t0 = std::chrono::steady_clock::now();
   if (with_gt) ground_truth(out);
+  out.ground_truth_s = with_gt ? seconds_since(t0) : 0.0;
 }
 
 namespace {

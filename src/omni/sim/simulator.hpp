@@ -19,6 +19,7 @@ struct SimFrame {
   StereoImages images;
   CameraFrame camera[2];  // radiance, depth, instance, image per side
   GtFrame gt;
+  double world_s = 0, ground_truth_s = 0;  // wall seconds building the scene and the ground truth
 };
 
 class Simulator {

@@ -1,5 +1,7 @@
 #include "omni/sim/texture.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -92,7 +94,11 @@ float value_noise3(float x, float y, float z, std::uint32_t seed) {
   return l0 + (l1 - l0) * fz;
 }
 
-float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float footprint) {
+namespace {
+
+// The reference form of fbm, one octave after another; fbm below computes the same numbers four
+// octaves at a time.
+float fbm_scalar(float x, float y, std::uint32_t seed, float base, int octaves, float footprint) {
   float sum = 0, amp = 1, norm = 0, wl = base;
   for (int o = 0; o < octaves; ++o) {
     const float w = resolve(wl, 2 * footprint);
@@ -107,6 +113,99 @@ float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float f
     std::swap(x, y);
   }
   return norm > 0 ? sum / norm * 1.6f : 0.0f;
+}
+
+// Per-octave constants, lane o: amplitude 0.6^o, wavelength scale 2^-o, the octave's offset.
+struct OctaveLanes {
+  float amp[4], scale[4], offset[4];
+  OctaveLanes() {
+    float a = 1, s = 1;
+    for (int o = 0; o < 4; ++o) {
+      amp[o] = a;
+      scale[o] = s;
+      offset[o] = 17.1f * float(o);
+      a *= 0.6f;
+      s *= 0.5f;
+    }
+  }
+};
+const OctaveLanes kOctaves;
+
+inline __m128i hash32x4(__m128i x) {
+  x = _mm_xor_si128(x, _mm_srli_epi32(x, 16));
+  x = _mm_mullo_epi32(x, _mm_set1_epi32(0x7feb352d));
+  x = _mm_xor_si128(x, _mm_srli_epi32(x, 15));
+  x = _mm_mullo_epi32(x, _mm_set1_epi32(int(0x846ca68bu)));
+  return _mm_xor_si128(x, _mm_srli_epi32(x, 16));
+}
+inline __m128i ifloor4(__m128 v) {
+  const __m128i i = _mm_cvttps_epi32(v);
+  return _mm_add_epi32(i, _mm_castps_si128(_mm_cmplt_ps(v, _mm_cvtepi32_ps(i))));
+}
+inline __m128 smooth4(__m128 t) {
+  return _mm_mul_ps(_mm_mul_ps(t, t), _mm_sub_ps(_mm_set1_ps(3), _mm_mul_ps(_mm_set1_ps(2), t)));
+}
+
+}  // namespace
+
+float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float footprint) {
+  if (octaves > 4) return fbm_scalar(x, y, seed, base, octaves, footprint);
+  // Octave o in lane o: the same operations in the same order as fbm_scalar, so the same bits.
+  const __m128 wl = _mm_mul_ps(_mm_set1_ps(base), _mm_loadu_ps(kOctaves.scale));
+  const __m128 fp2 = _mm_set1_ps(2 * footprint);
+  const __m128 w = _mm_min_ps(
+      _mm_max_ps(_mm_sub_ps(_mm_div_ps(wl, fp2), _mm_set1_ps(1)), _mm_setzero_ps()),
+      _mm_set1_ps(1));
+  // Octaves run while their weight is positive (the weights fall with the wavelength).
+  const int positive = _mm_movemask_ps(_mm_cmpgt_ps(w, _mm_setzero_ps()));
+  int n = 0;
+  while (n < octaves && (positive >> n & 1)) ++n;
+  if (n == 0) return 0.0f;
+  const __m128 inv = _mm_div_ps(_mm_set1_ps(1), wl);
+  // Odd octaves swap x and y.
+  const __m128 xs = _mm_setr_ps(x, y, x, y), ys = _mm_setr_ps(y, x, y, x);
+  const __m128 u = _mm_add_ps(
+      _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(xs, _mm_set1_ps(0.8f)), _mm_mul_ps(ys, _mm_set1_ps(0.6f))),
+                 inv),
+      _mm_loadu_ps(kOctaves.offset));
+  const __m128 v =
+      _mm_mul_ps(_mm_add_ps(_mm_mul_ps(xs, _mm_set1_ps(0.6f)), _mm_mul_ps(ys, _mm_set1_ps(0.8f))),
+                 inv);
+  // value_noise, four at once.
+  const __m128i h =
+      hash32x4(_mm_add_epi32(_mm_set1_epi32(int(seed)), _mm_setr_epi32(0, 101, 202, 303)));
+  const __m128i m255 = _mm_set1_epi32(255);
+  const __m128i sx = _mm_and_si128(h, m255), sy = _mm_and_si128(_mm_srli_epi32(h, 8), m255);
+  const __m128i xi = ifloor4(u), yi = ifloor4(v);
+  const __m128 fx = smooth4(_mm_sub_ps(u, _mm_cvtepi32_ps(xi)));
+  const __m128 fy = smooth4(_mm_sub_ps(v, _mm_cvtepi32_ps(yi)));
+  const __m128i x0 = _mm_and_si128(_mm_add_epi32(xi, sx), m255);
+  const __m128i x1 = _mm_and_si128(_mm_add_epi32(x0, _mm_set1_epi32(1)), m255);
+  const __m128i y0 = _mm_slli_epi32(_mm_and_si128(_mm_add_epi32(yi, sy), m255), 8);
+  const __m128i y1 = _mm_and_si128(_mm_add_epi32(y0, _mm_set1_epi32(256)), _mm_set1_epi32(0xffff));
+  alignas(16) std::int32_t i00[4], i01[4], i10[4], i11[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(i00), _mm_add_epi32(y0, x0));
+  _mm_store_si128(reinterpret_cast<__m128i*>(i01), _mm_add_epi32(y0, x1));
+  _mm_store_si128(reinterpret_cast<__m128i*>(i10), _mm_add_epi32(y1, x0));
+  _mm_store_si128(reinterpret_cast<__m128i*>(i11), _mm_add_epi32(y1, x1));
+  const float* t = kLattice.v;
+  const __m128 a = _mm_setr_ps(t[i00[0]], t[i00[1]], t[i00[2]], t[i00[3]]);
+  const __m128 b = _mm_setr_ps(t[i01[0]], t[i01[1]], t[i01[2]], t[i01[3]]);
+  const __m128 c = _mm_setr_ps(t[i10[0]], t[i10[1]], t[i10[2]], t[i10[3]]);
+  const __m128 d = _mm_setr_ps(t[i11[0]], t[i11[1]], t[i11[2]], t[i11[3]]);
+  // a + (b - a) fx + (c - a) fy + (a - b - c + d) fx fy, left to right.
+  __m128 vn = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), fx));
+  vn = _mm_add_ps(vn, _mm_mul_ps(_mm_sub_ps(c, a), fy));
+  vn = _mm_add_ps(
+      vn, _mm_mul_ps(_mm_mul_ps(_mm_add_ps(_mm_sub_ps(_mm_sub_ps(a, b), c), d), fx), fy));
+  alignas(16) float term[4];
+  _mm_store_ps(term, _mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(kOctaves.amp), w), vn));
+  float sum = 0, norm = 0;
+  for (int o = 0; o < n; ++o) {
+    sum += term[o];
+    norm += kOctaves.amp[o];
+  }
+  return sum / norm * 1.6f;
 }
 
 V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) {
