@@ -1,9 +1,9 @@
 #include "omni/sim/bvh.hpp"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <cmath>
+
+#include "omni/sim/slab4.hpp"
 
 namespace omni::sim {
 
@@ -23,10 +23,6 @@ inline bool slab(const V3& lo, const V3& hi, V3 o, V3 inv, float tmin, float tma
   return t0 <= t1;
 }
 
-inline V3 safe_inverse(V3 d) {
-  auto inv = [](float v) { return std::fabs(v) > 1e-20f ? 1.0f / v : (v >= 0 ? 1e30f : -1e30f); };
-  return {inv(d.x), inv(d.y), inv(d.z)};
-}
 }  // namespace
 
 void Bvh::build(std::vector<Primitive> prims) {
@@ -184,31 +180,6 @@ std::int32_t Bvh::collapse(std::uint32_t node) {
   return me;
 }
 
-namespace {
-struct Ray4 {
-  __m128 ox, oy, oz, ix, iy, iz;
-};
-inline Ray4 ray4(V3 o, V3 inv) {
-  return {_mm_set1_ps(o.x),   _mm_set1_ps(o.y),   _mm_set1_ps(o.z),
-          _mm_set1_ps(inv.x), _mm_set1_ps(inv.y), _mm_set1_ps(inv.z)};
-}
-// Slab test of the four boxes; returns the hit mask and their entry distances.
-template <class N>
-inline int slab4(const N& n, const Ray4& r, float tmin, float tmax, float tnear[4]) {
-  const __m128 x0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.lo_x), r.ox), r.ix);
-  const __m128 x1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.hi_x), r.ox), r.ix);
-  const __m128 y0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.lo_y), r.oy), r.iy);
-  const __m128 y1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.hi_y), r.oy), r.iy);
-  const __m128 z0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.lo_z), r.oz), r.iz);
-  const __m128 z1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(n.hi_z), r.oz), r.iz);
-  const __m128 t0 = _mm_max_ps(_mm_max_ps(_mm_min_ps(x0, x1), _mm_min_ps(y0, y1)),
-                               _mm_max_ps(_mm_min_ps(z0, z1), _mm_set1_ps(tmin)));
-  const __m128 t1 = _mm_min_ps(_mm_min_ps(_mm_max_ps(x0, x1), _mm_max_ps(y0, y1)),
-                               _mm_min_ps(_mm_max_ps(z0, z1), _mm_set1_ps(tmax)));
-  _mm_storeu_ps(tnear, t0);
-  return _mm_movemask_ps(_mm_cmple_ps(t0, t1)) & int(n.valid);
-}
-}  // namespace
 
 Hit Bvh::closest(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) const {
   Hit hit;
@@ -225,7 +196,7 @@ Hit Bvh::closest(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) c
     if (stack_t[sp] > best) continue;
     const Node4& n = wide_[std::size_t(stack[sp])];
     float tn[4];
-    int mask = slab4(n, r, tmin, best, tn);
+    int mask = slab4(n, r, tmin, best, tn) & int(n.valid);
     // Leaves now; inner children pushed farthest first so the nearest comes off next.
     int order[4], k = 0;
     while (mask) {
@@ -326,7 +297,7 @@ bool Bvh::any(V3 o, V3 d, float tmin, float tmax) const {
   while (sp > 0) {
     const Node4& n = wide_[std::size_t(stack[--sp])];
     float tn[4];
-    int mask = slab4(n, r, tmin, tmax, tn);
+    int mask = slab4(n, r, tmin, tmax, tn) & int(n.valid);
     while (mask) {
       const int i = __builtin_ctz(unsigned(mask));
       mask &= mask - 1;

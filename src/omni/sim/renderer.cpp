@@ -4,12 +4,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
 #include "omni/camera/batch.hpp"
 #include "omni/core/thread_pool.hpp"
 #include "omni/sim/random.hpp"
+#include "omni/sim/slab4.hpp"
 
 namespace omni::sim {
 
@@ -154,12 +156,22 @@ Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tm
   if (b.use_bvh[k]) {
     const Hit h = scene.bvh.closest(o, d, kEps, best);
     if (h.prim >= 0) return h;
-  } else {
-    for (std::uint32_t j = b.start[k]; j < b.start[k + 1]; ++j) {
-      if (b.near[j] >= best) break;
-      if (intersect(prims[b.prim[j]], o, d, kEps, best, t)) {
-        best = t;
-        hit.prim = std::int32_t(b.prim[j]);
+  } else if (b.block_start[k] < b.block_start[k + 1]) {
+    // Nearest first, four bounds at a time; the exact test only where the ray meets the bounds.
+    const Ray4 r = ray4(o, safe_inverse(d));
+    for (std::uint32_t j = b.block_start[k]; j < b.block_start[k + 1]; ++j) {
+      const CameraBins::Block& blk = b.blocks[j];
+      if (blk.near[0] >= best) break;
+      float tn[4];
+      int hits = slab4(blk, r, 0.0f, best, tn) &
+                 _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(blk.near), _mm_set1_ps(best)));
+      while (hits) {
+        const int i = __builtin_ctz(unsigned(hits));
+        hits &= hits - 1;
+        if (intersect(prims[blk.prim[i]], o, d, kEps, best, t)) {
+          best = t;
+          hit.prim = std::int32_t(blk.prim[i]);
+        }
       }
     }
   }
@@ -185,6 +197,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
     float near;
   };
   std::vector<Span> spans(prims.size());
+  std::vector<Aabb> boxes(prims.size());
   std::vector<std::uint32_t> count(tiles + 1, 0);
   ThreadPool::shared().parallel_for(0, prims.size(), [&](std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) {
@@ -192,6 +205,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       sp.x0 = 1;  // empty unless set below
       sp.x1 = 0;
       const Aabb box = bounds(prims[i]);
+      boxes[i] = box;
       const Eigen::Vector3d lo(box.lo.x, box.lo.y, box.lo.z), hi(box.hi.x, box.hi.y, box.hi.z);
       const Eigen::Vector3d ext = hi - lo;
       const Eigen::Vector3d closest = eye.cwiseMax(lo).cwiseMin(hi);
@@ -332,6 +346,42 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
           for (std::uint32_t j = a; j < e; ++j) {
             b.near[j] = tmp[j - a].first;
             b.prim[j] = tmp[j - a].second;
+          }
+        }
+      },
+      64);
+  b.block_start.assign(tiles + 1, 0);
+  for (std::size_t k = 0; k < tiles; ++k)
+    b.block_start[k + 1] =
+        b.block_start[k] + (b.use_bvh[k] ? 0u : (b.start[k + 1] - b.start[k] + 3) / 4);
+  b.blocks.resize(b.block_start[tiles]);
+  ThreadPool::shared().parallel_for(
+      0, tiles,
+      [&](std::size_t k0, std::size_t k1) {
+        constexpr float kGrow = 1e-3f;  // m: float rounding of the bounds never loses a hit
+        for (std::size_t k = k0; k < k1; ++k) {
+          const std::uint32_t a = b.start[k], e = b.start[k + 1];
+          for (std::uint32_t q = b.block_start[k]; q < b.block_start[k + 1]; ++q) {
+            CameraBins::Block& blk = b.blocks[q];
+            for (int lane = 0; lane < 4; ++lane) {
+              const std::uint32_t j = a + 4 * (q - b.block_start[k]) + std::uint32_t(lane);
+              if (j >= e) {  // an empty box, never hit
+                blk.lo_x[lane] = blk.lo_y[lane] = blk.lo_z[lane] = 1e30f;
+                blk.hi_x[lane] = blk.hi_y[lane] = blk.hi_z[lane] = -1e30f;
+                blk.near[lane] = std::numeric_limits<float>::infinity();
+                blk.prim[lane] = 0;
+                continue;
+              }
+              const Aabb& box = boxes[b.prim[j]];
+              blk.lo_x[lane] = box.lo.x - kGrow;
+              blk.lo_y[lane] = box.lo.y - kGrow;
+              blk.lo_z[lane] = box.lo.z - kGrow;
+              blk.hi_x[lane] = box.hi.x + kGrow;
+              blk.hi_y[lane] = box.hi.y + kGrow;
+              blk.hi_z[lane] = box.hi.z + kGrow;
+              blk.near[lane] = b.near[j];
+              blk.prim[lane] = b.prim[j];
+            }
           }
         }
       },

@@ -40,6 +40,14 @@ struct CameraBins {
   std::vector<std::uint32_t> always;  // too big to bin: tested by every pixel whose tile's
   // bit is set in always_mask (bit i: always[i]; all bits when there are more than 32)
   std::vector<std::uint32_t> always_mask;  // per tile
+  // The lists again in blocks of four with the primitives' bounds (grown by a millimetre), for a
+  // four-wide box test before the exact one; a block's unused lanes have near = +inf.
+  struct Block {
+    float lo_x[4], lo_y[4], lo_z[4], hi_x[4], hi_y[4], hi_z[4], near[4];
+    std::uint32_t prim[4];
+  };
+  std::vector<std::uint32_t> block_start;  // nx * ny + 1 offsets into blocks
+  std::vector<Block> blocks;
 };
 
 // The cone that holds every ray of a tile (camera frame), for culling big primitives per tile.
