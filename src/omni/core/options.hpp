@@ -14,6 +14,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <charconv>
+#include <cmath>
 #include <concepts>
 #include <set>
 #include <string>
@@ -135,6 +137,15 @@ class Dumper {
       out_ << YAML::Flow << YAML::BeginSeq;
       for (auto& v : value) write(v);
       out_ << YAML::EndSeq;
+    } else if constexpr (std::is_floating_point_v<T>) {
+      // The shortest text that reads back the same value: 0.1, not 0.10000000000000001.
+      char text[32];
+      const auto end = std::to_chars(text, text + sizeof text, value).ptr;
+      if (std::isfinite(value)) {
+        out_ << std::string(text, end);
+      } else {
+        out_ << value;
+      }
     } else {
       out_ << value;
     }

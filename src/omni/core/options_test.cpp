@@ -83,5 +83,18 @@ TEST(Options, DumpLoadsBackToTheSameValues) {
   EXPECT_EQ(b.angles_deg, a.angles_deg);
 }
 
+TEST(Options, DumpWritesTheShortestExactNumbers) {
+  OuterOptions a;
+  a.inner.p1 = 0.1;
+  a.inner.radii = {1.0 / 3.0, 4.0};
+  const std::string text = dump_options(a);
+  EXPECT_NE(text.find("p1: 0.1"), std::string::npos) << text;
+  EXPECT_EQ(text.find("0.10000"), std::string::npos) << text;
+  OuterOptions b;
+  load_options(YAML::Load(text), b);
+  EXPECT_EQ(b.inner.p1, 0.1);  // exactly: the text round-trips
+  EXPECT_EQ(b.inner.radii[0], 1.0 / 3.0);
+}
+
 }  // namespace
 }  // namespace omni
