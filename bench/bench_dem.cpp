@@ -96,4 +96,30 @@ void BM_DemFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_DemFrame)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
+// What each refinement costs: DEM + clustering + polygons with one of them off.
+// Arg: 0 all on (the defaults), 1 no context margin, 2 no occlusion check, 3 no summit split,
+// 4 no sliver merge.
+void BM_DemFrameWithout(benchmark::State& state) {
+  const omni::PointCloud& cloud = realistic_cloud();
+  omni::DemOptions options;
+  omni::DetectOptions detect;
+  switch (state.range(0)) {
+    case 1: options.context_margin_m = 0.0; break;
+    case 2: options.occlusion_check = false; break;
+    case 3: detect.cluster.split_prominence_m = 0.0; break;
+    case 4: detect.cluster.sliver_contact_fraction = 0.0; break;
+    default: break;
+  }
+  omni::Dem dem;
+  omni::DemObstacleDetector detector;
+  std::vector<omni::Obstacle> obstacles;
+  for (auto _ : state) {
+    omni::build_dem(cloud, options, dem);
+    detector.detect(dem, detect, obstacles);
+    benchmark::DoNotOptimize(obstacles.data());
+  }
+  state.counters["obstacles"] = static_cast<double>(obstacles.size());
+}
+BENCHMARK(BM_DemFrameWithout)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
 }  // namespace

@@ -57,6 +57,9 @@ void DemOptions::check() const {
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
   require(mean_sigmas >= 0, "mean_sigmas", "a non-negative number");
   require(open_min_sigma_m >= 0, "open_min_sigma_m", "a non-negative number of metres");
+  require(occlusion_margin_m >= 0, "occlusion_margin_m", "a non-negative number of metres");
+  require(occlusion_step_deg >= 0.05 && occlusion_step_deg <= 5, "occlusion_step_deg",
+          "degrees in [0.05, 5]");
   require(min_points_ref > 0, "min_points_ref", "a positive number of points");
   require(ref_range_m > 0, "ref_range_m", "a positive range (m)");
   require(density_exponent >= 0 && density_exponent <= 4, "density_exponent", "a number in [0, 4]");
@@ -157,7 +160,8 @@ bool Dem::same_geometry(const DemOptions& o) const {
          p.obstacle_height_m == o.obstacle_height_m && p.obstacle_sigmas == o.obstacle_sigmas &&
          p.min_points_ref == o.min_points_ref && p.ref_range_m == o.ref_range_m &&
          p.density_exponent == o.density_exponent && p.min_points_floor == o.min_points_floor &&
-         p.obstacle_min_points == o.obstacle_min_points && p.noise_ring_m == o.noise_ring_m;
+         p.obstacle_min_points == o.obstacle_min_points && p.noise_ring_m == o.noise_ring_m &&
+         p.occlusion_step_deg == o.occlusion_step_deg;
 }
 
 void Dem::reset(const DemOptions& o) {
@@ -214,6 +218,31 @@ void Dem::reset(const DemOptions& o) {
         obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
       }
     }
+    // The angular bins each classified cell covers, seen from the cameras' ground point (0, 0).
+    const double step = o.occlusion_step_deg * kDegToRad;
+    const int bins = static_cast<int>(std::ceil(2 * std::numbers::pi / step));
+    polar_.clear();
+    for (int i = 0; i < static_cast<int>(n); ++i) {
+      if (!classified_[i]) continue;
+      const double x = origin_x_ + (i % cols_ + 0.5) * cs, y = origin_y_ + (i / cols_ + 0.5) * cs;
+      const double centre = std::atan2(y, x);
+      double lo = 0.0, hi = 0.0;  // the corners' angles relative to the centre's
+      for (const double dx : {-0.5, 0.5})
+        for (const double dy : {-0.5, 0.5}) {
+          const double a = std::remainder(std::atan2(y + dy * cs, x + dx * cs) - centre,
+                                          2 * std::numbers::pi);
+          lo = std::min(lo, a);
+          hi = std::max(hi, a);
+        }
+      const double first = (centre + lo) / step;
+      const int b0 = static_cast<int>(std::floor(first));
+      const int b1 = static_cast<int>(std::floor((centre + hi) / step));
+      polar_.push_back({i, ((b0 % bins) + bins) % bins, b1 - b0 + 1});
+    }
+    std::stable_sort(polar_.begin(), polar_.end(), [&](const PolarCell& a, const PolarCell& b) {
+      return dist_[a.cell] < dist_[b.cell];
+    });
+    horizon_.assign(bins, 0.0f);
     int rings = 0;
     for (int i = 0; i < static_cast<int>(n); ++i) rings = std::max(rings, ring_[i] + 1);
     ring_rms_.resize(rings);
@@ -393,6 +422,31 @@ int Dem::neighbors(int c, int r, CellState state) const {
   return n;
 }
 
+void Dem::remove_occluded() {
+  // Tops as slopes of the line of sight from the cameras, (height - H) / distance: a cell is seen
+  // when its top (plus the margin) rises above the steepest nearer obstacle top in one of its bins.
+  const float h_cam = static_cast<float>(options_.camera_height_m);
+  const float margin = static_cast<float>(options_.occlusion_margin_m);
+  const int bins = static_cast<int>(horizon_.size());
+  std::fill(horizon_.begin(), horizon_.end(), -std::numeric_limits<float>::infinity());
+  for (const PolarCell& p : polar_) {
+    if (state_[p.cell] != CellState::kObstacle) continue;
+    const float d = std::max(dist_[p.cell], 1e-3f);
+    const float top = height_[p.cell];
+    float lowest = std::numeric_limits<float>::infinity();
+    for (int k = 0; k < p.bins; ++k) lowest = std::min(lowest, horizon_[(p.bin + k) % bins]);
+    if ((top + margin - h_cam) / d < lowest) {
+      state_[p.cell] = CellState::kUnknown;  // hidden: no evidence either way
+      continue;
+    }
+    const float slope = (top - h_cam) / d;
+    for (int k = 0; k < p.bins; ++k) {
+      float& h = horizon_[(p.bin + k) % bins];
+      h = std::max(h, slope);
+    }
+  }
+}
+
 void Dem::classify() {
   const DemOptions& o = options_;
   for (int i = 0; i < num_cells(); ++i) {
@@ -427,6 +481,7 @@ void Dem::classify() {
     for (const int i : revert_)
       state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
   }
+  if (o.occlusion_check) remove_occluded();
   // Holes inside objects (cells no ray hit) take the state and height of their neighbours.
   if (o.fill_min_neighbors > 0) {
     revert_.clear();

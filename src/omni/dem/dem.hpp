@@ -120,6 +120,14 @@ struct DemOptions {
   // ... applied only where one point's noise (Dem::sigma) exceeds this: near the rig, where the
   // cloud is clean, small objects (a few cells, no core) are kept.
   double open_min_sigma_m = 0.1;      // m, >= 0
+  // Visibility: every point was seen along a clear line from the cameras, so an obstacle cell
+  // whose top lies below the line of sight over a nearer obstacle cell (seen from the cameras'
+  // ground point at camera_height_m, in angular bins of occlusion_step_deg) by more than
+  // occlusion_margin_m cannot have been observed: it is range noise smeared behind a wall or a
+  // rack, and becomes unknown.
+  bool occlusion_check = true;
+  double occlusion_margin_m = 0.3;    // m, >= 0
+  double occlusion_step_deg = 0.25;   // deg, [0.05, 5]
   // The cloud is binned in up to this many fixed parts in parallel on ThreadPool::shared()
   // (results do not depend on the pool's size; 1 = on the calling thread only). 1 by default:
   // on the shared 2-core development machine 2 parts were slower in real time (busy cores).
@@ -154,6 +162,9 @@ struct DemOptions {
     v("ground_fill_min_neighbors", ground_fill_min_neighbors, "[0, 8], 0 disables");
     v("open_min_neighbors", open_min_neighbors, "[0, 8], 0 disables the opening");
     v("open_min_sigma_m", open_min_sigma_m, "m, >= 0, open only where sigma(R) is larger");
+    v("occlusion_check", occlusion_check, "obstacle cells hidden behind nearer ones become unknown");
+    v("occlusion_margin_m", occlusion_margin_m, "m, >= 0, how far below the line of sight");
+    v("occlusion_step_deg", occlusion_step_deg, "deg, [0.05, 5], angular bins of the check");
     v("bin_parts", bin_parts, "[1, 16], parallel binning parts (1 = calling thread only)");
     v("ground", ground);
   }
@@ -268,6 +279,7 @@ class Dem {
   void fit_ground();
   void measure_noise();
   void classify();
+  void remove_occluded();
   int obstacle_neighbors(int col, int row) const;
   int neighbors(int col, int row, CellState state) const;
 
@@ -291,6 +303,13 @@ class Dem {
   std::vector<Candidate> candidates_;
   std::vector<std::int32_t> revert_;
   std::vector<std::uint8_t> core_;
+  // Occlusion check: classified cells by distance from the cameras' ground point, each with its
+  // first angular bin and bin count (bins may run past the end: index modulo bins), the horizon.
+  struct PolarCell {
+    std::int32_t cell, bin, bins;
+  };
+  std::vector<PolarCell> polar_;
+  std::vector<float> horizon_;
 };
 
 // Bins the cloud into the grid, fits the ground, classifies the cells and removes isolated
