@@ -261,6 +261,39 @@ TEST(Dem, IsolatedNoiseCellsAreRemoved) {
   EXPECT_EQ(dem.state(i), CellState::kObstacle);
 }
 
+TEST(Dem, ObstaclesHiddenBehindATallerOneBecomeUnknown) {
+  // A 3 m wall at x = 6 m, and a patch of points 1 m behind it at 1 m height: from 4.5 m up at
+  // the origin the line of sight over the wall is at 2.6 m there, so those points cannot have
+  // been seen (range noise smeared behind the wall). A person behind a low pallet is seen.
+  SyntheticScene scene;
+  scene.boxes = {box_at(6.0, 0.0, 0.3, 3.0, 3.0, 0), box_at(-4.0, 0.0, 0.6, 0.8, 0.6, 0)};
+  scene.cylinders = {{{-5.0, 0.0, 0.0}, 0.25, 1.8}};
+  PointCloud cloud = make_synthetic_cloud(scene);
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 4; ++k) {
+        CloudPoint p;
+        p.p_vehicle = {7.0f + 0.1f * i, -0.25f + 0.1f * j, 1.0f + 0.02f * k};
+        cloud.points.push_back(p);
+      }
+  DemOptions o;
+  o.occlusion_check = false;
+  Dem dem;
+  build_dem(cloud, o, dem);
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(7.25, 0.05, col, row));
+  const int behind = dem.index(col, row);
+  EXPECT_EQ(dem.state(behind), CellState::kObstacle);
+  o.occlusion_check = true;
+  build_dem(cloud, o, dem);
+  EXPECT_EQ(dem.state(behind), CellState::kUnknown);
+  ASSERT_TRUE(dem.cell_of(6.0, 0.05, col, row));  // the wall itself stays
+  EXPECT_EQ(dem.state(dem.index(col, row)), CellState::kObstacle);
+  ASSERT_TRUE(dem.cell_of(-5.0, 0.05, col, row));  // so does the person behind the pallet
+  EXPECT_EQ(dem.state(dem.index(col, row)), CellState::kObstacle);
+  EXPECT_NEAR(dem.height(dem.index(col, row)), 1.8, 0.1);
+}
+
 TEST(Dem, GroundFitIgnoresLargeObstaclesAndFallsBackToTheSeed) {
   SyntheticScene scene;
   for (int k = 0; k < 6; ++k) scene.boxes.push_back(box_at(-8.0 + 3.0 * k, 2.4, 2.5, 1.2, 0.25, 0));
