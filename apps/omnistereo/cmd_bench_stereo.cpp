@@ -308,7 +308,7 @@ const RegisterBench kBenchStereo(
     });
 
 struct DepthArgs {
-  std::string input, frame_config;
+  std::string input, frame_config, dump;
   int frames = 0, threads = 2;
   bool json = false;
 };
@@ -325,10 +325,19 @@ const RegisterBench kBenchStereoDepth(
       app.add_option("--frames", a->frames, "Frames to use (0 = all)")->check(CLI::Range(0, 100000));
       app.add_option("--frame-config", a->frame_config, "StereoFrontendOptions (YAML)");
       app.add_option("--bench-threads", a->threads, "Threads")->check(CLI::Range(1, 64));
+      app.add_option("--dump-points", a->dump,
+                     "CSV of every scored point: frame,channel,u,v,disparity,true_disparity,"
+                     "ground_m (for error analysis)");
       app.add_flag("--json", a->json, "Print JSON");
       return [a]() -> int {
         ThreadPool::set_shared_size(std::size_t(a->threads));
         const SequenceReader seq(a->input);
+        std::FILE* dump = nullptr;
+        if (!a->dump.empty()) {
+          dump = std::fopen(a->dump.c_str(), "w");
+          if (!dump) throw Error(a->dump, "--dump-points", "a writable file");
+          std::fprintf(dump, "frame,channel,u,v,disparity,true_disparity,ground_m\n");
+        }
         const Rig& rig = seq.rig();
         StereoFrontendOptions fo;
         if (!a->frame_config.empty()) load_options_file(a->frame_config, fo);
@@ -366,6 +375,12 @@ const RegisterBench kBenchStereoDepth(
             if (!(truth > 0)) continue;
             const double e = (q.norm() - truth) / truth;
             const double ground = std::hypot(p.p_vehicle.x(), p.p_vehicle.y());
+            if (dump && p.channel < nch) {
+              // Same ray: disparity is inversely proportional to the range along it.
+              const double d = fe.disparity(p.channel).at<float>(p.v, p.u);
+              std::fprintf(dump, "%lld,%d,%d,%d,%.4f,%.4f,%.3f\n", (long long)index,
+                           int(p.channel), int(p.u), int(p.v), d, d * q.norm() / truth, ground);
+            }
             for (std::size_t b = 0; b < bands.size(); ++b)
               if (ground >= bands[b].first && ground <= bands[b].second) {
                 abs_err[b].push_back(std::abs(e));
@@ -399,6 +414,7 @@ const RegisterBench kBenchStereoDepth(
               }
           }
         }
+        if (dump) std::fclose(dump);
         nlohmann::json j{{"input", a->input}, {"frames", frames_used}};
         j["bands"] = nlohmann::json::array();
         for (std::size_t b = 0; b < bands.size(); ++b) {

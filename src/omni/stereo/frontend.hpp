@@ -40,14 +40,20 @@ struct CloudOptions {
   }
 };
 
-// The matcher defaults for rectified fisheye channels: the 9x7 centre-symmetric census copes
-// better with the weakly textured, noisy warehouse floor than the Middlebury-tuned 5x5 default
-// (warehouse-basic: 1.42 % instead of 1.75 % median depth error within 5 m), and the smaller P1
-// keeps sub-pixel estimates smoother (docs/stereo.md).
+// The matcher defaults for rectified fisheye channels (warehouse-basic, 12 frames, `omnistereo
+// bench stereo-depth`; docs/stereo.md): the 9x7 centre-symmetric census copes better with the
+// weakly textured, noisy floor than the Middlebury-tuned 5x5 default; a 3x3 Gaussian before the
+// census and a 5x5 median after matching take out sensor noise; the sub-pixel fit on the row
+// paths only is not skewed by the top-down paths where the floor's disparity changes from row to
+// row (the tilted channels). Median depth error within 5 m / at 10-11 m: 1.40 % / 4.49 % with the
+// previous defaults (P1 5, no prefilter, 3x3 median, fit on all paths), 1.24 % / 2.90 % with these.
 inline MatcherOptions frontend_matcher_defaults() {
   MatcherOptions m;
   m.sgm.census = "cs9x7";
-  m.sgm.p1 = 5;
+  m.sgm.p1 = 8;
+  m.sgm.prefilter = 3;
+  m.sgm.median = 5;
+  m.sgm.subpixel_costs = "rows";
   return m;
 }
 

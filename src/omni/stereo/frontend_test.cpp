@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -95,7 +97,9 @@ class FrontendOnSyntheticScene : public ::testing::Test {
     scene_ = new Scene();
     left_ = new cv::Mat(render(*scene_, rig_->left()));
     right_ = new cv::Mat(render(*scene_, rig_->right()));
-    const StereoFrontendOptions options;
+    StereoFrontendOptions options;
+    // Experiments: OMNI_STEREO_CONFIG names a StereoFrontendOptions YAML.
+    if (const char* cfg = std::getenv("OMNI_STEREO_CONFIG")) load_options_file(cfg, options);
     frontend_ = new StereoFrontend(*rig_, options);
     cloud_ = new PointCloud();
     frontend_->process(*left_, *right_, *cloud_, &timing_);

@@ -29,7 +29,13 @@ struct SgmOptions {
   double speckle_range = 2.0;  // px, disparity step that separates blobs, > 0
   bool subpixel = true;        // sub-pixel refinement on the aggregated costs
   std::string subpixel_fit = "equiangular";  // "equiangular" (V-shaped) or "parabola"
-  int median = 3;                            // median filter on the disparity: 0 (off) or 3
+  // Costs the sub-pixel fit uses: "all" (the sum over all paths) or "rows" (L-R + R-L only,
+  // unskewed by the top-down paths on surfaces slanted across the rows; not with 8 paths).
+  std::string subpixel_costs = "all";
+  int median = 3;                            // median filter on the disparity: 0 (off), 3 or 5
+  // Gaussian smoothing of both images before the census, against sensor noise: 0 (off) or 3
+  // (3x3, sigma 0.8).
+  int prefilter = 0;
 
   template <class V>
   void visit(V& v) {
@@ -45,7 +51,9 @@ struct SgmOptions {
     v("speckle_range", speckle_range, "px");
     v("subpixel", subpixel, "sub-pixel refinement");
     v("subpixel_fit", subpixel_fit, "equiangular or parabola");
-    v("median", median, "median filter size, 0 or 3");
+    v("subpixel_costs", subpixel_costs, "all or rows (row paths only)");
+    v("median", median, "median filter size, 0, 3 or 5");
+    v("prefilter", prefilter, "Gaussian before the census: 0 (off) or 3 (3x3)");
   }
   void check() const;
 };

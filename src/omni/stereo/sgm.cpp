@@ -68,6 +68,7 @@ struct SgmMatcher::Workspace {
   std::vector<std::uint8_t> cost;                  // W x D
   std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
   std::vector<std::int16_t> best;                  // integer disparity per pixel of the row
+  std::vector<PathCost> lr;                        // W x Dp: L-R path costs of the row
   std::vector<unsigned> block_min;                 // per 8-disparity block minimum of one pixel
   std::size_t candidates = 0, lr_consistent = 0;   // MatchStats of this strip
 
@@ -87,6 +88,8 @@ struct SgmMatcher::Workspace {
     right_min.assign(std::size_t(W + D + 8), 0);
     right_arg.assign(std::size_t(W + D + 8), 0);
     best.assign(std::size_t(W), 0);
+    // Row-path costs of every pixel (sub-pixel from the row paths), kInf pads that stay.
+    lr.assign(std::size_t(W) * Dp, kInf);
     block_min.assign(std::size_t(D / 8 + 1), 0);
   }
   // Path starts: all zeros inside, kInf pads.
@@ -128,9 +131,11 @@ void SgmOptions::check() const {
   require(lr_max_diff >= -1, "lr_max_diff", "-1 (off) or a tolerance >= 0 px");
   require(speckle_window >= 0, "speckle_window", "a non-negative pixel count");
   require(speckle_range > 0, "speckle_range", "a positive disparity step");
-  require(median == 0 || median == 3, "median", "0 or 3");
+  require(median == 0 || median == 3 || median == 5, "median", "0, 3 or 5");
+  require(prefilter == 0 || prefilter == 3, "prefilter", "0 or 3");
   require(subpixel_fit == "equiangular" || subpixel_fit == "parabola", "subpixel_fit",
           "equiangular or parabola");
+  require(subpixel_costs == "all" || subpixel_costs == "rows", "subpixel_costs", "all or rows");
 }
 
 void check_stereo_pair(const cv::Mat& left, const cv::Mat& right, int max_disparity) {
@@ -319,8 +324,15 @@ void SgmMatcher::set_strips(int strips) {
 void SgmMatcher::begin(const cv::Mat& left, const cv::Mat& right, bool want_confidence) {
   check_stereo_pair(left, right, options_.max_disparity);
   prepare(left.cols, left.rows);
-  census(left, census_left_);
-  census(right, census_right_);
+  if (options_.prefilter == 3) {
+    cv::GaussianBlur(left, smooth_, cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REPLICATE);
+    census(smooth_, census_left_);
+    cv::GaussianBlur(right, smooth_, cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REPLICATE);
+    census(smooth_, census_right_);
+  } else {
+    census(left, census_left_);
+    census(right, census_right_);
+  }
   make_right_planes();
   left_ = left;
   want_confidence_ = want_confidence;
@@ -347,19 +359,30 @@ void SgmMatcher::finish(cv::Mat& disparity, cv::Mat* confidence) {
                        speckle_buf_);
   disparity.create(height_, width_, CV_32FC1);
   const float inf = std::numeric_limits<float>::infinity();
+  const bool med = options_.median > 0;
+  // The median sees invalid pixels as a checkerboard of very low and very high values, which
+  // cancel out: +inf alone (or any one value) would pull the median of a pixel beside invalid
+  // ones up (measured: +0.1 px at the far end of the warehouse floor).
+  constexpr float kLow = -1e6f, kHigh = 1e6f;
+  if (med) median_in_.create(height_, width_, CV_32FC1);
   for (int y = 0; y < height_; ++y) {
     const std::int16_t* s = disp16_.ptr<std::int16_t>(y);
     const float* f = dispf_.ptr<float>(y);
     float* d = disparity.ptr<float>(y);
     for (int x = 0; x < width_; ++x) d[x] = s[x] < 0 ? inf : f[x];
+    if (med) {
+      float* m = median_in_.ptr<float>(y);
+      for (int x = 0; x < width_; ++x) m[x] = s[x] < 0 ? ((x + y) & 1 ? kHigh : kLow) : f[x];
+    }
   }
-  if (options_.median == 3) {
-    cv::medianBlur(disparity, median_, 3);
+  if (med) {
+    cv::medianBlur(median_in_, median_, options_.median);
     for (int y = 0; y < height_; ++y) {
       float* d = disparity.ptr<float>(y);
       const float* m = median_.ptr<float>(y);
       for (int x = 0; x < width_; ++x)
-        if (std::isfinite(d[x])) d[x] = m[x];  // invalid stays invalid, never filled
+        // Invalid stays invalid, never filled; mostly invalid neighbours: keep the pixel's own.
+        if (std::isfinite(d[x]) && m[x] > kLow && m[x] < kHigh) d[x] = m[x];
     }
   }
   if (confidence) {

@@ -67,7 +67,7 @@ class SgmMatcher final : public StereoMatcher {
   MatchStats stats_;
   cv::Mat left_;
   int width_ = 0, height_ = 0;
-  cv::Mat padded_;  // census input with replicated borders
+  cv::Mat padded_, smooth_;  // census input with replicated borders
   std::vector<std::uint32_t> census_left_, census_right_;
   // The right census as nibble planes, each row reversed (see cost_row): H x 8 x plane_stride_.
   std::vector<std::uint8_t> right_planes_;
@@ -75,7 +75,7 @@ class SgmMatcher final : public StereoMatcher {
   std::vector<std::uint16_t> volume_;  // H x W x D cost sums of the first pass (8 paths only)
   std::vector<std::unique_ptr<Workspace>> workspaces_;
   std::vector<std::uint16_t> p2_lut_;  // |dI| -> P2
-  cv::Mat disp16_, dispf_, confidence_, median_, speckle_buf_;
+  cv::Mat disp16_, dispf_, confidence_, median_in_, median_, speckle_buf_;
 };
 
 }  // namespace omni

@@ -225,6 +225,9 @@ inline void run_strip_kernel(const StripJob& j) {
   const int uniq = o.uniqueness_percent;
   const bool need_second = uniq > 0 || j.want_confidence;
   const bool track_right = o.lr_max_diff >= 0;
+  // Sub-pixel from the row paths only (L-R + R-L): on surfaces slanted across the rows (the
+  // floor in the tilted channels) the top-down paths lag behind and skew the cost curve.
+  const bool sub_rows = o.subpixel_costs == "rows" && !two_pass;
   ws.reset_pads();
   // Path dx of the previous pixel for the vertical paths: straight, then the two diagonals.
   static constexpr int kDx[3] = {0, -1, 1};
@@ -273,6 +276,10 @@ inline void run_strip_kernel(const StripJob& j) {
         in[np].prev_min = horiz_min;
         in[np].p2 = p2[std::abs(int(img[x]) - int(img[std::max(x - 1, 0)]))];
         in[np].out = ws.horiz[hp ^ 1].data() + kPad;
+        if (sub_rows) {  // keep every pixel's L-R costs for the sub-pixel fit
+          if (x > 0) in[np].prev = ws.lr.data() + std::size_t(x - 1) * ws.Dp + kPad;
+          in[np].out = ws.lr.data() + std::size_t(x) * ws.Dp + kPad;
+        }
         ++np;
       }
       const std::uint16_t* sin = sum_in_row ? sum_in_row + std::size_t(x) * D : nullptr;
@@ -324,7 +331,7 @@ inline void run_strip_kernel(const StripJob& j) {
       std::fill(ws.right_min.begin(), ws.right_min.end(), std::int16_t(0x7FFF));
       std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
     }
-    const auto wta_pixel = [&](int x) {
+    const auto wta_pixel = [&](int x, const PathCost* rl) {
       const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
       int best = 0;
       unsigned best_cost = 0xFFFF, second = 0xFFFF;
@@ -341,12 +348,17 @@ inline void run_strip_kernel(const StripJob& j) {
       // 14 px); the 1/16 px copy serves the speckle filter and the left-right check.
       float offset = 0;
       if (subpixel && best > 0 && best < D - 1) {
-        const int cm = s[best - 1], cp = s[best + 1];
+        int cm = s[best - 1], cp = s[best + 1], c0 = int(best_cost);
+        if (rl) {
+          const PathCost* lr = ws.lr.data() + std::size_t(x) * ws.Dp + kPad;
+          cm = lr[best - 1] + rl[best - 1];
+          c0 = lr[best] + rl[best];
+          cp = lr[best + 1] + rl[best + 1];
+        }
         // Equiangular (V) fit: census/SGM cost curves are closer to |d - d0| than to a
         // parabola, which pulls sub-pixel estimates towards whole pixels.
-        const int denom =
-            parabola ? cm + cp - 2 * int(best_cost) : std::max(cm, cp) - int(best_cost);
-        if (denom > 0) offset = 0.5f * float(cm - cp) / float(denom);
+        const int denom = parabola ? cm + cp - 2 * c0 : std::max(cm, cp) - c0;
+        if (denom > 0) offset = std::clamp(0.5f * float(cm - cp) / float(denom), -1.0f, 1.0f);
       }
       const float df = std::max(float(best) + offset, 0.0f);
       fout[x] = df;
@@ -370,10 +382,10 @@ inline void run_strip_kernel(const StripJob& j) {
         aggregate<1>(in, ws.cost.data() + std::size_t(x) * D, p1, D, s, s, mins);
         horiz_min = mins[0];
         hp ^= 1;
-        if (wta) wta_pixel(x);
+        if (wta) wta_pixel(x, sub_rows ? ws.horiz[hp].data() + kPad : nullptr);
       }
     } else if (wta) {
-      for (int x = 0; x < W; ++x) wta_pixel(x);
+      for (int x = 0; x < W; ++x) wta_pixel(x, nullptr);
     }
     if (output) {
       if (final_pass) {

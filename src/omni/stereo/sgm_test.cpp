@@ -51,16 +51,66 @@ double median_error(const cv::Mat& disp, double truth, int min_x, double* valid 
 }
 
 TEST(Sgm, ConstantDisparityWithSubpixelAccuracy) {
-  for (const double d : {7.0, 10.25, 20.5, 33.75}) {
-    cv::Mat l, r, disp;
-    shifted_pair(320, 120, d, l, r);
-    SgmOptions o = frontend_matcher_defaults().sgm;  // the front end's smaller P1
+  // The matcher's own sub-pixel accuracy (9x7 census, P1 5, no prefilter, 3x3 median), and the
+  // front end's settings, which trade a little pixel locking on this clean, noise-free texture
+  // (measured 0.150 px at the quarter-pixel shifts, 0.125 with the plain settings) for a lower depth error on the
+  // noisy simulator floor (docs/stereo.md): bound 0.16 px for those.
+  SgmOptions plain;
+  plain.census = "cs9x7";
+  plain.p1 = 5;
+  for (const bool frontend : {false, true})
+    for (const double d : {7.0, 10.25, 20.5, 33.75}) {
+      cv::Mat l, r, disp;
+      shifted_pair(320, 120, d, l, r);
+      SgmMatcher sgm(frontend ? frontend_matcher_defaults().sgm : plain);
+      sgm.compute(l, r, disp);
+      double valid = 0;
+      const double err = median_error(disp, d, 64, &valid);
+      std::printf("%s settings, d = %.2f: median error %.3f px\n",
+                  frontend ? "front-end" : "plain", d, err);
+      EXPECT_LT(err, frontend ? 0.16 : 0.15) << "d = " << d;
+      EXPECT_GT(valid, 0.97) << "d = " << d;
+    }
+}
+
+// A plane whose disparity grows by 0.06 px a row (the floor in a tilted channel): the top-down
+// paths lag behind the change and skew the aggregated cost curve; the sub-pixel fit on the row
+// paths alone is not skewed.
+TEST(Sgm, SubpixelOnRowPathsIsUnbiasedOnASlantedPlane) {
+  const int w = 320, h = 160;
+  cv::Mat tex(h, w + 64, CV_8UC1);
+  cv::RNG rng(5);
+  rng.fill(tex, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(tex, tex, cv::Size(3, 3), 0.8);
+  const cv::Mat left = tex(cv::Rect(32, 0, w, h)).clone();
+  cv::Mat mx(h, w, CV_32FC1), my(h, w, CV_32FC1);
+  const auto truth = [](int y) { return 6.0 + 0.06 * y; };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      mx.at<float>(y, x) = float(x + 32 + truth(y));
+      my.at<float>(y, x) = float(y);
+    }
+  cv::Mat right;
+  cv::remap(tex, right, mx, my, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  double bias[2];
+  for (int i = 0; i < 2; ++i) {
+    SgmOptions o = frontend_matcher_defaults().sgm;
+    o.subpixel_costs = i == 0 ? "all" : "rows";
     SgmMatcher sgm(o);
-    sgm.compute(l, r, disp);
-    double valid = 0;
-    EXPECT_LT(median_error(disp, d, 64, &valid), 0.15) << "d = " << d;
-    EXPECT_GT(valid, 0.97) << "d = " << d;
+    cv::Mat disp;
+    sgm.compute(left, right, disp);
+    std::vector<double> e;
+    for (int y = 16; y < h - 16; ++y)
+      for (int x = 40; x < w - 8; ++x)
+        if (std::isfinite(disp.at<float>(y, x))) e.push_back(disp.at<float>(y, x) - truth(y));
+    ASSERT_GT(e.size(), 20000u);
+    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+    bias[i] = e[e.size() / 2];
   }
+  std::printf("signed median error on a slanted plane: all paths %.3f px, row paths %.3f px\n",
+              bias[0], bias[1]);
+  EXPECT_LT(std::abs(bias[1]), std::abs(bias[0]));
+  EXPECT_LT(std::abs(bias[1]), 0.05);
 }
 
 TEST(Sgm, AllPathCountsAndCensusWindowsWork) {
@@ -126,11 +176,12 @@ TEST(Sgm, Avx2AndSseKernelsAgree) {
   const cv::Mat l = cv::imread(kMiddlebury + "cones/im2.png", cv::IMREAD_GRAYSCALE);
   const cv::Mat r = cv::imread(kMiddlebury + "cones/im6.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(l.empty());
-  for (const int paths : {4, 8})
+  for (const int paths : {4, 8, 0})
     for (const std::string census : {"5x5", "cs9x7"}) {
       SgmOptions o;
       o.paths = paths;
       o.census = census;
+      if (paths == 0) o = frontend_matcher_defaults().sgm;  // prefilter, row-path sub-pixel
       SgmMatcher a(o), b(o);
       b.set_use_avx2(false);
       cv::Mat da, db, ca, cb;

@@ -89,11 +89,12 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
       aoi_textured);
   ASSERT_GT(near_err.size(), 10000u);
   ASSERT_GT(far_err.size(), 1000u);
-  // Regression bounds, NOT the targets (1 % within 5 m, 3 % at 11 m), which the default
-  // front end misses on this weakly textured floor: measured 1.42 % and 4.40 % (docs/stereo.md).
-  EXPECT_LT(median(near_err), 0.02);
-  EXPECT_LT(median(far_err), 0.06);
-  EXPECT_GT(density, 0.90);
+  // Regression bounds just above today's figures, not the targets (1 % within 5 m, 3 %
+  // at 11 m): measured 1.24 % and 3.31 % on these two frames (12 frames, `omnistereo bench
+  // stereo-depth`: 1.24 % and 2.90 %; docs/stereo.md).
+  EXPECT_LT(median(near_err), 0.014);
+  EXPECT_LT(median(far_err), 0.037);
+  EXPECT_GT(density, 0.95);
 }
 
 }  // namespace
