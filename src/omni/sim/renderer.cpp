@@ -144,15 +144,6 @@ Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tm
   float best = tmax, t;
   const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
   const std::size_t k = std::size_t(ty) * std::size_t(b.nx) + std::size_t(tx);
-  const std::uint32_t mask = b.always_mask[k];
-  for (std::size_t a = 0; a < b.always.size(); ++a) {
-    if (a < 32 && !(mask >> a & 1u)) continue;
-    const std::uint32_t i = b.always[a];
-    if (intersect(prims[i], o, d, kEps, best, t)) {
-      best = t;
-      hit.prim = std::int32_t(i);
-    }
-  }
   if (b.use_bvh[k]) {
     const Hit h = scene.bvh.closest(o, d, kEps, best);
     if (h.prim >= 0) return h;
@@ -198,6 +189,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
   };
   std::vector<Span> spans(prims.size());
   std::vector<Aabb> boxes(prims.size());
+  std::vector<float> near_of(prims.size());
   std::vector<std::uint32_t> count(tiles + 1, 0);
   ThreadPool::shared().parallel_for(0, prims.size(), [&](std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) {
@@ -210,8 +202,9 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       const Eigen::Vector3d ext = hi - lo;
       const Eigen::Vector3d closest = eye.cwiseMax(lo).cwiseMin(hi);
       sp.near = float((closest - eye).norm());
+      near_of[i] = sp.near;
       if (ext.maxCoeff() > 6.0 || sp.near < 0.05f) {
-        sp.near = -1;  // always tested
+        sp.near = -1;  // not binned by projection
         continue;
       }
       // The box's edges, sampled densely enough that the fisheye's bending stays inside the pad.
@@ -261,20 +254,17 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
         sp.x0 = 1, sp.x1 = 0;
     }
   });
-  for (std::size_t i = 0; i < prims.size(); ++i) {
-    const Span& sp = spans[i];
-    if (sp.near < 0) {
+  std::vector<float> always_near;
+  for (std::size_t i = 0; i < prims.size(); ++i)
+    if (spans[i].near < 0) {
       b.always.push_back(std::uint32_t(i));
-      continue;
+      always_near.push_back(near_of[i]);
     }
-    for (int y = sp.y0; y <= sp.y1; ++y)
-      for (int x = sp.x0; x <= sp.x1; ++x)
-        ++count[std::size_t(y) * std::size_t(b.nx) + std::size_t(x)];
-  }
   // The big primitives, culled per tile: a ray within the tile's cone (half-angle h round its
   // axis) meets a point at distance <= far from the eye only within far * sin(h) of the axis,
   // so the axis missing the box grown by that much proves every ray of the tile misses it.
-  b.always_mask.assign(tiles, ~0u);
+  // They join the lists of the tiles that may see them.
+  std::vector<std::uint32_t> always_mask(tiles, ~0u);
   if (!b.always.empty()) {
     const M3 rot = world_from_camera_m3(world_from_camera);
     const V3 e = v3(eye);
@@ -311,9 +301,21 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
         if (hit) mask |= 1u << a;
       }
       // Past 32 big primitives there are no bits for them all: no culling then.
-      b.always_mask[k] = b.always.size() > 32 ? ~0u : mask;
+      always_mask[k] = b.always.size() > 32 ? ~0u : mask;
     }
   }
+  auto sees_always = [&](std::size_t k, std::size_t a) {
+    return a >= 32 || (always_mask[k] >> a & 1u);
+  };
+  for (std::size_t i = 0; i < prims.size(); ++i) {
+    const Span& sp = spans[i];
+    if (sp.near < 0) continue;
+    for (int y = sp.y0; y <= sp.y1; ++y)
+      for (int x = sp.x0; x <= sp.x1; ++x)
+        ++count[std::size_t(y) * std::size_t(b.nx) + std::size_t(x)];
+  }
+  for (std::size_t k = 0; k < tiles; ++k)
+    for (std::size_t a = 0; a < b.always.size(); ++a) count[k] += sees_always(k, a);
   b.start.assign(tiles + 1, 0);
   for (std::size_t k = 0; k < tiles; ++k) b.start[k + 1] = b.start[k] + count[k];
   b.prim.resize(b.start[tiles]);
@@ -327,6 +329,15 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
         const std::size_t k = std::size_t(y) * std::size_t(b.nx) + std::size_t(x);
         b.prim[fill[k]] = std::uint32_t(i);
         b.near[fill[k]++] = sp.near;
+      }
+  }
+  for (std::size_t a = 0; a < b.always.size(); ++a) {
+    const std::uint32_t i = b.always[a];
+    const float near = always_near[a];
+    for (std::size_t k = 0; k < tiles; ++k)
+      if (sees_always(k, a)) {
+        b.prim[fill[k]] = i;
+        b.near[fill[k]++] = near;
       }
   }
   b.use_bvh.assign(tiles, 0);

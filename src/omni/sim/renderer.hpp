@@ -37,9 +37,8 @@ struct CameraBins {
   std::vector<std::uint32_t> prim;    // indices into the scene's bvh.prims()
   std::vector<float> near;            // distance from the camera to the primitive's bounds
   std::vector<std::uint8_t> use_bvh;  // per tile
-  std::vector<std::uint32_t> always;  // too big to bin: tested by every pixel whose tile's
-  // bit is set in always_mask (bit i: always[i]; all bits when there are more than 32)
-  std::vector<std::uint32_t> always_mask;  // per tile
+  // Too big to bin by projection: listed in every tile whose ray cone may meet them.
+  std::vector<std::uint32_t> always;
   // The lists again in blocks of four with the primitives' bounds (grown by a millimetre), for a
   // four-wide box test before the exact one; a block's unused lanes have near = +inf.
   struct Block {
