@@ -58,7 +58,7 @@ struct BenchArgs {
   std::string left, right, gt, config, frame_config;
   double gt_scale = 1.0;
   int max_disp = 256, repeat = 7, threads = 2;
-  bool json = false, no_frame = false;
+  bool json = false, no_frame = false, frame_only = false;
 };
 
 // The settings of one side, in words, for the printed table.
@@ -194,12 +194,14 @@ const RegisterBench kBenchStereo(
       app.add_option("--frame-config", a->frame_config,
                      "StereoFrontendOptions for the default-rig frame (YAML)");
       app.add_flag("--no-frame", a->no_frame, "Skip the 3-channel default-rig frame benchmark");
+      app.add_flag("--frame-only", a->frame_only, "Only the 3-channel default-rig frame benchmark");
       app.add_flag("--json", a->json, "Print JSON");
       return [a]() -> int {
         ThreadPool::set_shared_size(std::size_t(a->threads));
         cv::setNumThreads(a->threads);
         std::vector<PairSpec> pairs;
-        if (!a->left.empty() || !a->right.empty()) {
+        if (a->frame_only) {
+        } else if (!a->left.empty() || !a->right.empty()) {
           if (a->left.empty() || a->right.empty())
             throw Error("", "--left/--right", "both images of the pair");
           pairs.push_back({"pair", a->left, a->right, a->gt, a->gt_scale, a->max_disp});

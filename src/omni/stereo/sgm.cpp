@@ -67,9 +67,7 @@ struct SgmMatcher::Workspace {
   std::vector<std::uint16_t> sum;                  // W x D
   std::vector<std::uint8_t> cost;                  // W x D
   std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
-  std::vector<std::int16_t> best;                  // integer disparity per pixel of the row
   std::vector<PathCost> lr;                        // W x Dp: L-R path costs of the row
-  std::vector<unsigned> block_min;                 // per 8-disparity block minimum of one pixel
   std::size_t candidates = 0, lr_consistent = 0;   // MatchStats of this strip
 
   void allocate(int width, int d) {
@@ -87,10 +85,8 @@ struct SgmMatcher::Workspace {
     cost.assign(std::size_t(W) * D, 0);
     right_min.assign(std::size_t(W + D + 8), 0);
     right_arg.assign(std::size_t(W + D + 8), 0);
-    best.assign(std::size_t(W), 0);
     // Row-path costs of every pixel (sub-pixel from the row paths), kInf pads that stay.
     lr.assign(std::size_t(W) * Dp, kInf);
-    block_min.assign(std::size_t(D / 8 + 1), 0);
   }
   // Path starts: all zeros inside, kInf pads.
   void reset_pads() {

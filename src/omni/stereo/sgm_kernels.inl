@@ -337,10 +337,8 @@ inline void run_strip_kernel(const StripJob& j) {
       unsigned best_cost = 0xFFFF, second = 0xFFFF;
       wta_sums(s, D, track_right, need_second, ws.right_min.data() + (W - 1 - x),
                ws.right_arg.data() + (W - 1 - x), best, best_cost, second);
-      ws.best[std::size_t(x)] = std::int16_t(best);
       if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
         out[x] = -16;
-        ws.best[std::size_t(x)] = -1;
         conf[x] = 0;
         return;
       }
