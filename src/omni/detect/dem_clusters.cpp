@@ -216,19 +216,37 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
     std::sort(parts.begin(), parts.end(), [&](std::int32_t a, std::int32_t b) {
       return s.size[a] != s.size[b] ? s.size[a] < s.size[b] : a < b;
     });
-    std::vector<std::int32_t>& contacts = s.contacts;  // per root
+    // Each part's own cells as a linked list (head per root, next per cell), so a small part's
+    // contacts cost its cells only.
+    s.head.assign(n, -1);
+    s.next.resize(n);
+    for (int i = n - 1; i >= 0; --i) {
+      const std::int32_t root = find_root(s.parent, i);
+      s.next[i] = s.head[root];
+      s.head[root] = i;
+    }
+    std::vector<std::pair<std::int32_t, std::int32_t>>& touch = s.touch;  // (root, cells)
     for (const std::int32_t p : parts) {
       if (s.parent[p] != p || s.size[p] >= o.split_min_cells) continue;
-      contacts.assign(n, 0);
-      for (int i = 0; i < n; ++i) {
-        if (find_root(s.parent, i) != p) continue;
+      touch.clear();
+      for (std::int32_t i = s.head[p]; i >= 0; i = s.next[i]) {
         const int count = neighbour_roots(i, false);
-        for (int k = 0; k < count; ++k)
-          if (roots[k] != p) ++contacts[roots[k]];
+        for (int k = 0; k < count; ++k) {
+          if (roots[k] == p) continue;
+          auto it = std::find_if(touch.begin(), touch.end(),
+                                 [&](const auto& t) { return t.first == roots[k]; });
+          if (it == touch.end()) {
+            touch.push_back({roots[k], 1});
+          } else {
+            ++it->second;
+          }
+        }
       }
-      const auto best = std::max_element(contacts.begin(), contacts.end()) - contacts.begin();
-      if (contacts[best] == 0) continue;
-      absorb(static_cast<std::int32_t>(best), p);
+      if (touch.empty()) continue;
+      const auto best = std::max_element(touch.begin(), touch.end(), [](const auto& a, const auto& b) {
+        return a.second != b.second ? a.second < b.second : a.first > b.first;
+      });
+      absorb(best->first, p);
     }
   }
   // Regroup the cells by part, parts in order of their first cell.

@@ -5,6 +5,7 @@
 // range from the ground to the cluster's top.
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "omni/core/cuboid.hpp"
@@ -69,6 +70,8 @@ struct CuboidScratch {
   std::vector<std::int64_t> corners, hull;
   // Summit split: union-find over a component's cells, its parts and their contacts.
   std::vector<std::int32_t> order, parent, size, local, parts, contacts;
+  std::vector<std::int32_t> head, next;  // summit split: each part's cells as linked lists
+  std::vector<std::pair<std::int32_t, std::int32_t>> touch;  // a small part's neighbours
   std::vector<std::int32_t> component;  // per cluster: its connected component (sliver merge)
   std::vector<std::array<float, 8>> summit;  // per part: its highest cells' heights, descending
   std::vector<std::int32_t> part_cells;
