@@ -137,6 +137,58 @@ namespace {
 
 constexpr std::uint32_t kMaxTileList = 96;
 
+// atan(x) for |x| <= 1, within 2e-8 rad (Abramowitz and Stegun 4.4.49).
+inline float atan_unit(float x) {
+  const float x2 = x * x;
+  return x * (1.0f + x2 * (-0.3333314528f +
+                           x2 * (0.1999355085f +
+                                 x2 * (-0.1420889944f +
+                                       x2 * (0.1065626393f +
+                                             x2 * (-0.0752896400f +
+                                                   x2 * (0.0429096138f +
+                                                         x2 * (-0.0161657367f +
+                                                               x2 * 0.0028662257f))))))));
+}
+
+// The camera's projection of world points in float with a polynomial arctangent, for binning:
+// within a thousandth of a pixel of Fisheye::project, far inside the bins' padding.
+struct BinProjector {
+  M3 rot;  // camera_from_world rows
+  V3 t;
+  float fx, fy, cx, cy, k[4], max_theta;
+  BinProjector(const Fisheye& m, const Rigid3& camera_from_world) {
+    const Eigen::Matrix3d& r = camera_from_world.rotation();
+    rot = {{float(r(0, 0)), float(r(0, 1)), float(r(0, 2))},
+           {float(r(1, 0)), float(r(1, 1)), float(r(1, 2))},
+           {float(r(2, 0)), float(r(2, 1)), float(r(2, 2))}};
+    t = v3(camera_from_world.translation());
+    fx = float(m.fx()), fy = float(m.fy()), cx = float(m.cx()), cy = float(m.cy());
+    for (int i = 0; i < 4; ++i) k[i] = float(m.k()[std::size_t(i)]);
+    max_theta = float(m.max_theta_rad());
+  }
+  // Whether p is inside the field of view; px: its pixel (also outside, as far as defined).
+  bool operator()(V3 world, float& u, float& v) const {
+    const V3 p = mul(rot, world) + t;
+    const float r = std::sqrt(p.x * p.x + p.y * p.y);
+    if (r < 1e-7f) {
+      u = cx, v = cy;
+      return p.z > 0;
+    }
+    float theta;  // atan2(r, z)
+    if (p.z >= r)
+      theta = atan_unit(r / p.z);
+    else if (-p.z >= r)
+      theta = std::numbers::pi_v<float> + atan_unit(r / p.z);
+    else
+      theta = 0.5f * std::numbers::pi_v<float> - atan_unit(p.z / r);
+    const float t2 = theta * theta;
+    const float s = theta * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3])))) / r;
+    u = cx + fx * s * p.x;
+    v = cy + fy * s * p.y;
+    return theta <= max_theta;
+  }
+};
+
 Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tmax, int px,
                    int py) {
   const auto& prims = scene.bvh.prims();
@@ -191,6 +243,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
   std::vector<Aabb> boxes(prims.size());
   std::vector<float> near_of(prims.size());
   std::vector<std::uint32_t> count(tiles + 1, 0);
+  const BinProjector project(m, camera_from_world);
   ThreadPool::shared().parallel_for(0, prims.size(), [&](std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) {
       Span& sp = spans[i];
@@ -211,46 +264,66 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       // Where an edge leaves the field of view, the crossing is found by bisection so the visible
       // part is bounded exactly; a box wholly outside it is never binned.
       const int steps = ext.maxCoeff() > 1.5 ? 12 : 4;
-      double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+      float u0 = 1e9f, v0 = 1e9f, u1 = -1e9f, v1 = -1e9f;
       int valid = 0;
-      auto grow = [&](const Eigen::Vector2d& px) {
-        u0 = std::min(u0, px.x());
-        v0 = std::min(v0, px.y());
-        u1 = std::max(u1, px.x());
-        v1 = std::max(v1, px.y());
+      auto grow = [&](float u, float v) {
+        u0 = std::min(u0, u);
+        v0 = std::min(v0, v);
+        u1 = std::max(u1, u);
+        v1 = std::max(v1, v);
         ++valid;
       };
+      // Corner c has the high coordinate on axis j where bit j of c is set.
+      auto corner = [&](int c) {
+        return V3{c & 1 ? box.hi.x : box.lo.x, c & 2 ? box.hi.y : box.lo.y,
+                  c & 4 ? box.hi.z : box.lo.z};
+      };
+      float cu[8], cv[8];
+      bool cok[8];
+      for (int c = 0; c < 8; ++c) {
+        cok[c] = project(corner(c), cu[c], cv[c]);
+        if (cok[c]) grow(cu[c], cv[c]);
+      }
+      const V3 bext = box.hi - box.lo;
       for (int e = 0; e < 12; ++e) {
         const int axis = e / 4, a = (axis + 1) % 3, c = (axis + 2) % 3;
-        Eigen::Vector3d p0 = lo;
-        if (e & 1) p0[a] = hi[a];
-        if (e & 2) p0[c] = hi[c];
-        Eigen::Vector3d prev = p0;
-        bool prev_ok = false;
-        for (int k = 0; k <= steps; ++k) {
-          Eigen::Vector3d p = p0;
-          p[axis] = lo[axis] + ext[axis] * k / steps;
-          const Projection pr = m.project(camera_from_world * p);
-          if (pr.valid) grow(pr.pixel);
-          if (k > 0 && pr.valid != prev_ok) {
-            Eigen::Vector3d in = prev_ok ? prev : p, out = prev_ok ? p : prev;
+        const int c0 = (e & 1 ? 1 << a : 0) | (e & 2 ? 1 << c : 0);
+        const V3 p0 = corner(c0);
+        const V3 step{axis == 0 ? bext.x / float(steps) : 0.0f,
+                      axis == 1 ? bext.y / float(steps) : 0.0f,
+                      axis == 2 ? bext.z / float(steps) : 0.0f};
+        V3 prev = p0;
+        bool prev_ok = cok[c0];
+        for (int k = 1; k <= steps; ++k) {
+          const V3 p = k == steps ? corner(c0 | 1 << axis) : p0 + step * float(k);
+          float pu, pv;
+          const bool ok =
+              k == steps ? (pu = cu[c0 | 1 << axis], pv = cv[c0 | 1 << axis], cok[c0 | 1 << axis])
+                         : project(p, pu, pv);
+          if (ok && k < steps) grow(pu, pv);
+          if (ok != prev_ok) {
+            V3 in = prev_ok ? prev : p, out = prev_ok ? p : prev;
+            float iu, iv;
             for (int it = 0; it < 10; ++it) {
-              const Eigen::Vector3d mid = 0.5 * (in + out);
-              (m.project(camera_from_world * mid).valid ? in : out) = mid;
+              const V3 mid = (in + out) * 0.5f;
+              (project(mid, iu, iv) ? in : out) = mid;
             }
-            grow(m.project(camera_from_world * in).pixel);
+            project(in, iu, iv);
+            grow(iu, iv);
           }
           prev = p;
-          prev_ok = pr.valid;
+          prev_ok = ok;
         }
       }
       if (valid == 0) continue;  // wholly outside the field of view
-      const double pad = 3.0 + 0.04 * std::max(u1 - u0, v1 - v0);
-      sp.x0 = std::clamp(int(std::floor((u0 - pad) / b.tile)), 0, b.nx - 1);
-      sp.y0 = std::clamp(int(std::floor((v0 - pad) / b.tile)), 0, b.ny - 1);
-      sp.x1 = std::clamp(int(std::floor((u1 + pad) / b.tile)), 0, b.nx - 1);
-      sp.y1 = std::clamp(int(std::floor((v1 + pad) / b.tile)), 0, b.ny - 1);
-      if (u1 + pad < 0 || v1 + pad < 0 || u0 - pad > m.width() || v0 - pad > m.height())
+      const float pad = 3.0f + 0.04f * std::max(u1 - u0, v1 - v0);
+      const float tile = float(b.tile);
+      sp.x0 = std::clamp(int(std::floor((u0 - pad) / tile)), 0, b.nx - 1);
+      sp.y0 = std::clamp(int(std::floor((v0 - pad) / tile)), 0, b.ny - 1);
+      sp.x1 = std::clamp(int(std::floor((u1 + pad) / tile)), 0, b.nx - 1);
+      sp.y1 = std::clamp(int(std::floor((v1 + pad) / tile)), 0, b.ny - 1);
+      if (u1 + pad < 0 || v1 + pad < 0 || u0 - pad > float(m.width()) ||
+          v0 - pad > float(m.height()))
         sp.x0 = 1, sp.x1 = 0;
     }
   });
