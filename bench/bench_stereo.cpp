@@ -99,7 +99,9 @@ BENCHMARK(BM_Rectify3Channels)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Frontend3Channels(benchmark::State& state) {
   set_threads(2);
-  omni::StereoFrontend fe(omni::default_forklift_rig());
+  const omni::Rig rig = omni::default_forklift_rig();
+  const omni::StereoFrontendOptions options;
+  omni::StereoFrontend fe(rig, options);
   omni::PointCloud cloud;
   for (auto _ : state) fe.process(rig_frame().left, rig_frame().right, cloud);
   state.counters["points"] = double(cloud.size());
