@@ -474,6 +474,21 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
 
 TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
                             const CameraBins* bins, int px, int py) const {
+  return trace(scene, o, d, footprint_rad, bins, px, py, 0, {});
+}
+
+namespace {
+// Which face of a primitive a local normal belongs to: the dominant axis and its sign.
+inline std::uint32_t face_of(V3 nl) {
+  const V3 a = vabs(nl);
+  const std::uint32_t axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+  return axis * 2 + (nl[int(axis)] > 0 ? 1 : 0);
+}
+}  // namespace
+
+TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
+                            const CameraBins* bins, int px, int py, std::uint32_t same_surface,
+                            V3 same_radiance) const {
   TraceResult r;
   const float ceiling = world_.ceiling_height();
   float tmax = 1e30f;
@@ -495,14 +510,24 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
     p = o + d * hit.t;
     const V3 q = to_local(prim, p);
     const V3 nl = local_normal(prim, q);
+    r.instance = scene.objects[prim.object].id;
+    r.surface = (std::uint32_t(hit.prim) + 1) * 8 + face_of(nl);
+    if (r.surface == same_surface) {
+      r.radiance = same_radiance;
+      return r;
+    }
     n = mul_t(prim.rot, nl);
     if (dot(n, d) > 0) n = -n;
     const float fp = hit.t * footprint_rad / std::max(std::fabs(dot(n, d)), 0.2f);
     alb = albedo(world_.materials()[prim.material], q, nl, prim.half, prim.seed, fp);
-    r.instance = scene.objects[prim.object].id;
     baked = prim.shadow;
   } else if (plane == 1) {
     r.t = tmax;
+    r.surface = 1;
+    if (same_surface == 1) {
+      r.radiance = same_radiance;
+      return r;
+    }
     p = o + d * tmax;
     p.z = 0;
     n = {0, 0, 1};
@@ -510,6 +535,7 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
     baked = world_.floor_shadow(p.x, p.y);
   } else if (plane == 2) {
     r.t = tmax;
+    r.surface = 2;
     p = o + d * tmax;
     n = {0, 0, -1};
     const float fp = tmax * footprint_rad / std::max(d.z, 0.2f);
@@ -530,6 +556,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   out.radiance.create(h, w, CV_32FC3);
   out.depth.create(h, w, CV_32F);
   out.instance.create(h, w, CV_16U);
+  out.surface.create(h, w, CV_32S);
   const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
   const M3 rot = world_from_camera_m3(world_from_camera);
   const V3 origin = v3(world_from_camera.translation());
@@ -561,18 +588,21 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
           float* dep = out.depth.ptr<float>(y);
           std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
+          std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
           const unsigned char* ok = valid.ptr<unsigned char>(y);
           for (int x = 0; x < w; ++x) {
             if (!ok[x]) {
               rad[x] = cv::Vec3f(0, 0, 0);
               dep[x] = 0;
               ins[x] = 0;
+              srf[x] = 0;
               continue;
             }
             const TraceResult s = trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y);
             rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
             dep[x] = s.t;
             ins[x] = s.instance;
+            srf[x] = s.surface;
           }
         }
       },
@@ -610,13 +640,19 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               const V3 rc = ray_at(rays, y, x);
               const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
               const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
-              V3 sum{rad[x][0], rad[x][1], rad[x][2]};
+              const V3 centre{rad[x][0], rad[x][1], rad[x][2]};
+              const std::uint32_t centre_surface = out.surface.ptr<std::uint32_t>(y)[x];
+              V3 sum = centre;
               // Two rays on the diagonal with the centre one: three samples a pixel (each more
               // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
               static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
               for (const auto& off : kOff) {
                 const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
-                sum = sum + trace(scene, origin, mul(rot, r), fp, bp, x, y).radiance;
+                // A sample on the centre's surface (same primitive and face) would be shaded
+                // like the centre: only the samples across the edge need shading.
+                sum = sum +
+                      trace(scene, origin, mul(rot, r), fp, bp, x, y, centre_surface, centre)
+                          .radiance;
               }
               sum = sum * (1.0f / 3.0f);
               rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);

@@ -23,6 +23,7 @@ struct CameraFrame {
   cv::Mat radiance;  // CV_32FC3, linear light
   cv::Mat depth;  // CV_32F, metres along the ray (= distance from the optical centre); 0 = no hit
   cv::Mat instance;  // CV_16U, object ids (world.hpp)
+  cv::Mat surface;   // CV_32S (read as uint32), TraceResult::surface of each pixel's centre ray
   cv::Mat image;     // CV_8U (or CV_8UC3 with sensor.color), what the camera writes
 };
 
@@ -59,6 +60,8 @@ struct TraceResult {
   V3 radiance;
   float t = 0;  // distance along the unit ray, 0 = nothing hit
   std::uint16_t instance = 0;
+  // What was hit: 0 nothing, 1 floor, 2 ceiling, else 8 (primitive index + 1) + face (0..5).
+  std::uint32_t surface = 0;
 };
 
 class Renderer {
@@ -90,6 +93,10 @@ class Renderer {
   const cv::Mat& valid(Side side) const { return valid_[int(side)]; }
 
  private:
+  // The same; a hit on same_surface (when not 0) returns same_radiance without shading it.
+  TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad,
+                    const CameraBins* bins, int px, int py, std::uint32_t same_surface,
+                    V3 same_radiance) const;
   // baked_shadow: the static shadow when known, else -1 (a ray against everything).
   V3 shade(const Scene& scene, V3 p, V3 n, V3 albedo, float baked_shadow) const;
 
