@@ -670,10 +670,13 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   double gain =
       sn.exposure * (1.0 + sn.exposure_variation * std::sin(2 * std::numbers::pi * t / sn.exposure_period_s));
   if (side == Side::kRight) gain *= sn.right_gain;
-  cv::Mat light;  // linear; the radiance's channels are R, G, B
+  // Linear light per channel; gray images without blur take the luminance straight from the
+  // radiance inside the loop below (one pass over the image instead of three).
+  const bool fused = !sn.color && sn.blur_sigma_px <= 0;
+  cv::Mat light;  // the radiance's channels are R, G, B
   if (sn.color)
     light = out.radiance;
-  else
+  else if (!fused)
     cv::transform(out.radiance, light, cv::Matx13f(0.2126f, 0.7152f, 0.0722f));
   if (sn.blur_sigma_px > 0) cv::GaussianBlur(light, light, cv::Size(), sn.blur_sigma_px);
   const cv::Mat& vig = vignette_[int(side)];
@@ -681,35 +684,47 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   out.image.create(h, w, sn.color ? CV_8UC3 : CV_8U);
   const float g = float(gain) * kExposureScale;
   const ToneEntry* tone = tone_.data();
+  // Gray level of linear light `lin` (already scaled by gain and vignetting), with noise.
+  auto expose = [tone, noise_seed](float lin, std::uint32_t index) {
+    lin = std::max(0.0f, lin);
+    // Gamma and noise level from the table, on the square root of the light.
+    const float q = std::sqrt(std::min(lin, 1.0f)) * float(kToneSteps);
+    const int i = std::min(int(q), kToneSteps - 1);
+    const float f = q - float(i);
+    const float v = tone[i].v + (tone[i + 1].v - tone[i].v) * f;
+    const float sigma = tone[i].sigma + (tone[i + 1].sigma - tone[i].sigma) * f;
+    const float noisy = v + sigma * pixel_noise(noise_seed, index);
+    return static_cast<unsigned char>(int(std::clamp(noisy, 0.0f, 255.0f) + 0.5f));
+  };
   pool.parallel_for(
       0, std::size_t(h),
       [&](std::size_t y0, std::size_t y1) {
         for (int y = int(y0); y < int(y1); ++y) {
-          const float* li = light.ptr<float>(y);
           const float* vg = vig.ptr<float>(y);
           const unsigned char* ok = valid.ptr<unsigned char>(y);
           unsigned char* dst = out.image.ptr<unsigned char>(y);
-          for (int x = 0; x < w; ++x) {
+          const std::uint32_t row = std::uint32_t(y * w * ch);
+          if (fused) {
+            const cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+            for (int x = 0; x < w; ++x) {
+              if (!ok[x]) {
+                dst[x] = 0;
+                continue;
+              }
+              const float lum = 0.2126f * rad[x][0] + 0.7152f * rad[x][1] + 0.0722f * rad[x][2];
+              dst[x] = expose(lum * g * vg[x], row + std::uint32_t(x));
+            }
+            continue;
+          }
+          const float* li = light.ptr<float>(y);
+          for (int x = 0; x < w; ++x)
             for (int c = 0; c < ch; ++c) {
               // Colour images are written B, G, R; the radiance is R, G, B.
               const int src = sn.color ? 2 - c : 0;
-              if (!ok[x]) {
-                dst[x * ch + c] = 0;
-                continue;
-              }
-              const float lin = std::max(0.0f, li[x * ch + src] * g * vg[x]);
-              // Gamma and noise level from the table, on the square root of the light.
-              const float q = std::sqrt(std::min(lin, 1.0f)) * float(kToneSteps);
-              const int i = std::min(int(q), kToneSteps - 1);
-              const float f = q - float(i);
-              const float v = tone[i].v + (tone[i + 1].v - tone[i].v) * f;
-              const float sigma = tone[i].sigma + (tone[i + 1].sigma - tone[i].sigma) * f;
-              const std::uint32_t index = std::uint32_t((y * w + x) * ch + c);
-              const float noisy = v + sigma * pixel_noise(noise_seed, index);
-              dst[x * ch + c] =
-                  static_cast<unsigned char>(int(std::clamp(noisy, 0.0f, 255.0f) + 0.5f));
+              dst[x * ch + c] = ok[x] ? expose(li[x * ch + src] * g * vg[x],
+                                               row + std::uint32_t(x * ch + c))
+                                      : 0;
             }
-          }
         }
       },
       chunks);
