@@ -263,6 +263,7 @@ const RegisterBench kBenchStereo(
                         {"rectify_ms", median(tr)},
                         {"match_ms", median(tm)},
                         {"rectify_match_ms", median(tt)},
+                        {"rectify_match_min_ms", *std::min_element(tt.begin(), tt.end())},
                         {"process_cpu_ms", median(tc)},
                         {"points", cloud.size()}};
         }
@@ -299,11 +300,11 @@ const RegisterBench kBenchStereo(
                       f["channels"].get<int>(), f["channel_width"].get<int>(),
                       f["channel_height"].get<int>(), f["max_disp"].get<int>());
           std::printf(
-              "  rectify %.2f ms + match %.2f ms = %.2f ms (budget 20 ms), %zu points; whole "
-              "process() %.1f cpu-ms\n",
+              "  rectify %.2f ms + match %.2f ms = %.2f ms (budget 20 ms; fastest run %.2f ms), %zu "
+              "points; whole process() %.1f cpu-ms\n",
               f["rectify_ms"].get<double>(), f["match_ms"].get<double>(),
-              f["rectify_match_ms"].get<double>(), f["points"].get<std::size_t>(),
-              f["process_cpu_ms"].get<double>());
+              f["rectify_match_ms"].get<double>(), f["rectify_match_min_ms"].get<double>(),
+              f["points"].get<std::size_t>(), f["process_cpu_ms"].get<double>());
         }
         return 0;
       };

@@ -1,6 +1,5 @@
 #include "omni/stereo/frontend.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -49,41 +48,35 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
   t0 = std::chrono::steady_clock::now();
   const std::size_t n = rectifier_.size();
   if (options_.matcher.backend == "sgm") {
-    // All strips of all channels in one parallel loop; whichever thread completes a channel's
-    // last strip finishes that channel (speckle filter, median), so that finishing overlaps
-    // with the other channels' matching.
-    struct Task {
-      SgmMatcher* sgm;
-      int strip;
-      std::size_t channel;
-    };
-    std::vector<Task> tasks;
-    std::vector<std::atomic<int>> pending(n);
-    const bool two_pass = options_.matcher.sgm.paths == 8;
+    // All strips of all channels in one parallel loop.
+    std::vector<std::pair<SgmMatcher*, int>> tasks;
     for (std::size_t k = 0; k < n; ++k) {
       auto* sgm = static_cast<SgmMatcher*>(matchers_[k].get());
       sgm->begin(left_rect_[k], right_rect_[k], true);
-      pending[k] = sgm->strips();
-      for (int s = 0; s < sgm->strips(); ++s) tasks.push_back({sgm, s, k});
+      for (int s = 0; s < sgm->strips(); ++s) tasks.emplace_back(sgm, s);
     }
-    const auto run_tasks = [&](bool second_pass) {
+    ThreadPool::shared().parallel_for(
+        0, tasks.size(),
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t i = b; i < e; ++i) tasks[i].first->match_strip(tasks[i].second);
+        },
+        tasks.size());
+    if (options_.matcher.sgm.paths == 8) {
       ThreadPool::shared().parallel_for(
           0, tasks.size(),
           [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
-              const Task& t = tasks[i];
-              if (second_pass)
-                t.sgm->match_strip_second_pass(t.strip);
-              else
-                t.sgm->match_strip(t.strip);
-              if ((second_pass || !two_pass) && --pending[t.channel] == 0)
-                t.sgm->finish(disparity_[t.channel], &confidence_[t.channel]);
-            }
+            for (std::size_t i = b; i < e; ++i)
+              tasks[i].first->match_strip_second_pass(tasks[i].second);
           },
           tasks.size());
-    };
-    run_tasks(false);
-    if (two_pass) run_tasks(true);
+    }
+    ThreadPool::shared().parallel_for(
+        0, n,
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t k = b; k < e; ++k)
+            static_cast<SgmMatcher*>(matchers_[k].get())->finish(disparity_[k], &confidence_[k]);
+        },
+        n);
   } else {
     // OpenCV parallelises inside compute().
     for (std::size_t k = 0; k < n; ++k)
