@@ -4,11 +4,13 @@
 // Why our own and not cv::StereoSGBM: census costs are far more robust than SGBM's
 // Birchfield-Tomasi block costs on real (and fisheye-resampled) images, and a cost layout made
 // for SIMD makes it faster too. Pipeline per image:
-//   census (cs9x7: 31 centre-symmetric comparisons, or 5x5) -> Hamming cost row (uint8, SIMD
-//   popcount) -> path aggregation in 16-bit (L-R, R-L, T-B and the two top diagonals in one
-//   top-down pass; 8 paths add a bottom-up pass over a stored 16-bit cost sum) -> WTA with
-//   uniqueness test, parabola sub-pixel, right disparities from the same sums, L-R check ->
-//   speckle filter (cv::filterSpeckles) -> optional 3x3 median (invalid pixels stay invalid).
+//   [3x3 Gaussian] -> census (cs9x7: 31 centre-symmetric comparisons, or 5x5) -> Hamming cost row
+//   (uint8, SIMD popcount) -> path aggregation, 8-bit path costs and 16-bit sums (L-R, R-L, T-B
+//   and the top diagonals in one top-down pass; 8 paths add a bottom-up pass over a stored sum)
+//   -> WTA with uniqueness test, equiangular sub-pixel fit (on all paths or the row paths only),
+//   right disparities from the same sums, L-R check -> speckle filter (cv::filterSpeckles) ->
+//   optional 3x3 or 5x5 median (invalid pixels stay invalid).
+// The inner loops (sgm_kernels.inl) are compiled for SSE4.1 and AVX2; AVX2 is picked at run time.
 // Rows are processed in a fixed number of horizontal strips in parallel on the shared thread
 // pool; each strip warms its top-down paths up over kStripOverlapRows rows above it. The strip
 // count is fixed (not the thread count), so the output does not depend on the number of threads.
