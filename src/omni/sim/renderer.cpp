@@ -244,89 +244,94 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
   std::vector<float> near_of(prims.size());
   std::vector<std::uint32_t> count(tiles + 1, 0);
   const BinProjector project(m, camera_from_world);
-  ThreadPool::shared().parallel_for(0, prims.size(), [&](std::size_t i0, std::size_t i1) {
-    for (std::size_t i = i0; i < i1; ++i) {
-      Span& sp = spans[i];
-      sp.x0 = 1;  // empty unless set below
-      sp.x1 = 0;
-      const Aabb box = bounds(prims[i]);
-      boxes[i] = box;
-      const Eigen::Vector3d lo(box.lo.x, box.lo.y, box.lo.z), hi(box.hi.x, box.hi.y, box.hi.z);
-      const Eigen::Vector3d ext = hi - lo;
-      const Eigen::Vector3d closest = eye.cwiseMax(lo).cwiseMin(hi);
-      sp.near = float((closest - eye).norm());
-      near_of[i] = sp.near;
-      if (ext.maxCoeff() > 6.0 || sp.near < 0.05f) {
-        sp.near = -1;  // not binned by projection
-        continue;
-      }
-      // The box's edges, sampled densely enough that the fisheye's bending stays inside the pad.
-      // Where an edge leaves the field of view, the crossing is found by bisection so the visible
-      // part is bounded exactly; a box wholly outside it is never binned.
-      const int steps = ext.maxCoeff() > 1.5 ? 12 : 4;
-      float u0 = 1e9f, v0 = 1e9f, u1 = -1e9f, v1 = -1e9f;
-      int valid = 0;
-      auto grow = [&](float u, float v) {
-        u0 = std::min(u0, u);
-        v0 = std::min(v0, v);
-        u1 = std::max(u1, u);
-        v1 = std::max(v1, v);
-        ++valid;
-      };
-      // Corner c has the high coordinate on axis j where bit j of c is set.
-      auto corner = [&](int c) {
-        return V3{c & 1 ? box.hi.x : box.lo.x, c & 2 ? box.hi.y : box.lo.y,
-                  c & 4 ? box.hi.z : box.lo.z};
-      };
-      float cu[8], cv[8];
-      bool cok[8];
-      for (int c = 0; c < 8; ++c) {
-        cok[c] = project(corner(c), cu[c], cv[c]);
-        if (cok[c]) grow(cu[c], cv[c]);
-      }
-      const V3 bext = box.hi - box.lo;
-      for (int e = 0; e < 12; ++e) {
-        const int axis = e / 4, a = (axis + 1) % 3, c = (axis + 2) % 3;
-        const int c0 = (e & 1 ? 1 << a : 0) | (e & 2 ? 1 << c : 0);
-        const V3 p0 = corner(c0);
-        const V3 step{axis == 0 ? bext.x / float(steps) : 0.0f,
-                      axis == 1 ? bext.y / float(steps) : 0.0f,
-                      axis == 2 ? bext.z / float(steps) : 0.0f};
-        V3 prev = p0;
-        bool prev_ok = cok[c0];
-        for (int k = 1; k <= steps; ++k) {
-          const V3 p = k == steps ? corner(c0 | 1 << axis) : p0 + step * float(k);
-          float pu, pv;
-          const bool ok =
-              k == steps ? (pu = cu[c0 | 1 << axis], pv = cv[c0 | 1 << axis], cok[c0 | 1 << axis])
-                         : project(p, pu, pv);
-          if (ok && k < steps) grow(pu, pv);
-          if (ok != prev_ok) {
-            V3 in = prev_ok ? prev : p, out = prev_ok ? p : prev;
-            float iu, iv;
-            for (int it = 0; it < 10; ++it) {
-              const V3 mid = (in + out) * 0.5f;
-              (project(mid, iu, iv) ? in : out) = mid;
-            }
-            project(in, iu, iv);
-            grow(iu, iv);
+  // In many chunks: big primitives cost three times the samples of small ones, and the static
+  // ones come first.
+  ThreadPool::shared().parallel_for(
+      0, prims.size(),
+      [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) {
+          Span& sp = spans[i];
+          sp.x0 = 1;  // empty unless set below
+          sp.x1 = 0;
+          const Aabb box = bounds(prims[i]);
+          boxes[i] = box;
+          const Eigen::Vector3d lo(box.lo.x, box.lo.y, box.lo.z), hi(box.hi.x, box.hi.y, box.hi.z);
+          const Eigen::Vector3d ext = hi - lo;
+          const Eigen::Vector3d closest = eye.cwiseMax(lo).cwiseMin(hi);
+          sp.near = float((closest - eye).norm());
+          near_of[i] = sp.near;
+          if (ext.maxCoeff() > 6.0 || sp.near < 0.05f) {
+            sp.near = -1;  // not binned by projection
+            continue;
           }
-          prev = p;
-          prev_ok = ok;
+          // The box's edges, sampled densely enough that the fisheye's bending stays inside the
+          // pad. Where an edge leaves the field of view, the crossing is found by bisection so the
+          // visible part is bounded exactly; a box wholly outside it is never binned.
+          const int steps = ext.maxCoeff() > 1.5 ? 12 : 4;
+          float u0 = 1e9f, v0 = 1e9f, u1 = -1e9f, v1 = -1e9f;
+          int valid = 0;
+          auto grow = [&](float u, float v) {
+            u0 = std::min(u0, u);
+            v0 = std::min(v0, v);
+            u1 = std::max(u1, u);
+            v1 = std::max(v1, v);
+            ++valid;
+          };
+          // Corner c has the high coordinate on axis j where bit j of c is set.
+          auto corner = [&](int c) {
+            return V3{c & 1 ? box.hi.x : box.lo.x, c & 2 ? box.hi.y : box.lo.y,
+                      c & 4 ? box.hi.z : box.lo.z};
+          };
+          float cu[8], cv[8];
+          bool cok[8];
+          for (int c = 0; c < 8; ++c) {
+            cok[c] = project(corner(c), cu[c], cv[c]);
+            if (cok[c]) grow(cu[c], cv[c]);
+          }
+          const V3 bext = box.hi - box.lo;
+          for (int e = 0; e < 12; ++e) {
+            const int axis = e / 4, a = (axis + 1) % 3, c = (axis + 2) % 3;
+            const int c0 = (e & 1 ? 1 << a : 0) | (e & 2 ? 1 << c : 0);
+            const V3 p0 = corner(c0);
+            const V3 step{axis == 0 ? bext.x / float(steps) : 0.0f,
+                          axis == 1 ? bext.y / float(steps) : 0.0f,
+                          axis == 2 ? bext.z / float(steps) : 0.0f};
+            V3 prev = p0;
+            bool prev_ok = cok[c0];
+            for (int k = 1; k <= steps; ++k) {
+              const V3 p = k == steps ? corner(c0 | 1 << axis) : p0 + step * float(k);
+              float pu, pv;
+              const bool ok = k == steps ? (pu = cu[c0 | 1 << axis], pv = cv[c0 | 1 << axis],
+                                            cok[c0 | 1 << axis])
+                                         : project(p, pu, pv);
+              if (ok && k < steps) grow(pu, pv);
+              if (ok != prev_ok) {
+                V3 in = prev_ok ? prev : p, out = prev_ok ? p : prev;
+                float iu, iv;
+                for (int it = 0; it < 10; ++it) {
+                  const V3 mid = (in + out) * 0.5f;
+                  (project(mid, iu, iv) ? in : out) = mid;
+                }
+                project(in, iu, iv);
+                grow(iu, iv);
+              }
+              prev = p;
+              prev_ok = ok;
+            }
+          }
+          if (valid == 0) continue;  // wholly outside the field of view
+          const float pad = 3.0f + 0.04f * std::max(u1 - u0, v1 - v0);
+          const float tile = float(b.tile);
+          sp.x0 = std::clamp(int(std::floor((u0 - pad) / tile)), 0, b.nx - 1);
+          sp.y0 = std::clamp(int(std::floor((v0 - pad) / tile)), 0, b.ny - 1);
+          sp.x1 = std::clamp(int(std::floor((u1 + pad) / tile)), 0, b.nx - 1);
+          sp.y1 = std::clamp(int(std::floor((v1 + pad) / tile)), 0, b.ny - 1);
+          if (u1 + pad < 0 || v1 + pad < 0 || u0 - pad > float(m.width()) ||
+              v0 - pad > float(m.height()))
+            sp.x0 = 1, sp.x1 = 0;
         }
-      }
-      if (valid == 0) continue;  // wholly outside the field of view
-      const float pad = 3.0f + 0.04f * std::max(u1 - u0, v1 - v0);
-      const float tile = float(b.tile);
-      sp.x0 = std::clamp(int(std::floor((u0 - pad) / tile)), 0, b.nx - 1);
-      sp.y0 = std::clamp(int(std::floor((v0 - pad) / tile)), 0, b.ny - 1);
-      sp.x1 = std::clamp(int(std::floor((u1 + pad) / tile)), 0, b.nx - 1);
-      sp.y1 = std::clamp(int(std::floor((v1 + pad) / tile)), 0, b.ny - 1);
-      if (u1 + pad < 0 || v1 + pad < 0 || u0 - pad > float(m.width()) ||
-          v0 - pad > float(m.height()))
-        sp.x0 = 1, sp.x1 = 0;
-    }
-  });
+      },
+      64);
   std::vector<float> always_near;
   for (std::size_t i = 0; i < prims.size(); ++i)
     if (spans[i].near < 0) {

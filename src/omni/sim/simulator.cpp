@@ -173,40 +173,44 @@ void Simulator::ground_truth(SimFrame& out) const {
   for (const Primitive& prim : sc.bvh.prims())
     if (slot[prim.object] >= 0) own[std::size_t(slot[prim.object])].push_back(prim);
   // Visible fractions: visible pixels over the pixels the object would cover alone.
-  ThreadPool::shared().parallel_for(0, pending.size(), [&](std::size_t b, std::size_t e) {
-    for (std::size_t k = b; k < e; ++k) {
-      Pending& p = pending[k];
-      const SceneObject& o = sc.objects[p.object];
-      Bvh alone;
-      bool built = false;
-      for (Side side : {Side::kLeft, Side::kRight}) {
-        const int s = int(side);
-        const std::int64_t vis = visible[s][o.id];
-        double fraction = 0;
-        if (vis > 0) {
-          const RigCamera& cam = rig_.camera(side);
-          const Rigid3 camera_from_world = (wv * cam.vehicle_from_camera).inverse();
-          const cv::Rect r = projected_bounds(o.cuboid, cam, camera_from_world);
-          if (!built) {
-            alone.build(std::move(own[k]));
-            built = true;
+  // One object a chunk: their costs differ by orders of magnitude (a rack against a carton).
+  ThreadPool::shared().parallel_for(
+      0, pending.size(),
+      [&](std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) {
+          Pending& p = pending[k];
+          const SceneObject& o = sc.objects[p.object];
+          Bvh alone;
+          bool built = false;
+          for (Side side : {Side::kLeft, Side::kRight}) {
+            const int s = int(side);
+            const std::int64_t vis = visible[s][o.id];
+            double fraction = 0;
+            if (vis > 0) {
+              const RigCamera& cam = rig_.camera(side);
+              const Rigid3 camera_from_world = (wv * cam.vehicle_from_camera).inverse();
+              const cv::Rect r = projected_bounds(o.cuboid, cam, camera_from_world);
+              if (!built) {
+                alone.build(std::move(own[k]));
+                built = true;
+              }
+              // Large objects are sampled sparsely: the fraction needs no more precision.
+              const int stride = std::max(1, int(std::sqrt(double(r.area()) / 2000.0)));
+              const double alone_px = renderer_->unoccluded_pixels(sc, side, alone, r, stride);
+              fraction = alone_px > 0 ? std::min(1.0, double(vis) / alone_px) : 1.0;
+            }
+            (s == 0 ? p.gt.visible_left : p.gt.visible_right) = fraction;
           }
-          // Large objects are sampled sparsely: the fraction needs no more precision.
-          const int stride = std::max(1, int(std::sqrt(double(r.area()) / 2000.0)));
-          const double alone_px = renderer_->unoccluded_pixels(sc, side, alone, r, stride);
-          fraction = alone_px > 0 ? std::min(1.0, double(vis) / alone_px) : 1.0;
+          if (o.cls == ObjectClass::kPedestrian) {
+            const RigCamera& cam = rig_.camera(Side::kLeft);
+            const Rigid3 camera_from_world = (wv * cam.vehicle_from_camera).inverse();
+            const Projection pc = cam.model.project(camera_from_world * o.cuboid.center);
+            if (pc.valid && cam.model.in_image(pc.pixel))
+              p.gt.image_box_left = radial_box(o.cuboid, cam, camera_from_world);
+          }
         }
-        (s == 0 ? p.gt.visible_left : p.gt.visible_right) = fraction;
-      }
-      if (o.cls == ObjectClass::kPedestrian) {
-        const RigCamera& cam = rig_.camera(Side::kLeft);
-        const Rigid3 camera_from_world = (wv * cam.vehicle_from_camera).inverse();
-        const Projection pc = cam.model.project(camera_from_world * o.cuboid.center);
-        if (pc.valid && cam.model.in_image(pc.pixel))
-          p.gt.image_box_left = radial_box(o.cuboid, cam, camera_from_world);
-      }
-    }
-  });
+      },
+      pending.size());
   for (Pending& p : pending) gt.objects.push_back(p.gt);
   std::sort(gt.objects.begin(), gt.objects.end(), [](auto& a, auto& b) { return a.id < b.id; });
 }
