@@ -70,13 +70,7 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
           },
           tasks.size());
     }
-    ThreadPool::shared().parallel_for(
-        0, n,
-        [&](std::size_t b, std::size_t e) {
-          for (std::size_t k = b; k < e; ++k)
-            static_cast<SgmMatcher*>(matchers_[k].get())->finish(disparity_[k], &confidence_[k]);
-        },
-        n);
+    finish_sgm();
   } else {
     // OpenCV parallelises inside compute().
     for (std::size_t k = 0; k < n; ++k)
@@ -100,6 +94,29 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
     timing->match_ms = match_ms;
     timing->cloud_ms = ms_since(t0);
   }
+}
+
+// The channels' finishing steps, each over all channels' row blocks in one parallel loop: with
+// one task per channel the last channel of three finished on one thread alone.
+void StereoFrontend::finish_sgm() {
+  const std::size_t n = rectifier_.size();
+  const int per_channel = 2;
+  const auto sgm = [&](std::size_t k) { return static_cast<SgmMatcher*>(matchers_[k].get()); };
+  const auto each_task = [&](void (SgmMatcher::*step)(int)) {
+    const std::size_t tasks = n * per_channel;
+    ThreadPool::shared().parallel_for(
+        0, tasks,
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t i = b; i < e; ++i) (sgm(i / per_channel)->*step)(int(i % per_channel));
+        },
+        tasks);
+  };
+  for (std::size_t k = 0; k < n; ++k) sgm(k)->finish_begin(disparity_[k], &confidence_[k], per_channel);
+  each_task(&SgmMatcher::finish_speckle);
+  for (std::size_t k = 0; k < n; ++k) sgm(k)->finish_merge();
+  each_task(&SgmMatcher::finish_rows);
+  each_task(&SgmMatcher::finish_median);
+  for (std::size_t k = 0; k < n; ++k) sgm(k)->finish_end();
 }
 
 void StereoFrontend::build_cloud(std::size_t k, std::vector<CloudPoint>& out) const {

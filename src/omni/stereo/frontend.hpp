@@ -103,6 +103,7 @@ class StereoFrontend {
   MatchStats match_stats(std::size_t k) const { return matchers_.at(k)->stats(); }
 
  private:
+  void finish_sgm();
   void build_cloud(std::size_t k, std::vector<CloudPoint>& out) const;
 
   StereoFrontendOptions options_;

@@ -9,6 +9,7 @@
 
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
+#include "omni/stereo/speckle.hpp"
 
 #if defined(__SSE4_1__) && !defined(OMNI_SGM_FORCE_SCALAR)
 #include <immintrin.h>
@@ -344,55 +345,104 @@ void SgmMatcher::match_strip_second_pass(int strip) {
 }
 
 void SgmMatcher::finish(cv::Mat& disparity, cv::Mat* confidence) {
+  const int tasks = int(ThreadPool::shared().size());
+  finish_begin(disparity, confidence, tasks);
+  const auto each_task = [&](void (SgmMatcher::*step)(int)) {
+    ThreadPool::shared().parallel_for(
+        0, std::size_t(tasks),
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t t = b; t < e; ++t) (this->*step)(int(t));
+        },
+        std::size_t(tasks));
+  };
+  each_task(&SgmMatcher::finish_speckle);
+  finish_merge();
+  each_task(&SgmMatcher::finish_rows);
+  each_task(&SgmMatcher::finish_median);
+  finish_end();
+}
+
+void SgmMatcher::finish_begin(cv::Mat& disparity, cv::Mat* confidence, int tasks) {
   stats_ = {};
   for (auto& ws : workspaces_) {
     stats_.candidates += ws->candidates;
     stats_.lr_consistent += ws->lr_consistent;
     ws->candidates = ws->lr_consistent = 0;
   }
+  finish_tasks_ = std::clamp(tasks, 1, height_);
   if (options_.speckle_window > 0)
-    cv::filterSpeckles(disp16_, -16, options_.speckle_window, options_.speckle_range * 16.0,
-                       speckle_buf_);
+    speckle_.begin(disp16_, -16, options_.speckle_window,
+                   cvRound(options_.speckle_range * 16.0), finish_tasks_);
   disparity.create(height_, width_, CV_32FC1);
+  out_disparity_ = &disparity;
+  out_confidence_ = confidence;
+  if (confidence) confidence->create(height_, width_, CV_32FC1);
+  if (options_.median > 0) median_in_.create(height_, width_, CV_32FC1);
+  median_rows_.resize(std::size_t(finish_tasks_));
+}
+
+void SgmMatcher::finish_speckle(int task) {
+  if (options_.speckle_window > 0) speckle_.run_strip(task);
+}
+
+void SgmMatcher::finish_merge() {
+  if (options_.speckle_window > 0) speckle_.merge();
+}
+
+namespace {
+// The median sees invalid pixels as a checkerboard of very low and very high values, which
+// cancel out: +inf alone (or any one value) would pull the median of a pixel beside invalid ones
+// up (measured: +0.1 px at the far end of the warehouse floor).
+constexpr float kMedianLow = -1e6f, kMedianHigh = 1e6f;
+}  // namespace
+
+void SgmMatcher::finish_rows(int task) {
   const float inf = std::numeric_limits<float>::infinity();
   const bool med = options_.median > 0;
-  // The median sees invalid pixels as a checkerboard of very low and very high values, which
-  // cancel out: +inf alone (or any one value) would pull the median of a pixel beside invalid
-  // ones up (measured: +0.1 px at the far end of the warehouse floor).
-  constexpr float kLow = -1e6f, kHigh = 1e6f;
-  if (med) median_in_.create(height_, width_, CV_32FC1);
-  for (int y = 0; y < height_; ++y) {
+  for (int y = task_row(task); y < task_row(task + 1); ++y) {
     const std::int16_t* s = disp16_.ptr<std::int16_t>(y);
     const float* f = dispf_.ptr<float>(y);
-    float* d = disparity.ptr<float>(y);
+    float* d = out_disparity_->ptr<float>(y);
     for (int x = 0; x < width_; ++x) d[x] = s[x] < 0 ? inf : f[x];
     if (med) {
       float* m = median_in_.ptr<float>(y);
-      for (int x = 0; x < width_; ++x) m[x] = s[x] < 0 ? ((x + y) & 1 ? kHigh : kLow) : f[x];
+      for (int x = 0; x < width_; ++x)
+        m[x] = s[x] < 0 ? ((x + y) & 1 ? kMedianHigh : kMedianLow) : f[x];
     }
   }
-  if (med) {
-    cv::medianBlur(median_in_, median_, options_.median);
-    for (int y = 0; y < height_; ++y) {
-      float* d = disparity.ptr<float>(y);
-      const float* m = median_.ptr<float>(y);
+}
+
+void SgmMatcher::finish_median(int task) {
+  const int y0 = task_row(task), y1 = task_row(task + 1);
+  if (options_.median > 0) {
+    // This task's rows with the median's reach around them (medianBlur replicates the borders of
+    // the block it is given, so the block must reach the image's own borders).
+    const int r = options_.median / 2;
+    const int b0 = std::max(0, y0 - r), b1 = std::min(height_, y1 + r);
+    cv::Mat& m = median_rows_[std::size_t(task)];
+    cv::medianBlur(median_in_.rowRange(b0, b1), m, options_.median);
+    for (int y = y0; y < y1; ++y) {
+      float* d = out_disparity_->ptr<float>(y);
+      const float* mr = m.ptr<float>(y - b0);
       for (int x = 0; x < width_; ++x)
         // Invalid stays invalid, never filled; mostly invalid neighbours: keep the pixel's own.
-        if (std::isfinite(d[x]) && m[x] > kLow && m[x] < kHigh) d[x] = m[x];
+        if (std::isfinite(d[x]) && mr[x] > kMedianLow && mr[x] < kMedianHigh) d[x] = mr[x];
     }
   }
-  if (confidence) {
-    confidence->create(height_, width_, CV_32FC1);
-    for (int y = 0; y < height_; ++y) {
-      const float* d = disparity.ptr<float>(y);
+  if (out_confidence_) {
+    for (int y = y0; y < y1; ++y) {
+      const float* d = out_disparity_->ptr<float>(y);
       const float* c = confidence_.ptr<float>(y);
-      float* o = confidence->ptr<float>(y);
+      float* o = out_confidence_->ptr<float>(y);
       for (int x = 0; x < width_; ++x) o[x] = std::isfinite(d[x]) ? c[x] : 0.0f;
     }
   }
-  left_.release();
 }
 
+void SgmMatcher::finish_end() {
+  out_disparity_ = out_confidence_ = nullptr;
+  left_.release();
+}
 
 // Everything one strip pass needs (built by SgmMatcher::run_strip, run by run_strip_kernel).
 struct StripJob {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "omni/stereo/matcher.hpp"
+#include "omni/stereo/speckle.hpp"
 
 namespace omni {
 
@@ -54,6 +55,16 @@ class SgmMatcher final : public StereoMatcher {
   void match_strip_second_pass(int strip);
   void finish(cv::Mat& disparity, cv::Mat* confidence);
 
+  // finish() in steps over `tasks` blocks of rows (the output does not depend on their number):
+  // finish_begin, every finish_speckle(t), finish_merge, every finish_rows(t), every
+  // finish_median(t), finish_end. The tasks of one step may run in parallel.
+  void finish_begin(cv::Mat& disparity, cv::Mat* confidence, int tasks);
+  void finish_speckle(int task);  // speckle filter, this block's components
+  void finish_merge();            // speckle filter, components across blocks
+  void finish_rows(int task);     // float disparities and the median's input
+  void finish_median(int task);   // median and confidence
+  void finish_end();
+
   struct Workspace;
 
  private:
@@ -61,6 +72,7 @@ class SgmMatcher final : public StereoMatcher {
   void census(const cv::Mat& image, std::vector<std::uint32_t>& out);
   void make_right_planes();
   void run_strip(int strip, bool down, bool final_pass, const cv::Mat& left);
+  int task_row(int task) const { return height_ * task / finish_tasks_; }
 
   SgmOptions options_;
   int strips_ = 2;
@@ -77,7 +89,11 @@ class SgmMatcher final : public StereoMatcher {
   std::vector<std::uint16_t> volume_;  // H x W x D cost sums of the first pass (8 paths only)
   std::vector<std::unique_ptr<Workspace>> workspaces_;
   std::vector<std::uint16_t> p2_lut_;  // |dI| -> P2
-  cv::Mat disp16_, dispf_, confidence_, median_in_, median_, speckle_buf_;
+  cv::Mat disp16_, dispf_, confidence_, median_in_;
+  SpeckleFilter speckle_;
+  int finish_tasks_ = 1;
+  std::vector<cv::Mat> median_rows_;  // per finishing task
+  cv::Mat *out_disparity_ = nullptr, *out_confidence_ = nullptr;
 };
 
 }  // namespace omni

@@ -169,6 +169,35 @@ TEST(Sgm, DeterministicAcrossCalls) {
   EXPECT_EQ(cv::norm(d1 != d2, cv::NORM_L1), 0.0);
 }
 
+// The finishing steps (speckle filter, median, confidence) over any number of row blocks give
+// what one block gives (the speckle filter itself is compared with cv::filterSpeckles in
+// speckle_test.cpp).
+TEST(Sgm, FinishingDoesNotDependOnItsRowBlocks) {
+  const cv::Mat left = cv::imread(kMiddlebury + "cones/im2.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat right = cv::imread(kMiddlebury + "cones/im6.png", cv::IMREAD_GRAYSCALE);
+  if (left.empty() || right.empty()) GTEST_SKIP() << "no Middlebury cones";
+  for (int median : {0, 3, 5}) {
+    SgmOptions o;
+    o.max_disparity = 64;
+    o.median = median;
+    SgmMatcher sgm(o);
+    cv::Mat d[2], c[2];
+    const int blocks[2] = {1, 7};
+    for (int i = 0; i < 2; ++i) {
+      sgm.begin(left, right, true);
+      for (int s = 0; s < sgm.strips(); ++s) sgm.match_strip(s);
+      sgm.finish_begin(d[i], &c[i], blocks[i]);
+      for (int t = blocks[i] - 1; t >= 0; --t) sgm.finish_speckle(t);
+      sgm.finish_merge();
+      for (int t = 0; t < blocks[i]; ++t) sgm.finish_rows(t);
+      for (int t = 0; t < blocks[i]; ++t) sgm.finish_median(t);
+      sgm.finish_end();
+    }
+    EXPECT_EQ(std::memcmp(d[0].data, d[1].data, d[0].total() * sizeof(float)), 0) << median;
+    EXPECT_EQ(std::memcmp(c[0].data, c[1].data, c[0].total() * sizeof(float)), 0) << median;
+  }
+}
+
 // The AVX2 kernels (runtime dispatch) and the SSE4.1 ones give the same disparities and
 // confidences bit for bit: same lanes per disparity class, same tie-breaking.
 TEST(Sgm, Avx2AndSseKernelsAgree) {

@@ -1,0 +1,46 @@
+#pragma once
+// Speckle filter with the result of cv::filterSpeckles on CV_16SC1 disparities, in row strips on
+// several threads (cv::filterSpeckles is single-threaded: ~10 ms on a 1282x1110 image).
+//
+// A speckle is a 4-connected component of pixels != new_value whose neighbours differ by at most
+// max_diff; components of at most max_size pixels become new_value. Each strip labels its own
+// rows (and removes its small components that cannot reach another strip); merge() then joins the
+// components that meet across strip borders and removes the small ones among them. The result
+// does not depend on the strip count.
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace omni {
+
+class SpeckleFilter {
+ public:
+  // Prepares filtering `disparity` (CV_16SC1, kept by reference until merge) in `strips` strips.
+  void begin(cv::Mat& disparity, int new_value, int max_size, int max_diff, int strips);
+  int strips() const { return int(strips_.size()); }
+  void run_strip(int strip);  // any order, in parallel
+  void merge();               // after every run_strip
+
+ private:
+  struct Part {  // a component that touches a strip border
+    int root, start, size;
+  };
+  struct Strip {
+    int y0 = 0, y1 = 0;
+    std::vector<int> order;  // pixel indices of the strip's components, each one contiguous
+    std::vector<Part> parts;
+  };
+  int find(int i);
+
+  cv::Mat disp_;
+  int new_value_ = 0, max_size_ = 0, max_diff_ = 0;
+  std::vector<Strip> strips_;
+  std::vector<int> label_;   // per pixel: the index of its component's first pixel (+1), 0 = none
+  std::vector<int> parent_;  // union-find over border parts, by root pixel
+  std::vector<int> total_;   // component size summed over strips, by root pixel
+};
+
+// cv::filterSpeckles(disparity, new_value, max_size, max_diff) on the shared thread pool.
+void filter_speckles(cv::Mat& disparity, int new_value, int max_size, int max_diff);
+
+}  // namespace omni
