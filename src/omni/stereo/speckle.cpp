@@ -26,54 +26,60 @@ void SpeckleFilter::begin(cv::Mat& disparity, int new_value, int max_size, int m
   if (label_.size() != n) {
     label_.assign(n, 0);
     parent_.assign(n, 0);
-    total_.assign(n, 0);
+    size_.assign(n, 0);
+    touch_.assign(n, 0);
   }
 }
 
+// Components as unions of runs: a run is a row's maximal stretch of linked pixels, named by its
+// first pixel's index; label_, parent_, size_ and touch_ are indexed by pixel, and a strip only
+// touches its own pixels' entries, so strips run in parallel.
 void SpeckleFilter::run_strip(int strip) {
   Strip& st = strips_[std::size_t(strip)];
   const int W = disp_.cols, y0 = st.y0, y1 = st.y1;
-  std::int16_t* d = disp_.ptr<std::int16_t>();
-  int* label = label_.data();
-  const bool top_border = strip > 0, bottom_border = strip + 1 < strips();
-  st.order.resize(std::size_t(y1 - y0) * W);
-  st.parts.clear();
-  std::fill(label + std::size_t(y0) * W, label + std::size_t(y1) * W, 0);
-  int* order = st.order.data();
-  int n = 0;    // pixels labelled so far; order[n0, n) is the current component (its queue too)
-  int cur = 0;  // the current component's label: its first pixel + 1
-  const auto visit = [&](int q, int dp) {
-    if (label[q] == 0 && d[q] != new_value_ && std::abs(dp - d[q]) <= max_diff_) {
-      label[q] = cur;
-      order[n++] = q;
-    }
-  };
-  for (int y = y0; y < y1; ++y)
-    for (int x = 0; x < W; ++x) {
-      const int p = y * W + x;
-      if (label[p] != 0 || d[p] == new_value_) continue;
-      // Breadth-first over order[] itself: order[n0, n) holds the component, order[head] next.
-      const int n0 = n;
-      cur = p + 1;
-      label[p] = cur;
-      order[n++] = p;
-      bool touches = false;
-      for (int head = n0; head < n; ++head) {
-        const int q = order[head];
-        const int qy = q / W, qx = q - qy * W;
-        const int dq = d[q];
-        touches |= (top_border && qy == y0) || (bottom_border && qy == y1 - 1);
-        if (qx + 1 < W) visit(q + 1, dq);
-        if (qx > 0) visit(q - 1, dq);
-        if (qy + 1 < y1) visit(q + W, dq);
-        if (qy > y0) visit(q - W, dq);
+  const std::int16_t* d = disp_.ptr<std::int16_t>();
+  int* run = label_.data();
+  st.runs.clear();
+  for (int y = y0; y < y1; ++y) {
+    const int row = y * W;
+    for (int p = row; p < row + W; ++p) {
+      if (d[p] == new_value_) continue;
+      if (p > row && linked(p - 1, p)) {
+        run[p] = run[p - 1];  // still its own root: rows are joined below
+        ++size_[std::size_t(run[p])];
+        ++st.runs.back().size;
+      } else {
+        run[p] = p;
+        parent_[std::size_t(p)] = p;
+        size_[std::size_t(p)] = 1;
+        touch_[std::size_t(p)] = 0;
+        st.runs.push_back({p, 1});
       }
-      const int size = n - n0;
-      if (touches)
-        st.parts.push_back({p, n0, size});
-      else if (size <= max_size_)
-        for (int i = n0; i < n; ++i) d[order[i]] = std::int16_t(new_value_);
     }
+    if (y == y0) continue;
+    int last_a = -1, last_b = -1;  // runs overlap over many pixels: join each pair once
+    for (int p = row; p < row + W; ++p) {
+      if (!linked(p - W, p) || (run[p - W] == last_a && run[p] == last_b)) continue;
+      last_a = run[p - W];
+      last_b = run[p];
+      unite(last_a, last_b);
+    }
+  }
+  // Components that reach a strip border wait for merge(); the others are final.
+  for (const Run& r : st.runs) {
+    const int y = r.start / W;
+    if ((strip > 0 && y == y0) || (strip + 1 < strips() && y == y1 - 1))
+      touch_[std::size_t(find(r.start))] = 1;
+  }
+  st.parts.clear();
+  std::int16_t* out = disp_.ptr<std::int16_t>();
+  for (const Run& r : st.runs) {
+    const int root = find(r.start);
+    if (touch_[std::size_t(root)])
+      st.parts.push_back(r);
+    else if (size_[std::size_t(root)] <= max_size_)
+      std::fill(out + r.start, out + r.start + r.size, std::int16_t(new_value_));
+  }
 }
 
 int SpeckleFilter::find(int i) {
@@ -84,33 +90,29 @@ int SpeckleFilter::find(int i) {
   return i;
 }
 
+void SpeckleFilter::unite(int a, int b) {
+  a = find(a);
+  b = find(b);
+  if (a == b) return;
+  if (a > b) std::swap(a, b);
+  parent_[std::size_t(b)] = a;
+  size_[std::size_t(a)] += size_[std::size_t(b)];
+  touch_[std::size_t(a)] |= touch_[std::size_t(b)];
+}
+
 void SpeckleFilter::merge() {
   const int W = disp_.cols;
-  const std::int16_t* d = disp_.ptr<std::int16_t>();
-  for (const Strip& st : strips_)
-    for (const Part& part : st.parts) {
-      parent_[std::size_t(part.root)] = part.root;
-      total_[std::size_t(part.root)] = 0;
-    }
-  // Join the components that meet across each strip border.
   for (std::size_t s = 1; s < strips_.size(); ++s) {
     const int b = strips_[s].y0;
     if (b <= 0) continue;
-    for (int x = 0; x < W; ++x) {
-      const int a = (b - 1) * W + x, c = b * W + x;
-      if (d[a] == new_value_ || d[c] == new_value_ || std::abs(d[a] - d[c]) > max_diff_) continue;
-      const int ra = find(label_[std::size_t(a)] - 1), rc = find(label_[std::size_t(c)] - 1);
-      if (ra != rc) parent_[std::size_t(std::max(ra, rc))] = std::min(ra, rc);
-    }
+    for (int c = b * W; c < (b + 1) * W; ++c)
+      if (linked(c - W, c)) unite(label_[std::size_t(c - W)], label_[std::size_t(c)]);
   }
-  for (const Strip& st : strips_)
-    for (const Part& part : st.parts) total_[std::size_t(find(part.root))] += part.size;
   std::int16_t* out = disp_.ptr<std::int16_t>();
   for (const Strip& st : strips_)
-    for (const Part& part : st.parts)
-      if (total_[std::size_t(find(part.root))] <= max_size_)
-        for (int i = part.start; i < part.start + part.size; ++i)
-          out[st.order[std::size_t(i)]] = std::int16_t(new_value_);
+    for (const Run& r : st.parts)
+      if (size_[std::size_t(find(r.start))] <= max_size_)
+        std::fill(out + r.start, out + r.start + r.size, std::int16_t(new_value_));
   disp_.release();
 }
 

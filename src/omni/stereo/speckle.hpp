@@ -4,10 +4,12 @@
 //
 // A speckle is a 4-connected component of pixels != new_value whose neighbours differ by at most
 // max_diff; components of at most max_size pixels become new_value. Each strip labels its own
-// rows (and removes its small components that cannot reach another strip); merge() then joins the
-// components that meet across strip borders and removes the small ones among them. The result
+// rows as unions of horizontal runs (and removes its small components that do not reach another
+// strip); merge() then joins the components that meet across strip borders and removes the small
+// ones among them. The result
 // does not depend on the strip count.
 #include <cstdint>
+#include <cstdlib>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -22,22 +24,28 @@ class SpeckleFilter {
   void merge();               // after every run_strip
 
  private:
-  struct Part {  // a component that touches a strip border
-    int root, start, size;
+  struct Run {
+    int start, size;  // first pixel index, length
   };
   struct Strip {
     int y0 = 0, y1 = 0;
-    std::vector<int> order;  // pixel indices of the strip's components, each one contiguous
-    std::vector<Part> parts;
+    std::vector<Run> runs;
+    std::vector<Run> parts;  // the runs of components that reach a strip border
   };
+  bool linked(int a, int b) const {
+    const std::int16_t* d = disp_.ptr<std::int16_t>();
+    return d[a] != new_value_ && d[b] != new_value_ && std::abs(d[a] - d[b]) <= max_diff_;
+  }
   int find(int i);
+  void unite(int a, int b);
 
   cv::Mat disp_;
   int new_value_ = 0, max_size_ = 0, max_diff_ = 0;
   std::vector<Strip> strips_;
-  std::vector<int> label_;   // per pixel: the index of its component's first pixel (+1), 0 = none
-  std::vector<int> parent_;  // union-find over border parts, by root pixel
-  std::vector<int> total_;   // component size summed over strips, by root pixel
+  std::vector<int> label_;   // per pixel: its run
+  std::vector<int> parent_;  // per run: union-find parent
+  std::vector<int> size_;    // per root run: pixels of the component
+  std::vector<std::uint8_t> touch_;  // per root run: the component reaches a strip border
 };
 
 // cv::filterSpeckles(disparity, new_value, max_size, max_diff) on the shared thread pool.
