@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -122,6 +123,7 @@ V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) c
     if (baked_shadow >= 0) {
       shadow = baked_shadow;
       if (shadow < 1 && !scene.dynamic_bvh.empty() && scene.may_be_shadowed(p.x, p.y) &&
+          scene.segment_may_meet_moving(p + n * 2e-3f, light.best_dir) &&
           scene.dynamic_bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f))
         shadow = 1;
     } else {
@@ -631,22 +633,16 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
             const float* dd = out.depth.ptr<float>(y + 1);
             const unsigned char* ok = valid.ptr<unsigned char>(y);
             cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-            for (int x = 1; x < w - 1; ++x) {
-              if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !valid.at<unsigned char>(y - 1, x) ||
-                  !valid.at<unsigned char>(y + 1, x))
-                continue;
-              const float dc = d0[x], tol = 0.06f * dc;
-              const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
-                                i0[x] != id[x] || std::fabs(dc - d0[x - 1]) > tol ||
-                                std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
-                                std::fabs(dc - dd[x]) > tol;
-              if (!edge) continue;
+            const unsigned char* ok_u = valid.ptr<unsigned char>(y - 1);
+            const unsigned char* ok_d = valid.ptr<unsigned char>(y + 1);
+            const std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
+            auto antialias = [&](int x) {
               ++n_edges;
               const V3 rc = ray_at(rays, y, x);
               const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
               const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
               const V3 centre{rad[x][0], rad[x][1], rad[x][2]};
-              const std::uint32_t centre_surface = out.surface.ptr<std::uint32_t>(y)[x];
+              const std::uint32_t centre_surface = srf[x];
               V3 sum = centre;
               // Two rays on the diagonal with the centre one: three samples a pixel (each more
               // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
@@ -661,6 +657,59 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               }
               sum = sum * (1.0f / 3.0f);
               rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
+            };
+            // An edge pixel (all five of its cross valid): its instance differs from a
+            // neighbour's or its depth by more than 6 %. Four pixels at a time (SSE, the same
+            // comparisons); the edge pixels only read the depth and instance images.
+            auto u8x4 = [](const unsigned char* q) {
+              std::int32_t v;
+              std::memcpy(&v, q, 4);
+              return _mm_cvtepu8_epi32(_mm_cvtsi32_si128(v));
+            };
+            auto u16x4 = [](const std::uint16_t* q) {
+              return _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q)));
+            };
+            const __m128i zero = _mm_setzero_si128();
+            const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+            const __m128 k06 = _mm_set1_ps(0.06f);
+            int x = 1;
+            for (; x + 4 <= w - 1; x += 4) {
+              const __m128i bad = _mm_or_si128(
+                  _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x), zero),
+                               _mm_cmpeq_epi32(u8x4(ok + x - 1), zero)),
+                  _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x + 1), zero),
+                               _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok_u + x), zero),
+                                            _mm_cmpeq_epi32(u8x4(ok_d + x), zero))));
+              const __m128i ic = u16x4(i0 + x);
+              const __m128i same =
+                  _mm_and_si128(_mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(i0 + x - 1)),
+                                              _mm_cmpeq_epi32(ic, u16x4(i0 + x + 1))),
+                                _mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(iu + x)),
+                                              _mm_cmpeq_epi32(ic, u16x4(id + x))));
+              const __m128 dc = _mm_loadu_ps(d0 + x), tol = _mm_mul_ps(k06, dc);
+              auto jump = [&](const float* q) {
+                return _mm_cmpgt_ps(_mm_and_ps(_mm_sub_ps(dc, _mm_loadu_ps(q)), abs_mask), tol);
+              };
+              const __m128 jumps = _mm_or_ps(_mm_or_ps(jump(d0 + x - 1), jump(d0 + x + 1)),
+                                             _mm_or_ps(jump(du + x), jump(dd + x)));
+              const __m128i edge = _mm_andnot_si128(
+                  bad, _mm_or_si128(_mm_andnot_si128(same, _mm_set1_epi32(-1)),
+                                    _mm_castps_si128(jumps)));
+              int m = _mm_movemask_ps(_mm_castsi128_ps(edge));
+              while (m) {
+                const int i = __builtin_ctz(unsigned(m));
+                m &= m - 1;
+                antialias(x + i);
+              }
+            }
+            for (; x < w - 1; ++x) {
+              if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !ok_u[x] || !ok_d[x]) continue;
+              const float dc = d0[x], tol = 0.06f * dc;
+              const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
+                                i0[x] != id[x] || std::fabs(dc - d0[x - 1]) > tol ||
+                                std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
+                                std::fabs(dc - dd[x]) > tol;
+              if (edge) antialias(x);
             }
           }
           edges += n_edges;

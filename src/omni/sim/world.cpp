@@ -927,6 +927,26 @@ void World::build(double t, Scene& out) const {
           out.shadow_cells[std::size_t(j) * std::size_t(out.cells_nx) + std::size_t(i)] = 1;
     }
   }
+  {
+    constexpr float c = Scene::kMovingCell, pad = Scene::kMovingPad;
+    out.moving_nx = int(std::ceil(float(out.cells_nx) / c)) + 1;
+    out.moving_ny = int(std::ceil(float(out.cells_ny) / c)) + 1;
+    out.moving_cells.assign(std::size_t(out.moving_nx) * std::size_t(out.moving_ny), 0);
+    out.moving_top = -1e30f;
+    for (auto it = prims.begin() + std::ptrdiff_t(static_prims_.size()); it != prims.end(); ++it) {
+      const Aabb b = bounds(*it);
+      out.moving_top = std::max(out.moving_top, b.hi.z + pad);
+      auto cell = [c](float v, int n) { return std::clamp(int(std::floor(v / c)), 0, n - 1); };
+      const int i0 = cell(b.lo.x - pad - out.cells_x0, out.moving_nx);
+      const int i1 = cell(b.hi.x + pad - out.cells_x0, out.moving_nx);
+      const int j0 = cell(b.lo.y - pad - out.cells_y0, out.moving_ny);
+      const int j1 = cell(b.hi.y + pad - out.cells_y0, out.moving_ny);
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i)
+          out.moving_cells[std::size_t(j) * std::size_t(out.moving_nx) + std::size_t(i)] = 1;
+    }
+    if (prims.size() == static_prims_.size()) out.moving_cells.clear();
+  }
   out.dynamic_bvh.build(
       std::vector<Primitive>(prims.begin() + std::ptrdiff_t(static_prims_.size()), prims.end()));
   out.bvh.build(std::move(prims));

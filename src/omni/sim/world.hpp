@@ -44,6 +44,36 @@ struct Scene {
     if (i < 0 || j < 0 || i >= cells_nx || j >= cells_ny) return true;
     return shadow_cells[std::size_t(j) * std::size_t(cells_nx) + std::size_t(i)] != 0;
   }
+  // 0.5 m cells under what moves (their bounds grown by 2 cm) and the highest top among them.
+  // A shadow ray whose segment stays off those cells below that top cannot meet anything that
+  // moves: the test below skips the ray then (exact: every hit lies inside a primitive's bounds).
+  std::vector<std::uint8_t> moving_cells;
+  float moving_top = 0;
+  int moving_nx = 0, moving_ny = 0;
+  static constexpr float kMovingCell = 0.5f, kMovingPad = 0.02f;
+  // Whether the segment o + t d, t in [0, 1], may meet a moving primitive.
+  bool segment_may_meet_moving(V3 o, V3 d) const {
+    if (moving_cells.empty()) return true;
+    float t1 = 1;
+    if (d.z > 0) {
+      if (o.z > moving_top) return false;
+      t1 = std::min(1.0f, (moving_top - o.z) / d.z);
+    }
+    const float ex = o.x + d.x * t1, ey = o.y + d.y * t1;
+    const float inv = 1.0f / kMovingCell;
+    const float fx0 = (std::min(o.x, ex) - kMovingPad - cells_x0) * inv;
+    const float fx1 = (std::max(o.x, ex) + kMovingPad - cells_x0) * inv;
+    const float fy0 = (std::min(o.y, ey) - kMovingPad - cells_y0) * inv;
+    const float fy1 = (std::max(o.y, ey) + kMovingPad - cells_y0) * inv;
+    if (!(fx0 >= 0 && fy0 >= 0 && fx1 < float(moving_nx) && fy1 < float(moving_ny))) return true;
+    const int i0 = int(fx0), i1 = int(fx1), j0 = int(fy0), j1 = int(fy1);
+    for (int j = j0; j <= j1; ++j) {
+      const std::uint8_t* row = moving_cells.data() + std::size_t(j) * std::size_t(moving_nx);
+      for (int i = i0; i <= i1; ++i)
+        if (row[i]) return true;
+    }
+    return false;
+  }
 };
 
 // Light reaching a point from the lamps around it; `best` is the brightest lamp's part of `total`
