@@ -3,7 +3,6 @@
 #include <immintrin.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 #include "omni/sim/random.hpp"
@@ -375,19 +374,7 @@ V3 FloorTexture::albedo(float x, float y, float fp) const {
     g *= 1.0f - 0.45f * joint;
   }
   V3 c{g, g, g * 0.97f};
-  // The lanes that may cover the point: those listed for its cell (the bounding test below
-  // rejects the others anyway), or all of them.
-  std::uint64_t todo = lanes.size() >= 64 ? ~0ull : (1ull << lanes.size()) - 1;
-  if (indexed_lanes_ == lanes.size() && !lane_cells_.empty() && fp <= kLaneFootprint) {
-    const float u = (x - lane_x0_) * (1.0f / kLaneCell), v = (y - lane_y0_) * (1.0f / kLaneCell);
-    if (u >= 0 && v >= 0 && u < float(lane_nx_) && v < float(lane_ny_))
-      todo = lane_cells_[std::size_t(int(v)) * std::size_t(lane_nx_) + std::size_t(int(u))];
-    else if (!std::isnan(u) && !std::isnan(v))
-      todo = 0;  // outside every lane's padded bounds
-  }
-  for (std::size_t li = 0; li < lanes.size(); ++li) {
-    if (li < 64 && !(todo >> li & 1)) continue;
-    const Lane& l = lanes[li];
+  for (const Lane& l : lanes) {
     // Distance to the segment, with a cheap bounding test first.
     const float pad = l.half_width + fp;
     if (x < std::min(l.x0, l.x1) - pad || x > std::max(l.x0, l.x1) + pad ||
@@ -406,41 +393,6 @@ V3 FloorTexture::albedo(float x, float y, float fp) const {
     c = lerp(c, l.color * (1.0f + 0.1f * fbm(x, y, seed + 8, 0.05f, 2, fp)), cover * wear);
   }
   return c;
-}
-
-void FloorTexture::index_lanes() {
-  lane_cells_.clear();
-  indexed_lanes_ = 0;
-  if (lanes.empty() || lanes.size() > 64) return;
-  // Each lane's bounds padded by its half width, the largest footprint indexed and 1 cm.
-  auto padded = [](const Lane& l) {
-    const float pad = l.half_width + kLaneFootprint + 0.01f;
-    return std::array<float, 4>{std::min(l.x0, l.x1) - pad, std::min(l.y0, l.y1) - pad,
-                                std::max(l.x0, l.x1) + pad, std::max(l.y0, l.y1) + pad};
-  };
-  float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
-  for (const Lane& l : lanes) {
-    const auto b = padded(l);
-    x0 = std::min(x0, b[0]), y0 = std::min(y0, b[1]);
-    x1 = std::max(x1, b[2]), y1 = std::max(y1, b[3]);
-  }
-  lane_x0_ = x0 - kLaneCell, lane_y0_ = y0 - kLaneCell;
-  lane_nx_ = int(std::ceil((x1 - lane_x0_) / kLaneCell)) + 2;
-  lane_ny_ = int(std::ceil((y1 - lane_y0_) / kLaneCell)) + 2;
-  if (double(lane_nx_) * double(lane_ny_) > 4e6) return;  // too big a grid: test every lane
-  lane_cells_.assign(std::size_t(lane_nx_) * std::size_t(lane_ny_), 0);
-  for (std::size_t li = 0; li < lanes.size(); ++li) {
-    const auto b = padded(lanes[li]);
-    // One more cell each way: the cell of a point comes from rounded float arithmetic.
-    const int i0 = std::max(0, int(std::floor((b[0] - lane_x0_) / kLaneCell)) - 1);
-    const int j0 = std::max(0, int(std::floor((b[1] - lane_y0_) / kLaneCell)) - 1);
-    const int i1 = std::min(lane_nx_ - 1, int(std::floor((b[2] - lane_x0_) / kLaneCell)) + 1);
-    const int j1 = std::min(lane_ny_ - 1, int(std::floor((b[3] - lane_y0_) / kLaneCell)) + 1);
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i)
-        lane_cells_[std::size_t(j) * std::size_t(lane_nx_) + std::size_t(i)] |= 1ull << li;
-  }
-  indexed_lanes_ = lanes.size();
 }
 
 }  // namespace omni::sim

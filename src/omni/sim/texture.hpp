@@ -61,17 +61,6 @@ struct FloorTexture {
   std::uint32_t seed = 1;
   std::vector<Lane> lanes;
   V3 albedo(float x, float y, float footprint) const;
-  // Lists, per 1 m cell, the lanes whose bounds (padded by their half width and a footprint up to
-  // kLaneFootprint) meet it, so that a point tests only those; call again after changing lanes
-  // (albedo tests every lane while the lists do not match them).
-  void index_lanes();
-
- private:
-  static constexpr float kLaneCell = 1.0f, kLaneFootprint = 0.25f;
-  std::vector<std::uint64_t> lane_cells_;  // bit i: lanes[i] may cover the cell
-  float lane_x0_ = 0, lane_y0_ = 0;
-  int lane_nx_ = 0, lane_ny_ = 0;
-  std::size_t indexed_lanes_ = 0;
 };
 
 }  // namespace omni::sim
