@@ -52,9 +52,18 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
     std::vector<std::pair<SgmMatcher*, int>> tasks;
     for (std::size_t k = 0; k < n; ++k) {
       auto* sgm = static_cast<SgmMatcher*>(matchers_[k].get());
-      sgm->begin(left_rect_[k], right_rect_[k], true);
+      sgm->begin_setup(left_rect_[k], right_rect_[k], true);
       for (int s = 0; s < sgm->strips(); ++s) tasks.emplace_back(sgm, s);
     }
+    // The census of all images in one loop (each image on one thread: small images, and one
+    // wake-up of the pool instead of three per channel).
+    ThreadPool::shared().parallel_for(
+        0, 2 * n,
+        [&](std::size_t b, std::size_t e) {
+          for (std::size_t i = b; i < e; ++i)
+            static_cast<SgmMatcher*>(matchers_[i / 2].get())->begin_side(int(i % 2));
+        },
+        2 * n);
     ThreadPool::shared().parallel_for(
         0, tasks.size(),
         [&](std::size_t b, std::size_t e) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -185,12 +186,23 @@ void SgmMatcher::prepare(int width, int height) {
   }
 }
 
-void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
-  cv::copyMakeBorder(image, padded_, kCensusPadY, kCensusPadY, kCensusPadX, kCensusPadX,
+namespace {
+// fn(y0, y1) over all rows: in parallel on the shared pool, or on the calling thread.
+void for_rows(int rows, bool parallel, const std::function<void(std::size_t, std::size_t)>& fn) {
+  if (parallel)
+    ThreadPool::shared().parallel_for(0, std::size_t(rows), fn);
+  else
+    fn(0, std::size_t(rows));
+}
+}  // namespace
+
+void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out, cv::Mat& padded,
+                        bool parallel) {
+  cv::copyMakeBorder(image, padded, kCensusPadY, kCensusPadY, kCensusPadX, kCensusPadX,
                      cv::BORDER_REPLICATE);
   // Grey levels biased by 128 once, so that the byte compares below can be signed (SSE has no
   // unsigned byte compare): a > b  <=>  int8(a ^ 0x80) > int8(b ^ 0x80).
-  cv::bitwise_xor(padded_, cv::Scalar(0x80), padded_);
+  cv::bitwise_xor(padded, cv::Scalar(0x80), padded);
   const int W = width_;
   const bool cs = options_.census == "cs9x7";
   // The comparison list: (a, b) offsets; bit i of a pixel's census is I(p + a_i) > I(p + b_i).
@@ -208,18 +220,18 @@ void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
       for (int dx = -2; dx <= 2; ++dx)
         if (dy != 0 || dx != 0) pairs.push_back({dy, dx, 0, 0});
   }
-  // Byte offsets of each comparison's two pixels from the centre pixel in padded_.
-  const std::ptrdiff_t stride = std::ptrdiff_t(padded_.step[0]);
+  // Byte offsets of each comparison's two pixels from the centre pixel in padded.
+  const std::ptrdiff_t stride = std::ptrdiff_t(padded.step[0]);
   std::vector<std::ptrdiff_t> off_a, off_b;
   for (const Pair& q : pairs) {
     off_a.push_back(q.ay * stride + q.ax);
     off_b.push_back(q.by * stride + q.bx);
   }
   const int n = int(pairs.size());
-  ThreadPool::shared().parallel_for(0, std::size_t(height_), [&](std::size_t b, std::size_t e) {
+  for_rows(height_, parallel, [&](std::size_t b, std::size_t e) {
     for (int y = int(b); y < int(e); ++y) {
       std::uint32_t* o = out.data() + std::size_t(y) * W;
-      const std::uint8_t* centre = padded_.ptr<std::uint8_t>(y + kCensusPadY) + kCensusPadX;
+      const std::uint8_t* centre = padded.ptr<std::uint8_t>(y + kCensusPadY) + kCensusPadX;
       int x = 0;
 #if OMNI_SGM_SSE
       // 16 pixels at a time: byte compares shifted into 4 bytes of (up to) 8 bits each (bit
@@ -261,10 +273,10 @@ void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out) {
   });
 }
 
-void SgmMatcher::make_right_planes() {
+void SgmMatcher::make_right_planes(bool parallel) {
   const int W = width_;
   const int np = options_.census == "cs9x7" ? 8 : 6;
-  ThreadPool::shared().parallel_for(0, std::size_t(height_), [&](std::size_t b, std::size_t e) {
+  for_rows(height_, parallel, [&](std::size_t b, std::size_t e) {
     for (int y = int(b); y < int(e); ++y) {
       const std::uint32_t* cr = census_right_.data() + std::size_t(y) * W;
       std::uint8_t* planes = right_planes_.data() + std::size_t(y) * 8 * plane_stride_;
@@ -319,23 +331,35 @@ void SgmMatcher::set_strips(int strips) {
 }
 
 void SgmMatcher::begin(const cv::Mat& left, const cv::Mat& right, bool want_confidence) {
+  begin_setup(left, right, want_confidence);
+  prepare_side(0, true);
+  prepare_side(1, true);
+}
+
+void SgmMatcher::begin_setup(const cv::Mat& left, const cv::Mat& right, bool want_confidence) {
   check_stereo_pair(left, right, options_.max_disparity);
   prepare(left.cols, left.rows);
-  if (options_.prefilter == 3) {
-    cv::GaussianBlur(left, smooth_, cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REPLICATE);
-    census(smooth_, census_left_);
-    cv::GaussianBlur(right, smooth_, cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REPLICATE);
-    census(smooth_, census_right_);
-  } else {
-    census(left, census_left_);
-    census(right, census_right_);
-  }
-  make_right_planes();
   left_ = left;
+  right_ = right;
   want_confidence_ = want_confidence;
   disp16_.create(height_, width_, CV_16SC1);
   dispf_.create(height_, width_, CV_32FC1);
   confidence_.create(height_, width_, CV_32FC1);
+}
+
+void SgmMatcher::begin_side(int side) { prepare_side(side, false); }
+
+void SgmMatcher::prepare_side(int side, bool parallel) {
+  const cv::Mat& image = side == 0 ? left_ : right_;
+  std::vector<std::uint32_t>& out = side == 0 ? census_left_ : census_right_;
+  cv::Mat& padded = padded_[side];
+  if (options_.prefilter == 3) {
+    cv::GaussianBlur(image, smooth_[side], cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REPLICATE);
+    census(smooth_[side], out, padded, parallel);
+  } else {
+    census(image, out, padded, parallel);
+  }
+  if (side == 1) make_right_planes(parallel);
 }
 
 void SgmMatcher::match_strip(int strip) { run_strip(strip, true, options_.paths != 8, left_); }
@@ -442,6 +466,7 @@ void SgmMatcher::finish_median(int task) {
 void SgmMatcher::finish_end() {
   out_disparity_ = out_confidence_ = nullptr;
   left_.release();
+  right_.release();
 }
 
 // Everything one strip pass needs (built by SgmMatcher::run_strip, run by run_strip_kernel).
