@@ -747,15 +747,17 @@ LampLight World::lamps(V3 p, V3 n) const {
   const __m128 ok =
       _mm_and_ps(_mm_cmpgt_ps(cos_n, _mm_setzero_ps()), _mm_cmpgt_ps(down, _mm_setzero_ps()));
   c = _mm_and_ps(c, ok);
+  // The sum lamp after lamp, and the first of the brightest (no branches on which it is).
   alignas(16) float cv[4];
   _mm_store_ps(cv, c);
-  const float lx[4] = {x0, x1, x0, x1}, ly[4] = {y0, y0, y1, y1};
-  for (int k = 0; k < 4; ++k) {
-    out.total += cv[k];
-    if (cv[k] > out.best) {
-      out.best = cv[k];
-      out.best_dir = {lx[k], ly[k], o.z - p.z};
-    }
+  out.total = ((cv[0] + cv[1]) + cv[2]) + cv[3];
+  const __m128 m1 = _mm_max_ps(c, _mm_shuffle_ps(c, c, _MM_SHUFFLE(2, 3, 0, 1)));
+  const __m128 m = _mm_max_ps(m1, _mm_shuffle_ps(m1, m1, _MM_SHUFFLE(1, 0, 3, 2)));
+  const float best = _mm_cvtss_f32(m);
+  if (best > 0) {
+    const int k = __builtin_ctz(unsigned(_mm_movemask_ps(_mm_cmpeq_ps(c, m))));
+    out.best = best;
+    out.best_dir = {k & 1 ? x1 : x0, k & 2 ? y1 : y0, o.z - p.z};
   }
   return out;
 }
