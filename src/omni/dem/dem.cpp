@@ -387,7 +387,8 @@ void Dem::measure_noise() {
   for (auto& r : ring_rms_) r.clear();
   for (int i = 0; i < num_cells(); ++i) {
     const CellStats& s = stats_[i];
-    if (!classified_[i] || s.count < 2) continue;
+    // The area only: the context margin is mostly racks and walls seen from the aisle.
+    if (!aoi_[i] || s.count < 2) continue;
     const Eigen::Vector2d p = cell_center(i);
     const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
     // Mean squared height about the ground: E[z^2] - 2 g E[z] + g^2.

@@ -378,6 +378,9 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
           const int j = rr * cols + cc;
           if (out.label[j] != -1 || dem.state(j) != CellState::kObstacle) continue;
           if (max_step > 0 && std::abs(dem.height(j) - dem.height(cell)) > max_step) continue;
+          // The context margin is clustered apart: it only takes in the area's fringes (slivers
+          // below), so a person near the border is not joined to a rack face beyond it.
+          if (dem.in_aoi(j) != dem.in_aoi(cell)) continue;
           out.label[j] = kDropped;
           out.cells.push_back(j);
         }

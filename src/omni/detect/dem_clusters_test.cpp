@@ -167,6 +167,24 @@ TEST(DemClusters, ASliverAlongARackFaceJoinsTheRack) {
   EXPECT_NEAR(person.cuboid.center.y(), 1.45, 0.05);
 }
 
+TEST(DemClusters, TheContextMarginIsClusteredApartAndNotReported) {
+  // A person just inside the area's border (y < 4 m at x ~ 0) against a rack face just beyond it,
+  // in the context margin, with no height step or dip between them.
+  Dem dem(DemOptions{});
+  paint(dem, 0.0, 0.5, 3.5, 4.0, 1.7f);   // the person, inside the area
+  paint(dem, -1.0, 1.5, 4.0, 4.6, 1.9f);  // the rack face, in the margin
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(0.25, 4.3, col, row));
+  ASSERT_TRUE(dem.classified(dem.index(col, row)));
+  ASSERT_FALSE(dem.in_aoi(dem.index(col, row)));
+  DemClusters out;
+  cluster_dem(dem, DemClusterOptions{}, out);
+  ASSERT_EQ(out.clusters.size(), 1u);  // the person; the rack has no cell in the area
+  expect_consistent_labels(out);
+  EXPECT_EQ(out.clusters[0].num_cells(), 25);
+  EXPECT_NEAR(out.clusters[0].cuboid.center.y(), 3.75, 0.05);
+}
+
 TEST(DemClusters, OptionsAreChecked) {
   DemClusterOptions o;
   o.split_prominence_m = -0.1;

@@ -18,6 +18,20 @@
 namespace omni {
 
 struct PipelineOptions {
+  // The stereo front end's defaults are tuned for depth accuracy on textured pixels; the DEM wants
+  // points it can trust more than it wants density: matches whose best cost is not clearly below
+  // the second best (confidence < 0.55) are dropped, mostly pixels on depth edges that range noise
+  // turns into "flying" points beside and behind objects, and the 3x3 median keeps people's heads
+  // and far objects that the 5x5 one erodes. The simulated clouds' measured height noise is far
+  // above the DEM's model (docs/dem.md), so single points must rise 8 noise sigmas, not 4, to
+  // count: the cell-mean test still finds low objects. On frames 0-99 of warehouse-busy:
+  // pedestrian DEM recall / precision 60.9 / 42.6 % with the layers' defaults, 81.4 / 73.9 % with
+  // these (docs/dem.md).
+  PipelineOptions() {
+    stereo.matcher.sgm.median = 3;
+    stereo.cloud.min_confidence = 0.55;
+    dem.obstacle_sigmas = 8.0;
+  }
   StereoFrontendOptions stereo;
   DemOptions dem;  // camera height and ego box are taken from the rig
   DetectOptions detect;
