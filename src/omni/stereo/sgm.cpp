@@ -448,9 +448,10 @@ void SgmMatcher::finish_median(int task) {
     for (int y = y0; y < y1; ++y) {
       float* d = out_disparity_->ptr<float>(y);
       const float* mr = m.ptr<float>(y - b0);
+      // Invalid stays invalid, never filled; mostly invalid neighbours: keep the pixel's own.
+      // (Written as a select so that it vectorises; d is +inf or below kMedianHigh.)
       for (int x = 0; x < width_; ++x)
-        // Invalid stays invalid, never filled; mostly invalid neighbours: keep the pixel's own.
-        if (std::isfinite(d[x]) && mr[x] > kMedianLow && mr[x] < kMedianHigh) d[x] = mr[x];
+        d[x] = d[x] < kMedianHigh && mr[x] > kMedianLow && mr[x] < kMedianHigh ? mr[x] : d[x];
     }
   }
   if (out_confidence_) {
@@ -458,7 +459,7 @@ void SgmMatcher::finish_median(int task) {
       const float* d = out_disparity_->ptr<float>(y);
       const float* c = confidence_.ptr<float>(y);
       float* o = out_confidence_->ptr<float>(y);
-      for (int x = 0; x < width_; ++x) o[x] = std::isfinite(d[x]) ? c[x] : 0.0f;
+      for (int x = 0; x < width_; ++x) o[x] = d[x] < kMedianHigh ? c[x] : 0.0f;  // d: +inf = invalid
     }
   }
 }
