@@ -72,14 +72,15 @@ TEST(Pipeline, FindsTheWarehouseObstaclesAgainstGroundTruth) {
   });
   ASSERT_EQ(r.frames, 3);
   const SourceResult& dem = r.sources.at("dem");
-  // Floors under what the pipeline measures today on these frames (all 0.52, pedestrians 0.5+,
-  // cells 0.95): they catch regressions. The targets (pedestrians 0.90 at precision 0.97
-  // on warehouse-busy) are not reached yet: far-range stereo noise limits the DEM (docs/dem.md).
-  EXPECT_GE(dem.all.counts.recall(), 0.45) << "tp " << dem.all.counts.tp << " fn " << dem.all.counts.fn;
-  EXPECT_GE(dem.pedestrian.counts.recall(), 0.4) << "tp " << dem.pedestrian.counts.tp << " fn " << dem.pedestrian.counts.fn;
-  EXPECT_GE(dem.all.counts.precision(), 0.3) << "fp " << dem.all.counts.fp;
+  // Floors under what the pipeline measures today on these frames (all 0.67 / 0.78, pedestrians
+  // 1.0 / 0.64, cells 0.96): they catch regressions. The targets (pedestrians 0.90 at
+  // precision 0.97 on warehouse-busy) are not reached yet (docs/dem.md).
+  EXPECT_GE(dem.all.counts.recall(), 0.55) << "tp " << dem.all.counts.tp << " fn " << dem.all.counts.fn;
+  EXPECT_GE(dem.all.counts.precision(), 0.6) << "fp " << dem.all.counts.fp;
+  EXPECT_GE(dem.pedestrian.counts.recall(), 0.8) << "tp " << dem.pedestrian.counts.tp << " fn " << dem.pedestrian.counts.fn;
+  EXPECT_GE(dem.pedestrian.counts.precision(), 0.5) << "fp " << dem.pedestrian.counts.fp;
   ASSERT_TRUE(r.dem_cells.has_value());
-  EXPECT_GE(r.dem_cells->accuracy(), 0.9);
+  EXPECT_GE(r.dem_cells->accuracy(), 0.94);
   EXPECT_GE(r.dem_cells->obstacle_recall(), 0.6);
 }
 
