@@ -50,8 +50,6 @@ Primitive make_cone(V3 center, float r_bottom, float r_top, float half_height, c
   return p;
 }
 
-V3 to_local(const Primitive& p, V3 world) { return mul(p.rot, world - p.center); }
-
 V3 local_normal(const Primitive& p, V3 q) {
   const V3 h = p.half;
   switch (p.shape) {

@@ -37,7 +37,7 @@ Primitive make_capsule(V3 a, V3 b, float radius);
 Primitive make_cone(V3 center, float r_bottom, float r_top, float half_height, const M3& rot = {});
 
 // Local-frame point and unit normal at a world point on the surface.
-V3 to_local(const Primitive& p, V3 world);
+inline V3 to_local(const Primitive& p, V3 world) { return mul(p.rot, world - p.center); }
 V3 local_normal(const Primitive& p, V3 local_point);
 // World bounds.
 Aabb bounds(const Primitive& p);
