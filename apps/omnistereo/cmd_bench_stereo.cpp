@@ -25,6 +25,7 @@
 #include "omni/io/gt_images.hpp"
 #include "omni/io/sequence.hpp"
 #include "omni/stereo/disparity_eval.hpp"
+#include "omni/stereo/depth_check.hpp"
 #include "omni/stereo/frontend.hpp"
 #include "omni/stereo/matcher.hpp"
 
@@ -366,15 +367,9 @@ const RegisterBench kBenchStereoDepth(
                                                  (frame_file_name(index).substr(0, 6) + ".tiff"));
           fe.process(im.left, im.right, cloud);
           ++frames_used;
-          const auto gt_range = [&](const Eigen::Vector3d& p_cam) {
-            const Projection pr = fish.project(p_cam);
-            if (!pr.valid || !fish.in_image(pr.pixel)) return 0.0;
-            return double(depth.at<float>(int(std::lround(pr.pixel.y())),
-                                          int(std::lround(pr.pixel.x()))));
-          };
           for (const CloudPoint& p : cloud.points) {
             const Eigen::Vector3d q = left_from_vehicle * p.p_vehicle.cast<double>();
-            const double truth = gt_range(q);
+            const double truth = gt_range_along(fish, depth, q);
             if (!(truth > 0)) continue;
             const double e = (q.norm() - truth) / truth;
             const double ground = std::hypot(p.p_vehicle.x(), p.p_vehicle.y());
@@ -391,31 +386,9 @@ const RegisterBench kBenchStereoDepth(
                 if (p.channel < nch) ch_err[p.channel][b].push_back(std::abs(e));
               }
           }
-          for (std::size_t k = 0; k < nch; ++k) {
-            const RectifiedChannel& ch = fe.channel(k);
-            cv::Mat mean, sq, img;
-            fe.rectified(k, Side::kLeft).convertTo(img, CV_32F);
-            cv::blur(img, mean, cv::Size(7, 7));
-            cv::blur(img.mul(img), sq, cv::Size(7, 7));
-            const cv::Mat& disp = fe.disparity(k);
-            const Eigen::Matrix3d left_from_channel = ch.channel_from_left.transpose();
-            for (int v = ch.own_row_begin; v < ch.own_row_end; ++v)
-              for (int u = fo.matcher.max_disparity(); u < disp.cols; ++u) {
-                if (!ch.valid.at<std::uint8_t>(v, u)) continue;
-                const float var = sq.at<float>(v, u) - mean.at<float>(v, u) * mean.at<float>(v, u);
-                if (var < 16.0f) continue;  // < 4 grey levels spread: untextured
-                const Eigen::Vector3d ray =
-                    (left_from_channel * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(),
-                                                         (v - ch.camera.cy()) / ch.camera.fy(), 1))
-                        .normalized();
-                const double t = gt_range(ray);
-                if (!(t > 0)) continue;
-                const Eigen::Vector3d pv = rig.left().vehicle_from_camera * (t * ray);
-                if (pv.x() * pv.x() / 121 + pv.y() * pv.y() / 16 > 1) continue;
-                ++textured;
-                with_depth += std::isfinite(disp.at<float>(v, u)) ? 1 : 0;
-              }
-          }
+          const TexturedCoverage cov = textured_coverage(fe, rig, depth);
+          textured += cov.textured;
+          with_depth += cov.with_depth;
         }
         if (dump) std::fclose(dump);
         nlohmann::json j{{"input", a->input}, {"frames", frames_used}};

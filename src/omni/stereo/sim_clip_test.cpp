@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "omni/sim/simulator.hpp"
+#include "omni/stereo/depth_check.hpp"
 #include "omni/stereo/frontend.hpp"
 
 namespace omni {
@@ -36,15 +37,9 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
     simulator.render(index, frame, false);
     fe.process(frame.images.left, frame.images.right, cloud);
     const cv::Mat& depth = frame.camera[0].depth;
-    const auto gt_range = [&](const Eigen::Vector3d& p_cam) {
-      const Projection pr = fish.project(p_cam);
-      if (!pr.valid || !fish.in_image(pr.pixel)) return 0.0;
-      return double(
-          depth.at<float>(int(std::lround(pr.pixel.y())), int(std::lround(pr.pixel.x()))));
-    };
     for (const CloudPoint& p : cloud.points) {
       const Eigen::Vector3d q = left_from_vehicle * p.p_vehicle.cast<double>();
-      const double truth = gt_range(q);
+      const double truth = gt_range_along(fish, depth, q);
       if (!(truth > 0)) continue;
       const double err = std::abs(q.norm() - truth) / truth;
       if (index == 0) signed_err.push_back((q.norm() - truth) / truth);
@@ -53,31 +48,9 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
       if (ground >= 10.0 && ground <= 11.0) far_err.push_back(err);
     }
     // Density over textured pixels (local grey-level spread) that see the area of interest.
-    for (std::size_t k = 0; k < fe.num_channels(); ++k) {
-      const RectifiedChannel& ch = fe.channel(k);
-      cv::Mat mean, sq, img;
-      fe.rectified(k, Side::kLeft).convertTo(img, CV_32F);
-      cv::blur(img, mean, cv::Size(7, 7));
-      cv::blur(img.mul(img), sq, cv::Size(7, 7));
-      const cv::Mat& disp = fe.disparity(k);
-      const Eigen::Matrix3d left_from_channel = ch.channel_from_left.transpose();
-      for (int v = ch.own_row_begin; v < ch.own_row_end; ++v)
-        for (int u = options.matcher.max_disparity(); u < disp.cols; ++u) {
-          if (!ch.valid.at<std::uint8_t>(v, u)) continue;
-          const float var = sq.at<float>(v, u) - mean.at<float>(v, u) * mean.at<float>(v, u);
-          if (var < 16.0f) continue;  // < 4 grey levels spread: untextured
-          const Eigen::Vector3d ray =
-              (left_from_channel * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(),
-                                                   (v - ch.camera.cy()) / ch.camera.fy(), 1))
-                  .normalized();
-          const double t = gt_range(ray);
-          if (!(t > 0)) continue;
-          const Eigen::Vector3d pv = rig.left().vehicle_from_camera * (t * ray);
-          if (pv.x() * pv.x() / 121 + pv.y() * pv.y() / 16 > 1) continue;
-          ++aoi_textured;
-          aoi_with_depth += std::isfinite(disp.at<float>(v, u)) ? 1 : 0;
-        }
-    }
+    const TexturedCoverage cov = textured_coverage(fe, rig, depth);
+    aoi_textured += cov.textured;
+    aoi_with_depth += cov.with_depth;
   }
   std::printf("signed median depth error %.2f %% (no bias: the spread is matching noise)\n",
               100 * median(signed_err));
