@@ -100,14 +100,20 @@ inline bool hit_ellipsoid(V3 o, V3 d, V3 r, float tmin, float tmax, float& t) {
   return false;
 }
 
-inline bool hit_cylinder(V3 o, V3 d, float r, float h, float tmin, float tmax, float& t) {
-  float best = tmax, t0, t1;
+// The side wall |z| <= h of the unit-axis cylinder of radius r (cylinders and capsules).
+inline void hit_side_wall(V3 o, V3 d, float r, float h, float tmin, float tmax, float& best) {
+  float t0, t1;
   if (roots(d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y, o.x * o.x + o.y * o.y - r * r, t0, t1)) {
     for (float c : {t0, t1}) {
       const float z = o.z + c * d.z;
       if (std::fabs(z) <= h) accept(c, tmin, tmax, best);
     }
   }
+}
+
+inline bool hit_cylinder(V3 o, V3 d, float r, float h, float tmin, float tmax, float& t) {
+  float best = tmax;
+  hit_side_wall(o, d, r, h, tmin, tmax, best);
   if (std::fabs(d.z) > 1e-12f) {
     for (float zc : {-h, h}) {
       const float c = (zc - o.z) / d.z;
@@ -124,12 +130,7 @@ inline bool hit_cylinder(V3 o, V3 d, float r, float h, float tmin, float tmax, f
 
 inline bool hit_capsule(V3 o, V3 d, float r, float h, float tmin, float tmax, float& t) {
   float best = tmax, t0, t1;
-  if (roots(d.x * d.x + d.y * d.y, o.x * d.x + o.y * d.y, o.x * o.x + o.y * o.y - r * r, t0, t1)) {
-    for (float c : {t0, t1}) {
-      const float z = o.z + c * d.z;
-      if (std::fabs(z) <= h) accept(c, tmin, tmax, best);
-    }
-  }
+  hit_side_wall(o, d, r, h, tmin, tmax, best);
   for (float zc : {-h, h}) {
     const V3 oc{o.x, o.y, o.z - zc};
     if (roots(dot(d, d), dot(oc, d), dot(oc, oc) - r * r, t0, t1)) {
