@@ -139,12 +139,11 @@ class Dumper {
       out_ << YAML::EndSeq;
     } else if constexpr (std::is_floating_point_v<T>) {
       // The shortest text that reads back the same value: 0.1, not 0.10000000000000001.
-      char text[32];
-      const auto end = std::to_chars(text, text + sizeof text, value).ptr;
       if (std::isfinite(value)) {
-        out_ << std::string(text, end);
+        char text[32];
+        out_ << std::string(text, std::to_chars(text, text + sizeof text, value).ptr);
       } else {
-        out_ << value;
+        out_ << value;  // .inf / .nan, which YAML reads back
       }
     } else {
       out_ << value;

@@ -224,6 +224,7 @@ void Dem::reset(const DemOptions& o) {
     polar_.clear();
     for (int i = 0; i < static_cast<int>(n); ++i) {
       if (!classified_[i]) continue;
+      // Not cell_center(): options_ (the cell size it reads) is set after the geometry.
       const double x = origin_x_ + (i % cols_ + 0.5) * cs, y = origin_y_ + (i / cols_ + 0.5) * cs;
       const double centre = std::atan2(y, x);
       double lo = 0.0, hi = 0.0;  // the corners' angles relative to the centre's
@@ -234,8 +235,7 @@ void Dem::reset(const DemOptions& o) {
           lo = std::min(lo, a);
           hi = std::max(hi, a);
         }
-      const double first = (centre + lo) / step;
-      const int b0 = static_cast<int>(std::floor(first));
+      const int b0 = static_cast<int>(std::floor((centre + lo) / step));
       const int b1 = static_cast<int>(std::floor((centre + hi) / step));
       polar_.push_back({i, ((b0 % bins) + bins) % bins, b1 - b0 + 1});
     }

@@ -25,7 +25,7 @@ struct PipelineOptions {
   // and far objects that the 5x5 one erodes. The simulated clouds' measured height noise is far
   // above the DEM's model (docs/dem.md), so single points must rise 8 noise sigmas, not 4, to
   // count: the cell-mean test still finds low objects. On frames 0-99 of warehouse-busy:
-  // pedestrian DEM recall / precision 60.9 / 42.6 % with the layers' defaults, 81.4 / 73.9 % with
+  // pedestrian DEM recall / precision 60.9 / 42.6 % with the layers' defaults, 82.6 / 69.0 % with
   // these (docs/dem.md).
   PipelineOptions() {
     stereo.matcher.sgm.median = 3;
