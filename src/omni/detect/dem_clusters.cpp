@@ -43,6 +43,10 @@ void DemClusterOptions::check() const {
   require(min_cells >= 1, "min_cells", "an integer >= 1");
   require(sliver_contact_fraction >= 0 && sliver_contact_fraction <= 1, "sliver_contact_fraction",
           "a fraction in [0, 1]");
+  require(piece_below_m >= 0, "piece_below_m", "a non-negative height (m)");
+  require(piece_above_m >= 0, "piece_above_m", "a non-negative height (m)");
+  require(piece_size_fraction >= 0 && piece_size_fraction <= 1, "piece_size_fraction",
+          "a fraction in [0, 1]");
   require(max_height_step_m >= 0, "max_height_step_m", "a non-negative height step (m)");
   require(split_prominence_m >= 0, "split_prominence_m", "a non-negative height (m)");
   require(split_summit_cells >= 1 && split_summit_cells <= 8, "split_summit_cells",
@@ -243,9 +247,10 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
         }
       }
       if (touch.empty()) continue;
-      const auto best = std::max_element(touch.begin(), touch.end(), [](const auto& a, const auto& b) {
-        return a.second != b.second ? a.second < b.second : a.first > b.first;
-      });
+      const auto best =
+          std::max_element(touch.begin(), touch.end(), [](const auto& a, const auto& b) {
+            return a.second != b.second ? a.second < b.second : a.first > b.first;
+          });
       absorb(best->first, p);
     }
   }
@@ -268,10 +273,12 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
   for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
 }
 
-// A cluster most of whose cells touch one bigger cluster of another component is a fringe of it
-// (a rack face's smear cut off by the height step) and joins it; smallest first, so a chain of
-// slivers ends up in the big one. Regroups out.cells and relabels; cuboids are not computed yet.
-void merge_slivers(const Dem& dem, const DemClusterOptions& o, DemClusters& out) {
+// Joins the pieces of one object: a cluster most of whose cells touch one bigger cluster of
+// another component is a fringe of it (a rack face's smear cut off by the height step); a cluster
+// outside the pedestrian height band that touches a bigger one is a piece of it (a leg or a carried
+// box below a person, a mast or a rack's upper shelves above). Smallest first, so a chain of pieces
+// ends up in the big one. Regroups out.cells and relabels; cuboids are not computed yet.
+void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) {
   const int nc = static_cast<int>(out.clusters.size());
   if (nc < 2) return;
   const int cols = dem.cols(), rows = dem.rows();
@@ -284,44 +291,76 @@ void merge_slivers(const Dem& dem, const DemClusterOptions& o, DemClusters& out)
   std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
     return size_of(a) != size_of(b) ? size_of(a) < size_of(b) : a < b;
   });
-  s.contacts.assign(nc, 0);
+  s.contacts.assign(nc, 0);        // a's cells touching each root of another component
+  s.piece_contacts.assign(nc, 0);  // a's cells touching each root, any component
   s.size.resize(nc);
   for (int k = 0; k < nc; ++k) s.size[k] = size_of(k);
   std::vector<std::int32_t>& touched = s.parts;  // roots with contacts, for resetting
   bool merged = false;
   for (const int a : s.order) {
     const DemCluster& ca = out.clusters[a];
+    const std::int32_t ra = find_root(s.parent, a);
     touched.clear();
     for (int i = ca.begin; i < ca.end; ++i) {
       const int cell = out.cells[i], c = dem.col_of(cell), r = dem.row_of(cell);
-      std::array<std::int32_t, 8> seen{};
+      // Each neighbouring root once per cell; `other` says whether it touches through a cluster
+      // of another component (only those count for the sliver rule).
+      std::array<std::pair<std::int32_t, bool>, 8> seen{};
       int n_seen = 0;
       for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr)
         for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1); ++cc) {
           const std::int32_t l = out.label[rr * cols + cc];
-          if (l < 0 || s.component[l] == s.component[a]) continue;
+          if (l < 0) continue;
           const std::int32_t root = find_root(s.parent, l);
-          if (root == find_root(s.parent, a) ||
-              std::find(seen.begin(), seen.begin() + n_seen, root) != seen.begin() + n_seen)
-            continue;
-          seen[n_seen++] = root;
-          if (s.contacts[root]++ == 0) touched.push_back(root);
+          if (root == ra) continue;
+          const bool other = s.component[l] != s.component[a];
+          auto it = std::find_if(seen.begin(), seen.begin() + n_seen,
+                                 [&](const auto& e) { return e.first == root; });
+          if (it == seen.begin() + n_seen) {
+            seen[n_seen++] = {root, other};
+          } else {
+            it->second = it->second || other;
+          }
         }
+      for (int k = 0; k < n_seen; ++k) {
+        const auto [root, other] = seen[k];
+        if (s.piece_contacts[root]++ == 0) touched.push_back(root);
+        if (other) ++s.contacts[root];
+      }
     }
-    std::int32_t best = -1;
-    for (const std::int32_t t : touched)
-      if (best < 0 || s.contacts[t] > s.contacts[best] || (s.contacts[t] == s.contacts[best] && t < best))
-        best = t;
-    const std::int32_t ra = find_root(s.parent, a);
-    if (best >= 0 && s.size[best] > s.size[ra] &&
-        s.contacts[best] >= o.sliver_contact_fraction * ca.num_cells()) {
-      s.parent[ra] = best;
-      s.size[best] += s.size[ra];
-      out.clusters[best].max_height_m =
-          std::max(out.clusters[best].max_height_m, out.clusters[ra].max_height_m);
+    auto most_touched = [&](const std::vector<std::int32_t>& count) {
+      std::int32_t best = -1;
+      for (const std::int32_t t : touched)
+        if (count[t] > 0 &&
+            (best < 0 || count[t] > count[best] || (count[t] == count[best] && t < best)))
+          best = t;
+      return best;
+    };
+    const std::int32_t sliver_host = most_touched(s.contacts);
+    const std::int32_t piece_host = most_touched(s.piece_contacts);
+    const float top = out.clusters[ra].max_height_m;  // a root's top covers its pieces
+    std::int32_t host = -1;
+    if (o.sliver_contact_fraction > 0 && sliver_host >= 0 && s.size[sliver_host] > s.size[ra] &&
+        s.contacts[sliver_host] >= o.sliver_contact_fraction * ca.num_cells()) {
+      host = sliver_host;
+    } else if (piece_host >= 0 && s.size[ra] <= o.piece_size_fraction * s.size[piece_host]) {
+      // Below the band it joins a host that may be a person (a leg, a carried box), never a rack
+      // or a mast: an obstacle at a rack's foot stays itself. Above the band it is no person.
+      const float host_top = out.clusters[piece_host].max_height_m;
+      const bool host_in_band =
+          host_top >= o.piece_below_m && (o.piece_above_m <= 0 || host_top <= o.piece_above_m);
+      const bool low_piece = top < o.piece_below_m && host_in_band;
+      const bool high_piece = o.piece_above_m > 0 && top > o.piece_above_m;
+      if (low_piece || high_piece) host = piece_host;
+    }
+    if (host >= 0) {
+      s.parent[ra] = host;
+      s.size[host] += s.size[ra];
+      out.clusters[host].max_height_m =
+          std::max(out.clusters[host].max_height_m, out.clusters[ra].max_height_m);
       merged = true;
     }
-    for (const std::int32_t t : touched) s.contacts[t] = 0;
+    for (const std::int32_t t : touched) s.contacts[t] = s.piece_contacts[t] = 0;
   }
   if (!merged) return;
   // Regroup the cells by root, roots in their original order.
@@ -339,7 +378,8 @@ void merge_slivers(const Dem& dem, const DemClusterOptions& o, DemClusters& out)
       cells.insert(cells.end(), out.cells.begin() + ck.begin, out.cells.begin() + ck.end);
     }
     cl.end = static_cast<int>(cells.size());
-    for (int i = cl.begin; i < cl.end; ++i) out.label[cells[i]] = static_cast<std::int32_t>(clusters.size());
+    for (int i = cl.begin; i < cl.end; ++i)
+      out.label[cells[i]] = static_cast<std::int32_t>(clusters.size());
     clusters.push_back(cl);
   }
   out.cells.assign(cells.begin(), cells.end());
@@ -404,7 +444,8 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
       if (count < options.min_cells || top < options.min_height_m) continue;
       const std::int32_t id = static_cast<std::int32_t>(out.clusters.size());
       out.scratch.component.push_back(component);
-      std::copy(out.cells.begin() + part_begin, out.cells.begin() + read, out.cells.begin() + write);
+      std::copy(out.cells.begin() + part_begin, out.cells.begin() + read,
+                out.cells.begin() + write);
       DemCluster cl;
       cl.begin = write;
       cl.end = write + count;
@@ -417,7 +458,7 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   }
   for (auto& l : out.label)
     if (l == kDropped) l = -1;
-  if (options.sliver_contact_fraction > 0) merge_slivers(dem, options, out);
+  merge_pieces(dem, options, out);
 
   // Cuboids; a cluster wholly in the context margin is not reported.
   std::size_t kept = 0;

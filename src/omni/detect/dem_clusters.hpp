@@ -36,8 +36,17 @@ struct DemClusterOptions {
   // and joins it. People beside a rack touch it along one side only; parts of one component that
   // the summit split made are left apart (0 = off).
   double sliver_contact_fraction = 0.5;  // [0, 1]
-  int min_cells = 8;            // cells, >= 1: smaller clusters are noise
-  double min_height_m = 0.0;    // m, >= 0: clusters whose top is lower are dropped
+  // A cluster whose top lies outside the pedestrian height band [piece_below_m, piece_above_m]
+  // and that touches a cluster at least 1 / piece_size_fraction times bigger is a piece of it and
+  // joins the one it touches most: below the band, when that one's top is inside it (a leg
+  // stepping out or a box carried by a person, a forklift's forks; a carton at a rack's foot stays
+  // itself); above the band always (a mast, a rack's upper shelves). A cluster inside the band may
+  // be a person and stays (piece_size_fraction 0 = off; piece_above_m 0 = no upper bound).
+  double piece_below_m = 1.2;        // m, >= 0
+  double piece_above_m = 2.1;        // m, >= 0
+  double piece_size_fraction = 0.5;  // [0, 1]
+  int min_cells = 8;                 // cells, >= 1: smaller clusters are noise
+  double min_height_m = 0.0;         // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
   // holds enough of the object's points (and its visible side faces), about half a cell per side
   // on average. Each side moves in by this much (the footprint never shrinks below one cell).
@@ -47,9 +56,13 @@ struct DemClusterOptions {
     v("gap_tolerance_cells", gap_tolerance_cells, "cells, [0, 10], 0 = 8-connectivity");
     v("max_height_step_m", max_height_step_m, "m, >= 0, 0 = no height criterion");
     v("split_prominence_m", split_prominence_m, "m, >= 0, summit split, 0 = off");
-    v("split_summit_cells", split_summit_cells, "cells, [1, 8], a summit's height is its n-th cell's");
+    v("split_summit_cells", split_summit_cells,
+      "cells, [1, 8], a summit's height is its n-th cell's");
     v("split_min_cells", split_min_cells, "cells, >= 1, smaller split parts rejoin");
     v("sliver_contact_fraction", sliver_contact_fraction, "[0, 1], fringe clusters join, 0 = off");
+    v("piece_below_m", piece_below_m, "m, >= 0, lower clusters join a taller neighbour");
+    v("piece_above_m", piece_above_m, "m, >= 0, higher clusters join a neighbour, 0 = off");
+    v("piece_size_fraction", piece_size_fraction, "[0, 1], a piece's size / its host's, 0 = off");
     v("min_cells", min_cells, "cells, >= 1");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");
@@ -58,9 +71,9 @@ struct DemClusterOptions {
 };
 
 struct DemCluster {
-  int begin = 0, end = 0;   // its cells: DemClusters::cells[begin, end)
-  float max_height_m = 0;   // robust top above the ground, m
-  Cuboid cuboid;            // vehicle frame, yaw in (-pi/2, pi/2], length >= width
+  int begin = 0, end = 0;  // its cells: DemClusters::cells[begin, end)
+  float max_height_m = 0;  // robust top above the ground, m
+  Cuboid cuboid;           // vehicle frame, yaw in (-pi/2, pi/2], length >= width
   int num_cells() const { return end - begin; }
 };
 
@@ -72,7 +85,8 @@ struct CuboidScratch {
   std::vector<std::int32_t> order, parent, size, local, parts, contacts;
   std::vector<std::int32_t> head, next;  // summit split: each part's cells as linked lists
   std::vector<std::pair<std::int32_t, std::int32_t>> touch;  // a small part's neighbours
-  std::vector<std::int32_t> component;  // per cluster: its connected component (sliver merge)
+  std::vector<std::int32_t> component;       // per cluster: its connected component (sliver merge)
+  std::vector<std::int32_t> piece_contacts;  // piece merge: contacts with any cluster
   std::vector<std::array<float, 8>> summit;  // per part: its highest cells' heights, descending
   std::vector<std::int32_t> part_cells;
 };

@@ -153,6 +153,7 @@ TEST(DemClusters, ASliverAlongARackFaceJoinsTheRack) {
   paint(dem, 4.0, 4.5, 1.2, 1.7, 1.7f);  // a person 0.1 m in front of the sliver
   DemClusterOptions o;
   o.sliver_contact_fraction = 0.0;
+  o.piece_size_fraction = 0.0;  // the sliver rises above the pedestrian band: a piece too
   DemClusters out;
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 3u);
@@ -165,6 +166,54 @@ TEST(DemClusters, ASliverAlongARackFaceJoinsTheRack) {
   EXPECT_EQ(rack.num_cells(), 300 + 30);
   EXPECT_EQ(person.num_cells(), 25);
   EXPECT_NEAR(person.cuboid.center.y(), 1.45, 0.05);
+}
+
+// The cluster holding the cell at (x, y), or nullptr.
+const DemCluster* cluster_at(const Dem& dem, const DemClusters& out, double x, double y) {
+  int col, row;
+  if (!dem.cell_of(x, y, col, row)) return nullptr;
+  const std::int32_t l = out.label[dem.index(col, row)];
+  return l < 0 ? nullptr : &out.clusters[l];
+}
+
+TEST(DemClusters, PiecesOutsideThePedestrianBandJoinTheirObject) {
+  // Each piece is cut off from its object by the height step and touches it along one side, too
+  // little for the sliver rule.
+  Dem dem(DemOptions{});
+  paint(dem, 2.0, 2.5, 1.0, 1.5, 1.8f);   // a person, 25 cells
+  paint(dem, 2.5, 2.8, 1.1, 1.4, 0.5f);   // the leg stepping out in front, 9 cells
+  paint(dem, 5.0, 6.5, -1.0, 0.0, 1.3f);  // a forklift's body and load, 150 cells
+  paint(dem, 6.5, 6.8, -1.0, 0.0, 2.4f);  // its mast, 30 cells
+  paint(dem, 2.0, 6.0, 3.0, 3.8, 3.5f);   // a rack, 320 cells
+  paint(dem, 3.0, 3.4, 2.6, 3.0, 0.4f);   // a carton at the rack's foot, 16 cells
+  paint(dem, 4.5, 5.0, 2.5, 3.0, 1.7f);   // a person beside the rack, 25 cells
+  DemClusterOptions o;
+  o.piece_size_fraction = 0.0;
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 7u);
+  o = {};
+  cluster_dem(dem, o, out);
+  expect_consistent_labels(out);
+  ASSERT_EQ(out.clusters.size(), 5u);
+  const DemCluster* person = cluster_at(dem, out, 2.25, 1.25);
+  ASSERT_NE(person, nullptr);
+  EXPECT_EQ(person, cluster_at(dem, out, 2.65, 1.25));
+  EXPECT_EQ(person->num_cells(), 25 + 9);
+  const DemCluster* forklift = cluster_at(dem, out, 5.5, -0.5);
+  ASSERT_NE(forklift, nullptr);
+  EXPECT_EQ(forklift, cluster_at(dem, out, 6.6, -0.5));
+  EXPECT_NEAR(forklift->max_height_m, 2.4, 1e-6);
+  // The carton below the band stays itself: a rack is no host for low pieces; the person beside
+  // the rack is inside the band and stays too.
+  const DemCluster* rack = cluster_at(dem, out, 4.0, 3.4);
+  const DemCluster* carton = cluster_at(dem, out, 3.2, 2.8);
+  const DemCluster* neighbour = cluster_at(dem, out, 4.75, 2.75);
+  ASSERT_TRUE(rack && carton && neighbour);
+  EXPECT_NE(carton, rack);
+  EXPECT_NE(neighbour, rack);
+  EXPECT_EQ(carton->num_cells(), 16);
+  EXPECT_EQ(neighbour->num_cells(), 25);
 }
 
 TEST(DemClusters, TheContextMarginIsClusteredApartAndNotReported) {
@@ -197,6 +246,12 @@ TEST(DemClusters, OptionsAreChecked) {
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.sliver_contact_fraction = 1.5;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.piece_size_fraction = -0.5;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.piece_below_m = -1;
   EXPECT_THROW(o.check(), std::exception);
 }
 
