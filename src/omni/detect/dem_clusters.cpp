@@ -43,8 +43,10 @@ void DemClusterOptions::check() const {
   require(min_cells >= 1, "min_cells", "an integer >= 1");
   require(sliver_contact_fraction >= 0 && sliver_contact_fraction <= 1, "sliver_contact_fraction",
           "a fraction in [0, 1]");
-  require(piece_below_m >= 0, "piece_below_m", "a non-negative height (m)");
-  require(piece_above_m >= 0, "piece_above_m", "a non-negative height (m)");
+  require(split_head_prominence_m >= 0, "split_head_prominence_m", "a non-negative height (m)");
+  require(person_min_height_m >= 0, "person_min_height_m", "a non-negative height (m)");
+  require(person_max_height_m == 0 || person_max_height_m > person_min_height_m,
+          "person_max_height_m", "0 (no bound) or a height above person_min_height_m (m)");
   require(piece_size_fraction >= 0 && piece_size_fraction <= 1, "piece_size_fraction",
           "a fraction in [0, 1]");
   require(max_height_step_m >= 0, "max_height_step_m", "a non-negative height step (m)");
@@ -179,6 +181,11 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
     s.size[into] += s.size[from];
   };
   const float prominence = static_cast<float>(o.split_prominence_m);
+  const float head_prominence = static_cast<float>(
+      o.split_head_prominence_m > 0 ? o.split_head_prominence_m : o.split_prominence_m);
+  auto prominence_of = [&](float summit_m) {
+    return o.in_person_band(summit_m) ? head_prominence : prominence;
+  };
   std::array<std::int32_t, 128> roots{};
   auto neighbour_roots = [&](int i, bool reached_only) {
     int count = 0;
@@ -194,6 +201,17 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
       }
     return count;
   };
+  auto highest_reached_neighbour = [&](int i) {
+    std::int32_t best = -1;
+    const int c = dem.col_of(cells[i]), r = dem.row_of(cells[i]);
+    for (int rr = std::max(0, r - reach); rr <= std::min(rows - 1, r + reach); ++rr)
+      for (int cc = std::max(0, c - reach); cc <= std::min(cols - 1, c + reach); ++cc) {
+        const std::int32_t j = s.local[rr * cols + cc];
+        if (j < 0 || j == i || s.parent[j] < 0) continue;
+        if (best < 0 || dem.height(cells[j]) > dem.height(cells[best])) best = j;
+      }
+    return best;
+  };
   for (const std::int32_t i : s.order) {
     const float h = dem.height(cells[i]);
     const int count = neighbour_roots(i, true);
@@ -207,9 +225,12 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
       return s.summit[a][0] != s.summit[b][0] ? s.summit[a][0] > s.summit[b][0] : a < b;
     });
     const std::int32_t top = roots[0];
-    absorb(top, i);
     for (int k = 1; k < count; ++k)
-      if (summit(roots[k]) - h < prominence) absorb(top, roots[k]);  // else: a summit of its own
+      if (summit(roots[k]) - h < prominence_of(summit(roots[k])))
+        absorb(top, roots[k]);  // else: a summit of its own
+    // The cell drains to the part of its highest reached neighbour (steepest ascent), so at a
+    // saddle between two summits that stay apart each side's slope keeps to its own summit.
+    absorb(find_root(s.parent, highest_reached_neighbour(i)), i);
   }
   // Small parts rejoin the neighbouring part they touch most, smallest first.
   std::vector<std::int32_t>& parts = s.parts;
@@ -346,11 +367,9 @@ void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) 
     } else if (piece_host >= 0 && s.size[ra] <= o.piece_size_fraction * s.size[piece_host]) {
       // Below the band it joins a host that may be a person (a leg, a carried box), never a rack
       // or a mast: an obstacle at a rack's foot stays itself. Above the band it is no person.
-      const float host_top = out.clusters[piece_host].max_height_m;
-      const bool host_in_band =
-          host_top >= o.piece_below_m && (o.piece_above_m <= 0 || host_top <= o.piece_above_m);
-      const bool low_piece = top < o.piece_below_m && host_in_band;
-      const bool high_piece = o.piece_above_m > 0 && top > o.piece_above_m;
+      const bool low_piece =
+          top < o.person_min_height_m && o.in_person_band(out.clusters[piece_host].max_height_m);
+      const bool high_piece = o.person_max_height_m > 0 && top > o.person_max_height_m;
       if (low_piece || high_piece) host = piece_host;
     }
     if (host >= 0) {

@@ -29,22 +29,26 @@ struct DemClusterOptions {
   // two-cell spikes (mismatches) on a flat top are no summits. A part with fewer than
   // split_min_cells cells rejoins the neighbour it touches most (prominence 0 = no split).
   double split_prominence_m = 0.25;  // m, >= 0
-  int split_summit_cells = 3;        // cells, [1, 8]
-  int split_min_cells = 6;           // cells, >= 1
+  // Summits inside the pedestrian band (below) are heads: they stand alone at this smaller
+  // prominence, since two people side by side touch at the shoulders, 0.1-0.2 m under the
+  // heads' third-highest cell (0 = split_prominence_m).
+  double split_head_prominence_m = 0.1;  // m, >= 0
+  int split_summit_cells = 3;            // cells, [1, 8]
+  int split_min_cells = 6;               // cells, >= 1
   // A cluster at least this fraction of whose cells touch one bigger cluster of another connected
   // component is a fringe of it (smear along a rack face or an arm, cut off by the height step)
   // and joins it. People beside a rack touch it along one side only; parts of one component that
   // the summit split made are left apart (0 = off).
   double sliver_contact_fraction = 0.5;  // [0, 1]
-  // A cluster whose top lies outside the pedestrian height band [piece_below_m, piece_above_m]
-  // and that touches a cluster at least 1 / piece_size_fraction times bigger is a piece of it and
-  // joins the one it touches most: below the band, when that one's top is inside it (a leg
-  // stepping out or a box carried by a person, a forklift's forks; a carton at a rack's foot stays
-  // itself); above the band always (a mast, a rack's upper shelves). A cluster inside the band may
-  // be a person and stays (piece_size_fraction 0 = off; piece_above_m 0 = no upper bound).
-  double piece_below_m = 1.2;        // m, >= 0
-  double piece_above_m = 2.1;        // m, >= 0
-  double piece_size_fraction = 0.5;  // [0, 1]
+  // The pedestrian height band: where a person's top can be (0 = no upper bound).
+  double person_min_height_m = 1.2;  // m, >= 0
+  double person_max_height_m = 2.1;  // m, >= 0
+  // A cluster whose top lies outside the pedestrian band and that touches a cluster at least
+  // 1 / piece_size_fraction times its size is a piece of it and joins the one it touches most:
+  // below the band when that one's top is inside it (a leg stepping out or a box carried by a
+  // person, a forklift's forks; a carton at a rack's foot stays itself), above the band always (a
+  // mast, a rack's upper shelves). A cluster inside the band may be a person and stays (0 = off).
+  double piece_size_fraction = 1.0;  // [0, 1]
   int min_cells = 8;                 // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;         // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
@@ -56,18 +60,24 @@ struct DemClusterOptions {
     v("gap_tolerance_cells", gap_tolerance_cells, "cells, [0, 10], 0 = 8-connectivity");
     v("max_height_step_m", max_height_step_m, "m, >= 0, 0 = no height criterion");
     v("split_prominence_m", split_prominence_m, "m, >= 0, summit split, 0 = off");
+    v("split_head_prominence_m", split_head_prominence_m,
+      "m, >= 0, for summits in the person band");
     v("split_summit_cells", split_summit_cells,
       "cells, [1, 8], a summit's height is its n-th cell's");
     v("split_min_cells", split_min_cells, "cells, >= 1, smaller split parts rejoin");
     v("sliver_contact_fraction", sliver_contact_fraction, "[0, 1], fringe clusters join, 0 = off");
-    v("piece_below_m", piece_below_m, "m, >= 0, lower clusters join a taller neighbour");
-    v("piece_above_m", piece_above_m, "m, >= 0, higher clusters join a neighbour, 0 = off");
+    v("person_min_height_m", person_min_height_m, "m, >= 0, the pedestrian band's bottom");
+    v("person_max_height_m", person_max_height_m, "m, >= 0, its top, 0 = none");
     v("piece_size_fraction", piece_size_fraction, "[0, 1], a piece's size / its host's, 0 = off");
     v("min_cells", min_cells, "cells, >= 1");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");
   }
   void check() const;
+  bool in_person_band(double top_m) const {
+    return top_m >= person_min_height_m &&
+           (person_max_height_m <= 0 || top_m <= person_max_height_m);
+  }
 };
 
 struct DemCluster {

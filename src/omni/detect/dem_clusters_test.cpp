@@ -61,7 +61,8 @@ TEST(DemClusters, HeightStepSeparatesAPersonFromTheRackBesideThem) {
   DemClusters out;
   cluster_dem(dem, o, out);
   ASSERT_EQ(out.clusters.size(), 2u);
-  const Cuboid& person = out.clusters[0].max_height_m < 2 ? out.clusters[0].cuboid : out.clusters[1].cuboid;
+  const Cuboid& person =
+      out.clusters[0].max_height_m < 2 ? out.clusters[0].cuboid : out.clusters[1].cuboid;
   EXPECT_NEAR(person.center.x(), 4.55, 0.1);
   EXPECT_NEAR(person.center.y(), 1.75, 0.1);
   EXPECT_LT(person.size.x(), 0.7);
@@ -76,10 +77,10 @@ TEST(DemClusters, HeightStepSeparatesAPersonFromTheRackBesideThem) {
 Dem two_people_side_by_side() {
   Dem dem(DemOptions{});
   for (const double y : {1.0, 1.6}) {
-    paint(dem, 3.0, 3.4, y, y + 0.5, 1.5f);              // shoulders
-    paint(dem, 3.1, 3.3, y + 0.1, y + 0.4, 1.75f);       // head
+    paint(dem, 3.0, 3.4, y, y + 0.5, 1.5f);         // shoulders
+    paint(dem, 3.1, 3.3, y + 0.1, y + 0.4, 1.75f);  // head
   }
-  paint(dem, 3.0, 3.4, 1.5, 1.6, 1.3f);                 // the arms between them
+  paint(dem, 3.0, 3.4, 1.5, 1.6, 1.3f);  // the arms between them
   return dem;
 }
 
@@ -99,12 +100,40 @@ TEST(DemClusters, SummitSplitSeparatesPeopleWalkingSideBySide) {
   o.split_prominence_m = 0.0;  // without the split: one cluster
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 1u);
-  o.split_prominence_m = 0.4;  // a dip of 0.45 m below the heads is still a split at 0.4 m...
+  o.split_head_prominence_m = 0.0;  // heads take split_prominence_m too
+  o.split_prominence_m = 0.4;       // a dip of 0.45 m below the heads is still a split at 0.4 m...
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 2u);
   o.split_prominence_m = 0.6;  // ... but not at 0.6 m
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 1u);
+  o.split_head_prominence_m = 0.4;  // summits in the pedestrian band are heads: 0.4 m for them
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+  o.person_min_height_m = 1.8;  // 1.75 m tops are below the band: no heads, 0.6 m again
+  o.person_max_height_m = 2.1;
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 1u);
+}
+
+TEST(DemClusters, HeadsSplitAtTheShoulders) {
+  // Two people whose shoulders touch: the bridge between the heads is at shoulder height, 0.15 m
+  // below the heads' third-highest cells.
+  Dem dem(DemOptions{});
+  paint(dem, 2.0, 2.4, 1.0, 1.5, 1.55f);  // person A's shoulders
+  paint(dem, 2.1, 2.3, 1.1, 1.4, 1.75f);  // ... and head
+  paint(dem, 2.0, 2.4, 1.5, 2.0, 1.55f);  // person B's shoulders, touching A's
+  paint(dem, 2.1, 2.3, 1.6, 1.9, 1.7f);   // ... and head
+  DemClusterOptions o;
+  o.split_head_prominence_m = 0.25;
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 1u);
+  o.split_head_prominence_m = 0.1;
+  cluster_dem(dem, o, out);
+  ASSERT_EQ(out.clusters.size(), 2u);
+  expect_consistent_labels(out);
+  for (const auto& c : out.clusters) EXPECT_EQ(c.num_cells(), 20);
 }
 
 TEST(DemClusters, SummitSplitCutsASmearBetweenAPersonAndARack) {
@@ -112,10 +141,10 @@ TEST(DemClusters, SummitSplitCutsASmearBetweenAPersonAndARack) {
   // steps are all small, so only the dip below the head separates them.
   Dem dem(DemOptions{});
   paint(dem, 3.0, 6.0, 2.0, 2.5, 3.5f);  // the rack face
-  for (int k = 0; k < 6; ++k)  // a smear ramping down from the rack to 1.7 m
+  for (int k = 0; k < 6; ++k)            // a smear ramping down from the rack to 1.7 m
     paint(dem, 4.3, 4.8, 1.9 - 0.1 * k, 2.0 - 0.1 * k, 3.2f - 0.3f * float(k));
-  paint(dem, 4.3, 4.8, 1.0, 1.4, 1.5f);   // the person's shoulders
-  paint(dem, 4.4, 4.7, 1.1, 1.3, 1.8f);    // and head
+  paint(dem, 4.3, 4.8, 1.0, 1.4, 1.5f);  // the person's shoulders
+  paint(dem, 4.4, 4.7, 1.1, 1.3, 1.8f);  // and head
   DemClusterOptions o;
   o.max_height_step_m = 0.0;  // the steps are small anyway: the split alone must do it
   DemClusters out;
@@ -161,7 +190,8 @@ TEST(DemClusters, ASliverAlongARackFaceJoinsTheRack) {
   cluster_dem(dem, o, out);
   ASSERT_EQ(out.clusters.size(), 2u);
   expect_consistent_labels(out);
-  const DemCluster& rack = out.clusters[0].num_cells() > out.clusters[1].num_cells() ? out.clusters[0] : out.clusters[1];
+  const DemCluster& rack =
+      out.clusters[0].num_cells() > out.clusters[1].num_cells() ? out.clusters[0] : out.clusters[1];
   const DemCluster& person = &rack == &out.clusters[0] ? out.clusters[1] : out.clusters[0];
   EXPECT_EQ(rack.num_cells(), 300 + 30);
   EXPECT_EQ(person.num_cells(), 25);
@@ -251,7 +281,10 @@ TEST(DemClusters, OptionsAreChecked) {
   o.piece_size_fraction = -0.5;
   EXPECT_THROW(o.check(), std::exception);
   o = {};
-  o.piece_below_m = -1;
+  o.person_min_height_m = -1;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.person_max_height_m = 1.0;  // below the band's bottom
   EXPECT_THROW(o.check(), std::exception);
 }
 
