@@ -18,7 +18,7 @@ void BM_SimBvhBuild(benchmark::State& state) {
   Simulator sim(busy(64));
   SimFrame f;
   sim.render(0, f, false);
-  const std::vector<Primitive> prims = sim.scene().bvh.prims();
+  const std::vector<Primitive> prims = sim.scene().prims;
   for (auto _ : state) {
     Bvh bvh;
     bvh.build(prims);
@@ -43,7 +43,7 @@ void BM_SimClosestHit(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const V3 d = dirs[i++ & 4095];
-    benchmark::DoNotOptimize(scene.bvh.closest(origin, d, 1e-4f, -origin.z / d.z));
+    benchmark::DoNotOptimize(scene.closest(origin, d, 1e-4f, -origin.z / d.z));
   }
   state.SetItemsProcessed(state.iterations());
 }

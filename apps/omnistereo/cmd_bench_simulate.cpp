@@ -59,7 +59,7 @@ const RegisterBench kBenchSimulate(
         std::printf(
             "simulate bench: scenario %s, %dx%d px, %zu threads, %zu primitives, setup %.2f s\n",
             s.name.c_str(), a->size, a->size, ThreadPool::shared().size(),
-            simulator.scene().bvh.prims().size(), setup);
+            simulator.scene().prims.size(), setup);
         struct Run {
           const char* name;
           bool gt, tiles;

@@ -127,7 +127,7 @@ V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) c
           scene.dynamic_bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f))
         shadow = 1;
     } else {
-      shadow = scene.bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f) ? 1.0f : 0.0f;
+      shadow = scene.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f) ? 1.0f : 0.0f;
     }
     light.total -= 0.85f * shadow * light.best;
   }
@@ -191,15 +191,43 @@ struct BinProjector {
   }
 };
 
+// Whether a ray within the cone round unit axis d from the eye e (half-angle with sine
+// sin_half) may meet the box: such a ray meets a point at distance <= far from the eye only
+// within far * sin_half of the axis, so the axis missing the box grown by that much proves every
+// ray of the cone misses it.
+bool cone_may_meet(const Aabb& box, V3 e, V3 d, float sin_half) {
+  const V3 far{std::max(std::fabs(box.lo.x - e.x), std::fabs(box.hi.x - e.x)),
+               std::max(std::fabs(box.lo.y - e.y), std::fabs(box.hi.y - e.y)),
+               std::max(std::fabs(box.lo.z - e.z), std::fabs(box.hi.z - e.z))};
+  const float r = length(far) * sin_half + 1e-3f;
+  const V3 lo = box.lo - V3{r, r, r}, hi = box.hi + V3{r, r, r};
+  // Slab test of the axis ray for t >= 0.
+  float t0 = 0, t1 = 1e30f;
+  const float dv[3] = {d.x, d.y, d.z}, ev[3] = {e.x, e.y, e.z};
+  const float lv[3] = {lo.x, lo.y, lo.z}, hv[3] = {hi.x, hi.y, hi.z};
+  for (int ax = 0; ax < 3; ++ax) {
+    if (std::fabs(dv[ax]) < 1e-12f) {
+      if (ev[ax] < lv[ax] || ev[ax] > hv[ax]) return false;
+      continue;
+    }
+    float ta = (lv[ax] - ev[ax]) / dv[ax], tb = (hv[ax] - ev[ax]) / dv[ax];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
 Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tmax, int px,
                    int py) {
-  const auto& prims = scene.bvh.prims();
+  const auto& prims = scene.prims;
   Hit hit;
   float best = tmax, t;
   const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
   const std::size_t k = std::size_t(ty) * std::size_t(b.nx) + std::size_t(tx);
   if (b.use_bvh[k]) {
-    const Hit h = scene.bvh.closest(o, d, kEps, best);
+    const Hit h = scene.closest(o, d, kEps, best);
     if (h.prim >= 0) return h;
   } else if (b.block_start[k] < b.block_start[k + 1]) {
     // Nearest first, four bounds at a time; the exact test only where the ray meets the bounds.
@@ -235,7 +263,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
   b.nx = (m.width() + b.tile - 1) / b.tile;
   b.ny = (m.height() + b.tile - 1) / b.tile;
   const std::size_t tiles = std::size_t(b.nx) * std::size_t(b.ny);
-  const auto& prims = scene.bvh.prims();
+  const auto& prims = scene.prims;
   b.always.clear();
   struct Span {
     int x0, y0, x1, y1;  // tile range, inclusive
@@ -340,86 +368,64 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       b.always.push_back(std::uint32_t(i));
       always_near.push_back(near_of[i]);
     }
-  // The big primitives, culled per tile: a ray within the tile's cone (half-angle h round its
-  // axis) meets a point at distance <= far from the eye only within far * sin(h) of the axis,
-  // so the axis missing the box grown by that much proves every ray of the tile misses it.
-  // They join the lists of the tiles that may see them.
+  // The big primitives join the lists of the tiles whose ray cones may meet them.
   std::vector<std::uint32_t> always_mask(tiles, ~0u);
   if (!b.always.empty()) {
     const M3 rot = world_from_camera_m3(world_from_camera);
     const V3 e = v3(eye);
     const std::vector<TileCone>& cones = cones_[int(side)];
-    for (std::size_t k = 0; k < tiles && k < cones.size(); ++k) {
-      const TileCone& c = cones[k];
-      if (c.sin_half > 1) continue;
-      const V3 d = mul(rot, c.axis);
-      std::uint32_t mask = 0;
-      for (std::size_t a = 0; a < b.always.size(); ++a) {
-        if (a >= 32) break;
-        const Aabb box = bounds(prims[b.always[a]]);
-        const V3 far{std::max(std::fabs(box.lo.x - e.x), std::fabs(box.hi.x - e.x)),
-                     std::max(std::fabs(box.lo.y - e.y), std::fabs(box.hi.y - e.y)),
-                     std::max(std::fabs(box.lo.z - e.z), std::fabs(box.hi.z - e.z))};
-        const float r = length(far) * c.sin_half + 1e-3f;
-        const V3 lo = box.lo - V3{r, r, r}, hi = box.hi + V3{r, r, r};
-        // Slab test of the axis ray for t >= 0.
-        float t0 = 0, t1 = 1e30f;
-        bool hit = true;
-        const float dv[3] = {d.x, d.y, d.z}, ev[3] = {e.x, e.y, e.z};
-        const float lv[3] = {lo.x, lo.y, lo.z}, hv[3] = {hi.x, hi.y, hi.z};
-        for (int ax = 0; ax < 3 && hit; ++ax) {
-          if (std::fabs(dv[ax]) < 1e-12f) {
-            if (ev[ax] < lv[ax] || ev[ax] > hv[ax]) hit = false;
-            continue;
+    const std::size_t n_cones = std::min(tiles, cones.size());
+    ThreadPool::shared().parallel_for(
+        0, n_cones,
+        [&](std::size_t k0, std::size_t k1) {
+          for (std::size_t k = k0; k < k1; ++k) {
+            const TileCone& c = cones[k];
+            if (c.sin_half > 1) continue;
+            const V3 d = mul(rot, c.axis);
+            std::uint32_t mask = 0;
+            for (std::size_t a = 0; a < b.always.size() && a < 32; ++a)
+              if (cone_may_meet(bounds(prims[b.always[a]]), e, d, c.sin_half)) mask |= 1u << a;
+            // Past 32 big primitives there are no bits for them all: no culling then.
+            always_mask[k] = b.always.size() > 32 ? ~0u : mask;
           }
-          float ta = (lv[ax] - ev[ax]) / dv[ax], tb = (hv[ax] - ev[ax]) / dv[ax];
-          if (ta > tb) std::swap(ta, tb);
-          t0 = std::max(t0, ta);
-          t1 = std::min(t1, tb);
-          if (t0 > t1) hit = false;
-        }
-        if (hit) mask |= 1u << a;
-      }
-      // Past 32 big primitives there are no bits for them all: no culling then.
-      always_mask[k] = b.always.size() > 32 ? ~0u : mask;
-    }
+        },
+        16);
   }
   auto sees_always = [&](std::size_t k, std::size_t a) {
     return a >= 32 || (always_mask[k] >> a & 1u);
   };
-  for (std::size_t i = 0; i < prims.size(); ++i) {
-    const Span& sp = spans[i];
-    if (sp.near < 0) continue;
-    for (int y = sp.y0; y <= sp.y1; ++y)
-      for (int x = sp.x0; x <= sp.x1; ++x)
-        ++count[std::size_t(y) * std::size_t(b.nx) + std::size_t(x)];
-  }
-  for (std::size_t k = 0; k < tiles; ++k)
-    for (std::size_t a = 0; a < b.always.size(); ++a) count[k] += sees_always(k, a);
+  // The lists are counted, then filled, per band of tile rows so that both passes run on every
+  // core; within a tile the order is the same whatever the bands (primitives, then the big ones).
+  const std::size_t bands = std::size_t(std::min(b.ny, 16));
+  auto per_tile = [&](auto&& visit) {
+    ThreadPool::shared().parallel_for(
+        0, std::size_t(b.ny),
+        [&](std::size_t r0, std::size_t r1) {
+          const int band0 = int(r0), band1 = int(r1) - 1;
+          for (std::size_t i = 0; i < prims.size(); ++i) {
+            const Span& sp = spans[i];
+            if (sp.near < 0) continue;
+            for (int y = std::max(sp.y0, band0); y <= std::min(sp.y1, band1); ++y)
+              for (int x = sp.x0; x <= sp.x1; ++x)
+                visit(std::size_t(y) * std::size_t(b.nx) + std::size_t(x), std::uint32_t(i),
+                      sp.near);
+          }
+          for (std::size_t a = 0; a < b.always.size(); ++a)
+            for (std::size_t k = r0 * std::size_t(b.nx); k < r1 * std::size_t(b.nx); ++k)
+              if (sees_always(k, a)) visit(k, b.always[a], always_near[a]);
+        },
+        bands);
+  };
+  per_tile([&](std::size_t k, std::uint32_t, float) { ++count[k]; });
   b.start.assign(tiles + 1, 0);
   for (std::size_t k = 0; k < tiles; ++k) b.start[k + 1] = b.start[k] + count[k];
   b.prim.resize(b.start[tiles]);
   b.near.resize(b.start[tiles]);
   std::vector<std::uint32_t> fill(b.start.begin(), b.start.end() - 1);
-  for (std::size_t i = 0; i < prims.size(); ++i) {
-    const Span& sp = spans[i];
-    if (sp.near < 0) continue;
-    for (int y = sp.y0; y <= sp.y1; ++y)
-      for (int x = sp.x0; x <= sp.x1; ++x) {
-        const std::size_t k = std::size_t(y) * std::size_t(b.nx) + std::size_t(x);
-        b.prim[fill[k]] = std::uint32_t(i);
-        b.near[fill[k]++] = sp.near;
-      }
-  }
-  for (std::size_t a = 0; a < b.always.size(); ++a) {
-    const std::uint32_t i = b.always[a];
-    const float near = always_near[a];
-    for (std::size_t k = 0; k < tiles; ++k)
-      if (sees_always(k, a)) {
-        b.prim[fill[k]] = i;
-        b.near[fill[k]++] = near;
-      }
-  }
+  per_tile([&](std::size_t k, std::uint32_t i, float near) {
+    b.prim[fill[k]] = i;
+    b.near[fill[k]++] = near;
+  });
   b.use_bvh.assign(tiles, 0);
   ThreadPool::shared().parallel_for(
       0, tiles,
@@ -508,11 +514,11 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
     plane = 2;
   }
   const Hit hit =
-      bins ? closest_binned(scene, *bins, o, d, tmax, px, py) : scene.bvh.closest(o, d, kEps, tmax);
+      bins ? closest_binned(scene, *bins, o, d, tmax, px, py) : scene.closest(o, d, kEps, tmax);
   V3 p, n, alb;
   float baked = -1;
   if (hit.prim >= 0) {
-    const Primitive& prim = scene.bvh.prims()[std::size_t(hit.prim)];
+    const Primitive& prim = scene.prims[std::size_t(hit.prim)];
     r.t = hit.t;
     p = o + d * hit.t;
     const V3 q = to_local(prim, p);

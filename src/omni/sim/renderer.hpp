@@ -35,7 +35,7 @@ struct CameraFrame {
 struct CameraBins {
   int tile = 16, nx = 0, ny = 0;
   std::vector<std::uint32_t> start;   // nx * ny + 1 offsets into prim / near
-  std::vector<std::uint32_t> prim;    // indices into the scene's bvh.prims()
+  std::vector<std::uint32_t> prim;    // indices into the scene's prims
   std::vector<float> near;            // distance from the camera to the primitive's bounds
   std::vector<std::uint8_t> use_bvh;  // per tile
   // Too big to bin by projection: listed in every tile whose ray cone may meet them.

@@ -124,16 +124,21 @@ void Simulator::ground_truth(SimFrame& out) const {
   gt.ego.yaw = ego_yaw;
   gt.ego.velocity = world_->ego_velocity(frame_time(gt.frame));
 
-  // Visible pixels per instance and camera.
+  // Visible pixels per instance and camera, a camera a task.
   std::vector<std::int64_t> visible[2];
-  for (int s = 0; s < 2; ++s) {
-    visible[s].assign(65536, 0);
-    const cv::Mat& ins = out.camera[s].instance;
-    for (int y = 0; y < ins.rows; ++y) {
-      const std::uint16_t* row = ins.ptr<std::uint16_t>(y);
-      for (int x = 0; x < ins.cols; ++x) ++visible[s][row[x]];
-    }
-  }
+  ThreadPool::shared().parallel_for(
+      0, 2,
+      [&](std::size_t s0, std::size_t s1) {
+        for (std::size_t s = s0; s < s1; ++s) {
+          visible[s].assign(65536, 0);
+          const cv::Mat& ins = out.camera[s].instance;
+          for (int y = 0; y < ins.rows; ++y) {
+            const std::uint16_t* row = ins.ptr<std::uint16_t>(y);
+            for (int x = 0; x < ins.cols; ++x) ++visible[s][row[x]];
+          }
+        }
+      },
+      2);
   struct Pending {
     std::uint32_t object;
     GtObject gt;
@@ -170,7 +175,7 @@ void Simulator::ground_truth(SimFrame& out) const {
   std::vector<std::int32_t> slot(sc.objects.size(), -1);
   for (std::size_t k = 0; k < pending.size(); ++k) slot[pending[k].object] = std::int32_t(k);
   std::vector<std::vector<Primitive>> own(pending.size());
-  for (const Primitive& prim : sc.bvh.prims())
+  for (const Primitive& prim : sc.prims)
     if (slot[prim.object] >= 0) own[std::size_t(slot[prim.object])].push_back(prim);
   // Visible fractions: visible pixels over the pixels the object would cover alone.
   // One object a chunk: their costs differ by orders of magnitude (a rack against a carton).

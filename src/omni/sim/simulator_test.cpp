@@ -258,7 +258,7 @@ TEST(Simulator, PedestriansWalkWithTheirFeetOnTheGround) {
       const SceneObject& o = scene.objects[k];
       if (o.kind != "pedestrian" || o.velocity.norm() == 0) continue;
       float lowest = 1e9f;
-      for (const Primitive& p : scene.bvh.prims())
+      for (const Primitive& p : scene.prims)
         if (p.object == k) lowest = std::min(lowest, bounds(p).lo.z);
       EXPECT_NEAR(lowest, 0.0f, 0.03f);
       min_len = std::min(min_len, o.cuboid.size.x());

@@ -351,6 +351,11 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
   ceiling_material_ = material(Pattern::kCeiling, {0.5f, 0.5f, 0.52f}, {0.2f, 0.2f, 0.22f}, 3.0f);
   build_static();
   if (s.lighting.shadows) bake_floor_shadows();
+  // Static geometry never moves: its tree is built once, only the moving things' every frame.
+  auto static_bvh = std::make_shared<Bvh>();
+  static_bvh->build(std::move(static_prims_));
+  static_prims_.clear();
+  static_bvh_ = std::move(static_bvh);
 
   Random rng(mix64(std::uint64_t(s.seed) * 31 + 7));
   auto pick = [&](std::initializer_list<V3> options) {
@@ -832,7 +837,7 @@ Eigen::Vector2d World::ego_velocity(double t) const {
 
 void World::build(double t, Scene& out) const {
   out.objects = static_objects_;
-  std::vector<Primitive> prims = static_prims_;
+  std::vector<Primitive> prims;  // what moves
   out.world_from_vehicle = world_from_vehicle(t);
   constexpr double dt = 1e-3;
   for (const Pedestrian& p : peds_) {
@@ -916,8 +921,8 @@ void World::build(double t, Scene& out) const {
     out.cells_ny = int(std::ceil(2 * hy)) + 2;
     out.shadow_cells.assign(std::size_t(out.cells_nx) * std::size_t(out.cells_ny), 0);
     const float lamp_h = lamp_origin_.z, reach_xy = std::hypot(lamp_dx_, lamp_dy_);
-    for (auto it = prims.begin() + std::ptrdiff_t(static_prims_.size()); it != prims.end(); ++it) {
-      const Aabb b = bounds(*it);
+    for (const Primitive& prim : prims) {
+      const Aabb b = bounds(prim);
       const float top = std::min(b.hi.z, lamp_h - 0.5f);
       const float grow = reach_xy * std::max(0.0f, top) / (lamp_h - top) + 0.5f;
       const int i0 = std::max(0, int(std::floor(b.lo.x - grow - out.cells_x0)));
@@ -935,8 +940,8 @@ void World::build(double t, Scene& out) const {
     out.moving_ny = int(std::ceil(float(out.cells_ny) / c)) + 1;
     out.moving_cells.assign(std::size_t(out.moving_nx) * std::size_t(out.moving_ny), 0);
     out.moving_top = -1e30f;
-    for (auto it = prims.begin() + std::ptrdiff_t(static_prims_.size()); it != prims.end(); ++it) {
-      const Aabb b = bounds(*it);
+    for (const Primitive& prim : prims) {
+      const Aabb b = bounds(prim);
       out.moving_top = std::max(out.moving_top, b.hi.z + pad);
       auto cell = [c](float v, int n) { return std::clamp(int(std::floor(v / c)), 0, n - 1); };
       const int i0 = cell(b.lo.x - pad - out.cells_x0, out.moving_nx);
@@ -947,11 +952,16 @@ void World::build(double t, Scene& out) const {
         for (int i = i0; i <= i1; ++i)
           out.moving_cells[std::size_t(j) * std::size_t(out.moving_nx) + std::size_t(i)] = 1;
     }
-    if (prims.size() == static_prims_.size()) out.moving_cells.clear();
+    if (prims.empty()) out.moving_cells.clear();
   }
-  out.dynamic_bvh.build(
-      std::vector<Primitive>(prims.begin() + std::ptrdiff_t(static_prims_.size()), prims.end()));
-  out.bvh.build(std::move(prims));
+  out.dynamic_bvh.build(std::move(prims));
+  out.static_bvh = static_bvh_;
+  const std::vector<Primitive>& fixed = static_bvh_->prims();
+  const std::vector<Primitive>& moving = out.dynamic_bvh.prims();
+  out.prims.clear();
+  out.prims.reserve(fixed.size() + moving.size());
+  out.prims.insert(out.prims.end(), fixed.begin(), fixed.end());
+  out.prims.insert(out.prims.end(), moving.begin(), moving.end());
 }
 
 }  // namespace omni::sim

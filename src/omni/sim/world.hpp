@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,9 +32,28 @@ struct SceneObject {
 
 struct Scene {
   std::vector<SceneObject> objects;  // Primitive::object indexes this
-  Bvh bvh;                           // everything
-  Bvh dynamic_bvh;                   // what moves (people, AGVs, ego, board): floor shadows
+  // Every primitive: the static ones in static_bvh's order, then the moving ones in
+  // dynamic_bvh's order. Hit::prim from closest() indexes this.
+  std::vector<Primitive> prims;
+  std::shared_ptr<const Bvh> static_bvh;  // built once by the World: structure and obstacles
+  Bvh dynamic_bvh;  // what moves (people, AGVs, ego, board), rebuilt each frame
   Rigid3 world_from_vehicle;
+
+  // Closest hit with t in (tmin, tmax) in both trees.
+  Hit closest(V3 origin, V3 dir, float tmin, float tmax) const {
+    Hit hit = static_bvh ? static_bvh->closest(origin, dir, tmin, tmax) : Hit{};
+    const float best = hit.prim >= 0 ? hit.t : tmax;
+    const Hit moving = dynamic_bvh.closest(origin, dir, tmin, best);
+    if (moving.prim >= 0) return {moving.t, moving.prim + std::int32_t(static_count())};
+    return {best, hit.prim};
+  }
+  // Whether anything is hit with t in (tmin, tmax).
+  bool any(V3 origin, V3 dir, float tmin, float tmax) const {
+    return (static_bvh && static_bvh->any(origin, dir, tmin, tmax)) ||
+           dynamic_bvh.any(origin, dir, tmin, tmax);
+  }
+  std::size_t static_count() const { return static_bvh ? static_bvh->prims().size() : 0; }
+
   // 1 m cells of the floor where something that moves can cast a shadow: elsewhere the shadow
   // ray against dynamic_bvh is skipped.
   std::vector<std::uint8_t> shadow_cells;
@@ -157,7 +177,8 @@ class World {
   Rig rig_;
   std::vector<Material> materials_;
   FloorTexture floor_;
-  std::vector<Primitive> static_prims_;
+  std::vector<Primitive> static_prims_;        // while the world is built
+  std::shared_ptr<const Bvh> static_bvh_;      // then these, in a tree built once
   std::vector<float> floor_shadow_;  // row-major grid over the floor
   float shadow_x0_ = 0, shadow_y0_ = 0, shadow_cell_ = 0.04f;
   int shadow_nx_ = 0, shadow_ny_ = 0;
