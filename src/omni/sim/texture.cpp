@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "omni/core/error.hpp"
 #include "omni/sim/random.hpp"
 
 namespace omni::sim {
@@ -148,10 +149,71 @@ inline __m128 smooth4(__m128 t) {
 
 }  // namespace
 
-float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float footprint) {
-  if (octaves > 4) return fbm_scalar(x, y, seed, base, octaves, footprint);
-  // Octave o in lane o: the same operations in the same order as fbm_scalar, so the same bits.
+namespace {
+
+// Each lattice cell's four corners side by side, (x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1):
+// one load gives an octave's four values (1 MiB; the floor's neighbouring pixels share cells).
+struct LatticeQuads {
+  alignas(16) float v[256 * 256][4];
+  LatticeQuads() {
+    for (std::uint32_t y = 0; y < 256; ++y)
+      for (std::uint32_t x = 0; x < 256; ++x) {
+        const std::uint32_t x1 = (x + 1) & 255u, y1 = (y + 1) & 255u;
+        float* q = v[y * 256 + x];
+        q[0] = kLattice.v[y * 256 + x];
+        q[1] = kLattice.v[y * 256 + x1];
+        q[2] = kLattice.v[y1 * 256 + x];
+        q[3] = kLattice.v[y1 * 256 + x1];
+      }
+  }
+};
+const LatticeQuads kQuads;
+
+// Sums of the first n octave amplitudes, added in fbm_scalar's order.
+struct OctaveNorms {
+  float norm[5] = {};
+  OctaveNorms() {
+    for (int n = 1; n <= 4; ++n) norm[n] = norm[n - 1] + kOctaves.amp[n - 1];
+  }
+};
+const OctaveNorms kNorms;
+
+// A point's coordinates rotated for every octave lane (odd octaves swap x and y), before the
+// octave's scale: the same for every layer evaluated there.
+struct RotatedPoint {
+  __m128 u, v;
+};
+inline RotatedPoint rotate_octaves(float x, float y) {
+  const __m128 xs = _mm_setr_ps(x, y, x, y), ys = _mm_setr_ps(y, x, y, x);
+  return {_mm_sub_ps(_mm_mul_ps(xs, _mm_set1_ps(0.8f)), _mm_mul_ps(ys, _mm_set1_ps(0.6f))),
+          _mm_add_ps(_mm_mul_ps(xs, _mm_set1_ps(0.6f)), _mm_mul_ps(ys, _mm_set1_ps(0.8f)))};
+}
+
+// What depends on the seed and base wavelength alone, per octave lane (see NoiseLayer).
+struct OctaveSetup {
+  __m128 wl, inv;
+  __m128i sx, sy;
+  int octaves;
+};
+inline OctaveSetup octave_setup(std::uint32_t seed, float base, int octaves) {
   const __m128 wl = _mm_mul_ps(_mm_set1_ps(base), _mm_loadu_ps(kOctaves.scale));
+  // value_noise's hash of seed + 101 o says where in the table octave o reads.
+  const __m128i h =
+      hash32x4(_mm_add_epi32(_mm_set1_epi32(int(seed)), _mm_setr_epi32(0, 101, 202, 303)));
+  const __m128i m255 = _mm_set1_epi32(255);
+  return {wl, _mm_div_ps(_mm_set1_ps(1), wl), _mm_and_si128(h, m255),
+          _mm_and_si128(_mm_srli_epi32(h, 8), m255), octaves};
+}
+inline OctaveSetup octave_setup(const NoiseLayer& l) {
+  return {_mm_load_ps(l.wl), _mm_load_ps(l.inv),
+          _mm_load_si128(reinterpret_cast<const __m128i*>(l.sx)),
+          _mm_load_si128(reinterpret_cast<const __m128i*>(l.sy)), l.octaves};
+}
+
+// fbm at a rotated point, octave o in lane o: the same operations in the same order as
+// fbm_scalar, so the same bits.
+float fbm_octaves(const OctaveSetup& layer, const RotatedPoint& p, float footprint) {
+  const __m128 wl = layer.wl;
   const __m128 fp2 = _mm_set1_ps(2 * footprint);
   const __m128 w = _mm_min_ps(
       _mm_max_ps(_mm_sub_ps(_mm_div_ps(wl, fp2), _mm_set1_ps(1)), _mm_setzero_ps()),
@@ -159,40 +221,23 @@ float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float f
   // Octaves run while their weight is positive (the weights fall with the wavelength).
   const int positive = _mm_movemask_ps(_mm_cmpgt_ps(w, _mm_setzero_ps()));
   int n = 0;
-  while (n < octaves && (positive >> n & 1)) ++n;
+  while (n < layer.octaves && (positive >> n & 1)) ++n;
   if (n == 0) return 0.0f;
-  const __m128 inv = _mm_div_ps(_mm_set1_ps(1), wl);
-  // Odd octaves swap x and y.
-  const __m128 xs = _mm_setr_ps(x, y, x, y), ys = _mm_setr_ps(y, x, y, x);
-  const __m128 u = _mm_add_ps(
-      _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(xs, _mm_set1_ps(0.8f)), _mm_mul_ps(ys, _mm_set1_ps(0.6f))),
-                 inv),
-      _mm_loadu_ps(kOctaves.offset));
-  const __m128 v =
-      _mm_mul_ps(_mm_add_ps(_mm_mul_ps(xs, _mm_set1_ps(0.6f)), _mm_mul_ps(ys, _mm_set1_ps(0.8f))),
-                 inv);
+  const __m128 u = _mm_add_ps(_mm_mul_ps(p.u, layer.inv), _mm_loadu_ps(kOctaves.offset));
+  const __m128 v = _mm_mul_ps(p.v, layer.inv);
   // value_noise, four at once.
-  const __m128i h =
-      hash32x4(_mm_add_epi32(_mm_set1_epi32(int(seed)), _mm_setr_epi32(0, 101, 202, 303)));
   const __m128i m255 = _mm_set1_epi32(255);
-  const __m128i sx = _mm_and_si128(h, m255), sy = _mm_and_si128(_mm_srli_epi32(h, 8), m255);
   const __m128i xi = ifloor4(u), yi = ifloor4(v);
   const __m128 fx = smooth4(_mm_sub_ps(u, _mm_cvtepi32_ps(xi)));
   const __m128 fy = smooth4(_mm_sub_ps(v, _mm_cvtepi32_ps(yi)));
-  const __m128i x0 = _mm_and_si128(_mm_add_epi32(xi, sx), m255);
-  const __m128i x1 = _mm_and_si128(_mm_add_epi32(x0, _mm_set1_epi32(1)), m255);
-  const __m128i y0 = _mm_slli_epi32(_mm_and_si128(_mm_add_epi32(yi, sy), m255), 8);
-  const __m128i y1 = _mm_and_si128(_mm_add_epi32(y0, _mm_set1_epi32(256)), _mm_set1_epi32(0xffff));
-  alignas(16) std::int32_t i00[4], i01[4], i10[4], i11[4];
-  _mm_store_si128(reinterpret_cast<__m128i*>(i00), _mm_add_epi32(y0, x0));
-  _mm_store_si128(reinterpret_cast<__m128i*>(i01), _mm_add_epi32(y0, x1));
-  _mm_store_si128(reinterpret_cast<__m128i*>(i10), _mm_add_epi32(y1, x0));
-  _mm_store_si128(reinterpret_cast<__m128i*>(i11), _mm_add_epi32(y1, x1));
-  const float* t = kLattice.v;
-  const __m128 a = _mm_setr_ps(t[i00[0]], t[i00[1]], t[i00[2]], t[i00[3]]);
-  const __m128 b = _mm_setr_ps(t[i01[0]], t[i01[1]], t[i01[2]], t[i01[3]]);
-  const __m128 c = _mm_setr_ps(t[i10[0]], t[i10[1]], t[i10[2]], t[i10[3]]);
-  const __m128 d = _mm_setr_ps(t[i11[0]], t[i11[1]], t[i11[2]], t[i11[3]]);
+  const __m128i x0 = _mm_and_si128(_mm_add_epi32(xi, layer.sx), m255);
+  const __m128i y0 = _mm_and_si128(_mm_add_epi32(yi, layer.sy), m255);
+  alignas(16) std::int32_t cell[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(cell), _mm_add_epi32(_mm_slli_epi32(y0, 8), x0));
+  // Octave o's corners in row o, transposed: a, b, c, d of every octave.
+  __m128 a = _mm_load_ps(kQuads.v[cell[0]]), b = _mm_load_ps(kQuads.v[cell[1]]);
+  __m128 c = _mm_load_ps(kQuads.v[cell[2]]), d = _mm_load_ps(kQuads.v[cell[3]]);
+  _MM_TRANSPOSE4_PS(a, b, c, d);
   // a + (b - a) fx + (c - a) fy + (a - b - c + d) fx fy, left to right.
   __m128 vn = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), fx));
   vn = _mm_add_ps(vn, _mm_mul_ps(_mm_sub_ps(c, a), fy));
@@ -200,12 +245,25 @@ float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float f
       vn, _mm_mul_ps(_mm_mul_ps(_mm_add_ps(_mm_sub_ps(_mm_sub_ps(a, b), c), d), fx), fy));
   alignas(16) float term[4];
   _mm_store_ps(term, _mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(kOctaves.amp), w), vn));
-  float sum = 0, norm = 0;
-  for (int o = 0; o < n; ++o) {
-    sum += term[o];
-    norm += kOctaves.amp[o];
-  }
-  return sum / norm * 1.6f;
+  float sum = 0;
+  for (int o = 0; o < n; ++o) sum += term[o];
+  return sum / kNorms.norm[n] * 1.6f;
+}
+
+}  // namespace
+
+float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float footprint) {
+  if (octaves > 4) return fbm_scalar(x, y, seed, base, octaves, footprint);
+  return fbm_octaves(octave_setup(seed, base, octaves), rotate_octaves(x, y), footprint);
+}
+
+NoiseLayer::NoiseLayer(std::uint32_t seed, float base, int n) : octaves(n) {
+  OMNI_CHECK(n >= 1 && n <= 4) << "a noise layer has 1 to 4 octaves, not " << n;
+  const OctaveSetup setup = octave_setup(seed, base, octaves);
+  _mm_store_ps(wl, setup.wl);
+  _mm_store_ps(inv, setup.inv);
+  _mm_store_si128(reinterpret_cast<__m128i*>(sx), setup.sx);
+  _mm_store_si128(reinterpret_cast<__m128i*>(sy), setup.sy);
 }
 
 V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) {
@@ -347,12 +405,23 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
   return m.a;
 }
 
+FloorTexture::FloorTexture(std::uint32_t seed)
+    : seed_(seed),
+      stains_(seed, 6.0f, 3),
+      trowel_(seed + 50, 0.6f, 3),
+      aggregate_(seed + 90, 0.06f, 3),
+      wear_(seed + 7, 0.3f, 3),
+      paint_(seed + 8, 0.05f, 2) {}
+
 V3 FloorTexture::albedo(float x, float y, float fp) const {
   const float k = texture;
+  const std::uint32_t seed = seed_;
+  // Every layer of the floor is noise at the same point.
+  const RotatedPoint at = rotate_octaves(x, y);
+  auto noise = [&](const NoiseLayer& layer) { return fbm_octaves(octave_setup(layer), at, fp); };
   // Concrete: large pale/dark stains, mid-scale trowel marks, fine aggregate.
-  float g = brightness * (1.0f + k * (0.14f * fbm(x, y, seed, 6.0f, 3, fp) +
-                                      0.10f * fbm(x, y, seed + 50, 0.6f, 3, fp) +
-                                      0.12f * fbm(x, y, seed + 90, 0.06f, 3, fp)));
+  float g = brightness * (1.0f + k * (0.14f * noise(stains_) + 0.10f * noise(trowel_) +
+                                      0.12f * noise(aggregate_)));
   // Aggregate speckles: small dark and light dots on a 3 cm lattice.
   if (fp < 0.03f) {
     const float cu = x / 0.03f, cv = y / 0.03f;
@@ -389,8 +458,8 @@ V3 FloorTexture::albedo(float x, float y, float fp) const {
     if (cover <= 0) continue;
     if (l.dashed) cover *= square_wave(t * std::sqrt(len2) / 1.6f, fp / 1.6f);
     // Worn paint: the concrete shows through in patches.
-    const float wear = clamp01(0.85f + 0.5f * fbm(x, y, seed + 7, 0.3f, 3, fp));
-    c = lerp(c, l.color * (1.0f + 0.1f * fbm(x, y, seed + 8, 0.05f, 2, fp)), cover * wear);
+    const float wear = clamp01(0.85f + 0.5f * noise(wear_));
+    c = lerp(c, l.color * (1.0f + 0.1f * noise(paint_)), cover * wear);
   }
   return c;
 }

@@ -49,6 +49,17 @@ float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float f
 // The albedo of a material at a local point with a local normal; footprint: pixel size there (m).
 V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float footprint);
 
+// The parts of fbm that depend only on its seed and base wavelength, worked out once for a
+// noise layer that is evaluated at many points (the floor's): per octave lane, the wavelength,
+// its inverse and where in the lattice table the octave reads.
+struct NoiseLayer {
+  NoiseLayer() = default;
+  NoiseLayer(std::uint32_t seed, float base, int octaves);
+  alignas(16) float wl[4] = {}, inv[4] = {};
+  alignas(16) std::int32_t sx[4] = {}, sy[4] = {};
+  int octaves = 0;  // at most 4
+};
+
 struct Lane {
   float x0, y0, x1, y1, half_width;
   V3 color;
@@ -56,11 +67,18 @@ struct Lane {
 };
 
 // The concrete floor: noise, stains, tyre marks, joints and painted lanes.
-struct FloorTexture {
+class FloorTexture {
+ public:
+  explicit FloorTexture(std::uint32_t seed = 1);
   float brightness = 0.5f, texture = 1.0f, joint_spacing = 6.0f;
-  std::uint32_t seed = 1;
   std::vector<Lane> lanes;
+  std::uint32_t seed() const { return seed_; }
   V3 albedo(float x, float y, float footprint) const;
+
+ private:
+  std::uint32_t seed_;
+  // Concrete stains, trowel marks and aggregate; worn paint and its grain on the lanes.
+  NoiseLayer stains_, trowel_, aggregate_, wear_, paint_;
 };
 
 }  // namespace omni::sim

@@ -329,10 +329,10 @@ std::uint16_t World::material(Pattern p, V3 a, V3 b, float scale, float noise) {
 World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), rig_(rig) {
   const Scenario& s = scenario_;
   const std::uint32_t seed = std::uint32_t(mix64(std::uint64_t(s.seed)));
+  floor_ = FloorTexture(seed);
   floor_.brightness = float(s.floor.brightness);
   floor_.texture = float(s.floor.texture);
   floor_.joint_spacing = float(s.floor.joint_spacing);
-  floor_.seed = seed;
   for (const LaneSpec& l : s.floor.lanes)
     floor_.lanes.push_back({float(l.from[0]), float(l.from[1]), float(l.to[0]), float(l.to[1]),
                             float(l.width / 2), lane_color(l.color), l.dashed});
