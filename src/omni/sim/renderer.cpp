@@ -562,6 +562,61 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
   return r;
 }
 
+namespace {
+
+// The gray sensor on four pixels at once (SSE): luminance, gain and vignetting, gamma and noise
+// sigma from the tone table, read and shot noise; the same operations in the same order as the
+// scalar expose() in Renderer::render, so the same gray levels. Pixels outside the field of view
+// are black.
+// tone: the table's (gray level, sigma) pairs, steps + 1 of them.
+void expose_gray4(const cv::Vec3f* rad, const float* vignette, const unsigned char* ok,
+                  float gain, const float* tone, int steps, std::uint64_t noise_seed,
+                  std::uint32_t index, unsigned char* dst) {
+  std::int32_t valid;
+  std::memcpy(&valid, ok, 4);
+  if (valid == 0) {
+    std::memset(dst, 0, 4);
+    return;
+  }
+  auto channel = [rad](int c) {
+    return _mm_setr_ps(rad[0][c], rad[1][c], rad[2][c], rad[3][c]);
+  };
+  const __m128 lum =
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(0.2126f), channel(0)),
+                            _mm_mul_ps(_mm_set1_ps(0.7152f), channel(1))),
+                 _mm_mul_ps(_mm_set1_ps(0.0722f), channel(2)));
+  __m128 lin = _mm_mul_ps(_mm_mul_ps(lum, _mm_set1_ps(gain)), _mm_loadu_ps(vignette));
+  lin = _mm_max_ps(lin, _mm_setzero_ps());
+  const __m128 q =
+      _mm_mul_ps(_mm_sqrt_ps(_mm_min_ps(lin, _mm_set1_ps(1.0f))), _mm_set1_ps(float(steps)));
+  const __m128i i = _mm_min_epi32(_mm_cvttps_epi32(q), _mm_set1_epi32(steps - 1));
+  const __m128 f = _mm_sub_ps(q, _mm_cvtepi32_ps(i));
+  // Entries i and i + 1 side by side: (v, sigma, next v, next sigma) a pixel, transposed.
+  alignas(16) std::int32_t at[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(at), i);
+  __m128 v0 = _mm_loadu_ps(tone + 2 * at[0]), s0 = _mm_loadu_ps(tone + 2 * at[1]);
+  __m128 v1 = _mm_loadu_ps(tone + 2 * at[2]), s1 = _mm_loadu_ps(tone + 2 * at[3]);
+  _MM_TRANSPOSE4_PS(v0, s0, v1, s1);
+  const __m128 v = _mm_add_ps(v0, _mm_mul_ps(_mm_sub_ps(v1, v0), f));
+  const __m128 sigma = _mm_add_ps(s0, _mm_mul_ps(_mm_sub_ps(s1, s0), f));
+  const __m128 noise =
+      _mm_setr_ps(pixel_noise(noise_seed, index), pixel_noise(noise_seed, index + 1),
+                  pixel_noise(noise_seed, index + 2), pixel_noise(noise_seed, index + 3));
+  const __m128 noisy = _mm_add_ps(v, _mm_mul_ps(sigma, noise));
+  const __m128 level = _mm_add_ps(
+      _mm_min_ps(_mm_max_ps(noisy, _mm_setzero_ps()), _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f));
+  const __m128i gray = _mm_cvttps_epi32(level);
+  const __m128i inside = _mm_cmpgt_epi32(
+      _mm_cvtepu8_epi32(_mm_cvtsi32_si128(valid)), _mm_setzero_si128());
+  const __m128i bytes =
+      _mm_packus_epi16(_mm_packus_epi32(_mm_and_si128(gray, inside), _mm_setzero_si128()),
+                       _mm_setzero_si128());
+  const std::int32_t packed = _mm_cvtsi128_si32(bytes);
+  std::memcpy(dst, &packed, 4);
+}
+
+}  // namespace
+
 void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noise_seed,
                       CameraFrame& out) const {
   const RigCamera& cam = rig_.camera(side);
@@ -744,6 +799,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   out.image.create(h, w, sn.color ? CV_8UC3 : CV_8U);
   const float g = float(gain) * kExposureScale;
   const ToneEntry* tone = tone_.data();
+  static_assert(sizeof(ToneEntry) == 2 * sizeof(float), "expose_gray4 reads the pairs as floats");
   // Gray level of linear light `lin` (already scaled by gain and vignetting), with noise.
   auto expose = [tone, noise_seed](float lin, std::uint32_t index) {
     lin = std::max(0.0f, lin);
@@ -766,7 +822,11 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           const std::uint32_t row = std::uint32_t(y * w * ch);
           if (fused) {
             const cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-            for (int x = 0; x < w; ++x) {
+            int x = 0;
+            for (; x + 4 <= w; x += 4)
+              expose_gray4(rad + x, vg + x, ok + x, g, &tone->v, kToneSteps, noise_seed,
+                           row + std::uint32_t(x), dst + x);
+            for (; x < w; ++x) {
               if (!ok[x]) {
                 dst[x] = 0;
                 continue;
