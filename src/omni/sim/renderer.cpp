@@ -46,7 +46,12 @@ inline float pixel_noise(std::uint64_t seed, std::uint32_t index) {
 
 }  // namespace
 
-Renderer::Renderer(const World& world, const Rig& rig) : world_(world), rig_(rig) {
+Renderer::Renderer(const World& world, const Rig& rig)
+    : world_(world),
+      rig_(rig),
+      ambient_(float(world.scenario().lighting.ambient)),
+      intensity_(float(world.scenario().lighting.intensity)),
+      shadows_(world.scenario().lighting.shadows) {
   const SensorSpec& sensor = world.scenario().sensor;
   // The sensor's response: gray level 255 lin^(1 / 2.2) and the noise's sigma there (read noise
   // and shot noise growing with the square root of the signal), tabulated on sqrt(lin) in [0, 1]
@@ -110,12 +115,11 @@ Renderer::Renderer(const World& world, const Rig& rig) : world_(world), rig_(rig
 }
 
 V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) const {
-  const LightingSpec& L = world_.scenario().lighting;
   // Ambient light from the hall (brighter on surfaces facing up).
-  float e = float(L.ambient) * (0.6f + 0.4f * n.z);
+  float e = ambient_ * (0.6f + 0.4f * n.z);
   // The four lamps around the point; the brightest casts a shadow.
   LampLight light = world_.lamps(p, n);
-  if (L.shadows && light.best > 0) {
+  if (shadows_ && light.best > 0) {
     // Lamps are not points: a shadowed point still gets some of the lamp's light round the edge.
     // Static shadows are baked (the floor's per texel, other static surfaces' per primitive);
     // moving things cast theirs with a ray against the small dynamic tree.
@@ -131,7 +135,7 @@ V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) c
     }
     light.total -= 0.85f * shadow * light.best;
   }
-  e += float(L.intensity) * light.total;
+  e += intensity_ * light.total;
   return alb * e;
 }
 
@@ -666,7 +670,9 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               srf[x] = 0;
               continue;
             }
-            const TraceResult s = trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y);
+            // The centre ray shares no surface's shading (surface 0 is never hit).
+            const TraceResult s =
+                trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y, 0, {});
             rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
             dep[x] = s.t;
             ins[x] = s.instance;

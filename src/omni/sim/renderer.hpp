@@ -107,6 +107,8 @@ class Renderer {
 
   const World& world_;
   Rig rig_;
+  float ambient_, intensity_;  // the scenario's lighting, read once per shaded point
+  bool shadows_;
   std::vector<ToneEntry> tone_;  // kToneSteps + 1 entries on sqrt(linear light)
   cv::Mat rays_[2], valid_[2], vignette_[2];
   std::vector<TileCone> cones_[2];  // per 16 x 16 tile, row-major

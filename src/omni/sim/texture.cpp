@@ -220,8 +220,7 @@ float fbm_octaves(const OctaveSetup& layer, const RotatedPoint& p, float footpri
       _mm_set1_ps(1));
   // Octaves run while their weight is positive (the weights fall with the wavelength).
   const int positive = _mm_movemask_ps(_mm_cmpgt_ps(w, _mm_setzero_ps()));
-  int n = 0;
-  while (n < layer.octaves && (positive >> n & 1)) ++n;
+  const int n = std::min(__builtin_ctz(~unsigned(positive)), layer.octaves);
   if (n == 0) return 0.0f;
   const __m128 u = _mm_add_ps(_mm_mul_ps(p.u, layer.inv), _mm_loadu_ps(kOctaves.offset));
   const __m128 v = _mm_mul_ps(p.v, layer.inv);
@@ -243,10 +242,14 @@ float fbm_octaves(const OctaveSetup& layer, const RotatedPoint& p, float footpri
   vn = _mm_add_ps(vn, _mm_mul_ps(_mm_sub_ps(c, a), fy));
   vn = _mm_add_ps(
       vn, _mm_mul_ps(_mm_mul_ps(_mm_add_ps(_mm_sub_ps(_mm_sub_ps(a, b), c), d), fx), fy));
+  // The octaves past n add +0 (a sum that starts at +0 is never -0, so adding +0 changes
+  // nothing): the same sum as fbm_scalar's without a loop.
+  const __m128 used =
+      _mm_castsi128_ps(_mm_cmplt_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(n)));
   alignas(16) float term[4];
-  _mm_store_ps(term, _mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(kOctaves.amp), w), vn));
-  float sum = 0;
-  for (int o = 0; o < n; ++o) sum += term[o];
+  _mm_store_ps(term,
+               _mm_and_ps(_mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(kOctaves.amp), w), vn), used));
+  const float sum = (((0.0f + term[0]) + term[1]) + term[2]) + term[3];
   return sum / kNorms.norm[n] * 1.6f;
 }
 

@@ -3,6 +3,8 @@
 // obstacles, articulated pedestrians, AGVs, the ego vehicle's body and the calibration board, as
 // analytic primitives in the world frame at a given time, with each object's ground truth.
 #include <Eigen/Core>
+#include <immintrin.h>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -154,6 +156,7 @@ class World {
   int lamp_ny() const { return lamp_ny_; }
   float ceiling_height() const { return float(scenario_.structure.ceiling_height); }
   std::uint16_t ceiling_material() const { return ceiling_material_; }
+  // Inline: every shaded point asks.
   LampLight lamps(V3 p, V3 n) const;
   // Static geometry's shadow on the floor from each point's brightest lamp, [0, 1] (baked once).
   float floor_shadow(float x, float y) const;
@@ -193,5 +196,44 @@ class World {
   float lamp_dx_ = 6, lamp_dy_ = 6;
   int lamp_nx_ = 1, lamp_ny_ = 1;
 };
+
+inline LampLight World::lamps(V3 p, V3 n) const {
+  // The 2x2 lamps around the point, all four at once (SSE): this runs for every shaded ray.
+  LampLight out;
+  const V3 o = lamp_origin_;
+  const int i0 = std::clamp(int(std::floor((p.x - o.x) / lamp_dx_)), 0, std::max(0, lamp_nx_ - 2));
+  const int j0 = std::clamp(int(std::floor((p.y - o.y) / lamp_dy_)), 0, std::max(0, lamp_ny_ - 2));
+  const float x0 = o.x + float(i0) * lamp_dx_ - p.x, y0 = o.y + float(j0) * lamp_dy_ - p.y;
+  const float x1 = lamp_nx_ > 1 ? x0 + lamp_dx_ : 1e6f, y1 = lamp_ny_ > 1 ? y0 + lamp_dy_ : 1e6f;
+  const __m128 vx = _mm_setr_ps(x0, x1, x0, x1), vy = _mm_setr_ps(y0, y0, y1, y1);
+  const __m128 vz = _mm_set1_ps(o.z - p.z);
+  const __m128 d2 =
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz));
+  const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(_mm_max_ps(d2, _mm_set1_ps(1e-6f))));
+  const __m128 cos_n = _mm_mul_ps(
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, _mm_set1_ps(n.x)), _mm_mul_ps(vy, _mm_set1_ps(n.y))),
+                 _mm_mul_ps(vz, _mm_set1_ps(n.z))),
+      inv);
+  const __m128 down = _mm_mul_ps(vz, inv);  // the lamp's emission falls off away from straight down
+  const __m128 inv2 = _mm_mul_ps(inv, inv);
+  __m128 c = _mm_mul_ps(_mm_mul_ps(cos_n, _mm_mul_ps(down, down)),
+                        _mm_mul_ps(inv2, _mm_set1_ps(o.z * o.z)));
+  const __m128 ok =
+      _mm_and_ps(_mm_cmpgt_ps(cos_n, _mm_setzero_ps()), _mm_cmpgt_ps(down, _mm_setzero_ps()));
+  c = _mm_and_ps(c, ok);
+  // The sum lamp after lamp, and the first of the brightest (no branches on which it is).
+  alignas(16) float cv[4];
+  _mm_store_ps(cv, c);
+  out.total = ((cv[0] + cv[1]) + cv[2]) + cv[3];
+  const __m128 m1 = _mm_max_ps(c, _mm_shuffle_ps(c, c, _MM_SHUFFLE(2, 3, 0, 1)));
+  const __m128 m = _mm_max_ps(m1, _mm_shuffle_ps(m1, m1, _MM_SHUFFLE(1, 0, 3, 2)));
+  const float best = _mm_cvtss_f32(m);
+  if (best > 0) {
+    const int k = __builtin_ctz(unsigned(_mm_movemask_ps(_mm_cmpeq_ps(c, m))));
+    out.best = best;
+    out.best_dir = {k & 1 ? x1 : x0, k & 2 ? y1 : y0, o.z - p.z};
+  }
+  return out;
+}
 
 }  // namespace omni::sim
