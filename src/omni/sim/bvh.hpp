@@ -1,6 +1,7 @@
 #pragma once
-// A bounding volume hierarchy over the scene's primitives (binned SAH build, rebuilt every frame:
-// a few thousand primitives take about a millisecond), with closest-hit and any-hit traversal.
+// A bounding volume hierarchy over primitives (binned SAH build: a few thousand primitives take
+// about a millisecond; the scene builds its static tree once and the moving things' every frame),
+// with closest-hit and any-hit traversal.
 // Written here rather than taken from a library: it must be tiny, allocation-free per ray and
 // work directly on our analytic primitives.
 #include <cstdint>

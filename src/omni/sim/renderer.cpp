@@ -44,6 +44,42 @@ inline float pixel_noise(std::uint64_t seed, std::uint32_t index) {
   return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
 }
 
+// Low 64 bits of the products of two pairs of 64-bit lanes (SSE has no 64-bit multiply).
+inline __m128i mul64(__m128i a, __m128i b) {
+  const __m128i cross = _mm_add_epi64(_mm_mul_epu32(_mm_srli_epi64(a, 32), b),
+                                      _mm_mul_epu32(a, _mm_srli_epi64(b, 32)));
+  return _mm_add_epi64(_mm_mul_epu32(a, b), _mm_slli_epi64(cross, 32));
+}
+// mix64 of two 64-bit lanes.
+inline __m128i mix64x2(__m128i x) {
+  x = _mm_add_epi64(x, _mm_set1_epi64x(std::int64_t(0x9e3779b97f4a7c15ull)));
+  x = mul64(_mm_xor_si128(x, _mm_srli_epi64(x, 30)),
+            _mm_set1_epi64x(std::int64_t(0xbf58476d1ce4e5b9ull)));
+  x = mul64(_mm_xor_si128(x, _mm_srli_epi64(x, 27)),
+            _mm_set1_epi64x(std::int64_t(0x94d049bb133111ebull)));
+  return _mm_xor_si128(x, _mm_srli_epi64(x, 31));
+}
+// pixel_noise of pixels index .. index + 3, the same bits: the four 16-bit parts of a hash are
+// summed as integers (exact, as the float sum of such small integers is).
+inline __m128 pixel_noise4(std::uint64_t seed, std::uint32_t index) {
+  const __m128i golden = _mm_set1_epi64x(std::int64_t(0x9e3779b97f4a7c15ull));
+  const __m128i s = _mm_set1_epi64x(std::int64_t(seed));
+  auto hash2 = [&](std::uint32_t i) {
+    const __m128i idx = _mm_set_epi64x(std::int64_t(i + 1), std::int64_t(i));
+    const __m128i h = mix64x2(_mm_xor_si128(s, mul64(idx, golden)));
+    // Per 32-bit half: its two 16-bit parts added.
+    return _mm_add_epi32(_mm_and_si128(h, _mm_set1_epi32(0xffff)), _mm_srli_epi32(h, 16));
+  };
+  const __m128 lo = _mm_castsi128_ps(hash2(index)), hi = _mm_castsi128_ps(hash2(index + 2));
+  // A pixel's two halves: the even and the odd 32-bit lanes.
+  const __m128 even = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m128 odd = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+  const __m128i sum = _mm_add_epi32(_mm_castps_si128(even), _mm_castps_si128(odd));
+  return _mm_mul_ps(
+      _mm_sub_ps(_mm_mul_ps(_mm_cvtepi32_ps(sum), _mm_set1_ps(1.0f / 65536.0f)), _mm_set1_ps(2.0f)),
+      _mm_set1_ps(1.7320508f));
+}
+
 }  // namespace
 
 Renderer::Renderer(const World& world, const Rig& rig)
@@ -603,9 +639,7 @@ void expose_gray4(const cv::Vec3f* rad, const float* vignette, const unsigned ch
   _MM_TRANSPOSE4_PS(v0, s0, v1, s1);
   const __m128 v = _mm_add_ps(v0, _mm_mul_ps(_mm_sub_ps(v1, v0), f));
   const __m128 sigma = _mm_add_ps(s0, _mm_mul_ps(_mm_sub_ps(s1, s0), f));
-  const __m128 noise =
-      _mm_setr_ps(pixel_noise(noise_seed, index), pixel_noise(noise_seed, index + 1),
-                  pixel_noise(noise_seed, index + 2), pixel_noise(noise_seed, index + 3));
+  const __m128 noise = pixel_noise4(noise_seed, index);
   const __m128 noisy = _mm_add_ps(v, _mm_mul_ps(sigma, noise));
   const __m128 level = _mm_add_ps(
       _mm_min_ps(_mm_max_ps(noisy, _mm_setzero_ps()), _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f));
