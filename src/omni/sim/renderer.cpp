@@ -44,9 +44,50 @@ inline float pixel_noise(std::uint64_t seed, std::uint32_t index) {
   return (s * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
 }
 
+// Low 64 bits of the products of two pairs of 64-bit lanes (SSE has no 64-bit multiply).
+inline __m128i mul64(__m128i a, __m128i b) {
+  const __m128i cross = _mm_add_epi64(_mm_mul_epu32(_mm_srli_epi64(a, 32), b),
+                                      _mm_mul_epu32(a, _mm_srli_epi64(b, 32)));
+  return _mm_add_epi64(_mm_mul_epu32(a, b), _mm_slli_epi64(cross, 32));
+}
+// mix64 of two 64-bit lanes.
+inline __m128i mix64x2(__m128i x) {
+  x = _mm_add_epi64(x, _mm_set1_epi64x(std::int64_t(0x9e3779b97f4a7c15ull)));
+  x = mul64(_mm_xor_si128(x, _mm_srli_epi64(x, 30)),
+            _mm_set1_epi64x(std::int64_t(0xbf58476d1ce4e5b9ull)));
+  x = mul64(_mm_xor_si128(x, _mm_srli_epi64(x, 27)),
+            _mm_set1_epi64x(std::int64_t(0x94d049bb133111ebull)));
+  return _mm_xor_si128(x, _mm_srli_epi64(x, 31));
+}
+// pixel_noise of pixels index .. index + 3, the same bits: the four 16-bit parts of a hash are
+// summed as integers (exact, as the float sum of such small integers is).
+inline __m128 pixel_noise4(std::uint64_t seed, std::uint32_t index) {
+  const __m128i golden = _mm_set1_epi64x(std::int64_t(0x9e3779b97f4a7c15ull));
+  const __m128i s = _mm_set1_epi64x(std::int64_t(seed));
+  auto hash2 = [&](std::uint32_t i) {
+    const __m128i idx = _mm_set_epi64x(std::int64_t(i + 1), std::int64_t(i));
+    const __m128i h = mix64x2(_mm_xor_si128(s, mul64(idx, golden)));
+    // Per 32-bit half: its two 16-bit parts added.
+    return _mm_add_epi32(_mm_and_si128(h, _mm_set1_epi32(0xffff)), _mm_srli_epi32(h, 16));
+  };
+  const __m128 lo = _mm_castsi128_ps(hash2(index)), hi = _mm_castsi128_ps(hash2(index + 2));
+  // A pixel's two halves: the even and the odd 32-bit lanes.
+  const __m128 even = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m128 odd = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+  const __m128i sum = _mm_add_epi32(_mm_castps_si128(even), _mm_castps_si128(odd));
+  return _mm_mul_ps(
+      _mm_sub_ps(_mm_mul_ps(_mm_cvtepi32_ps(sum), _mm_set1_ps(1.0f / 65536.0f)), _mm_set1_ps(2.0f)),
+      _mm_set1_ps(1.7320508f));
+}
+
 }  // namespace
 
-Renderer::Renderer(const World& world, const Rig& rig) : world_(world), rig_(rig) {
+Renderer::Renderer(const World& world, const Rig& rig)
+    : world_(world),
+      rig_(rig),
+      ambient_(float(world.scenario().lighting.ambient)),
+      intensity_(float(world.scenario().lighting.intensity)),
+      shadows_(world.scenario().lighting.shadows) {
   const SensorSpec& sensor = world.scenario().sensor;
   // The sensor's response: gray level 255 lin^(1 / 2.2) and the noise's sigma there (read noise
   // and shot noise growing with the square root of the signal), tabulated on sqrt(lin) in [0, 1]
@@ -110,12 +151,11 @@ Renderer::Renderer(const World& world, const Rig& rig) : world_(world), rig_(rig
 }
 
 V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) const {
-  const LightingSpec& L = world_.scenario().lighting;
   // Ambient light from the hall (brighter on surfaces facing up).
-  float e = float(L.ambient) * (0.6f + 0.4f * n.z);
+  float e = ambient_ * (0.6f + 0.4f * n.z);
   // The four lamps around the point; the brightest casts a shadow.
   LampLight light = world_.lamps(p, n);
-  if (L.shadows && light.best > 0) {
+  if (shadows_ && light.best > 0) {
     // Lamps are not points: a shadowed point still gets some of the lamp's light round the edge.
     // Static shadows are baked (the floor's per texel, other static surfaces' per primitive);
     // moving things cast theirs with a ray against the small dynamic tree.
@@ -127,11 +167,11 @@ V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) c
           scene.dynamic_bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f))
         shadow = 1;
     } else {
-      shadow = scene.bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f) ? 1.0f : 0.0f;
+      shadow = scene.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f) ? 1.0f : 0.0f;
     }
     light.total -= 0.85f * shadow * light.best;
   }
-  e += float(L.intensity) * light.total;
+  e += intensity_ * light.total;
   return alb * e;
 }
 
@@ -191,15 +231,43 @@ struct BinProjector {
   }
 };
 
+// Whether a ray within the cone round unit axis d from the eye e (half-angle with sine
+// sin_half) may meet the box: such a ray meets a point at distance <= far from the eye only
+// within far * sin_half of the axis, so the axis missing the box grown by that much proves every
+// ray of the cone misses it.
+bool cone_may_meet(const Aabb& box, V3 e, V3 d, float sin_half) {
+  const V3 far{std::max(std::fabs(box.lo.x - e.x), std::fabs(box.hi.x - e.x)),
+               std::max(std::fabs(box.lo.y - e.y), std::fabs(box.hi.y - e.y)),
+               std::max(std::fabs(box.lo.z - e.z), std::fabs(box.hi.z - e.z))};
+  const float r = length(far) * sin_half + 1e-3f;
+  const V3 lo = box.lo - V3{r, r, r}, hi = box.hi + V3{r, r, r};
+  // Slab test of the axis ray for t >= 0.
+  float t0 = 0, t1 = 1e30f;
+  const float dv[3] = {d.x, d.y, d.z}, ev[3] = {e.x, e.y, e.z};
+  const float lv[3] = {lo.x, lo.y, lo.z}, hv[3] = {hi.x, hi.y, hi.z};
+  for (int ax = 0; ax < 3; ++ax) {
+    if (std::fabs(dv[ax]) < 1e-12f) {
+      if (ev[ax] < lv[ax] || ev[ax] > hv[ax]) return false;
+      continue;
+    }
+    float ta = (lv[ax] - ev[ax]) / dv[ax], tb = (hv[ax] - ev[ax]) / dv[ax];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
 Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tmax, int px,
                    int py) {
-  const auto& prims = scene.bvh.prims();
+  const auto& prims = scene.prims;
   Hit hit;
   float best = tmax, t;
   const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
   const std::size_t k = std::size_t(ty) * std::size_t(b.nx) + std::size_t(tx);
   if (b.use_bvh[k]) {
-    const Hit h = scene.bvh.closest(o, d, kEps, best);
+    const Hit h = scene.closest(o, d, kEps, best);
     if (h.prim >= 0) return h;
   } else if (b.block_start[k] < b.block_start[k + 1]) {
     // Nearest first, four bounds at a time; the exact test only where the ray meets the bounds.
@@ -235,7 +303,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
   b.nx = (m.width() + b.tile - 1) / b.tile;
   b.ny = (m.height() + b.tile - 1) / b.tile;
   const std::size_t tiles = std::size_t(b.nx) * std::size_t(b.ny);
-  const auto& prims = scene.bvh.prims();
+  const auto& prims = scene.prims;
   b.always.clear();
   struct Span {
     int x0, y0, x1, y1;  // tile range, inclusive
@@ -340,86 +408,64 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       b.always.push_back(std::uint32_t(i));
       always_near.push_back(near_of[i]);
     }
-  // The big primitives, culled per tile: a ray within the tile's cone (half-angle h round its
-  // axis) meets a point at distance <= far from the eye only within far * sin(h) of the axis,
-  // so the axis missing the box grown by that much proves every ray of the tile misses it.
-  // They join the lists of the tiles that may see them.
+  // The big primitives join the lists of the tiles whose ray cones may meet them.
   std::vector<std::uint32_t> always_mask(tiles, ~0u);
   if (!b.always.empty()) {
     const M3 rot = world_from_camera_m3(world_from_camera);
     const V3 e = v3(eye);
     const std::vector<TileCone>& cones = cones_[int(side)];
-    for (std::size_t k = 0; k < tiles && k < cones.size(); ++k) {
-      const TileCone& c = cones[k];
-      if (c.sin_half > 1) continue;
-      const V3 d = mul(rot, c.axis);
-      std::uint32_t mask = 0;
-      for (std::size_t a = 0; a < b.always.size(); ++a) {
-        if (a >= 32) break;
-        const Aabb box = bounds(prims[b.always[a]]);
-        const V3 far{std::max(std::fabs(box.lo.x - e.x), std::fabs(box.hi.x - e.x)),
-                     std::max(std::fabs(box.lo.y - e.y), std::fabs(box.hi.y - e.y)),
-                     std::max(std::fabs(box.lo.z - e.z), std::fabs(box.hi.z - e.z))};
-        const float r = length(far) * c.sin_half + 1e-3f;
-        const V3 lo = box.lo - V3{r, r, r}, hi = box.hi + V3{r, r, r};
-        // Slab test of the axis ray for t >= 0.
-        float t0 = 0, t1 = 1e30f;
-        bool hit = true;
-        const float dv[3] = {d.x, d.y, d.z}, ev[3] = {e.x, e.y, e.z};
-        const float lv[3] = {lo.x, lo.y, lo.z}, hv[3] = {hi.x, hi.y, hi.z};
-        for (int ax = 0; ax < 3 && hit; ++ax) {
-          if (std::fabs(dv[ax]) < 1e-12f) {
-            if (ev[ax] < lv[ax] || ev[ax] > hv[ax]) hit = false;
-            continue;
+    const std::size_t n_cones = std::min(tiles, cones.size());
+    ThreadPool::shared().parallel_for(
+        0, n_cones,
+        [&](std::size_t k0, std::size_t k1) {
+          for (std::size_t k = k0; k < k1; ++k) {
+            const TileCone& c = cones[k];
+            if (c.sin_half > 1) continue;
+            const V3 d = mul(rot, c.axis);
+            std::uint32_t mask = 0;
+            for (std::size_t a = 0; a < b.always.size() && a < 32; ++a)
+              if (cone_may_meet(bounds(prims[b.always[a]]), e, d, c.sin_half)) mask |= 1u << a;
+            // Past 32 big primitives there are no bits for them all: no culling then.
+            always_mask[k] = b.always.size() > 32 ? ~0u : mask;
           }
-          float ta = (lv[ax] - ev[ax]) / dv[ax], tb = (hv[ax] - ev[ax]) / dv[ax];
-          if (ta > tb) std::swap(ta, tb);
-          t0 = std::max(t0, ta);
-          t1 = std::min(t1, tb);
-          if (t0 > t1) hit = false;
-        }
-        if (hit) mask |= 1u << a;
-      }
-      // Past 32 big primitives there are no bits for them all: no culling then.
-      always_mask[k] = b.always.size() > 32 ? ~0u : mask;
-    }
+        },
+        16);
   }
   auto sees_always = [&](std::size_t k, std::size_t a) {
     return a >= 32 || (always_mask[k] >> a & 1u);
   };
-  for (std::size_t i = 0; i < prims.size(); ++i) {
-    const Span& sp = spans[i];
-    if (sp.near < 0) continue;
-    for (int y = sp.y0; y <= sp.y1; ++y)
-      for (int x = sp.x0; x <= sp.x1; ++x)
-        ++count[std::size_t(y) * std::size_t(b.nx) + std::size_t(x)];
-  }
-  for (std::size_t k = 0; k < tiles; ++k)
-    for (std::size_t a = 0; a < b.always.size(); ++a) count[k] += sees_always(k, a);
+  // The lists are counted, then filled, per band of tile rows so that both passes run on every
+  // core; within a tile the order is the same whatever the bands (primitives, then the big ones).
+  const std::size_t bands = std::size_t(std::min(b.ny, 16));
+  auto per_tile = [&](auto&& visit) {
+    ThreadPool::shared().parallel_for(
+        0, std::size_t(b.ny),
+        [&](std::size_t r0, std::size_t r1) {
+          const int band0 = int(r0), band1 = int(r1) - 1;
+          for (std::size_t i = 0; i < prims.size(); ++i) {
+            const Span& sp = spans[i];
+            if (sp.near < 0) continue;
+            for (int y = std::max(sp.y0, band0); y <= std::min(sp.y1, band1); ++y)
+              for (int x = sp.x0; x <= sp.x1; ++x)
+                visit(std::size_t(y) * std::size_t(b.nx) + std::size_t(x), std::uint32_t(i),
+                      sp.near);
+          }
+          for (std::size_t a = 0; a < b.always.size(); ++a)
+            for (std::size_t k = r0 * std::size_t(b.nx); k < r1 * std::size_t(b.nx); ++k)
+              if (sees_always(k, a)) visit(k, b.always[a], always_near[a]);
+        },
+        bands);
+  };
+  per_tile([&](std::size_t k, std::uint32_t, float) { ++count[k]; });
   b.start.assign(tiles + 1, 0);
   for (std::size_t k = 0; k < tiles; ++k) b.start[k + 1] = b.start[k] + count[k];
   b.prim.resize(b.start[tiles]);
   b.near.resize(b.start[tiles]);
   std::vector<std::uint32_t> fill(b.start.begin(), b.start.end() - 1);
-  for (std::size_t i = 0; i < prims.size(); ++i) {
-    const Span& sp = spans[i];
-    if (sp.near < 0) continue;
-    for (int y = sp.y0; y <= sp.y1; ++y)
-      for (int x = sp.x0; x <= sp.x1; ++x) {
-        const std::size_t k = std::size_t(y) * std::size_t(b.nx) + std::size_t(x);
-        b.prim[fill[k]] = std::uint32_t(i);
-        b.near[fill[k]++] = sp.near;
-      }
-  }
-  for (std::size_t a = 0; a < b.always.size(); ++a) {
-    const std::uint32_t i = b.always[a];
-    const float near = always_near[a];
-    for (std::size_t k = 0; k < tiles; ++k)
-      if (sees_always(k, a)) {
-        b.prim[fill[k]] = i;
-        b.near[fill[k]++] = near;
-      }
-  }
+  per_tile([&](std::size_t k, std::uint32_t i, float near) {
+    b.prim[fill[k]] = i;
+    b.near[fill[k]++] = near;
+  });
   b.use_bvh.assign(tiles, 0);
   ThreadPool::shared().parallel_for(
       0, tiles,
@@ -508,11 +554,11 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
     plane = 2;
   }
   const Hit hit =
-      bins ? closest_binned(scene, *bins, o, d, tmax, px, py) : scene.bvh.closest(o, d, kEps, tmax);
+      bins ? closest_binned(scene, *bins, o, d, tmax, px, py) : scene.closest(o, d, kEps, tmax);
   V3 p, n, alb;
   float baked = -1;
   if (hit.prim >= 0) {
-    const Primitive& prim = scene.bvh.prims()[std::size_t(hit.prim)];
+    const Primitive& prim = scene.prims[std::size_t(hit.prim)];
     r.t = hit.t;
     p = o + d * hit.t;
     const V3 q = to_local(prim, p);
@@ -555,6 +601,59 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
   r.radiance = shade(scene, p, n, alb, baked);
   return r;
 }
+
+namespace {
+
+// The gray sensor on four pixels at once (SSE): luminance, gain and vignetting, gamma and noise
+// sigma from the tone table, read and shot noise; the same operations in the same order as the
+// scalar expose() in Renderer::render, so the same gray levels. Pixels outside the field of view
+// are black.
+// tone: the table's (gray level, sigma) pairs, steps + 1 of them.
+void expose_gray4(const cv::Vec3f* rad, const float* vignette, const unsigned char* ok,
+                  float gain, const float* tone, int steps, std::uint64_t noise_seed,
+                  std::uint32_t index, unsigned char* dst) {
+  std::int32_t valid;
+  std::memcpy(&valid, ok, 4);
+  if (valid == 0) {
+    std::memset(dst, 0, 4);
+    return;
+  }
+  auto channel = [rad](int c) {
+    return _mm_setr_ps(rad[0][c], rad[1][c], rad[2][c], rad[3][c]);
+  };
+  const __m128 lum =
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(0.2126f), channel(0)),
+                            _mm_mul_ps(_mm_set1_ps(0.7152f), channel(1))),
+                 _mm_mul_ps(_mm_set1_ps(0.0722f), channel(2)));
+  __m128 lin = _mm_mul_ps(_mm_mul_ps(lum, _mm_set1_ps(gain)), _mm_loadu_ps(vignette));
+  lin = _mm_max_ps(lin, _mm_setzero_ps());
+  const __m128 q =
+      _mm_mul_ps(_mm_sqrt_ps(_mm_min_ps(lin, _mm_set1_ps(1.0f))), _mm_set1_ps(float(steps)));
+  const __m128i i = _mm_min_epi32(_mm_cvttps_epi32(q), _mm_set1_epi32(steps - 1));
+  const __m128 f = _mm_sub_ps(q, _mm_cvtepi32_ps(i));
+  // Entries i and i + 1 side by side: (v, sigma, next v, next sigma) a pixel, transposed.
+  alignas(16) std::int32_t at[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(at), i);
+  __m128 v0 = _mm_loadu_ps(tone + 2 * at[0]), s0 = _mm_loadu_ps(tone + 2 * at[1]);
+  __m128 v1 = _mm_loadu_ps(tone + 2 * at[2]), s1 = _mm_loadu_ps(tone + 2 * at[3]);
+  _MM_TRANSPOSE4_PS(v0, s0, v1, s1);
+  const __m128 v = _mm_add_ps(v0, _mm_mul_ps(_mm_sub_ps(v1, v0), f));
+  const __m128 sigma = _mm_add_ps(s0, _mm_mul_ps(_mm_sub_ps(s1, s0), f));
+  const __m128 noise = pixel_noise4(noise_seed, index);
+  const __m128 noisy = _mm_add_ps(v, _mm_mul_ps(sigma, noise));
+  const __m128 level = _mm_add_ps(
+      _mm_min_ps(_mm_max_ps(noisy, _mm_setzero_ps()), _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f));
+  const __m128i gray = _mm_cvttps_epi32(level);
+  const __m128i inside = _mm_cmpgt_epi32(
+      _mm_cvtepu8_epi32(_mm_cvtsi32_si128(valid)), _mm_setzero_si128());
+  const __m128i bytes =
+      _mm_packus_epi16(_mm_packus_epi32(_mm_and_si128(gray, inside), _mm_setzero_si128()),
+                       _mm_setzero_si128());
+  const std::int32_t packed = _mm_cvtsi128_si32(bytes);
+  std::memcpy(dst, &packed, 4);
+}
+
+}  // namespace
 
 void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noise_seed,
                       CameraFrame& out) const {
@@ -605,7 +704,9 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               srf[x] = 0;
               continue;
             }
-            const TraceResult s = trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y);
+            // The centre ray shares no surface's shading (surface 0 is never hit).
+            const TraceResult s =
+                trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y, 0, {});
             rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
             dep[x] = s.t;
             ins[x] = s.instance;
@@ -738,6 +839,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   out.image.create(h, w, sn.color ? CV_8UC3 : CV_8U);
   const float g = float(gain) * kExposureScale;
   const ToneEntry* tone = tone_.data();
+  static_assert(sizeof(ToneEntry) == 2 * sizeof(float), "expose_gray4 reads the pairs as floats");
   // Gray level of linear light `lin` (already scaled by gain and vignetting), with noise.
   auto expose = [tone, noise_seed](float lin, std::uint32_t index) {
     lin = std::max(0.0f, lin);
@@ -760,7 +862,11 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           const std::uint32_t row = std::uint32_t(y * w * ch);
           if (fused) {
             const cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-            for (int x = 0; x < w; ++x) {
+            int x = 0;
+            for (; x + 4 <= w; x += 4)
+              expose_gray4(rad + x, vg + x, ok + x, g, &tone->v, kToneSteps, noise_seed,
+                           row + std::uint32_t(x), dst + x);
+            for (; x < w; ++x) {
               if (!ok[x]) {
                 dst[x] = 0;
                 continue;

@@ -1,7 +1,5 @@
 #include "omni/sim/world.hpp"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -329,10 +327,10 @@ std::uint16_t World::material(Pattern p, V3 a, V3 b, float scale, float noise) {
 World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), rig_(rig) {
   const Scenario& s = scenario_;
   const std::uint32_t seed = std::uint32_t(mix64(std::uint64_t(s.seed)));
+  floor_ = FloorTexture(seed);
   floor_.brightness = float(s.floor.brightness);
   floor_.texture = float(s.floor.texture);
   floor_.joint_spacing = float(s.floor.joint_spacing);
-  floor_.seed = seed;
   for (const LaneSpec& l : s.floor.lanes)
     floor_.lanes.push_back({float(l.from[0]), float(l.from[1]), float(l.to[0]), float(l.to[1]),
                             float(l.width / 2), lane_color(l.color), l.dashed});
@@ -351,6 +349,11 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
   ceiling_material_ = material(Pattern::kCeiling, {0.5f, 0.5f, 0.52f}, {0.2f, 0.2f, 0.22f}, 3.0f);
   build_static();
   if (s.lighting.shadows) bake_floor_shadows();
+  // Static geometry never moves: its tree is built once, only the moving things' every frame.
+  auto static_bvh = std::make_shared<Bvh>();
+  static_bvh->build(std::move(static_prims_));
+  static_prims_.clear();
+  static_bvh_ = std::move(static_bvh);
 
   Random rng(mix64(std::uint64_t(s.seed) * 31 + 7));
   auto pick = [&](std::initializer_list<V3> options) {
@@ -723,45 +726,6 @@ void World::make_board_poses(const Rig& rig) {
                     " poses (smaller squares?)");
 }
 
-LampLight World::lamps(V3 p, V3 n) const {
-  // The 2x2 lamps around the point, all four at once (SSE): this runs for every shaded ray.
-  LampLight out;
-  const V3 o = lamp_origin_;
-  const int i0 = std::clamp(int(std::floor((p.x - o.x) / lamp_dx_)), 0, std::max(0, lamp_nx_ - 2));
-  const int j0 = std::clamp(int(std::floor((p.y - o.y) / lamp_dy_)), 0, std::max(0, lamp_ny_ - 2));
-  const float x0 = o.x + float(i0) * lamp_dx_ - p.x, y0 = o.y + float(j0) * lamp_dy_ - p.y;
-  const float x1 = lamp_nx_ > 1 ? x0 + lamp_dx_ : 1e6f, y1 = lamp_ny_ > 1 ? y0 + lamp_dy_ : 1e6f;
-  const __m128 vx = _mm_setr_ps(x0, x1, x0, x1), vy = _mm_setr_ps(y0, y0, y1, y1);
-  const __m128 vz = _mm_set1_ps(o.z - p.z);
-  const __m128 d2 =
-      _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz));
-  const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(_mm_max_ps(d2, _mm_set1_ps(1e-6f))));
-  const __m128 cos_n = _mm_mul_ps(
-      _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, _mm_set1_ps(n.x)), _mm_mul_ps(vy, _mm_set1_ps(n.y))),
-                 _mm_mul_ps(vz, _mm_set1_ps(n.z))),
-      inv);
-  const __m128 down = _mm_mul_ps(vz, inv);  // the lamp's emission falls off away from straight down
-  const __m128 inv2 = _mm_mul_ps(inv, inv);
-  __m128 c = _mm_mul_ps(_mm_mul_ps(cos_n, _mm_mul_ps(down, down)),
-                        _mm_mul_ps(inv2, _mm_set1_ps(o.z * o.z)));
-  const __m128 ok =
-      _mm_and_ps(_mm_cmpgt_ps(cos_n, _mm_setzero_ps()), _mm_cmpgt_ps(down, _mm_setzero_ps()));
-  c = _mm_and_ps(c, ok);
-  // The sum lamp after lamp, and the first of the brightest (no branches on which it is).
-  alignas(16) float cv[4];
-  _mm_store_ps(cv, c);
-  out.total = ((cv[0] + cv[1]) + cv[2]) + cv[3];
-  const __m128 m1 = _mm_max_ps(c, _mm_shuffle_ps(c, c, _MM_SHUFFLE(2, 3, 0, 1)));
-  const __m128 m = _mm_max_ps(m1, _mm_shuffle_ps(m1, m1, _MM_SHUFFLE(1, 0, 3, 2)));
-  const float best = _mm_cvtss_f32(m);
-  if (best > 0) {
-    const int k = __builtin_ctz(unsigned(_mm_movemask_ps(_mm_cmpeq_ps(c, m))));
-    out.best = best;
-    out.best_dir = {k & 1 ? x1 : x0, k & 2 ? y1 : y0, o.z - p.z};
-  }
-  return out;
-}
-
 void World::bake_floor_shadows() {
   // Static things never move, so their shadows on the floor are computed once: one shadow ray a
   // 4 cm texel, bilinear lookups give soft edges. Moving things cast theirs at render time.
@@ -832,7 +796,7 @@ Eigen::Vector2d World::ego_velocity(double t) const {
 
 void World::build(double t, Scene& out) const {
   out.objects = static_objects_;
-  std::vector<Primitive> prims = static_prims_;
+  std::vector<Primitive> prims;  // what moves
   out.world_from_vehicle = world_from_vehicle(t);
   constexpr double dt = 1e-3;
   for (const Pedestrian& p : peds_) {
@@ -916,8 +880,8 @@ void World::build(double t, Scene& out) const {
     out.cells_ny = int(std::ceil(2 * hy)) + 2;
     out.shadow_cells.assign(std::size_t(out.cells_nx) * std::size_t(out.cells_ny), 0);
     const float lamp_h = lamp_origin_.z, reach_xy = std::hypot(lamp_dx_, lamp_dy_);
-    for (auto it = prims.begin() + std::ptrdiff_t(static_prims_.size()); it != prims.end(); ++it) {
-      const Aabb b = bounds(*it);
+    for (const Primitive& prim : prims) {
+      const Aabb b = bounds(prim);
       const float top = std::min(b.hi.z, lamp_h - 0.5f);
       const float grow = reach_xy * std::max(0.0f, top) / (lamp_h - top) + 0.5f;
       const int i0 = std::max(0, int(std::floor(b.lo.x - grow - out.cells_x0)));
@@ -935,8 +899,8 @@ void World::build(double t, Scene& out) const {
     out.moving_ny = int(std::ceil(float(out.cells_ny) / c)) + 1;
     out.moving_cells.assign(std::size_t(out.moving_nx) * std::size_t(out.moving_ny), 0);
     out.moving_top = -1e30f;
-    for (auto it = prims.begin() + std::ptrdiff_t(static_prims_.size()); it != prims.end(); ++it) {
-      const Aabb b = bounds(*it);
+    for (const Primitive& prim : prims) {
+      const Aabb b = bounds(prim);
       out.moving_top = std::max(out.moving_top, b.hi.z + pad);
       auto cell = [c](float v, int n) { return std::clamp(int(std::floor(v / c)), 0, n - 1); };
       const int i0 = cell(b.lo.x - pad - out.cells_x0, out.moving_nx);
@@ -947,11 +911,16 @@ void World::build(double t, Scene& out) const {
         for (int i = i0; i <= i1; ++i)
           out.moving_cells[std::size_t(j) * std::size_t(out.moving_nx) + std::size_t(i)] = 1;
     }
-    if (prims.size() == static_prims_.size()) out.moving_cells.clear();
+    if (prims.empty()) out.moving_cells.clear();
   }
-  out.dynamic_bvh.build(
-      std::vector<Primitive>(prims.begin() + std::ptrdiff_t(static_prims_.size()), prims.end()));
-  out.bvh.build(std::move(prims));
+  out.dynamic_bvh.build(std::move(prims));
+  out.static_bvh = static_bvh_;
+  const std::vector<Primitive>& fixed = static_bvh_->prims();
+  const std::vector<Primitive>& moving = out.dynamic_bvh.prims();
+  out.prims.clear();
+  out.prims.reserve(fixed.size() + moving.size());
+  out.prims.insert(out.prims.end(), fixed.begin(), fixed.end());
+  out.prims.insert(out.prims.end(), moving.begin(), moving.end());
 }
 
 }  // namespace omni::sim
