@@ -10,6 +10,10 @@
 #include "omni/core/random.hpp"
 #include "omni/core/thread_pool.hpp"
 
+#if defined(__SSE4_1__)
+#include <immintrin.h>
+#endif
+
 namespace omni {
 
 namespace {
@@ -18,6 +22,61 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 // Smaller clouds are binned in fewer parts: below this a part is not worth a thread.
 constexpr std::size_t kMinPointsPerPart = 20000;
 
+// Where a point falls in the grid: the cell, or `off_grid` off the grid or outside the height band
+// about the seed plane. The float arithmetic is the binning's; the SSE path does the same
+// operations in the same order, so both give the same cells.
+struct PointLocator {
+  float ox, oy, inv_cell, fcols, frows;  // grid corner (m), 1 / cell size, grid size (cells)
+  float sa, sb, sc, zmin, zmax;          // seed plane z = sa x + sb y + sc; band about it (m)
+  std::int32_t cols, off_grid;
+
+  Dem::Binned locate(const CloudPoint& cp) const {
+    const float x = cp.p_vehicle.x(), y = cp.p_vehicle.y(), z = cp.p_vehicle.z();
+    const float fx = (x - ox) * inv_cell, fy = (y - oy) * inv_cell;
+    const float dz = z - (sa * x + sb * y + sc);
+    // Written so that NaN fails every test.
+    if (!(fx >= 0.0f && fx < fcols && fy >= 0.0f && fy < frows && dz >= zmin && dz <= zmax))
+      return {off_grid, z};
+    return {static_cast<std::int32_t>(fy) * cols + static_cast<std::int32_t>(fx), z};
+  }
+
+  // All n points, four at a time where SSE4.1 is there: most of the binning's arithmetic.
+  void locate(const CloudPoint* pts, std::size_t n, Dem::Binned* out) const {
+    std::size_t j = 0;
+#if defined(__SSE4_1__)
+    // A point's x, y, z and confidence are one 16-byte load; four of them transpose into lanes.
+    static_assert(sizeof(CloudPoint) >= 4 * sizeof(float) && sizeof(Dem::Binned) == 8);
+    const __m128 vox = _mm_set1_ps(ox), voy = _mm_set1_ps(oy), vinv = _mm_set1_ps(inv_cell);
+    const __m128 vcols = _mm_set1_ps(fcols), vrows = _mm_set1_ps(frows), zero = _mm_setzero_ps();
+    const __m128 vsa = _mm_set1_ps(sa), vsb = _mm_set1_ps(sb), vsc = _mm_set1_ps(sc);
+    const __m128 vzmin = _mm_set1_ps(zmin), vzmax = _mm_set1_ps(zmax);
+    const __m128i icols = _mm_set1_epi32(cols), ioff = _mm_set1_epi32(off_grid);
+    for (; j + 4 <= n; j += 4) {
+      __m128 x = _mm_loadu_ps(pts[j].p_vehicle.data()), y = _mm_loadu_ps(pts[j + 1].p_vehicle.data());
+      __m128 z = _mm_loadu_ps(pts[j + 2].p_vehicle.data()), c = _mm_loadu_ps(pts[j + 3].p_vehicle.data());
+      _MM_TRANSPOSE4_PS(x, y, z, c);
+      const __m128 fx = _mm_mul_ps(_mm_sub_ps(x, vox), vinv), fy = _mm_mul_ps(_mm_sub_ps(y, voy), vinv);
+      const __m128 seed = _mm_add_ps(_mm_add_ps(_mm_mul_ps(vsa, x), _mm_mul_ps(vsb, y)), vsc);
+      const __m128 dz = _mm_sub_ps(z, seed);
+      // Ordered comparisons: NaN fails them all.
+      const __m128 in_x = _mm_and_ps(_mm_cmpge_ps(fx, zero), _mm_cmplt_ps(fx, vcols));
+      const __m128 in_y = _mm_and_ps(_mm_cmpge_ps(fy, zero), _mm_cmplt_ps(fy, vrows));
+      const __m128 in_z = _mm_and_ps(_mm_cmpge_ps(dz, vzmin), _mm_cmple_ps(dz, vzmax));
+      const __m128 inside = _mm_and_ps(_mm_and_ps(in_x, in_y), in_z);
+      // Lanes outside are zeroed before the conversion (which would overflow), then replaced.
+      const __m128i col = _mm_cvttps_epi32(_mm_and_ps(inside, fx));
+      const __m128i row = _mm_cvttps_epi32(_mm_and_ps(inside, fy));
+      const __m128i cell = _mm_blendv_epi8(ioff, _mm_add_epi32(_mm_mullo_epi32(row, icols), col),
+                                           _mm_castps_si128(inside));
+      // (cell, z) pairs, two per store.
+      const __m128i zi = _mm_castps_si128(z);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j), _mm_unpacklo_epi32(cell, zi));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j + 2), _mm_unpackhi_epi32(cell, zi));
+    }
+#endif
+    for (; j < n; ++j) out[j] = locate(pts[j]);
+  }
+};
 
 }  // namespace
 
@@ -181,7 +240,7 @@ void Dem::reset(const DemOptions& o) {
     origin_y_ = -half_rows * cs;
     const std::size_t n = static_cast<std::size_t>(cols_) * rows_;
     aoi_.assign(n, 0);
-    classified_.assign(n, 0);
+    classified_.assign(n + 1, 0);
     shadow_.assign(n, 0);
     range_.assign(n, 0.0f);
     dist_.assign(n, 0.0f);
@@ -190,11 +249,12 @@ void Dem::reset(const DemOptions& o) {
     ring_.assign(n, 0);
     min_points_.assign(n, 0.0f);
     obstacle_points_.assign(n, 0.0f);
-    threshold_.assign(n, 0.0f);
+    // One more: points off the grid or in an unclassified cell are binned there, never counted.
+    threshold_.assign(n + 1, std::numeric_limits<float>::infinity());
     height_.assign(n, 0.0f);
     state_.assign(n, CellState::kUnknown);
     stats_.assign(n, CellStats{});
-    above_.assign(n, 0);
+    above_.assign(n + 1, 0);
     const double rx = o.aoi_radii_m[0], ry = o.aoi_radii_m[1];
     const bool has_ego = o.ego_box_m[1] > o.ego_box_m[0] && o.ego_box_m[3] > o.ego_box_m[2];
     for (int r = 0; r < rows_; ++r) {
@@ -262,6 +322,25 @@ void Dem::reset(const DemOptions& o) {
   ground_ = GroundModel{o.ground.seed_plane[0], o.ground.seed_plane[1], o.ground.seed_plane[2]};
 }
 
+void Dem::ScoringSet::assign(const std::vector<Candidate>& candidates, std::size_t stride) {
+  x.clear();
+  y.clear();
+  z.clear();
+  tol.clear();
+  for (std::size_t k = 0; k < candidates.size(); k += stride) {
+    x.push_back(candidates[k].x);
+    y.push_back(candidates[k].y);
+    z.push_back(candidates[k].z);
+    tol.push_back(candidates[k].tol);
+  }
+}
+
+int Dem::ScoringSet::inliers(double a, double b, double c) const {
+  int count = 0;
+  for (std::size_t k = 0; k < x.size(); ++k) count += std::abs(z[k] - (a * x[k] + b * y[k] + c)) <= tol[k];
+  return count;
+}
+
 void Dem::fit_ground() {
   const GroundOptions& g = options_.ground;
   const GroundModel seed{g.seed_plane[0], g.seed_plane[1], g.seed_plane[2]};
@@ -295,6 +374,7 @@ void Dem::fit_ground() {
 
   // RANSAC, scored on a deterministic strided subset.
   const std::size_t stride = std::max<std::size_t>(1, n / static_cast<std::size_t>(g.max_samples));
+  scoring_.assign(candidates_, stride);
   SplitMix64 rng{static_cast<std::uint64_t>(g.seed) * 0x2545F4914F6CDD1DULL + 1};
   int best_score = -1;
   Eigen::Vector3d best(seed.a, seed.b, seed.c);
@@ -310,11 +390,7 @@ void Dem::fit_ground() {
     const double b = (ux * dz2 - vx * dz1) / det;
     const double c = p0.z - a * p0.x - b * p0.y;
     if (!acceptable(a, b, c)) continue;
-    int score = 0;
-    for (std::size_t k = 0; k < n; k += stride) {
-      const Candidate& q = candidates_[k];
-      score += std::abs(q.z - (a * q.x + b * q.y + c)) <= q.tol;
-    }
+    const int score = scoring_.inliers(a, b, c);
     if (score > best_score) {
       best_score = score;
       best = {a, b, c};
@@ -322,11 +398,7 @@ void Dem::fit_ground() {
   }
   // The seed competes too: on a flat floor with few samples it is often as good as any.
   {
-    int score = 0;
-    for (std::size_t k = 0; k < n; k += stride) {
-      const Candidate& q = candidates_[k];
-      score += std::abs(q.z - seed.height_at(q.x, q.y)) <= q.tol;
-    }
+    const int score = scoring_.inliers(seed.a, seed.b, seed.c);
     if (score > best_score) {
       best_score = score;
       best = {seed.a, seed.b, seed.c};
@@ -407,20 +479,36 @@ void Dem::measure_noise() {
     frame_sigma_[i] = std::max(sigma_[i], ring_sigma_[ring_[i]]);
 }
 
-int Dem::obstacle_neighbors(int c, int r) const { return neighbors(c, r, CellState::kObstacle); }
-
-int Dem::neighbors(int c, int r, CellState state) const {
-  int n = 0;
-  for (int dr = -1; dr <= 1; ++dr) {
-    const int rr = r + dr;
-    if (rr < 0 || rr >= rows_) continue;
-    for (int dc = -1; dc <= 1; ++dc) {
-      const int cc = c + dc;
-      if ((dr == 0 && dc == 0) || cc < 0 || cc >= cols_) continue;
-      n += state_[rr * cols_ + cc] == state;
-    }
+void Dem::count_neighbors(const std::vector<std::uint8_t>& mask, std::vector<std::uint8_t>& counts) {
+  // Sums of three along each row, then of three such rows, less the cell itself: a few byte
+  // operations a cell that vectorise (testing each cell's 8 neighbours in turn does not). The
+  // row sums have a zero row above and below the grid.
+  const int cols = cols_, rows = rows_;
+  row_sums_.assign(static_cast<std::size_t>(rows + 2) * cols, 0);
+  for (int r = 0; r < rows; ++r) {
+    const std::uint8_t* m = mask.data() + r * cols;
+    std::uint8_t* h = row_sums_.data() + (r + 1) * cols;
+    h[0] = m[0] + m[1];
+    for (int c = 1; c + 1 < cols; ++c) h[c] = m[c - 1] + m[c] + m[c + 1];
+    h[cols - 1] = m[cols - 2] + m[cols - 1];
   }
-  return n;
+  counts.resize(mask.size());
+  for (int r = 0; r < rows; ++r) {
+    const std::uint8_t* up = row_sums_.data() + r * cols;
+    const std::uint8_t* m = mask.data() + r * cols;
+    std::uint8_t* out = counts.data() + r * cols;
+    for (int c = 0; c < cols; ++c) out[c] = up[c] + up[c + cols] + up[c + 2 * cols] - m[c];
+  }
+}
+
+void Dem::count_neighbors(CellState state, std::vector<std::uint8_t>& counts) {
+  const std::size_t n = state_.size();
+  mask_.resize(n);
+  // Through pointers: a byte store may alias anything, and would reload the vectors' ends.
+  const CellState* in = state_.data();
+  std::uint8_t* mask = mask_.data();
+  for (std::size_t i = 0; i < n; ++i) mask[i] = in[i] == state;
+  count_neighbors(mask_, counts);
 }
 
 void Dem::remove_occluded() {
@@ -472,25 +560,26 @@ void Dem::classify() {
     }
   }
   // Isolated obstacle cells are stereo noise; decide all first so the order does not matter.
+  const int n = num_cells();
   if (o.min_obstacle_neighbors > 0) {
+    count_neighbors(CellState::kObstacle, obstacle_count_);
     revert_.clear();
-    for (int r = 0; r < rows_; ++r)
-      for (int c = 0; c < cols_; ++c)
-        if (state_[r * cols_ + c] == CellState::kObstacle &&
-            obstacle_neighbors(c, r) < o.min_obstacle_neighbors)
-          revert_.push_back(r * cols_ + c);
+    for (int i = 0; i < n; ++i)
+      if (state_[i] == CellState::kObstacle && obstacle_count_[i] < o.min_obstacle_neighbors)
+        revert_.push_back(i);
     for (const int i : revert_)
       state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
   }
   if (o.occlusion_check) remove_occluded();
   // Holes inside objects (cells no ray hit) take the state and height of their neighbours.
   if (o.fill_min_neighbors > 0) {
+    count_neighbors(CellState::kObstacle, obstacle_count_);
     revert_.clear();
     for (int r = 1; r + 1 < rows_; ++r)
       for (int c = 1; c + 1 < cols_; ++c) {
         const int i = r * cols_ + c;
         if (classified_[i] && state_[i] == CellState::kUnknown &&
-            obstacle_neighbors(c, r) >= o.fill_min_neighbors)
+            obstacle_count_[i] >= o.fill_min_neighbors)
           revert_.push_back(i);
       }
     for (const int i : revert_) {
@@ -502,35 +591,28 @@ void Dem::classify() {
     for (const int i : revert_) state_[i] = CellState::kObstacle;
   }
   if (o.open_min_neighbors > 0) {
-    core_.assign(num_cells(), 0);
-    for (int r = 0; r < rows_; ++r)
-      for (int c = 0; c < cols_; ++c) {
-        const int i = r * cols_ + c;
-        core_[i] = state_[i] == CellState::kObstacle &&
-                   obstacle_neighbors(c, r) >= o.open_min_neighbors;
-      }
+    count_neighbors(CellState::kObstacle, obstacle_count_);
+    core_.resize(n);
+    for (int i = 0; i < n; ++i)
+      core_[i] = state_[i] == CellState::kObstacle && obstacle_count_[i] >= o.open_min_neighbors;
+    count_neighbors(core_, core_count_);
     revert_.clear();
-    for (int r = 0; r < rows_; ++r)
-      for (int c = 0; c < cols_; ++c) {
-        const int i = r * cols_ + c;
-        if (state_[i] != CellState::kObstacle || frame_sigma_[i] <= o.open_min_sigma_m) continue;
-        bool near_core = false;
-        for (int rr = std::max(0, r - 1); rr <= std::min(rows_ - 1, r + 1) && !near_core; ++rr)
-          for (int cc = std::max(0, c - 1); cc <= std::min(cols_ - 1, c + 1); ++cc)
-            near_core |= core_[rr * cols_ + cc] != 0;
-        if (!near_core) revert_.push_back(i);
-      }
+    for (int i = 0; i < n; ++i) {
+      if (state_[i] != CellState::kObstacle || frame_sigma_[i] <= o.open_min_sigma_m) continue;
+      if (!core_[i] && core_count_[i] == 0) revert_.push_back(i);  // no core within one cell
+    }
     for (const int i : revert_)
       state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
   }
   if (o.ground_fill_min_neighbors > 0) {
+    count_neighbors(CellState::kObstacle, obstacle_count_);
+    count_neighbors(CellState::kGround, ground_count_);
     revert_.clear();
     for (int r = 1; r + 1 < rows_; ++r)
       for (int c = 1; c + 1 < cols_; ++c) {
         const int i = r * cols_ + c;
         if (classified_[i] && state_[i] == CellState::kUnknown &&
-            neighbors(c, r, CellState::kGround) >= o.ground_fill_min_neighbors &&
-            obstacle_neighbors(c, r) == 0)
+            ground_count_[i] >= o.ground_fill_min_neighbors && obstacle_count_[i] == 0)
           revert_.push_back(i);
       }
     for (const int i : revert_) state_[i] = CellState::kGround;
@@ -549,8 +631,9 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   const float sc = static_cast<float>(o.ground.seed_plane[2]);
   const float zmin = static_cast<float>(o.min_z_m), zmax = static_cast<float>(o.max_z_m);
 
-  // Pass 1: one sweep over the cloud into the preallocated grid; the accepted (cell, z) pairs are
-  // kept compactly for the second pass, which needs the ground first. (Summing runs of points
+  // Pass 1: one sweep over the cloud into the preallocated grid. The locator writes every point's
+  // (cell, z) (four at a time), then the cells' statistics are gathered; the pairs are kept for
+  // the second pass, which needs the ground first. (Summing runs of points
   // that share a cell in registers was tried: the cell-change branch mispredicts and it is
   // slower.) The cloud is cut into a fixed number of parts binned in parallel into their own
   // grids and merged in order, so the sums do not depend on the number of threads.
@@ -559,29 +642,26 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
       std::clamp<std::size_t>(np / kMinPointsPerPart, 1, static_cast<std::size_t>(o.bin_parts)));
   if (out.binned_.size() < np) out.binned_.resize(np);
   if (static_cast<int>(out.part_stats_.size()) < parts - 1) out.part_stats_.resize(parts - 1);
-  out.part_count_.assign(parts, 0);
   const CellStats empty = out.stats_[0];  // reset() left every cell empty
   for (int k = 1; k < parts; ++k) out.part_stats_[k - 1].assign(out.stats_.size(), empty);
   Dem::Binned* binned = out.binned_.data();
-  const std::uint8_t* classified = out.classified_.data();
+  const std::uint8_t* classified = out.classified_.data();  // 0 for off_grid too
   const CloudPoint* pts = cloud.points.data();
+  const PointLocator locator{ox, oy, inv_cell, fcols, frows, sa, sb, sc, zmin, zmax,
+                             cols, out.num_cells()};
   auto bin_part = [&](int k) {
     const std::size_t begin = np * k / parts, end = np * (k + 1) / parts;
     CellStats* stats = k == 0 ? out.stats_.data() : out.part_stats_[k - 1].data();
     Dem::Binned* bn = binned + begin;
-    std::size_t nb = 0;
-    for (std::size_t j = begin; j < end; ++j) {
-      const CloudPoint& cp = pts[j];
-      const float x = cp.p_vehicle.x(), y = cp.p_vehicle.y(), z = cp.p_vehicle.z();
-      const float fx = (x - ox) * inv_cell, fy = (y - oy) * inv_cell;
-      const float dz = z - (sa * x + sb * y + sc);
-      // Written so that NaN fails every test.
-      if (!(fx >= 0.0f && fx < fcols && fy >= 0.0f && fy < frows && dz >= zmin && dz <= zmax))
+    locator.locate(pts + begin, end - begin, bn);
+    for (std::size_t j = 0; j < end - begin; ++j) {
+      const Dem::Binned b = bn[j];
+      if (!classified[b.cell]) {
+        bn[j].cell = locator.off_grid;  // the second pass skips it
         continue;
-      const int cell = static_cast<int>(fy) * cols + static_cast<int>(fx);
-      if (!classified[cell]) continue;
-      bn[nb++] = {cell, z};
-      CellStats& s = stats[cell];
+      }
+      const float z = b.z;
+      CellStats& s = stats[b.cell];
       ++s.count;
       s.sum_z += z;
       s.sum_zz += z * z;
@@ -589,7 +669,6 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
       s.max_z = std::max(s.max_z, z);
       s.min_z = std::min(s.min_z, z);
     }
-    out.part_count_[k] = nb;
   };
   if (parts == 1) {
     bin_part(0);
@@ -633,10 +712,10 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
     }
   }
   std::int32_t* above = out.above_.data();
-  for (int k = 0; k < parts; ++k) {
-    const Dem::Binned* bn = binned + np * k / parts;
-    for (std::size_t j = 0; j < out.part_count_[k]; ++j) above[bn[j].cell] += bn[j].z > thr[bn[j].cell];
-  }
+  // Most points are ground: a branch that is mostly not taken is cheaper than always adding. The
+  // off-grid entry's threshold is +inf.
+  for (std::size_t j = 0; j < np; ++j)
+    if (binned[j].z > thr[binned[j].cell]) ++above[binned[j].cell];
 
   out.classify();
 }

@@ -264,15 +264,24 @@ class Dem {
   void set_height(int index, float h) { height_[index] = h; }
   void set_ground(const GroundModel& g) { ground_ = g; }
 
- private:
-  friend void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out);
-
+  // One point of the cloud as build_dem bins it: its cell (num_cells() when it falls off the
+  // grid or outside the height band) and its height.
   struct Binned {
     std::int32_t cell;
     float z;
   };
+
+ private:
+  friend void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out);
   struct Candidate {
     float x, y, z, tol, inv_2tol;
+  };
+  // The strided subset of the candidates that scores RANSAC hypotheses, as columns in double (the
+  // precision of the scoring) so that the count vectorises.
+  struct ScoringSet {
+    std::vector<double> x, y, z, tol;
+    void assign(const std::vector<Candidate>& candidates, std::size_t stride);
+    int inliers(double a, double b, double c) const;  // of z = a x + b y + c
   };
 
   bool same_geometry(const DemOptions& o) const;
@@ -280,14 +289,17 @@ class Dem {
   void measure_noise();
   void classify();
   void remove_occluded();
-  int obstacle_neighbors(int col, int row) const;
-  int neighbors(int col, int row, CellState state) const;
+  // counts[i]: how many of cell i's 8 neighbours on the grid have mask 1 (mask: 0 or 1 a cell),
+  // or have the state.
+  void count_neighbors(const std::vector<std::uint8_t>& mask, std::vector<std::uint8_t>& counts);
+  void count_neighbors(CellState state, std::vector<std::uint8_t>& counts);
 
   DemOptions options_;
   bool configured_ = false;
   double origin_x_ = 0.0, origin_y_ = 0.0;
   int cols_ = 0, rows_ = 0;
-  std::vector<std::uint8_t> aoi_, classified_, shadow_;
+  std::vector<std::uint8_t> aoi_, shadow_;
+  std::vector<std::uint8_t> classified_;  // num_cells() + 1: the last, "off the grid", is 0
   std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, threshold_, height_;
   std::vector<float> frame_sigma_, ring_sigma_;
   std::vector<std::int32_t> ring_;  // per cell: its range ring
@@ -299,10 +311,10 @@ class Dem {
   // Scratch reused across frames.
   std::vector<Binned> binned_;
   std::vector<std::vector<CellStats>> part_stats_;
-  std::vector<std::size_t> part_count_;
   std::vector<Candidate> candidates_;
+  ScoringSet scoring_;
   std::vector<std::int32_t> revert_;
-  std::vector<std::uint8_t> core_;
+  std::vector<std::uint8_t> core_, mask_, row_sums_, obstacle_count_, ground_count_, core_count_;
   // Occlusion check: classified cells by distance from the cameras' ground point, each with its
   // first angular bin and bin count (bins may run past the end: index modulo bins), the horizon.
   struct PolarCell {
