@@ -410,25 +410,27 @@ void Dem::fit_ground() {
   const std::size_t irls_stride =
       std::max<std::size_t>(1, n / (4 * static_cast<std::size_t>(g.max_samples)));
   for (int it = 0; it <= g.irls_iterations; ++it) {
-    // Normal equations of the weighted plane fit, accumulated in registers.
-    double sxx = 0, sxy = 0, sx = 0, syy = 0, sy = 0, sw = 0, sxz = 0, syz = 0, sz = 0;
+    // Normal equations of the weighted plane fit, accumulated in registers: the nine sums in
+    // pairs, two lanes an operation, each sum in the same order as one at a time.
+    using Pair = Eigen::Array2d;
+    Pair s_xx_xy = Pair::Zero(), s_x_y = Pair::Zero(), s_xz_yz = Pair::Zero(), s_yy_z = Pair::Zero();
+    double sw = 0;
     for (std::size_t k = 0; k < n; k += irls_stride) {
       const Candidate& q = candidates_[k];
       const double x = q.x, y = q.y, z = q.z;
       const double u = (z - (best[0] * x + best[1] * y + best[2])) * q.inv_2tol;
       if (std::abs(u) >= 1.0) continue;
       const double w = (1.0 - u * u) * (1.0 - u * u) * (4.0 * q.inv_2tol * q.inv_2tol);
-      sxx += w * x * x;
-      sxy += w * x * y;
-      sx += w * x;
-      syy += w * y * y;
-      sy += w * y;
+      const Pair xy(x, y), wxy = w * xy;
+      s_xx_xy += wxy.x() * xy;                     // w x x, w x y
+      s_x_y += wxy;                                // w x, w y
+      s_xz_yz += wxy * z;                          // w x z, w y z
+      s_yy_z += Pair(wxy.y(), w) * Pair(y, z);     // w y y, w z
       sw += w;
-      sxz += w * x * z;
-      syz += w * y * z;
-      sz += w * z;
     }
     if (sw <= 0.0) break;
+    const double sxx = s_xx_xy[0], sxy = s_xx_xy[1], sx = s_x_y[0], sy = s_x_y[1];
+    const double sxz = s_xz_yz[0], syz = s_xz_yz[1], syy = s_yy_z[0], sz = s_yy_z[1];
     Eigen::Matrix3d ata;
     ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, sw;
     const Eigen::Vector3d sol = ata.ldlt().solve(Eigen::Vector3d(sxz, syz, sz));
@@ -450,6 +452,15 @@ void Dem::fit_ground() {
                         std::sqrt(sq / std::max(1, inliers))};
 }
 
+void Dem::ground_heights() {
+  ground_z_.resize(num_cells());
+  for (int r = 0; r < rows_; ++r) {
+    const double y = origin_y_ + (r + 0.5) * cell_size();
+    for (int c = 0; c < cols_; ++c)
+      ground_z_[r * cols_ + c] = ground_.height_at(origin_x_ + (c + 0.5) * cell_size(), y);
+  }
+}
+
 void Dem::measure_noise() {
   std::copy(sigma_.begin(), sigma_.end(), frame_sigma_.begin());
   if (!options_.measure_noise) {
@@ -461,8 +472,7 @@ void Dem::measure_noise() {
     const CellStats& s = stats_[i];
     // The area only: the context margin is mostly racks and walls seen from the aisle.
     if (!aoi_[i] || s.count < 2) continue;
-    const Eigen::Vector2d p = cell_center(i);
-    const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
+    const float g = static_cast<float>(ground_z_[i]);
     // Mean squared height about the ground: E[z^2] - 2 g E[z] + g^2.
     const float ms = (s.sum_zz - 2.0f * g * s.sum_z) / s.count + g * g;
     ring_rms_[ring_[i]].push_back(std::sqrt(std::max(0.0f, ms)));
@@ -544,8 +554,7 @@ void Dem::classify() {
     if (s.count < 2) s.max2_z = s.max_z;
     if (s.count == 0) s.min_z = s.max_z = s.max2_z = 0.0f;
     if (!classified_[i] || s.count == 0) continue;
-    const Eigen::Vector2d p = cell_center(i);
-    const float g = static_cast<float>(ground_.height_at(p.x(), p.y()));
+    const float g = static_cast<float>(ground_z_[i]);
     height_[i] = std::max(0.0f, (s.count >= 3 ? s.max2_z : s.max_z) - g);
     bool obstacle = s.above >= obstacle_points_[i] && s.above >= o.obstacle_min_fraction * s.count;
     if (!obstacle && o.mean_sigmas > 0 && s.count >= 3 && s.count >= min_points_[i]) {
@@ -697,20 +706,14 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   }
 
   out.fit_ground();
+  out.ground_heights();
   out.measure_noise();
 
   // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
   float* thr = out.threshold_.data();
-  const GroundModel& g = out.ground_;
-  for (int r = 0; r < out.rows_; ++r) {
-    const double y = out.origin_y_ + (r + 0.5) * o.cell_size_m;
-    for (int c = 0; c < cols; ++c) {
-      const int i = r * cols + c;
-      const double x = out.origin_x_ + (c + 0.5) * o.cell_size_m;
-      thr[i] = static_cast<float>(g.height_at(x, y) +
-                                  std::max(o.obstacle_height_m, o.obstacle_sigmas * out.frame_sigma_[i]));
-    }
-  }
+  for (int i = 0; i < out.num_cells(); ++i)
+    thr[i] = static_cast<float>(out.ground_z_[i] + std::max(o.obstacle_height_m,
+                                                          o.obstacle_sigmas * out.frame_sigma_[i]));
   std::int32_t* above = out.above_.data();
   // Most points are ground: a branch that is mostly not taken is cheaper than always adding. The
   // off-grid entry's threshold is +inf.

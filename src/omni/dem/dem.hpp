@@ -286,6 +286,7 @@ class Dem {
 
   bool same_geometry(const DemOptions& o) const;
   void fit_ground();
+  void ground_heights();  // ground_z_ from ground_
   void measure_noise();
   void classify();
   void remove_occluded();
@@ -308,6 +309,7 @@ class Dem {
   std::vector<CellStats> stats_;
   std::vector<std::int32_t> above_;  // obstacle points per cell, apart so pass 2 stays in cache
   GroundModel ground_;
+  std::vector<double> ground_z_;  // per cell: the fitted ground under its centre, m
   // Scratch reused across frames.
   std::vector<Binned> binned_;
   std::vector<std::vector<CellStats>> part_stats_;
