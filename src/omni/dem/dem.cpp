@@ -349,20 +349,23 @@ void Dem::fit_ground() {
 
   // Candidates: observed cells whose heights are flat (no walls or edges) and near the seed.
   candidates_.clear();
-  for (int i = 0; i < num_cells(); ++i) {
-    const CellStats& s = stats_[i];
-    if (!classified_[i] || s.count < min_points_[i]) continue;
-    const float mean = s.sum_z / s.count;
-    const float var = s.sum_zz / s.count - mean * mean;
-    const float max_spread = static_cast<float>(g.max_cell_spread_m) + sigma_[i];
-    if (var > max_spread * max_spread) continue;
-    const Eigen::Vector2d p = cell_center(i);
-    const double band = g.seed_band_m + dist_[i] * tan_tilt;
-    if (std::abs(mean - seed.height_at(p.x(), p.y())) > band) continue;
-    // A cell mean's noise shrinks with its point count.
-    const float tol = static_cast<float>(g.inlier_m + 2.0 * sigma_[i] / std::sqrt(s.count));
-    candidates_.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), mean, tol,
-                           0.5f / tol});
+  for (int r = 0; r < rows_; ++r) {
+    for (int c = 0; c < cols_; ++c) {  // rows and columns: cell_center(i) would divide
+      const int i = r * cols_ + c;
+      const CellStats& s = stats_[i];
+      if (!classified_[i] || s.count < min_points_[i]) continue;
+      const float mean = s.sum_z / s.count;
+      const float var = s.sum_zz / s.count - mean * mean;
+      const float max_spread = static_cast<float>(g.max_cell_spread_m) + sigma_[i];
+      if (var > max_spread * max_spread) continue;
+      const Eigen::Vector2d p = cell_center(c, r);
+      const double band = g.seed_band_m + dist_[i] * tan_tilt;
+      if (std::abs(mean - seed.height_at(p.x(), p.y())) > band) continue;
+      // A cell mean's noise shrinks with its point count.
+      const float tol = static_cast<float>(g.inlier_m + 2.0 * sigma_[i] / std::sqrt(s.count));
+      candidates_.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), mean, tol,
+                             0.5f / tol});
+    }
   }
   const std::size_t n = candidates_.size();
   if (n < static_cast<std::size_t>(g.min_cells)) return;

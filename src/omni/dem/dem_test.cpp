@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "omni/camera/rig.hpp"
@@ -352,6 +353,64 @@ TEST(Dem, ParallelBinningMatchesSerial) {
       ASSERT_EQ(a.stats(i).max2_z, b.stats(i).max2_z);
       ASSERT_NEAR(a.stats(i).sum_z, b.stats(i).sum_z, 1e-3);
     }
+  }
+}
+
+// Binning takes the points four at a time: where a point stands in the cloud must not matter.
+TEST(Dem, BinningDoesNotDependOnWhereAPointStandsInTheCloud) {
+  SyntheticScene scene;
+  scene.boxes = {box_at(5.0, 1.5, 1.2, 0.8, 1.0, 30), box_at(-6.0, -1.0, 0.6, 0.6, 0.4, 0)};
+  scene.noise_base_m = 0.03;
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  Dem a, b;
+  build_dem(cloud, DemOptions{}, a);
+  CloudPoint nan_point;
+  nan_point.p_vehicle.setConstant(std::numeric_limits<float>::quiet_NaN());
+  for (const int shift : {1, 2, 3}) {
+    PointCloud shifted;
+    shifted.points.assign(shift, nan_point);  // ignored, but they move every other point
+    shifted.points.insert(shifted.points.end(), cloud.points.begin(), cloud.points.end());
+    build_dem(shifted, DemOptions{}, b);
+    EXPECT_EQ(a.states(), b.states()) << shift;
+    for (int i = 0; i < a.num_cells(); ++i) {
+      const CellStats &p = a.stats(i), &q = b.stats(i);
+      ASSERT_EQ(p.count, q.count) << i;
+      ASSERT_EQ(p.above, q.above) << i;
+      ASSERT_EQ(p.min_z, q.min_z) << i;
+      ASSERT_EQ(p.max_z, q.max_z) << i;
+      ASSERT_EQ(p.max2_z, q.max2_z) << i;
+      ASSERT_EQ(p.sum_z, q.sum_z) << i;  // same points in the same order: the same sums
+      ASSERT_EQ(p.sum_zz, q.sum_zz) << i;
+    }
+  }
+}
+
+TEST(Dem, BinningDropsPointsOffTheGridOrOutsideTheHeightBand) {
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  const DemOptions o;  // grid x in [-12, 12), y in [-5, 5) m
+  const float low = static_cast<float>(o.min_z_m), high = static_cast<float>(o.max_z_m);
+  const std::vector<Eigen::Vector3f> dropped = {
+      {kNaN, 0.02f, 0.0f},      {-8.0f, kNaN, 0.0f},  {-8.0f, 0.02f, kNaN},
+      {-12.001f, 0.02f, 0.0f},  // just before column 0 (classified there): not truncated into it
+      {12.0f, 0.02f, 0.0f},     {-8.0f, 5.0f, 0.0f},  {-8.0f, -5.001f, 0.0f},
+      {-8.0f, 0.02f, low - 0.01f}, {-8.0f, 0.02f, high + 0.01f}};
+  const Eigen::Vector3f kept(-11.98f, 0.02f, 0.1f);  // column 0, row 50
+  // Each dropped point, and the kept one, in every position of a group of four.
+  for (int lead = 0; lead < 4; ++lead) {
+    PointCloud cloud;
+    for (int k = 0; k < lead; ++k) cloud.points.push_back({{kNaN, kNaN, kNaN}});
+    for (const Eigen::Vector3f& p : dropped) {
+      cloud.points.push_back({p});
+      cloud.points.push_back({kept});
+    }
+    Dem dem;
+    build_dem(cloud, o, dem);
+    int total = 0;
+    for (int i = 0; i < dem.num_cells(); ++i) total += dem.stats(i).count;
+    EXPECT_EQ(total, static_cast<int>(dropped.size())) << lead;
+    const CellStats& s = dem.stats(dem.index(0, 50));
+    EXPECT_EQ(s.count, static_cast<int>(dropped.size())) << lead;
+    EXPECT_EQ(s.max_z, 0.1f);
   }
 }
 
