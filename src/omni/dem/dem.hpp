@@ -273,6 +273,7 @@ class Dem {
 
  private:
   friend void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out);
+
   struct Candidate {
     float x, y, z, tol, inv_2tol;
   };
@@ -301,13 +302,15 @@ class Dem {
   int cols_ = 0, rows_ = 0;
   std::vector<std::uint8_t> aoi_, shadow_;
   std::vector<std::uint8_t> classified_;  // num_cells() + 1: the last, "off the grid", is 0
-  std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, threshold_, height_;
+  std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, height_;
+  std::vector<float> threshold_;  // num_cells() + 1: the last, for points off the grid, is +inf
   std::vector<float> frame_sigma_, ring_sigma_;
   std::vector<std::int32_t> ring_;  // per cell: its range ring
   std::vector<std::vector<float>> ring_rms_;
   std::vector<CellState> state_;
   std::vector<CellStats> stats_;
-  std::vector<std::int32_t> above_;  // obstacle points per cell, apart so pass 2 stays in cache
+  // Obstacle points per cell (and off the grid, never counted), apart so pass 2 stays in cache.
+  std::vector<std::int32_t> above_;
   GroundModel ground_;
   std::vector<double> ground_z_;  // per cell: the fitted ground under its centre, m
   // Scratch reused across frames.
