@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
@@ -31,6 +32,8 @@ StereoFrontend::StereoFrontend(const Rig& rig, const StereoFrontendOptions& opti
   }
   left_rect_.resize(n);
   right_rect_.resize(n);
+  matched_.resize(n);
+  refiners_.resize(n);
   disparity_.resize(n);
   confidence_.resize(n);
   channel_points_.resize(n);
@@ -83,8 +86,10 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
   } else {
     // OpenCV parallelises inside compute().
     for (std::size_t k = 0; k < n; ++k)
-      matchers_[k]->compute(left_rect_[k], right_rect_[k], disparity_[k], &confidence_[k]);
+      matchers_[k]->compute(left_rect_[k], right_rect_[k], matcher_output(k), &confidence_[k]);
   }
+  if (options_.subpixel_filter.radius > 0) filter_subpixel();
+  if (options_.photometric_refine.window_px > 0) refine_photometric();
   const double match_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   ThreadPool::shared().parallel_for(0, rectifier_.size(), [&](std::size_t b, std::size_t e) {
@@ -120,12 +125,48 @@ void StereoFrontend::finish_sgm() {
         },
         tasks);
   };
-  for (std::size_t k = 0; k < n; ++k) sgm(k)->finish_begin(disparity_[k], &confidence_[k], per_channel);
+  for (std::size_t k = 0; k < n; ++k)
+    sgm(k)->finish_begin(matcher_output(k), &confidence_[k], per_channel);
   each_task(&SgmMatcher::finish_speckle);
   for (std::size_t k = 0; k < n; ++k) sgm(k)->finish_merge();
   each_task(&SgmMatcher::finish_rows);
   each_task(&SgmMatcher::finish_median);
   for (std::size_t k = 0; k < n; ++k) sgm(k)->finish_end();
+}
+
+// The post-filters run on two row blocks a channel, all channels' blocks in one parallel loop (as
+// the finishing steps): fn(k, row_begin, row_end) for every block.
+void StereoFrontend::for_each_row_block(
+    const std::function<void(std::size_t, int, int)>& fn) const {
+  const std::size_t n = rectifier_.size(), per_channel = 2;
+  ThreadPool::shared().parallel_for(
+      0, n * per_channel,
+      [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+          const std::size_t k = i / per_channel;
+          const int rows = channel(k).camera.height(), block = int(i % per_channel);
+          fn(k, rows * block / int(per_channel), rows * (block + 1) / int(per_channel));
+        }
+      },
+      n * per_channel);
+}
+
+void StereoFrontend::filter_subpixel() {
+  for (std::size_t k = 0; k < rectifier_.size(); ++k)
+    disparity_[k].create(matched_[k].size(), CV_32FC1);
+  for_each_row_block([&](std::size_t k, int row_begin, int row_end) {
+    smooth_subpixel_rows(matched_[k], disparity_[k], row_begin, row_end, options_.subpixel_filter);
+  });
+}
+
+void StereoFrontend::refine_photometric() {
+  for (std::size_t k = 0; k < rectifier_.size(); ++k)
+    refiners_[k].begin(left_rect_[k], right_rect_[k], disparity_[k], options_.photometric_refine);
+  for (const auto step :
+       {&PhotometricRefiner::prepare, &PhotometricRefiner::residuals, &PhotometricRefiner::apply})
+    for_each_row_block([&](std::size_t k, int row_begin, int row_end) {
+      (refiners_[k].*step)(row_begin, row_end);
+    });
 }
 
 void StereoFrontend::build_cloud(std::size_t k, std::vector<CloudPoint>& out) const {

@@ -1,6 +1,7 @@
 #pragma once
 // The stereo front end of one frame: fisheye pair -> multi-channel rectification -> disparity per
 // channel -> one merged vehicle-frame point cloud (what the DEM and the detectors consume).
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -10,7 +11,9 @@
 #include "omni/core/options.hpp"
 #include "omni/rectify/rectifier.hpp"
 #include "omni/stereo/matcher.hpp"
+#include "omni/stereo/photometric_refine.hpp"
 #include "omni/stereo/point_cloud.hpp"
+#include "omni/stereo/subpixel_filter.hpp"
 
 namespace omni {
 
@@ -60,12 +63,20 @@ inline MatcherOptions frontend_matcher_defaults() {
 struct StereoFrontendOptions {
   RectifyOptions rectify;
   MatcherOptions matcher = frontend_matcher_defaults();
+  // Sub-pixel post-filters, in this order after the matcher's own filters: the edge-aware 5x5
+  // mean takes out matching noise, the photometric step the census fit's lock towards whole
+  // pixels (warehouse-basic, 12 frames: 1.24 % median depth error within 5 m without either,
+  // 1.16 % with the mean, 1.10 % with the step, 0.98 % with both; docs/stereo.md).
+  SubpixelFilterOptions subpixel_filter;
+  PhotometricRefineOptions photometric_refine;
   CloudOptions cloud;
 
   template <class V>
   void visit(V& v) {
     v("rectify", rectify);
     v("matcher", matcher);
+    v("subpixel_filter", subpixel_filter);
+    v("photometric_refine", photometric_refine);
     v("cloud", cloud);
   }
   void check() const {}
@@ -104,12 +115,21 @@ class StereoFrontend {
 
  private:
   void finish_sgm();
+  void for_each_row_block(const std::function<void(std::size_t, int, int)>& fn) const;
+  void filter_subpixel();
+  void refine_photometric();
+  // Where the matcher writes channel k's disparities: straight into disparity_ without a
+  // sub-pixel filter, else into matched_ for the filter to read.
+  cv::Mat& matcher_output(std::size_t k) {
+    return options_.subpixel_filter.radius > 0 ? matched_[k] : disparity_[k];
+  }
   void build_cloud(std::size_t k, std::vector<CloudPoint>& out) const;
 
   StereoFrontendOptions options_;
   MultiChannelRectifier rectifier_;
   std::vector<std::unique_ptr<StereoMatcher>> matchers_;
-  std::vector<cv::Mat> left_rect_, right_rect_, disparity_, confidence_;
+  std::vector<cv::Mat> left_rect_, right_rect_, matched_, disparity_, confidence_;
+  std::vector<PhotometricRefiner> refiners_;
   std::vector<std::vector<CloudPoint>> channel_points_;
 };
 

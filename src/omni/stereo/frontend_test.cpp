@@ -152,10 +152,10 @@ TEST_F(FrontendOnSyntheticScene, DepthIsAccurateOverTheAreaOfInterest) {
               100 * median(near_err), near_err.size(), 100 * median(far_err), far_err.size());
   ASSERT_GT(near_err.size(), 1000u);
   ASSERT_GT(far_err.size(), 500u);
-  // Measured 1.03 % and 1.10 % (512 px wide channels, f = 215 px; docs/stereo.md). The issue's
-  // 1 % within 5 m needs wider channels (768 px: 0.49 %), which the 20 ms budget does not allow.
-  EXPECT_LT(median(near_err), 0.015);
-  EXPECT_LT(median(far_err), 0.03);
+  // Measured 0.24 % and 0.82 % (512 px wide channels, f = 215 px, with the sub-pixel
+  // post-filters; 1.39 % and 1.64 % without them; docs/stereo.md).
+  EXPECT_LT(median(near_err), 0.004);
+  EXPECT_LT(median(far_err), 0.011);
 }
 
 TEST_F(FrontendOnSyntheticScene, MostOfTheAreaOfInterestGetsADepth) {

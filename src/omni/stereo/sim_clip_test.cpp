@@ -52,7 +52,7 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
     aoi_textured += cov.textured;
     aoi_with_depth += cov.with_depth;
   }
-  std::printf("signed median depth error %.2f %% (no bias: the spread is matching noise)\n",
+  std::printf("signed median depth error %.2f %% (small against the spread: matching noise)\n",
               100 * median(signed_err));
   const double density = double(aoi_with_depth) / double(std::max<std::size_t>(aoi_textured, 1));
   std::printf(
@@ -62,12 +62,12 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
       aoi_textured);
   ASSERT_GT(near_err.size(), 10000u);
   ASSERT_GT(far_err.size(), 1000u);
-  // Regression bounds just above today's figures, not the targets (1 % within 5 m, 3 %
-  // at 11 m): measured 1.24 % and 3.31 % on these two frames (12 frames, `omnistereo bench
-  // stereo-depth`: 1.24 % and 2.90 %; docs/stereo.md).
-  EXPECT_LT(median(near_err), 0.014);
-  EXPECT_LT(median(far_err), 0.037);
-  EXPECT_GT(density, 0.95);
+  // Regression bounds just above today's figures, which meet the targets (1 % within 5 m,
+  // 3 % at 11 m): measured 0.99 % and 2.89 % on these two frames, 98.7 % valid (12 frames,
+  // `omnistereo bench stereo-depth`: 0.98 % and 2.45 %; docs/stereo.md).
+  EXPECT_LT(median(near_err), 0.0100);
+  EXPECT_LT(median(far_err), 0.0295);
+  EXPECT_GT(density, 0.98);
 }
 
 }  // namespace

@@ -1,0 +1,112 @@
+#include "omni/stereo/photometric_refine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "omni/core/error.hpp"
+
+namespace omni {
+
+void PhotometricRefiner::begin(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
+                               const PhotometricRefineOptions& options) {
+  OMNI_CHECK(left.type() == CV_8UC1 && right.type() == CV_8UC1 && disparity.type() == CV_32FC1 &&
+             left.size() == right.size() && left.size() == disparity.size())
+      << "two grey images and a float disparity map of one size";
+  options_ = options;
+  left_ = &left;
+  right_ = &right;
+  disparity_ = &disparity;
+  for (cv::Mat* m : {&grey_[0], &grey_[1], &gradient_[0], &gradient_[1], &weight_, &sum_weight_})
+    m->create(left.size(), CV_32FC1);
+  terms4_.create(left.size(), CV_32FC4);
+  sums4_.create(left.size(), CV_32FC4);
+}
+
+// Grey levels as float, smoothed with [1 2 1] / 4 both ways (borders replicated), and their
+// central-difference row gradient (0 in the first and last column).
+void PhotometricRefiner::prepare(int row_begin, int row_end) {
+  const int w = left_->cols, h = left_->rows;
+  for (int side = 0; side < 2; ++side) {
+    const cv::Mat& src = side == 0 ? *left_ : *right_;
+    for (int y = row_begin; y < row_end; ++y) {
+      float* grey = grey_[side].ptr<float>(y);
+      float* grad = gradient_[side].ptr<float>(y);
+      const std::uint8_t* up = src.ptr<std::uint8_t>(std::max(y - 1, 0));
+      const std::uint8_t* mid = src.ptr<std::uint8_t>(y);
+      const std::uint8_t* down = src.ptr<std::uint8_t>(std::min(y + 1, h - 1));
+      float* column = grad;  // the column sums, until the gradient overwrites them
+      for (int x = 0; x < w; ++x) column[x] = float(up[x]) + 2.0f * float(mid[x]) + float(down[x]);
+      grey[0] = (3.0f * column[0] + column[1]) / 16.0f;
+      for (int x = 1; x < w - 1; ++x)
+        grey[x] = (column[x - 1] + 2.0f * column[x] + column[x + 1]) / 16.0f;
+      grey[w - 1] = (column[w - 2] + 3.0f * column[w - 1]) / 16.0f;
+      grad[0] = grad[w - 1] = 0.0f;
+      for (int x = 1; x < w - 1; ++x) grad[x] = 0.5f * (grey[x + 1] - grey[x - 1]);
+    }
+  }
+}
+
+// Per pixel with a disparity d: the left image at x + s and the right one at x + s - d, both
+// interpolated linearly, with s = frac(d) / 2 so that both samples sit at mirrored fractions and
+// are smoothed alike by the interpolation (interpolating the right image alone would blur it more
+// than the left one, by an amount that depends on the fraction). Residual e = L - R, G the mean
+// of the two gradients.
+void PhotometricRefiner::residuals(int row_begin, int row_end) {
+  const int w = left_->cols;
+  const auto sample = [](const float* row, float pos, int i) {
+    const float a = pos - float(i);
+    return row[i] + a * (row[i + 1] - row[i]);
+  };
+  for (int y = row_begin; y < row_end; ++y) {
+    const float* lv = grey_[0].ptr<float>(y);
+    const float* lg = gradient_[0].ptr<float>(y);
+    const float* rv = grey_[1].ptr<float>(y);
+    const float* rg = gradient_[1].ptr<float>(y);
+    const float* d = disparity_->ptr<float>(y);
+    cv::Vec4f* t = terms4_.ptr<cv::Vec4f>(y);
+    float* wt = weight_.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      t[x] = cv::Vec4f(0, 0, 0, 0);
+      wt[x] = 0;
+      if (!std::isfinite(d[x])) continue;
+      const float xl = float(x) + 0.5f * (d[x] - std::floor(d[x]));
+      const float xr = xl - d[x];
+      const int il = int(std::floor(xl)), ir = int(std::floor(xr));
+      if (il < 1 || il > w - 3 || ir < 1 || ir > w - 3) continue;
+      const float e = sample(lv, xl, il) - sample(rv, xr, ir);
+      const float g = 0.5f * (sample(lg, xl, il) + sample(rg, xr, ir));
+      t[x] = cv::Vec4f(g, g * g, e, e * g);
+      wt[x] = 1;
+    }
+  }
+}
+
+// The window's least-squares fit of e = -delta G + b (b: grey-level offset between the cameras):
+// delta = -(N sum eG - sum G sum e) / (N sum G^2 - (sum G)^2).
+void PhotometricRefiner::apply(int row_begin, int row_end) {
+  const int k = options_.window_px;
+  // Box sums over this block's rows; rows beyond the block come from the whole map (a ROI's
+  // border), zero beyond the image.
+  cv::boxFilter(terms4_.rowRange(row_begin, row_end), sums4_.rowRange(row_begin, row_end), -1,
+                cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(weight_.rowRange(row_begin, row_end), sum_weight_.rowRange(row_begin, row_end), -1,
+                cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  const float min_count = 0.5f * float(k * k);
+  const float min_var = float(options_.min_gradient_var), max_step = float(options_.max_step_px);
+  for (int y = row_begin; y < row_end; ++y) {
+    float* d = disparity_->ptr<float>(y);
+    const cv::Vec4f* s = sums4_.ptr<cv::Vec4f>(y);
+    const float* n = sum_weight_.ptr<float>(y);
+    for (int x = 0; x < disparity_->cols; ++x) {
+      if (!std::isfinite(d[x]) || n[x] < min_count) continue;
+      const float sg = s[x][0], sgg = s[x][1], se = s[x][2], seg = s[x][3];
+      const float den = n[x] * sgg - sg * sg;
+      if (!(den > min_var * n[x] * n[x])) continue;  // den / n^2: the gradient's variance
+      const float delta = -(n[x] * seg - sg * se) / den;
+      if (std::abs(delta) <= max_step) d[x] += delta;
+    }
+  }
+}
+
+}  // namespace omni

@@ -1,0 +1,68 @@
+#pragma once
+// Sub-pixel refinement of a disparity map on the images' grey levels (Lucas-Kanade steps along
+// the rows), after the matcher.
+//
+// Why: census costs keep only the signs of grey-level differences, and the matcher's sub-pixel
+// fit on them scatters by ~0.15 px on the weakly textured floor and locks towards whole pixels
+// (-0.1 px at the 14.3 px the floor has under the rig; docs/stereo.md). The grey levels hold the
+// rest: each pixel samples both images (3x3 Gaussian first, against sensor noise) at its own
+// disparity, and one Gauss-Newton step over a window finds the disparity correction that best
+// explains the residuals, with a grey-level offset between the cameras as a second unknown (gain
+// and exposure differ). The correction is
+// fitted per window, but the samples follow each pixel's own disparity, so slanted surfaces and
+// depth edges keep their shape. Corrections larger than `max_step_px` (mismatches, occlusions)
+// are not applied.
+#include <opencv2/core.hpp>
+
+#include "omni/core/options.hpp"
+
+namespace omni {
+
+struct PhotometricRefineOptions {
+  int window_px = 13;        // px, odd, the fit's window: 0 (off) or 3 to 15
+  double max_step_px = 0.5;  // px, (0, 2], larger corrections are not applied
+  // Windows whose row gradient varies less than this (variance, grey levels^2 / px^2) are left as
+  // they are: the correction would be noise.
+  double min_gradient_var = 1.0;
+
+  template <class V>
+  void visit(V& v) {
+    v("window_px", window_px, "px, 0 (off) or odd in [3, 15]");
+    v("max_step_px", max_step_px, "px, (0, 2], larger corrections are dropped");
+    v("min_gradient_var", min_gradient_var, "grey levels^2/px^2, least texture a fit needs");
+  }
+  void check() const {
+    require(window_px == 0 || (window_px >= 3 && window_px <= 15 && window_px % 2 == 1),
+            "window_px", "0 or an odd size in [3, 15]");
+    require(max_step_px > 0 && max_step_px <= 2, "max_step_px", "(0, 2] px");
+    require(min_gradient_var >= 0, "min_gradient_var", ">= 0");
+  }
+};
+
+// One channel's refinement in steps over row blocks; the blocks of one step may run in parallel
+// (the result depends on the number of blocks only through the rounding of the window sums):
+// begin, then prepare(rows), residuals(rows) and apply(rows), each step for every block before
+// the next step.
+class PhotometricRefiner {
+ public:
+  // left, right: CV_8UC1 rectified images; disparity: CV_32FC1 (+inf invalid), refined in place
+  // by apply(). All three must stay alive until the last apply().
+  void begin(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
+             const PhotometricRefineOptions& options);
+  void prepare(int row_begin, int row_end);
+  void residuals(int row_begin, int row_end);
+  void apply(int row_begin, int row_end);
+
+ private:
+
+  PhotometricRefineOptions options_;
+  const cv::Mat *left_ = nullptr, *right_ = nullptr;
+  cv::Mat* disparity_ = nullptr;
+  // Per side: the smoothed grey levels and their row gradient, float.
+  cv::Mat grey_[2], gradient_[2];
+  // Per pixel: the fit's terms (G, G^2, e, e G; G the row gradient, e the residual), its weight,
+  // and their window sums.
+  cv::Mat terms4_, weight_, sums4_, sum_weight_;
+};
+
+}  // namespace omni
