@@ -64,20 +64,25 @@ void PhotometricRefiner::residuals(int row_begin, int row_end) {
     const float* rv = grey_[1].ptr<float>(y);
     const float* rg = gradient_[1].ptr<float>(y);
     const float* d = disparity_->ptr<float>(y);
-    cv::Vec4f* t = terms4_.ptr<cv::Vec4f>(y);
+    float* t = terms4_.ptr<float>(y);  // 4 floats a pixel
     float* wt = weight_.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      t[x] = cv::Vec4f(0, 0, 0, 0);
-      wt[x] = 0;
+    for (int x = 0; x < w; ++x, t += 4) {
+      t[0] = t[1] = t[2] = t[3] = wt[x] = 0.0f;
       if (!std::isfinite(d[x])) continue;
-      const float xl = float(x) + 0.5f * (d[x] - std::floor(d[x]));
+      // Disparities are >= 0 and positions left of column 1 are rejected, so int() truncates
+      // like floor() wherever it matters.
+      const float xl = float(x) + 0.5f * (d[x] - float(int(d[x])));
       const float xr = xl - d[x];
-      const int il = int(std::floor(xl)), ir = int(std::floor(xr));
-      if (il < 1 || il > w - 3 || ir < 1 || ir > w - 3) continue;
+      if (xl < 1.0f || xr < 1.0f) continue;
+      const int il = int(xl), ir = int(xr);
+      if (il > w - 3 || ir > w - 3) continue;
       const float e = sample(lv, xl, il) - sample(rv, xr, ir);
       const float g = 0.5f * (sample(lg, xl, il) + sample(rg, xr, ir));
-      t[x] = cv::Vec4f(g, g * g, e, e * g);
-      wt[x] = 1;
+      t[0] = g;
+      t[1] = g * g;
+      t[2] = e;
+      t[3] = e * g;
+      wt[x] = 1.0f;
     }
   }
 }

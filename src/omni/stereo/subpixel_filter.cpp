@@ -1,7 +1,10 @@
 #include "omni/stereo/subpixel_filter.hpp"
 
-#include <array>
+#include <xmmintrin.h>
+
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "omni/core/error.hpp"
 
@@ -9,46 +12,49 @@ namespace omni {
 
 namespace {
 
-// The mean of the window's disparities within `tol` of the centre's (the centre among them), or
-// the centre itself when it is invalid: |v - inf| is inf or NaN, never <= tol, so invalid
-// centres and neighbours drop out of the comparisons without a branch. kClip: the window may
-// leave the image (rows outside are null, columns outside [0, width) are skipped); the interior
-// runs without the checks, which lets the compiler vectorise the loop over x.
-template <int R, bool kClip>
-inline float smooth_pixel(const std::array<const float*, 2 * R + 1>& rows, int x, int width,
-                          float tol) {
-  const float c = rows[R][x];
-  float sum = 0.0f, n = 0.0f;
-  for (int dy = 0; dy <= 2 * R; ++dy) {
-    if (kClip && !rows[std::size_t(dy)]) continue;
-    for (int dx = -R; dx <= R; ++dx) {
-      if (kClip && (x + dx < 0 || x + dx >= width)) continue;
-      const float v = rows[std::size_t(dy)][x + dx];
-      const bool near = std::abs(v - c) <= tol;
-      sum += near ? v : 0.0f;
-      n += near ? 1.0f : 0.0f;
-    }
+// sum[x] += v[x] and count[x] += 1 where |v[x] - c[x]| <= tol, for x in [0, n). Written with
+// SSE (4 columns at a time) because GCC keeps the float select in a branch and does not vectorise
+// it. |v - inf| is inf or NaN, and NaN compares false, so invalid centres and neighbours drop out
+// without a branch.
+void add_near(const float* v, const float* c, float* sum, float* count, int n, float tol) {
+  const __m128 tolerance = _mm_set1_ps(tol), one = _mm_set1_ps(1.0f);
+  const __m128 sign = _mm_set1_ps(-0.0f);
+  int x = 0;
+  for (; x + 4 <= n; x += 4) {
+    const __m128 value = _mm_loadu_ps(v + x);
+    const __m128 diff = _mm_andnot_ps(sign, _mm_sub_ps(value, _mm_loadu_ps(c + x)));
+    const __m128 near = _mm_cmple_ps(diff, tolerance);
+    _mm_storeu_ps(sum + x, _mm_add_ps(_mm_loadu_ps(sum + x), _mm_and_ps(near, value)));
+    _mm_storeu_ps(count + x, _mm_add_ps(_mm_loadu_ps(count + x), _mm_and_ps(near, one)));
   }
-  return n > 0.0f ? sum / n : c;
+  for (; x < n; ++x)
+    if (std::abs(v[x] - c[x]) <= tol) {
+      sum[x] += v[x];
+      count[x] += 1.0f;
+    }
 }
 
+// Per row, one pass over the row for each window offset (clipped at the image's borders); a
+// centre without any neighbour within the tolerance (an invalid one) keeps its own value.
 template <int R>
 void smooth_rows(const cv::Mat& in, cv::Mat& out, int row_begin, int row_end, float tol) {
   const int width = in.cols, height = in.rows;
+  const std::size_t columns = std::size_t(width);
+  std::vector<float> sum(columns), count(columns);
   for (int y = row_begin; y < row_end; ++y) {
-    std::array<const float*, 2 * R + 1> rows;
-    bool inside = true;
-    for (int dy = -R; dy <= R; ++dy) {
-      const bool in_image = y + dy >= 0 && y + dy < height;
-      rows[std::size_t(dy + R)] = in_image ? in.ptr<float>(y + dy) : nullptr;
-      inside = inside && in_image;
-    }
+    const float* c = in.ptr<float>(y);
+    std::fill(sum.begin(), sum.end(), 0.0f);
+    std::fill(count.begin(), count.end(), 0.0f);
+    for (int dy = std::max(-R, -y); dy <= std::min(R, height - 1 - y); ++dy)
+      for (int dx = -R; dx <= R; ++dx) {
+        // Columns x0 .. x1 - 1 have their neighbour x + dx inside the row: shift the row instead.
+        const int x0 = std::max(0, -dx), x1 = std::min(width, width - dx);
+        add_near(in.ptr<float>(y + dy) + x0 + dx, c + x0, sum.data() + x0, count.data() + x0,
+                 x1 - x0, tol);
+      }
     float* o = out.ptr<float>(y);
-    const int x0 = inside ? std::min(R, width) : width;
-    const int x1 = inside ? std::max(x0, width - R) : width;
-    for (int x = 0; x < x0; ++x) o[x] = smooth_pixel<R, true>(rows, x, width, tol);
-    for (int x = x0; x < x1; ++x) o[x] = smooth_pixel<R, false>(rows, x, width, tol);
-    for (int x = x1; x < width; ++x) o[x] = smooth_pixel<R, true>(rows, x, width, tol);
+    for (int x = 0; x < width; ++x)
+      o[x] = count[std::size_t(x)] > 0.0f ? sum[std::size_t(x)] / count[std::size_t(x)] : c[x];
   }
 }
 
