@@ -12,6 +12,8 @@
 namespace omni {
 
 namespace {
+constexpr std::size_t kPostFilterBlocks = 2;  // row blocks a channel
+
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -135,17 +137,17 @@ void StereoFrontend::finish_sgm() {
 }
 
 // The post-filters run on two row blocks a channel, all channels' blocks in one parallel loop (as
-// the finishing steps): fn(k, row_begin, row_end) for every block.
+// the finishing steps); blocks are numbered 0 .. kPostFilterBlocks * channels - 1.
 void StereoFrontend::for_each_row_block(
-    const std::function<void(std::size_t, int, int)>& fn) const {
-  const std::size_t n = rectifier_.size(), per_channel = 2;
+    const std::function<void(std::size_t, int, int, std::size_t)>& fn) const {
+  const std::size_t n = rectifier_.size(), per_channel = kPostFilterBlocks;
   ThreadPool::shared().parallel_for(
       0, n * per_channel,
       [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) {
           const std::size_t k = i / per_channel;
           const int rows = channel(k).camera.height(), block = int(i % per_channel);
-          fn(k, rows * block / int(per_channel), rows * (block + 1) / int(per_channel));
+          fn(k, rows * block / int(per_channel), rows * (block + 1) / int(per_channel), i);
         }
       },
       n * per_channel);
@@ -154,8 +156,10 @@ void StereoFrontend::for_each_row_block(
 void StereoFrontend::filter_subpixel() {
   for (std::size_t k = 0; k < rectifier_.size(); ++k)
     disparity_[k].create(matched_[k].size(), CV_32FC1);
-  for_each_row_block([&](std::size_t k, int row_begin, int row_end) {
-    smooth_subpixel_rows(matched_[k], disparity_[k], row_begin, row_end, options_.subpixel_filter);
+  filter_scratch_.resize(rectifier_.size() * kPostFilterBlocks);
+  for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t block) {
+    smooth_subpixel_rows(matched_[k], disparity_[k], row_begin, row_end, options_.subpixel_filter,
+                         filter_scratch_[block]);
   });
 }
 
@@ -164,7 +168,7 @@ void StereoFrontend::refine_photometric() {
     refiners_[k].begin(left_rect_[k], right_rect_[k], disparity_[k], options_.photometric_refine);
   for (const auto step :
        {&PhotometricRefiner::prepare, &PhotometricRefiner::residuals, &PhotometricRefiner::apply})
-    for_each_row_block([&](std::size_t k, int row_begin, int row_end) {
+    for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t) {
       (refiners_[k].*step)(row_begin, row_end);
     });
 }

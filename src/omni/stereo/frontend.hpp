@@ -115,7 +115,8 @@ class StereoFrontend {
 
  private:
   void finish_sgm();
-  void for_each_row_block(const std::function<void(std::size_t, int, int)>& fn) const;
+  // fn(k, row_begin, row_end, block) for every row block of every channel, in parallel.
+  void for_each_row_block(const std::function<void(std::size_t, int, int, std::size_t)>& fn) const;
   void filter_subpixel();
   void refine_photometric();
   // Where the matcher writes channel k's disparities: straight into disparity_ without a
@@ -129,6 +130,7 @@ class StereoFrontend {
   MultiChannelRectifier rectifier_;
   std::vector<std::unique_ptr<StereoMatcher>> matchers_;
   std::vector<cv::Mat> left_rect_, right_rect_, matched_, disparity_, confidence_;
+  std::vector<SubpixelFilterScratch> filter_scratch_;  // one per row block
   std::vector<PhotometricRefiner> refiners_;
   std::vector<std::vector<CloudPoint>> channel_points_;
 };

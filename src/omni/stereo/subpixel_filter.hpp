@@ -3,11 +3,15 @@
 //
 // Why: on the weakly textured floor the matcher's sub-pixel estimates scatter by ~0.15 px around
 // the true disparity without a bias (docs/stereo.md); at the 14 px the floor has under the rig
-// that alone is ~1 % of range. Each valid pixel becomes the mean of the valid pixels in its
-// (2r+1)^2 window whose disparity is within `tolerance_px` of its own: the mean of a plane's
+// that alone is ~1 % of range. Each valid pixel becomes a mean over its (2r+1)^2 window, in two
+// separable passes: along each row, the neighbours within `tolerance_px` of that row's pixel in
+// the centre's column; then, over the rows, those row means (weighted by their counts) whose
+// pixel in the centre's column is within the tolerance of the centre. The mean of a plane's
 // disparities over a symmetric window is its centre's, so planes (slanted ones too) keep their
-// place, and pixels across a depth edge (a larger step than the tolerance) are not mixed in.
-// Invalid pixels (+inf) stay invalid and never enter a mean; the set of valid pixels is unchanged.
+// place, and pixels across a depth edge (a larger step than the tolerance) are not mixed in; the
+// two passes cost 2 (2r+1) comparisons a pixel instead of (2r+1)^2 for the exact window (same
+// depth figures on three clips, docs/stereo.md). Invalid pixels (+inf) stay invalid and never
+// enter a mean; the set of valid pixels is unchanged.
 #include <opencv2/core.hpp>
 
 #include "omni/core/options.hpp"
@@ -29,10 +33,17 @@ struct SubpixelFilterOptions {
   }
 };
 
+// Buffers of one call, kept by the caller so that frames reuse them (one per parallel task).
+struct SubpixelFilterScratch {
+  cv::Mat row_sum, row_count;  // each row's horizontal pass
+  cv::Mat sum, count, ones;    // one row: the vertical pass's sums, a row of 1
+};
+
 // Rows [row_begin, row_end) of `out` from `in` (CV_32FC1, +inf invalid; out must be another
-// buffer of the same size, allocated by the caller). Row blocks may run in parallel; the result
-// does not depend on the blocks. Windows are clipped at the image borders.
+// buffer of the same size, allocated by the caller). Row blocks may run in parallel, each with
+// its own scratch; the result does not depend on the blocks. Windows are clipped at the image
+// borders.
 void smooth_subpixel_rows(const cv::Mat& in, cv::Mat& out, int row_begin, int row_end,
-                          const SubpixelFilterOptions& options);
+                          const SubpixelFilterOptions& options, SubpixelFilterScratch& scratch);
 
 }  // namespace omni

@@ -24,8 +24,9 @@ cv::Mat noisy_plane(int w, int h, double sigma, std::uint64_t seed) {
 
 cv::Mat filtered(const cv::Mat& in, const SubpixelFilterOptions& o, int blocks = 1) {
   cv::Mat out(in.size(), CV_32FC1);
+  SubpixelFilterScratch scratch;
   for (int b = 0; b < blocks; ++b)
-    smooth_subpixel_rows(in, out, in.rows * b / blocks, in.rows * (b + 1) / blocks, o);
+    smooth_subpixel_rows(in, out, in.rows * b / blocks, in.rows * (b + 1) / blocks, o, scratch);
   return out;
 }
 
