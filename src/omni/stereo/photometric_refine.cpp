@@ -1,7 +1,10 @@
 #include "omni/stereo/photometric_refine.hpp"
 
+#include <xmmintrin.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "omni/core/error.hpp"
@@ -87,6 +90,45 @@ void PhotometricRefiner::residuals(int row_begin, int row_end) {
   }
 }
 
+namespace {
+
+// One row of the fit from the window sums (sums: G, G^2, e, eG a pixel; count: valid pixels),
+// applied to d where the pixel is valid, the window has enough pixels and texture, and the step is
+// small. SSE 4 pixels at a time (GCC keeps the selects in branches); the same operations in the
+// same order as the scalar tail, so both give the same bits.
+void fit_row(const float* sums, const float* count, float* d, int n, float min_count,
+             float min_var, float max_step) {
+  const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  const __m128 sign = _mm_set1_ps(-0.0f), lowest = _mm_set1_ps(min_count);
+  const __m128 var = _mm_set1_ps(min_var), step = _mm_set1_ps(max_step);
+  int x = 0;
+  for (; x + 4 <= n; x += 4) {
+    __m128 sg = _mm_loadu_ps(sums + 4 * x), sgg = _mm_loadu_ps(sums + 4 * x + 4);
+    __m128 se = _mm_loadu_ps(sums + 4 * x + 8), seg = _mm_loadu_ps(sums + 4 * x + 12);
+    _MM_TRANSPOSE4_PS(sg, sgg, se, seg);
+    const __m128 k = _mm_loadu_ps(count + x), disparity = _mm_loadu_ps(d + x);
+    const __m128 den = _mm_sub_ps(_mm_mul_ps(k, sgg), _mm_mul_ps(sg, sg));
+    const __m128 num = _mm_sub_ps(_mm_mul_ps(k, seg), _mm_mul_ps(sg, se));
+    const __m128 delta = _mm_div_ps(_mm_xor_ps(num, sign), den);
+    const __m128 ok = _mm_and_ps(
+        _mm_and_ps(_mm_cmplt_ps(disparity, inf), _mm_cmpge_ps(k, lowest)),
+        _mm_and_ps(_mm_cmpgt_ps(den, _mm_mul_ps(_mm_mul_ps(var, k), k)),
+                   _mm_cmple_ps(_mm_andnot_ps(sign, delta), step)));
+    _mm_storeu_ps(d + x, _mm_or_ps(_mm_and_ps(ok, _mm_add_ps(disparity, delta)),
+                                   _mm_andnot_ps(ok, disparity)));
+  }
+  for (; x < n; ++x) {
+    const float* s = sums + 4 * x;
+    if (!std::isfinite(d[x]) || count[x] < min_count) continue;
+    const float den = count[x] * s[1] - s[0] * s[0];
+    if (!(den > min_var * count[x] * count[x])) continue;  // den / n^2: the gradient's variance
+    const float delta = -(count[x] * s[3] - s[0] * s[2]) / den;
+    if (std::abs(delta) <= max_step) d[x] += delta;
+  }
+}
+
+}  // namespace
+
 // The window's least-squares fit of e = -delta G + b (b: grey-level offset between the cameras):
 // delta = -(N sum eG - sum G sum e) / (N sum G^2 - (sum G)^2).
 void PhotometricRefiner::apply(int row_begin, int row_end) {
@@ -99,19 +141,9 @@ void PhotometricRefiner::apply(int row_begin, int row_end) {
                 cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
   const float min_count = 0.5f * float(k * k);
   const float min_var = float(options_.min_gradient_var), max_step = float(options_.max_step_px);
-  for (int y = row_begin; y < row_end; ++y) {
-    float* d = disparity_->ptr<float>(y);
-    const cv::Vec4f* s = sums4_.ptr<cv::Vec4f>(y);
-    const float* n = sum_weight_.ptr<float>(y);
-    for (int x = 0; x < disparity_->cols; ++x) {
-      if (!std::isfinite(d[x]) || n[x] < min_count) continue;
-      const float sg = s[x][0], sgg = s[x][1], se = s[x][2], seg = s[x][3];
-      const float den = n[x] * sgg - sg * sg;
-      if (!(den > min_var * n[x] * n[x])) continue;  // den / n^2: the gradient's variance
-      const float delta = -(n[x] * seg - sg * se) / den;
-      if (std::abs(delta) <= max_step) d[x] += delta;
-    }
-  }
+  for (int y = row_begin; y < row_end; ++y)
+    fit_row(sums4_.ptr<float>(y), sum_weight_.ptr<float>(y), disparity_->ptr<float>(y),
+            disparity_->cols, min_count, min_var, max_step);
 }
 
 }  // namespace omni
