@@ -26,10 +26,15 @@ struct PipelineOptions {
   // above the DEM's model (docs/dem.md), so single points must rise 8 noise sigmas, not 4, to
   // count: the cell-mean test still finds low objects. On frames 0-99 of warehouse-busy:
   // pedestrian DEM recall / precision 60.9 / 42.6 % with the layers' defaults, 82.6 / 69.0 % with
-  // these (docs/dem.md).
+  // these (docs/dem.md). The front end's sub-pixel post-filters (edge-aware mean, photometric
+  // step) buy depth accuracy the 0.1 m cells cannot use, for about 9 ms a frame, and the mean
+  // costs the DEM precision: on the 200 busy frames 0.850 / 0.748 without them, 0.825 / 0.696
+  // with both, 0.777 / 0.696 with the mean alone.
   PipelineOptions() {
     stereo.matcher.sgm.median = 3;
     stereo.cloud.min_confidence = 0.55;
+    stereo.subpixel_filter.radius = 0;
+    stereo.photometric_refine.window_px = 0;
     dem.obstacle_sigmas = 8.0;
   }
   StereoFrontendOptions stereo;
