@@ -65,11 +65,12 @@ struct SgmMatcher::Workspace {
   // at index x + 1 so x = -1 and x = W are path starts (zeros).
   std::vector<PathCost> vert[3][2];
   std::vector<std::uint16_t> vert_min[3][2];
-  std::vector<PathCost> horiz[2];                  // ping-pong pixel buffers for L-R / R-L
-  std::vector<std::uint16_t> sum;                  // W x D
-  std::vector<std::uint8_t> cost;                  // W x D
-  std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
+  std::vector<PathCost> horiz[2];                  // R-L path costs, ping-pong by x parity
+  std::vector<PathCost> zeros;                     // a row path's start: zeros, kInf pads
   std::vector<PathCost> lr;                        // W x Dp: L-R path costs of the row
+  std::vector<std::uint8_t> cost;                  // W x D
+  std::vector<std::uint16_t> pixel_sum;            // D: one pixel's sum over all paths
+  std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
   std::size_t candidates = 0, lr_consistent = 0;   // MatchStats of this strip
 
   void allocate(int width, int d) {
@@ -81,13 +82,15 @@ struct SgmMatcher::Workspace {
       for (auto& v : pv) v.assign(row, 0);
     for (auto& pm : vert_min)
       for (auto& v : pm) v.assign(std::size_t(W + 2), 0);
-    for (auto& h : horiz) h.assign(std::size_t(Dp), 0);
+    for (auto& h : horiz) h.assign(std::size_t(Dp), kInf);
+    zeros.assign(std::size_t(Dp), kInf);
+    std::fill(zeros.begin() + kPad, zeros.begin() + kPad + D, 0);
     reset_pads();
-    sum.assign(std::size_t(W) * D, 0);
     cost.assign(std::size_t(W) * D, 0);
+    pixel_sum.assign(std::size_t(D), 0);
     right_min.assign(std::size_t(W + D + 8), 0);
     right_arg.assign(std::size_t(W + D + 8), 0);
-    // Row-path costs of every pixel (sub-pixel from the row paths), kInf pads that stay.
+    // L-R costs of every pixel of the row (added to the sums in the R-L sweep), kInf pads.
     lr.assign(std::size_t(W) * Dp, kInf);
   }
   // Path starts: all zeros inside, kInf pads.
@@ -103,15 +106,11 @@ struct SgmMatcher::Workspace {
       }
     for (auto& pm : vert_min)
       for (auto& v : pm) std::fill(v.begin(), v.end(), 0);
-    for (auto& h : horiz) {
-      std::fill(h.begin(), h.end(), 0);
-      std::fill(h.begin(), h.begin() + kPad, kInf);
-      std::fill(h.begin() + kPad + D, h.end(), kInf);
-    }
   }
   PathCost* vert_px(int path, int parity, int x) {
     return vert[path][parity].data() + std::size_t(x + 1) * Dp + kPad;
   }
+  PathCost* rl_px(int x) { return horiz[x & 1].data() + kPad; }
 };
 
 bool is_valid_disparity(float d) { return std::isfinite(d); }

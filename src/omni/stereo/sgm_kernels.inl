@@ -12,19 +12,20 @@
 //   S::wta_reduce(vmin, vmin2, vidx, best_cost, best, near3 fn): see wta below
 // Everything here sees the per-ISA S; helpers that do not depend on it live in sgm.cpp.
 
-// Aggregates NP paths at one pixel over all D disparities; sum = sum_in (or 0) + sum of the new
-// path costs. mins[p] receives min over d of path p's new costs.
+// Aggregates NP paths at one pixel over all D disparities: path p's new costs go to
+// paths[p].out and their minimum over d to mins[p]. With SUM, also sum = sum_in (or 0) + the NE
+// stored costs of this pixel's paths done earlier (done[e], d = 0) + the NP new costs.
 // PAIR: path costs are below 128 (max census cost + P2 < 128), so two paths add exactly in 8 bits
 // before widening to the 16-bit sum.
-template <int NP, bool PAIR = false>
-inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16_t p1, int D,
-                      const std::uint16_t* sum_in, std::uint16_t* sum, std::uint16_t* mins) {
+template <int NP, int NE, bool SUM, bool PAIR>
+[[gnu::always_inline]] inline void aggregate(const PathIn* paths, const PathCost* const* done, const std::uint8_t* cost,
+                      std::uint16_t p1, int D, const std::uint16_t* sum_in, std::uint16_t* sum,
+                      std::uint16_t* mins) {
 #if OMNI_SGM_KERNEL_SIMD
   {
     using V = typename S::V;
     constexpr int L = S::kBytes, H = S::kBytes / 2;
     const V vp1 = S::set1_8(p1);
-    const V zero = S::zero();
     V thr[NP], pm[NP], vmin[NP];
     for (int p = 0; p < NP; ++p) {
       thr[p] = S::set1_8(std::min<int>(paths[p].prev_min + paths[p].p2, 0xFF));
@@ -33,9 +34,8 @@ inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16
     }
     for (int d = 0; d < D; d += L) {
       const V c = S::load(cost + d);
-      V lo = sum_in ? S::load(sum_in + d) : zero;
-      V hi = sum_in ? S::load(sum_in + d + H) : zero;
-      V held = zero;
+      V terms[NE + NP];  // the 8-bit path costs that make up this pixel's sum
+      for (int e = 0; e < NE; ++e) terms[e] = S::load(done[e] + d);
       for (int p = 0; p < NP; ++p) {
         const PathCost* prev = paths[p].prev + d;
         const V near = S::adds_u8(S::min_u8(S::load(prev - 1), S::load(prev + 1)), vp1);
@@ -43,16 +43,20 @@ inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16
         const V l = S::adds_u8(S::sub_8(m, pm[p]), c);
         S::store(paths[p].out + d, l);
         vmin[p] = S::min_u8(vmin[p], l);
-        if (PAIR && p % 2 == 0 && p + 1 < NP) {
-          held = l;
-          continue;
-        }
-        const V w = (PAIR && p % 2 == 1) ? S::add_8(held, l) : l;
-        lo = S::add_16(lo, S::widen_lo(w));
-        hi = S::add_16(hi, S::widen_hi(w));
+        terms[NE + p] = l;
       }
-      S::store(sum + d, lo);
-      S::store(sum + d + H, hi);
+      if constexpr (SUM) {
+        V lo = sum_in ? S::load(sum_in + d) : S::zero();
+        V hi = sum_in ? S::load(sum_in + d + H) : S::zero();
+        constexpr int kStep = PAIR ? 2 : 1;
+        for (int t = 0; t < NE + NP; t += kStep) {
+          const V w = PAIR && t + 1 < NE + NP ? S::add_8(terms[t], terms[t + 1]) : terms[t];
+          lo = S::add_16(lo, S::widen_lo(w));
+          hi = S::add_16(hi, S::widen_hi(w));
+        }
+        S::store(sum + d, lo);
+        S::store(sum + d + H, hi);
+      }
     }
     for (int p = 0; p < NP; ++p) mins[p] = S::hmin_u8(vmin[p]);
   }
@@ -61,6 +65,7 @@ inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16
     for (int p = 0; p < NP; ++p) mins[p] = kInf;
     for (int d = 0; d < D; ++d) {
       unsigned acc = sum_in ? sum_in[d] : 0u;
+      for (int e = 0; e < NE; ++e) acc += done[e][d];
       for (int p = 0; p < NP; ++p) {
         const PathCost* prev = paths[p].prev + d;
         const unsigned thr = std::min<unsigned>(paths[p].prev_min + paths[p].p2, 0xFF);
@@ -71,7 +76,7 @@ inline void aggregate(const PathIn* paths, const std::uint8_t* cost, std::uint16
         mins[p] = std::min<std::uint16_t>(mins[p], l);
         acc += l;
       }
-      sum[d] = std::uint16_t(acc);
+      if (SUM) sum[d] = std::uint16_t(acc);
     }
   }
 #endif
@@ -199,8 +204,12 @@ inline void wta_sums(const std::uint16_t* s, int D, bool track_right, bool need_
 #endif
 }
 
-// One strip (or its bottom-up second pass): cost rows, aggregation, WTA, left-right check.
-inline void run_strip_kernel(const StripJob& j) {
+// One strip (or its bottom-up second pass): cost rows, aggregation, WTA, left-right check, with
+// NV vertical/diagonal paths; PAIR: see aggregate. Sweep 1 (x ascending) runs the vertical paths
+// and L-R and keeps their 8-bit costs; sweep 2 (x descending) runs R-L and adds up each pixel's
+// sum over all paths while it is in L1, so no row of 16-bit sums goes through memory.
+template <int NV, bool PAIR>
+void run_strip_rows(const StripJob& j) {
   SgmMatcher::Workspace& ws = *j.ws;
   const SgmOptions& o = *j.options;
   const int W = j.W, D = o.max_disparity;
@@ -211,15 +220,13 @@ inline void run_strip_kernel(const StripJob& j) {
            : std::min(j.H, y1 + SgmMatcher::kStripOverlapRows) - 1;
   const int last = down ? y1 - 1 : y0;
   const int step = down ? 1 : -1;
-  // 3: T-B; 4: + top-left diagonal; 5 and 8: both top diagonals.
-  const int n_vert = o.paths == 3 ? 1 : o.paths == 4 ? 2 : 3;
+  constexpr int n_vert = NV;
   // In the top-down pass the row paths (L-R, R-L) run too; the bottom-up pass has only the
   // vertical and diagonal paths.
   const bool two_pass = o.paths == 8;
   const std::uint16_t p1 = std::uint16_t(o.p1);
   const std::uint8_t border = o.census == "cs9x7" ? 31 : 24;
   const std::uint16_t* p2 = j.p2_lut;
-  const bool pair_sums = border + o.p2 < 128;
   const bool subpixel = o.subpixel;
   const bool parabola = o.subpixel_fit == "parabola";
   const int uniq = o.uniqueness_percent;
@@ -231,6 +238,7 @@ inline void run_strip_kernel(const StripJob& j) {
   ws.reset_pads();
   // Path dx of the previous pixel for the vertical paths: straight, then the two diagonals.
   static constexpr int kDx[3] = {0, -1, 1};
+  const auto lr_px = [&](int x) { return ws.lr.data() + std::size_t(x) * ws.Dp + kPad; };
 
   int parity = 0;
   bool first_row = true;
@@ -238,6 +246,7 @@ inline void run_strip_kernel(const StripJob& j) {
     const bool output = down ? y >= y0 : y < y1;
     // Row paths carry nothing from row to row: warm-up rows need only the vertical paths.
     const bool horizontal = down && output;
+    const bool wta = output && final_pass;
     const std::uint32_t* cl = j.census_left + std::size_t(y) * W;
     const std::uint8_t* planes = j.right_planes + std::size_t(y) * 8 * j.plane_stride;
     if (border == 31)
@@ -248,91 +257,23 @@ inline void run_strip_kernel(const StripJob& j) {
     const std::uint8_t* img = j.left->ptr<std::uint8_t>(y);
     const std::uint8_t* img_prev = first_row ? img : j.left->ptr<std::uint8_t>(y - step);
     const int cur = parity, prv = parity ^ 1;
-    // Sweep 1, x ascending: vertical paths and L-R.
+    // The bottom-up pass adds its paths to the top-down pass's sums (8 paths).
     const std::uint16_t* sum_in_row =
         (two_pass && !down && output) ? j.volume + std::size_t(y) * W * D : nullptr;
-    PathIn in[4];
-    std::uint16_t mins[4];
-    std::uint16_t horiz_min = 0;
-    int hp = 0;
-    if (horizontal) {
-      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
-      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
-    }
-    for (int x = 0; x < W; ++x) {
-      const std::uint8_t* c = ws.cost.data() + std::size_t(x) * D;
-      int np = 0;
-      for (int p = 0; p < n_vert; ++p) {
-        const int px = x + kDx[p];
-        in[np].prev = ws.vert_px(p, prv, px);
-        in[np].prev_min = ws.vert_min[p][prv][std::size_t(px + 1)];
-        const int pxc = std::clamp(px, 0, W - 1);
-        in[np].p2 = p2[std::abs(int(img[x]) - int(img_prev[pxc]))];
-        in[np].out = ws.vert_px(p, cur, x);
-        ++np;
-      }
-      if (horizontal) {
-        in[np].prev = ws.horiz[hp].data() + kPad;
-        in[np].prev_min = horiz_min;
-        in[np].p2 = p2[std::abs(int(img[x]) - int(img[std::max(x - 1, 0)]))];
-        in[np].out = ws.horiz[hp ^ 1].data() + kPad;
-        if (sub_rows) {  // keep every pixel's L-R costs for the sub-pixel fit
-          if (x > 0) in[np].prev = ws.lr.data() + std::size_t(x - 1) * ws.Dp + kPad;
-          in[np].out = ws.lr.data() + std::size_t(x) * ws.Dp + kPad;
-        }
-        ++np;
-      }
-      const std::uint16_t* sin = sum_in_row ? sum_in_row + std::size_t(x) * D : nullptr;
-      std::uint16_t* sout = ws.sum.data() + std::size_t(x) * D;
-      if (pair_sums) {
-        switch (np) {
-          case 1:
-            aggregate<1, true>(in, c, p1, D, sin, sout, mins);
-            break;
-          case 2:
-            aggregate<2, true>(in, c, p1, D, sin, sout, mins);
-            break;
-          case 3:
-            aggregate<3, true>(in, c, p1, D, sin, sout, mins);
-            break;
-          default:
-            aggregate<4, true>(in, c, p1, D, sin, sout, mins);
-            break;
-        }
-      } else {
-        switch (np) {
-          case 1:
-            aggregate<1>(in, c, p1, D, sin, sout, mins);
-            break;
-          case 2:
-            aggregate<2>(in, c, p1, D, sin, sout, mins);
-            break;
-          case 3:
-            aggregate<3>(in, c, p1, D, sin, sout, mins);
-            break;
-          default:
-            aggregate<4>(in, c, p1, D, sin, sout, mins);
-            break;
-        }
-      }
-      for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
-      if (horizontal) {
-        horiz_min = mins[np - 1];
-        hp ^= 1;
-      }
-    }
-    // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities, per pixel as
-    // soon as its sums are final.
+    std::uint16_t* sum_out_row =
+        (two_pass && down && output) ? j.volume + std::size_t(y) * W * D : nullptr;
+
     std::int16_t* out = j.disp16->ptr<std::int16_t>(y);
     float* fout = j.dispf->ptr<float>(y);
     float* conf = j.confidence->ptr<float>(y);
-    const bool wta = output && final_pass;
     if (wta) {
       std::fill(ws.right_min.begin(), ws.right_min.end(), std::int16_t(0x7FFF));
       std::fill(ws.right_arg.begin(), ws.right_arg.end(), std::int16_t(-1));
     }
+    // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities of pixel x from
+    // its sums (ws.pixel_sum); rl: its R-L costs (row-path sub-pixel), else null.
     const auto wta_pixel = [&](int x, const PathCost* rl) {
-      const std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
+      const std::uint16_t* s = ws.pixel_sum.data();
       int best = 0;
       unsigned best_cost = 0xFFFF, second = 0xFFFF;
       wta_sums(s, D, track_right, need_second, ws.right_min.data() + (W - 1 - x),
@@ -348,7 +289,7 @@ inline void run_strip_kernel(const StripJob& j) {
       if (subpixel && best > 0 && best < D - 1) {
         int cm = s[best - 1], cp = s[best + 1], c0 = int(best_cost);
         if (rl) {
-          const PathCost* lr = ws.lr.data() + std::size_t(x) * ws.Dp + kPad;
+          const PathCost* lr = lr_px(x);
           cm = lr[best - 1] + rl[best - 1];
           c0 = lr[best] + rl[best];
           cp = lr[best + 1] + rl[best + 1];
@@ -365,56 +306,107 @@ inline void run_strip_kernel(const StripJob& j) {
                 : second > 0 ? float(second - std::min(second, best_cost)) / float(second)
                              : 0.0f;
     };
-    // Sweep 2, x descending: R-L, added to the sums in place, then WTA (fused: the sums are in L1).
+
+    // Sweep 1, x ascending: vertical paths and L-R (costs kept in ws.vert / ws.lr). In the
+    // bottom-up pass, the sums and the WTA too (in x order, as the right minima's ties need).
+    PathIn in[4];
+    std::uint16_t mins[4];
+    std::uint16_t horiz_min = 0;
+    const PathCost* row_start = ws.zeros.data() + kPad;  // the row paths start from zeros
+    for (int x = 0; x < W; ++x) {
+      int np = 0;
+      for (int p = 0; p < n_vert; ++p) {
+        const int px = x + kDx[p];
+        in[np].prev = ws.vert_px(p, prv, px);
+        in[np].prev_min = ws.vert_min[p][prv][std::size_t(px + 1)];
+        const int pxc = std::clamp(px, 0, W - 1);
+        in[np].p2 = p2[std::abs(int(img[x]) - int(img_prev[pxc]))];
+        in[np].out = ws.vert_px(p, cur, x);
+        ++np;
+      }
+      if (horizontal) {
+        in[np].prev = x > 0 ? lr_px(x - 1) : row_start;
+        in[np].prev_min = horiz_min;
+        in[np].p2 = p2[std::abs(int(img[x]) - int(img[std::max(x - 1, 0)]))];
+        in[np].out = lr_px(x);
+        ++np;
+      }
+      const std::uint8_t* c = ws.cost.data() + std::size_t(x) * D;
+      const std::uint16_t* sin = sum_in_row ? sum_in_row + std::size_t(x) * D : nullptr;
+      if (horizontal)
+        aggregate<NV + 1, 0, false, PAIR>(in, nullptr, c, p1, D, nullptr, nullptr, mins);
+      else if (sin)
+        aggregate<NV, 0, true, PAIR>(in, nullptr, c, p1, D, sin, ws.pixel_sum.data(), mins);
+      else
+        aggregate<NV, 0, false, PAIR>(in, nullptr, c, p1, D, nullptr, nullptr, mins);
+      for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
+      if (horizontal) horiz_min = mins[np - 1];
+      if (sin && wta) wta_pixel(x, nullptr);
+    }
+    // Sweep 2, x descending: R-L, and each pixel's sum over all paths, then its WTA (top-down
+    // pass with 3, 4 or 5 paths) or the sums stored for the bottom-up pass (8 paths).
     if (horizontal) {
-      std::fill(ws.horiz[0].begin() + kPad, ws.horiz[0].begin() + kPad + D, 0);
-      std::fill(ws.horiz[1].begin() + kPad, ws.horiz[1].begin() + kPad + D, 0);
+      const PathCost* done[NV + 1];
       horiz_min = 0;
-      hp = 0;
       for (int x = W - 1; x >= 0; --x) {
-        in[0].prev = ws.horiz[hp].data() + kPad;
+        in[0].prev = x < W - 1 ? ws.rl_px(x + 1) : row_start;
         in[0].prev_min = horiz_min;
         in[0].p2 = p2[std::abs(int(img[x]) - int(img[std::min(x + 1, W - 1)]))];
-        in[0].out = ws.horiz[hp ^ 1].data() + kPad;
-        std::uint16_t* s = ws.sum.data() + std::size_t(x) * D;
-        aggregate<1>(in, ws.cost.data() + std::size_t(x) * D, p1, D, s, s, mins);
+        in[0].out = ws.rl_px(x);
+        for (int p = 0; p < n_vert; ++p) done[p] = ws.vert_px(p, cur, x);
+        done[n_vert] = lr_px(x);
+        std::uint16_t* s =
+            sum_out_row ? sum_out_row + std::size_t(x) * D : ws.pixel_sum.data();
+        aggregate<1, NV + 1, true, PAIR>(in, done, ws.cost.data() + std::size_t(x) * D, p1, D,
+                                         nullptr, s, mins);
         horiz_min = mins[0];
-        hp ^= 1;
-        if (wta) wta_pixel(x, sub_rows ? ws.horiz[hp].data() + kPad : nullptr);
+        if (wta) wta_pixel(x, sub_rows ? ws.rl_px(x) : nullptr);
       }
-    } else if (wta) {
-      for (int x = 0; x < W; ++x) wta_pixel(x, nullptr);
     }
-    if (output) {
-      if (final_pass) {
-        if (track_right) {
-          // Like OpenCV: the sub-pixel left disparity lands between two right pixels; the match
-          // is inconsistent only when neither of them points back within the tolerance.
-          const int tol = o.lr_max_diff;
-          for (int x = 0; x < W; ++x) {
-            const int d16 = out[x];
-            if (d16 < 0) continue;
-            const int d_lo = d16 >> 4, d_hi = (d16 + 15) >> 4;
-            const int x_lo = x - d_lo, x_hi = x - d_hi;
-            const auto bad = [&](int xr, int d) {
-              if (xr < 0 || xr >= W) return true;
-              const int dr = ws.right_arg[std::size_t(W - 1 - xr)];
-              return dr < 0 || std::abs(dr - d) > tol;
-            };
-            ++ws.candidates;
-            if (bad(x_lo, d_lo) && bad(x_hi, d_hi))
-              out[x] = -16;
-            else
-              ++ws.lr_consistent;
-          }
-        }
-      } else {
-        std::memcpy(j.volume + std::size_t(y) * W * D, ws.sum.data(),
-                    sizeof(std::uint16_t) * std::size_t(W) * D);
+    if (wta && track_right) {
+      // Like OpenCV: the sub-pixel left disparity lands between two right pixels; the match
+      // is inconsistent only when neither of them points back within the tolerance.
+      const int tol = o.lr_max_diff;
+      for (int x = 0; x < W; ++x) {
+        const int d16 = out[x];
+        if (d16 < 0) continue;
+        const int d_lo = d16 >> 4, d_hi = (d16 + 15) >> 4;
+        const int x_lo = x - d_lo, x_hi = x - d_hi;
+        const auto bad = [&](int xr, int d) {
+          if (xr < 0 || xr >= W) return true;
+          const int dr = ws.right_arg[std::size_t(W - 1 - xr)];
+          return dr < 0 || std::abs(dr - d) > tol;
+        };
+        ++ws.candidates;
+        if (bad(x_lo, d_lo) && bad(x_hi, d_hi))
+          out[x] = -16;
+        else
+          ++ws.lr_consistent;
       }
     }
     parity ^= 1;
     first_row = false;
     if (y == last) break;
   }
+}
+
+// run_strip_rows for the options' path count (3: T-B; 4: + top-left diagonal; 5 and 8: both top
+// diagonals) and whether two path costs add exactly in 8 bits.
+inline void run_strip_kernel(const StripJob& j) {
+  const SgmOptions& o = *j.options;
+  const int border = o.census == "cs9x7" ? 31 : 24;
+  const bool pair = border + o.p2 < 128;
+  const int n_vert = o.paths == 3 ? 1 : o.paths == 4 ? 2 : 3;
+  const auto run = [&]<bool PAIR>() {
+    if (n_vert == 1)
+      run_strip_rows<1, PAIR>(j);
+    else if (n_vert == 2)
+      run_strip_rows<2, PAIR>(j);
+    else
+      run_strip_rows<3, PAIR>(j);
+  };
+  if (pair)
+    run.template operator()<true>();
+  else
+    run.template operator()<false>();
 }
