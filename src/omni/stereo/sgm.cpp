@@ -10,6 +10,7 @@
 
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
+#include "omni/stereo/median.hpp"
 #include "omni/stereo/speckle.hpp"
 
 #if defined(__SSE4_1__) && !defined(OMNI_SGM_FORCE_SCALAR)
@@ -400,8 +401,10 @@ void SgmMatcher::finish_begin(cv::Mat& disparity, cv::Mat* confidence, int tasks
   out_disparity_ = &disparity;
   out_confidence_ = confidence;
   if (confidence) confidence->create(height_, width_, CV_32FC1);
-  if (options_.median > 0) median_in_.create(height_, width_, CV_32FC1);
-  median_rows_.resize(std::size_t(finish_tasks_));
+  if (options_.median > 0) {
+    median_in_.create(height_, width_, CV_32FC1);
+    median_out_.create(height_, width_, CV_32FC1);
+  }
 }
 
 void SgmMatcher::finish_speckle(int task) {
@@ -438,15 +441,10 @@ void SgmMatcher::finish_rows(int task) {
 void SgmMatcher::finish_median(int task) {
   const int y0 = task_row(task), y1 = task_row(task + 1);
   if (options_.median > 0) {
-    // This task's rows with the median's reach around them (medianBlur replicates the borders of
-    // the block it is given, so the block must reach the image's own borders).
-    const int r = options_.median / 2;
-    const int b0 = std::max(0, y0 - r), b1 = std::min(height_, y1 + r);
-    cv::Mat& m = median_rows_[std::size_t(task)];
-    cv::medianBlur(median_in_.rowRange(b0, b1), m, options_.median);
+    median_blur_rows(median_in_, median_out_, options_.median, y0, y1);
     for (int y = y0; y < y1; ++y) {
       float* d = out_disparity_->ptr<float>(y);
-      const float* mr = m.ptr<float>(y - b0);
+      const float* mr = median_out_.ptr<float>(y);
       // Invalid stays invalid, never filled; mostly invalid neighbours: keep the pixel's own.
       // (Written as a select so that it vectorises; d is +inf or below kMedianHigh.)
       for (int x = 0; x < width_; ++x)

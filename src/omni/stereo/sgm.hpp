@@ -96,10 +96,9 @@ class SgmMatcher final : public StereoMatcher {
   std::vector<std::uint16_t> volume_;  // H x W x D cost sums of the first pass (8 paths only)
   std::vector<std::unique_ptr<Workspace>> workspaces_;
   std::vector<std::uint16_t> p2_lut_;  // |dI| -> P2
-  cv::Mat disp16_, dispf_, confidence_, median_in_;
+  cv::Mat disp16_, dispf_, confidence_, median_in_, median_out_;
   SpeckleFilter speckle_;
   int finish_tasks_ = 1;
-  std::vector<cv::Mat> median_rows_;  // per finishing task
   cv::Mat *out_disparity_ = nullptr, *out_confidence_ = nullptr;
 };
 
