@@ -32,6 +32,9 @@ template <int NP, int NE, bool SUM, bool PAIR>
       pm[p] = S::set1_8(paths[p].prev_min);
       vmin[p] = S::set1_8(0xFF);
     }
+    // Unrolled: the loop's own counting and branching was ~10 % of the kernel's instructions
+    // at 256 disparities.
+#pragma GCC unroll 4
     for (int d = 0; d < D; d += L) {
       const V c = S::load(cost + d);
       V terms[NE + NP];  // the 8-bit path costs that make up this pixel's sum
@@ -150,6 +153,7 @@ inline void wta_sums(const std::uint16_t* s, int D, bool track_right, bool need_
     V dv = S::lanes16();
     const V step = S::set1_16(H);
     if (track_right) {
+#pragma GCC unroll 4
       for (int d = 0; d < D; d += H, dv = S::add_16(dv, step)) {
         const V v = S::load(s + d);
         vidx = S::blend(vidx, dv, S::cmplt_16(v, vmin));
