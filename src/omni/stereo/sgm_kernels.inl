@@ -18,9 +18,10 @@
 // PAIR: path costs are below 128 (max census cost + P2 < 128), so two paths add exactly in 8 bits
 // before widening to the 16-bit sum.
 template <int NP, int NE, bool SUM, bool PAIR>
-[[gnu::always_inline]] inline void aggregate(const PathIn* paths, const PathCost* const* done, const std::uint8_t* cost,
-                      std::uint16_t p1, int D, const std::uint16_t* sum_in, std::uint16_t* sum,
-                      std::uint16_t* mins) {
+[[gnu::always_inline]] inline void aggregate(const PathIn* paths, const PathCost* const* done,
+                                             const std::uint8_t* cost, std::uint16_t p1, int D,
+                                             const std::uint16_t* sum_in, std::uint16_t* sum,
+                                             std::uint16_t* mins) {
 #if OMNI_SGM_KERNEL_SIMD
   {
     using V = typename S::V;
@@ -194,10 +195,13 @@ inline void wta_sums(const std::uint16_t* s, int D, bool track_right, bool need_
   }
 #else
   {
+    // Ties broken as the SIMD kernels break them: the smallest d mod 8 (their lane), then the
+    // smallest d.
     best = 0;
     best_cost = 0xFFFF;
     for (int d = 0; d < D; ++d)
-      if (s[d] < best_cost) best_cost = s[d], best = d;
+      if (s[d] < best_cost || (s[d] == best_cost && (d & 7) < (best & 7)))
+        best_cost = s[d], best = d;
     second = 0xFFFF;
     for (int d = 0; d < D; ++d) {
       if (need_second && (d < best - 1 || d > best + 1)) second = std::min<unsigned>(second, s[d]);
@@ -219,9 +223,8 @@ void run_strip_rows(const StripJob& j) {
   const int W = j.W, D = o.max_disparity;
   const bool down = j.down, final_pass = j.final_pass;
   const int y0 = j.y0, y1 = j.y1;
-  const int first =
-      down ? std::max(0, y0 - SgmMatcher::kStripOverlapRows)
-           : std::min(j.H, y1 + SgmMatcher::kStripOverlapRows) - 1;
+  const int first = down ? std::max(0, y0 - SgmMatcher::kStripOverlapRows)
+                         : std::min(j.H, y1 + SgmMatcher::kStripOverlapRows) - 1;
   const int last = down ? y1 - 1 : y0;
   const int step = down ? 1 : -1;
   constexpr int n_vert = NV;
@@ -359,8 +362,7 @@ void run_strip_rows(const StripJob& j) {
         in[0].out = ws.rl_px(x);
         for (int p = 0; p < n_vert; ++p) done[p] = ws.vert_px(p, cur, x);
         done[n_vert] = lr_px(x);
-        std::uint16_t* s =
-            sum_out_row ? sum_out_row + std::size_t(x) * D : ws.pixel_sum.data();
+        std::uint16_t* s = sum_out_row ? sum_out_row + std::size_t(x) * D : ws.pixel_sum.data();
         aggregate<1, NV + 1, true, PAIR>(in, done, ws.cost.data() + std::size_t(x) * D, p1, D,
                                          nullptr, s, mins);
         horiz_min = mins[0];
