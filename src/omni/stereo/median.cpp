@@ -41,15 +41,25 @@ constexpr std::array<Exchange, 9> kSortColumn5{{{0, 1, kBoth},
 // The median of a window whose K columns are sorted; wire i * K + j = rank i of column j, the
 // median ends on wire (K * K - 1) / 2. Sorting the rows of a column-sorted matrix keeps its
 // columns sorted, and then entry (i, j) has at least (i + 1)(j + 1) - 1 entries below it and
-// (K - i)(K - j) - 1 above: only 13 entries (3 for 3x3) can be the median, and the median of the
-// window is their median. The networks: row sorts, then Batcher's odd-even merge sort of those
+// (K - i)(K - j) - 1 above: only 13 entries (3 for 3x3) can be the median; of the others, as
+// many lie surely below it as surely above it, so the window's median is the median of those 13.
+// The networks: row sorts, then Batcher's odd-even merge sort of those
 // candidates, with every exchange whose inputs are always in order dropped and every output the
 // median does not depend on pruned (checked on all 2^25 (2^9) 0-1 windows: by the 0-1 principle
 // the network then selects the median of any window; Median.SameAsOpenCv* checks it on data).
-constexpr std::array<Exchange, 11> kMedian3{{{0, 1, kMax}, {1, 2, kMax}, {3, 4, kBoth},
-                                             {4, 5, kMin}, {3, 4, kMax}, {6, 7, kBoth},
-                                             {7, 8, kMin}, {6, 7, kMin}, {2, 4, kBoth},
-                                             {2, 6, kMax}, {4, 6, kMin}}};
+constexpr std::array<Exchange, 11> kMedian3{{
+    {0, 1, kMax},
+    {1, 2, kMax},
+    {3, 4, kBoth},
+    {4, 5, kMin},
+    {3, 4, kMax},
+    {6, 7, kBoth},
+    {7, 8, kMin},
+    {6, 7, kMin},
+    {2, 4, kBoth},
+    {2, 6, kMax},
+    {4, 6, kMin},
+}};
 constexpr std::array<Exchange, 70> kMedian5{{
     {0, 1, kBoth},   {3, 4, kBoth},   {2, 4, kBoth},   {2, 3, kMax},    {0, 3, kMax},
     {1, 4, kBoth},   {1, 3, kMax},    {5, 6, kBoth},   {8, 9, kBoth},   {7, 9, kBoth},
