@@ -429,11 +429,17 @@ void SgmMatcher::finish_rows(int task) {
     const std::int16_t* s = disp16_.ptr<std::int16_t>(y);
     const float* f = dispf_.ptr<float>(y);
     float* d = out_disparity_->ptr<float>(y);
-    for (int x = 0; x < width_; ++x) d[x] = s[x] < 0 ? inf : f[x];
+    // The selects below read both sides first: GCC vectorises no loop with a load in one arm.
+    for (int x = 0; x < width_; ++x) {
+      const float fx = f[x];
+      d[x] = s[x] < 0 ? inf : fx;
+    }
     if (med) {
       float* m = median_in_.ptr<float>(y);
-      for (int x = 0; x < width_; ++x)
-        m[x] = s[x] < 0 ? ((x + y) & 1 ? kMedianHigh : kMedianLow) : f[x];
+      for (int x = 0; x < width_; ++x) {
+        const float fx = f[x], marker = (x + y) & 1 ? kMedianHigh : kMedianLow;
+        m[x] = s[x] < 0 ? marker : fx;
+      }
     }
   }
 }
@@ -446,9 +452,12 @@ void SgmMatcher::finish_median(int task) {
       float* d = out_disparity_->ptr<float>(y);
       const float* mr = median_out_.ptr<float>(y);
       // Invalid stays invalid, never filled; mostly invalid neighbours: keep the pixel's own.
-      // (Written as a select so that it vectorises; d is +inf or below kMedianHigh.)
-      for (int x = 0; x < width_; ++x)
-        d[x] = d[x] < kMedianHigh && mr[x] > kMedianLow && mr[x] < kMedianHigh ? mr[x] : d[x];
+      // (Written as a select of loaded values so that it vectorises; d is +inf or below
+      // kMedianHigh.)
+      for (int x = 0; x < width_; ++x) {
+        const float dx = d[x], mx = mr[x];
+        d[x] = (dx < kMedianHigh) & (mx > kMedianLow) & (mx < kMedianHigh) ? mx : dx;
+      }
     }
   }
   if (out_confidence_) {
@@ -456,7 +465,10 @@ void SgmMatcher::finish_median(int task) {
       const float* d = out_disparity_->ptr<float>(y);
       const float* c = confidence_.ptr<float>(y);
       float* o = out_confidence_->ptr<float>(y);
-      for (int x = 0; x < width_; ++x) o[x] = d[x] < kMedianHigh ? c[x] : 0.0f;  // d: +inf = invalid
+      for (int x = 0; x < width_; ++x) {
+        const float cx = c[x];
+        o[x] = d[x] < kMedianHigh ? cx : 0.0f;  // d: +inf = invalid
+      }
     }
   }
 }
