@@ -1,6 +1,7 @@
 #include "omni/stereo/sgm.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -196,79 +197,97 @@ void for_rows(int rows, bool parallel, const std::function<void(std::size_t, std
 }
 }  // namespace
 
+namespace {
+
+// A census comparison: bit i of a pixel's census is I(p + (ay, ax)) > I(p + (by, bx)).
+struct CensusPair {
+  int ay, ax, by, bx;
+};
+// Centre-symmetric 9x7: each pixel of the upper half window against its mirror (31 bits).
+constexpr auto kCensusCs9x7 = [] {
+  std::array<CensusPair, 31> p{};
+  std::size_t i = 0;
+  for (int dy = 0; dy <= 3; ++dy)
+    for (int dx = -4; dx <= 4; ++dx)
+      if (dy > 0 || dx > 0) p[i++] = {dy, dx, -dy, -dx};
+  return p;
+}();
+// 5x5: each pixel of the window against the centre (24 bits).
+constexpr auto kCensus5x5 = [] {
+  std::array<CensusPair, 24> p{};
+  std::size_t i = 0;
+  for (int dy = -2; dy <= 2; ++dy)
+    for (int dx = -2; dx <= 2; ++dx)
+      if (dy != 0 || dx != 0) p[i++] = {dy, dx, 0, 0};
+  return p;
+}();
+
+// The census of one row. rows[kCensusPadY + dy]: the padded row dy below it, at its first pixel;
+// grey levels biased by 128. The comparisons are a compile-time list, so that the loop unrolls
+// into loads at constant offsets from the row pointers.
+template <const auto& kPairs>
+void census_row(const std::uint8_t* const* rows, int W, std::uint32_t* out) {
+  constexpr int n = int(kPairs.size());
+  const auto at = [&](int dy, int dx, int x) { return rows[kCensusPadY + dy] + dx + x; };
+  int x = 0;
+#if OMNI_SGM_SSE
+  // 16 pixels at a time: byte compares shifted into 4 bytes of (up to) 8 bits each (bit 7 - j
+  // of byte g is comparison 8 g + j), then interleaved into 32-bit words.
+  for (; x + 16 <= W; x += 16) {
+    __m128i bytes[4] = {};
+#pragma GCC unroll 32
+    for (int i = 0; i < n; ++i) {
+      const CensusPair& q = kPairs[std::size_t(i)];
+      const __m128i gt = _mm_cmpgt_epi8(loadu(at(q.ay, q.ax, x)), loadu(at(q.by, q.bx, x)));
+      __m128i& acc = bytes[i / 8];
+      acc = _mm_sub_epi8(_mm_add_epi8(acc, acc), gt);  // acc * 2 + (a > b)
+    }
+    const __m128i lo01 = _mm_unpacklo_epi8(bytes[0], bytes[1]);
+    const __m128i hi01 = _mm_unpackhi_epi8(bytes[0], bytes[1]);
+    const __m128i lo23 = _mm_unpacklo_epi8(bytes[2], bytes[3]);
+    const __m128i hi23 = _mm_unpackhi_epi8(bytes[2], bytes[3]);
+    storeu(out + x, _mm_unpacklo_epi16(lo01, lo23));
+    storeu(out + x + 4, _mm_unpackhi_epi16(lo01, lo23));
+    storeu(out + x + 8, _mm_unpacklo_epi16(hi01, hi23));
+    storeu(out + x + 12, _mm_unpackhi_epi16(hi01, hi23));
+  }
+#endif
+  for (; x < W; ++x) {
+    std::uint32_t c = 0;
+    for (int g = 0; g < 4; ++g) {
+      std::uint32_t acc = 0;
+      for (int i = 8 * g; i < std::min(n, 8 * g + 8); ++i) {
+        const CensusPair& q = kPairs[std::size_t(i)];
+        acc = acc * 2 +
+              std::uint32_t(std::int8_t(*at(q.ay, q.ax, x)) > std::int8_t(*at(q.by, q.bx, x)));
+      }
+      c |= (acc & 0xFF) << (8 * g);
+    }
+    out[x] = c;
+  }
+}
+
+}  // namespace
+
 void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out, cv::Mat& padded,
                         bool parallel) {
   cv::copyMakeBorder(image, padded, kCensusPadY, kCensusPadY, kCensusPadX, kCensusPadX,
                      cv::BORDER_REPLICATE);
-  // Grey levels biased by 128 once, so that the byte compares below can be signed (SSE has no
+  // Grey levels biased by 128 once, so that the byte compares can be signed (SSE has no
   // unsigned byte compare): a > b  <=>  int8(a ^ 0x80) > int8(b ^ 0x80).
   cv::bitwise_xor(padded, cv::Scalar(0x80), padded);
   const int W = width_;
   const bool cs = options_.census == "cs9x7";
-  // The comparison list: (a, b) offsets; bit i of a pixel's census is I(p + a_i) > I(p + b_i).
-  struct Pair {
-    int ay, ax, by, bx;
-  };
-  std::vector<Pair> pairs;
-  if (cs) {
-    // Centre-symmetric census: each pixel of the upper half window against its mirror.
-    for (int dy = 0; dy <= 3; ++dy)
-      for (int dx = -4; dx <= 4; ++dx)
-        if (dy > 0 || dx > 0) pairs.push_back({dy, dx, -dy, -dx});
-  } else {
-    for (int dy = -2; dy <= 2; ++dy)
-      for (int dx = -2; dx <= 2; ++dx)
-        if (dy != 0 || dx != 0) pairs.push_back({dy, dx, 0, 0});
-  }
-  // Byte offsets of each comparison's two pixels from the centre pixel in padded.
-  const std::ptrdiff_t stride = std::ptrdiff_t(padded.step[0]);
-  std::vector<std::ptrdiff_t> off_a, off_b;
-  for (const Pair& q : pairs) {
-    off_a.push_back(q.ay * stride + q.ax);
-    off_b.push_back(q.by * stride + q.bx);
-  }
-  const int n = int(pairs.size());
   for_rows(height_, parallel, [&](std::size_t b, std::size_t e) {
     for (int y = int(b); y < int(e); ++y) {
+      const std::uint8_t* rows[2 * kCensusPadY + 1];
+      for (int k = 0; k < 2 * kCensusPadY + 1; ++k)
+        rows[k] = padded.ptr<std::uint8_t>(y + k) + kCensusPadX;
       std::uint32_t* o = out.data() + std::size_t(y) * W;
-      const std::uint8_t* centre = padded.ptr<std::uint8_t>(y + kCensusPadY) + kCensusPadX;
-      int x = 0;
-#if OMNI_SGM_SSE
-      // 16 pixels at a time: byte compares shifted into 4 bytes of (up to) 8 bits each (bit
-      // 7 - j of byte g is comparison 8 g + j), then interleaved into 32-bit words.
-      for (; x + 16 <= W; x += 16) {
-        __m128i bytes[4];
-        for (int g = 0; g < 4; ++g) {
-          __m128i acc = _mm_setzero_si128();
-          for (int i = 8 * g; i < std::min(n, 8 * g + 8); ++i) {
-            const __m128i gt =
-                _mm_cmpgt_epi8(loadu(centre + off_a[std::size_t(i)] + x),
-                               loadu(centre + off_b[std::size_t(i)] + x));
-            acc = _mm_sub_epi8(_mm_add_epi8(acc, acc), gt);  // acc * 2 + (a > b)
-          }
-          bytes[g] = acc;
-        }
-        const __m128i lo01 = _mm_unpacklo_epi8(bytes[0], bytes[1]);
-        const __m128i hi01 = _mm_unpackhi_epi8(bytes[0], bytes[1]);
-        const __m128i lo23 = _mm_unpacklo_epi8(bytes[2], bytes[3]);
-        const __m128i hi23 = _mm_unpackhi_epi8(bytes[2], bytes[3]);
-        storeu(o + x, _mm_unpacklo_epi16(lo01, lo23));
-        storeu(o + x + 4, _mm_unpackhi_epi16(lo01, lo23));
-        storeu(o + x + 8, _mm_unpacklo_epi16(hi01, hi23));
-        storeu(o + x + 12, _mm_unpackhi_epi16(hi01, hi23));
-      }
-#endif
-      for (; x < W; ++x) {
-        std::uint32_t c = 0;
-        for (int g = 0; g < 4; ++g) {
-          std::uint32_t acc = 0;
-          for (int i = 8 * g; i < std::min(n, 8 * g + 8); ++i)
-            acc = acc * 2 + std::uint32_t(std::int8_t(centre[off_a[std::size_t(i)] + x]) >
-                                          std::int8_t(centre[off_b[std::size_t(i)] + x]));
-          c |= (acc & 0xFF) << (8 * g);
-        }
-        o[x] = c;
-      }
+      if (cs)
+        census_row<kCensusCs9x7>(rows, W, o);
+      else
+        census_row<kCensus5x5>(rows, W, o);
     }
   });
 }
