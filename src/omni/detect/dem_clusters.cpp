@@ -296,9 +296,10 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
 
 // Joins the pieces of one object: a cluster most of whose cells touch one bigger cluster of
 // another component is a fringe of it (a rack face's smear cut off by the height step); a cluster
-// outside the pedestrian height band that touches a bigger one is a piece of it (a leg or a carried
-// box below a person, a mast or a rack's upper shelves above). Smallest first, so a chain of pieces
-// ends up in the big one. Regroups out.cells and relabels; cuboids are not computed yet.
+// outside the pedestrian height band that touches one at least its size (piece_size_fraction) is
+// a piece of it (a leg or a carried box below a person, a mast or a rack's upper shelves above).
+// Smallest first, so a chain of pieces ends up in the big one. Regroups out.cells and relabels;
+// cuboids are not computed yet.
 void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) {
   const int nc = static_cast<int>(out.clusters.size());
   if (nc < 2) return;
