@@ -187,13 +187,16 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
     return o.in_person_band(summit_m) ? head_prominence : prominence;
   };
   std::array<std::int32_t, 128> roots{};
+  std::int32_t highest = -1;  // set by neighbour_roots: the highest neighbour it met
   auto neighbour_roots = [&](int i, bool reached_only) {
     int count = 0;
+    highest = -1;
     const int c = dem.col_of(cells[i]), r = dem.row_of(cells[i]);
     for (int rr = std::max(0, r - reach); rr <= std::min(rows - 1, r + reach); ++rr)
       for (int cc = std::max(0, c - reach); cc <= std::min(cols - 1, c + reach); ++cc) {
         const std::int32_t j = s.local[rr * cols + cc];
         if (j < 0 || j == i || (reached_only && s.parent[j] < 0)) continue;
+        if (highest < 0 || dem.height(cells[j]) > dem.height(cells[highest])) highest = j;
         const std::int32_t root = find_root(s.parent, j);
         if (std::find(roots.begin(), roots.begin() + count, root) == roots.begin() + count &&
             count < int(roots.size()))
@@ -201,20 +204,10 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
       }
     return count;
   };
-  auto highest_reached_neighbour = [&](int i) {
-    std::int32_t best = -1;
-    const int c = dem.col_of(cells[i]), r = dem.row_of(cells[i]);
-    for (int rr = std::max(0, r - reach); rr <= std::min(rows - 1, r + reach); ++rr)
-      for (int cc = std::max(0, c - reach); cc <= std::min(cols - 1, c + reach); ++cc) {
-        const std::int32_t j = s.local[rr * cols + cc];
-        if (j < 0 || j == i || s.parent[j] < 0) continue;
-        if (best < 0 || dem.height(cells[j]) > dem.height(cells[best])) best = j;
-      }
-    return best;
-  };
   for (const std::int32_t i : s.order) {
     const float h = dem.height(cells[i]);
     const int count = neighbour_roots(i, true);
+    const std::int32_t steepest = highest;
     s.parent[i] = i;
     s.size[i] = 1;
     s.summit[i][0] = h;
@@ -230,7 +223,7 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
         absorb(top, roots[k]);  // else: a summit of its own
     // The cell drains to the part of its highest reached neighbour (steepest ascent), so at a
     // saddle between two summits that stay apart each side's slope keeps to its own summit.
-    absorb(find_root(s.parent, highest_reached_neighbour(i)), i);
+    absorb(find_root(s.parent, steepest), i);
   }
   // Small parts rejoin the neighbouring part they touch most, smallest first.
   std::vector<std::int32_t>& parts = s.parts;
