@@ -202,6 +202,7 @@ const RegisterBench kBenchStereo(
         cv::setNumThreads(a->threads);
         std::vector<PairSpec> pairs;
         if (a->frame_only) {
+          // the frame benchmark below only
         } else if (!a->left.empty() || !a->right.empty()) {
           if (a->left.empty() || a->right.empty())
             throw Error("", "--left/--right", "both images of the pair");
@@ -355,7 +356,8 @@ const RegisterBench kBenchStereoDepth(
         std::vector<std::vector<double>> abs_err(bands.size()), sgn_err(bands.size());
         std::vector<std::vector<std::vector<double>>> ch_err(
             nch, std::vector<std::vector<double>>(bands.size()));
-        std::size_t textured = 0, with_depth = 0, frames_used = 0;
+        TexturedCoverage coverage;
+        std::size_t frames_used = 0;
         const std::size_t n =
             a->frames > 0 ? std::min<std::size_t>(std::size_t(a->frames), seq.frames().size())
                           : seq.frames().size();
@@ -386,9 +388,7 @@ const RegisterBench kBenchStereoDepth(
                 if (p.channel < nch) ch_err[p.channel][b].push_back(std::abs(e));
               }
           }
-          const TexturedCoverage cov = textured_coverage(fe, rig, depth);
-          textured += cov.textured;
-          with_depth += cov.with_depth;
+          coverage += textured_coverage(fe, depth);
         }
         if (dump) std::fclose(dump);
         nlohmann::json j{{"input", a->input}, {"frames", frames_used}};
@@ -406,8 +406,8 @@ const RegisterBench kBenchStereoDepth(
                                 {"signed_median", median(sgn_err[b])},
                                 {"channels", per_ch}});
         }
-        j["aoi_textured_pixels"] = textured;
-        j["aoi_valid_fraction"] = double(with_depth) / double(std::max<std::size_t>(textured, 1));
+        j["aoi_textured_pixels"] = coverage.textured;
+        j["aoi_valid_fraction"] = coverage.fraction();
         if (a->json) {
           std::cout << j.dump() << "\n";
           return 0;
@@ -428,7 +428,7 @@ const RegisterBench kBenchStereoDepth(
           std::printf("\n");
         }
         std::printf("  valid disparity on %.1f %% of %zu textured area-of-interest pixels\n",
-                    100 * j["aoi_valid_fraction"].get<double>(), textured);
+                    100 * j["aoi_valid_fraction"].get<double>(), coverage.textured);
         return 0;
       };
     });

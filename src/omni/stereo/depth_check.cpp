@@ -9,11 +9,12 @@ double gt_range_along(const Fisheye& left_model, const cv::Mat& left_depth,
                       const Eigen::Vector3d& ray_left) {
   const Projection pr = left_model.project(ray_left);
   if (!pr.valid || !left_model.in_image(pr.pixel)) return 0.0;
-  return double(left_depth.at<float>(int(std::lround(pr.pixel.y())), int(std::lround(pr.pixel.x()))));
+  return double(
+      left_depth.at<float>(int(std::lround(pr.pixel.y())), int(std::lround(pr.pixel.x()))));
 }
 
-TexturedCoverage textured_coverage(const StereoFrontend& fe, const Rig& rig,
-                                   const cv::Mat& left_depth) {
+TexturedCoverage textured_coverage(const StereoFrontend& fe, const cv::Mat& left_depth) {
+  const Rig& rig = fe.rig();
   TexturedCoverage out;
   for (std::size_t k = 0; k < fe.num_channels(); ++k) {
     const RectifiedChannel& ch = fe.channel(k);

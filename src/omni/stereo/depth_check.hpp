@@ -21,8 +21,12 @@ double gt_range_along(const Fisheye& left_model, const cv::Mat& left_depth,
 struct TexturedCoverage {
   std::size_t textured = 0, with_depth = 0;
   double fraction() const { return textured ? double(with_depth) / double(textured) : 0.0; }
+  TexturedCoverage& operator+=(const TexturedCoverage& o) {
+    textured += o.textured;
+    with_depth += o.with_depth;
+    return *this;
+  }
 };
-TexturedCoverage textured_coverage(const StereoFrontend& fe, const Rig& rig,
-                                   const cv::Mat& left_depth);
+TexturedCoverage textured_coverage(const StereoFrontend& fe, const cv::Mat& left_depth);
 
 }  // namespace omni

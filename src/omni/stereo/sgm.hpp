@@ -8,7 +8,7 @@
 //   (uint8, SIMD popcount) -> path aggregation, 8-bit path costs and 16-bit sums (L-R, R-L, T-B
 //   and the top diagonals in one top-down pass; 8 paths add a bottom-up pass over a stored sum)
 //   -> WTA with uniqueness test, equiangular sub-pixel fit (on all paths or the row paths only),
-//   right disparities from the same sums, L-R check -> speckle filter (cv::filterSpeckles) ->
+//   right disparities from the same sums, L-R check -> speckle filter (SpeckleFilter, as cv::filterSpeckles) ->
 //   optional 3x3 or 5x5 median (invalid pixels stay invalid).
 // The inner loops (sgm_kernels.inl) are compiled for SSE4.1 and AVX2; AVX2 is picked at run time.
 // Rows are processed in a fixed number of horizontal strips in parallel on the shared thread

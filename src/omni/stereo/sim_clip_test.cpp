@@ -30,7 +30,7 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
   const Rigid3 left_from_vehicle = rig.left().vehicle_from_camera.inverse();
   const Fisheye& fish = rig.left().model;
   std::vector<double> near_err, far_err, signed_err;
-  std::size_t aoi_textured = 0, aoi_with_depth = 0;
+  TexturedCoverage coverage;
   sim::SimFrame frame;
   PointCloud cloud;
   for (const std::int64_t index : {0, 10}) {
@@ -48,18 +48,16 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
       if (ground >= 10.0 && ground <= 11.0) far_err.push_back(err);
     }
     // Density over textured pixels (local grey-level spread) that see the area of interest.
-    const TexturedCoverage cov = textured_coverage(fe, rig, depth);
-    aoi_textured += cov.textured;
-    aoi_with_depth += cov.with_depth;
+    coverage += textured_coverage(fe, depth);
   }
   std::printf("signed median depth error %.2f %% (small against the spread: matching noise)\n",
               100 * median(signed_err));
-  const double density = double(aoi_with_depth) / double(std::max<std::size_t>(aoi_textured, 1));
+  const double density = coverage.fraction();
   std::printf(
       "warehouse-basic: median depth error %.2f %% within 5 m (%zu points), %.2f %% at "
       "10-11 m (%zu); valid depth on %.1f %% of %zu textured area-of-interest pixels\n",
       100 * median(near_err), near_err.size(), 100 * median(far_err), far_err.size(), 100 * density,
-      aoi_textured);
+      coverage.textured);
   ASSERT_GT(near_err.size(), 10000u);
   ASSERT_GT(far_err.size(), 1000u);
   // Regression bounds just above today's figures, which meet the targets (1 % within 5 m,
