@@ -128,7 +128,9 @@ void median_blur_rows(const cv::Mat& in, cv::Mat& out, int ksize, int y0, int y1
   OMNI_CHECK(0 <= y0 && y0 <= y1 && y1 <= in.rows) << "rows " << y0 << ".." << y1;
   if (out.size() != in.size() || out.type() != CV_32FC1) out.create(in.size(), CV_32FC1);
   const int W = in.cols, r = ksize / 2;
-  std::vector<float> scratch(std::size_t(ksize) * std::size_t(W + 2 * r));
+  // Per thread and kept: row ranges of one image run in parallel, and this runs every frame.
+  thread_local std::vector<float> scratch;
+  scratch.resize(std::size_t(ksize) * std::size_t(W + 2 * r));
   float* cols[5];
   for (int i = 0; i < ksize; ++i) cols[i] = scratch.data() + std::size_t(i) * (W + 2 * r);
   const RowFn row = row_kernel(ksize);
