@@ -409,8 +409,9 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       always_near.push_back(near_of[i]);
     }
   // The big primitives join the lists of the tiles whose ray cones may meet them.
+  // Past 32 big primitives there are no bits for them all: no culling then (all bits set).
   std::vector<std::uint32_t> always_mask(tiles, ~0u);
-  if (!b.always.empty()) {
+  if (!b.always.empty() && b.always.size() <= 32) {
     const M3 rot = world_from_camera_m3(world_from_camera);
     const V3 e = v3(eye);
     const std::vector<TileCone>& cones = cones_[int(side)];
@@ -423,10 +424,9 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
             if (c.sin_half > 1) continue;
             const V3 d = mul(rot, c.axis);
             std::uint32_t mask = 0;
-            for (std::size_t a = 0; a < b.always.size() && a < 32; ++a)
-              if (cone_may_meet(bounds(prims[b.always[a]]), e, d, c.sin_half)) mask |= 1u << a;
-            // Past 32 big primitives there are no bits for them all: no culling then.
-            always_mask[k] = b.always.size() > 32 ? ~0u : mask;
+            for (std::size_t a = 0; a < b.always.size(); ++a)
+              if (cone_may_meet(boxes[b.always[a]], e, d, c.sin_half)) mask |= 1u << a;
+            always_mask[k] = mask;
           }
         },
         16);
