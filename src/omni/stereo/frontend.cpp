@@ -12,7 +12,7 @@
 namespace omni {
 
 namespace {
-constexpr std::size_t kPostFilterBlocks = 2;  // row blocks a channel
+constexpr std::size_t kRowBlocks = 2;  // row blocks a channel: finishing steps, post-filters
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -112,35 +112,20 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
   }
 }
 
-// The channels' finishing steps, each over all channels' row blocks in one parallel loop: with
-// one task per channel the last channel of three finished on one thread alone.
+// The channels' finishing steps, all channels' row blocks in one parallel loop a step.
 void StereoFrontend::finish_sgm() {
-  const std::size_t n = rectifier_.size();
-  const int per_channel = 2;
-  const auto sgm = [&](std::size_t k) { return static_cast<SgmMatcher*>(matchers_[k].get()); };
-  const auto each_task = [&](void (SgmMatcher::*step)(int)) {
-    const std::size_t tasks = n * per_channel;
-    ThreadPool::shared().parallel_for(
-        0, tasks,
-        [&](std::size_t b, std::size_t e) {
-          for (std::size_t i = b; i < e; ++i) (sgm(i / per_channel)->*step)(int(i % per_channel));
-        },
-        tasks);
-  };
-  for (std::size_t k = 0; k < n; ++k)
-    sgm(k)->finish_begin(matcher_output(k), &confidence_[k], per_channel);
-  each_task(&SgmMatcher::finish_speckle);
-  for (std::size_t k = 0; k < n; ++k) sgm(k)->finish_merge();
-  each_task(&SgmMatcher::finish_rows);
-  each_task(&SgmMatcher::finish_median);
-  for (std::size_t k = 0; k < n; ++k) sgm(k)->finish_end();
+  std::vector<SgmMatcher::FinishJob> jobs;
+  for (std::size_t k = 0; k < rectifier_.size(); ++k)
+    jobs.push_back(
+        {static_cast<SgmMatcher*>(matchers_[k].get()), &matcher_output(k), &confidence_[k]});
+  SgmMatcher::finish_all(jobs, int(kRowBlocks));
 }
 
 // The post-filters run on two row blocks a channel, all channels' blocks in one parallel loop (as
-// the finishing steps); blocks are numbered 0 .. kPostFilterBlocks * channels - 1.
+// the finishing steps); blocks are numbered 0 .. kRowBlocks * channels - 1.
 void StereoFrontend::for_each_row_block(
     const std::function<void(std::size_t, int, int, std::size_t)>& fn) const {
-  const std::size_t n = rectifier_.size(), per_channel = kPostFilterBlocks;
+  const std::size_t n = rectifier_.size(), per_channel = kRowBlocks;
   ThreadPool::shared().parallel_for(
       0, n * per_channel,
       [&](std::size_t b, std::size_t e) {
@@ -156,7 +141,7 @@ void StereoFrontend::for_each_row_block(
 void StereoFrontend::filter_subpixel() {
   for (std::size_t k = 0; k < rectifier_.size(); ++k)
     disparity_[k].create(matched_[k].size(), CV_32FC1);
-  filter_scratch_.resize(rectifier_.size() * kPostFilterBlocks);
+  filter_scratch_.resize(rectifier_.size() * kRowBlocks);
   for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t block) {
     smooth_subpixel_rows(matched_[k], disparity_[k], row_begin, row_end, options_.subpixel_filter,
                          filter_scratch_[block]);

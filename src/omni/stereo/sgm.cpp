@@ -386,21 +386,25 @@ void SgmMatcher::match_strip_second_pass(int strip) {
 }
 
 void SgmMatcher::finish(cv::Mat& disparity, cv::Mat* confidence) {
-  const int tasks = int(ThreadPool::shared().size());
-  finish_begin(disparity, confidence, tasks);
+  finish_all({{this, &disparity, confidence}}, int(ThreadPool::shared().size()));
+}
+
+void SgmMatcher::finish_all(const std::vector<FinishJob>& jobs, int tasks_each) {
+  const std::size_t per = std::size_t(tasks_each), tasks = jobs.size() * per;
   const auto each_task = [&](void (SgmMatcher::*step)(int)) {
     ThreadPool::shared().parallel_for(
-        0, std::size_t(tasks),
+        0, tasks,
         [&](std::size_t b, std::size_t e) {
-          for (std::size_t t = b; t < e; ++t) (this->*step)(int(t));
+          for (std::size_t i = b; i < e; ++i) (jobs[i / per].matcher->*step)(int(i % per));
         },
-        std::size_t(tasks));
+        tasks);
   };
+  for (const FinishJob& j : jobs) j.matcher->finish_begin(*j.disparity, j.confidence, tasks_each);
   each_task(&SgmMatcher::finish_speckle);
-  finish_merge();
+  for (const FinishJob& j : jobs) j.matcher->finish_merge();
   each_task(&SgmMatcher::finish_rows);
   each_task(&SgmMatcher::finish_median);
-  finish_end();
+  for (const FinishJob& j : jobs) j.matcher->finish_end();
 }
 
 void SgmMatcher::finish_begin(cv::Mat& disparity, cv::Mat* confidence, int tasks) {
@@ -412,8 +416,8 @@ void SgmMatcher::finish_begin(cv::Mat& disparity, cv::Mat* confidence, int tasks
   }
   finish_tasks_ = std::clamp(tasks, 1, height_);
   if (options_.speckle_window > 0)
-    speckle_.begin(disp16_, -16, options_.speckle_window,
-                   cvRound(options_.speckle_range * 16.0), finish_tasks_);
+    speckle_.begin(disp16_, -16, options_.speckle_window, cvRound(options_.speckle_range * 16.0),
+                   finish_tasks_);
   disparity.create(height_, width_, CV_32FC1);
   out_disparity_ = &disparity;
   out_confidence_ = confidence;
@@ -602,14 +606,13 @@ struct S {
   static void to8lanes(V vmin, V vmin2, V vidx, __m128i& m, __m128i& m2, __m128i& idx) {
     const __m128i ml = _mm256_castsi256_si128(vmin), mh = _mm256_extracti128_si256(vmin, 1);
     const __m128i il = _mm256_castsi256_si128(vidx), ih = _mm256_extracti128_si256(vidx, 1);
-    const __m128i take_hi =
-        _mm_or_si128(_mm_cmpgt_epi16(ml, mh),
-                     _mm_and_si128(_mm_cmpeq_epi16(ml, mh), _mm_cmpgt_epi16(il, ih)));
+    const __m128i take_hi = _mm_or_si128(
+        _mm_cmpgt_epi16(ml, mh), _mm_and_si128(_mm_cmpeq_epi16(ml, mh), _mm_cmpgt_epi16(il, ih)));
     m = _mm_min_epi16(ml, mh);
     idx = _mm_blendv_epi8(il, ih, take_hi);
-    m2 = _mm_min_epi16(_mm_min_epi16(_mm256_castsi256_si128(vmin2),
-                                     _mm256_extracti128_si256(vmin2, 1)),
-                       _mm_max_epi16(ml, mh));
+    m2 = _mm_min_epi16(
+        _mm_min_epi16(_mm256_castsi256_si128(vmin2), _mm256_extracti128_si256(vmin2, 1)),
+        _mm_max_epi16(ml, mh));
   }
 };
 #define OMNI_SGM_KERNEL_SIMD 1

@@ -8,8 +8,8 @@
 //   (uint8, SIMD popcount) -> path aggregation, 8-bit path costs and 16-bit sums (L-R, R-L, T-B
 //   and the top diagonals in one top-down pass; 8 paths add a bottom-up pass over a stored sum)
 //   -> WTA with uniqueness test, equiangular sub-pixel fit (on all paths or the row paths only),
-//   right disparities from the same sums, L-R check -> speckle filter (SpeckleFilter, as cv::filterSpeckles) ->
-//   optional 3x3 or 5x5 median (invalid pixels stay invalid).
+//   right disparities from the same sums, L-R check -> speckle filter (SpeckleFilter, as
+//   cv::filterSpeckles) -> optional 3x3 or 5x5 median (invalid pixels stay invalid).
 // The inner loops (sgm_kernels.inl) are compiled for SSE4.1 and AVX2; AVX2 is picked at run time.
 // Rows are processed in a fixed number of horizontal strips in parallel on the shared thread
 // pool; each strip warms its top-down paths up over kStripOverlapRows rows above it. The strip
@@ -69,6 +69,16 @@ class SgmMatcher final : public StereoMatcher {
   void finish_rows(int task);     // float disparities and the median's input
   void finish_median(int task);   // median and confidence
   void finish_end();
+
+  // The finishing steps of several matchers (the front end's channels) on tasks_each row blocks
+  // each, every step over all their blocks in one parallel loop: with one task per matcher, the
+  // last of three finished on one thread alone. finish() is the one-matcher case.
+  struct FinishJob {
+    SgmMatcher* matcher;
+    cv::Mat* disparity;
+    cv::Mat* confidence;  // may be null
+  };
+  static void finish_all(const std::vector<FinishJob>& jobs, int tasks_each);
 
   struct Workspace;
 
