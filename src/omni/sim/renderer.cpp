@@ -750,8 +750,10 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
               for (const auto& off : kOff) {
                 const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
-                // A sample on the centre's surface (same primitive and face) would be shaded
-                // like the centre: only the samples across the edge need shading.
+                // A sample on the centre's surface (same primitive and face) takes the centre's
+                // radiance: only the samples across the edge are shaded. An approximation: the
+                // texture, lane paint or a moving shadow can change within a third of a pixel
+                // (about 1.6 % of the pixels differ from shading every sample).
                 sum = sum +
                       trace(scene, origin, mul(rot, r), fp, bp, x, y, centre_surface, centre)
                           .radiance;
