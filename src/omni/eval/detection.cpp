@@ -304,8 +304,13 @@ double DemCellCounts::obstacle_recall() const {
 double DemCellCounts::obstacle_precision() const {
   return ratio(obstacle_tp, obstacle_tp + obstacle_fp);
 }
+double DemCellCounts::centre_accuracy() const {
+  return ratio(centre_correct, observed() + mixed);
+}
 DemCellCounts& DemCellCounts::operator+=(const DemCellCounts& c) {
   frames += c.frames;
+  mixed += c.mixed;
+  centre_correct += c.centre_correct;
   obstacle_tp += c.obstacle_tp;
   obstacle_fp += c.obstacle_fp;
   obstacle_fn += c.obstacle_fn;
@@ -318,8 +323,12 @@ DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObje
                                  const EvalOptions& o) {
   OMNI_CHECK(cells.states.type() == CV_8UC1) << "DEM cell states must be CV_8U";
   const DemGrid grid = cells.grid();
-  // Truth mask: rasterise each footprint over its bounding box only, not the whole grid.
-  cv::Mat truth(grid.rows, grid.cols, CV_8U, cv::Scalar(0));
+  // Truth: which of 4 x 4 sample points of each cell a footprint covers, and whether it covers
+  // the centre; each footprint is rasterised over its bounding box only, not the whole grid.
+  constexpr int kSub = 4;
+  constexpr std::uint16_t kAllSamples = 0xFFFF;
+  cv::Mat coverage(grid.rows, grid.cols, CV_16U, cv::Scalar(0));
+  cv::Mat centre(grid.rows, grid.cols, CV_8U, cv::Scalar(0));
   for (const GtObject& g : gt) {
     Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
     for (const Eigen::Vector2d& c : g.cuboid.footprint()) {
@@ -331,15 +340,24 @@ DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObje
     const int ix1 = std::min(grid.cols - 1, int(std::floor((hi.x() - grid.x_min) / grid.cell_m)));
     const int iy1 = std::min(grid.rows - 1, int(std::floor((hi.y() - grid.y_min) / grid.cell_m)));
     for (int iy = iy0; iy <= iy1; ++iy)
-      for (int ix = ix0; ix <= ix1; ++ix)
-        if (g.cuboid.footprint_contains(grid.cell_center(ix, iy)))
-          truth.at<std::uint8_t>(iy, ix) = 1;
+      for (int ix = ix0; ix <= ix1; ++ix) {
+        const Eigen::Vector2d c = grid.cell_center(ix, iy);
+        if (g.cuboid.footprint_contains(c)) centre.at<std::uint8_t>(iy, ix) = 1;
+        std::uint16_t& mask = coverage.at<std::uint16_t>(iy, ix);
+        for (int k = 0; k < kSub * kSub; ++k) {
+          const Eigen::Vector2d p =
+              c + grid.cell_m * Eigen::Vector2d((k % kSub + 0.5) / kSub - 0.5,
+                                                (k / kSub + 0.5) / kSub - 0.5);
+          if (g.cuboid.footprint_contains(p)) mask |= std::uint16_t(1u << k);
+        }
+      }
   }
   DemCellCounts c;
   c.frames = 1;
   for (int iy = 0; iy < grid.rows; ++iy) {
     const std::uint8_t* s = cells.states.ptr<std::uint8_t>(iy);
-    const std::uint8_t* t = truth.ptr<std::uint8_t>(iy);
+    const std::uint16_t* cover = coverage.ptr<std::uint16_t>(iy);
+    const std::uint8_t* ctr = centre.ptr<std::uint8_t>(iy);
     for (int ix = 0; ix < grid.cols; ++ix) {
       if (s[ix] == std::uint8_t(DemCellState::kOutside)) continue;
       if (!inside_area_of_interest(grid.cell_center(ix, iy), o)) continue;
@@ -348,11 +366,14 @@ DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObje
         ++c.unknown;
         continue;
       }
-      if (obstacle && t[ix])
+      if (obstacle == (ctr[ix] != 0)) ++c.centre_correct;
+      if (cover[ix] != 0 && cover[ix] != kAllSamples)
+        ++c.mixed;
+      else if (obstacle && cover[ix])
         ++c.obstacle_tp;
       else if (obstacle)
         ++c.obstacle_fp;
-      else if (t[ix])
+      else if (cover[ix])
         ++c.obstacle_fn;
       else
         ++c.ground_tn;
@@ -471,6 +492,8 @@ json to_json(const EvalReport& r) {
            {"obstacle_recall", ratio_json(c.obstacle_recall())},
            {"obstacle_precision", ratio_json(c.obstacle_precision())},
            {"observed", c.observed()},
+           {"mixed", c.mixed},
+           {"centre_rule_accuracy", ratio_json(c.centre_accuracy())},
            {"obstacle_tp", c.obstacle_tp},
            {"obstacle_fp", c.obstacle_fp},
            {"obstacle_fn", c.obstacle_fn},
@@ -570,9 +593,10 @@ std::string format_report(const EvalReport& r) {
     const DemCellCounts& c = *r.dem_cells;
     out += fmt::format(
         "accuracy {}, obstacle recall {}, obstacle precision {} ({} frames, {} observed cells, "
-        "{} unknown)\n",
+        "{} unknown; {} mixed cells, which a footprint's edge crosses, left out: with them by the "
+        "centre rule the accuracy is {})\n",
         percent(c.accuracy()), percent(c.obstacle_recall()), percent(c.obstacle_precision()),
-        c.frames, c.observed(), c.unknown);
+        c.frames, c.observed(), c.unknown, c.mixed, percent(c.centre_accuracy()));
     if (!r.dem_frames_missing.empty())
       out += fmt::format("frames without DEM cells: {}\n", join_frames(r.dem_frames_missing));
   } else {

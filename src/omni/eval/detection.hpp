@@ -99,16 +99,22 @@ struct SourceResult {
   RowResult all, pedestrian;
 };
 
-// DEM cells: observed (ground or obstacle) cells inside the area of interest against GT (a cell
-// is truly obstacle when its centre lies inside a GT footprint, structure included).
+// DEM cells: observed (ground or obstacle) cells inside the area of interest against GT. A cell
+// is truly obstacle when GT footprints (structure included) cover all of it, truly ground when they
+// cover none of it; a cell a footprint's edge crosses is mixed: at 0.1 m neither answer is wrong,
+// so mixed cells are counted apart and left out of the confusion counts. The centre rule (a cell
+// is obstacle when its centre lies inside a footprint, mixed cells included) is kept for reference.
 struct DemCellCounts {
   std::int64_t frames = 0;
-  std::int64_t obstacle_tp = 0, obstacle_fp = 0, obstacle_fn = 0, ground_tn = 0;
-  std::int64_t unknown = 0;  // cells inside the area of interest without a state
+  std::int64_t obstacle_tp = 0, obstacle_fp = 0, obstacle_fn = 0, ground_tn = 0;  // pure cells
+  std::int64_t mixed = 0;           // observed cells a footprint's edge crosses
+  std::int64_t centre_correct = 0;  // observed cells right by the centre rule, mixed included
+  std::int64_t unknown = 0;         // cells inside the area of interest without a state
   std::int64_t observed() const { return obstacle_tp + obstacle_fp + obstacle_fn + ground_tn; }
   double accuracy() const;
   double obstacle_recall() const;
   double obstacle_precision() const;
+  double centre_accuracy() const;  // over observed() + mixed
   DemCellCounts& operator+=(const DemCellCounts& c);
 };
 

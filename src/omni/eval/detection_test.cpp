@@ -342,6 +342,8 @@ TEST(Eval, DemCellsAgainstFootprints) {
   EXPECT_DOUBLE_EQ(perfect.obstacle_recall(), 1.0);
   EXPECT_GT(perfect.obstacle_tp, 100);  // the wall's cells count as obstacle too
   EXPECT_EQ(perfect.unknown, 0);
+  EXPECT_GT(perfect.mixed, 0);  // cells the footprints' edges cross
+  EXPECT_DOUBLE_EQ(perfect.centre_accuracy(), 1.0);
   // The corner cells lie outside the ellipse and never count.
   const std::int64_t inside = perfect.observed();
   EXPECT_LT(inside, 220 * 80);
@@ -359,6 +361,34 @@ TEST(Eval, DemCellsAgainstFootprints) {
   EXPECT_EQ(c.unknown, 1);
   EXPECT_EQ(c.observed(), inside - 2);
   EXPECT_NEAR(c.accuracy(), double(inside - 4) / double(inside - 2), 1e-12);
+}
+
+TEST(Eval, DemCellsAFootprintsEdgeMakesMixedCells) {
+  // A 0.5 m square from (2.77, 0.77) to (3.27, 1.27): 4 x 4 cells lie wholly inside it, the ring
+  // of 20 around them is crossed by its edges, and 5 x 5 cells have their centre inside.
+  const std::vector<GtObject> gt = {gt_object(1, ObjectClass::kPedestrian, 3.02, 1.02)};
+  DemCells cells = truth_cells({});
+  const DemCellCounts ground = evaluate_dem_cells(cells, gt, EvalOptions{});
+  EXPECT_EQ(ground.obstacle_fn, 16);
+  EXPECT_EQ(ground.mixed, 20);
+  EXPECT_EQ(ground.obstacle_tp + ground.obstacle_fp, 0);
+  EXPECT_EQ(ground.centre_correct, ground.observed() + ground.mixed - 25);
+
+  cells = truth_cells(gt);  // obstacle where the centre is inside
+  const DemCellCounts c = evaluate_dem_cells(cells, gt, EvalOptions{});
+  EXPECT_EQ(c.obstacle_tp, 16);
+  EXPECT_EQ(c.obstacle_fp, 0);
+  EXPECT_EQ(c.mixed, 20);
+  EXPECT_DOUBLE_EQ(c.accuracy(), 1.0);
+  EXPECT_DOUBLE_EQ(c.centre_accuracy(), 1.0);
+  // A mixed cell is right either way: flipping one changes only the centre rule's figure.
+  const int ix = 137, iy = 47;  // (2.75, 0.75): its centre lies outside, part of it inside
+  ASSERT_EQ(cells.at(ix, iy), DemCellState::kGround);
+  cells.states.at<std::uint8_t>(iy, ix) = std::uint8_t(DemCellState::kObstacle);
+  const DemCellCounts flipped = evaluate_dem_cells(cells, gt, EvalOptions{});
+  EXPECT_EQ(flipped.obstacle_fp, 0);
+  EXPECT_DOUBLE_EQ(flipped.accuracy(), 1.0);
+  EXPECT_EQ(flipped.centre_correct, c.centre_correct - 1);
 }
 
 fs::path temp_dir(const std::string& name) { return testing::fresh_temp_dir("eval_" + name); }
