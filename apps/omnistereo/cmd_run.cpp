@@ -10,6 +10,7 @@
 #include "omni/core/log.hpp"
 #include "omni/core/progress.hpp"
 #include "omni/io/ground_truth.hpp"
+#include "omni/io/gt_images.hpp"
 #include "omni/pipeline/pipeline.hpp"
 #include "omni/viz/draw.hpp"
 
@@ -20,7 +21,7 @@ namespace fs = std::filesystem;
 
 struct Args {
   std::string input, out, config, frames;
-  bool viz = false, force = false, dump_config = false;
+  bool viz = false, force = false, dump_config = false, oracle_depth = false;
 };
 
 // "A:B" (B exclusive), "A:" or "N": the frame indices (of frames.csv) to run.
@@ -91,8 +92,14 @@ int run(const Args& a) {
     try {
       Stopwatch sw;
       const StereoImages images = seq.load(i);
+      cv::Mat depth;
+      if (a.oracle_depth) {
+        const fs::path p = fs::path(a.input) / gt_depth_path(Side::kLeft, f.index);
+        if (!fs::exists(p)) throw Error(p.string(), "--oracle-depth", "the frame's GT depth image");
+        depth = read_depth_image(p);
+      }
       const double load_ms = sw.ms();
-      pipeline.process(f, images, fo, &timer);
+      pipeline.process(f, images, fo, &timer, a.oracle_depth ? &depth : nullptr);
       timer.add("load", load_ms);
       timer.add_frame(sw.ms());
       obstacles_out.write(to_json(fo.result));
@@ -139,6 +146,9 @@ const RegisterCommand kRun(
       app.add_option("--config", a->config, "Pipeline options YAML (see --dump-config)");
       app.add_option("--frames", a->frames, "Frame indices A:B (B exclusive), A: or N");
       app.add_flag("--viz", a->viz, "Write overlay pictures (viz/) and overlay.mp4");
+      app.add_flag("--oracle-depth", a->oracle_depth,
+                   "Take the cloud from the sequence's GT depth (gt/depth_left) instead of stereo: "
+                   "the DEM and detection stages on exact depth");
       app.add_flag("--force", a->force, "Write into a non-empty output folder");
       app.add_flag("--dump-config", a->dump_config, "Print the effective options as YAML and exit");
       return [a] { return run(*a); };

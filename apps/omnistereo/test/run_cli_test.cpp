@@ -76,6 +76,28 @@ TEST(RunCli, DamagedSequenceKeepsTheGoodFrames) {
   EXPECT_EQ(lines(dir / "out" / "obstacles.jsonl").size(), 3u);
 }
 
+TEST(RunCli, OracleDepthRunsTheStagesAfterStereoOnGroundTruth) {
+  const fs::path dir = fresh_dir("run_oracle");
+  const fs::path seq = dir / "seq";
+  fs::copy(sequence(), seq, fs::copy_options::recursive);
+  fs::remove(seq / "gt" / "depth_left" / "000002.tiff");
+  const CommandResult r = omnistereo("run --oracle-depth --input " + seq.string() + " --out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("depth_left/000002.tiff"), std::string::npos) << r.output;
+  EXPECT_EQ(lines(dir / "out" / "obstacles.jsonl").size(), 3u);
+  std::ifstream t(dir / "out" / "timing.json");
+  const auto timing = nlohmann::json::parse(t);
+  EXPECT_FALSE(timing["stages"].contains("match"));  // no stereo ran
+
+  const CommandResult e = omnistereo("evaluate --gt " + seq.string() + " --pred " + (dir / "out" / "obstacles.jsonl").string() +
+                                     " --report " + (dir / "report.json").string());
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  std::ifstream rep(dir / "report.json");
+  const auto report = nlohmann::json::parse(rep);
+  // Exact depth: on warehouse-basic the DEM cells are right almost everywhere.
+  EXPECT_GT(report["dem_cells"]["accuracy"].get<double>(), 0.97);
+}
+
 TEST(RunCli, BadRigAndConfigAreNamed) {
   const fs::path dir = fresh_dir("run_bad");
   const fs::path seq = dir / "seq";

@@ -2,6 +2,8 @@
 
 #include <numbers>
 
+#include "omni/stereo/depth_cloud.hpp"
+
 namespace omni {
 
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
@@ -11,10 +13,16 @@ Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
 }
 
 void Pipeline::process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,
-                       StageTimer* timer) {
+                       StageTimer* timer, const cv::Mat* oracle_depth) {
   StereoFrontendTiming st;
-  stereo_.process(images.left, images.right, cloud_, &st);
   Stopwatch sw;
+  if (oracle_depth) {
+    cloud_from_depth(stereo_.rectifier(), *oracle_depth, options_.stereo.cloud, cloud_);
+    st.cloud_ms = sw.ms();
+  } else {
+    stereo_.process(images.left, images.right, cloud_, &st);
+  }
+  sw.restart();
   build_dem(cloud_, options_.dem, dem_);
   const double dem_ms = sw.ms();
   sw.restart();
@@ -37,8 +45,10 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
   dem_to_cells(dem_, out.cells);
 
   if (timer) {
-    timer->add("rectify", st.rectify_ms);
-    timer->add("match", st.match_ms);
+    if (!oracle_depth) {
+      timer->add("rectify", st.rectify_ms);
+      timer->add("match", st.match_ms);
+    }
     timer->add("cloud", st.cloud_ms);
     timer->add("dem", dem_ms);
     timer->add("detect", detect_ms);

@@ -63,9 +63,11 @@ class Pipeline {
  public:
   Pipeline(const Rig& rig, const PipelineOptions& options);
 
-  // Runs every stage on one frame; stage times (ms) go to timer when given.
+  // Runs every stage on one frame; stage times (ms) go to timer when given. With oracle_depth
+  // (the left camera's GT depth, metres along the rays) the cloud comes from it instead of
+  // stereo (cloud_from_depth): the stages after stereo on exact depth.
   void process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,
-               StageTimer* timer = nullptr);
+               StageTimer* timer = nullptr, const cv::Mat* oracle_depth = nullptr);
 
   const Rig& rig() const { return rig_; }
   const PipelineOptions& options() const { return options_; }
