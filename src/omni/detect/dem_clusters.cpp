@@ -49,6 +49,10 @@ void DemClusterOptions::check() const {
           "person_max_height_m", "0 (no bound) or a height above person_min_height_m (m)");
   require(piece_size_fraction >= 0 && piece_size_fraction <= 1, "piece_size_fraction",
           "a fraction in [0, 1]");
+  require(high_piece_gap_cells >= 0 && high_piece_gap_cells <= 5, "high_piece_gap_cells",
+          "an integer in [0, 5]");
+  require(high_piece_host_fraction >= 0 && high_piece_host_fraction <= 1,
+          "high_piece_host_fraction", "a fraction in [0, 1]");
   require(max_height_step_m >= 0, "max_height_step_m", "a non-negative height step (m)");
   require(split_prominence_m >= 0, "split_prominence_m", "a non-negative height (m)");
   require(split_summit_cells >= 1 && split_summit_cells <= 8, "split_summit_cells",
@@ -287,6 +291,50 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
   for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
 }
 
+// Whether a cluster of host_size cells may take in a piece above the pedestrian band.
+bool can_host_high_piece(const DemClusterOptions& o, double piece_size, double host_size) {
+  return o.piece_size_fraction > 0 && (piece_size <= o.piece_size_fraction * host_size ||
+                                       (o.high_piece_host_fraction > 0 &&
+                                        host_size >= o.high_piece_host_fraction * piece_size));
+}
+
+// The cluster above the pedestrian band that the cells of cluster a (root ra, also above it)
+// come nearest to within high_piece_gap_cells free or unknown cells, if it is big enough to host
+// a (high_piece_host_fraction): a forklift's overhead guard and its mast, parted by the chassis
+// cells the mast's crossbar hides from the cameras. -1 if none.
+std::int32_t nearby_high_host(const Dem& dem, const DemClusterOptions& o, DemClusters& out, int a,
+                              std::int32_t ra) {
+  CuboidScratch& s = out.scratch;
+  const int cols = dem.cols(), rows = dem.rows(), reach = o.high_piece_gap_cells + 1;
+  std::vector<std::pair<std::int32_t, int>> near;  // root, cells of a that reach it
+  const DemCluster& ca = out.clusters[a];
+  for (int i = ca.begin; i < ca.end; ++i) {
+    const int cell = out.cells[i], c = dem.col_of(cell), r = dem.row_of(cell);
+    std::int32_t seen[64];
+    int n_seen = 0;
+    for (int rr = std::max(0, r - reach); rr <= std::min(rows - 1, r + reach); ++rr)
+      for (int cc = std::max(0, c - reach); cc <= std::min(cols - 1, c + reach); ++cc) {
+        const std::int32_t l = out.label[rr * cols + cc];
+        if (l < 0) continue;
+        const std::int32_t root = find_root(s.parent, l);
+        if (root == ra || out.clusters[root].max_height_m <= o.person_max_height_m) continue;
+        if (std::find(seen, seen + n_seen, root) != seen + n_seen || n_seen == 64) continue;
+        seen[n_seen++] = root;
+        auto it = std::find_if(near.begin(), near.end(), [&](const auto& e) { return e.first == root; });
+        if (it == near.end())
+          near.emplace_back(root, 1);
+        else
+          ++it->second;
+      }
+  }
+  std::int32_t best = -1;
+  int best_count = 0;
+  for (const auto& [root, count] : near)
+    if (count > best_count || (count == best_count && root < best)) best = root, best_count = count;
+  if (best < 0) return -1;
+  return can_host_high_piece(o, s.size[ra], s.size[best]) ? best : -1;
+}
+
 // Joins the pieces of one object: a cluster most of whose cells touch one bigger cluster of
 // another component is a fringe of it (a rack face's smear cut off by the height step); a cluster
 // outside the pedestrian height band that touches one at least its size (piece_size_fraction) is
@@ -358,14 +406,22 @@ void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) 
     if (o.sliver_contact_fraction > 0 && sliver_host >= 0 && s.size[sliver_host] > s.size[ra] &&
         s.contacts[sliver_host] >= o.sliver_contact_fraction * ca.num_cells()) {
       host = sliver_host;
-    } else if (piece_host >= 0 && s.size[ra] <= o.piece_size_fraction * s.size[piece_host]) {
+    } else if (piece_host >= 0 && o.piece_size_fraction > 0) {
       // Below the band it joins a host that may be a person (a leg, a carried box), never a rack
-      // or a mast: an obstacle at a rack's foot stays itself. Above the band it is no person.
-      const bool low_piece =
-          top < o.person_min_height_m && o.in_person_band(out.clusters[piece_host].max_height_m);
-      const bool high_piece = o.person_max_height_m > 0 && top > o.person_max_height_m;
+      // or a mast: an obstacle at a rack's foot stays itself. Above the band it is no person, and
+      // joins a host down to high_piece_host_fraction of its size (a forklift's overhead guard
+      // and mast, cut by the height step from its load and chassis, are as big as they are).
+      const double host_size = s.size[piece_host];
+      const bool low_piece = top < o.person_min_height_m &&
+                             o.in_person_band(out.clusters[piece_host].max_height_m) &&
+                             s.size[ra] <= o.piece_size_fraction * host_size;
+      const bool high_piece = o.person_max_height_m > 0 && top > o.person_max_height_m &&
+                              can_host_high_piece(o, s.size[ra], host_size);
       if (low_piece || high_piece) host = piece_host;
     }
+    if (host < 0 && o.high_piece_gap_cells > 0 && o.person_max_height_m > 0 &&
+        top > o.person_max_height_m)
+      host = nearby_high_host(dem, o, out, a, ra);
     if (host >= 0) {
       s.parent[ra] = host;
       s.size[host] += s.size[ra];

@@ -49,6 +49,15 @@ struct DemClusterOptions {
   // person, a forklift's forks; a carton at a rack's foot stays itself), above the band always (a
   // mast, a rack's upper shelves). A cluster inside the band may be a person and stays (0 = off).
   double piece_size_fraction = 1.0;  // [0, 1]
+  // A piece above the band also joins a smaller host, down to this fraction of its size: a
+  // forklift's overhead guard, cut by the height step from its load and mast, is as big as they
+  // are (0 = off). And it joins a cluster above the band that it does not touch but comes within
+  // high_piece_gap_cells of (cells the mast's crossbar hides part the guard from the mast; 0 =
+  // touching only). Both are off: with exact depth (`run --oracle-depth`) 0.25 and 2 lift the
+  // pedestrian precision on warehouse-busy from 92.5 to 96.7 %, but with stereo they cost as
+  // much recall as they gain precision (docs/dem.md).
+  double high_piece_host_fraction = 0.0;  // [0, 1]
+  int high_piece_gap_cells = 0;           // cells, [0, 5]
   int min_cells = 8;                 // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;         // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
@@ -69,6 +78,10 @@ struct DemClusterOptions {
     v("person_min_height_m", person_min_height_m, "m, >= 0, the pedestrian band's bottom");
     v("person_max_height_m", person_max_height_m, "m, >= 0, its top, 0 = none");
     v("piece_size_fraction", piece_size_fraction, "[0, 1], a piece's size / its host's, 0 = off");
+    v("high_piece_host_fraction", high_piece_host_fraction,
+      "[0, 1], a piece above the band joins a host down to this fraction of its size, 0 = off");
+    v("high_piece_gap_cells", high_piece_gap_cells,
+      "cells, [0, 5], a piece above the band joins one above it this near");
     v("min_cells", min_cells, "cells, >= 1");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");

@@ -246,6 +246,40 @@ TEST(DemClusters, PiecesOutsideThePedestrianBandJoinTheirObject) {
   EXPECT_EQ(neighbour->num_cells(), 25);
 }
 
+TEST(DemClusters, AForkliftsGuardAndMastJoinAcrossTheCellsTheyHide) {
+  // Seen from the cameras, a forklift coming head on: its load and lift (top 2.4 m, the mast's
+  // crossbar) are parted from the overhead guard (2.2 m) by chassis cells the crossbar hides.
+  Dem dem(DemOptions{});
+  paint(dem, 4.0, 5.2, -1.0, -0.2, 1.3f);  // the load, 96 cells
+  paint(dem, 5.2, 5.4, -1.0, -0.2, 2.4f);  // the mast, 16 cells
+  paint(dem, 5.6, 6.7, -1.1, 0.0, 2.2f);  // the guard, 121 cells, 2 hidden cells away
+  paint(dem, 2.0, 6.0, 3.0, 3.8, 3.5f);    // a rack, 320 cells
+  paint(dem, 3.0, 3.6, 2.2, 2.8, 2.3f);    // a tall stack 2 cells from the rack, 36 cells
+  DemClusterOptions o;
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  EXPECT_NE(cluster_at(dem, out, 4.5, -0.5), cluster_at(dem, out, 6.0, -0.5));
+  EXPECT_NE(cluster_at(dem, out, 3.3, 2.5), cluster_at(dem, out, 4.0, 3.4));
+  o.high_piece_gap_cells = 2;
+  cluster_dem(dem, o, out);
+  expect_consistent_labels(out);
+  // The price of the gap, which is why it is off by default: a tall stack 2 cells from a rack
+  // joins the rack.
+  EXPECT_EQ(cluster_at(dem, out, 3.3, 2.5), cluster_at(dem, out, 4.0, 3.4));
+  const DemCluster* forklift = cluster_at(dem, out, 4.5, -0.5);
+  ASSERT_NE(forklift, nullptr);
+  // The mast joins the load it touches (at least its size); the guard, bigger than the load and
+  // mast together, only with a host down to a fraction of its size.
+  EXPECT_EQ(forklift, cluster_at(dem, out, 5.3, -0.5));
+  EXPECT_NE(forklift, cluster_at(dem, out, 6.0, -0.5));
+  o.high_piece_host_fraction = 0.5;
+  cluster_dem(dem, o, out);
+  forklift = cluster_at(dem, out, 4.5, -0.5);
+  ASSERT_NE(forklift, nullptr);
+  EXPECT_EQ(forklift, cluster_at(dem, out, 6.0, -0.5));
+  EXPECT_EQ(forklift->num_cells(), 96 + 16 + 121);
+}
+
 TEST(DemClusters, TheContextMarginIsClusteredApartAndNotReported) {
   // A person just inside the area's border (y < 4 m at x ~ 0) against a rack face just beyond it,
   // in the context margin, with no height step or dip between them.
@@ -285,6 +319,12 @@ TEST(DemClusters, OptionsAreChecked) {
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.person_max_height_m = 1.0;  // below the band's bottom
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.high_piece_host_fraction = 1.5;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.high_piece_gap_cells = 6;
   EXPECT_THROW(o.check(), std::exception);
 }
 
