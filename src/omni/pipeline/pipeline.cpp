@@ -2,12 +2,38 @@
 
 #include <numbers>
 
+#include "omni/dem/ground_evidence.hpp"
 #include "omni/stereo/depth_cloud.hpp"
 
 namespace omni {
 
+namespace {
+
+// The front end also keeps the weak matches, which process() then sets apart.
+StereoFrontendOptions frontend_options(const PipelineOptions& o) {
+  StereoFrontendOptions s = o.stereo;
+  if (o.weak_ground_confidence > 0) s.cloud.min_confidence = o.weak_ground_confidence;
+  return s;
+}
+
+// Moves the points below min_confidence into weak, keeping both in their order (the DEM's sums
+// then add up in the same order as without weak evidence).
+void split_weak(PointCloud& cloud, double min_confidence, PointCloud& weak) {
+  weak.clear();
+  std::size_t kept = 0;
+  for (const CloudPoint& p : cloud.points) {
+    if (p.confidence >= min_confidence)
+      cloud.points[kept++] = p;
+    else
+      weak.points.push_back(p);
+  }
+  cloud.points.resize(kept);
+}
+
+}  // namespace
+
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
-    : rig_(rig), options_(options), stereo_(rig, options.stereo) {
+    : rig_(rig), options_(options), stereo_(rig, frontend_options(options)) {
   options_.dem = dem_options_for_rig(rig, options.dem);
   check_options(options_);
 }
@@ -23,7 +49,10 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     stereo_.process(images.left, images.right, cloud_, &st);
   }
   sw.restart();
+  const bool weak_evidence = options_.weak_ground_confidence > 0 && !oracle_depth;
+  if (weak_evidence) split_weak(cloud_, options_.stereo.cloud.min_confidence, weak_cloud_);
   build_dem(cloud_, options_.dem, dem_);
+  if (weak_evidence) add_ground_evidence(weak_cloud_, dem_, evidence_scratch_);
   const double dem_ms = sw.ms();
   sw.restart();
   std::vector<Obstacle>& dem_hyps = out.result.hypotheses["dem"];

@@ -38,6 +38,12 @@ struct PipelineOptions {
     dem.obstacle_sigmas = 8.0;
   }
   StereoFrontendOptions stereo;
+  // Matches with a confidence in [weak_ground_confidence, stereo.cloud.min_confidence) are weak
+  // ground evidence (dem/ground_evidence.hpp): they may turn unknown floor cells into ground,
+  // never into obstacles. 0 = off: such matches are dropped. With 0.1 the unknown scan bearings
+  // fall from 16.3 to 12.5 % on warehouse-busy (occlusion 17.5 -> 13.0 %), with the same
+  // hypotheses and the cell accuracy within 0.2 points (docs/dem.md).
+  double weak_ground_confidence = 0.1;
   DemOptions dem;  // camera height and ego box are taken from the rig
   DetectOptions detect;
   ScanOptions scan;
@@ -45,11 +51,16 @@ struct PipelineOptions {
   template <class V>
   void visit(V& v) {
     v("stereo", stereo);
+    v("weak_ground_confidence", weak_ground_confidence,
+      "[0, stereo.cloud.min_confidence], weaker matches may only mark floor, 0 = off");
     v("dem", dem);
     v("detect", detect);
     v("scan", scan);
   }
-  void check() const {}
+  void check() const {
+    require(weak_ground_confidence >= 0 && weak_ground_confidence <= stereo.cloud.min_confidence,
+            "weak_ground_confidence", "a confidence in [0, stereo.cloud.min_confidence]");
+  }
 };
 
 // Everything one frame produces.
@@ -79,7 +90,8 @@ class Pipeline {
   Rig rig_;
   PipelineOptions options_;
   StereoFrontend stereo_;
-  PointCloud cloud_;
+  PointCloud cloud_, weak_cloud_;  // confident matches; weak ground evidence
+  std::vector<std::int32_t> evidence_scratch_;
   Dem dem_;
   DemObstacleDetector detector_;
   VirtualScan scan_;
