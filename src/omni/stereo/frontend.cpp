@@ -1,5 +1,6 @@
 #include "omni/stereo/frontend.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -29,8 +30,15 @@ StereoFrontend::StereoFrontend(const Rig& rig, const StereoFrontendOptions& opti
   // single warm-up overlap; fixed by the channel count, not the thread count (determinism).
   for (std::size_t k = 0; k < n; ++k) {
     matchers_.push_back(make_matcher(options_.matcher));
-    if (auto* sgm = dynamic_cast<SgmMatcher*>(matchers_.back().get()))
+    if (auto* sgm = dynamic_cast<SgmMatcher*>(matchers_.back().get())) {
       sgm->set_strips(n % 2 == 1 && k + 1 == n ? 2 : 1);
+      const int window = options_.disparity_window.size_px;
+      if (window > 0 && window < options_.matcher.max_disparity())
+        sgm->set_row_windows(floor_disparity_windows(rectifier_.channels()[k],
+                                                     options_.disparity_window,
+                                                     options_.matcher.max_disparity()),
+                             window);
+    }
   }
   left_rect_.resize(n);
   right_rect_.resize(n);
@@ -156,6 +164,34 @@ void StereoFrontend::refine_photometric() {
     for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t) {
       (refiners_[k].*step)(row_begin, row_end);
     });
+}
+
+std::vector<int> floor_disparity_windows(const RectifiedChannel& ch,
+                                         const DisparityWindowOptions& o, int max_disparity) {
+  const int w = ch.camera.width(), h = ch.camera.height();
+  const double f = ch.camera.fx(), cx = ch.camera.cx(), cy = ch.camera.cy();
+  const Eigen::Matrix3d r = ch.vehicle_from_channel.rotation();
+  const double height_m = ch.vehicle_from_channel.translation().z();  // the ground is z = 0
+  std::vector<int> first(std::size_t(h), 0);
+  if (!(height_m > 0)) return first;
+  for (int v = 0; v < h; ++v) {
+    // The ray of pixel (u, v) at channel depth z reaches z * down(u, v) below the camera: the
+    // floor is at z = height / down, disparity f b down / height. down is linear in u.
+    double smallest = 1e300;
+    for (int u = 0; u < w; u += w - 1) {
+      const double down = -(r * Eigen::Vector3d((u - cx) / f, (v - cy) / f, 1.0)).z();
+      smallest = std::min(smallest, f * ch.baseline_m * down / height_m);
+    }
+    if (!(smallest > 0)) continue;  // a ray at or above the horizon: no bound from the floor
+    first[std::size_t(v)] = std::clamp(int(std::floor(smallest - o.floor_margin_px)), 0,
+                                       max_disparity - o.size_px);
+  }
+  // Neighbouring rows' windows may differ by a few pixels at most (the vertical paths' pads).
+  for (int v = 1; v < h; ++v)
+    first[std::size_t(v)] = std::clamp(first[std::size_t(v)],
+                                       first[std::size_t(v) - 1] - SgmMatcher::kMaxWindowStep,
+                                       first[std::size_t(v) - 1] + SgmMatcher::kMaxWindowStep);
+  return first;
 }
 
 void StereoFrontend::build_cloud(std::size_t k, std::vector<CloudPoint>& out) const {

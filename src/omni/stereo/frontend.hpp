@@ -60,9 +60,41 @@ inline MatcherOptions frontend_matcher_defaults() {
   return m;
 }
 
+// The SGM backend's search range per channel row. The floor is the farthest surface a channel
+// row sees (all rows look below the horizon on the forklift rig), and its disparity is the same
+// along a row (the floor is parallel to the baseline): row v searches size_px disparities from
+// the floor's, less floor_margin_px (pitch, uneven floors), instead of all of [0, max_disparity).
+// 32 of 64 halve the aggregation's work; the nearest surface then found in the nadir channel is
+// 1.47 m from the cameras (3 m high objects under a 4.5 m rig; docs/stereo.md has the GT
+// disparities of three simulated clips: all within the floor's + 24 px). The OpenCV backend
+// ignores it.
+struct DisparityWindowOptions {
+  // px, disparities a row, a multiple of 16 (of 32 for the AVX2 kernels); 0 or max_disparity and
+  // more: the whole range
+  int size_px = 32;
+  double floor_margin_px = 2.0;  // px, [0, 16], the window starts this far below the floor's
+
+  template <class V>
+  void visit(V& v) {
+    v("size_px", size_px, "px, multiple of 16; 0 or >= max_disparity: the whole range");
+    v("floor_margin_px", floor_margin_px, "px, [0, 16], window start below the floor's disparity");
+  }
+  void check() const {
+    require(size_px >= 0 && size_px % 16 == 0, "size_px", "0 or a multiple of 16");
+    require(floor_margin_px >= 0 && floor_margin_px <= 16, "floor_margin_px", "[0, 16] px");
+  }
+};
+
+// First disparity of each row's search window (DisparityWindowOptions) for one channel: the
+// floor's smallest disparity on the row less the margin, rounded down, clamped to [0,
+// max_disparity - size]; 0 on rows with a ray at or above the horizon.
+std::vector<int> floor_disparity_windows(const RectifiedChannel& channel,
+                                         const DisparityWindowOptions& options, int max_disparity);
+
 struct StereoFrontendOptions {
   RectifyOptions rectify;
   MatcherOptions matcher = frontend_matcher_defaults();
+  DisparityWindowOptions disparity_window;
   // Sub-pixel post-filters, in this order after the matcher's own filters: the edge-aware 5x5
   // mean takes out matching noise, the photometric step the census fit's lock towards whole
   // pixels (warehouse-basic, 12 frames: 1.24 % median depth error within 5 m without either,
@@ -75,6 +107,7 @@ struct StereoFrontendOptions {
   void visit(V& v) {
     v("rectify", rectify);
     v("matcher", matcher);
+    v("disparity_window", disparity_window);
     v("subpixel_filter", subpixel_filter);
     v("photometric_refine", photometric_refine);
     v("cloud", cloud);

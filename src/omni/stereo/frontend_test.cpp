@@ -214,6 +214,33 @@ TEST_F(FrontendOnSyntheticScene, ExposesChannelImagesAndTimings) {
   EXPECT_GT(timing_.rectify_ms, 0.0);
 }
 
+// Each row's search window starts below the floor's disparity on that row (the farthest surface
+// the row sees) by the margin, and covers the whole box of the synthetic scene.
+TEST(Frontend, DisparityWindowsStartBelowTheFloor) {
+  const Rig rig = default_forklift_rig();
+  const StereoFrontendOptions o;
+  const MultiChannelRectifier rect(rig, o.rectify);
+  for (const RectifiedChannel& ch : rect.channels()) {
+    const std::vector<int> first = floor_disparity_windows(ch, o.disparity_window, 64);
+    ASSERT_EQ(int(first.size()), ch.camera.height());
+    const Eigen::Matrix3d r = ch.vehicle_from_channel.rotation();
+    const double h = ch.vehicle_from_channel.translation().z();
+    for (int v = 0; v < ch.camera.height(); ++v)
+      for (int u = 0; u < ch.camera.width(); u += 17) {
+        const double down =
+            -(r * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(),
+                                  (v - ch.camera.cy()) / ch.camera.fy(), 1.0)).z();
+        const double floor_d = ch.camera.fx() * ch.baseline_m * down / h;
+        EXPECT_LE(first[std::size_t(v)] + o.disparity_window.floor_margin_px, floor_d + 1e-9);
+        EXPECT_GT(first[std::size_t(v)] + 3 + o.disparity_window.floor_margin_px, floor_d);
+      }
+  }
+  // The nadir channel: floor at 14.3 px on every row, window [12, 44).
+  const std::vector<int> nadir = floor_disparity_windows(rect.channels()[1], o.disparity_window, 64);
+  EXPECT_EQ(*std::min_element(nadir.begin(), nadir.end()), 12);
+  EXPECT_EQ(*std::max_element(nadir.begin(), nadir.end()), 12);
+}
+
 TEST(Frontend, BadInputIsAnError) {
   const Rig rig = default_forklift_rig();
   StereoFrontendOptions o;

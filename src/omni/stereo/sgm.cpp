@@ -168,8 +168,30 @@ SgmMatcher::SgmMatcher(const SgmOptions& options) : options_(options) {
 
 SgmMatcher::~SgmMatcher() = default;
 
+int SgmMatcher::search_size() const {
+  return window_first_.empty() ? options_.max_disparity : window_size_;
+}
+
+void SgmMatcher::set_row_windows(std::vector<int> first, int size) {
+  if (!first.empty()) {
+    OMNI_CHECK(size >= 16 && size % 16 == 0 && size <= options_.max_disparity)
+        << "window size " << size;
+    for (std::size_t y = 0; y < first.size(); ++y) {
+      OMNI_CHECK(first[y] >= 0 && first[y] + size <= options_.max_disparity)
+          << "row " << y << " window [" << first[y] << ", " << first[y] + size << ")";
+      OMNI_CHECK(y == 0 || std::abs(first[y] - first[y - 1]) <= kMaxWindowStep)
+          << "row " << y << ": window step " << first[y] - first[y - 1];
+    }
+  }
+  window_first_ = std::move(first);
+  window_size_ = window_first_.empty() ? 0 : size;
+  workspaces_.clear();  // sized by the search range
+}
+
 void SgmMatcher::prepare(int width, int height) {
   if (width == width_ && height == height_ && !workspaces_.empty()) return;
+  OMNI_CHECK(window_first_.empty() || int(window_first_.size()) == height)
+      << "row windows for " << window_first_.size() << " rows, image of " << height;
   width_ = width;
   height_ = height;
   const std::size_t n = std::size_t(width) * height;
@@ -177,11 +199,11 @@ void SgmMatcher::prepare(int width, int height) {
   census_right_.assign(n, 0);
   plane_stride_ = std::size_t(width + options_.max_disparity + 32);
   right_planes_.assign(std::size_t(height) * 8 * plane_stride_, 0);
-  if (options_.paths == 8) volume_.assign(n * std::size_t(options_.max_disparity), 0);
+  if (options_.paths == 8) volume_.assign(n * std::size_t(search_size()), 0);
   workspaces_.clear();
   for (int s = 0; s < strips_; ++s) {
     workspaces_.push_back(std::make_unique<Workspace>());
-    workspaces_.back()->allocate(width, options_.max_disparity);
+    workspaces_.back()->allocate(width, search_size());
   }
 }
 
@@ -504,7 +526,8 @@ void SgmMatcher::finish_end() {
 struct StripJob {
   SgmMatcher::Workspace* ws;
   const SgmOptions* options;
-  int W, H, y0, y1;
+  int W, H, D, y0, y1;
+  const int* first;  // per row, the window's first disparity; null: 0
   bool down, final_pass, want_confidence;
   const std::uint32_t* census_left;
   const std::uint8_t* right_planes;
@@ -647,6 +670,8 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
   j.options = &options_;
   j.W = width_;
   j.H = height_;
+  j.D = search_size();
+  j.first = window_first_.empty() ? nullptr : window_first_.data();
   // Equal work per strip: a warm-up row (cost row and vertical paths only) costs about 0.4 of an
   // output row, so the strips after the first are shorter by the warm-up's cost.
   const auto boundary = [&](int s) {
@@ -672,7 +697,7 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
   j.p2_lut = p2_lut_.data();
 #if OMNI_SGM_SSE
 #if OMNI_SGM_AVX2
-  if (use_avx2_ && avx2_available() && options_.max_disparity % 32 == 0) {
+  if (use_avx2_ && avx2_available() && search_size() % 32 == 0) {
     avx2::run_strip_kernel(j);
     return;
   }

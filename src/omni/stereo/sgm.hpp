@@ -47,6 +47,16 @@ class SgmMatcher final : public StereoMatcher {
   static bool avx2_available();
   void set_use_avx2(bool on) { use_avx2_ = on; }
 
+  // Per-row disparity windows: row y searches [first[y], first[y] + size) instead of
+  // [0, max_disparity), so the aggregation and the WTA cost size / max_disparity of their work
+  // (the front end bounds each row by the floor's disparity, docs/stereo.md). size: a multiple of
+  // 16 (of 32 for the AVX2 kernels) below max_disparity; first[y] >= 0, first[y] + size <=
+  // max_disparity, and neighbouring rows' first disparities differ by at most kMaxWindowStep
+  // (the vertical paths read the previous row's costs shifted by that difference, into the
+  // pads). Empty `first` (the default): the whole range. Takes effect on the next image.
+  void set_row_windows(std::vector<int> first, int size);
+  static constexpr int kMaxWindowStep = 8;
+
   // compute() in steps, for callers that run the strips of several images in one parallel loop
   // (StereoFrontend): begin (checks, census), every match_strip, then (8 paths only) every
   // match_strip_second_pass, then finish. left must stay alive until finish.
@@ -90,10 +100,13 @@ class SgmMatcher final : public StereoMatcher {
   void make_right_planes(bool parallel);
   void run_strip(int strip, bool down, bool final_pass, const cv::Mat& left);
   int task_row(int task) const { return height_ * task / finish_tasks_; }
+  int search_size() const;  // disparities searched a row
 
   SgmOptions options_;
   int strips_ = 2;
   bool use_avx2_ = true;
+  std::vector<int> window_first_;  // per row, empty = [0, max_disparity)
+  int window_size_ = 0;            // disparities searched a row (max_disparity without windows)
   bool want_confidence_ = false;
   MatchStats stats_;
   cv::Mat left_, right_;

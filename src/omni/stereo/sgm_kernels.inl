@@ -86,13 +86,14 @@ template <int NP, int NE, bool SUM, bool PAIR>
 #endif
 }
 
-// Hamming costs of one row: cost[x * D + d] = popcount(cl[x] ^ cr[x - d]), `border` where x < d.
+// Hamming costs of one row: cost[x * D + d] = popcount(cl[x] ^ cr[x - first - d]), `border` where
+// x < first + d (first: the row's lowest disparity, see SgmMatcher::set_row_windows).
 // The right census row is given as NP nibble planes, reversed: planes[k * stride + j] = nibble k
 // of cr[W - 1 - j], so the D right pixels of one left pixel are contiguous bytes and a 16-lane
 // byte shuffle counts the bits of 16 disparities at once (SSE has no popcount instruction).
 template <int NP>
 void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W, int D,
-              std::uint8_t border, std::uint8_t* cost) {
+              int first, std::uint8_t border, std::uint8_t* cost) {
 #if OMNI_SGM_KERNEL_SIMD
   {
     using V = typename S::V;
@@ -107,14 +108,15 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
       const V nib = S::bcast128(_mm_and_si128(_mm_unpacklo_epi32(v, _mm_srli_epi32(v, 4)), low4));
       V lb[NP];
       for (int k = 0; k < NP; ++k) lb[k] = S::shuffle(nib, S::set1_8((k >> 1) + 4 * (k & 1)));
-      const std::uint8_t* r = planes + (W - 1 - x);
+      const std::uint8_t* r = planes + (W - 1 - x + first);
       std::uint8_t* out = cost + std::size_t(x) * D;
+      const int xf = x - first;  // the right pixel of d = 0
       for (int d = 0; d < D; d += L) {
         V c = S::shuffle(lut, S::xor_(lb[0], S::load(r + d)));
         for (int k = 1; k < NP; ++k)
           c = S::add_8(c, S::shuffle(lut, S::xor_(lb[k], S::load(r + k * stride + d))));
-        if (d + L - 1 > x) {  // some of these disparities reach left of the right image
-          const int t = std::max(x - d, -1);
+        if (d + L - 1 > xf) {  // some of these disparities reach left of the right image
+          const int t = std::max(xf - d, -1);
           c = S::blend(c, vborder, S::cmpgt_8(lane, S::set1_8(t)));
         }
         S::store(out + d, c);
@@ -124,13 +126,13 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
 #else
   {
     for (int x = 0; x < W; ++x) {
-      const std::uint8_t* r = planes + (W - 1 - x);
+      const std::uint8_t* r = planes + (W - 1 - x + first);
       std::uint8_t* out = cost + std::size_t(x) * D;
       for (int d = 0; d < D; ++d) {
         int c = 0;
         for (int k = 0; k < NP; ++k)
           c += __builtin_popcount(((cl[x] >> (4 * k)) & 15) ^ r[k * stride + d]);
-        out[d] = d > x ? border : std::uint8_t(c);
+        out[d] = d > x - first ? border : std::uint8_t(c);
       }
     }
   }
@@ -220,7 +222,7 @@ template <int NV, bool PAIR>
 void run_strip_rows(const StripJob& j) {
   SgmMatcher::Workspace& ws = *j.ws;
   const SgmOptions& o = *j.options;
-  const int W = j.W, D = o.max_disparity;
+  const int W = j.W, D = j.D;
   const bool down = j.down, final_pass = j.final_pass;
   const int y0 = j.y0, y1 = j.y1;
   const int first = down ? std::max(0, y0 - SgmMatcher::kStripOverlapRows)
@@ -256,10 +258,14 @@ void run_strip_rows(const StripJob& j) {
     const bool wta = output && final_pass;
     const std::uint32_t* cl = j.census_left + std::size_t(y) * W;
     const std::uint8_t* planes = j.right_planes + std::size_t(y) * 8 * j.plane_stride;
+    // The row's disparity window starts at d_first; the previous row's entry d + shift is the
+    // same disparity as this row's d (its pads, kInf, stand for disparities it did not search).
+    const int d_first = j.first ? j.first[y] : 0;
+    const int shift = j.first && !first_row ? d_first - j.first[y - step] : 0;
     if (border == 31)
-      cost_row<8>(cl, planes, j.plane_stride, W, D, border, ws.cost.data());
+      cost_row<8>(cl, planes, j.plane_stride, W, D, d_first, border, ws.cost.data());
     else
-      cost_row<6>(cl, planes, j.plane_stride, W, D, border, ws.cost.data());
+      cost_row<6>(cl, planes, j.plane_stride, W, D, d_first, border, ws.cost.data());
 
     const std::uint8_t* img = j.left->ptr<std::uint8_t>(y);
     const std::uint8_t* img_prev = first_row ? img : j.left->ptr<std::uint8_t>(y - step);
@@ -306,7 +312,7 @@ void run_strip_rows(const StripJob& j) {
         const int denom = parabola ? cm + cp - 2 * c0 : std::max(cm, cp) - c0;
         if (denom > 0) offset = std::clamp(0.5f * float(cm - cp) / float(denom), -1.0f, 1.0f);
       }
-      const float df = std::max(float(best) + offset, 0.0f);
+      const float df = std::max(float(best + d_first) + offset, 0.0f);
       fout[x] = df;
       out[x] = std::int16_t(int(df * 16.0f + 0.5f));  // df >= 0: round half up
       conf[x] = !need_second ? 1.0f
@@ -324,7 +330,7 @@ void run_strip_rows(const StripJob& j) {
       int np = 0;
       for (int p = 0; p < n_vert; ++p) {
         const int px = x + kDx[p];
-        in[np].prev = ws.vert_px(p, prv, px);
+        in[np].prev = ws.vert_px(p, prv, px) + shift;
         in[np].prev_min = ws.vert_min[p][prv][std::size_t(px + 1)];
         const int pxc = std::clamp(px, 0, W - 1);
         in[np].p2 = p2[std::abs(int(img[x]) - int(img_prev[pxc]))];
@@ -372,6 +378,7 @@ void run_strip_rows(const StripJob& j) {
     if (wta && track_right) {
       // Like OpenCV: the sub-pixel left disparity lands between two right pixels; the match
       // is inconsistent only when neither of them points back within the tolerance.
+      // right_arg[W - 1 - d_first - xr]: right pixel xr's best d - d_first (or -1).
       const int tol = o.lr_max_diff;
       for (int x = 0; x < W; ++x) {
         const int d16 = out[x];
@@ -379,9 +386,9 @@ void run_strip_rows(const StripJob& j) {
         const int d_lo = d16 >> 4, d_hi = (d16 + 15) >> 4;
         const int x_lo = x - d_lo, x_hi = x - d_hi;
         const auto bad = [&](int xr, int d) {
-          if (xr < 0 || xr >= W) return true;
-          const int dr = ws.right_arg[std::size_t(W - 1 - xr)];
-          return dr < 0 || std::abs(dr - d) > tol;
+          if (xr < 0 || xr > W - 1 - d_first) return true;
+          const int dr = ws.right_arg[std::size_t(W - 1 - d_first - xr)];
+          return dr < 0 || std::abs(dr + d_first - d) > tol;
         };
         ++ws.candidates;
         if (bad(x_lo, d_lo) && bad(x_hi, d_hi))

@@ -226,6 +226,44 @@ TEST(Sgm, Avx2AndSseKernelsAgree) {
     }
 }
 
+// Per-row disparity windows (the front end's floor bound): where the truth lies inside every
+// row's window, the windowed search finds what the whole range finds; AVX2 and SSE agree on it.
+TEST(Sgm, RowWindowsFindTheDisparitiesInsideThem) {
+  cv::Mat l, r;
+  shifted_pair(320, 120, 20.5, l, r);
+  std::vector<int> first(120);
+  for (int y = 0; y < 120; ++y) first[std::size_t(y)] = 12 + (y / 10) % 3 * 2;  // 12, 14, 16
+  const SgmOptions o = frontend_matcher_defaults().sgm;
+  SgmMatcher whole(o), windowed(o), sse(o);
+  windowed.set_row_windows(first, 32);
+  sse.set_row_windows(first, 32);
+  sse.set_use_avx2(false);
+  cv::Mat dw, dn, ds, cn, cs;
+  whole.compute(l, r, dw);
+  windowed.compute(l, r, dn, &cn);
+  sse.compute(l, r, ds, &cs);
+  double valid = 0;
+  EXPECT_LT(median_error(dn, 20.5, 64, &valid), 0.16);
+  EXPECT_GT(valid, 0.97);
+  std::size_t both = 0, near = 0;
+  for (int y = 8; y < 112; ++y)
+    for (int x = 64; x < 312; ++x) {
+      const float a = dw.at<float>(y, x), b = dn.at<float>(y, x);
+      if (!std::isfinite(a) || !std::isfinite(b)) continue;
+      ++both;
+      near += std::abs(a - b) < 0.05f ? 1 : 0;
+    }
+  EXPECT_GT(double(near), 0.99 * double(both));
+  EXPECT_EQ(0, std::memcmp(dn.data, ds.data, dn.total() * dn.elemSize()));
+  EXPECT_EQ(0, std::memcmp(cn.data, cs.data, cn.total() * cn.elemSize()));
+  // A window that leaves the range, or steps too far from row to row, is a programming error.
+  SgmMatcher bad(o);
+  EXPECT_ANY_THROW(bad.set_row_windows(std::vector<int>(120, 40), 32));
+  std::vector<int> jump(120, 0);
+  jump[60] = SgmMatcher::kMaxWindowStep + 1;
+  EXPECT_ANY_THROW(bad.set_row_windows(jump, 32));
+}
+
 struct MiddleburyCase {
   std::string left, right, gt;
   double gt_scale;
