@@ -159,8 +159,7 @@ void StereoFrontend::filter_subpixel() {
 void StereoFrontend::refine_photometric() {
   for (std::size_t k = 0; k < rectifier_.size(); ++k)
     refiners_[k].begin(left_rect_[k], right_rect_[k], disparity_[k], options_.photometric_refine);
-  for (const auto step :
-       {&PhotometricRefiner::prepare, &PhotometricRefiner::residuals, &PhotometricRefiner::apply})
+  for (const auto step : {&PhotometricRefiner::terms, &PhotometricRefiner::apply})
     for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t) {
       (refiners_[k].*step)(row_begin, row_end);
     });

@@ -39,30 +39,41 @@ struct PhotometricRefineOptions {
   }
 };
 
-// One channel's refinement in steps over row blocks; the blocks of one step may run in parallel
-// (the result depends on the number of blocks only through the rounding of the window sums):
-// begin, then prepare(rows), residuals(rows) and apply(rows), each step for every block before
-// the next step.
+// One channel's refinement in two steps over row blocks; the blocks of one step may run in
+// parallel (the result depends on the number of blocks only through the rounding of the window
+// sums): begin, then terms(rows) for every block, then apply(rows) for every block.
 class PhotometricRefiner {
  public:
   // left, right: CV_8UC1 rectified images; disparity: CV_32FC1 (+inf invalid), refined in place
   // by apply(). All three must stay alive until the last apply().
   void begin(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
              const PhotometricRefineOptions& options);
-  void prepare(int row_begin, int row_end);
-  void residuals(int row_begin, int row_end);
+  // Each pixel's terms of the fit: both images smoothed, sampled at the pixel's disparity.
+  void terms(int row_begin, int row_end);
+  // The window sums (running sums over the rows and along each row) and the fit.
   void apply(int row_begin, int row_end);
 
  private:
-
   PhotometricRefineOptions options_;
   const cv::Mat *left_ = nullptr, *right_ = nullptr;
   cv::Mat* disparity_ = nullptr;
-  // Per side: the smoothed grey levels and their row gradient, float.
-  cv::Mat grey_[2], gradient_[2];
-  // Per pixel: the fit's terms (G, G^2, e, e G; G the row gradient, e the residual), its weight,
-  // and their window sums.
-  cv::Mat terms4_, weight_, sums4_, sum_weight_;
+  // Per pixel: the fit's terms (G, G^2, e, e G; G the row gradient, e the residual) and its
+  // weight (1 where the pixel has terms, else 0).
+  cv::Mat terms4_, weight_;
 };
+
+namespace photometric_detail {
+// One row of one image, smoothed with [1 2 1] / 4 both ways (borders replicated) and packed for
+// linear interpolation: packed[4 x ..] = {g(x), g(x + 1) - g(x), G(x), G(x + 1) - G(x)}, g the
+// smoothed grey level, G its central-difference row gradient (0 in the first and last column).
+// scratch: 3 w floats.
+void pack_row(const cv::Mat& image, int y, float* scratch, float* packed);
+// The fit's terms of one row (4 floats a pixel: G, G^2, e, eG) and their weight from both packed
+// rows and the row's disparities: the SSE kernel and its scalar reference (the same bits).
+void terms_row(const float* left, const float* right, const float* d, int w, float* terms4,
+               float* weight);
+void terms_row_scalar(const float* left, const float* right, const float* d, int w,
+                      float* terms4, float* weight);
+}  // namespace photometric_detail
 
 }  // namespace omni

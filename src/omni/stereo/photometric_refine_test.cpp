@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -49,8 +50,7 @@ void refine(const Pair& p, cv::Mat& disparity, const PhotometricRefineOptions& o
   PhotometricRefiner r;
   r.begin(p.left, p.right, disparity, o);
   const int h = disparity.rows;
-  for (int b = 0; b < blocks; ++b) r.prepare(h * b / blocks, h * (b + 1) / blocks);
-  for (int b = 0; b < blocks; ++b) r.residuals(h * b / blocks, h * (b + 1) / blocks);
+  for (int b = 0; b < blocks; ++b) r.terms(h * b / blocks, h * (b + 1) / blocks);
   for (int b = 0; b < blocks; ++b) r.apply(h * b / blocks, h * (b + 1) / blocks);
 }
 
@@ -112,6 +112,26 @@ TEST(PhotometricRefine, RowBlocksChangeOnlyTheRoundingAndBadOptionsAreRejected) 
   EXPECT_NO_THROW(bad.check());
   bad.max_step_px = 0;
   EXPECT_THROW(bad.check(), Error);
+}
+
+// The SSE terms kernel gives its scalar reference's bits, on disparities with every fraction,
+// invalid pixels and positions beyond both borders.
+TEST(PhotometricRefine, SseTermsAgreeWithTheScalarReference) {
+  const Pair p = shifted_pair(203, 8, 7.3, 0.5, 4.0);
+  cv::Mat d(p.truth.size(), CV_32FC1);
+  cv::RNG(4).fill(d, cv::RNG::UNIFORM, 0.0, 40.0);
+  for (int x = 0; x < d.cols; x += 7) d.at<float>(3, x) = kInf;
+  std::vector<float> scratch(3 * 203), pl(4 * 203), pr(4 * 203);
+  std::vector<float> ta(4 * 203), tb(4 * 203), wa(203), wb(203);
+  for (int y = 0; y < d.rows; ++y) {
+    photometric_detail::pack_row(p.left, y, scratch.data(), pl.data());
+    photometric_detail::pack_row(p.right, y, scratch.data(), pr.data());
+    photometric_detail::terms_row(pl.data(), pr.data(), d.ptr<float>(y), 203, ta.data(), wa.data());
+    photometric_detail::terms_row_scalar(pl.data(), pr.data(), d.ptr<float>(y), 203, tb.data(),
+                                         wb.data());
+    EXPECT_EQ(0, std::memcmp(ta.data(), tb.data(), ta.size() * sizeof(float))) << "row " << y;
+    EXPECT_EQ(0, std::memcmp(wa.data(), wb.data(), wa.size() * sizeof(float))) << "row " << y;
+  }
 }
 
 }  // namespace
