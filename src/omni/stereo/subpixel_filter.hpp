@@ -36,7 +36,6 @@ struct SubpixelFilterOptions {
 // Buffers of one call, kept by the caller so that frames reuse them (one per parallel task).
 struct SubpixelFilterScratch {
   cv::Mat row_sum, row_count;  // each row's horizontal pass
-  cv::Mat sum, count, ones;    // one row: the vertical pass's sums, a row of 1
 };
 
 // Rows [row_begin, row_end) of `out` from `in` (CV_32FC1, +inf invalid; out must be another

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "omni/core/error.hpp"
@@ -85,6 +86,44 @@ TEST(SubpixelFilter, SameResultInAnyRowBlocksAndOffCopies) {
   const cv::Mat one = filtered(d, {2, 1.0}, 1);
   EXPECT_EQ(cv::norm(one, filtered(d, {2, 1.0}, 5), cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(d, filtered(d, {0, 1.0}, 3), cv::NORM_INF), 0.0);
+}
+
+// The SSE passes give the bits of the plain definition: per row, the neighbours within the
+// tolerance of the row's own pixel (sum, count, dx = -R .. R); per output pixel, the rows whose
+// pixel is within the tolerance of the centre (dy = -R .. R), the mean of their sums.
+cv::Mat reference(const cv::Mat& in, int r, float tol) {
+  cv::Mat sum(in.size(), CV_32FC1, 0.0f), count(in.size(), CV_32FC1, 0.0f), out(in.size(), CV_32FC1);
+  for (int y = 0; y < in.rows; ++y)
+    for (int x = 0; x < in.cols; ++x)
+      for (int dx = -r; dx <= r; ++dx)
+        if (x + dx >= 0 && x + dx < in.cols &&
+            std::abs(in.at<float>(y, x + dx) - in.at<float>(y, x)) <= tol) {
+          sum.at<float>(y, x) += in.at<float>(y, x + dx);
+          count.at<float>(y, x) += 1.0f;
+        }
+  for (int y = 0; y < in.rows; ++y)
+    for (int x = 0; x < in.cols; ++x) {
+      float s = 0.0f, n = 0.0f;
+      for (int dy = -r; dy <= r; ++dy)
+        if (y + dy >= 0 && y + dy < in.rows &&
+            std::abs(in.at<float>(y + dy, x) - in.at<float>(y, x)) <= tol) {
+          s += sum.at<float>(y + dy, x);
+          n += count.at<float>(y + dy, x);
+        }
+      out.at<float>(y, x) = n > 0.0f ? s / n : in.at<float>(y, x);
+    }
+  return out;
+}
+
+TEST(SubpixelFilter, SseGivesTheBitsOfThePlainDefinition) {
+  cv::Mat d = noisy_plane(67, 41, 0.6, 3);  // an odd width: SSE and scalar columns
+  for (int y = 0; y < d.rows; y += 3)
+    for (int x = (y * 7) % 5; x < d.cols; x += 5) d.at<float>(y, x) = kInf;
+  d.colRange(30, 40) += 3.0;  // depth edges
+  for (const int r : {1, 2}) {
+    const cv::Mat a = filtered(d, {r, 1.0}, 2), b = reference(d, r, 1.0f);
+    EXPECT_EQ(0, std::memcmp(a.data, b.data, a.total() * a.elemSize())) << "radius " << r;
+  }
 }
 
 TEST(SubpixelFilter, BadOptionsAreRejected) {
