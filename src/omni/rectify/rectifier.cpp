@@ -1,7 +1,10 @@
 #include "omni/rectify/rectifier.hpp"
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <smmintrin.h>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
@@ -12,6 +15,109 @@ namespace omni {
 
 namespace {
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// The bilinear weights of fraction index a = fy * 32 + fx: w00, w01, w10, w11, at 14 bits (half
+// of cv::remap's 15: all its weights are multiples of 32, so (sum w p + 2^14) >> 15 equals
+// (sum (w / 2) p + 2^13) >> 14, and the largest, 2^14, fits the int16 that pmaddwd multiplies).
+struct RemapWeights {
+  std::array<std::array<std::int16_t, 4>, 1024> w;
+  RemapWeights() {
+    for (int a = 0; a < 1024; ++a) {
+      const int fx = a & 31, fy = a >> 5;
+      w[std::size_t(a)] = {std::int16_t((32 - fx) * (32 - fy) * 16),
+                           std::int16_t(fx * (32 - fy) * 16), std::int16_t((32 - fx) * fy * 16),
+                           std::int16_t(fx * fy * 16)};
+    }
+  }
+};
+const RemapWeights& remap_weights() {
+  static const RemapWeights w;
+  return w;
+}
+
+// One pixel, taps outside the image 0 (the reference and the SIMD kernel's border pixels).
+inline std::uint8_t remap_pixel(const cv::Mat& src, int sx, int sy, int a) {
+  const int fx = a & 31, fy = a >> 5;
+  const int w[4] = {(32 - fx) * (32 - fy) * 32, fx * (32 - fy) * 32, (32 - fx) * fy * 32,
+                    fx * fy * 32};
+  int v = 0;
+  for (int k = 0; k < 4; ++k) {
+    const int x = sx + (k & 1), y = sy + (k >> 1);
+    if (x >= 0 && y >= 0 && x < src.cols && y < src.rows) v += src.at<std::uint8_t>(y, x) * w[k];
+  }
+  return std::uint8_t((v + (1 << 14)) >> 15);
+}
+}  // namespace
+
+void remap_linear_u8_scalar(const cv::Mat& src, const cv::Mat& xy, const cv::Mat& frac,
+                            cv::Mat& dst) {
+  dst.create(xy.size(), CV_8UC1);
+  for (int v = 0; v < xy.rows; ++v) {
+    const std::int16_t* m = xy.ptr<std::int16_t>(v);
+    const std::uint16_t* f = frac.ptr<std::uint16_t>(v);
+    std::uint8_t* out = dst.ptr<std::uint8_t>(v);
+    for (int u = 0; u < xy.cols; ++u) out[u] = remap_pixel(src, m[2 * u], m[2 * u + 1], f[u] & 1023);
+  }
+}
+
+void remap_linear_u8(const cv::Mat& src, const cv::Mat& xy, const cv::Mat& frac, cv::Mat& dst) {
+  OMNI_CHECK(src.type() == CV_8UC1 && xy.type() == CV_16SC2 && frac.type() == CV_16UC1 &&
+             xy.size() == frac.size() && src.cols >= 2 && src.rows >= 2)
+      << "an 8-bit image and fixed-point remap tables";
+  dst.create(xy.size(), CV_8UC1);
+  const auto& tab = remap_weights().w;
+  const int step = int(src.step[0]);
+  const std::uint8_t* base = src.data;
+  // A pixel whose 2 x 2 taps are all inside: 0 <= sx < cols - 1, 0 <= sy < rows - 1.
+  const __m128i lim = _mm_set1_epi32((src.rows - 1) << 16 | (src.cols - 1));
+  const __m128i round = _mm_set1_epi32(1 << 13);
+  for (int v = 0; v < xy.rows; ++v) {
+    const std::int16_t* m = xy.ptr<std::int16_t>(v);
+    const std::uint16_t* f = frac.ptr<std::uint16_t>(v);
+    std::uint8_t* out = dst.ptr<std::uint8_t>(v);
+    int u = 0;
+    for (; u + 4 <= xy.cols; u += 4) {
+      const __m128i p = _mm_loadu_si128(reinterpret_cast<const __m128i*>(m + 2 * u));  // x y x y
+      // Inside: each 16-bit coordinate in [0, limit) (unsigned compare via min).
+      const __m128i inside = _mm_cmpeq_epi16(
+          _mm_min_epu16(p, _mm_sub_epi16(lim, _mm_set1_epi16(1))), p);
+      if (_mm_movemask_epi8(inside) != 0xFFFF) {
+        for (int k = 0; k < 4; ++k)
+          out[u + k] = remap_pixel(src, m[2 * (u + k)], m[2 * (u + k) + 1], f[u + k] & 1023);
+        continue;
+      }
+      // Offsets sy * step + sx of the 4 pixels.
+      const __m128i off = _mm_add_epi32(_mm_mullo_epi32(_mm_srli_epi32(p, 16), _mm_set1_epi32(step)),
+                                        _mm_and_si128(p, _mm_set1_epi32(0xFFFF)));
+      alignas(16) int o[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(o), off);
+      // Per pixel the two tap pairs (p00 p01, p10 p11), widened to 16 bits, and their weights.
+      std::uint16_t top[4], bottom[4];
+      for (int k = 0; k < 4; ++k) {
+        std::memcpy(&top[k], base + o[k], 2);
+        std::memcpy(&bottom[k], base + o[k] + step, 2);
+      }
+      std::uint64_t t8, b8;
+      std::memcpy(&t8, top, 8);
+      std::memcpy(&b8, bottom, 8);
+      const __m128i pt = _mm_cvtepu8_epi16(_mm_cvtsi64_si128(std::int64_t(t8)));
+      const __m128i pb = _mm_cvtepu8_epi16(_mm_cvtsi64_si128(std::int64_t(b8)));
+      // Weights: w00 w01 of the 4 pixels (top taps), w10 w11 (bottom taps).
+      const auto weights = [&](int k) {
+        return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(tab[f[u + k] & 1023].data()));
+      };
+      const __m128i w01 = _mm_unpacklo_epi32(weights(0), weights(1));
+      const __m128i w23 = _mm_unpacklo_epi32(weights(2), weights(3));
+      const __m128i sum = _mm_add_epi32(
+          _mm_add_epi32(_mm_madd_epi16(pt, _mm_unpacklo_epi64(w01, w23)),
+                        _mm_madd_epi16(pb, _mm_unpackhi_epi64(w01, w23))),
+          round);
+      const __m128i r = _mm_srai_epi32(sum, 14);
+      const int packed = _mm_cvtsi128_si32(_mm_packus_epi16(_mm_packs_epi32(r, r), r));
+      std::memcpy(out + u, &packed, 4);
+    }
+    for (; u < xy.cols; ++u) out[u] = remap_pixel(src, m[2 * u], m[2 * u + 1], f[u] & 1023);
+  }
 }
 
 void RectifyOptions::check() const {
@@ -129,7 +235,7 @@ void MultiChannelRectifier::rectify_one(const cv::Mat& fisheye, std::size_t chan
   const RectifiedChannel& ch = channels_[channel];
   const cv::Mat& xy = side == Side::kLeft ? ch.map_left_xy : ch.map_right_xy;
   const cv::Mat& frac = side == Side::kLeft ? ch.map_left_frac : ch.map_right_frac;
-  cv::remap(fisheye, out, xy, frac, cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  remap_linear_u8(fisheye, xy, frac, out);  // cv::remap's bits, a third of its work
 }
 
 void MultiChannelRectifier::rectify(const cv::Mat& left_fisheye, const cv::Mat& right_fisheye,
@@ -154,7 +260,7 @@ void MultiChannelRectifier::rectify(const cv::Mat& left_fisheye, const cv::Mat& 
     left_out[k].create(channels_[k].camera.height(), channels_[k].camera.width(), CV_8UC1);
     right_out[k].create(channels_[k].camera.height(), channels_[k].camera.width(), CV_8UC1);
   }
-  // 2n independent remaps; cv::remap on an image this small is cheaper serial per image.
+  // 2n independent remaps, each on one thread (small images).
   ThreadPool::shared().parallel_for(0, 2 * n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const std::size_t k = i / 2;

@@ -85,4 +85,13 @@ class MultiChannelRectifier {
   std::vector<RectifiedChannel> channels_;
 };
 
+// cv::remap(src, dst, xy, frac, INTER_LINEAR, BORDER_CONSTANT, 0) for 8-bit images and
+// fixed-point tables (xy CV_16SC2, frac CV_16UC1: fy * 32 + fx), bit for bit: weights
+// (32 - fx | fx) x (32 - fy | fy) x 32, rounded to nearest (15 bits), taps outside the image 0.
+// Ours because cv::remap costs ~34 instructions a pixel here (its border bookkeeping per block)
+// and this ~12 (SSE4.1, 4 pixels at a time); remap_linear_u8_scalar is the reference.
+void remap_linear_u8(const cv::Mat& src, const cv::Mat& xy, const cv::Mat& frac, cv::Mat& dst);
+void remap_linear_u8_scalar(const cv::Mat& src, const cv::Mat& xy, const cv::Mat& frac,
+                            cv::Mat& dst);
+
 }  // namespace omni

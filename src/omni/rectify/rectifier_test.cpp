@@ -181,6 +181,44 @@ TEST(Rectifier, RectifiesATexturedImage) {
   }
 }
 
+// Our remap gives cv::remap's bits (INTER_LINEAR, fixed-point tables, zero border), SSE and the
+// scalar reference alike: on the default channels' tables (border and masked pixels included)
+// and on tables with every fraction, reaching past all four borders.
+TEST(Rectifier, OwnRemapGivesOpenCvsBits) {
+  const Rig rig = default_forklift_rig();
+  const MultiChannelRectifier rect(rig);
+  cv::Mat fisheye(rig.left().model.height(), rig.left().model.width(), CV_8UC1);
+  cv::RNG(5).fill(fisheye, cv::RNG::UNIFORM, 0, 256);
+  const auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && cv::countNonZero(a != b) == 0;
+  };
+  for (const RectifiedChannel& ch : rect.channels())
+    for (const bool left : {true, false}) {
+      const cv::Mat& xy = left ? ch.map_left_xy : ch.map_right_xy;
+      const cv::Mat& frac = left ? ch.map_left_frac : ch.map_right_frac;
+      cv::Mat cv_out, ours, scalar;
+      cv::remap(fisheye, cv_out, xy, frac, cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+      remap_linear_u8(fisheye, xy, frac, ours);
+      remap_linear_u8_scalar(fisheye, xy, frac, scalar);
+      EXPECT_TRUE(same(cv_out, ours));
+      EXPECT_TRUE(same(cv_out, scalar));
+    }
+  cv::Mat small(37, 53, CV_8UC1), mx(61, 83, CV_32FC1), my(61, 83, CV_32FC1);
+  cv::RNG rng(6);
+  rng.fill(small, cv::RNG::UNIFORM, 0, 256);
+  for (int v = 0; v < mx.rows; ++v)
+    for (int u = 0; u < mx.cols; ++u) {
+      mx.at<float>(v, u) = float(rng.uniform(-3.0, 56.0));
+      my.at<float>(v, u) = float(rng.uniform(-3.0, 40.0));
+    }
+  mx.at<float>(0, 0) = my.at<float>(0, 0) = 5.0f;  // a whole pixel: weight 1
+  cv::Mat xy, frac, cv_out, ours;
+  cv::convertMaps(mx, my, xy, frac, CV_16SC2);
+  cv::remap(small, cv_out, xy, frac, cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  remap_linear_u8(small, xy, frac, ours);
+  EXPECT_TRUE(same(cv_out, ours));
+}
+
 TEST(Rectifier, BadInputIsAnError) {
   const Rig rig = default_forklift_rig();
   RectifyOptions o;
