@@ -91,9 +91,11 @@ template <int NP, int NE, bool SUM, bool PAIR>
 // The right census row is given as NP nibble planes, reversed: planes[k * stride + j] = nibble k
 // of cr[W - 1 - j], so the D right pixels of one left pixel are contiguous bytes and a 16-lane
 // byte shuffle counts the bits of 16 disparities at once (SSE has no popcount instruction).
-template <int NP>
-void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W, int D,
-              int first, std::uint8_t border, std::uint8_t* cost) {
+// DC: D known at compile time (0: the run-time D).
+template <int NP, int DC>
+void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W,
+              int run_time_d, int first, std::uint8_t border, std::uint8_t* cost) {
+  const int D = DC > 0 ? DC : run_time_d;
 #if OMNI_SGM_KERNEL_SIMD
   {
     using V = typename S::V;
@@ -142,7 +144,8 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
 // Winner-take-all over one pixel's D sums: best disparity and cost, and the smallest sum beyond
 // best +- 1 (when need_second); with track_right, the right image's running minima (rmin/rarg
 // indexed by disparity, pointing at right pixel x - d).
-inline void wta_sums(const std::uint16_t* s, int D, bool track_right, bool need_second,
+[[gnu::always_inline]] inline void wta_sums(const std::uint16_t* s, int D, bool track_right,
+                                            bool need_second,
                      std::int16_t* rmin, std::int16_t* rarg, int& best, unsigned& best_cost,
                      unsigned& second) {
 #if OMNI_SGM_KERNEL_SIMD
@@ -218,11 +221,13 @@ inline void wta_sums(const std::uint16_t* s, int D, bool track_right, bool need_
 // NV vertical/diagonal paths; PAIR: see aggregate. Sweep 1 (x ascending) runs the vertical paths
 // and L-R and keeps their 8-bit costs; sweep 2 (x descending) runs R-L and adds up each pixel's
 // sum over all paths while it is in L1, so no row of 16-bit sums goes through memory.
-template <int NV, bool PAIR>
+template <int NV, bool PAIR, int DC>
 void run_strip_rows(const StripJob& j) {
   SgmMatcher::Workspace& ws = *j.ws;
   const SgmOptions& o = *j.options;
-  const int W = j.W, D = j.D;
+  // DC > 0: the search range is known at compile time (the front end's 32), so every disparity
+  // loop is unrolled completely (no loop and remainder bookkeeping per pixel).
+  const int W = j.W, D = DC > 0 ? DC : j.D;
   const bool down = j.down, final_pass = j.final_pass;
   const int y0 = j.y0, y1 = j.y1;
   const int first = down ? std::max(0, y0 - SgmMatcher::kStripOverlapRows)
@@ -263,9 +268,9 @@ void run_strip_rows(const StripJob& j) {
     const int d_first = j.first ? j.first[y] : 0;
     const int shift = j.first && !first_row ? d_first - j.first[y - step] : 0;
     if (border == 31)
-      cost_row<8>(cl, planes, j.plane_stride, W, D, d_first, border, ws.cost.data());
+      cost_row<8, DC>(cl, planes, j.plane_stride, W, D, d_first, border, ws.cost.data());
     else
-      cost_row<6>(cl, planes, j.plane_stride, W, D, d_first, border, ws.cost.data());
+      cost_row<6, DC>(cl, planes, j.plane_stride, W, D, d_first, border, ws.cost.data());
 
     const std::uint8_t* img = j.left->ptr<std::uint8_t>(y);
     const std::uint8_t* img_prev = first_row ? img : j.left->ptr<std::uint8_t>(y - step);
@@ -285,7 +290,7 @@ void run_strip_rows(const StripJob& j) {
     }
     // Winner-take-all, uniqueness, sub-pixel, and the right image's disparities of pixel x from
     // its sums (ws.pixel_sum); rl: its R-L costs (row-path sub-pixel), else null.
-    const auto wta_pixel = [&](int x, const PathCost* rl) {
+    const auto wta_pixel = [&](int x, const PathCost* rl) __attribute__((always_inline)) {
       const std::uint16_t* s = ws.pixel_sum.data();
       int best = 0;
       unsigned best_cost = 0xFFFF, second = 0xFFFF;
@@ -411,12 +416,13 @@ inline void run_strip_kernel(const StripJob& j) {
   const bool pair = border + o.p2 < 128;
   const int n_vert = o.paths == 3 ? 1 : o.paths == 4 ? 2 : 3;
   const auto run = [&]<bool PAIR>() {
+    const bool d32 = j.D == 32;  // the front end's disparity windows
     if (n_vert == 1)
-      run_strip_rows<1, PAIR>(j);
+      d32 ? run_strip_rows<1, PAIR, 32>(j) : run_strip_rows<1, PAIR, 0>(j);
     else if (n_vert == 2)
-      run_strip_rows<2, PAIR>(j);
+      d32 ? run_strip_rows<2, PAIR, 32>(j) : run_strip_rows<2, PAIR, 0>(j);
     else
-      run_strip_rows<3, PAIR>(j);
+      d32 ? run_strip_rows<3, PAIR, 32>(j) : run_strip_rows<3, PAIR, 0>(j);
   };
   if (pair)
     run.template operator()<true>();
