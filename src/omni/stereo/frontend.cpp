@@ -98,8 +98,7 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
     for (std::size_t k = 0; k < n; ++k)
       matchers_[k]->compute(left_rect_[k], right_rect_[k], matcher_output(k), &confidence_[k]);
   }
-  if (options_.subpixel_filter.radius > 0) filter_subpixel();
-  if (options_.photometric_refine.window_px > 0) refine_photometric();
+  post_filter();
   const double match_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   ThreadPool::shared().parallel_for(0, rectifier_.size(), [&](std::size_t b, std::size_t e) {
@@ -146,22 +145,29 @@ void StereoFrontend::for_each_row_block(
       n * per_channel);
 }
 
-void StereoFrontend::filter_subpixel() {
-  for (std::size_t k = 0; k < rectifier_.size(); ++k)
-    disparity_[k].create(matched_[k].size(), CV_32FC1);
-  filter_scratch_.resize(rectifier_.size() * kRowBlocks);
-  for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t block) {
-    smooth_subpixel_rows(matched_[k], disparity_[k], row_begin, row_end, options_.subpixel_filter,
-                         filter_scratch_[block]);
-  });
-}
-
-void StereoFrontend::refine_photometric() {
-  for (std::size_t k = 0; k < rectifier_.size(); ++k)
-    refiners_[k].begin(left_rect_[k], right_rect_[k], disparity_[k], options_.photometric_refine);
-  for (const auto step : {&PhotometricRefiner::terms, &PhotometricRefiner::apply})
+// The mean and the photometric step's terms in one parallel loop (a block's terms read only its
+// own rows' disparities, which its mean has just written), then the step's fit.
+void StereoFrontend::post_filter() {
+  const bool mean = options_.subpixel_filter.radius > 0;
+  const bool step = options_.photometric_refine.window_px > 0;
+  if (mean) {
+    for (std::size_t k = 0; k < rectifier_.size(); ++k)
+      disparity_[k].create(matched_[k].size(), CV_32FC1);
+    filter_scratch_.resize(rectifier_.size() * kRowBlocks);
+  }
+  if (step)
+    for (std::size_t k = 0; k < rectifier_.size(); ++k)
+      refiners_[k].begin(left_rect_[k], right_rect_[k], disparity_[k], options_.photometric_refine);
+  if (mean || step)
+    for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t block) {
+      if (mean)
+        smooth_subpixel_rows(matched_[k], disparity_[k], row_begin, row_end,
+                             options_.subpixel_filter, filter_scratch_[block]);
+      if (step) refiners_[k].terms(row_begin, row_end);
+    });
+  if (step)
     for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t) {
-      (refiners_[k].*step)(row_begin, row_end);
+      refiners_[k].apply(row_begin, row_end);
     });
 }
 

@@ -150,8 +150,7 @@ class StereoFrontend {
   void finish_sgm();
   // fn(k, row_begin, row_end, block) for every row block of every channel, in parallel.
   void for_each_row_block(const std::function<void(std::size_t, int, int, std::size_t)>& fn) const;
-  void filter_subpixel();
-  void refine_photometric();
+  void post_filter();  // the sub-pixel post-filters
   // Where the matcher writes channel k's disparities: straight into disparity_ without a
   // sub-pixel filter, else into matched_ for the filter to read.
   cv::Mat& matcher_output(std::size_t k) {

@@ -45,4 +45,9 @@ struct SubpixelFilterScratch {
 void smooth_subpixel_rows(const cv::Mat& in, cv::Mat& out, int row_begin, int row_end,
                           const SubpixelFilterOptions& options, SubpixelFilterScratch& scratch);
 
+namespace subpixel_detail {
+// The passes run with AVX2 where the CPU has it (the same bits as SSE); false forces SSE (tests).
+void set_use_avx2(bool on);
+}  // namespace subpixel_detail
+
 }  // namespace omni

@@ -88,7 +88,7 @@ TEST(SubpixelFilter, SameResultInAnyRowBlocksAndOffCopies) {
   EXPECT_EQ(cv::norm(d, filtered(d, {0, 1.0}, 3), cv::NORM_INF), 0.0);
 }
 
-// The SSE passes give the bits of the plain definition: per row, the neighbours within the
+// The SSE and AVX2 passes give the bits of the plain definition: per row, the neighbours within the
 // tolerance of the row's own pixel (sum, count, dx = -R .. R); per output pixel, the rows whose
 // pixel is within the tolerance of the centre (dy = -R .. R), the mean of their sums.
 cv::Mat reference(const cv::Mat& in, int r, float tol) {
@@ -115,15 +115,20 @@ cv::Mat reference(const cv::Mat& in, int r, float tol) {
   return out;
 }
 
-TEST(SubpixelFilter, SseGivesTheBitsOfThePlainDefinition) {
+TEST(SubpixelFilter, SimdGivesTheBitsOfThePlainDefinition) {
   cv::Mat d = noisy_plane(67, 41, 0.6, 3);  // an odd width: SSE and scalar columns
   for (int y = 0; y < d.rows; y += 3)
     for (int x = (y * 7) % 5; x < d.cols; x += 5) d.at<float>(y, x) = kInf;
   d.colRange(30, 40) += 3.0;  // depth edges
-  for (const int r : {1, 2}) {
-    const cv::Mat a = filtered(d, {r, 1.0}, 2), b = reference(d, r, 1.0f);
-    EXPECT_EQ(0, std::memcmp(a.data, b.data, a.total() * a.elemSize())) << "radius " << r;
+  for (const bool avx2 : {true, false}) {
+    subpixel_detail::set_use_avx2(avx2);
+    for (const int r : {1, 2}) {
+      const cv::Mat a = filtered(d, {r, 1.0}, 2), b = reference(d, r, 1.0f);
+      EXPECT_EQ(0, std::memcmp(a.data, b.data, a.total() * a.elemSize()))
+          << "radius " << r << (avx2 ? ", AVX2 where present" : ", SSE");
+    }
   }
+  subpixel_detail::set_use_avx2(true);
 }
 
 TEST(SubpixelFilter, BadOptionsAreRejected) {
