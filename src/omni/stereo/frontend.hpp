@@ -63,16 +63,19 @@ inline MatcherOptions frontend_matcher_defaults() {
 // The SGM backend's search range per channel row. The floor is the farthest surface a channel
 // row sees (all rows look below the horizon on the forklift rig), and its disparity is the same
 // along a row (the floor is parallel to the baseline): row v searches size_px disparities from
-// the floor's, less floor_margin_px (pitch, uneven floors), instead of all of [0, max_disparity).
-// 32 of 64 halve the aggregation's work; the nearest surface then found in the nadir channel is
-// 1.47 m from the cameras (3 m high objects under a 4.5 m rig; docs/stereo.md has the GT
-// disparities of three simulated clips: all within the floor's + 24 px). The OpenCV backend
-// ignores it.
+// the floor's, less floor_margin_px, instead of all of [0, max_disparity). 32 of 64 halve the
+// aggregation's work; the nearest surface then found in the nadir channel is 1.61 m from the
+// cameras (2.9 m high objects under a 4.5 m rig; docs/stereo.md has the GT disparities of three
+// simulated clips: all within the floor's + 24 px, which every window covers). The margin, 6 px,
+// also keeps candidates below the floor (impossible, so a pixel that matches them about as well
+// is ambiguous and fails the uniqueness and left-right checks): with 2 px, more of the far
+// band's ambiguous pixels passed (warehouse-basic 10-11 m: 2.50 % instead of 2.46 %, 2.49 % with
+// 6 px). The OpenCV backend ignores it.
 struct DisparityWindowOptions {
   // px, disparities a row, a multiple of 16 (of 32 for the AVX2 kernels); 0 or max_disparity and
   // more: the whole range
   int size_px = 32;
-  double floor_margin_px = 2.0;  // px, [0, 16], the window starts this far below the floor's
+  double floor_margin_px = 6.0;  // px, [0, 16], the window starts this far below the floor's
 
   template <class V>
   void visit(V& v) {

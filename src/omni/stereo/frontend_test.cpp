@@ -231,14 +231,16 @@ TEST(Frontend, DisparityWindowsStartBelowTheFloor) {
             -(r * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(),
                                   (v - ch.camera.cy()) / ch.camera.fy(), 1.0)).z();
         const double floor_d = ch.camera.fx() * ch.baseline_m * down / h;
-        EXPECT_LE(first[std::size_t(v)] + o.disparity_window.floor_margin_px, floor_d + 1e-9);
-        EXPECT_GT(first[std::size_t(v)] + 3 + o.disparity_window.floor_margin_px, floor_d);
+        // The floor's disparity is the same along a row: first = floor(floor_d - margin), >= 0.
+        const double want = std::max(0.0, floor_d - o.disparity_window.floor_margin_px);
+        EXPECT_LE(first[std::size_t(v)], want + 1e-9);
+        EXPECT_GT(first[std::size_t(v)] + 1.0, want - 1e-9);
       }
   }
-  // The nadir channel: floor at 14.3 px on every row, window [12, 44).
+  // The nadir channel: floor at 14.3 px on every row, window [8, 40).
   const std::vector<int> nadir = floor_disparity_windows(rect.channels()[1], o.disparity_window, 64);
-  EXPECT_EQ(*std::min_element(nadir.begin(), nadir.end()), 12);
-  EXPECT_EQ(*std::max_element(nadir.begin(), nadir.end()), 12);
+  EXPECT_EQ(*std::min_element(nadir.begin(), nadir.end()), 8);
+  EXPECT_EQ(*std::max_element(nadir.begin(), nadir.end()), 8);
 }
 
 TEST(Frontend, BadInputIsAnError) {
