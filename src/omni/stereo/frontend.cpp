@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
@@ -33,11 +34,16 @@ StereoFrontend::StereoFrontend(const Rig& rig, const StereoFrontendOptions& opti
     if (auto* sgm = dynamic_cast<SgmMatcher*>(matchers_.back().get())) {
       sgm->set_strips(n % 2 == 1 && k + 1 == n ? 2 : 1);
       const int window = options_.disparity_window.size_px;
-      if (window > 0 && window < options_.matcher.max_disparity())
-        sgm->set_row_windows(floor_disparity_windows(rectifier_.channels()[k],
-                                                     options_.disparity_window,
+      if (window > 0 && window < options_.matcher.max_disparity()) {
+        const RectifiedChannel& ch = rectifier_.channels()[k];
+        sgm->set_row_windows(floor_disparity_windows(ch, options_.disparity_window,
                                                      options_.matcher.max_disparity()),
                              window);
+        below_floor_.resize(n);
+        for (const double d : floor_row_disparities(ch))
+          below_floor_[k].push_back(
+              d > 0 ? float(d - options_.disparity_window.below_floor_px) : -1.0f);
+      }
     }
   }
   left_rect_.resize(n);
@@ -93,6 +99,7 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
           tasks.size());
     }
     finish_sgm();
+    invalidate_below_floor();
   } else {
     // OpenCV parallelises inside compute().
     for (std::size_t k = 0; k < n; ++k)
@@ -145,6 +152,27 @@ void StereoFrontend::for_each_row_block(
       n * per_channel);
 }
 
+// Nothing is farther than the floor: a disparity below the floor's (less the tolerance) is a
+// mismatch, drawn to the window's candidates below the floor (which stay as the uniqueness and
+// left-right checks' distractors).
+void StereoFrontend::invalidate_below_floor() {
+  if (below_floor_.empty()) return;
+  const float inf = std::numeric_limits<float>::infinity();
+  for (std::size_t k = 0; k < rectifier_.size(); ++k) {
+    cv::Mat& d = matcher_output(k);
+    for (int v = 0; v < d.rows; ++v) {
+      const float gate = below_floor_[k][std::size_t(v)];
+      float* row = d.ptr<float>(v);
+      float* conf = confidence_[k].empty() ? nullptr : confidence_[k].ptr<float>(v);
+      for (int u = 0; u < d.cols; ++u)
+        if (row[u] < gate) {
+          row[u] = inf;
+          if (conf) conf[u] = 0.0f;
+        }
+    }
+  }
+}
+
 // The mean and the photometric step's terms in one parallel loop (a block's terms read only its
 // own rows' disparities, which its mean has just written), then the step's fit.
 void StereoFrontend::post_filter() {
@@ -171,14 +199,13 @@ void StereoFrontend::post_filter() {
     });
 }
 
-std::vector<int> floor_disparity_windows(const RectifiedChannel& ch,
-                                         const DisparityWindowOptions& o, int max_disparity) {
+std::vector<double> floor_row_disparities(const RectifiedChannel& ch) {
   const int w = ch.camera.width(), h = ch.camera.height();
   const double f = ch.camera.fx(), cx = ch.camera.cx(), cy = ch.camera.cy();
   const Eigen::Matrix3d r = ch.vehicle_from_channel.rotation();
   const double height_m = ch.vehicle_from_channel.translation().z();  // the ground is z = 0
-  std::vector<int> first(std::size_t(h), 0);
-  if (!(height_m > 0)) return first;
+  std::vector<double> floor(std::size_t(h), 0.0);
+  if (!(height_m > 0)) return floor;
   for (int v = 0; v < h; ++v) {
     // The ray of pixel (u, v) at channel depth z reaches z * down(u, v) below the camera: the
     // floor is at z = height / down, disparity f b down / height. down is linear in u.
@@ -187,10 +214,21 @@ std::vector<int> floor_disparity_windows(const RectifiedChannel& ch,
       const double down = -(r * Eigen::Vector3d((u - cx) / f, (v - cy) / f, 1.0)).z();
       smallest = std::min(smallest, f * ch.baseline_m * down / height_m);
     }
-    if (!(smallest > 0)) continue;  // a ray at or above the horizon: no bound from the floor
-    first[std::size_t(v)] = std::clamp(int(std::floor(smallest - o.floor_margin_px)), 0,
-                                       max_disparity - o.size_px);
+    // A ray at or above the horizon: no bound from the floor.
+    floor[std::size_t(v)] = smallest > 0 ? smallest : 0.0;
   }
+  return floor;
+}
+
+std::vector<int> floor_disparity_windows(const RectifiedChannel& ch,
+                                         const DisparityWindowOptions& o, int max_disparity) {
+  const std::vector<double> floor = floor_row_disparities(ch);
+  const int h = int(floor.size());
+  std::vector<int> first(std::size_t(h), 0);
+  for (int v = 0; v < h; ++v)
+    if (floor[std::size_t(v)] > 0)
+      first[std::size_t(v)] = std::clamp(int(std::floor(floor[std::size_t(v)] - o.floor_margin_px)),
+                                         0, max_disparity - o.size_px);
   // Neighbouring rows' windows may differ by a few pixels at most (the vertical paths' pads).
   for (int v = 1; v < h; ++v)
     first[std::size_t(v)] = std::clamp(first[std::size_t(v)],

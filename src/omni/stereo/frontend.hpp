@@ -76,15 +76,21 @@ struct DisparityWindowOptions {
   // more: the whole range
   int size_px = 32;
   double floor_margin_px = 6.0;  // px, [0, 16], the window starts this far below the floor's
+  // px, [0, floor_margin_px]: disparities this far below the floor's or more (farther than the
+  // floor: mismatches, drawn to the window's lowest candidates) are made invalid.
+  double below_floor_px = 2.0;
 
   template <class V>
   void visit(V& v) {
     v("size_px", size_px, "px, multiple of 16; 0 or >= max_disparity: the whole range");
     v("floor_margin_px", floor_margin_px, "px, [0, 16], window start below the floor's disparity");
+    v("below_floor_px", below_floor_px, "px, [0, floor_margin_px], invalid this far below the floor");
   }
   void check() const {
     require(size_px >= 0 && size_px % 16 == 0, "size_px", "0 or a multiple of 16");
     require(floor_margin_px >= 0 && floor_margin_px <= 16, "floor_margin_px", "[0, 16] px");
+    require(below_floor_px >= 0 && below_floor_px <= floor_margin_px, "below_floor_px",
+            "[0, floor_margin_px] px");
   }
 };
 
@@ -93,6 +99,9 @@ struct DisparityWindowOptions {
 // max_disparity - size]; 0 on rows with a ray at or above the horizon.
 std::vector<int> floor_disparity_windows(const RectifiedChannel& channel,
                                          const DisparityWindowOptions& options, int max_disparity);
+// The floor's smallest disparity on each row of a channel (0 on rows with a ray at or above the
+// horizon).
+std::vector<double> floor_row_disparities(const RectifiedChannel& channel);
 
 struct StereoFrontendOptions {
   RectifyOptions rectify;
@@ -154,6 +163,7 @@ class StereoFrontend {
   // fn(k, row_begin, row_end, block) for every row block of every channel, in parallel.
   void for_each_row_block(const std::function<void(std::size_t, int, int, std::size_t)>& fn) const;
   void post_filter();  // the sub-pixel post-filters
+  void invalidate_below_floor();  // with disparity windows: farther than the floor
   // Where the matcher writes channel k's disparities: straight into disparity_ without a
   // sub-pixel filter, else into matched_ for the filter to read.
   cv::Mat& matcher_output(std::size_t k) {
@@ -168,6 +178,7 @@ class StereoFrontend {
   std::vector<SubpixelFilterScratch> filter_scratch_;  // one per row block
   std::vector<PhotometricRefiner> refiners_;
   std::vector<std::vector<CloudPoint>> channel_points_;
+  std::vector<std::vector<float>> below_floor_;  // per channel and row: the gate, empty = none
 };
 
 // Disparity map of one channel -> vehicle-frame points (rows outside the channel's own range and

@@ -203,6 +203,23 @@ TEST_F(FrontendOnSyntheticScene, CloudHasNoBodyPointsAndNoDoubleCounting) {
   for (std::size_t k = 0; k < 3; ++k) EXPECT_GT(per_channel[k], 10000u) << "channel " << k;
 }
 
+// Nothing is farther than the floor: disparities below the floor's (less the gate) are invalid,
+// before the post-filters (which move a disparity by at most the photometric step's 0.5 px; the
+// mean stays within its neighbours).
+TEST_F(FrontendOnSyntheticScene, NoDisparityBelowTheFloor) {
+  const DisparityWindowOptions& o = frontend_->options().disparity_window;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::vector<double> floor = floor_row_disparities(frontend_->channel(k));
+    const cv::Mat& d = frontend_->disparity(k);
+    for (int v = 0; v < d.rows; ++v)
+      for (int u = 0; u < d.cols; ++u)
+        if (std::isfinite(d.at<float>(v, u)) && floor[std::size_t(v)] > 0) {
+          ASSERT_GE(d.at<float>(v, u), floor[std::size_t(v)] - o.below_floor_px - 0.5 - 1e-4)
+              << "channel " << k << " pixel " << u << ", " << v;
+        }
+  }
+}
+
 TEST_F(FrontendOnSyntheticScene, ExposesChannelImagesAndTimings) {
   ASSERT_EQ(frontend_->num_channels(), 3u);
   for (std::size_t k = 0; k < 3; ++k) {
