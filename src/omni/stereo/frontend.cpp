@@ -164,11 +164,16 @@ void StereoFrontend::invalidate_below_floor() {
       const float gate = below_floor_[k][std::size_t(v)];
       float* row = d.ptr<float>(v);
       float* conf = confidence_[k].empty() ? nullptr : confidence_[k].ptr<float>(v);
-      for (int u = 0; u < d.cols; ++u)
-        if (row[u] < gate) {
-          row[u] = inf;
-          if (conf) conf[u] = 0.0f;
+      // Selects of loaded values, confidence first (it reads the disparity): GCC vectorises both.
+      if (conf)
+        for (int u = 0; u < d.cols; ++u) {
+          const float c = conf[u];
+          conf[u] = row[u] < gate ? 0.0f : c;
         }
+      for (int u = 0; u < d.cols; ++u) {
+        const float x = row[u];
+        row[u] = x < gate ? inf : x;
+      }
     }
   }
 }

@@ -61,7 +61,7 @@ TEST(SimClip, WarehouseBasicDepthAccuracyAndDensity) {
   ASSERT_GT(near_err.size(), 10000u);
   ASSERT_GT(far_err.size(), 1000u);
   // Regression bounds just above today's figures, which meet the targets (1 % within 5 m,
-  // 3 % at 11 m): measured 0.99 % and 2.89 % on these two frames, 98.7 % valid (12 frames,
+  // 3 % at 11 m): measured 0.99 % and 2.89 % on these two frames, 99.3 % valid (12 frames,
   // `omnistereo bench stereo-depth`: 0.98 % and 2.46 %; docs/stereo.md).
   EXPECT_LT(median(near_err), 0.0100);
   EXPECT_LT(median(far_err), 0.0295);
