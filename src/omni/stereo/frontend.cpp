@@ -1,9 +1,11 @@
 #include "omni/stereo/frontend.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
@@ -29,8 +31,20 @@ StereoFrontend::StereoFrontend(const Rig& rig, const StereoFrontendOptions& opti
   // single warm-up overlap; fixed by the channel count, not the thread count (determinism).
   for (std::size_t k = 0; k < n; ++k) {
     matchers_.push_back(make_matcher(options_.matcher));
-    if (auto* sgm = dynamic_cast<SgmMatcher*>(matchers_.back().get()))
+    if (auto* sgm = dynamic_cast<SgmMatcher*>(matchers_.back().get())) {
       sgm->set_strips(n % 2 == 1 && k + 1 == n ? 2 : 1);
+      const int window = options_.disparity_window.size_px;
+      if (window > 0 && window < options_.matcher.max_disparity()) {
+        const RectifiedChannel& ch = rectifier_.channels()[k];
+        sgm->set_row_windows(floor_disparity_windows(ch, options_.disparity_window,
+                                                     options_.matcher.max_disparity()),
+                             window);
+        below_floor_.resize(n);
+        for (const double d : floor_row_disparities(ch))
+          below_floor_[k].push_back(
+              d > 0 ? float(d - options_.disparity_window.below_floor_px) : -1.0f);
+      }
+    }
   }
   left_rect_.resize(n);
   right_rect_.resize(n);
@@ -85,13 +99,13 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
           tasks.size());
     }
     finish_sgm();
+    invalidate_below_floor();
   } else {
     // OpenCV parallelises inside compute().
     for (std::size_t k = 0; k < n; ++k)
       matchers_[k]->compute(left_rect_[k], right_rect_[k], matcher_output(k), &confidence_[k]);
   }
-  if (options_.subpixel_filter.radius > 0) filter_subpixel();
-  if (options_.photometric_refine.window_px > 0) refine_photometric();
+  post_filter();
   const double match_ms = ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   ThreadPool::shared().parallel_for(0, rectifier_.size(), [&](std::size_t b, std::size_t e) {
@@ -138,24 +152,94 @@ void StereoFrontend::for_each_row_block(
       n * per_channel);
 }
 
-void StereoFrontend::filter_subpixel() {
-  for (std::size_t k = 0; k < rectifier_.size(); ++k)
-    disparity_[k].create(matched_[k].size(), CV_32FC1);
-  filter_scratch_.resize(rectifier_.size() * kRowBlocks);
-  for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t block) {
-    smooth_subpixel_rows(matched_[k], disparity_[k], row_begin, row_end, options_.subpixel_filter,
-                         filter_scratch_[block]);
-  });
+// Nothing is farther than the floor: a disparity below the floor's (less the tolerance) is a
+// mismatch, drawn to the window's candidates below the floor (which stay as the uniqueness and
+// left-right checks' distractors).
+void StereoFrontend::invalidate_below_floor() {
+  if (below_floor_.empty()) return;
+  const float inf = std::numeric_limits<float>::infinity();
+  for (std::size_t k = 0; k < rectifier_.size(); ++k) {
+    cv::Mat& d = matcher_output(k);
+    for (int v = 0; v < d.rows; ++v) {
+      const float gate = below_floor_[k][std::size_t(v)];
+      float* row = d.ptr<float>(v);
+      float* conf = confidence_[k].empty() ? nullptr : confidence_[k].ptr<float>(v);
+      // Selects of loaded values, confidence first (it reads the disparity): GCC vectorises both.
+      if (conf)
+        for (int u = 0; u < d.cols; ++u) {
+          const float c = conf[u];
+          conf[u] = row[u] < gate ? 0.0f : c;
+        }
+      for (int u = 0; u < d.cols; ++u) {
+        const float x = row[u];
+        row[u] = x < gate ? inf : x;
+      }
+    }
+  }
 }
 
-void StereoFrontend::refine_photometric() {
-  for (std::size_t k = 0; k < rectifier_.size(); ++k)
-    refiners_[k].begin(left_rect_[k], right_rect_[k], disparity_[k], options_.photometric_refine);
-  for (const auto step :
-       {&PhotometricRefiner::prepare, &PhotometricRefiner::residuals, &PhotometricRefiner::apply})
-    for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t) {
-      (refiners_[k].*step)(row_begin, row_end);
+// The mean and the photometric step's terms in one parallel loop (a block's terms read only its
+// own rows' disparities, which its mean has just written), then the step's fit.
+void StereoFrontend::post_filter() {
+  const bool mean = options_.subpixel_filter.radius > 0;
+  const bool step = options_.photometric_refine.window_px > 0;
+  if (mean) {
+    for (std::size_t k = 0; k < rectifier_.size(); ++k)
+      disparity_[k].create(matched_[k].size(), CV_32FC1);
+    filter_scratch_.resize(rectifier_.size() * kRowBlocks);
+  }
+  if (step)
+    for (std::size_t k = 0; k < rectifier_.size(); ++k)
+      refiners_[k].begin(left_rect_[k], right_rect_[k], disparity_[k], options_.photometric_refine);
+  if (mean || step)
+    for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t block) {
+      if (mean)
+        smooth_subpixel_rows(matched_[k], disparity_[k], row_begin, row_end,
+                             options_.subpixel_filter, filter_scratch_[block]);
+      if (step) refiners_[k].terms(row_begin, row_end);
     });
+  if (step)
+    for_each_row_block([&](std::size_t k, int row_begin, int row_end, std::size_t) {
+      refiners_[k].apply(row_begin, row_end);
+    });
+}
+
+std::vector<double> floor_row_disparities(const RectifiedChannel& ch) {
+  const int w = ch.camera.width(), h = ch.camera.height();
+  const double f = ch.camera.fx(), cx = ch.camera.cx(), cy = ch.camera.cy();
+  const Eigen::Matrix3d r = ch.vehicle_from_channel.rotation();
+  const double height_m = ch.vehicle_from_channel.translation().z();  // the ground is z = 0
+  std::vector<double> floor(std::size_t(h), 0.0);
+  if (!(height_m > 0)) return floor;
+  for (int v = 0; v < h; ++v) {
+    // The ray of pixel (u, v) at channel depth z reaches z * down(u, v) below the camera: the
+    // floor is at z = height / down, disparity f b down / height. down is linear in u.
+    double smallest = 1e300;
+    for (int u = 0; u < w; u += w - 1) {
+      const double down = -(r * Eigen::Vector3d((u - cx) / f, (v - cy) / f, 1.0)).z();
+      smallest = std::min(smallest, f * ch.baseline_m * down / height_m);
+    }
+    // A ray at or above the horizon: no bound from the floor.
+    floor[std::size_t(v)] = smallest > 0 ? smallest : 0.0;
+  }
+  return floor;
+}
+
+std::vector<int> floor_disparity_windows(const RectifiedChannel& ch,
+                                         const DisparityWindowOptions& o, int max_disparity) {
+  const std::vector<double> floor = floor_row_disparities(ch);
+  const int h = int(floor.size());
+  std::vector<int> first(std::size_t(h), 0);
+  for (int v = 0; v < h; ++v)
+    if (floor[std::size_t(v)] > 0)
+      first[std::size_t(v)] = std::clamp(int(std::floor(floor[std::size_t(v)] - o.floor_margin_px)),
+                                         0, max_disparity - o.size_px);
+  // Neighbouring rows' windows may differ by a few pixels at most (the vertical paths' pads).
+  for (int v = 1; v < h; ++v)
+    first[std::size_t(v)] = std::clamp(first[std::size_t(v)],
+                                       first[std::size_t(v) - 1] - SgmMatcher::kMaxWindowStep,
+                                       first[std::size_t(v) - 1] + SgmMatcher::kMaxWindowStep);
+  return first;
 }
 
 void StereoFrontend::build_cloud(std::size_t k, std::vector<CloudPoint>& out) const {

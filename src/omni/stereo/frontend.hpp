@@ -60,9 +60,53 @@ inline MatcherOptions frontend_matcher_defaults() {
   return m;
 }
 
+// The SGM backend's search range per channel row. The floor is the farthest surface a channel
+// row sees (all rows look below the horizon on the forklift rig), and its disparity is the same
+// along a row (the floor is parallel to the baseline): row v searches size_px disparities from
+// the floor's, less floor_margin_px, instead of all of [0, max_disparity). 32 of 64 halve the
+// aggregation's work; the nearest surface then found in the nadir channel is 1.61 m from the
+// cameras (2.9 m high objects under a 4.5 m rig; docs/stereo.md has the GT disparities of three
+// simulated clips: all within the floor's + 24 px, which every window covers). The margin, 6 px,
+// also keeps candidates below the floor (impossible, so a pixel that matches them about as well
+// is ambiguous and fails the uniqueness and left-right checks): with 2 px, more of the far
+// band's ambiguous pixels passed (warehouse-basic 10-11 m: 2.50 % instead of 2.46 %, 2.49 % with
+// 6 px). The OpenCV backend ignores it.
+struct DisparityWindowOptions {
+  // px, disparities a row, a multiple of 16 (of 32 for the AVX2 kernels); 0 or max_disparity and
+  // more: the whole range
+  int size_px = 32;
+  double floor_margin_px = 6.0;  // px, [0, 16], the window starts this far below the floor's
+  // px, [0, floor_margin_px]: disparities this far below the floor's or more (farther than the
+  // floor: mismatches, drawn to the window's lowest candidates) are made invalid.
+  double below_floor_px = 2.0;
+
+  template <class V>
+  void visit(V& v) {
+    v("size_px", size_px, "px, multiple of 16; 0 or >= max_disparity: the whole range");
+    v("floor_margin_px", floor_margin_px, "px, [0, 16], window start below the floor's disparity");
+    v("below_floor_px", below_floor_px, "px, [0, floor_margin_px], invalid this far below the floor");
+  }
+  void check() const {
+    require(size_px >= 0 && size_px % 16 == 0, "size_px", "0 or a multiple of 16");
+    require(floor_margin_px >= 0 && floor_margin_px <= 16, "floor_margin_px", "[0, 16] px");
+    require(below_floor_px >= 0 && below_floor_px <= floor_margin_px, "below_floor_px",
+            "[0, floor_margin_px] px");
+  }
+};
+
+// First disparity of each row's search window (DisparityWindowOptions) for one channel: the
+// floor's smallest disparity on the row less the margin, rounded down, clamped to [0,
+// max_disparity - size]; 0 on rows with a ray at or above the horizon.
+std::vector<int> floor_disparity_windows(const RectifiedChannel& channel,
+                                         const DisparityWindowOptions& options, int max_disparity);
+// The floor's smallest disparity on each row of a channel (0 on rows with a ray at or above the
+// horizon).
+std::vector<double> floor_row_disparities(const RectifiedChannel& channel);
+
 struct StereoFrontendOptions {
   RectifyOptions rectify;
   MatcherOptions matcher = frontend_matcher_defaults();
+  DisparityWindowOptions disparity_window;
   // Sub-pixel post-filters, in this order after the matcher's own filters: the edge-aware 5x5
   // mean takes out matching noise, the photometric step the census fit's lock towards whole
   // pixels (warehouse-basic, 12 frames: 1.24 % median depth error within 5 m without either,
@@ -75,6 +119,7 @@ struct StereoFrontendOptions {
   void visit(V& v) {
     v("rectify", rectify);
     v("matcher", matcher);
+    v("disparity_window", disparity_window);
     v("subpixel_filter", subpixel_filter);
     v("photometric_refine", photometric_refine);
     v("cloud", cloud);
@@ -117,8 +162,8 @@ class StereoFrontend {
   void finish_sgm();
   // fn(k, row_begin, row_end, block) for every row block of every channel, in parallel.
   void for_each_row_block(const std::function<void(std::size_t, int, int, std::size_t)>& fn) const;
-  void filter_subpixel();
-  void refine_photometric();
+  void post_filter();  // the sub-pixel post-filters
+  void invalidate_below_floor();  // with disparity windows: farther than the floor
   // Where the matcher writes channel k's disparities: straight into disparity_ without a
   // sub-pixel filter, else into matched_ for the filter to read.
   cv::Mat& matcher_output(std::size_t k) {
@@ -133,6 +178,7 @@ class StereoFrontend {
   std::vector<SubpixelFilterScratch> filter_scratch_;  // one per row block
   std::vector<PhotometricRefiner> refiners_;
   std::vector<std::vector<CloudPoint>> channel_points_;
+  std::vector<std::vector<float>> below_floor_;  // per channel and row: the gate, empty = none
 };
 
 // Disparity map of one channel -> vehicle-frame points (rows outside the channel's own range and

@@ -203,6 +203,23 @@ TEST_F(FrontendOnSyntheticScene, CloudHasNoBodyPointsAndNoDoubleCounting) {
   for (std::size_t k = 0; k < 3; ++k) EXPECT_GT(per_channel[k], 10000u) << "channel " << k;
 }
 
+// Nothing is farther than the floor: disparities below the floor's (less the gate) are invalid,
+// before the post-filters (which move a disparity by at most the photometric step's 0.5 px; the
+// mean stays within its neighbours).
+TEST_F(FrontendOnSyntheticScene, NoDisparityBelowTheFloor) {
+  const DisparityWindowOptions& o = frontend_->options().disparity_window;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::vector<double> floor = floor_row_disparities(frontend_->channel(k));
+    const cv::Mat& d = frontend_->disparity(k);
+    for (int v = 0; v < d.rows; ++v)
+      for (int u = 0; u < d.cols; ++u)
+        if (std::isfinite(d.at<float>(v, u)) && floor[std::size_t(v)] > 0) {
+          ASSERT_GE(d.at<float>(v, u), floor[std::size_t(v)] - o.below_floor_px - 0.5 - 1e-4)
+              << "channel " << k << " pixel " << u << ", " << v;
+        }
+  }
+}
+
 TEST_F(FrontendOnSyntheticScene, ExposesChannelImagesAndTimings) {
   ASSERT_EQ(frontend_->num_channels(), 3u);
   for (std::size_t k = 0; k < 3; ++k) {
@@ -212,6 +229,35 @@ TEST_F(FrontendOnSyntheticScene, ExposesChannelImagesAndTimings) {
   }
   EXPECT_GT(timing_.match_ms, 0.0);
   EXPECT_GT(timing_.rectify_ms, 0.0);
+}
+
+// Each row's search window starts below the floor's disparity on that row (the farthest surface
+// the row sees) by the margin, and covers the whole box of the synthetic scene.
+TEST(Frontend, DisparityWindowsStartBelowTheFloor) {
+  const Rig rig = default_forklift_rig();
+  const StereoFrontendOptions o;
+  const MultiChannelRectifier rect(rig, o.rectify);
+  for (const RectifiedChannel& ch : rect.channels()) {
+    const std::vector<int> first = floor_disparity_windows(ch, o.disparity_window, 64);
+    ASSERT_EQ(int(first.size()), ch.camera.height());
+    const Eigen::Matrix3d r = ch.vehicle_from_channel.rotation();
+    const double h = ch.vehicle_from_channel.translation().z();
+    for (int v = 0; v < ch.camera.height(); ++v)
+      for (int u = 0; u < ch.camera.width(); u += 17) {
+        const double down =
+            -(r * Eigen::Vector3d((u - ch.camera.cx()) / ch.camera.fx(),
+                                  (v - ch.camera.cy()) / ch.camera.fy(), 1.0)).z();
+        const double floor_d = ch.camera.fx() * ch.baseline_m * down / h;
+        // The floor's disparity is the same along a row: first = floor(floor_d - margin), >= 0.
+        const double want = std::max(0.0, floor_d - o.disparity_window.floor_margin_px);
+        EXPECT_LE(first[std::size_t(v)], want + 1e-9);
+        EXPECT_GT(first[std::size_t(v)] + 1.0, want - 1e-9);
+      }
+  }
+  // The nadir channel: floor at 14.3 px on every row, window [8, 40).
+  const std::vector<int> nadir = floor_disparity_windows(rect.channels()[1], o.disparity_window, 64);
+  EXPECT_EQ(*std::min_element(nadir.begin(), nadir.end()), 8);
+  EXPECT_EQ(*std::max_element(nadir.begin(), nadir.end()), 8);
 }
 
 TEST(Frontend, BadInputIsAnError) {

@@ -36,7 +36,6 @@ struct SubpixelFilterOptions {
 // Buffers of one call, kept by the caller so that frames reuse them (one per parallel task).
 struct SubpixelFilterScratch {
   cv::Mat row_sum, row_count;  // each row's horizontal pass
-  cv::Mat sum, count, ones;    // one row: the vertical pass's sums, a row of 1
 };
 
 // Rows [row_begin, row_end) of `out` from `in` (CV_32FC1, +inf invalid; out must be another
@@ -45,5 +44,10 @@ struct SubpixelFilterScratch {
 // borders.
 void smooth_subpixel_rows(const cv::Mat& in, cv::Mat& out, int row_begin, int row_end,
                           const SubpixelFilterOptions& options, SubpixelFilterScratch& scratch);
+
+namespace subpixel_detail {
+// The passes run with AVX2 where the CPU has it (the same bits as SSE); false forces SSE (tests).
+void set_use_avx2(bool on);
+}  // namespace subpixel_detail
 
 }  // namespace omni
