@@ -78,6 +78,29 @@ struct PointLocator {
   }
 };
 
+// Pass 2: above[cell] counts the points higher than thr[cell]. Most points are ground, lower
+// than even the lowest threshold thr_min: four at a time are tested against it, and only groups
+// with one above look up their cells' (a branch mostly not taken; objects' points come in runs,
+// so a group is added whole, without a branch per point). Any point above its cell's threshold is
+// above thr_min, so the counts are those of testing every point.
+void count_above(const Dem::Binned* b, std::size_t n, const float* thr, float thr_min,
+                 std::int32_t* above) {
+  std::size_t j = 0;
+#if defined(__SSE4_1__)
+  const __m128 vmin = _mm_set1_ps(thr_min);
+  for (; j + 4 <= n; j += 4) {
+    // (cell, z) pairs, two a load: the odd lanes are the heights.
+    const __m128 p01 = _mm_loadu_ps(reinterpret_cast<const float*>(b + j));
+    const __m128 p23 = _mm_loadu_ps(reinterpret_cast<const float*>(b + j + 2));
+    const __m128 z = _mm_shuffle_ps(p01, p23, _MM_SHUFFLE(3, 1, 3, 1));
+    if (_mm_movemask_ps(_mm_cmpgt_ps(z, vmin)) == 0) continue;
+    for (std::size_t k = j; k < j + 4; ++k) above[b[k].cell] += b[k].z > thr[b[k].cell];
+  }
+#endif
+  for (; j < n; ++j)
+    if (b[j].z > thr_min && b[j].z > thr[b[j].cell]) ++above[b[j].cell];
+}
+
 }  // namespace
 
 void GroundOptions::check() const {
@@ -717,11 +740,11 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   for (int i = 0; i < out.num_cells(); ++i)
     thr[i] = static_cast<float>(out.ground_z_[i] + std::max(o.obstacle_height_m,
                                                           o.obstacle_sigmas * out.frame_sigma_[i]));
-  std::int32_t* above = out.above_.data();
-  // Most points are ground: a branch that is mostly not taken is cheaper than always adding. The
-  // off-grid entry's threshold is +inf.
-  for (std::size_t j = 0; j < np; ++j)
-    if (binned[j].z > thr[binned[j].cell]) ++above[binned[j].cell];
+  // The off-grid entry's threshold is +inf. A NaN threshold counts nothing, and is no minimum.
+  float thr_min = std::numeric_limits<float>::infinity();
+  for (int i = 0; i < out.num_cells(); ++i)
+    if (thr[i] < thr_min) thr_min = thr[i];
+  count_above(binned, np, thr, thr_min, out.above_.data());
 
   out.classify();
 }
