@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -10,7 +11,7 @@
 #include "omni/core/random.hpp"
 #include "omni/core/thread_pool.hpp"
 
-#if defined(__SSE4_1__)
+#if defined(__x86_64__)
 #include <immintrin.h>
 #endif
 
@@ -23,8 +24,8 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr std::size_t kMinPointsPerPart = 20000;
 
 // Where a point falls in the grid: the cell, or `off_grid` off the grid or outside the height band
-// about the seed plane. The float arithmetic is the binning's; the SSE path does the same
-// operations in the same order, so both give the same cells.
+// about the seed plane. The float arithmetic is the binning's; the SIMD paths do the same
+// operations in the same order, so all give the same cells.
 struct PointLocator {
   float ox, oy, inv_cell, fcols, frows;  // grid corner (m), 1 / cell size, grid size (cells)
   float sa, sb, sc, zmin, zmax;          // seed plane z = sa x + sb y + sc; band about it (m)
@@ -40,12 +41,16 @@ struct PointLocator {
     return {static_cast<std::int32_t>(fy) * cols + static_cast<std::int32_t>(fx), z};
   }
 
-  // All n points, four at a time where SSE4.1 is there: most of the binning's arithmetic.
-  void locate(const CloudPoint* pts, std::size_t n, Dem::Binned* out) const {
-    std::size_t j = 0;
+  void locate_scalar(const CloudPoint* pts, std::size_t n, Dem::Binned* out) const {
+    for (std::size_t j = 0; j < n; ++j) out[j] = locate(pts[j]);
+  }
+
 #if defined(__SSE4_1__)
-    // A point's x, y, z and confidence are one 16-byte load; four of them transpose into lanes.
+  // Four points at a time: a point's x, y, z and confidence are one 16-byte load; four of them
+  // transpose into lanes.
+  void locate_sse(const CloudPoint* pts, std::size_t n, Dem::Binned* out) const {
     static_assert(sizeof(CloudPoint) >= 4 * sizeof(float) && sizeof(Dem::Binned) == 8);
+    std::size_t j = 0;
     const __m128 vox = _mm_set1_ps(ox), voy = _mm_set1_ps(oy), vinv = _mm_set1_ps(inv_cell);
     const __m128 vcols = _mm_set1_ps(fcols), vrows = _mm_set1_ps(frows), zero = _mm_setzero_ps();
     const __m128 vsa = _mm_set1_ps(sa), vsb = _mm_set1_ps(sb), vsc = _mm_set1_ps(sc);
@@ -73,10 +78,144 @@ struct PointLocator {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j), _mm_unpacklo_epi32(cell, zi));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j + 2), _mm_unpackhi_epi32(cell, zi));
     }
-#endif
-    for (; j < n; ++j) out[j] = locate(pts[j]);
+    locate_scalar(pts + j, n - j, out + j);
   }
+#endif
+
+#if defined(__x86_64__)
+  // Points p[0] and p[4] (x, y, z, confidence each) in the low and high lanes.
+  [[gnu::target("avx2")]] static __m256 load_two(const CloudPoint* p) {
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p[0].p_vehicle.data())),
+                                _mm_loadu_ps(p[4].p_vehicle.data()), 1);
+  }
+
+  // Eight points at a time, the SSE path's operations on 256-bit registers: points j..j+3 in the
+  // low 128-bit lanes, j+4..j+7 in the high ones, so the transpose works within lanes.
+  [[gnu::target("avx2")]] void locate_avx2(const CloudPoint* pts, std::size_t n,
+                                           Dem::Binned* out) const {
+    std::size_t j = 0;
+    const __m256 vox = _mm256_set1_ps(ox), voy = _mm256_set1_ps(oy), vinv = _mm256_set1_ps(inv_cell);
+    const __m256 vcols = _mm256_set1_ps(fcols), vrows = _mm256_set1_ps(frows);
+    const __m256 zero = _mm256_setzero_ps();
+    const __m256 vsa = _mm256_set1_ps(sa), vsb = _mm256_set1_ps(sb), vsc = _mm256_set1_ps(sc);
+    const __m256 vzmin = _mm256_set1_ps(zmin), vzmax = _mm256_set1_ps(zmax);
+    const __m256i icols = _mm256_set1_epi32(cols), ioff = _mm256_set1_epi32(off_grid);
+    for (; j + 8 <= n; j += 8) {
+      const __m256 r0 = load_two(pts + j), r1 = load_two(pts + j + 1);
+      const __m256 r2 = load_two(pts + j + 2), r3 = load_two(pts + j + 3);
+      const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);  // x y, z c
+      const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+      const __m256 x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+      const __m256 y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+      const __m256 z = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+      const __m256 fx = _mm256_mul_ps(_mm256_sub_ps(x, vox), vinv);
+      const __m256 fy = _mm256_mul_ps(_mm256_sub_ps(y, voy), vinv);
+      const __m256 seed =
+          _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(vsa, x), _mm256_mul_ps(vsb, y)), vsc);
+      const __m256 dz = _mm256_sub_ps(z, seed);
+      const __m256 in_x = _mm256_and_ps(_mm256_cmp_ps(fx, zero, _CMP_GE_OQ),
+                                        _mm256_cmp_ps(fx, vcols, _CMP_LT_OQ));
+      const __m256 in_y = _mm256_and_ps(_mm256_cmp_ps(fy, zero, _CMP_GE_OQ),
+                                        _mm256_cmp_ps(fy, vrows, _CMP_LT_OQ));
+      const __m256 in_z = _mm256_and_ps(_mm256_cmp_ps(dz, vzmin, _CMP_GE_OQ),
+                                        _mm256_cmp_ps(dz, vzmax, _CMP_LE_OQ));
+      const __m256 inside = _mm256_and_ps(_mm256_and_ps(in_x, in_y), in_z);
+      const __m256i col = _mm256_cvttps_epi32(_mm256_and_ps(inside, fx));
+      const __m256i row = _mm256_cvttps_epi32(_mm256_and_ps(inside, fy));
+      const __m256i cell = _mm256_blendv_epi8(
+          ioff, _mm256_add_epi32(_mm256_mullo_epi32(row, icols), col), _mm256_castps_si256(inside));
+      const __m256i zi = _mm256_castps_si256(z);
+      const __m256i lo = _mm256_unpacklo_epi32(cell, zi);  // pairs j, j+1 | j+4, j+5
+      const __m256i hi = _mm256_unpackhi_epi32(cell, zi);  // pairs j+2, j+3 | j+6, j+7
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + j), _mm256_permute2x128_si256(lo, hi, 0x20));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + j + 4),
+                          _mm256_permute2x128_si256(lo, hi, 0x31));
+    }
+    locate_scalar(pts + j, n - j, out + j);
+  }
+#endif
 };
+
+// Adds located points to their cells' statistics; points in unclassified cells become off_grid
+// (the second pass skips them). Inlined into each instruction set's binning loop.
+[[gnu::always_inline]] inline void add_to_cells(Dem::Binned* bn, std::size_t n, CellStats* stats,
+                                                const std::uint8_t* classified,
+                                                std::int32_t off_grid) {
+  for (std::size_t j = 0; j < n; ++j) {
+    const Dem::Binned b = bn[j];
+    if (!classified[b.cell]) {
+      bn[j].cell = off_grid;
+      continue;
+    }
+    const float z = b.z;
+    CellStats& s = stats[b.cell];
+    ++s.count;
+    s.sum_z += z;
+    s.sum_zz += z * z;
+    s.max2_z = std::max(s.max2_z, std::min(s.max_z, z));
+    s.max_z = std::max(s.max_z, z);
+    s.min_z = std::min(s.min_z, z);
+  }
+}
+
+// Points a block: located, then added while their (cell, z) pairs are still in the L1 cache.
+constexpr std::size_t kBinBlock = 1024;
+
+void bin_points_baseline(const PointLocator& l, const CloudPoint* pts, std::size_t n,
+                         Dem::Binned* out, CellStats* stats, const std::uint8_t* classified,
+                         bool simd) {
+  for (std::size_t b = 0; b < n; b += kBinBlock) {
+    const std::size_t m = std::min(kBinBlock, n - b);
+#if defined(__SSE4_1__)
+    if (simd) {
+      l.locate_sse(pts + b, m, out + b);
+    } else {
+      l.locate_scalar(pts + b, m, out + b);
+    }
+#else
+    (void)simd;
+    l.locate_scalar(pts + b, m, out + b);
+#endif
+    add_to_cells(out + b, m, stats, classified, l.off_grid);
+  }
+}
+
+#if defined(__x86_64__)
+// The same with AVX2, whose three-operand encoding also spares the statistics loop's copies.
+[[gnu::target("avx2")]] void bin_points_avx2(const PointLocator& l, const CloudPoint* pts,
+                                             std::size_t n, Dem::Binned* out, CellStats* stats,
+                                             const std::uint8_t* classified) {
+  for (std::size_t b = 0; b < n; b += kBinBlock) {
+    const std::size_t m = std::min(kBinBlock, n - b);
+    l.locate_avx2(pts + b, m, out + b);
+    add_to_cells(out + b, m, stats, classified, l.off_grid);
+  }
+}
+#endif
+
+std::atomic<DemSimd> g_dem_simd{DemSimd::kBest};
+
+// The instruction set the point loops use this call.
+DemSimd binning_simd() {
+  const DemSimd want = g_dem_simd.load(std::memory_order_relaxed);
+#if defined(__x86_64__)
+  static const bool has_avx2 = __builtin_cpu_supports("avx2");
+  if (want == DemSimd::kBest) return has_avx2 ? DemSimd::kAvx2 : DemSimd::kSse41;
+  if (want == DemSimd::kAvx2 && !has_avx2) return DemSimd::kSse41;
+#else
+  if (want == DemSimd::kBest || want == DemSimd::kAvx2) return DemSimd::kSse41;
+#endif
+  return want;
+}
+
+void bin_points(const PointLocator& l, const CloudPoint* pts, std::size_t n, Dem::Binned* out,
+                CellStats* stats, const std::uint8_t* classified) {
+  const DemSimd simd = binning_simd();
+#if defined(__x86_64__)
+  if (simd == DemSimd::kAvx2) return bin_points_avx2(l, pts, n, out, stats, classified);
+#endif
+  bin_points_baseline(l, pts, n, out, stats, classified, simd != DemSimd::kScalar);
+}
 
 // Pass 2: above[cell] counts the points higher than thr[cell]. Most points are ground, lower
 // than even the lowest threshold thr_min: four at a time are tested against it, and only groups
@@ -102,6 +241,8 @@ void count_above(const Dem::Binned* b, std::size_t n, const float* thr, float th
 }
 
 }  // namespace
+
+void set_dem_simd(DemSimd simd) { g_dem_simd.store(simd, std::memory_order_relaxed); }
 
 void GroundOptions::check() const {
   require(seed_band_m > 0, "seed_band_m", "a positive number of metres");
@@ -687,23 +828,7 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   auto bin_part = [&](int k) {
     const std::size_t begin = np * k / parts, end = np * (k + 1) / parts;
     CellStats* stats = k == 0 ? out.stats_.data() : out.part_stats_[k - 1].data();
-    Dem::Binned* bn = binned + begin;
-    locator.locate(pts + begin, end - begin, bn);
-    for (std::size_t j = 0; j < end - begin; ++j) {
-      const Dem::Binned b = bn[j];
-      if (!classified[b.cell]) {
-        bn[j].cell = locator.off_grid;  // the second pass skips it
-        continue;
-      }
-      const float z = b.z;
-      CellStats& s = stats[b.cell];
-      ++s.count;
-      s.sum_z += z;
-      s.sum_zz += z * z;
-      s.max2_z = std::max(s.max2_z, std::min(s.max_z, z));
-      s.max_z = std::max(s.max_z, z);
-      s.min_z = std::min(s.min_z, z);
-    }
+    bin_points(locator, pts + begin, end - begin, binned + begin, stats, classified);
   };
   if (parts == 1) {
     bin_part(0);

@@ -329,6 +329,12 @@ class Dem {
   std::vector<float> horizon_;
 };
 
+// The instruction set of the binning's point loops: the widest the CPU has (kBest), or one named
+// (AVX2 falls back to SSE4.1 where the CPU lacks it). All give the same results; tests compare
+// them. Process-wide; not to be changed while build_dem runs.
+enum class DemSimd { kBest, kScalar, kSse41, kAvx2 };
+void set_dem_simd(DemSimd simd);
+
 // Bins the cloud into the grid, fits the ground, classifies the cells and removes isolated
 // obstacle cells. Reuses out's buffers: no allocation once their sizes have settled. With
 // bin_parts > 1 it uses ThreadPool::shared(), so do not call it from inside a task of that pool.

@@ -395,8 +395,10 @@ TEST(Dem, BinningDropsPointsOffTheGridOrOutsideTheHeightBand) {
       {12.0f, 0.02f, 0.0f},     {-8.0f, 5.0f, 0.0f},  {-8.0f, -5.001f, 0.0f},
       {-8.0f, 0.02f, low - 0.01f}, {-8.0f, 0.02f, high + 0.01f}};
   const Eigen::Vector3f kept(-11.98f, 0.02f, 0.1f);  // column 0, row 50
-  // Each dropped point, and the kept one, in every position of a group of four.
-  for (int lead = 0; lead < 4; ++lead) {
+  // Each dropped point, and the kept one, in every position of a group of four or eight, on
+  // each instruction set.
+  for (int lead = 0; lead < 24; ++lead) {
+    set_dem_simd(static_cast<DemSimd>(lead % 3 + 1));
     PointCloud cloud;
     for (int k = 0; k < lead; ++k) cloud.points.push_back({{kNaN, kNaN, kNaN}});
     for (const Eigen::Vector3f& p : dropped) {
@@ -412,6 +414,52 @@ TEST(Dem, BinningDropsPointsOffTheGridOrOutsideTheHeightBand) {
     EXPECT_EQ(s.count, static_cast<int>(dropped.size())) << lead;
     EXPECT_EQ(s.max_z, 0.1f);
   }
+  set_dem_simd(DemSimd::kBest);
+}
+
+// The binning's scalar, SSE4.1 and AVX2 loops give the same cells, bit for bit: on a scene with
+// objects, on a tilted seed plane (its arithmetic is part of the height band test) and with
+// points on cell borders, off the grid, infinite or NaN, at every offset in a SIMD group.
+TEST(Dem, EveryInstructionSetBinsTheSame) {
+  SyntheticScene scene;
+  scene.boxes = {box_at(5.0, 1.5, 1.2, 0.8, 1.0, 30), box_at(-6.0, -1.0, 0.6, 0.6, 0.4, 0)};
+  scene.cylinders = {{{2.0, -1.5, 0.0}, 0.25, 1.7}};
+  scene.noise_base_m = 0.03;
+  PointCloud cloud = make_synthetic_cloud(scene);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<Eigen::Vector3f> odd = {
+      {kNaN, 0.0f, 0.0f}, {0.0f, kInf, 0.0f}, {-kInf, 0.0f, 0.0f}, {1.0f, 1.0f, kInf},
+      {-12.0f, -5.0f, 0.0f}, {12.0f, 0.0f, 0.0f}, {11.9999f, 4.9999f, 0.2f}, {0.1f, 0.2f, 0.3f},
+      {-0.0f, -0.0f, -0.0f}, {3.0f, 1.0f, -1.0f}, {3.0f, 1.0f, 3.5f}, {1e30f, -1e30f, 0.0f}};
+  for (std::size_t k = 0; k < odd.size(); ++k)
+    cloud.points.insert(cloud.points.begin() + static_cast<std::ptrdiff_t>(k * 997 % cloud.size()),
+                        CloudPoint{odd[k]});
+  cloud.points.resize(cloud.points.size() / 8 * 8 + 5);  // a scalar tail too
+  DemOptions tilted;
+  tilted.ground.seed_plane = {0.01, -0.02, 0.05};
+  for (const DemOptions& o : {DemOptions{}, tilted}) {
+    Dem ref, dem;
+    set_dem_simd(DemSimd::kScalar);
+    build_dem(cloud, o, ref);
+    for (const DemSimd simd : {DemSimd::kSse41, DemSimd::kAvx2, DemSimd::kBest}) {
+      set_dem_simd(simd);
+      build_dem(cloud, o, dem);
+      EXPECT_EQ(ref.states(), dem.states()) << static_cast<int>(simd);
+      EXPECT_EQ(ref.heights(), dem.heights());
+      for (int i = 0; i < ref.num_cells(); ++i) {
+        const CellStats &p = ref.stats(i), &q = dem.stats(i);
+        ASSERT_EQ(p.count, q.count) << i;
+        ASSERT_EQ(p.above, q.above) << i;
+        ASSERT_EQ(p.min_z, q.min_z) << i;
+        ASSERT_EQ(p.max_z, q.max_z) << i;
+        ASSERT_EQ(p.max2_z, q.max2_z) << i;
+        ASSERT_EQ(p.sum_z, q.sum_z) << i;
+        ASSERT_EQ(p.sum_zz, q.sum_zz) << i;
+      }
+    }
+  }
+  set_dem_simd(DemSimd::kBest);
 }
 
 TEST(Dem, OptionsCheckLoadAndRig) {
