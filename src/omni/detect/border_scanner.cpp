@@ -37,6 +37,39 @@ void footprint_polygon(const Cuboid& cuboid, const Eigen::Vector2d& origin, Bord
   }
 }
 
+// How far each ray must walk: -1 where it can meet no cluster, else a distance (m) past which it
+// meets none. A cluster lies inside a circle about its cells, which a ray from the origin meets
+// only inside the circle's angular cone and nearer than the circle's far side. The bounds are
+// loose (a ray on each side and a cell beyond the circle cover rounding), and each ray is walked
+// exactly as before up to its bound, so the delimiters do not change. (Cones of each cell are
+// tighter but their arc tangents cost more than the walks they save.)
+void ray_reach(const Dem& dem, const DemClusters& clusters, const Eigen::Vector2d& origin,
+               int rays, std::vector<double>& reach) {
+  reach.assign(rays, -1.0);
+  const double step = 2.0 * std::numbers::pi / rays, half_diagonal = dem.cell_size() * 0.7072;
+  for (const DemCluster& cl : clusters.clusters) {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    for (int i = cl.begin; i < cl.end; ++i) centre += dem.cell_center(clusters.cells[i]);
+    centre /= std::max(1, cl.num_cells());
+    double radius2 = 0.0;
+    for (int i = cl.begin; i < cl.end; ++i)
+      radius2 = std::max(radius2, (dem.cell_center(clusters.cells[i]) - centre).squaredNorm());
+    const double radius = std::sqrt(radius2) + half_diagonal + dem.cell_size();
+    const Eigen::Vector2d rel = centre - origin;
+    const double dist = rel.norm(), far = dist + radius;
+    int first = 0, last = rays - 1;  // the origin inside the circle: every ray
+    if (dist > radius) {
+      const double mid = std::atan2(rel.y(), rel.x()), half = std::asin(radius / dist);
+      first = static_cast<int>(std::floor((mid - half) / step)) - 1;
+      last = static_cast<int>(std::ceil((mid + half) / step)) + 1;
+    }
+    for (int r = first; r <= last && r < first + rays; ++r) {
+      double& bound = reach[((r % rays) + rays) % rays];
+      bound = std::max(bound, far);
+    }
+  }
+}
+
 }  // namespace
 
 void douglas_peucker(const std::vector<Eigen::Vector2d>& points, int begin, int end,
@@ -70,12 +103,17 @@ void border_scan(const Dem& dem, const DemClusters& clusters, const BorderScanOp
   out.seen_.assign(nc, -1);
   out.current_.resize(nc);
 
+  ray_reach(dem, clusters, origin, rays, out.reach_);
+  const std::int32_t* label = clusters.label.data();  // not reloaded each cell
   for (int ray = 0; ray < rays; ++ray) {
+    const double reach = out.reach_[ray];
+    if (reach < 0) continue;  // no cluster in this direction
     const double a = ray * step;
     const Eigen::Vector2d dir(std::cos(a), std::sin(a));
     out.hits_.clear();
     walk_ray(dem, origin, dir, [&](int cell, double t_in, double t_out) {
-      const int k = clusters.label[cell];
+      if (t_in > reach) return false;  // no cluster cell farther on
+      const int k = label[cell];
       if (k < 0) return true;
       BorderScan::Delimiter& d = out.current_[k];
       if (out.seen_[k] != ray) {

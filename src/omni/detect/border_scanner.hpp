@@ -47,6 +47,7 @@ struct BorderScan {
   // Scratch reused across frames.
   std::vector<std::vector<Delimiter>> delimiters_;
   std::vector<int> seen_, hits_;
+  std::vector<double> reach_;  // per ray: how far it can meet a cluster (m), -1 none
   std::vector<Delimiter> current_;
   std::vector<Eigen::Vector2d> seq_;
   std::vector<std::uint8_t> seq_visible_, keep_;

@@ -36,23 +36,27 @@ void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector
   double t = t0;
   int cx = std::clamp(static_cast<int>(std::floor(gx + t * dx)), 0, cols - 1);
   int cy = std::clamp(static_cast<int>(std::floor(gy + t * dy)), 0, rows - 1);
-  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1, step_y = sy * cols;
   const double ddx = std::abs(dx) > 1e-15 ? 1.0 / std::abs(dx) : kInf;
   const double ddy = std::abs(dy) > 1e-15 ? 1.0 / std::abs(dy) : kInf;
   double tx = std::abs(dx) > 1e-15 ? ((cx + (dx > 0 ? 1 : 0)) - gx) / dx : kInf;
   double ty = std::abs(dy) > 1e-15 ? ((cy + (dy > 0 ? 1 : 0)) - gy) / dy : kInf;
+  // The cell index follows the steps (no multiply a cell); one unsigned test is both bounds.
+  int cell = cy * cols + cx;
   while (true) {
     const double t_exit = std::min(tx, ty);
-    if (!visit(cy * cols + cx, t * cs, std::max(t, t_exit) * cs)) return;
+    if (!visit(cell, t * cs, std::max(t, t_exit) * cs)) return;
     t = std::max(t, t_exit);
     if (tx < ty) {
       cx += sx;
+      cell += sx;
       tx += ddx;
-      if (cx < 0 || cx >= cols) return;
+      if (static_cast<unsigned>(cx) >= static_cast<unsigned>(cols)) return;
     } else {
       cy += sy;
+      cell += step_y;
       ty += ddy;
-      if (cy < 0 || cy >= rows) return;
+      if (static_cast<unsigned>(cy) >= static_cast<unsigned>(rows)) return;
     }
   }
 }
