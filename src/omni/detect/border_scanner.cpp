@@ -37,13 +37,13 @@ void footprint_polygon(const Cuboid& cuboid, const Eigen::Vector2d& origin, Bord
   }
 }
 
-// How far each ray must walk: -1 where it can meet no cluster, else a distance (m) past which it
-// meets none. A cluster lies inside a circle about its cells, which a ray from the origin meets
-// only inside the circle's angular cone and nearer than the circle's far side. The bounds are
-// loose (a ray on each side and a cell beyond the circle cover rounding), and each ray is walked
-// exactly as before up to its bound, so the delimiters do not change. (Cones of each cell are
-// tighter but their arc tangents cost more than the walks they save.)
-void ray_reach(const Dem& dem, const DemClusters& clusters, const Eigen::Vector2d& origin,
+}  // namespace
+
+// A cluster lies inside a circle about its cells, which a ray from the origin meets only inside
+// the circle's angular cone and nearer than the circle's far side. The bounds are loose (a ray on
+// each side and a cell beyond the circle cover rounding). (Cones of each cell are tighter, but
+// their arc tangents cost more than the walks they save.)
+void border_ray_reach(const Dem& dem, const DemClusters& clusters, const Eigen::Vector2d& origin,
                int rays, std::vector<double>& reach) {
   reach.assign(rays, -1.0);
   const double step = 2.0 * std::numbers::pi / rays, half_diagonal = dem.cell_size() * 0.7072;
@@ -69,8 +69,6 @@ void ray_reach(const Dem& dem, const DemClusters& clusters, const Eigen::Vector2
     }
   }
 }
-
-}  // namespace
 
 void douglas_peucker(const std::vector<Eigen::Vector2d>& points, int begin, int end,
                      double tolerance, std::vector<std::uint8_t>& keep) {
@@ -103,7 +101,8 @@ void border_scan(const Dem& dem, const DemClusters& clusters, const BorderScanOp
   out.seen_.assign(nc, -1);
   out.current_.resize(nc);
 
-  ray_reach(dem, clusters, origin, rays, out.reach_);
+  // Each ray is walked exactly as without bounds up to its reach, so the delimiters do not change.
+  border_ray_reach(dem, clusters, origin, rays, out.reach_);
   const std::int32_t* label = clusters.label.data();  // not reloaded each cell
   for (int ray = 0; ray < rays; ++ray) {
     const double reach = out.reach_[ray];

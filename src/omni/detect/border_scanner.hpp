@@ -58,6 +58,12 @@ struct BorderScan {
 void border_scan(const Dem& dem, const DemClusters& clusters, const BorderScanOptions& options,
                  BorderScan& out);
 
+// How far each of `rays` rays (ray k at k * 360 / rays degrees) from origin can meet a cluster:
+// -1 where it meets none, else a distance (m) past which it meets none. border_scan walks each ray
+// up to its reach only.
+void border_ray_reach(const Dem& dem, const DemClusters& clusters, const Eigen::Vector2d& origin,
+                      int rays, std::vector<double>& reach);
+
 // Douglas-Peucker on points[begin, end] (inclusive): sets keep[i] = 1 for the vertices kept; the
 // end points are always kept.
 void douglas_peucker(const std::vector<Eigen::Vector2d>& points, int begin, int end,
