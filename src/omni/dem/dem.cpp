@@ -94,7 +94,8 @@ struct PointLocator {
   [[gnu::target("avx2")]] void locate_avx2(const CloudPoint* pts, std::size_t n,
                                            Dem::Binned* out) const {
     std::size_t j = 0;
-    const __m256 vox = _mm256_set1_ps(ox), voy = _mm256_set1_ps(oy), vinv = _mm256_set1_ps(inv_cell);
+    const __m256 vox = _mm256_set1_ps(ox), voy = _mm256_set1_ps(oy);
+    const __m256 vinv = _mm256_set1_ps(inv_cell);
     const __m256 vcols = _mm256_set1_ps(fcols), vrows = _mm256_set1_ps(frows);
     const __m256 zero = _mm256_setzero_ps();
     const __m256 vsa = _mm256_set1_ps(sa), vsb = _mm256_set1_ps(sb), vsc = _mm256_set1_ps(sc);
@@ -127,7 +128,8 @@ struct PointLocator {
       const __m256i zi = _mm256_castps_si256(z);
       const __m256i lo = _mm256_unpacklo_epi32(cell, zi);  // pairs j, j+1 | j+4, j+5
       const __m256i hi = _mm256_unpackhi_epi32(cell, zi);  // pairs j+2, j+3 | j+6, j+7
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + j), _mm256_permute2x128_si256(lo, hi, 0x20));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + j),
+                          _mm256_permute2x128_si256(lo, hi, 0x20));
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + j + 4),
                           _mm256_permute2x128_si256(lo, hi, 0x31));
     }
@@ -195,8 +197,8 @@ void bin_points_baseline(const PointLocator& l, const CloudPoint* pts, std::size
 
 std::atomic<DemSimd> g_dem_simd{DemSimd::kBest};
 
-// The instruction set the point loops use this call.
-DemSimd binning_simd() {
+// The instruction set the point loops and the RANSAC scoring use this call.
+DemSimd dem_simd() {
   const DemSimd want = g_dem_simd.load(std::memory_order_relaxed);
 #if defined(__x86_64__)
   static const bool has_avx2 = __builtin_cpu_supports("avx2");
@@ -210,7 +212,7 @@ DemSimd binning_simd() {
 
 void bin_points(const PointLocator& l, const CloudPoint* pts, std::size_t n, Dem::Binned* out,
                 CellStats* stats, const std::uint8_t* classified) {
-  const DemSimd simd = binning_simd();
+  const DemSimd simd = dem_simd();
 #if defined(__x86_64__)
   if (simd == DemSimd::kAvx2) return bin_points_avx2(l, pts, n, out, stats, classified);
 #endif
@@ -499,9 +501,66 @@ void Dem::ScoringSet::assign(const std::vector<Candidate>& candidates, std::size
   }
 }
 
-int Dem::ScoringSet::inliers(double a, double b, double c) const {
+namespace {
+
+// Samples [begin, end) within their tolerance of z = a x + b y + c. The AVX2 loop does the same
+// double operations four samples at a time, so both count the same.
+[[gnu::always_inline]] inline int count_inliers(const double* x, const double* y, const double* z,
+                                                const double* tol, std::size_t begin,
+                                                std::size_t end, double a, double b, double c) {
   int count = 0;
-  for (std::size_t k = 0; k < x.size(); ++k) count += std::abs(z[k] - (a * x[k] + b * y[k] + c)) <= tol[k];
+  for (std::size_t k = begin; k < end; ++k)
+    count += std::abs(z[k] - (a * x[k] + b * y[k] + c)) <= tol[k];
+  return count;
+}
+
+#if defined(__x86_64__)
+[[gnu::target("avx2")]] int count_inliers_avx2(const double* x, const double* y, const double* z,
+                                               const double* tol, std::size_t begin,
+                                               std::size_t end, double a, double b, double c) {
+  const __m256d va = _mm256_set1_pd(a), vb = _mm256_set1_pd(b), vc = _mm256_set1_pd(c);
+  const __m256d magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  __m256i count = _mm256_setzero_si256();  // minus the inliers per lane (a true mask is -1)
+  std::size_t k = begin;
+  for (; k + 4 <= end; k += 4) {
+    const __m256d ax = _mm256_mul_pd(va, _mm256_loadu_pd(x + k));
+    const __m256d by = _mm256_mul_pd(vb, _mm256_loadu_pd(y + k));
+    const __m256d plane = _mm256_add_pd(_mm256_add_pd(ax, by), vc);
+    const __m256d r = _mm256_and_pd(_mm256_sub_pd(_mm256_loadu_pd(z + k), plane), magnitude);
+    const __m256d in = _mm256_cmp_pd(r, _mm256_loadu_pd(tol + k), _CMP_LE_OQ);
+    count = _mm256_sub_epi64(count, _mm256_castpd_si256(in));
+  }
+  alignas(32) std::int64_t lanes[4];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), count);
+  return static_cast<int>(lanes[0] + lanes[1] + lanes[2] + lanes[3]) +
+         count_inliers(x, y, z, tol, k, end, a, b, c);
+}
+#endif
+
+}  // namespace
+
+int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
+  // In blocks: once even every sample left would not lift the count above `beat`, the rest is
+  // not counted (the caller only asks whether the count beats it).
+  constexpr std::size_t kBlock = 256;
+  const std::size_t n = x.size();
+#if defined(__x86_64__)
+  const bool avx2 = dem_simd() == DemSimd::kAvx2;
+#endif
+  int count = 0;
+  for (std::size_t begin = 0; begin < n; begin += kBlock) {
+    const std::size_t end = std::min(n, begin + kBlock);
+#if defined(__x86_64__)
+    if (avx2) {
+      count += count_inliers_avx2(x.data(), y.data(), z.data(), tol.data(), begin, end, a, b, c);
+    } else {
+      count += count_inliers(x.data(), y.data(), z.data(), tol.data(), begin, end, a, b, c);
+    }
+#else
+    count += count_inliers(x.data(), y.data(), z.data(), tol.data(), begin, end, a, b, c);
+#endif
+    if (count + static_cast<std::int64_t>(n - end) <= beat) break;
+  }
   return count;
 }
 
@@ -557,7 +616,7 @@ void Dem::fit_ground() {
     const double b = (ux * dz2 - vx * dz1) / det;
     const double c = p0.z - a * p0.x - b * p0.y;
     if (!acceptable(a, b, c)) continue;
-    const int score = scoring_.inliers(a, b, c);
+    const int score = scoring_.inliers(a, b, c, best_score);
     if (score > best_score) {
       best_score = score;
       best = {a, b, c};
@@ -565,7 +624,7 @@ void Dem::fit_ground() {
   }
   // The seed competes too: on a flat floor with few samples it is often as good as any.
   {
-    const int score = scoring_.inliers(seed.a, seed.b, seed.c);
+    const int score = scoring_.inliers(seed.a, seed.b, seed.c, best_score);
     if (score > best_score) {
       best_score = score;
       best = {seed.a, seed.b, seed.c};

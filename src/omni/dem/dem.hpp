@@ -282,7 +282,8 @@ class Dem {
   struct ScoringSet {
     std::vector<double> x, y, z, tol;
     void assign(const std::vector<Candidate>& candidates, std::size_t stride);
-    int inliers(double a, double b, double c) const;  // of z = a x + b y + c
+    // Inliers of z = a x + b y + c when more than `beat`, else some count not above it.
+    int inliers(double a, double b, double c, int beat) const;
   };
 
   bool same_geometry(const DemOptions& o) const;
@@ -329,9 +330,9 @@ class Dem {
   std::vector<float> horizon_;
 };
 
-// The instruction set of the binning's point loops: the widest the CPU has (kBest), or one named
-// (AVX2 falls back to SSE4.1 where the CPU lacks it). All give the same results; tests compare
-// them. Process-wide; not to be changed while build_dem runs.
+// The instruction set of the binning's point loops and of the ground fit's scoring: the widest
+// the CPU has (kBest), or one named (AVX2 falls back to SSE4.1 where the CPU lacks it). All give
+// the same results; tests compare them. Process-wide; not to be changed while build_dem runs.
 enum class DemSimd { kBest, kScalar, kSse41, kAvx2 };
 void set_dem_simd(DemSimd simd);
 

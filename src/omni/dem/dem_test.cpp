@@ -417,7 +417,8 @@ TEST(Dem, BinningDropsPointsOffTheGridOrOutsideTheHeightBand) {
   set_dem_simd(DemSimd::kBest);
 }
 
-// The binning's scalar, SSE4.1 and AVX2 loops give the same cells, bit for bit: on a scene with
+// The binning's scalar, SSE4.1 and AVX2 loops (and the RANSAC scoring's) give the same cells and
+// ground, bit for bit: on a scene with
 // objects, on a tilted seed plane (its arithmetic is part of the height band test) and with
 // points on cell borders, off the grid, infinite or NaN, at every offset in a SIMD group.
 TEST(Dem, EveryInstructionSetBinsTheSame) {
@@ -447,6 +448,10 @@ TEST(Dem, EveryInstructionSetBinsTheSame) {
       build_dem(cloud, o, dem);
       EXPECT_EQ(ref.states(), dem.states()) << static_cast<int>(simd);
       EXPECT_EQ(ref.heights(), dem.heights());
+      EXPECT_EQ(ref.ground().a, dem.ground().a);  // the RANSAC scoring has SIMD paths too
+      EXPECT_EQ(ref.ground().b, dem.ground().b);
+      EXPECT_EQ(ref.ground().c, dem.ground().c);
+      EXPECT_EQ(ref.ground().inliers, dem.ground().inliers);
       for (int i = 0; i < ref.num_cells(); ++i) {
         const CellStats &p = ref.stats(i), &q = dem.stats(i);
         ASSERT_EQ(p.count, q.count) << i;

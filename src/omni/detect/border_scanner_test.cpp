@@ -35,7 +35,8 @@ TEST(BorderScanner, RayReachBoundsEveryClusterCellARayMeets) {
       [](double x, double y) { return std::abs(x - 10.0) < 0.06 && std::abs(y - 1.0) < 0.06; },
       [](double x, double y) { return std::abs(y - 2.0) < 0.15 && std::abs(x) < 10.0; },  // a rack
       [](double x, double y) {  // a ring of boxes around the ego body, and far people
-        return (std::abs(x) < 2.5 && std::abs(y) < 1.5 && !(std::abs(x) < 2.2 && std::abs(y) < 1.2)) ||
+        const bool inner = std::abs(x) < 2.2 && std::abs(y) < 1.2;
+        return (std::abs(x) < 2.5 && std::abs(y) < 1.5 && !inner) ||
                std::hypot(x + 9.5, y - 0.5) < 0.3 || std::hypot(x - 10.5, y + 1.0) < 0.25;
       },
       [](double x, double y) { return std::fmod(std::abs(x * 1.3 + y * 0.7), 2.0) < 0.25; },
