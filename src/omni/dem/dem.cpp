@@ -138,17 +138,13 @@ struct PointLocator {
 #endif
 };
 
-// Adds located points to their cells' statistics; points in unclassified cells become off_grid
-// (the second pass skips them). Inlined into each instruction set's binning loop.
-[[gnu::always_inline]] inline void add_to_cells(Dem::Binned* bn, std::size_t n, CellStats* stats,
-                                                const std::uint8_t* classified,
-                                                std::int32_t off_grid) {
+// Adds located points to their cells' statistics, without a branch: points off the grid go to
+// the statistics' last entry, which nothing reads, and those in unclassified cells are cleared
+// afterwards. Inlined into each instruction set's binning loop.
+[[gnu::always_inline]] inline void add_to_cells(const Dem::Binned* bn, std::size_t n,
+                                                CellStats* stats) {
   for (std::size_t j = 0; j < n; ++j) {
     const Dem::Binned b = bn[j];
-    if (!classified[b.cell]) {
-      bn[j].cell = off_grid;
-      continue;
-    }
     const float z = b.z;
     CellStats& s = stats[b.cell];
     ++s.count;
@@ -164,8 +160,7 @@ struct PointLocator {
 constexpr std::size_t kBinBlock = 1024;
 
 void bin_points_baseline(const PointLocator& l, const CloudPoint* pts, std::size_t n,
-                         Dem::Binned* out, CellStats* stats, const std::uint8_t* classified,
-                         bool simd) {
+                         Dem::Binned* out, CellStats* stats, bool simd) {
   for (std::size_t b = 0; b < n; b += kBinBlock) {
     const std::size_t m = std::min(kBinBlock, n - b);
 #if defined(__SSE4_1__)
@@ -178,19 +173,19 @@ void bin_points_baseline(const PointLocator& l, const CloudPoint* pts, std::size
     (void)simd;
     l.locate_scalar(pts + b, m, out + b);
 #endif
-    add_to_cells(out + b, m, stats, classified, l.off_grid);
+    add_to_cells(out + b, m, stats);
   }
 }
 
 #if defined(__x86_64__)
 // The same with AVX2, whose three-operand encoding also spares the statistics loop's copies.
 [[gnu::target("avx2")]] void bin_points_avx2(const PointLocator& l, const CloudPoint* pts,
-                                             std::size_t n, Dem::Binned* out, CellStats* stats,
-                                             const std::uint8_t* classified) {
+                                             std::size_t n, Dem::Binned* out,
+                                             CellStats* stats) {
   for (std::size_t b = 0; b < n; b += kBinBlock) {
     const std::size_t m = std::min(kBinBlock, n - b);
     l.locate_avx2(pts + b, m, out + b);
-    add_to_cells(out + b, m, stats, classified, l.off_grid);
+    add_to_cells(out + b, m, stats);
   }
 }
 #endif
@@ -211,12 +206,12 @@ DemSimd dem_simd() {
 }
 
 void bin_points(const PointLocator& l, const CloudPoint* pts, std::size_t n, Dem::Binned* out,
-                CellStats* stats, const std::uint8_t* classified) {
+                CellStats* stats) {
   const DemSimd simd = dem_simd();
 #if defined(__x86_64__)
-  if (simd == DemSimd::kAvx2) return bin_points_avx2(l, pts, n, out, stats, classified);
+  if (simd == DemSimd::kAvx2) return bin_points_avx2(l, pts, n, out, stats);
 #endif
-  bin_points_baseline(l, pts, n, out, stats, classified, simd != DemSimd::kScalar);
+  bin_points_baseline(l, pts, n, out, stats, simd != DemSimd::kScalar);
 }
 
 // Pass 2: above[cell] counts the points higher than thr[cell]. Most points are ground, lower
@@ -415,11 +410,13 @@ void Dem::reset(const DemOptions& o) {
     ring_.assign(n, 0);
     min_points_.assign(n, 0.0f);
     obstacle_points_.assign(n, 0.0f);
-    // One more: points off the grid or in an unclassified cell are binned there, never counted.
-    threshold_.assign(n + 1, std::numeric_limits<float>::infinity());
+    threshold_.assign(n, 0.0f);
+    // One more: points off the grid are binned there. +inf there and in unclassified cells:
+    // their points are never counted.
+    point_threshold_.assign(n + 1, std::numeric_limits<float>::infinity());
     height_.assign(n, 0.0f);
     state_.assign(n, CellState::kUnknown);
-    stats_.assign(n, CellStats{});
+    stats_.assign(n + 1, CellStats{});  // the last: points off the grid, never read
     above_.assign(n + 1, 0);
     const double rx = o.aoi_radii_m[0], ry = o.aoi_radii_m[1];
     const bool has_ego = o.ego_box_m[1] > o.ego_box_m[0] && o.ego_box_m[3] > o.ego_box_m[2];
@@ -448,7 +445,9 @@ void Dem::reset(const DemOptions& o) {
     const double step = o.occlusion_step_deg * kDegToRad;
     const int bins = static_cast<int>(std::ceil(2 * std::numbers::pi / step));
     polar_.clear();
+    unclassified_.clear();
     for (int i = 0; i < static_cast<int>(n); ++i) {
+      if (!classified_[i]) unclassified_.push_back(i);
       if (!classified_[i]) continue;
       // Not cell_center(): options_ (the cell size it reads) is set after the geometry.
       const double x = origin_x_ + (i % cols_ + 0.5) * cs, y = origin_y_ + (i / cols_ + 0.5) * cs;
@@ -880,14 +879,13 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   const CellStats empty = out.stats_[0];  // reset() left every cell empty
   for (int k = 1; k < parts; ++k) out.part_stats_[k - 1].assign(out.stats_.size(), empty);
   Dem::Binned* binned = out.binned_.data();
-  const std::uint8_t* classified = out.classified_.data();  // 0 for off_grid too
   const CloudPoint* pts = cloud.points.data();
   const PointLocator locator{ox, oy, inv_cell, fcols, frows, sa, sb, sc, zmin, zmax,
                              cols, out.num_cells()};
   auto bin_part = [&](int k) {
     const std::size_t begin = np * k / parts, end = np * (k + 1) / parts;
     CellStats* stats = k == 0 ? out.stats_.data() : out.part_stats_[k - 1].data();
-    bin_points(locator, pts + begin, end - begin, binned + begin, stats, classified);
+    bin_points(locator, pts + begin, end - begin, binned + begin, stats);
   };
   if (parts == 1) {
     bin_part(0);
@@ -915,19 +913,24 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
     }
   }
 
+  for (const std::int32_t i : out.unclassified_) out.stats_[i] = empty;
+
   out.fit_ground();
   out.ground_heights();
   out.measure_noise();
 
   // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
-  float* thr = out.threshold_.data();
-  for (int i = 0; i < out.num_cells(); ++i)
-    thr[i] = static_cast<float>(out.ground_z_[i] + std::max(o.obstacle_height_m,
-                                                          o.obstacle_sigmas * out.frame_sigma_[i]));
-  // The off-grid entry's threshold is +inf. A NaN threshold counts nothing, and is no minimum.
+  // A NaN threshold counts nothing, and is no minimum.
+  float* thr = out.point_threshold_.data();
   float thr_min = std::numeric_limits<float>::infinity();
-  for (int i = 0; i < out.num_cells(); ++i)
-    if (thr[i] < thr_min) thr_min = thr[i];
+  for (int i = 0; i < out.num_cells(); ++i) {
+    const float t = static_cast<float>(
+        out.ground_z_[i] + std::max(o.obstacle_height_m, o.obstacle_sigmas * out.frame_sigma_[i]));
+    out.threshold_[i] = t;
+    if (!out.classified_[i]) continue;
+    thr[i] = t;
+    if (t < thr_min) thr_min = t;
+  }
   count_above(binned, np, thr, thr_min, out.above_.data());
 
   out.classify();

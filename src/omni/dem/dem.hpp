@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "omni/core/options.hpp"
@@ -254,7 +255,7 @@ class Dem {
   // Whole-grid views (row-major, num_cells() long) for viz and eval.
   const std::vector<std::uint8_t>& aoi_mask() const { return aoi_; }  // 1 inside the area
   const std::vector<CellState>& states() const { return state_; }
-  const std::vector<CellStats>& all_stats() const { return stats_; }
+  std::span<const CellStats> all_stats() const { return {stats_.data(), stats_.size() - 1}; }
   const std::vector<float>& heights() const { return height_; }
 
   const GroundModel& ground() const { return ground_; }
@@ -304,12 +305,16 @@ class Dem {
   std::vector<std::uint8_t> aoi_, shadow_;
   std::vector<std::uint8_t> classified_;  // num_cells() + 1: the last, "off the grid", is 0
   std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, height_;
-  std::vector<float> threshold_;  // num_cells() + 1: the last, for points off the grid, is +inf
+  std::vector<float> threshold_;
+  // Pass 2's thresholds: threshold_ in classified cells, +inf in the others and in the last entry
+  // (num_cells() + 1 of them: points off the grid).
+  std::vector<float> point_threshold_;
+  std::vector<std::int32_t> unclassified_;  // the cells outside area and margin
   std::vector<float> frame_sigma_, ring_sigma_;
   std::vector<std::int32_t> ring_;  // per cell: its range ring
   std::vector<std::vector<float>> ring_rms_;
   std::vector<CellState> state_;
-  std::vector<CellStats> stats_;
+  std::vector<CellStats> stats_;  // num_cells() + 1: the last takes the points off the grid
   // Obstacle points per cell (and off the grid, never counted), apart so pass 2 stays in cache.
   std::vector<std::int32_t> above_;
   GroundModel ground_;
