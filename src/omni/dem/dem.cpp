@@ -218,23 +218,68 @@ void bin_points(const PointLocator& l, const CloudPoint* pts, std::size_t n, Dem
 // than even the lowest threshold thr_min: four at a time are tested against it, and only groups
 // with one above look up their cells' (a branch mostly not taken; objects' points come in runs,
 // so a group is added whole, without a branch per point). Any point above its cell's threshold is
-// above thr_min, so the counts are those of testing every point.
-void count_above(const Dem::Binned* b, std::size_t n, const float* thr, float thr_min,
-                 std::int32_t* above) {
-  std::size_t j = 0;
+// above thr_min, so the counts are those of testing every point; the scalar, SSE4.1 and AVX2
+// loops count the same.
+
+// Four points added whole.
+[[gnu::always_inline]] inline void add_above(const Dem::Binned* b, const float* thr,
+                                             std::int32_t* above) {
+  for (int k = 0; k < 4; ++k) above[b[k].cell] += b[k].z > thr[b[k].cell];
+}
+
+void count_above_scalar(const Dem::Binned* b, std::size_t j, std::size_t n, const float* thr,
+                        float thr_min, std::int32_t* above) {
+  for (; j < n; ++j)
+    if (b[j].z > thr_min && b[j].z > thr[b[j].cell]) ++above[b[j].cell];
+}
+
 #if defined(__SSE4_1__)
+void count_above_sse(const Dem::Binned* b, std::size_t n, const float* thr, float thr_min,
+                     std::int32_t* above) {
   const __m128 vmin = _mm_set1_ps(thr_min);
+  std::size_t j = 0;
   for (; j + 4 <= n; j += 4) {
     // (cell, z) pairs, two a load: the odd lanes are the heights.
     const __m128 p01 = _mm_loadu_ps(reinterpret_cast<const float*>(b + j));
     const __m128 p23 = _mm_loadu_ps(reinterpret_cast<const float*>(b + j + 2));
     const __m128 z = _mm_shuffle_ps(p01, p23, _MM_SHUFFLE(3, 1, 3, 1));
-    if (_mm_movemask_ps(_mm_cmpgt_ps(z, vmin)) == 0) continue;
-    for (std::size_t k = j; k < j + 4; ++k) above[b[k].cell] += b[k].z > thr[b[k].cell];
+    if (_mm_movemask_ps(_mm_cmpgt_ps(z, vmin)) != 0) add_above(b + j, thr, above);
   }
+  count_above_scalar(b, j, n, thr, thr_min, above);
+}
 #endif
-  for (; j < n; ++j)
-    if (b[j].z > thr_min && b[j].z > thr[b[j].cell]) ++above[b[j].cell];
+
+#if defined(__x86_64__)
+// Eight heights a test; each group of four with one above its threshold is added.
+[[gnu::target("avx2")]] void count_above_avx2(const Dem::Binned* b, std::size_t n,
+                                              const float* thr, float thr_min,
+                                              std::int32_t* above) {
+  const __m256 vmin = _mm256_set1_ps(thr_min);
+  std::size_t j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const __m256 p0 = _mm256_loadu_ps(reinterpret_cast<const float*>(b + j));
+    const __m256 p1 = _mm256_loadu_ps(reinterpret_cast<const float*>(b + j + 4));
+    // Lanes: z of points j, j+1, j+4, j+5 | j+2, j+3, j+6, j+7.
+    const __m256 z = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
+    const int mask = _mm256_movemask_ps(_mm256_cmp_ps(z, vmin, _CMP_GT_OQ));
+    if (mask == 0) continue;
+    if (mask & 0x33) add_above(b + j, thr, above);
+    if (mask & 0xcc) add_above(b + j + 4, thr, above);
+  }
+  count_above_scalar(b, j, n, thr, thr_min, above);
+}
+#endif
+
+void count_above(const Dem::Binned* b, std::size_t n, const float* thr, float thr_min,
+                 std::int32_t* above) {
+  const DemSimd simd = dem_simd();
+#if defined(__x86_64__)
+  if (simd == DemSimd::kAvx2) return count_above_avx2(b, n, thr, thr_min, above);
+#endif
+#if defined(__SSE4_1__)
+  if (simd != DemSimd::kScalar) return count_above_sse(b, n, thr, thr_min, above);
+#endif
+  count_above_scalar(b, 0, n, thr, thr_min, above);
 }
 
 }  // namespace
