@@ -608,7 +608,7 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
   return count;
 }
 
-void Dem::fit_ground() {
+[[gnu::always_inline]] inline void Dem::fit_ground() {
   const GroundOptions& g = options_.ground;
   const GroundModel seed{g.seed_plane[0], g.seed_plane[1], g.seed_plane[2]};
   ground_ = seed;
@@ -722,7 +722,7 @@ void Dem::fit_ground() {
                         std::sqrt(sq / std::max(1, inliers))};
 }
 
-void Dem::ground_heights() {
+[[gnu::always_inline]] inline void Dem::ground_heights() {
   ground_z_.resize(num_cells());
   for (int r = 0; r < rows_; ++r) {
     const double y = origin_y_ + (r + 0.5) * cell_size();
@@ -731,7 +731,7 @@ void Dem::ground_heights() {
   }
 }
 
-void Dem::measure_noise() {
+[[gnu::always_inline]] inline void Dem::measure_noise() {
   std::copy(sigma_.begin(), sigma_.end(), frame_sigma_.begin());
   if (!options_.measure_noise) {
     std::fill(ring_sigma_.begin(), ring_sigma_.end(), 0.0f);
@@ -759,7 +759,8 @@ void Dem::measure_noise() {
     frame_sigma_[i] = std::max(sigma_[i], ring_sigma_[ring_[i]]);
 }
 
-void Dem::count_neighbors(const std::vector<std::uint8_t>& mask, std::vector<std::uint8_t>& counts) {
+[[gnu::always_inline]] inline void Dem::count_neighbors(const std::vector<std::uint8_t>& mask,
+                                                       std::vector<std::uint8_t>& counts) {
   // Sums of three along each row, then of three such rows, less the cell itself: a few byte
   // operations a cell that vectorise (testing each cell's 8 neighbours in turn does not). The
   // row sums have a zero row above and below the grid.
@@ -781,7 +782,8 @@ void Dem::count_neighbors(const std::vector<std::uint8_t>& mask, std::vector<std
   }
 }
 
-void Dem::count_neighbors(CellState state, std::vector<std::uint8_t>& counts) {
+[[gnu::always_inline]] inline void Dem::count_neighbors(CellState state,
+                                                       std::vector<std::uint8_t>& counts) {
   const std::size_t n = state_.size();
   mask_.resize(n);
   // Through pointers: a byte store may alias anything, and would reload the vectors' ends.
@@ -791,7 +793,7 @@ void Dem::count_neighbors(CellState state, std::vector<std::uint8_t>& counts) {
   count_neighbors(mask_, counts);
 }
 
-void Dem::remove_occluded() {
+[[gnu::always_inline]] inline void Dem::remove_occluded() {
   // Tops as slopes of the line of sight from the cameras, (height - H) / distance: a cell is seen
   // when its top (plus the margin) rises above the steepest nearer obstacle top in one of its bins.
   const float h_cam = static_cast<float>(options_.camera_height_m);
@@ -816,7 +818,7 @@ void Dem::remove_occluded() {
   }
 }
 
-void Dem::classify() {
+[[gnu::always_inline]] inline void Dem::classify() {
   const DemOptions& o = options_;
   for (int i = 0; i < num_cells(); ++i) {
     CellStats& s = stats_[i];
@@ -898,6 +900,38 @@ void Dem::classify() {
   }
 }
 
+// The stages after the binning, each frame's work over the cells. Compiled twice: for the
+// baseline, and for AVX2 (the byte loops vectorise twice as wide, and the three-operand encoding
+// spares register copies); no FMA either way, so both compute the same.
+[[gnu::always_inline]] inline void Dem::finish(const Binned* binned, std::size_t np) {
+  const DemOptions& o = options_;
+  fit_ground();
+  ground_heights();
+  measure_noise();
+
+  // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
+  // A NaN threshold counts nothing, and is no minimum.
+  float* thr = point_threshold_.data();
+  float thr_min = std::numeric_limits<float>::infinity();
+  for (int i = 0; i < num_cells(); ++i) {
+    const float t = static_cast<float>(
+        ground_z_[i] + std::max(o.obstacle_height_m, o.obstacle_sigmas * frame_sigma_[i]));
+    threshold_[i] = t;
+    if (!classified_[i]) continue;
+    thr[i] = t;
+    if (t < thr_min) thr_min = t;
+  }
+  count_above(binned, np, thr, thr_min, above_.data());
+
+  classify();
+}
+
+#if defined(__x86_64__)
+[[gnu::target("avx2")]] void Dem::finish_avx2(const Binned* binned, std::size_t np) {
+  finish(binned, np);
+}
+#endif
+
 void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   out.reset(options);
   const DemOptions& o = out.options_;
@@ -960,25 +994,10 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
 
   for (const std::int32_t i : out.unclassified_) out.stats_[i] = empty;
 
-  out.fit_ground();
-  out.ground_heights();
-  out.measure_noise();
-
-  // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
-  // A NaN threshold counts nothing, and is no minimum.
-  float* thr = out.point_threshold_.data();
-  float thr_min = std::numeric_limits<float>::infinity();
-  for (int i = 0; i < out.num_cells(); ++i) {
-    const float t = static_cast<float>(
-        out.ground_z_[i] + std::max(o.obstacle_height_m, o.obstacle_sigmas * out.frame_sigma_[i]));
-    out.threshold_[i] = t;
-    if (!out.classified_[i]) continue;
-    thr[i] = t;
-    if (t < thr_min) thr_min = t;
-  }
-  count_above(binned, np, thr, thr_min, out.above_.data());
-
-  out.classify();
+#if defined(__x86_64__)
+  if (dem_simd() == DemSimd::kAvx2) return out.finish_avx2(out.binned_.data(), np);
+#endif
+  out.finish(out.binned_.data(), np);
 }
 
 }  // namespace omni

@@ -288,6 +288,9 @@ class Dem {
   };
 
   bool same_geometry(const DemOptions& o) const;
+  // After the binning: ground, noise, thresholds, obstacle points (pass 2), classification.
+  void finish(const Binned* binned, std::size_t num_binned);
+  void finish_avx2(const Binned* binned, std::size_t num_binned);  // the same, built for AVX2
   void fit_ground();
   void ground_heights();  // ground_z_ from ground_
   void measure_noise();

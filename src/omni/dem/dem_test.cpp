@@ -417,8 +417,8 @@ TEST(Dem, BinningDropsPointsOffTheGridOrOutsideTheHeightBand) {
   set_dem_simd(DemSimd::kBest);
 }
 
-// The binning's scalar, SSE4.1 and AVX2 loops (and the RANSAC scoring's) give the same cells and
-// ground, bit for bit: on a scene with
+// The binning's scalar, SSE4.1 and AVX2 loops (and the RANSAC scoring's, and the AVX2 build of
+// the later stages) give the same cells and ground, bit for bit: on a scene with
 // objects, on a tilted seed plane (its arithmetic is part of the height band test) and with
 // points on cell borders, off the grid, infinite or NaN, at every offset in a SIMD group.
 TEST(Dem, EveryInstructionSetBinsTheSame) {
@@ -461,6 +461,8 @@ TEST(Dem, EveryInstructionSetBinsTheSame) {
         ASSERT_EQ(p.max2_z, q.max2_z) << i;
         ASSERT_EQ(p.sum_z, q.sum_z) << i;
         ASSERT_EQ(p.sum_zz, q.sum_zz) << i;
+        ASSERT_EQ(ref.sigma(i), dem.sigma(i)) << i;  // the later stages have an AVX2 build too
+        ASSERT_EQ(ref.threshold(i), dem.threshold(i)) << i;
       }
     }
   }
