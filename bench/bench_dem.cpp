@@ -96,6 +96,23 @@ void BM_DemFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_DemFrame)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
+// The frame on each instruction set of the DEM's point loops (1 scalar, 2 SSE4.1, 3 AVX2; the
+// others use the widest the CPU has): what a CPU without AVX2 gets.
+void BM_DemFrameSimd(benchmark::State& state) {
+  const omni::PointCloud& cloud = realistic_cloud();
+  omni::set_dem_simd(static_cast<omni::DemSimd>(state.range(0)));
+  omni::Dem dem;
+  omni::DemObstacleDetector detector;
+  std::vector<omni::Obstacle> obstacles;
+  for (auto _ : state) {
+    omni::build_dem(cloud, omni::DemOptions{}, dem);
+    detector.detect(dem, omni::DetectOptions{}, obstacles);
+    benchmark::DoNotOptimize(obstacles.data());
+  }
+  omni::set_dem_simd(omni::DemSimd::kBest);
+}
+BENCHMARK(BM_DemFrameSimd)->DenseRange(1, 3)->Unit(benchmark::kMillisecond);
+
 // What each refinement costs: DEM + clustering + polygons with one of them off.
 // Arg: 0 all on (the defaults), 1 no context margin, 2 no occlusion check, 3 no summit split,
 // 4 no sliver merge.
