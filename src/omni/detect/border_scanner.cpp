@@ -111,7 +111,6 @@ void border_scan(const Dem& dem, const DemClusters& clusters, const BorderScanOp
     const Eigen::Vector2d dir(std::cos(a), std::sin(a));
     out.hits_.clear();
     walk_ray(dem, origin, dir, [&](int cell, double t_in, double t_out) {
-      if (t_in > reach) return false;  // no cluster cell farther on
       const int k = label[cell];
       if (k < 0) return true;
       BorderScan::Delimiter& d = out.current_[k];
@@ -124,7 +123,7 @@ void border_scan(const Dem& dem, const DemClusters& clusters, const BorderScanOp
       }
       d.far = origin + t_out * dir;
       return true;
-    });
+    }, reach);  // no cluster cell farther on
     for (const int k : out.hits_) out.delimiters_[k].push_back(out.current_[k]);
   }
 

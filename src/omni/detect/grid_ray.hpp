@@ -11,12 +11,10 @@
 
 namespace omni {
 
-// Calls visit(cell_index, t_enter_m, t_exit_m) for each cell the ray origin + t * dir (dir a unit
-// vector, t >= 0) crosses, in order, until visit returns false or the ray leaves the grid. A ray
-// that starts outside the grid begins where it enters it.
-template <class Visit>
-void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
-              Visit&& visit) {
+// walk_ray's body (below); kBounded: it also stops past max_t_m.
+template <bool kBounded, class Visit>
+void walk_ray_impl(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
+                   Visit&& visit, double max_t_m) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double cs = dem.cell_size();
   const int cols = dem.cols(), rows = dem.rows();
@@ -43,7 +41,11 @@ void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector
   double ty = std::abs(dy) > 1e-15 ? ((cy + (dy > 0 ? 1 : 0)) - gy) / dy : kInf;
   // The cell index follows the steps (no multiply a cell); one unsigned test is both bounds.
   int cell = cy * cols + cx;
+  const double max_t = max_t_m / cs;  // grid units, like t
   while (true) {
+    if constexpr (kBounded) {
+      if (t > max_t) return;
+    }
     const double t_exit = std::min(tx, ty);
     if (!visit(cell, t * cs, std::max(t, t_exit) * cs)) return;
     t = std::max(t, t_exit);
@@ -59,6 +61,25 @@ void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector
       if (static_cast<unsigned>(cy) >= static_cast<unsigned>(rows)) return;
     }
   }
+}
+
+// Calls visit(cell_index, t_enter_m, t_exit_m) for each cell the ray origin + t * dir (dir a unit
+// vector, t >= 0) crosses, in order, until visit returns false, the ray leaves the grid or it
+// enters a cell beyond max_t_m (about: rounding either way). A ray that starts outside the grid
+// begins where it enters it.
+template <class Visit>
+void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
+              Visit&& visit) {
+  walk_ray_impl<false>(dem, origin, dir, visit, 0.0);
+}
+
+// The same, up to the first cell entered beyond max_t_m: the same cells and distances as the
+// unbounded walk up to there.
+
+template <class Visit>
+void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
+              Visit&& visit, double max_t_m) {
+  walk_ray_impl<true>(dem, origin, dir, visit, max_t_m);
 }
 
 }  // namespace omni
