@@ -75,7 +75,6 @@ void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector
 
 // The same, up to the first cell entered beyond max_t_m: the same cells and distances as the
 // unbounded walk up to there.
-
 template <class Visit>
 void walk_ray(const Dem& dem, const Eigen::Vector2d& origin, const Eigen::Vector2d& dir,
               Visit&& visit, double max_t_m) {
