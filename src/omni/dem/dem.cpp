@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -10,7 +11,7 @@
 #include "omni/core/random.hpp"
 #include "omni/core/thread_pool.hpp"
 
-#if defined(__SSE4_1__)
+#if defined(__x86_64__)
 #include <immintrin.h>
 #endif
 
@@ -23,8 +24,8 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr std::size_t kMinPointsPerPart = 20000;
 
 // Where a point falls in the grid: the cell, or `off_grid` off the grid or outside the height band
-// about the seed plane. The float arithmetic is the binning's; the SSE path does the same
-// operations in the same order, so both give the same cells.
+// about the seed plane. The float arithmetic is the binning's; the SIMD paths do the same
+// operations in the same order, so all give the same cells.
 struct PointLocator {
   float ox, oy, inv_cell, fcols, frows;  // grid corner (m), 1 / cell size, grid size (cells)
   float sa, sb, sc, zmin, zmax;          // seed plane z = sa x + sb y + sc; band about it (m)
@@ -40,12 +41,16 @@ struct PointLocator {
     return {static_cast<std::int32_t>(fy) * cols + static_cast<std::int32_t>(fx), z};
   }
 
-  // All n points, four at a time where SSE4.1 is there: most of the binning's arithmetic.
-  void locate(const CloudPoint* pts, std::size_t n, Dem::Binned* out) const {
-    std::size_t j = 0;
+  void locate_scalar(const CloudPoint* pts, std::size_t n, Dem::Binned* out) const {
+    for (std::size_t j = 0; j < n; ++j) out[j] = locate(pts[j]);
+  }
+
 #if defined(__SSE4_1__)
-    // A point's x, y, z and confidence are one 16-byte load; four of them transpose into lanes.
+  // Four points at a time: a point's x, y, z and confidence are one 16-byte load; four of them
+  // transpose into lanes.
+  void locate_sse(const CloudPoint* pts, std::size_t n, Dem::Binned* out) const {
     static_assert(sizeof(CloudPoint) >= 4 * sizeof(float) && sizeof(Dem::Binned) == 8);
+    std::size_t j = 0;
     const __m128 vox = _mm_set1_ps(ox), voy = _mm_set1_ps(oy), vinv = _mm_set1_ps(inv_cell);
     const __m128 vcols = _mm_set1_ps(fcols), vrows = _mm_set1_ps(frows), zero = _mm_setzero_ps();
     const __m128 vsa = _mm_set1_ps(sa), vsb = _mm_set1_ps(sb), vsc = _mm_set1_ps(sc);
@@ -73,12 +78,213 @@ struct PointLocator {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j), _mm_unpacklo_epi32(cell, zi));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out + j + 2), _mm_unpackhi_epi32(cell, zi));
     }
-#endif
-    for (; j < n; ++j) out[j] = locate(pts[j]);
+    locate_scalar(pts + j, n - j, out + j);
   }
+#endif
+
+#if defined(__x86_64__)
+  // Points p[0] and p[4] (x, y, z, confidence each) in the low and high lanes.
+  [[gnu::target("avx2")]] static __m256 load_two(const CloudPoint* p) {
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p[0].p_vehicle.data())),
+                                _mm_loadu_ps(p[4].p_vehicle.data()), 1);
+  }
+
+  // Eight points at a time, the SSE path's operations on 256-bit registers: points j..j+3 in the
+  // low 128-bit lanes, j+4..j+7 in the high ones, so the transpose works within lanes.
+  [[gnu::target("avx2")]] void locate_avx2(const CloudPoint* pts, std::size_t n,
+                                           Dem::Binned* out) const {
+    std::size_t j = 0;
+    const __m256 vox = _mm256_set1_ps(ox), voy = _mm256_set1_ps(oy);
+    const __m256 vinv = _mm256_set1_ps(inv_cell);
+    const __m256 vcols = _mm256_set1_ps(fcols), vrows = _mm256_set1_ps(frows);
+    const __m256 zero = _mm256_setzero_ps();
+    const __m256 vsa = _mm256_set1_ps(sa), vsb = _mm256_set1_ps(sb), vsc = _mm256_set1_ps(sc);
+    const __m256 vzmin = _mm256_set1_ps(zmin), vzmax = _mm256_set1_ps(zmax);
+    const __m256i icols = _mm256_set1_epi32(cols), ioff = _mm256_set1_epi32(off_grid);
+    for (; j + 8 <= n; j += 8) {
+      const __m256 r0 = load_two(pts + j), r1 = load_two(pts + j + 1);
+      const __m256 r2 = load_two(pts + j + 2), r3 = load_two(pts + j + 3);
+      const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);  // x y, z c
+      const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+      const __m256 x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+      const __m256 y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+      const __m256 z = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+      const __m256 fx = _mm256_mul_ps(_mm256_sub_ps(x, vox), vinv);
+      const __m256 fy = _mm256_mul_ps(_mm256_sub_ps(y, voy), vinv);
+      const __m256 seed =
+          _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(vsa, x), _mm256_mul_ps(vsb, y)), vsc);
+      const __m256 dz = _mm256_sub_ps(z, seed);
+      const __m256 in_x = _mm256_and_ps(_mm256_cmp_ps(fx, zero, _CMP_GE_OQ),
+                                        _mm256_cmp_ps(fx, vcols, _CMP_LT_OQ));
+      const __m256 in_y = _mm256_and_ps(_mm256_cmp_ps(fy, zero, _CMP_GE_OQ),
+                                        _mm256_cmp_ps(fy, vrows, _CMP_LT_OQ));
+      const __m256 in_z = _mm256_and_ps(_mm256_cmp_ps(dz, vzmin, _CMP_GE_OQ),
+                                        _mm256_cmp_ps(dz, vzmax, _CMP_LE_OQ));
+      const __m256 inside = _mm256_and_ps(_mm256_and_ps(in_x, in_y), in_z);
+      const __m256i col = _mm256_cvttps_epi32(_mm256_and_ps(inside, fx));
+      const __m256i row = _mm256_cvttps_epi32(_mm256_and_ps(inside, fy));
+      const __m256i cell = _mm256_blendv_epi8(
+          ioff, _mm256_add_epi32(_mm256_mullo_epi32(row, icols), col), _mm256_castps_si256(inside));
+      const __m256i zi = _mm256_castps_si256(z);
+      const __m256i lo = _mm256_unpacklo_epi32(cell, zi);  // pairs j, j+1 | j+4, j+5
+      const __m256i hi = _mm256_unpackhi_epi32(cell, zi);  // pairs j+2, j+3 | j+6, j+7
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + j),
+                          _mm256_permute2x128_si256(lo, hi, 0x20));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + j + 4),
+                          _mm256_permute2x128_si256(lo, hi, 0x31));
+    }
+    locate_scalar(pts + j, n - j, out + j);
+  }
+#endif
 };
 
+// Adds located points to their cells' statistics, without a branch: points off the grid go to
+// the statistics' last entry, which nothing reads, and those in unclassified cells are cleared
+// afterwards. Inlined into each instruction set's binning loop.
+[[gnu::always_inline]] inline void add_to_cells(const Dem::Binned* bn, std::size_t n,
+                                                CellStats* stats) {
+  for (std::size_t j = 0; j < n; ++j) {
+    const Dem::Binned b = bn[j];
+    const float z = b.z;
+    CellStats& s = stats[b.cell];
+    ++s.count;
+    s.sum_z += z;
+    s.sum_zz += z * z;
+    s.max2_z = std::max(s.max2_z, std::min(s.max_z, z));
+    s.max_z = std::max(s.max_z, z);
+    s.min_z = std::min(s.min_z, z);
+  }
+}
+
+// Points a block: located, then added while their (cell, z) pairs are still in the L1 cache.
+constexpr std::size_t kBinBlock = 1024;
+
+void bin_points_baseline(const PointLocator& l, const CloudPoint* pts, std::size_t n,
+                         Dem::Binned* out, CellStats* stats, bool simd) {
+  for (std::size_t b = 0; b < n; b += kBinBlock) {
+    const std::size_t m = std::min(kBinBlock, n - b);
+#if defined(__SSE4_1__)
+    if (simd) {
+      l.locate_sse(pts + b, m, out + b);
+    } else {
+      l.locate_scalar(pts + b, m, out + b);
+    }
+#else
+    (void)simd;
+    l.locate_scalar(pts + b, m, out + b);
+#endif
+    add_to_cells(out + b, m, stats);
+  }
+}
+
+#if defined(__x86_64__)
+// The same with AVX2, whose three-operand encoding also spares the statistics loop's copies.
+[[gnu::target("avx2")]] void bin_points_avx2(const PointLocator& l, const CloudPoint* pts,
+                                             std::size_t n, Dem::Binned* out,
+                                             CellStats* stats) {
+  for (std::size_t b = 0; b < n; b += kBinBlock) {
+    const std::size_t m = std::min(kBinBlock, n - b);
+    l.locate_avx2(pts + b, m, out + b);
+    add_to_cells(out + b, m, stats);
+  }
+}
+#endif
+
+std::atomic<DemSimd> g_dem_simd{DemSimd::kBest};
+
+// The instruction set the point loops and the RANSAC scoring use this call.
+DemSimd dem_simd() {
+  const DemSimd want = g_dem_simd.load(std::memory_order_relaxed);
+#if defined(__x86_64__)
+  static const bool has_avx2 = __builtin_cpu_supports("avx2");
+  if (want == DemSimd::kBest) return has_avx2 ? DemSimd::kAvx2 : DemSimd::kSse41;
+  if (want == DemSimd::kAvx2 && !has_avx2) return DemSimd::kSse41;
+#else
+  if (want == DemSimd::kBest || want == DemSimd::kAvx2) return DemSimd::kSse41;
+#endif
+  return want;
+}
+
+void bin_points(const PointLocator& l, const CloudPoint* pts, std::size_t n, Dem::Binned* out,
+                CellStats* stats) {
+  const DemSimd simd = dem_simd();
+#if defined(__x86_64__)
+  if (simd == DemSimd::kAvx2) return bin_points_avx2(l, pts, n, out, stats);
+#endif
+  bin_points_baseline(l, pts, n, out, stats, simd != DemSimd::kScalar);
+}
+
+// Pass 2: above[cell] counts the points higher than thr[cell]. Most points are ground, lower
+// than even the lowest threshold thr_min: four at a time are tested against it, and only groups
+// with one above look up their cells' (a branch mostly not taken; objects' points come in runs,
+// so a group is added whole, without a branch per point). Any point above its cell's threshold is
+// above thr_min, so the counts are those of testing every point; the scalar, SSE4.1 and AVX2
+// loops count the same.
+
+// Four points added whole.
+[[gnu::always_inline]] inline void add_above(const Dem::Binned* b, const float* thr,
+                                             std::int32_t* above) {
+  for (int k = 0; k < 4; ++k) above[b[k].cell] += b[k].z > thr[b[k].cell];
+}
+
+void count_above_scalar(const Dem::Binned* b, std::size_t j, std::size_t n, const float* thr,
+                        float thr_min, std::int32_t* above) {
+  for (; j < n; ++j)
+    if (b[j].z > thr_min && b[j].z > thr[b[j].cell]) ++above[b[j].cell];
+}
+
+#if defined(__SSE4_1__)
+void count_above_sse(const Dem::Binned* b, std::size_t n, const float* thr, float thr_min,
+                     std::int32_t* above) {
+  const __m128 vmin = _mm_set1_ps(thr_min);
+  std::size_t j = 0;
+  for (; j + 4 <= n; j += 4) {
+    // (cell, z) pairs, two a load: the odd lanes are the heights.
+    const __m128 p01 = _mm_loadu_ps(reinterpret_cast<const float*>(b + j));
+    const __m128 p23 = _mm_loadu_ps(reinterpret_cast<const float*>(b + j + 2));
+    const __m128 z = _mm_shuffle_ps(p01, p23, _MM_SHUFFLE(3, 1, 3, 1));
+    if (_mm_movemask_ps(_mm_cmpgt_ps(z, vmin)) != 0) add_above(b + j, thr, above);
+  }
+  count_above_scalar(b, j, n, thr, thr_min, above);
+}
+#endif
+
+#if defined(__x86_64__)
+// Eight heights a test; each group of four with one above its threshold is added.
+[[gnu::target("avx2")]] void count_above_avx2(const Dem::Binned* b, std::size_t n,
+                                              const float* thr, float thr_min,
+                                              std::int32_t* above) {
+  const __m256 vmin = _mm256_set1_ps(thr_min);
+  std::size_t j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const __m256 p0 = _mm256_loadu_ps(reinterpret_cast<const float*>(b + j));
+    const __m256 p1 = _mm256_loadu_ps(reinterpret_cast<const float*>(b + j + 4));
+    // Lanes: z of points j, j+1, j+4, j+5 | j+2, j+3, j+6, j+7.
+    const __m256 z = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
+    const int mask = _mm256_movemask_ps(_mm256_cmp_ps(z, vmin, _CMP_GT_OQ));
+    if (mask == 0) continue;
+    if (mask & 0x33) add_above(b + j, thr, above);
+    if (mask & 0xcc) add_above(b + j + 4, thr, above);
+  }
+  count_above_scalar(b, j, n, thr, thr_min, above);
+}
+#endif
+
+void count_above(const Dem::Binned* b, std::size_t n, const float* thr, float thr_min,
+                 std::int32_t* above) {
+  const DemSimd simd = dem_simd();
+#if defined(__x86_64__)
+  if (simd == DemSimd::kAvx2) return count_above_avx2(b, n, thr, thr_min, above);
+#endif
+#if defined(__SSE4_1__)
+  if (simd != DemSimd::kScalar) return count_above_sse(b, n, thr, thr_min, above);
+#endif
+  count_above_scalar(b, 0, n, thr, thr_min, above);
+}
+
 }  // namespace
+
+void set_dem_simd(DemSimd simd) { g_dem_simd.store(simd, std::memory_order_relaxed); }
 
 void GroundOptions::check() const {
   require(seed_band_m > 0, "seed_band_m", "a positive number of metres");
@@ -249,11 +455,13 @@ void Dem::reset(const DemOptions& o) {
     ring_.assign(n, 0);
     min_points_.assign(n, 0.0f);
     obstacle_points_.assign(n, 0.0f);
-    // One more: points off the grid or in an unclassified cell are binned there, never counted.
-    threshold_.assign(n + 1, std::numeric_limits<float>::infinity());
+    threshold_.assign(n, 0.0f);
+    // One more: points off the grid are binned there. +inf there and in unclassified cells:
+    // their points are never counted.
+    point_threshold_.assign(n + 1, std::numeric_limits<float>::infinity());
     height_.assign(n, 0.0f);
     state_.assign(n, CellState::kUnknown);
-    stats_.assign(n, CellStats{});
+    stats_.assign(n + 1, CellStats{});  // the last: points off the grid, never read
     above_.assign(n + 1, 0);
     const double rx = o.aoi_radii_m[0], ry = o.aoi_radii_m[1];
     const bool has_ego = o.ego_box_m[1] > o.ego_box_m[0] && o.ego_box_m[3] > o.ego_box_m[2];
@@ -282,7 +490,9 @@ void Dem::reset(const DemOptions& o) {
     const double step = o.occlusion_step_deg * kDegToRad;
     const int bins = static_cast<int>(std::ceil(2 * std::numbers::pi / step));
     polar_.clear();
+    unclassified_.clear();
     for (int i = 0; i < static_cast<int>(n); ++i) {
+      if (!classified_[i]) unclassified_.push_back(i);
       if (!classified_[i]) continue;
       // Not cell_center(): options_ (the cell size it reads) is set after the geometry.
       const double x = origin_x_ + (i % cols_ + 0.5) * cs, y = origin_y_ + (i / cols_ + 0.5) * cs;
@@ -335,13 +545,70 @@ void Dem::ScoringSet::assign(const std::vector<Candidate>& candidates, std::size
   }
 }
 
-int Dem::ScoringSet::inliers(double a, double b, double c) const {
+namespace {
+
+// Samples [begin, end) within their tolerance of z = a x + b y + c. The AVX2 loop does the same
+// double operations four samples at a time, so both count the same.
+[[gnu::always_inline]] inline int count_inliers(const double* x, const double* y, const double* z,
+                                                const double* tol, std::size_t begin,
+                                                std::size_t end, double a, double b, double c) {
   int count = 0;
-  for (std::size_t k = 0; k < x.size(); ++k) count += std::abs(z[k] - (a * x[k] + b * y[k] + c)) <= tol[k];
+  for (std::size_t k = begin; k < end; ++k)
+    count += std::abs(z[k] - (a * x[k] + b * y[k] + c)) <= tol[k];
   return count;
 }
 
-void Dem::fit_ground() {
+#if defined(__x86_64__)
+[[gnu::target("avx2")]] int count_inliers_avx2(const double* x, const double* y, const double* z,
+                                               const double* tol, std::size_t begin,
+                                               std::size_t end, double a, double b, double c) {
+  const __m256d va = _mm256_set1_pd(a), vb = _mm256_set1_pd(b), vc = _mm256_set1_pd(c);
+  const __m256d magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  __m256i count = _mm256_setzero_si256();  // minus the inliers per lane (a true mask is -1)
+  std::size_t k = begin;
+  for (; k + 4 <= end; k += 4) {
+    const __m256d ax = _mm256_mul_pd(va, _mm256_loadu_pd(x + k));
+    const __m256d by = _mm256_mul_pd(vb, _mm256_loadu_pd(y + k));
+    const __m256d plane = _mm256_add_pd(_mm256_add_pd(ax, by), vc);
+    const __m256d r = _mm256_and_pd(_mm256_sub_pd(_mm256_loadu_pd(z + k), plane), magnitude);
+    const __m256d in = _mm256_cmp_pd(r, _mm256_loadu_pd(tol + k), _CMP_LE_OQ);
+    count = _mm256_sub_epi64(count, _mm256_castpd_si256(in));
+  }
+  alignas(32) std::int64_t lanes[4];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), count);
+  return static_cast<int>(lanes[0] + lanes[1] + lanes[2] + lanes[3]) +
+         count_inliers(x, y, z, tol, k, end, a, b, c);
+}
+#endif
+
+}  // namespace
+
+int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
+  // In blocks: once even every sample left would not lift the count above `beat`, the rest is
+  // not counted (the caller only asks whether the count beats it).
+  constexpr std::size_t kBlock = 256;
+  const std::size_t n = x.size();
+#if defined(__x86_64__)
+  const bool avx2 = dem_simd() == DemSimd::kAvx2;
+#endif
+  int count = 0;
+  for (std::size_t begin = 0; begin < n; begin += kBlock) {
+    const std::size_t end = std::min(n, begin + kBlock);
+#if defined(__x86_64__)
+    if (avx2) {
+      count += count_inliers_avx2(x.data(), y.data(), z.data(), tol.data(), begin, end, a, b, c);
+    } else {
+      count += count_inliers(x.data(), y.data(), z.data(), tol.data(), begin, end, a, b, c);
+    }
+#else
+    count += count_inliers(x.data(), y.data(), z.data(), tol.data(), begin, end, a, b, c);
+#endif
+    if (count + static_cast<std::int64_t>(n - end) <= beat) break;
+  }
+  return count;
+}
+
+[[gnu::always_inline]] inline void Dem::fit_ground() {
   const GroundOptions& g = options_.ground;
   const GroundModel seed{g.seed_plane[0], g.seed_plane[1], g.seed_plane[2]};
   ground_ = seed;
@@ -393,7 +660,7 @@ void Dem::fit_ground() {
     const double b = (ux * dz2 - vx * dz1) / det;
     const double c = p0.z - a * p0.x - b * p0.y;
     if (!acceptable(a, b, c)) continue;
-    const int score = scoring_.inliers(a, b, c);
+    const int score = scoring_.inliers(a, b, c, best_score);
     if (score > best_score) {
       best_score = score;
       best = {a, b, c};
@@ -401,7 +668,7 @@ void Dem::fit_ground() {
   }
   // The seed competes too: on a flat floor with few samples it is often as good as any.
   {
-    const int score = scoring_.inliers(seed.a, seed.b, seed.c);
+    const int score = scoring_.inliers(seed.a, seed.b, seed.c, best_score);
     if (score > best_score) {
       best_score = score;
       best = {seed.a, seed.b, seed.c};
@@ -455,7 +722,7 @@ void Dem::fit_ground() {
                         std::sqrt(sq / std::max(1, inliers))};
 }
 
-void Dem::ground_heights() {
+[[gnu::always_inline]] inline void Dem::ground_heights() {
   ground_z_.resize(num_cells());
   for (int r = 0; r < rows_; ++r) {
     const double y = origin_y_ + (r + 0.5) * cell_size();
@@ -464,7 +731,7 @@ void Dem::ground_heights() {
   }
 }
 
-void Dem::measure_noise() {
+[[gnu::always_inline]] inline void Dem::measure_noise() {
   std::copy(sigma_.begin(), sigma_.end(), frame_sigma_.begin());
   if (!options_.measure_noise) {
     std::fill(ring_sigma_.begin(), ring_sigma_.end(), 0.0f);
@@ -492,7 +759,8 @@ void Dem::measure_noise() {
     frame_sigma_[i] = std::max(sigma_[i], ring_sigma_[ring_[i]]);
 }
 
-void Dem::count_neighbors(const std::vector<std::uint8_t>& mask, std::vector<std::uint8_t>& counts) {
+[[gnu::always_inline]] inline void Dem::count_neighbors(const std::vector<std::uint8_t>& mask,
+                                                       std::vector<std::uint8_t>& counts) {
   // Sums of three along each row, then of three such rows, less the cell itself: a few byte
   // operations a cell that vectorise (testing each cell's 8 neighbours in turn does not). The
   // row sums have a zero row above and below the grid.
@@ -514,7 +782,8 @@ void Dem::count_neighbors(const std::vector<std::uint8_t>& mask, std::vector<std
   }
 }
 
-void Dem::count_neighbors(CellState state, std::vector<std::uint8_t>& counts) {
+[[gnu::always_inline]] inline void Dem::count_neighbors(CellState state,
+                                                       std::vector<std::uint8_t>& counts) {
   const std::size_t n = state_.size();
   mask_.resize(n);
   // Through pointers: a byte store may alias anything, and would reload the vectors' ends.
@@ -524,7 +793,7 @@ void Dem::count_neighbors(CellState state, std::vector<std::uint8_t>& counts) {
   count_neighbors(mask_, counts);
 }
 
-void Dem::remove_occluded() {
+[[gnu::always_inline]] inline void Dem::remove_occluded() {
   // Tops as slopes of the line of sight from the cameras, (height - H) / distance: a cell is seen
   // when its top (plus the margin) rises above the steepest nearer obstacle top in one of its bins.
   const float h_cam = static_cast<float>(options_.camera_height_m);
@@ -549,7 +818,7 @@ void Dem::remove_occluded() {
   }
 }
 
-void Dem::classify() {
+[[gnu::always_inline]] inline void Dem::classify() {
   const DemOptions& o = options_;
   for (int i = 0; i < num_cells(); ++i) {
     CellStats& s = stats_[i];
@@ -631,6 +900,38 @@ void Dem::classify() {
   }
 }
 
+// The stages after the binning, each frame's work over the cells. Compiled twice: for the
+// baseline, and for AVX2 (the byte loops vectorise twice as wide, and the three-operand encoding
+// spares register copies); no FMA either way, so both compute the same.
+[[gnu::always_inline]] inline void Dem::finish(const Binned* binned, std::size_t np) {
+  const DemOptions& o = options_;
+  fit_ground();
+  ground_heights();
+  measure_noise();
+
+  // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
+  // A NaN threshold counts nothing, and is no minimum.
+  float* thr = point_threshold_.data();
+  float thr_min = std::numeric_limits<float>::infinity();
+  for (int i = 0; i < num_cells(); ++i) {
+    const float t = static_cast<float>(
+        ground_z_[i] + std::max(o.obstacle_height_m, o.obstacle_sigmas * frame_sigma_[i]));
+    threshold_[i] = t;
+    if (!classified_[i]) continue;
+    thr[i] = t;
+    if (t < thr_min) thr_min = t;
+  }
+  count_above(binned, np, thr, thr_min, above_.data());
+
+  classify();
+}
+
+#if defined(__x86_64__)
+[[gnu::target("avx2")]] void Dem::finish_avx2(const Binned* binned, std::size_t np) {
+  finish(binned, np);
+}
+#endif
+
 void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   out.reset(options);
   const DemOptions& o = out.options_;
@@ -657,30 +958,13 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   const CellStats empty = out.stats_[0];  // reset() left every cell empty
   for (int k = 1; k < parts; ++k) out.part_stats_[k - 1].assign(out.stats_.size(), empty);
   Dem::Binned* binned = out.binned_.data();
-  const std::uint8_t* classified = out.classified_.data();  // 0 for off_grid too
   const CloudPoint* pts = cloud.points.data();
   const PointLocator locator{ox, oy, inv_cell, fcols, frows, sa, sb, sc, zmin, zmax,
                              cols, out.num_cells()};
   auto bin_part = [&](int k) {
     const std::size_t begin = np * k / parts, end = np * (k + 1) / parts;
     CellStats* stats = k == 0 ? out.stats_.data() : out.part_stats_[k - 1].data();
-    Dem::Binned* bn = binned + begin;
-    locator.locate(pts + begin, end - begin, bn);
-    for (std::size_t j = 0; j < end - begin; ++j) {
-      const Dem::Binned b = bn[j];
-      if (!classified[b.cell]) {
-        bn[j].cell = locator.off_grid;  // the second pass skips it
-        continue;
-      }
-      const float z = b.z;
-      CellStats& s = stats[b.cell];
-      ++s.count;
-      s.sum_z += z;
-      s.sum_zz += z * z;
-      s.max2_z = std::max(s.max2_z, std::min(s.max_z, z));
-      s.max_z = std::max(s.max_z, z);
-      s.min_z = std::min(s.min_z, z);
-    }
+    bin_points(locator, pts + begin, end - begin, binned + begin, stats);
   };
   if (parts == 1) {
     bin_part(0);
@@ -708,22 +992,12 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
     }
   }
 
-  out.fit_ground();
-  out.ground_heights();
-  out.measure_noise();
+  for (const std::int32_t i : out.unclassified_) out.stats_[i] = empty;
 
-  // Per-cell absolute thresholds, then pass 2 counts the obstacle points.
-  float* thr = out.threshold_.data();
-  for (int i = 0; i < out.num_cells(); ++i)
-    thr[i] = static_cast<float>(out.ground_z_[i] + std::max(o.obstacle_height_m,
-                                                          o.obstacle_sigmas * out.frame_sigma_[i]));
-  std::int32_t* above = out.above_.data();
-  // Most points are ground: a branch that is mostly not taken is cheaper than always adding. The
-  // off-grid entry's threshold is +inf.
-  for (std::size_t j = 0; j < np; ++j)
-    if (binned[j].z > thr[binned[j].cell]) ++above[binned[j].cell];
-
-  out.classify();
+#if defined(__x86_64__)
+  if (dem_simd() == DemSimd::kAvx2) return out.finish_avx2(out.binned_.data(), np);
+#endif
+  out.finish(out.binned_.data(), np);
 }
 
 }  // namespace omni

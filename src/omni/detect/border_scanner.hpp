@@ -47,6 +47,7 @@ struct BorderScan {
   // Scratch reused across frames.
   std::vector<std::vector<Delimiter>> delimiters_;
   std::vector<int> seen_, hits_;
+  std::vector<double> reach_;  // per ray: how far it can meet a cluster (m), -1 none
   std::vector<Delimiter> current_;
   std::vector<Eigen::Vector2d> seq_;
   std::vector<std::uint8_t> seq_visible_, keep_;
@@ -56,6 +57,12 @@ struct BorderScan {
 // spacing) gets its cuboid's footprint, the side facing the origin visible.
 void border_scan(const Dem& dem, const DemClusters& clusters, const BorderScanOptions& options,
                  BorderScan& out);
+
+// How far each of `rays` rays (ray k at k * 360 / rays degrees) from origin can meet a cluster:
+// -1 where it meets none, else a distance (m) past which it meets none. border_scan walks each ray
+// up to its reach only.
+void border_ray_reach(const Dem& dem, const DemClusters& clusters, const Eigen::Vector2d& origin,
+                      int rays, std::vector<double>& reach);
 
 // Douglas-Peucker on points[begin, end] (inclusive): sets keep[i] = 1 for the vertices kept; the
 // end points are always kept.
