@@ -259,31 +259,35 @@ bool cone_may_meet(const Aabb& box, V3 e, V3 d, float sin_half) {
   return true;
 }
 
-Hit closest_binned(const Scene& scene, const CameraBins& b, V3 o, V3 d, float tmax, int px,
-                   int py) {
+// The list of the tile that holds pixel (px, py).
+inline TileList tile_list(const CameraBins& b, int px, int py) {
+  const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
+  const std::size_t k = std::size_t(ty) * std::size_t(b.nx) + std::size_t(tx);
+  const CameraBins::Block* blocks = b.blocks.data();
+  return {blocks + b.block_start[k], blocks + b.block_start[k + 1], b.use_bvh[k] != 0};
+}
+
+Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o, V3 d, float tmax) {
   const auto& prims = scene.prims;
   Hit hit;
   float best = tmax, t;
-  const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
-  const std::size_t k = std::size_t(ty) * std::size_t(b.nx) + std::size_t(tx);
-  if (b.use_bvh[k]) {
+  if (list.use_bvh) {
     const Hit h = scene.closest(o, d, kEps, best);
     if (h.prim >= 0) return h;
-  } else if (b.block_start[k] < b.block_start[k + 1]) {
+  } else if (list.begin < list.end) {
     // Nearest first, four bounds at a time; the exact test only where the ray meets the bounds.
     const Ray4 r = ray4(o, safe_inverse(d));
-    for (std::uint32_t j = b.block_start[k]; j < b.block_start[k + 1]; ++j) {
-      const CameraBins::Block& blk = b.blocks[j];
-      if (blk.near[0] >= best) break;
+    for (const CameraBins::Block* blk = list.begin; blk < list.end; ++blk) {
+      if (blk->near[0] >= best) break;
       float tn[4];
-      int hits = slab4(blk, r, 0.0f, best, tn) &
-                 _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(blk.near), _mm_set1_ps(best)));
+      int hits = slab4(*blk, r, 0.0f, best, tn) &
+                 _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(blk->near), _mm_set1_ps(best)));
       while (hits) {
         const int i = __builtin_ctz(unsigned(hits));
         hits &= hits - 1;
-        if (intersect(prims[blk.prim[i]], o, d, kEps, best, t)) {
+        if (intersect(prims[blk->prim[i]], o, d, kEps, best, t)) {
           best = t;
-          hit.prim = std::int32_t(blk.prim[i]);
+          hit.prim = std::int32_t(blk->prim[i]);
         }
       }
     }
@@ -527,7 +531,9 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
 
 TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
                             const CameraBins* bins, int px, int py) const {
-  return trace(scene, o, d, footprint_rad, bins, px, py, 0, {});
+  if (!bins) return trace(scene, o, d, footprint_rad, nullptr, 0, {});
+  const TileList tile = tile_list(*bins, px, py);
+  return trace(scene, o, d, footprint_rad, &tile, 0, {});
 }
 
 namespace {
@@ -540,7 +546,7 @@ inline std::uint32_t face_of(V3 nl) {
 }  // namespace
 
 TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
-                            const CameraBins* bins, int px, int py, std::uint32_t same_surface,
+                            const TileList* tile, std::uint32_t same_surface,
                             V3 same_radiance) const {
   TraceResult r;
   const float ceiling = world_.ceiling_height();
@@ -554,7 +560,7 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
     plane = 2;
   }
   const Hit hit =
-      bins ? closest_binned(scene, *bins, o, d, tmax, px, py) : scene.closest(o, d, kEps, tmax);
+      tile ? closest_in_tile(scene, *tile, o, d, tmax) : scene.closest(o, d, kEps, tmax);
   V3 p, n, alb;
   float baked = -1;
   if (hit.prim >= 0) {
@@ -696,7 +702,13 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
           std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
           const unsigned char* ok = valid.ptr<unsigned char>(y);
+          TileList tile;  // the list of x's tile, looked up where a tile starts
+          int next_tile = 0;
           for (int x = 0; x < w; ++x) {
+            if (bp && x == next_tile) {
+              tile = tile_list(*bp, x, y);
+              next_tile = x + bp->tile;
+            }
             if (!ok[x]) {
               rad[x] = cv::Vec3f(0, 0, 0);
               dep[x] = 0;
@@ -706,7 +718,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
             }
             // The centre ray shares no surface's shading (surface 0 is never hit).
             const TraceResult s =
-                trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp, x, y, 0, {});
+                trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp ? &tile : nullptr, 0, {});
             rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
             dep[x] = s.t;
             ins[x] = s.instance;
@@ -745,6 +757,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               const V3 centre{rad[x][0], rad[x][1], rad[x][2]};
               const std::uint32_t centre_surface = srf[x];
               V3 sum = centre;
+              const TileList tile = bp ? tile_list(*bp, x, y) : TileList{};
               // Two rays on the diagonal with the centre one: three samples a pixel (each more
               // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
               static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
@@ -755,7 +768,8 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
                 // texture, lane paint or a moving shadow can change within a third of a pixel
                 // (about 1.6 % of the pixels differ from shading every sample).
                 sum = sum +
-                      trace(scene, origin, mul(rot, r), fp, bp, x, y, centre_surface, centre)
+                      trace(scene, origin, mul(rot, r), fp, bp ? &tile : nullptr, centre_surface,
+                            centre)
                           .radiance;
               }
               sum = sum * (1.0f / 3.0f);

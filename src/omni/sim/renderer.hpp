@@ -50,6 +50,13 @@ struct CameraBins {
   std::vector<Block> blocks;
 };
 
+// One tile's list as the tracer reads it, looked up once for a run of pixels in the same tile.
+struct TileList {
+  const CameraBins::Block* begin = nullptr;
+  const CameraBins::Block* end = nullptr;
+  bool use_bvh = true;  // a long list: the BVH instead
+};
+
 // The cone that holds every ray of a tile (camera frame), for culling big primitives per tile.
 struct TileCone {
   V3 axis{0, 0, 1};
@@ -93,10 +100,10 @@ class Renderer {
   const cv::Mat& valid(Side side) const { return valid_[int(side)]; }
 
  private:
-  // The same; a hit on same_surface (when not 0) returns same_radiance without shading it.
+  // The same with the pixel's tile list (nullptr: the BVH); a hit on same_surface (when not 0)
+  // returns same_radiance without shading it.
   TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad,
-                    const CameraBins* bins, int px, int py, std::uint32_t same_surface,
-                    V3 same_radiance) const;
+                    const TileList* tile, std::uint32_t same_surface, V3 same_radiance) const;
   // baked_shadow: the static shadow when known, else -1 (a ray against everything).
   V3 shade(const Scene& scene, V3 p, V3 n, V3 albedo, float baked_shadow) const;
 
