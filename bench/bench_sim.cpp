@@ -51,7 +51,7 @@ BENCHMARK(BM_SimClosestHit);
 
 void BM_SimFloorTexture(benchmark::State& state) {
   FloorTexture floor;
-  floor.lanes.push_back({-10, 0, 10, 0, 0.06f, {0.8f, 0.6f, 0.05f}, false});
+  floor.add_lane({-10, 0, 10, 0, 0.06f, {0.8f, 0.6f, 0.05f}, false});
   float x = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(floor.albedo(x, 0.37f * x, 0.015f));

@@ -416,6 +416,26 @@ FloorTexture::FloorTexture(std::uint32_t seed)
       wear_(seed + 7, 0.3f, 3),
       paint_(seed + 8, 0.05f, 2) {}
 
+void FloorTexture::add_lane(const Lane& l) {
+  if (lanes_.size() % 4 == 0) {
+    LaneBounds4 b;
+    for (int i = 0; i < 4; ++i) {  // never passes: x < 1e30 - pad
+      b.lo_x[i] = b.lo_y[i] = 1e30f;
+      b.hi_x[i] = b.hi_y[i] = -1e30f;
+      b.half_width[i] = 0;
+    }
+    lane_bounds_.push_back(b);
+  }
+  LaneBounds4& b = lane_bounds_.back();
+  const std::size_t i = lanes_.size() % 4;
+  b.lo_x[i] = std::min(l.x0, l.x1);
+  b.hi_x[i] = std::max(l.x0, l.x1);
+  b.lo_y[i] = std::min(l.y0, l.y1);
+  b.hi_y[i] = std::max(l.y0, l.y1);
+  b.half_width[i] = l.half_width;
+  lanes_.push_back(l);
+}
+
 V3 FloorTexture::albedo(float x, float y, float fp) const {
   const float k = texture;
   const std::uint32_t seed = seed_;
@@ -446,23 +466,34 @@ V3 FloorTexture::albedo(float x, float y, float fp) const {
     g *= 1.0f - 0.45f * joint;
   }
   V3 c{g, g, g * 0.97f};
-  for (const Lane& l : lanes) {
-    // Distance to the segment, with a cheap bounding test first.
-    const float pad = l.half_width + fp;
-    if (x < std::min(l.x0, l.x1) - pad || x > std::max(l.x0, l.x1) + pad ||
-        y < std::min(l.y0, l.y1) - pad || y > std::max(l.y0, l.y1) + pad)
-      continue;
-    const float dx = l.x1 - l.x0, dy = l.y1 - l.y0;
-    const float len2 = dx * dx + dy * dy;
-    const float t =
-        std::clamp(((x - l.x0) * dx + (y - l.y0) * dy) / std::max(len2, 1e-6f), 0.0f, 1.0f);
-    const float ex = l.x0 + t * dx - x, ey = l.y0 + t * dy - y;
-    float cover = band(std::sqrt(ex * ex + ey * ey), l.half_width, fp);
-    if (cover <= 0) continue;
-    if (l.dashed) cover *= square_wave(t * std::sqrt(len2) / 1.6f, fp / 1.6f);
-    // Worn paint: the concrete shows through in patches.
-    const float wear = clamp01(0.85f + 0.5f * noise(wear_));
-    c = lerp(c, l.color * (1.0f + 0.1f * noise(paint_)), cover * wear);
+  const __m128 vx = _mm_set1_ps(x), vy = _mm_set1_ps(y), vfp = _mm_set1_ps(fp);
+  for (std::size_t q = 0; q < lane_bounds_.size(); ++q) {
+    // Four lanes' bounding tests at once (the same comparisons as one at a time), then the
+    // lanes that pass in their order.
+    const LaneBounds4& b = lane_bounds_[q];
+    const __m128 pad = _mm_add_ps(_mm_loadu_ps(b.half_width), vfp);
+    const __m128 out = _mm_or_ps(
+        _mm_or_ps(_mm_cmplt_ps(vx, _mm_sub_ps(_mm_loadu_ps(b.lo_x), pad)),
+                  _mm_cmpgt_ps(vx, _mm_add_ps(_mm_loadu_ps(b.hi_x), pad))),
+        _mm_or_ps(_mm_cmplt_ps(vy, _mm_sub_ps(_mm_loadu_ps(b.lo_y), pad)),
+                  _mm_cmpgt_ps(vy, _mm_add_ps(_mm_loadu_ps(b.hi_y), pad))));
+    int near = ~_mm_movemask_ps(out) & 15;
+    while (near) {
+      const Lane& l = lanes_[4 * q + std::size_t(__builtin_ctz(unsigned(near)))];
+      near &= near - 1;
+      // Distance to the segment.
+      const float dx = l.x1 - l.x0, dy = l.y1 - l.y0;
+      const float len2 = dx * dx + dy * dy;
+      const float t =
+          std::clamp(((x - l.x0) * dx + (y - l.y0) * dy) / std::max(len2, 1e-6f), 0.0f, 1.0f);
+      const float ex = l.x0 + t * dx - x, ey = l.y0 + t * dy - y;
+      float cover = band(std::sqrt(ex * ex + ey * ey), l.half_width, fp);
+      if (cover <= 0) continue;
+      if (l.dashed) cover *= square_wave(t * std::sqrt(len2) / 1.6f, fp / 1.6f);
+      // Worn paint: the concrete shows through in patches.
+      const float wear = clamp01(0.85f + 0.5f * noise(wear_));
+      c = lerp(c, l.color * (1.0f + 0.1f * noise(paint_)), cover * wear);
+    }
   }
   return c;
 }

@@ -71,12 +71,20 @@ class FloorTexture {
  public:
   explicit FloorTexture(std::uint32_t seed = 1);
   float brightness = 0.5f, texture = 1.0f, joint_spacing = 6.0f;
-  std::vector<Lane> lanes;
+  void add_lane(const Lane& lane);
+  const std::vector<Lane>& lanes() const { return lanes_; }
   std::uint32_t seed() const { return seed_; }
   V3 albedo(float x, float y, float footprint) const;
 
  private:
+  // The lanes' bounds (the ends' minimum and maximum) four lanes at a time, for a four-wide
+  // bounding test before the distance; unused lanes never pass it.
+  struct LaneBounds4 {
+    float lo_x[4], hi_x[4], lo_y[4], hi_y[4], half_width[4];
+  };
   std::uint32_t seed_;
+  std::vector<Lane> lanes_;
+  std::vector<LaneBounds4> lane_bounds_;
   // Concrete stains, trowel marks and aggregate; worn paint and its grain on the lanes.
   NoiseLayer stains_, trowel_, aggregate_, wear_, paint_;
 };

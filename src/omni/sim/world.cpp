@@ -332,8 +332,8 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
   floor_.texture = float(s.floor.texture);
   floor_.joint_spacing = float(s.floor.joint_spacing);
   for (const LaneSpec& l : s.floor.lanes)
-    floor_.lanes.push_back({float(l.from[0]), float(l.from[1]), float(l.to[0]), float(l.to[1]),
-                            float(l.width / 2), lane_color(l.color), l.dashed});
+    floor_.add_lane({float(l.from[0]), float(l.from[1]), float(l.to[0]), float(l.to[1]),
+                     float(l.width / 2), lane_color(l.color), l.dashed});
   lamp_dx_ = float(s.lighting.spacing[0]);
   lamp_dy_ = float(s.lighting.spacing[1]);
   lamp_nx_ = std::max(1, int(std::floor(s.floor.size[0] / lamp_dx_)));
