@@ -177,7 +177,10 @@ V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) c
 
 namespace {
 
-constexpr std::uint32_t kMaxTileList = 96;
+// Past this many primitives a tile falls back to the BVH. A list is read nearest first and stops
+// at the first hit, so even 200 entries cost a ray less than the two trees (about 1100
+// instructions a ray); warehouse-busy's longest lists stay under this.
+constexpr std::uint32_t kMaxTileList = 256;
 
 // atan(x) for |x| <= 1, within 2e-8 rad (Abramowitz and Stegun 4.4.49).
 inline float atan_unit(float x) {
