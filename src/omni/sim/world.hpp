@@ -201,11 +201,23 @@ inline LampLight World::lamps(V3 p, V3 n) const {
   // The 2x2 lamps around the point, all four at once (SSE): this runs for every shaded ray.
   LampLight out;
   const V3 o = lamp_origin_;
-  const int i0 = std::clamp(int(std::floor((p.x - o.x) / lamp_dx_)), 0, std::max(0, lamp_nx_ - 2));
-  const int j0 = std::clamp(int(std::floor((p.y - o.y) / lamp_dy_)), 0, std::max(0, lamp_ny_ - 2));
-  const float x0 = o.x + float(i0) * lamp_dx_ - p.x, y0 = o.y + float(j0) * lamp_dy_ - p.y;
-  const float x1 = lamp_nx_ > 1 ? x0 + lamp_dx_ : 1e6f, y1 = lamp_ny_ > 1 ? y0 + lamp_dy_ : 1e6f;
-  const __m128 vx = _mm_setr_ps(x0, x1, x0, x1), vy = _mm_setr_ps(y0, y0, y1, y1);
+  // The lamp cell of x and y in one pass (lanes 0 and 1; the same operations as one at a time):
+  // i0 = clamp(floor((p.x - o.x) / dx), 0, nx - 2), x0 = o.x + i0 dx - p.x, x1 = x0 + dx.
+  const __m128 pxy = _mm_setr_ps(p.x, p.y, 0, 0), oxy = _mm_setr_ps(o.x, o.y, 0, 0);
+  const __m128 dxy = _mm_setr_ps(lamp_dx_, lamp_dy_, 1, 1);
+  const __m128i cell = _mm_min_epi32(
+      _mm_max_epi32(_mm_cvttps_epi32(_mm_floor_ps(_mm_div_ps(_mm_sub_ps(pxy, oxy), dxy))),
+                    _mm_setzero_si128()),
+      _mm_setr_epi32(std::max(0, lamp_nx_ - 2), std::max(0, lamp_ny_ - 2), 0, 0));
+  const __m128 lo = _mm_sub_ps(_mm_add_ps(oxy, _mm_mul_ps(_mm_cvtepi32_ps(cell), dxy)), pxy);
+  // A single row or column of lamps has no second one: it is put far away.
+  const __m128 hi = _mm_blendv_ps(_mm_add_ps(lo, dxy), _mm_set1_ps(1e6f),
+                                  _mm_castsi128_ps(_mm_setr_epi32(lamp_nx_ > 1 ? 0 : -1,
+                                                                  lamp_ny_ > 1 ? 0 : -1, 0, 0)));
+  // (x0, x1, x0, x1) and (y0, y0, y1, y1).
+  const __m128 vx = _mm_shuffle_ps(_mm_unpacklo_ps(lo, hi), _mm_unpacklo_ps(lo, hi),
+                                   _MM_SHUFFLE(1, 0, 1, 0));
+  const __m128 vy = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(1, 1, 1, 1));
   const __m128 vz = _mm_set1_ps(o.z - p.z);
   const __m128 d2 =
       _mm_add_ps(_mm_add_ps(_mm_mul_ps(vx, vx), _mm_mul_ps(vy, vy)), _mm_mul_ps(vz, vz));
@@ -222,16 +234,21 @@ inline LampLight World::lamps(V3 p, V3 n) const {
       _mm_and_ps(_mm_cmpgt_ps(cos_n, _mm_setzero_ps()), _mm_cmpgt_ps(down, _mm_setzero_ps()));
   c = _mm_and_ps(c, ok);
   // The sum lamp after lamp, and the first of the brightest (no branches on which it is).
-  alignas(16) float cv[4];
-  _mm_store_ps(cv, c);
-  out.total = ((cv[0] + cv[1]) + cv[2]) + cv[3];
+  out.total = _mm_cvtss_f32(_mm_add_ss(
+      _mm_add_ss(_mm_add_ss(c, _mm_shuffle_ps(c, c, _MM_SHUFFLE(1, 1, 1, 1))),
+                 _mm_movehl_ps(c, c)),
+      _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 3, 3))));
   const __m128 m1 = _mm_max_ps(c, _mm_shuffle_ps(c, c, _MM_SHUFFLE(2, 3, 0, 1)));
   const __m128 m = _mm_max_ps(m1, _mm_shuffle_ps(m1, m1, _MM_SHUFFLE(1, 0, 3, 2)));
   const float best = _mm_cvtss_f32(m);
   if (best > 0) {
     const int k = __builtin_ctz(unsigned(_mm_movemask_ps(_mm_cmpeq_ps(c, m))));
     out.best = best;
-    out.best_dir = {k & 1 ? x1 : x0, k & 2 ? y1 : y0, o.z - p.z};
+    // Lamp k's vector: x from lane k of vx, y from lane k of vy.
+    alignas(16) float bx[4], by[4];
+    _mm_store_ps(bx, vx);
+    _mm_store_ps(by, vy);
+    out.best_dir = {bx[k], by[k], o.z - p.z};
   }
   return out;
 }
