@@ -211,8 +211,10 @@ inline OctaveSetup octave_setup(const NoiseLayer& l) {
 }
 
 // fbm at a rotated point, octave o in lane o: the same operations in the same order as
-// fbm_scalar, so the same bits.
-float fbm_octaves(const OctaveSetup& layer, const RotatedPoint& p, float footprint) {
+// fbm_scalar, so the same bits. Always inline: as a call its setup and point go through memory,
+// a fifth of its cost.
+[[gnu::always_inline]] inline float fbm_octaves(const OctaveSetup& layer, const RotatedPoint& p,
+                                                float footprint) {
   const __m128 wl = layer.wl;
   const __m128 fp2 = _mm_set1_ps(2 * footprint);
   const __m128 w = _mm_min_ps(
@@ -253,6 +255,31 @@ float fbm_octaves(const OctaveSetup& layer, const RotatedPoint& p, float footpri
   return sum / kNorms.norm[n] * 1.6f;
 }
 
+// fbm's per-octave wavelengths and their inverses for one base wavelength, worked out once
+// (octave_setup's operations, so the same bits): each of albedo's noise layers has a fixed base.
+struct Wavelengths {
+  __m128 wl, inv;
+};
+Wavelengths wavelengths(float base) {
+  const __m128 wl = _mm_mul_ps(_mm_set1_ps(base), _mm_loadu_ps(kOctaves.scale));
+  return {wl, _mm_div_ps(_mm_set1_ps(1), wl)};
+}
+const Wavelengths kBase005 = wavelengths(0.05f), kBase012 = wavelengths(0.12f),
+                  kBase03 = wavelengths(0.3f), kBase04 = wavelengths(0.4f),
+                  kBase05 = wavelengths(0.5f), kBase2 = wavelengths(2.0f);
+
+// fbm(x, y, seed, base, octaves, footprint) at the point rotate_octaves(x, y) with base's
+// wavelengths: the same bits.
+inline float fbm_at(const RotatedPoint& at, std::uint32_t seed, const Wavelengths& base,
+                    int octaves, float footprint) {
+  const __m128i h =
+      hash32x4(_mm_add_epi32(_mm_set1_epi32(int(seed)), _mm_setr_epi32(0, 101, 202, 303)));
+  const __m128i m255 = _mm_set1_epi32(255);
+  return fbm_octaves({base.wl, base.inv, _mm_and_si128(h, m255),
+                      _mm_and_si128(_mm_srli_epi32(h, 8), m255), octaves},
+                     at, footprint);
+}
+
 }  // namespace
 
 float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float footprint) {
@@ -275,12 +302,13 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
   plane_coords(p, n, u, v, axis);
   const std::uint32_t s = seed * 7919u + std::uint32_t(axis) * 31u;
   // Fine noise common to every material: gives stereo matching something to hold on to.
-  const float fine = m.noise * fbm(u, v, s, 0.12f, 3, fp);
+  const RotatedPoint at = rotate_octaves(u, v);  // most layers are noise at (u, v)
+  const float fine = m.noise * fbm_at(at, s, kBase012, 3, fp);
   switch (m.pattern) {
     case Pattern::kPlain:
       return m.a * (1.0f + fine);
     case Pattern::kCardboard: {
-      V3 c = m.a * (1.0f + fine + 0.06f * fbm(u, v, s + 5, 0.5f, 2, fp));
+      V3 c = m.a * (1.0f + fine + 0.06f * fbm_at(at, s + 5, kBase05, 2, fp));
       if (axis == 2 && n.z > 0) {
         // Tape along the flaps' seam.
         const float tape = band(p.y, 0.025f, fp);
@@ -303,7 +331,7 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
       // Planks along x, 0.1-0.145 m wide with 3 cm gaps.
       const float q = (axis == 2 ? p.y : v) / 0.13f;
       const float gap = 1.0f - band(fract(q) - 0.5f, 0.38f, fp / 0.13f);
-      const float grain = 0.12f * fbm(u * 0.15f, q * 3.0f, s + 9, 0.05f, 3, fp);
+      const float grain = 0.12f * fbm_at(rotate_octaves(u * 0.15f, q * 3.0f), s + 9, kBase005, 3, fp);
       const float plank = 0.1f * value_noise(float(ifloor(q)) * 3.1f, 0.0f, s + 3);
       V3 c = m.a * (1.0f + grain + plank + fine);
       return lerp(c, m.b, gap * (axis == 2 ? 1.0f : 0.3f));
@@ -353,7 +381,7 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
       const float tone = 0.15f * lattice(iu, iv, s + 21);
       const float seam = std::max(band(fract(cu) - 0.5f, 0.47f, fp / cw), 0.0f);
       const float seam2 = band(fract(cvv) - 0.5f, 0.47f, fp / (0.8f * cw));
-      const float streak = 0.12f * fbm(u * 4.0f, v * 0.3f, s + 22, 0.4f, 2, fp);
+      const float streak = 0.12f * fbm_at(rotate_octaves(u * 4.0f, v * 0.3f), s + 22, kBase04, 2, fp);
       const V3 c = m.a * (1.0f + tone + fine + streak);
       return lerp(m.b, c, seam * seam2);
     }
@@ -376,7 +404,7 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
     case Pattern::kRibbed: {
       const float ring =
           band(fract(p.z / (2 * half.z) * 3.0f + 0.5f) - 0.5f, 0.04f, fp / (0.67f * half.z));
-      V3 c = m.a * (1.0f + fine + 0.1f * fbm(u, v, s + 2, 0.3f, 2, fp));
+      V3 c = m.a * (1.0f + fine + 0.1f * fbm_at(at, s + 2, kBase03, 2, fp));
       if (axis == 2 && n.z > 0) {  // lid: rim and bung
         const float r = std::sqrt(p.x * p.x + p.y * p.y) / half.x;
         c = c * (1.0f - 0.35f * band(r - 0.9f, 0.04f, fp / half.x) -
@@ -387,7 +415,7 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
     }
     case Pattern::kWall: {
       const float panel = band(fract(u / m.scale) - 0.5f, 0.49f, fp / m.scale);
-      V3 c = lerp(m.a * 0.7f, m.a * (1.0f + fine + 0.08f * fbm(u, v, s, 2.0f, 3, fp)), panel);
+      V3 c = lerp(m.a * 0.7f, m.a * (1.0f + fine + 0.08f * fbm_at(at, s, kBase2, 3, fp)), panel);
       const float lower = band(p.z + half.z - 0.6f, 0.6f, fp);
       return lerp(c, m.b * (1.0f + fine), lower);
     }
@@ -401,7 +429,7 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
       return lerp(m.a, m.b, white) * (1.0f + fine);
     }
     case Pattern::kMetal: {
-      const float brushed = 0.06f * fbm(u * 0.05f, v * 2.0f, s + 4, 0.3f, 3, fp);
+      const float brushed = 0.06f * fbm_at(rotate_octaves(u * 0.05f, v * 2.0f), s + 4, kBase03, 3, fp);
       return m.a * (1.0f + fine + brushed);
     }
   }
