@@ -111,7 +111,7 @@ RotatedBox radial_box(const Cuboid& c, const RigCamera& cam, const Rigid3& camer
 
 }  // namespace
 
-void Simulator::ground_truth(SimFrame& out) const {
+void Simulator::ground_truth(SimFrame& out) {
   const Scene& sc = scene_;
   GtFrame& gt = out.gt;
   gt = GtFrame{};
@@ -171,12 +171,19 @@ void Simulator::ground_truth(SimFrame& out) const {
     g.velocity = {round5(g.velocity.x()), round5(g.velocity.y())};
     pending.push_back({i, g});
   }
-  // Each listed object's own primitives, for rendering it alone.
+  // Each listed object's own primitives, for rendering it alone; static objects (their
+  // primitives come first, in the static tree) keep the tree built the first time.
   std::vector<std::int32_t> slot(sc.objects.size(), -1);
   for (std::size_t k = 0; k < pending.size(); ++k) slot[pending[k].object] = std::int32_t(k);
+  std::vector<std::uint8_t> moves(sc.objects.size(), 0);
+  for (std::size_t i = sc.static_count(); i < sc.prims.size(); ++i) moves[sc.prims[i].object] = 1;
+  if (static_alone_.size() < sc.objects.size()) static_alone_.resize(sc.objects.size());
   std::vector<std::vector<Primitive>> own(pending.size());
-  for (const Primitive& prim : sc.prims)
-    if (slot[prim.object] >= 0) own[std::size_t(slot[prim.object])].push_back(prim);
+  for (const Primitive& prim : sc.prims) {
+    const std::uint32_t obj = prim.object;
+    if (slot[obj] >= 0 && (moves[obj] || !static_alone_[obj]))
+      own[std::size_t(slot[obj])].push_back(prim);
+  }
   // Visible fractions: visible pixels over the pixels the object would cover alone.
   // One object a chunk: their costs differ by orders of magnitude (a rack against a carton).
   ThreadPool::shared().parallel_for(
@@ -185,8 +192,8 @@ void Simulator::ground_truth(SimFrame& out) const {
         for (std::size_t k = b; k < e; ++k) {
           Pending& p = pending[k];
           const SceneObject& o = sc.objects[p.object];
-          Bvh alone;
-          bool built = false;
+          Bvh moving;  // this frame's tree of a moving object
+          const Bvh* alone = moves[p.object] ? nullptr : static_alone_[p.object].get();
           for (Side side : {Side::kLeft, Side::kRight}) {
             const int s = int(side);
             const std::int64_t vis = visible[s][o.id];
@@ -195,13 +202,18 @@ void Simulator::ground_truth(SimFrame& out) const {
               const RigCamera& cam = rig_.camera(side);
               const Rigid3 camera_from_world = (wv * cam.vehicle_from_camera).inverse();
               const cv::Rect r = projected_bounds(o.cuboid, cam, camera_from_world);
-              if (!built) {
-                alone.build(std::move(own[k]));
-                built = true;
+              if (!alone && moves[p.object]) {
+                moving.build(std::move(own[k]));
+                alone = &moving;
+              } else if (!alone) {  // one object a task: no other task writes this slot
+                auto tree = std::make_unique<Bvh>();
+                tree->build(std::move(own[k]));
+                alone = tree.get();
+                static_alone_[p.object] = std::move(tree);
               }
               // Large objects are sampled sparsely: the fraction needs no more precision.
               const int stride = std::max(1, int(std::sqrt(double(r.area()) / 2000.0)));
-              const double alone_px = renderer_->unoccluded_pixels(sc, side, alone, r, stride);
+              const double alone_px = renderer_->unoccluded_pixels(sc, side, *alone, r, stride);
               fraction = alone_px > 0 ? std::min(1.0, double(vis) / alone_px) : 1.0;
             }
             (s == 0 ? p.gt.visible_left : p.gt.visible_right) = fraction;

@@ -44,13 +44,16 @@ class Simulator {
   void render(std::int64_t index, SimFrame& out, bool with_gt = true);
 
  private:
-  void ground_truth(SimFrame& out) const;
+  void ground_truth(SimFrame& out);
 
   Scenario scenario_;
   Rig rig_;
   std::unique_ptr<World> world_;
   std::unique_ptr<Renderer> renderer_;
   Scene scene_;
+  // The trees the ground truth renders a static object alone with, by object index, built the
+  // first time the object is listed: its primitives are the same in every frame.
+  std::vector<std::unique_ptr<const Bvh>> static_alone_;
 };
 
 // Writes `frames` frames (scenario's frame_count() when <= 0) as a sequence into dir: rig.yaml,
