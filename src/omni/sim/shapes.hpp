@@ -38,7 +38,39 @@ Primitive make_cone(V3 center, float r_bottom, float r_top, float half_height, c
 
 // Local-frame point and unit normal at a world point on the surface.
 inline V3 to_local(const Primitive& p, V3 world) { return mul(p.rot, world - p.center); }
-V3 local_normal(const Primitive& p, V3 local_point);
+// Inline: every hit asks.
+inline V3 local_normal(const Primitive& p, V3 q) {
+  const V3 h = p.half;
+  switch (p.shape) {
+    case Shape::kBox: {
+      const float ax = std::fabs(q.x) / h.x, ay = std::fabs(q.y) / h.y, az = std::fabs(q.z) / h.z;
+      if (ax >= ay && ax >= az) return {q.x > 0 ? 1.0f : -1.0f, 0, 0};
+      if (ay >= az) return {0, q.y > 0 ? 1.0f : -1.0f, 0};
+      return {0, 0, q.z > 0 ? 1.0f : -1.0f};
+    }
+    case Shape::kEllipsoid:
+      return normalize(q / (h * h));
+    case Shape::kCylinder: {
+      const float rr = std::sqrt(q.x * q.x + q.y * q.y) / h.x, zz = std::fabs(q.z) / h.z;
+      if (zz > rr && zz > 0.999f) return {0, 0, q.z > 0 ? 1.0f : -1.0f};
+      return normalize(V3{q.x, q.y, 0});
+    }
+    case Shape::kCapsule: {
+      const float zc = std::clamp(q.z, -h.z, h.z);
+      return normalize(V3{q.x, q.y, q.z - zc});
+    }
+    case Shape::kCone: {
+      const float k = (h.y - h.x) / (2 * h.z);
+      if (std::fabs(q.z) > h.z * 0.999f) {
+        const float rc = q.z > 0 ? h.y : h.x;
+        if (q.x * q.x + q.y * q.y < rc * rc * 0.98f) return {0, 0, q.z > 0 ? 1.0f : -1.0f};
+      }
+      const V3 radial = normalize(V3{q.x, q.y, 0});
+      return normalize(V3{radial.x, radial.y, -k});
+    }
+  }
+  return {0, 0, 1};
+}
 // World bounds.
 Aabb bounds(const Primitive& p);
 
