@@ -699,18 +699,25 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   pool.parallel_for(
       0, std::size_t(h),
       [&](std::size_t y0, std::size_t y1) {
+        // Copies, not the closure's references: the trace call would make every pixel reload them.
+        const M3 to_world = rot;
+        const V3 eye = origin;
+        const float pixel_angle = fp;
+        const CameraBins* const lists = bp;
+        const int width = w;
         for (int y = int(y0); y < int(y1); ++y) {
           cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
           float* dep = out.depth.ptr<float>(y);
           std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
           std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
           const unsigned char* ok = valid.ptr<unsigned char>(y);
+          const cv::Vec3f* ray = rays.ptr<cv::Vec3f>(y);
           TileList tile;  // the list of x's tile, looked up where a tile starts
           int next_tile = 0;
-          for (int x = 0; x < w; ++x) {
-            if (bp && x == next_tile) {
-              tile = tile_list(*bp, x, y);
-              next_tile = x + bp->tile;
+          for (int x = 0; x < width; ++x) {
+            if (lists && x == next_tile) {
+              tile = tile_list(*lists, x, y);
+              next_tile = x + lists->tile;
             }
             if (!ok[x]) {
               rad[x] = cv::Vec3f(0, 0, 0);
@@ -720,8 +727,9 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               continue;
             }
             // The centre ray shares no surface's shading (surface 0 is never hit).
+            const V3 dir = mul(to_world, V3{ray[x][0], ray[x][1], ray[x][2]});
             const TraceResult s =
-                trace(scene, origin, mul(rot, ray_at(rays, y, x)), fp, bp ? &tile : nullptr, 0, {});
+                trace(scene, eye, dir, pixel_angle, lists ? &tile : nullptr, 0, {});
             rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
             dep[x] = s.t;
             ins[x] = s.instance;
