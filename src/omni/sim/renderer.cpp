@@ -747,6 +747,12 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
     pool.parallel_for(
         1, std::size_t(h - 1),
         [&](std::size_t y0, std::size_t y1) {
+          // Local copies, as in the primary rays' loop.
+          const M3 to_world = rot;
+          const V3 eye = origin;
+          const float pixel_angle = fp;
+          const CameraBins* const lists = bp;
+          const int width = w;
           std::int64_t n_edges = 0;
           for (int y = int(y0); y < int(y1); ++y) {
             const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
@@ -768,7 +774,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
               const V3 centre{rad[x][0], rad[x][1], rad[x][2]};
               const std::uint32_t centre_surface = srf[x];
               V3 sum = centre;
-              const TileList tile = bp ? tile_list(*bp, x, y) : TileList{};
+              const TileList tile = lists ? tile_list(*lists, x, y) : TileList{};
               // Two rays on the diagonal with the centre one: three samples a pixel (each more
               // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
               static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
@@ -778,10 +784,9 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
                 // radiance: only the samples across the edge are shaded. An approximation: the
                 // texture, lane paint or a moving shadow can change within a third of a pixel
                 // (about 1.6 % of the pixels differ from shading every sample).
-                sum = sum +
-                      trace(scene, origin, mul(rot, r), fp, bp ? &tile : nullptr, centre_surface,
-                            centre)
-                          .radiance;
+                sum = sum + trace(scene, eye, mul(to_world, r), pixel_angle,
+                                  lists ? &tile : nullptr, centre_surface, centre)
+                                .radiance;
               }
               sum = sum * (1.0f / 3.0f);
               rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
@@ -801,7 +806,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
             const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
             const __m128 k06 = _mm_set1_ps(0.06f);
             int x = 1;
-            for (; x + 4 <= w - 1; x += 4) {
+            for (; x + 4 <= width - 1; x += 4) {
               const __m128i bad = _mm_or_si128(
                   _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x), zero),
                                _mm_cmpeq_epi32(u8x4(ok + x - 1), zero)),
@@ -830,7 +835,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
                 antialias(x + i);
               }
             }
-            for (; x < w - 1; ++x) {
+            for (; x < width - 1; ++x) {
               if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !ok_u[x] || !ok_d[x]) continue;
               const float dc = d0[x], tol = 0.06f * dc;
               const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
