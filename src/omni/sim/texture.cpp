@@ -331,7 +331,8 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
       // Planks along x, 0.1-0.145 m wide with 3 cm gaps.
       const float q = (axis == 2 ? p.y : v) / 0.13f;
       const float gap = 1.0f - band(fract(q) - 0.5f, 0.38f, fp / 0.13f);
-      const float grain = 0.12f * fbm_at(rotate_octaves(u * 0.15f, q * 3.0f), s + 9, kBase005, 3, fp);
+      const float grain =
+          0.12f * fbm_at(rotate_octaves(u * 0.15f, q * 3.0f), s + 9, kBase005, 3, fp);
       const float plank = 0.1f * value_noise(float(ifloor(q)) * 3.1f, 0.0f, s + 3);
       V3 c = m.a * (1.0f + grain + plank + fine);
       return lerp(c, m.b, gap * (axis == 2 ? 1.0f : 0.3f));
@@ -381,7 +382,8 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
       const float tone = 0.15f * lattice(iu, iv, s + 21);
       const float seam = std::max(band(fract(cu) - 0.5f, 0.47f, fp / cw), 0.0f);
       const float seam2 = band(fract(cvv) - 0.5f, 0.47f, fp / (0.8f * cw));
-      const float streak = 0.12f * fbm_at(rotate_octaves(u * 4.0f, v * 0.3f), s + 22, kBase04, 2, fp);
+      const float streak =
+          0.12f * fbm_at(rotate_octaves(u * 4.0f, v * 0.3f), s + 22, kBase04, 2, fp);
       const V3 c = m.a * (1.0f + tone + fine + streak);
       return lerp(m.b, c, seam * seam2);
     }
@@ -429,7 +431,8 @@ V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) 
       return lerp(m.a, m.b, white) * (1.0f + fine);
     }
     case Pattern::kMetal: {
-      const float brushed = 0.06f * fbm_at(rotate_octaves(u * 0.05f, v * 2.0f), s + 4, kBase03, 3, fp);
+      const float brushed =
+          0.06f * fbm_at(rotate_octaves(u * 0.05f, v * 2.0f), s + 4, kBase03, 3, fp);
       return m.a * (1.0f + fine + brushed);
     }
   }
@@ -500,11 +503,11 @@ V3 FloorTexture::albedo(float x, float y, float fp) const {
     // lanes that pass in their order.
     const LaneBounds4& b = lane_bounds_[q];
     const __m128 pad = _mm_add_ps(_mm_loadu_ps(b.half_width), vfp);
-    const __m128 out = _mm_or_ps(
-        _mm_or_ps(_mm_cmplt_ps(vx, _mm_sub_ps(_mm_loadu_ps(b.lo_x), pad)),
-                  _mm_cmpgt_ps(vx, _mm_add_ps(_mm_loadu_ps(b.hi_x), pad))),
-        _mm_or_ps(_mm_cmplt_ps(vy, _mm_sub_ps(_mm_loadu_ps(b.lo_y), pad)),
-                  _mm_cmpgt_ps(vy, _mm_add_ps(_mm_loadu_ps(b.hi_y), pad))));
+    const __m128 out =
+        _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(vx, _mm_sub_ps(_mm_loadu_ps(b.lo_x), pad)),
+                            _mm_cmpgt_ps(vx, _mm_add_ps(_mm_loadu_ps(b.hi_x), pad))),
+                  _mm_or_ps(_mm_cmplt_ps(vy, _mm_sub_ps(_mm_loadu_ps(b.lo_y), pad)),
+                            _mm_cmpgt_ps(vy, _mm_add_ps(_mm_loadu_ps(b.hi_y), pad))));
     int near = ~_mm_movemask_ps(out) & 15;
     while (near) {
       const Lane& l = lanes_[4 * q + std::size_t(__builtin_ctz(unsigned(near)))];

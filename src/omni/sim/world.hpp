@@ -211,12 +211,12 @@ inline LampLight World::lamps(V3 p, V3 n) const {
       _mm_setr_epi32(std::max(0, lamp_nx_ - 2), std::max(0, lamp_ny_ - 2), 0, 0));
   const __m128 lo = _mm_sub_ps(_mm_add_ps(oxy, _mm_mul_ps(_mm_cvtepi32_ps(cell), dxy)), pxy);
   // A single row or column of lamps has no second one: it is put far away.
-  const __m128 hi = _mm_blendv_ps(_mm_add_ps(lo, dxy), _mm_set1_ps(1e6f),
-                                  _mm_castsi128_ps(_mm_setr_epi32(lamp_nx_ > 1 ? 0 : -1,
-                                                                  lamp_ny_ > 1 ? 0 : -1, 0, 0)));
+  const __m128 hi = _mm_blendv_ps(
+      _mm_add_ps(lo, dxy), _mm_set1_ps(1e6f),
+      _mm_castsi128_ps(_mm_setr_epi32(lamp_nx_ > 1 ? 0 : -1, lamp_ny_ > 1 ? 0 : -1, 0, 0)));
   // (x0, x1, x0, x1) and (y0, y0, y1, y1).
-  const __m128 vx = _mm_shuffle_ps(_mm_unpacklo_ps(lo, hi), _mm_unpacklo_ps(lo, hi),
-                                   _MM_SHUFFLE(1, 0, 1, 0));
+  const __m128 vx =
+      _mm_shuffle_ps(_mm_unpacklo_ps(lo, hi), _mm_unpacklo_ps(lo, hi), _MM_SHUFFLE(1, 0, 1, 0));
   const __m128 vy = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(1, 1, 1, 1));
   const __m128 vz = _mm_set1_ps(o.z - p.z);
   const __m128 d2 =
@@ -235,8 +235,7 @@ inline LampLight World::lamps(V3 p, V3 n) const {
   c = _mm_and_ps(c, ok);
   // The sum lamp after lamp, and the first of the brightest (no branches on which it is).
   out.total = _mm_cvtss_f32(_mm_add_ss(
-      _mm_add_ss(_mm_add_ss(c, _mm_shuffle_ps(c, c, _MM_SHUFFLE(1, 1, 1, 1))),
-                 _mm_movehl_ps(c, c)),
+      _mm_add_ss(_mm_add_ss(c, _mm_shuffle_ps(c, c, _MM_SHUFFLE(1, 1, 1, 1))), _mm_movehl_ps(c, c)),
       _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 3, 3))));
   const __m128 m1 = _mm_max_ps(c, _mm_shuffle_ps(c, c, _MM_SHUFFLE(2, 3, 0, 1)));
   const __m128 m = _mm_max_ps(m1, _mm_shuffle_ps(m1, m1, _MM_SHUFFLE(1, 0, 3, 2)));
