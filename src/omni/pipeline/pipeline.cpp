@@ -17,17 +17,24 @@ StereoFrontendOptions frontend_options(const PipelineOptions& o) {
 }
 
 // Moves the points below min_confidence into weak, keeping both in their order (the DEM's sums
-// then add up in the same order as without weak evidence).
+// then add up in the same order as without weak evidence). Each point is written to both and
+// only the right count advances: confident and weak points interleave, and a branch on each
+// would mispredict half the time.
 void split_weak(PointCloud& cloud, double min_confidence, PointCloud& weak) {
-  weak.clear();
-  std::size_t kept = 0;
-  for (const CloudPoint& p : cloud.points) {
-    if (p.confidence >= min_confidence)
-      cloud.points[kept++] = p;
-    else
-      weak.points.push_back(p);
+  std::vector<CloudPoint>& pts = cloud.points;
+  weak.points.resize(pts.size());
+  const float threshold = float(min_confidence);
+  std::size_t kept = 0, n_weak = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const CloudPoint p = pts[i];
+    const bool confident = p.confidence >= threshold;
+    pts[kept] = p;
+    weak.points[n_weak] = p;
+    kept += confident;
+    n_weak += !confident;
   }
-  cloud.points.resize(kept);
+  pts.resize(kept);
+  weak.points.resize(n_weak);
 }
 
 }  // namespace
