@@ -7,40 +7,8 @@
 
 namespace omni {
 
-namespace {
-
-// The front end also keeps the weak matches, which process() then sets apart.
-StereoFrontendOptions frontend_options(const PipelineOptions& o) {
-  StereoFrontendOptions s = o.stereo;
-  if (o.weak_ground_confidence > 0) s.cloud.min_confidence = o.weak_ground_confidence;
-  return s;
-}
-
-// Moves the points below min_confidence into weak, keeping both in their order (the DEM's sums
-// then add up in the same order as without weak evidence). Each point is written to both and
-// only the right count advances: confident and weak points interleave, and a branch on each
-// would mispredict half the time.
-void split_weak(PointCloud& cloud, double min_confidence, PointCloud& weak) {
-  std::vector<CloudPoint>& pts = cloud.points;
-  weak.points.resize(pts.size());
-  const float threshold = float(min_confidence);
-  std::size_t kept = 0, n_weak = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const CloudPoint p = pts[i];
-    const bool confident = p.confidence >= threshold;
-    pts[kept] = p;
-    weak.points[n_weak] = p;
-    kept += confident;
-    n_weak += !confident;
-  }
-  pts.resize(kept);
-  weak.points.resize(n_weak);
-}
-
-}  // namespace
-
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
-    : rig_(rig), options_(options), stereo_(rig, frontend_options(options)) {
+    : rig_(rig), options_(options), stereo_(rig, options.stereo) {
   options_.dem = dem_options_for_rig(rig, options.dem);
   check_options(options_);
 }
@@ -53,11 +21,12 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     cloud_from_depth(stereo_.rectifier(), *oracle_depth, options_.stereo.cloud, cloud_);
     st.cloud_ms = sw.ms();
   } else {
-    stereo_.process(images.left, images.right, cloud_, &st);
+    const bool weak = options_.weak_ground_confidence > 0;
+    stereo_.process(images.left, images.right, cloud_, &st, weak ? &weak_cloud_ : nullptr,
+                    options_.weak_ground_confidence);
   }
   sw.restart();
   const bool weak_evidence = options_.weak_ground_confidence > 0 && !oracle_depth;
-  if (weak_evidence) split_weak(cloud_, options_.stereo.cloud.min_confidence, weak_cloud_);
   build_dem(cloud_, options_.dem, dem_);
   if (weak_evidence) add_ground_evidence(weak_cloud_, dem_, evidence_scratch_);
   const double dem_ms = sw.ms();

@@ -42,9 +42,8 @@ struct PipelineOptions {
   // ground evidence (dem/ground_evidence.hpp): they may turn unknown floor cells into ground,
   // never into obstacles. 0 = off: such matches are dropped. With 0.1 the unknown scan bearings
   // fall from 16.3 to 12.5 % on warehouse-busy (occlusion 17.5 -> 13.0 %), with the same
-  // hypotheses and the cell accuracy within 0.2 points, but setting the weak points apart costs
-  // ~2 ms a frame of memory traffic, which the DEM stage's 3 ms do not have (docs/dem.md): off
-  // until the front end writes them to a cloud of their own.
+  // hypotheses and the cell accuracy within 0.2 points, for ~1 ms more in the DEM stage and ~1.5
+  // ms in the cloud, which the DEM stage's 3 ms do not have (docs/dem.md): off for now.
   double weak_ground_confidence = 0.0;
   DemOptions dem;  // camera height and ego box are taken from the rig
   DetectOptions detect;

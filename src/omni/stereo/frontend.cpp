@@ -14,6 +14,18 @@
 namespace omni {
 
 namespace {
+
+void concatenate(const std::vector<std::vector<CloudPoint>>& parts, PointCloud& cloud) {
+  cloud.clear();
+  std::size_t total = 0;
+  for (const auto& p : parts) total += p.size();
+  cloud.points.reserve(total);
+  for (const auto& p : parts) cloud.points.insert(cloud.points.end(), p.begin(), p.end());
+}
+
+}  // namespace
+
+namespace {
 constexpr std::size_t kRowBlocks = 2;  // row blocks a channel: finishing steps, post-filters
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -53,6 +65,7 @@ StereoFrontend::StereoFrontend(const Rig& rig, const StereoFrontendOptions& opti
   disparity_.resize(n);
   confidence_.resize(n);
   channel_points_.resize(n);
+  channel_weak_points_.resize(n);
   if (rectifier_.channels().front().camera.width() <= options_.matcher.max_disparity())
     throw Error("", "rectify.width_px", "more columns than matcher.max_disparity");
 }
@@ -60,7 +73,8 @@ StereoFrontend::StereoFrontend(const Rig& rig, const StereoFrontendOptions& opti
 StereoFrontend::~StereoFrontend() = default;
 
 void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_fisheye,
-                             PointCloud& cloud, StereoFrontendTiming* timing) {
+                             PointCloud& cloud, StereoFrontendTiming* timing, PointCloud* weak,
+                             double weak_min_confidence) {
   auto t0 = std::chrono::steady_clock::now();
   rectifier_.rectify(left_fisheye, right_fisheye, left_rect_, right_rect_);
   const double rectify_ms = ms_since(t0);
@@ -111,14 +125,13 @@ void StereoFrontend::process(const cv::Mat& left_fisheye, const cv::Mat& right_f
   ThreadPool::shared().parallel_for(0, rectifier_.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t k = b; k < e; ++k) {
       channel_points_[k].clear();
-      build_cloud(k, channel_points_[k]);
+      channel_weak_points_[k].clear();
+      build_cloud(k, channel_points_[k], weak ? &channel_weak_points_[k] : nullptr,
+                  weak_min_confidence);
     }
   });
-  cloud.clear();
-  std::size_t total = 0;
-  for (const auto& p : channel_points_) total += p.size();
-  cloud.points.reserve(total);
-  for (const auto& p : channel_points_) cloud.points.insert(cloud.points.end(), p.begin(), p.end());
+  concatenate(channel_points_, cloud);
+  if (weak) concatenate(channel_weak_points_, *weak);
   if (timing) {
     timing->rectify_ms = rectify_ms;
     timing->match_ms = match_ms;
@@ -242,14 +255,16 @@ std::vector<int> floor_disparity_windows(const RectifiedChannel& ch,
   return first;
 }
 
-void StereoFrontend::build_cloud(std::size_t k, std::vector<CloudPoint>& out) const {
+void StereoFrontend::build_cloud(std::size_t k, std::vector<CloudPoint>& out,
+                                 std::vector<CloudPoint>* weak, double weak_min_confidence) const {
   disparity_to_points(rectifier_.channels()[k], std::uint8_t(k), disparity_[k], confidence_[k],
-                      options_.cloud, rig().body(), out);
+                      options_.cloud, rig().body(), out, weak, weak_min_confidence);
 }
 
 void disparity_to_points(const RectifiedChannel& ch, std::uint8_t channel_index,
                          const cv::Mat& disparity, const cv::Mat& confidence, const CloudOptions& o,
-                         const EgoBody& body, std::vector<CloudPoint>& out) {
+                         const EgoBody& body, std::vector<CloudPoint>& out,
+                         std::vector<CloudPoint>* weak, double weak_min_confidence) {
   OMNI_CHECK(disparity.type() == CV_32FC1 && disparity.rows == ch.camera.height() &&
              disparity.cols == ch.camera.width())
       << "disparity of the channel's size";
@@ -267,7 +282,11 @@ void disparity_to_points(const RectifiedChannel& ch, std::uint8_t channel_index,
     for (int u = 0; u < disparity.cols; u += o.step_px) {
       if (!valid[u] || !std::isfinite(d[u]) || d[u] < o.min_disparity_px) continue;
       const float conf = c ? c[u] : 1.0f;
-      if (conf < o.min_confidence) continue;
+      std::vector<CloudPoint>* dst = &out;
+      if (conf < o.min_confidence) {
+        if (!weak || conf < weak_min_confidence) continue;
+        dst = weak;
+      }
       const double z = fb / d[u];
       const Eigen::Vector3d p_channel((u - cx) * z / f, (v - cy) * z / f, z);
       if (p_channel.squaredNorm() > max_range2) continue;
@@ -279,7 +298,7 @@ void disparity_to_points(const RectifiedChannel& ch, std::uint8_t channel_index,
       cp.u = std::uint16_t(u);
       cp.v = std::uint16_t(v);
       cp.channel = channel_index;
-      out.push_back(cp);
+      dst->push_back(cp);
     }
   }
 }

@@ -141,8 +141,11 @@ class StereoFrontend {
   // see the ego body or fall outside either fisheye are dropped, and each point comes from the
   // one channel that owns its viewing direction (no double counting where channels overlap).
   // Images: CV_8UC1 of the rig's image size (else omni::Error).
+  // With weak, the matches below cloud.min_confidence (down to weak_min_confidence) go there
+  // instead of being dropped.
   void process(const cv::Mat& left_fisheye, const cv::Mat& right_fisheye, PointCloud& cloud,
-               StereoFrontendTiming* timing = nullptr);
+               StereoFrontendTiming* timing = nullptr, PointCloud* weak = nullptr,
+               double weak_min_confidence = 0.0);
 
   const StereoFrontendOptions& options() const { return options_; }
   const Rig& rig() const { return rectifier_.rig(); }
@@ -169,7 +172,8 @@ class StereoFrontend {
   cv::Mat& matcher_output(std::size_t k) {
     return options_.subpixel_filter.radius > 0 ? matched_[k] : disparity_[k];
   }
-  void build_cloud(std::size_t k, std::vector<CloudPoint>& out) const;
+  void build_cloud(std::size_t k, std::vector<CloudPoint>& out, std::vector<CloudPoint>* weak,
+                   double weak_min_confidence) const;
 
   StereoFrontendOptions options_;
   MultiChannelRectifier rectifier_;
@@ -177,16 +181,18 @@ class StereoFrontend {
   std::vector<cv::Mat> left_rect_, right_rect_, matched_, disparity_, confidence_;
   std::vector<SubpixelFilterScratch> filter_scratch_;  // one per row block
   std::vector<PhotometricRefiner> refiners_;
-  std::vector<std::vector<CloudPoint>> channel_points_;
+  std::vector<std::vector<CloudPoint>> channel_points_, channel_weak_points_;
   std::vector<std::vector<float>> below_floor_;  // per channel and row: the gate, empty = none
 };
 
 // Disparity map of one channel -> vehicle-frame points (rows outside the channel's own range and
-// invalid-mask pixels skipped). Appends to out.
+// invalid-mask pixels skipped). Appends to out; with weak, the points whose confidence lies in
+// [weak_min_confidence, options.min_confidence) are appended there instead of being dropped.
 void disparity_to_points(const RectifiedChannel& channel, std::uint8_t channel_index,
                          const cv::Mat& disparity, const cv::Mat& confidence,
                          const CloudOptions& options, const EgoBody& body,
-                         std::vector<CloudPoint>& out);
+                         std::vector<CloudPoint>& out, std::vector<CloudPoint>* weak = nullptr,
+                         double weak_min_confidence = 0.0);
 
 // Binary little-endian PLY with x y z (float, m), confidence (float), channel (uchar), u v
 // (ushort). Throws omni::Error naming the path when it cannot be written.
