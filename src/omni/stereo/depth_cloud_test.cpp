@@ -78,6 +78,31 @@ TEST(DepthCloud, PointsLieOnTheSurfacesOfTheDepthImage) {
   EXPECT_GT(on_box_top, 500);
 }
 
+TEST(DisparityToPoints, WeakMatchesGoToTheirOwnCloud) {
+  const Rig rig = default_forklift_rig();
+  const MultiChannelRectifier rectifier(rig);
+  const RectifiedChannel& ch = rectifier.channels()[1];
+  const cv::Mat disparity(ch.camera.height(), ch.camera.width(), CV_32FC1, cv::Scalar(20));
+  cv::Mat confidence(disparity.size(), CV_32FC1, cv::Scalar(0.8));
+  confidence.colRange(0, confidence.cols / 2).setTo(0.3);  // the left half is weak
+  CloudOptions o;
+  o.min_confidence = 0.55;
+  std::vector<CloudPoint> strong, weak, none;
+  disparity_to_points(ch, 1, disparity, confidence, o, rig.body(), strong, &weak, 0.1);
+  ASSERT_FALSE(strong.empty());
+  ASSERT_FALSE(weak.empty());
+  for (const CloudPoint& p : strong) EXPECT_GE(p.u, confidence.cols / 2);
+  for (const CloudPoint& p : weak) EXPECT_LT(p.u, confidence.cols / 2);
+  // Without a weak cloud, or above the weak matches' confidence, they are dropped.
+  std::vector<CloudPoint> only;
+  disparity_to_points(ch, 1, disparity, confidence, o, rig.body(), only);
+  EXPECT_EQ(only.size(), strong.size());
+  only.clear();
+  disparity_to_points(ch, 1, disparity, confidence, o, rig.body(), only, &none, 0.5);
+  EXPECT_TRUE(none.empty());
+  EXPECT_EQ(only.size(), strong.size());
+}
+
 TEST(DepthCloud, WrongDepthImageIsAnError) {
   const Rig rig = default_forklift_rig();
   const MultiChannelRectifier rectifier(rig);
