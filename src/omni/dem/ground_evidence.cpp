@@ -25,21 +25,15 @@ int add_ground_evidence(const PointCloud& weak, Dem& dem, std::vector<std::int32
   scratch.resize(dem.num_cells());
   for (int i = 0; i < dem.num_cells(); ++i)
     scratch[i] = dem.stats(i).above > 0 ? kVetoed : dem.stats(i).count;
-  // The cell lookup of Dem::cell_of in float, with the ground plane: this loop sees every weak
-  // point of the frame (often a third of the cloud).
   const GroundModel& ground = dem.ground();
-  const float inv_cell = float(1.0 / dem.cell_size());
-  const float ox = float(dem.origin().x()), oy = float(dem.origin().y());
-  const float ga = float(ground.a), gb = float(ground.b), gc = float(ground.c);
-  const int cols = dem.cols(), rows = dem.rows();
+  int col = 0, row = 0;
   for (const CloudPoint& p : weak.points) {
-    const float x = p.p_vehicle.x(), y = p.p_vehicle.y();
-    const float fx = (x - ox) * inv_cell, fy = (y - oy) * inv_cell;
-    if (!(fx >= 0 && fx < cols && fy >= 0 && fy < rows)) continue;
-    const int i = int(fy) * cols + int(fx);
+    const double x = p.p_vehicle.x(), y = p.p_vehicle.y();
+    if (!dem.cell_of(x, y, col, row)) continue;
+    const int i = dem.index(col, row);
     if (scratch[i] == kVetoed || dem.state(i) != CellState::kUnknown || !dem.classified(i))
       continue;
-    const float h = p.p_vehicle.z() - (ga * x + gb * y + gc);
+    const double h = p.p_vehicle.z() - ground.height_at(x, y);
     scratch[i] = std::abs(h) <= dem.threshold(i) ? scratch[i] + 1 : kVetoed;
   }
   int added = 0;

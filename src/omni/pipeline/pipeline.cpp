@@ -17,18 +17,18 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
                        StageTimer* timer, const cv::Mat* oracle_depth) {
   StereoFrontendTiming st;
   Stopwatch sw;
+  // Exact depth has no uncertain matches, so no weak evidence either.
+  const bool weak = options_.weak_ground_confidence > 0 && !oracle_depth;
   if (oracle_depth) {
     cloud_from_depth(stereo_.rectifier(), *oracle_depth, options_.stereo.cloud, cloud_);
     st.cloud_ms = sw.ms();
   } else {
-    const bool weak = options_.weak_ground_confidence > 0;
     stereo_.process(images.left, images.right, cloud_, &st, weak ? &weak_cloud_ : nullptr,
                     options_.weak_ground_confidence);
   }
   sw.restart();
-  const bool weak_evidence = options_.weak_ground_confidence > 0 && !oracle_depth;
   build_dem(cloud_, options_.dem, dem_);
-  if (weak_evidence) add_ground_evidence(weak_cloud_, dem_, evidence_scratch_);
+  if (weak) add_ground_evidence(weak_cloud_, dem_, evidence_scratch_);
   const double dem_ms = sw.ms();
   sw.restart();
   std::vector<Obstacle>& dem_hyps = out.result.hypotheses["dem"];
