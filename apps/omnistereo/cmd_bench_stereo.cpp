@@ -332,7 +332,8 @@ const RegisterBench kBenchStereoDepth(
       app.add_option("--bench-threads", a->threads, "Threads")->check(CLI::Range(1, 64));
       app.add_option("--dump-points", a->dump,
                      "CSV of every scored point: frame,channel,u,v,disparity,true_disparity,"
-                     "ground_m (for error analysis)");
+                     "ground_m,x,y,z,tx,ty,tz,confidence (vehicle frame: the point and the true "
+                     "one on its ray; for error analysis)");
       app.add_flag("--json", a->json, "Print JSON");
       return [a]() -> int {
         ThreadPool::set_shared_size(std::size_t(a->threads));
@@ -341,7 +342,9 @@ const RegisterBench kBenchStereoDepth(
         if (!a->dump.empty()) {
           dump = std::fopen(a->dump.c_str(), "w");
           if (!dump) throw Error(a->dump, "--dump-points", "a writable file");
-          std::fprintf(dump, "frame,channel,u,v,disparity,true_disparity,ground_m\n");
+          std::fprintf(dump,
+                       "frame,channel,u,v,disparity,true_disparity,ground_m,x,y,z,tx,ty,tz,"
+                       "confidence\n");
         }
         const Rig& rig = seq.rig();
         StereoFrontendOptions fo;
@@ -378,8 +381,13 @@ const RegisterBench kBenchStereoDepth(
             if (dump && p.channel < nch) {
               // Same ray: disparity is inversely proportional to the range along it.
               const double d = fe.disparity(p.channel).at<float>(p.v, p.u);
-              std::fprintf(dump, "%lld,%d,%d,%d,%.4f,%.4f,%.3f\n", (long long)index,
-                           int(p.channel), int(p.u), int(p.v), d, d * q.norm() / truth, ground);
+              // The true point: the same ray at the GT range.
+              const Eigen::Vector3d t = rig.left().vehicle_from_camera * (q * (truth / q.norm()));
+              std::fprintf(dump,
+                           "%lld,%d,%d,%d,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                           (long long)index, int(p.channel), int(p.u), int(p.v), d,
+                           d * q.norm() / truth, ground, p.p_vehicle.x(), p.p_vehicle.y(),
+                           p.p_vehicle.z(), t.x(), t.y(), t.z(), p.confidence);
             }
             for (std::size_t b = 0; b < bands.size(); ++b)
               if (ground >= bands[b].first && ground <= bands[b].second) {

@@ -50,6 +50,10 @@ struct CloudOptions {
 // paths only is not skewed by the top-down paths where the floor's disparity changes from row to
 // row (the tilted channels). Median depth error within 5 m / at 10-11 m: 1.40 % / 4.49 % with the
 // previous defaults (P1 5, no prefilter, 3x3 median, fit on all paths), 1.24 % / 2.90 % with these.
+// AD-census (the grey-level difference beyond 4 levels of noise, halved, up to 16, added to the
+// census cost) places people and boxes better: 12 frames, 0.98 % / 2.46 % -> 0.94 % / 2.43 % with
+// all post-filters; on warehouse-busy's first 60 frames the DEM's pedestrian recall / precision
+// 0.883 / 0.815 -> 0.918 / 0.840 (docs/stereo.md).
 inline MatcherOptions frontend_matcher_defaults() {
   MatcherOptions m;
   m.sgm.census = "cs9x7";
@@ -57,6 +61,9 @@ inline MatcherOptions frontend_matcher_defaults() {
   m.sgm.prefilter = 3;
   m.sgm.median = 5;
   m.sgm.subpixel_costs = "rows";
+  m.sgm.ad_cap = 16;
+  m.sgm.ad_shift = 1;
+  m.sgm.ad_dead_zone = 4;
   return m;
 }
 

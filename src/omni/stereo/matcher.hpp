@@ -36,6 +36,13 @@ struct SgmOptions {
   // Gaussian smoothing of both images before the census, against sensor noise: 0 (off) or 3
   // (3x3, sigma 0.8).
   int prefilter = 0;
+  // AD-census: the two pixels' absolute grey-level difference (after the prefilter), divided by
+  // 2^ad_shift and capped at ad_cap, is added to the census cost (0 = census only). The census
+  // compares a whole window, so near a depth edge it also scores the nearer surface's pixels and
+  // carries its disparity a few pixels onto the farther one; the pixel's own grey level does not.
+  int ad_cap = 0;    // cost units (census bits), [0, 32]
+  int ad_shift = 2;  // [0, 4]
+  int ad_dead_zone = 0;  // grey levels, [0, 32]: differences up to this (noise) add nothing
 
   template <class V>
   void visit(V& v) {
@@ -54,7 +61,12 @@ struct SgmOptions {
     v("subpixel_costs", subpixel_costs, "all or rows (row paths only)");
     v("median", median, "median filter size, 0, 3 or 5");
     v("prefilter", prefilter, "Gaussian before the census: 0 (off) or 3 (3x3)");
+    v("ad_cap", ad_cap, "census bits, [0, 32], AD term's cap, 0 = census only");
+    v("ad_shift", ad_shift, "[0, 4], AD term = |difference| / 2^ad_shift");
+    v("ad_dead_zone", ad_dead_zone, "grey levels, [0, 32], subtracted from |difference| first");
   }
+  // The largest matching cost of one pixel and disparity: census bits plus the AD term.
+  int max_cost() const { return (census == "cs9x7" ? 31 : 24) + ad_cap; }
   void check() const;
 };
 

@@ -122,6 +122,11 @@ void SgmOptions::check() const {
   require(paths == 3 || paths == 4 || paths == 5 || paths == 8, "paths", "3, 4, 5 or 8");
   require(p1 >= 1 && p1 <= 100, "p1", "an integer in [1, 100]");
   require(p2 > p1 && p2 <= 220, "p2", "an integer in (p1, 220]");
+  require(ad_cap >= 0 && ad_cap <= 32, "ad_cap", "an integer in [0, 32]");
+  require(ad_shift >= 0 && ad_shift <= 4, "ad_shift", "an integer in [0, 4]");
+  require(ad_dead_zone >= 0 && ad_dead_zone <= 32, "ad_dead_zone", "grey levels in [0, 32]");
+  // 8-bit path costs: a step adds at most p2 + the largest cost.
+  require(p2 + ad_cap <= 220, "p2", "at most 220 - ad_cap (8-bit path costs)");
   require(p2_gamma >= 0, "p2_gamma", "a non-negative number (0 = no adaptation)");
   require(uniqueness_percent >= 0 && uniqueness_percent < 100, "uniqueness_percent",
           "a percentage in [0, 100)");
@@ -199,6 +204,7 @@ void SgmMatcher::prepare(int width, int height) {
   census_right_.assign(n, 0);
   plane_stride_ = std::size_t(width + options_.max_disparity + 32);
   right_planes_.assign(std::size_t(height) * 8 * plane_stride_, 0);
+  if (options_.ad_cap > 0) right_grey_reversed_.assign(std::size_t(height) * plane_stride_, 0);
   if (options_.paths == 8) volume_.assign(n * std::size_t(search_size()), 0);
   workspaces_.clear();
   for (int s = 0; s < strips_; ++s) {
@@ -349,6 +355,17 @@ void SgmMatcher::make_right_planes(bool parallel) {
   });
 }
 
+// The AD term's right rows, reversed like the census planes (index j = W - 1 - x), so that the D
+// right pixels of one left pixel are contiguous.
+void SgmMatcher::reverse_right_rows(const cv::Mat& image) {
+  const int W = width_;
+  for (int y = 0; y < height_; ++y) {
+    const std::uint8_t* g = image.ptr<std::uint8_t>(y);
+    std::uint8_t* out = right_grey_reversed_.data() + std::size_t(y) * plane_stride_;
+    for (int x = 0; x < W; ++x) out[W - 1 - x] = g[x];
+  }
+}
+
 void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity,
                          cv::Mat* confidence) {
   begin(left, right, confidence != nullptr);
@@ -398,7 +415,10 @@ void SgmMatcher::prepare_side(int side, bool parallel) {
   } else {
     census(image, out, padded, parallel);
   }
-  if (side == 1) make_right_planes(parallel);
+  if (side == 1) {
+    make_right_planes(parallel);
+    if (options_.ad_cap > 0) reverse_right_rows(options_.prefilter == 3 ? smooth_[1] : right_);
+  }
 }
 
 void SgmMatcher::match_strip(int strip) { run_strip(strip, true, options_.paths != 8, left_); }
@@ -523,6 +543,13 @@ void SgmMatcher::finish_end() {
 }
 
 // Everything one strip pass needs (built by SgmMatcher::run_strip, run by run_strip_kernel).
+// One row's AD-census term (see cost_row); cap 0: census only.
+struct AdRow {
+  int cap, shift, dead;
+  const std::uint8_t* left;
+  const std::uint8_t* right_reversed;
+};
+
 struct StripJob {
   SgmMatcher::Workspace* ws;
   const SgmOptions* options;
@@ -534,6 +561,8 @@ struct StripJob {
   std::size_t plane_stride;
   std::uint16_t* volume;
   const cv::Mat* left;
+  const cv::Mat* ad_left;                   // the AD term's left image (census input)
+  const std::uint8_t* ad_right_reversed;    // its right rows, reversed, plane_stride apart
   cv::Mat *disp16, *dispf, *confidence;
   const std::uint16_t* p2_lut;
 };
@@ -562,6 +591,11 @@ struct S {
   static V max_16(V a, V b) { return _mm_max_epi16(a, b); }
   static V cmplt_16(V a, V b) { return _mm_cmplt_epi16(a, b); }
   static V xor_(V a, V b) { return _mm_xor_si128(a, b); }
+  static V subs_u8(V a, V b) { return _mm_subs_epu8(a, b); }
+  static V absdiff_u8(V a, V b) { return _mm_or_si128(_mm_subs_epu8(a, b), _mm_subs_epu8(b, a)); }
+  static V shr_u8(V v, int n) {
+    return _mm_and_si128(_mm_srl_epi16(v, _mm_cvtsi32_si128(n)), _mm_set1_epi8(char(0xFF >> n)));
+  }
   static V shuffle(V a, V b) { return _mm_shuffle_epi8(a, b); }
   static V widen_lo(V v) { return _mm_unpacklo_epi8(v, _mm_setzero_si128()); }
   static V widen_hi(V v) { return _mm_unpackhi_epi8(v, _mm_setzero_si128()); }
@@ -608,6 +642,14 @@ struct S {
   static V max_16(V a, V b) { return _mm256_max_epi16(a, b); }
   static V cmplt_16(V a, V b) { return _mm256_cmpgt_epi16(b, a); }
   static V xor_(V a, V b) { return _mm256_xor_si256(a, b); }
+  static V subs_u8(V a, V b) { return _mm256_subs_epu8(a, b); }
+  static V absdiff_u8(V a, V b) {
+    return _mm256_or_si256(_mm256_subs_epu8(a, b), _mm256_subs_epu8(b, a));
+  }
+  static V shr_u8(V v, int n) {
+    return _mm256_and_si256(_mm256_srl_epi16(v, _mm_cvtsi32_si128(n)),
+                            _mm256_set1_epi8(char(0xFF >> n)));
+  }
   static V shuffle(V a, V b) { return _mm256_shuffle_epi8(a, b); }  // within 128-bit lanes
   static V widen_lo(V v) { return _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v)); }
   static V widen_hi(V v) { return _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1)); }
@@ -691,6 +733,8 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
   j.plane_stride = plane_stride_;
   j.volume = volume_.data();
   j.left = &left;
+  j.ad_left = options_.prefilter == 3 ? &smooth_[0] : &left_;
+  j.ad_right_reversed = right_grey_reversed_.data();
   j.disp16 = &disp16_;
   j.dispf = &dispf_;
   j.confidence = &confidence_;

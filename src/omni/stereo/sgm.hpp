@@ -98,6 +98,7 @@ class SgmMatcher final : public StereoMatcher {
   void census(const cv::Mat& image, std::vector<std::uint32_t>& out, cv::Mat& padded,
               bool parallel);
   void make_right_planes(bool parallel);
+  void reverse_right_rows(const cv::Mat& image);
   void run_strip(int strip, bool down, bool final_pass, const cv::Mat& left);
   int task_row(int task) const { return height_ * task / finish_tasks_; }
   int search_size() const;  // disparities searched a row
@@ -115,6 +116,7 @@ class SgmMatcher final : public StereoMatcher {
   std::vector<std::uint32_t> census_left_, census_right_;
   // The right census as nibble planes, each row reversed (see cost_row): H x 8 x plane_stride_.
   std::vector<std::uint8_t> right_planes_;
+  std::vector<std::uint8_t> right_grey_reversed_;  // AD-census: H x plane_stride_, rows reversed
   std::size_t plane_stride_ = 0;
   std::vector<std::uint16_t> volume_;  // H x W x D cost sums of the first pass (8 paths only)
   std::vector<std::unique_ptr<Workspace>> workspaces_;

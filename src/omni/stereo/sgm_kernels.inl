@@ -92,9 +92,12 @@ template <int NP, int NE, bool SUM, bool PAIR>
 // of cr[W - 1 - j], so the D right pixels of one left pixel are contiguous bytes and a 16-lane
 // byte shuffle counts the bits of 16 disparities at once (SSE has no popcount instruction).
 // DC: D known at compile time (0: the run-time D).
+// With ad.cap > 0 the AD term is added: min(|gl[x] - gr[x - first - d]| >> shift, cap), the right
+// grey row reversed as the planes are (ad.right_reversed[j] = gr[W - 1 - j]).
 template <int NP, int DC>
 void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W,
-              int run_time_d, int first, std::uint8_t border, std::uint8_t* cost) {
+              int run_time_d, int first, std::uint8_t border, const AdRow& ad,
+              std::uint8_t* cost) {
   const int D = DC > 0 ? DC : run_time_d;
 #if OMNI_SGM_KERNEL_SIMD
   {
@@ -104,6 +107,7 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
     const V vborder = S::set1_8(border);
     const V lane = S::lanes8();
     const __m128i low4 = _mm_set1_epi8(0x0F);
+    const V vcap = S::set1_8(ad.cap), vdead = S::set1_8(ad.dead);
     for (int x = 0; x < W; ++x) {
       // Nibble k of the left census in all lanes: bytes 0-3 low nibbles, 4-7 high nibbles.
       const __m128i v = _mm_cvtsi32_si128(int(cl[x]));
@@ -113,10 +117,16 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
       const std::uint8_t* r = planes + (W - 1 - x + first);
       std::uint8_t* out = cost + std::size_t(x) * D;
       const int xf = x - first;  // the right pixel of d = 0
+      const V gl = ad.cap > 0 ? S::set1_8(ad.left[x]) : S::zero();
+      const std::uint8_t* gr = ad.right_reversed + (W - 1 - x + first);
       for (int d = 0; d < D; d += L) {
         V c = S::shuffle(lut, S::xor_(lb[0], S::load(r + d)));
         for (int k = 1; k < NP; ++k)
           c = S::add_8(c, S::shuffle(lut, S::xor_(lb[k], S::load(r + k * stride + d))));
+        if (ad.cap > 0)
+          c = S::add_8(c, S::min_u8(S::shr_u8(S::subs_u8(S::absdiff_u8(gl, S::load(gr + d)), vdead),
+                                              ad.shift),
+                                    vcap));
         if (d + L - 1 > xf) {  // some of these disparities reach left of the right image
           const int t = std::max(xf - d, -1);
           c = S::blend(c, vborder, S::cmpgt_8(lane, S::set1_8(t)));
@@ -134,6 +144,13 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
         int c = 0;
         for (int k = 0; k < NP; ++k)
           c += __builtin_popcount(((cl[x] >> (4 * k)) & 15) ^ r[k * stride + d]);
+        if (ad.cap > 0 && d <= x - first)
+          c += std::min(std::max(std::abs(int(ad.left[x]) -
+                                          int(ad.right_reversed[W - 1 - x + first + d])) -
+                                     ad.dead,
+                                 0) >>
+                            ad.shift,
+                        ad.cap);
         out[d] = d > x - first ? border : std::uint8_t(c);
       }
     }
@@ -239,7 +256,8 @@ void run_strip_rows(const StripJob& j) {
   // vertical and diagonal paths.
   const bool two_pass = o.paths == 8;
   const std::uint16_t p1 = std::uint16_t(o.p1);
-  const std::uint8_t border = o.census == "cs9x7" ? 31 : 24;
+  const std::uint8_t border = std::uint8_t(o.max_cost());
+  const bool cs9x7 = o.census == "cs9x7";
   const std::uint16_t* p2 = j.p2_lut;
   const bool subpixel = o.subpixel;
   const bool parabola = o.subpixel_fit == "parabola";
@@ -267,10 +285,15 @@ void run_strip_rows(const StripJob& j) {
     // same disparity as this row's d (its pads, kInf, stand for disparities it did not search).
     const int d_first = j.first ? j.first[y] : 0;
     const int shift = j.first && !first_row ? d_first - j.first[y - step] : 0;
-    if (border == 31)
-      cost_row<8, DC>(cl, planes, j.plane_stride, W, D, d_first, border, ws.cost.data());
+    AdRow ad{o.ad_cap, o.ad_shift, o.ad_dead_zone, nullptr, nullptr};
+    if (o.ad_cap > 0) {
+      ad.left = j.ad_left->ptr<std::uint8_t>(y);
+      ad.right_reversed = j.ad_right_reversed + std::size_t(y) * j.plane_stride;
+    }
+    if (cs9x7)
+      cost_row<8, DC>(cl, planes, j.plane_stride, W, D, d_first, border, ad, ws.cost.data());
     else
-      cost_row<6, DC>(cl, planes, j.plane_stride, W, D, d_first, border, ws.cost.data());
+      cost_row<6, DC>(cl, planes, j.plane_stride, W, D, d_first, border, ad, ws.cost.data());
 
     const std::uint8_t* img = j.left->ptr<std::uint8_t>(y);
     const std::uint8_t* img_prev = first_row ? img : j.left->ptr<std::uint8_t>(y - step);
@@ -412,8 +435,7 @@ void run_strip_rows(const StripJob& j) {
 // diagonals) and whether two path costs add exactly in 8 bits.
 inline void run_strip_kernel(const StripJob& j) {
   const SgmOptions& o = *j.options;
-  const int border = o.census == "cs9x7" ? 31 : 24;
-  const bool pair = border + o.p2 < 128;
+  const bool pair = o.max_cost() + o.p2 < 128;
   const int n_vert = o.paths == 3 ? 1 : o.paths == 4 ? 2 : 3;
   const auto run = [&]<bool PAIR>() {
     const bool d32 = j.D == 32;  // the front end's disparity windows
