@@ -64,13 +64,19 @@ struct SgmMatcher::Workspace {
   // Vertical/diagonal paths: [path][row parity] rows of (W + 2) pixels of Dp entries; pixel x is
   // at index x + 1 so x = -1 and x = W are path starts (zeros).
   std::vector<PathCost> vert[3][2];
-  std::vector<std::uint16_t> vert_min[3][2];
+  std::vector<std::uint8_t> vert_min[3][2];
   std::vector<PathCost> horiz[2];                  // R-L path costs, ping-pong by x parity
   std::vector<PathCost> zeros;                     // a row path's start: zeros, kInf pads
   std::vector<PathCost> lr;                        // W x Dp: L-R path costs of the row
   std::vector<std::uint8_t> cost;                  // W x D
   std::vector<std::uint16_t> pixel_sum;            // D: one pixel's sum over all paths
   std::vector<std::int16_t> right_min, right_arg;  // reversed right-disparity tracking, W + D + 8
+  // The D = 32 kernel (sgm_kernel_d32.inl): R-L path costs of the row (W x Dp), a row's P2 per
+  // path (the vertical ones, then L-R; the last: scratch), W + 1, and the right image's minima
+  // as keys, W + D + 8.
+  std::vector<PathCost> rl;
+  std::vector<std::uint8_t> p2[5];
+  std::vector<std::uint16_t> right_key;
   std::size_t candidates = 0, lr_consistent = 0;   // MatchStats of this strip
 
   void allocate(int width, int d) {
@@ -90,8 +96,11 @@ struct SgmMatcher::Workspace {
     pixel_sum.assign(std::size_t(D), 0);
     right_min.assign(std::size_t(W + D + 8), 0);
     right_arg.assign(std::size_t(W + D + 8), 0);
+    for (auto& p : p2) p.assign(std::size_t(W + 1), 0);
+    right_key.assign(std::size_t(W + D + 8), 0);
     // L-R costs of every pixel of the row (added to the sums in the R-L sweep), kInf pads.
     lr.assign(std::size_t(W) * Dp, kInf);
+    rl.assign(std::size_t(W) * Dp, kInf);
   }
   // Path starts: all zeros inside, kInf pads.
   void reset_pads() {
@@ -162,7 +171,7 @@ SgmMatcher::SgmMatcher(const SgmOptions& options) : options_(options) {
   for (int di = 0; di < 256; ++di) {
     double p2 = options_.p2;
     if (options_.p2_gamma > 0) p2 = options_.p2 / (1.0 + di / options_.p2_gamma);
-    p2_lut_[std::size_t(di)] = std::uint16_t(std::max<double>(options_.p1 + 1, std::lround(p2)));
+    p2_lut_[std::size_t(di)] = std::uint8_t(std::max<double>(options_.p1 + 1, std::lround(p2)));
   }
 }
 
@@ -535,7 +544,7 @@ struct StripJob {
   std::uint16_t* volume;
   const cv::Mat* left;
   cv::Mat *disp16, *dispf, *confidence;
-  const std::uint16_t* p2_lut;
+  const std::uint8_t* p2_lut;
 };
 
 namespace {
@@ -641,6 +650,7 @@ struct S {
 #define OMNI_SGM_KERNEL_SIMD 1
 #include "omni/stereo/sgm_kernels.inl"
 #undef OMNI_SGM_KERNEL_SIMD
+#include "omni/stereo/sgm_kernel_d32.inl"
 }  // namespace avx2
 #pragma GCC pop_options
 #endif  // OMNI_SGM_AVX2
@@ -698,7 +708,10 @@ void SgmMatcher::run_strip(int strip, bool down, bool final_pass, const cv::Mat&
 #if OMNI_SGM_SSE
 #if OMNI_SGM_AVX2
   if (use_avx2_ && avx2_available() && search_size() % 32 == 0) {
-    avx2::run_strip_kernel(j);
+    if (search_size() == 32 && options_.paths != 8)
+      avx2::d32::run_strip_kernel(j);  // the front end's windows
+    else
+      avx2::run_strip_kernel(j);
     return;
   }
 #endif

@@ -118,7 +118,7 @@ class SgmMatcher final : public StereoMatcher {
   std::size_t plane_stride_ = 0;
   std::vector<std::uint16_t> volume_;  // H x W x D cost sums of the first pass (8 paths only)
   std::vector<std::unique_ptr<Workspace>> workspaces_;
-  std::vector<std::uint16_t> p2_lut_;  // |dI| -> P2
+  std::vector<std::uint8_t> p2_lut_;  // |dI| -> P2 (<= 220)
   cv::Mat disp16_, dispf_, confidence_, median_in_, median_out_;
   SpeckleFilter speckle_;
   int finish_tasks_ = 1;

@@ -240,7 +240,7 @@ void run_strip_rows(const StripJob& j) {
   const bool two_pass = o.paths == 8;
   const std::uint16_t p1 = std::uint16_t(o.p1);
   const std::uint8_t border = o.census == "cs9x7" ? 31 : 24;
-  const std::uint16_t* p2 = j.p2_lut;
+  const std::uint8_t* p2 = j.p2_lut;
   const bool subpixel = o.subpixel;
   const bool parabola = o.subpixel_fit == "parabola";
   const int uniq = o.uniqueness_percent;
@@ -357,7 +357,8 @@ void run_strip_rows(const StripJob& j) {
         aggregate<NV, 0, true, PAIR>(in, nullptr, c, p1, D, sin, ws.pixel_sum.data(), mins);
       else
         aggregate<NV, 0, false, PAIR>(in, nullptr, c, p1, D, nullptr, nullptr, mins);
-      for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
+      for (int p = 0; p < n_vert; ++p)
+        ws.vert_min[p][cur][std::size_t(x + 1)] = std::uint8_t(mins[p]);
       if (horizontal) horiz_min = mins[np - 1];
       if (sin && wta) wta_pixel(x, nullptr);
     }

@@ -226,6 +226,58 @@ TEST(Sgm, Avx2AndSseKernelsAgree) {
     }
 }
 
+// 32 disparities a row with AVX2 run their own kernel (sgm_kernel_d32.inl): the same output as
+// the SSE4.1 kernels for every option it takes (the front end's, and the others), with and without
+// row windows, and in several strips.
+TEST(Sgm, Avx2KernelFor32DisparitiesAgreesWithSse) {
+  if (!SgmMatcher::avx2_available()) GTEST_SKIP() << "no AVX2 on this CPU";
+  const cv::Mat l = cv::imread(kMiddlebury + "cones/im2.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat r = cv::imread(kMiddlebury + "cones/im6.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(l.empty());
+  std::vector<SgmOptions> variants;
+  for (const int paths : {3, 4, 5}) {
+    SgmOptions o = frontend_matcher_defaults().sgm;
+    o.paths = paths;
+    variants.push_back(o);
+  }
+  SgmOptions o = frontend_matcher_defaults().sgm;
+  o.census = "5x5";
+  o.subpixel_costs = "all";
+  o.subpixel_fit = "parabola";
+  o.p2 = 120;  // path costs beyond 128: no 8-bit pair sums
+  variants.push_back(o);
+  o = dense_matcher_options().sgm;  // no uniqueness, L-R check or speckle filter
+  o.subpixel = false;
+  variants.push_back(o);
+  std::vector<int> first(std::size_t(l.rows));
+  constexpr int kSteps[6] = {0, 1, 2, 3, 2, 1};  // 8, 12, 16, 20, 16, 12, 8, ...
+  for (int y = 0; y < l.rows; ++y) first[std::size_t(y)] = 8 + 4 * kSteps[(y / 6) % 6];
+  for (std::size_t v = 0; v < variants.size(); ++v)
+    for (const bool windows : {false, true})
+      for (const bool confidence : {true, false}) {
+        SgmOptions opt = variants[v];
+        opt.max_disparity = windows ? 64 : 32;
+        SgmMatcher a(opt), b(opt);
+        b.set_use_avx2(false);
+        a.set_strips(3);
+        b.set_strips(3);
+        if (windows) {
+          a.set_row_windows(first, 32);
+          b.set_row_windows(first, 32);
+        }
+        cv::Mat da, db, ca, cb;
+        a.compute(l, r, da, confidence ? &ca : nullptr);
+        b.compute(l, r, db, confidence ? &cb : nullptr);
+        EXPECT_EQ(0, std::memcmp(da.data, db.data, da.total() * da.elemSize()))
+            << "variant " << v << ", windows " << windows << ", confidence " << confidence;
+        if (confidence) {
+          EXPECT_EQ(0, std::memcmp(ca.data, cb.data, ca.total() * ca.elemSize())) << v;
+        }
+        EXPECT_EQ(a.stats().lr_consistent, b.stats().lr_consistent) << v;
+        EXPECT_EQ(a.stats().candidates, b.stats().candidates) << v;
+      }
+}
+
 // Per-row disparity windows (the front end's floor bound): where the truth lies inside every
 // row's window, the windowed search finds what the whole range finds; AVX2 and SSE agree on it.
 TEST(Sgm, RowWindowsFindTheDisparitiesInsideThem) {
