@@ -205,7 +205,6 @@ void SgmMatcher::prepare(int width, int height) {
   height_ = height;
   const std::size_t n = std::size_t(width) * height;
   census_left_.assign(n, 0);
-  census_right_.assign(n, 0);
   plane_stride_ = std::size_t(width + options_.max_disparity + 32);
   right_planes_.assign(std::size_t(height) * 8 * plane_stride_, 0);
   if (options_.paths == 8) volume_.assign(n * std::size_t(search_size()), 0);
@@ -253,10 +252,14 @@ constexpr auto kCensus5x5 = [] {
 
 // The census of one row. rows[kCensusPadY + dy]: the padded row dy below it, at its first pixel;
 // grey levels biased by 128. The comparisons are a compile-time list, so that the loop unrolls
-// into loads at constant offsets from the row pointers.
+// into loads at constant offsets from the row pointers. Written as 32-bit words (out, the left
+// image) or as the right image's nibble planes (see cost_row; plane k at planes + k * stride,
+// reversed), where either is not null.
 template <const auto& kPairs>
-void census_row(const std::uint8_t* const* rows, int W, std::uint32_t* out) {
+void census_row(const std::uint8_t* const* rows, int W, std::uint32_t* out, std::uint8_t* planes,
+                std::size_t stride) {
   constexpr int n = int(kPairs.size());
+  constexpr int np = 2 * ((n + 7) / 8);  // nibble planes: 8 (cs9x7) or 6 (5x5)
   const auto at = [&](int dy, int dx, int x) { return rows[kCensusPadY + dy] + dx + x; };
   int x = 0;
 #if OMNI_SGM_SSE
@@ -271,14 +274,26 @@ void census_row(const std::uint8_t* const* rows, int W, std::uint32_t* out) {
       __m128i& acc = bytes[i / 8];
       acc = _mm_sub_epi8(_mm_add_epi8(acc, acc), gt);  // acc * 2 + (a > b)
     }
-    const __m128i lo01 = _mm_unpacklo_epi8(bytes[0], bytes[1]);
-    const __m128i hi01 = _mm_unpackhi_epi8(bytes[0], bytes[1]);
-    const __m128i lo23 = _mm_unpacklo_epi8(bytes[2], bytes[3]);
-    const __m128i hi23 = _mm_unpackhi_epi8(bytes[2], bytes[3]);
-    storeu(out + x, _mm_unpacklo_epi16(lo01, lo23));
-    storeu(out + x + 4, _mm_unpackhi_epi16(lo01, lo23));
-    storeu(out + x + 8, _mm_unpacklo_epi16(hi01, hi23));
-    storeu(out + x + 12, _mm_unpackhi_epi16(hi01, hi23));
+    if (out) {
+      const __m128i lo01 = _mm_unpacklo_epi8(bytes[0], bytes[1]);
+      const __m128i hi01 = _mm_unpackhi_epi8(bytes[0], bytes[1]);
+      const __m128i lo23 = _mm_unpacklo_epi8(bytes[2], bytes[3]);
+      const __m128i hi23 = _mm_unpackhi_epi8(bytes[2], bytes[3]);
+      storeu(out + x, _mm_unpacklo_epi16(lo01, lo23));
+      storeu(out + x + 4, _mm_unpackhi_epi16(lo01, lo23));
+      storeu(out + x + 8, _mm_unpacklo_epi16(hi01, hi23));
+      storeu(out + x + 12, _mm_unpackhi_epi16(hi01, hi23));
+    }
+    if (planes) {
+      // Nibble 2 g of a census is byte g's low half, nibble 2 g + 1 its high half.
+      const __m128i low4 = _mm_set1_epi8(0x0F);
+      const __m128i reverse = _mm_setr_epi8(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+      for (int k = 0; k < np; ++k) {
+        const __m128i b = k % 2 ? _mm_srli_epi16(bytes[k / 2], 4) : bytes[k / 2];
+        storeu(planes + std::size_t(k) * stride + (W - 16 - x),
+               _mm_shuffle_epi8(_mm_and_si128(b, low4), reverse));
+      }
+    }
   }
 #endif
   for (; x < W; ++x) {
@@ -292,14 +307,17 @@ void census_row(const std::uint8_t* const* rows, int W, std::uint32_t* out) {
       }
       c |= (acc & 0xFF) << (8 * g);
     }
-    out[x] = c;
+    if (out) out[x] = c;
+    if (planes)
+      for (int k = 0; k < np; ++k)
+        planes[std::size_t(k) * stride + (W - 1 - x)] = std::uint8_t((c >> (4 * k)) & 15);
   }
 }
 
 }  // namespace
 
-void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out, cv::Mat& padded,
-                        bool parallel) {
+void SgmMatcher::census(const cv::Mat& image, std::uint32_t* words, std::uint8_t* planes,
+                        cv::Mat& padded, bool parallel) {
   cv::copyMakeBorder(image, padded, kCensusPadY, kCensusPadY, kCensusPadX, kCensusPadX,
                      cv::BORDER_REPLICATE);
   // Grey levels biased by 128 once, so that the byte compares can be signed (SSE has no
@@ -312,48 +330,12 @@ void SgmMatcher::census(const cv::Mat& image, std::vector<std::uint32_t>& out, c
       const std::uint8_t* rows[2 * kCensusPadY + 1];
       for (int k = 0; k < 2 * kCensusPadY + 1; ++k)
         rows[k] = padded.ptr<std::uint8_t>(y + k) + kCensusPadX;
-      std::uint32_t* o = out.data() + std::size_t(y) * W;
+      std::uint32_t* o = words ? words + std::size_t(y) * W : nullptr;
+      std::uint8_t* p = planes ? planes + std::size_t(y) * 8 * plane_stride_ : nullptr;
       if (cs)
-        census_row<kCensusCs9x7>(rows, W, o);
+        census_row<kCensusCs9x7>(rows, W, o, p, plane_stride_);
       else
-        census_row<kCensus5x5>(rows, W, o);
-    }
-  });
-}
-
-void SgmMatcher::make_right_planes(bool parallel) {
-  const int W = width_;
-  const int np = options_.census == "cs9x7" ? 8 : 6;
-  for_rows(height_, parallel, [&](std::size_t b, std::size_t e) {
-    for (int y = int(b); y < int(e); ++y) {
-      const std::uint32_t* cr = census_right_.data() + std::size_t(y) * W;
-      std::uint8_t* planes = right_planes_.data() + std::size_t(y) * 8 * plane_stride_;
-      int x = 0;
-#if OMNI_SGM_SSE
-      const __m128i low4 = _mm_set1_epi8(0x0F);
-      const __m128i reverse = _mm_setr_epi8(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
-      for (; x + 16 <= W; x += 16) {
-        const __m128i c0 = loadu(cr + x), c1 = loadu(cr + x + 4), c2 = loadu(cr + x + 8),
-                      c3 = loadu(cr + x + 12);
-        for (int k = 0; k < np; ++k) {
-          const int sh = 4 * k;
-          const __m128i s01 =
-              _mm_packus_epi32(_mm_and_si128(_mm_srli_epi32(c0, sh), _mm_set1_epi32(15)),
-                               _mm_and_si128(_mm_srli_epi32(c1, sh), _mm_set1_epi32(15)));
-          const __m128i s23 =
-              _mm_packus_epi32(_mm_and_si128(_mm_srli_epi32(c2, sh), _mm_set1_epi32(15)),
-                               _mm_and_si128(_mm_srli_epi32(c3, sh), _mm_set1_epi32(15)));
-          const __m128i bytes = _mm_and_si128(_mm_packus_epi16(s01, s23), low4);
-          // Reversed: plane index j = W - 1 - x.
-          storeu(planes + std::size_t(k) * plane_stride_ + (W - 16 - x),
-                 _mm_shuffle_epi8(bytes, reverse));
-        }
-      }
-#endif
-      for (; x < W; ++x)
-        for (int k = 0; k < np; ++k)
-          planes[std::size_t(k) * plane_stride_ + (W - 1 - x)] =
-              std::uint8_t((cr[x] >> (4 * k)) & 15);
+        census_row<kCensus5x5>(rows, W, o, p, plane_stride_);
     }
   });
 }
@@ -399,15 +381,16 @@ void SgmMatcher::begin_side(int side) { prepare_side(side, false); }
 
 void SgmMatcher::prepare_side(int side, bool parallel) {
   const cv::Mat& image = side == 0 ? left_ : right_;
-  std::vector<std::uint32_t>& out = side == 0 ? census_left_ : census_right_;
+  // The left census as words, the right one as nibble planes (what cost_row reads).
+  std::uint32_t* words = side == 0 ? census_left_.data() : nullptr;
+  std::uint8_t* planes = side == 1 ? right_planes_.data() : nullptr;
   cv::Mat& padded = padded_[side];
   if (options_.prefilter == 3) {
     cv::GaussianBlur(image, smooth_[side], cv::Size(3, 3), 0.8, 0.8, cv::BORDER_REPLICATE);
-    census(smooth_[side], out, padded, parallel);
+    census(smooth_[side], words, planes, padded, parallel);
   } else {
-    census(image, out, padded, parallel);
+    census(image, words, planes, padded, parallel);
   }
-  if (side == 1) make_right_planes(parallel);
 }
 
 void SgmMatcher::match_strip(int strip) { run_strip(strip, true, options_.paths != 8, left_); }

@@ -62,7 +62,7 @@ class SgmMatcher final : public StereoMatcher {
   // match_strip_second_pass, then finish. left must stay alive until finish.
   void begin(const cv::Mat& left, const cv::Mat& right, bool want_confidence);
   // begin() in steps, for callers that prepare several images in one parallel loop: begin_setup
-  // (checks, buffers), then begin_side(0) (left census) and begin_side(1) (right census and its
+  // (checks, buffers), then begin_side(0) (left census) and begin_side(1) (right census, as
   // nibble planes), in any order or in parallel, each on the calling thread alone.
   void begin_setup(const cv::Mat& left, const cv::Mat& right, bool want_confidence);
   void begin_side(int side);
@@ -95,9 +95,8 @@ class SgmMatcher final : public StereoMatcher {
  private:
   void prepare(int width, int height);
   void prepare_side(int side, bool parallel);
-  void census(const cv::Mat& image, std::vector<std::uint32_t>& out, cv::Mat& padded,
+  void census(const cv::Mat& image, std::uint32_t* words, std::uint8_t* planes, cv::Mat& padded,
               bool parallel);
-  void make_right_planes(bool parallel);
   void run_strip(int strip, bool down, bool final_pass, const cv::Mat& left);
   int task_row(int task) const { return height_ * task / finish_tasks_; }
   int search_size() const;  // disparities searched a row
@@ -112,7 +111,7 @@ class SgmMatcher final : public StereoMatcher {
   cv::Mat left_, right_;
   int width_ = 0, height_ = 0;
   cv::Mat padded_[2], smooth_[2];  // per side: census input with replicated borders, prefiltered
-  std::vector<std::uint32_t> census_left_, census_right_;
+  std::vector<std::uint32_t> census_left_;
   // The right census as nibble planes, each row reversed (see cost_row): H x 8 x plane_stride_.
   std::vector<std::uint8_t> right_planes_;
   std::size_t plane_stride_ = 0;
