@@ -156,8 +156,7 @@ void run_strip(const StripJob& j) {
       const __m256i c = load(cost + std::size_t(x) * D);
       for (int p = 0; p < NV; ++p) {
         const PathCost* prev = vprev[p] + px;
-        const __m256i l =
-            path_step(prev, load(prev), bcast8(vmin_prev[p] + x), p2v[p] + x, c, p1);
+        const __m256i l = path_step(prev, load(prev), bcast8(vmin_prev[p] + x), p2v[p] + x, c, p1);
         store(vcur[p] + px, l);
         vmin_cur[p][x] = std::uint8_t(_mm_cvtsi128_si32(hmin8(l)));
       }
@@ -214,8 +213,9 @@ void run_strip(const StripJob& j) {
       if (need_second) {
         // The best beyond best +- 1: those three keys masked out.
         const std::uint16_t* near = kTables.near[best];
-        second = hmin16(_mm256_or_si256(left_lo, load(near)),
-                        _mm256_or_si256(left_hi, load(near + 16))) >> 5;
+        const unsigned second_key = hmin16(_mm256_or_si256(left_lo, load(near)),
+                                           _mm256_or_si256(left_hi, load(near + 16)));
+        second = second_key >> 5;
       }
       if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
         out[x] = -16;
@@ -259,7 +259,50 @@ void run_strip(const StripJob& j) {
         return key == kNoKey || std::abs(D - 1 - int(key & 31) + d_first - d) > tol;
       };
       std::size_t candidates = 0, consistent = 0;
-      for (int x = 0; x < W; ++x) {
+      int x = 0;
+      {
+        // 8 pixels at a time, the right keys gathered: the same test as bad() below.
+        const __m256i last = _mm256_set1_epi32(W - 1 - d_first);
+        const __m256i no_key = _mm256_set1_epi32(kNoKey), low5 = _mm256_set1_epi32(D - 1);
+        const __m256i low16 = _mm256_set1_epi32(0xFFFF), vtol = _mm256_set1_epi32(tol);
+        const __m256i base = _mm256_set1_epi32(D - 1 + d_first);  // dr + d_first = base - code
+        const __m256i zero = _mm256_setzero_si256();
+        const auto good = [&](__m256i xr, __m256i d) {
+          const __m256i out_of_row =
+              _mm256_or_si256(_mm256_cmpgt_epi32(zero, xr), _mm256_cmpgt_epi32(xr, last));
+          const __m256i index = _mm256_andnot_si256(out_of_row, _mm256_sub_epi32(last, xr));
+          // 32 bits at 2 * index: the key in the low half (right_key has W + D + 8 entries).
+          const __m256i key = _mm256_and_si256(
+              _mm256_i32gather_epi32(reinterpret_cast<const int*>(right_key), index, 2), low16);
+          const __m256i diff = _mm256_abs_epi32(
+              _mm256_sub_epi32(_mm256_sub_epi32(base, _mm256_and_si256(key, low5)), d));
+          const __m256i rejected =
+              _mm256_or_si256(_mm256_or_si256(out_of_row, _mm256_cmpeq_epi32(key, no_key)),
+                              _mm256_cmpgt_epi32(diff, vtol));
+          return _mm256_andnot_si256(rejected, _mm256_set1_epi32(-1));
+        };
+        const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        for (; x + 8 <= W; x += 8) {
+          const __m128i d16_8 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(out + x));
+          const __m256i d16 = _mm256_cvtepi16_epi32(d16_8);
+          const __m256i valid = _mm256_cmpgt_epi32(d16, _mm256_set1_epi32(-1));
+          const __m256i d_lo = _mm256_srai_epi32(d16, 4);
+          const __m256i d_hi = _mm256_srai_epi32(_mm256_add_epi32(d16, _mm256_set1_epi32(15)), 4);
+          const __m256i vx = _mm256_add_epi32(_mm256_set1_epi32(x), lanes);
+          const __m256i ok =
+              _mm256_and_si256(valid, _mm256_or_si256(good(_mm256_sub_epi32(vx, d_lo), d_lo),
+                                                      good(_mm256_sub_epi32(vx, d_hi), d_hi)));
+          const __m256i drop = _mm256_andnot_si256(ok, valid);
+          const __m128i drop16 =
+              _mm_packs_epi32(_mm256_castsi256_si128(drop), _mm256_extracti128_si256(drop, 1));
+          _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x),
+                           _mm_blendv_epi8(d16_8, _mm_set1_epi16(-16), drop16));
+          candidates +=
+              unsigned(__builtin_popcount(_mm256_movemask_ps(_mm256_castsi256_ps(valid))));
+          consistent += unsigned(__builtin_popcount(_mm256_movemask_ps(_mm256_castsi256_ps(ok))));
+        }
+      }
+      for (; x < W; ++x) {
         const int d16 = out[x];
         if (d16 < 0) continue;
         const int d_lo = d16 >> 4, d_hi = (d16 + 15) >> 4;
