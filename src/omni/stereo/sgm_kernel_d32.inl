@@ -213,8 +213,8 @@ void run_strip(const StripJob& j) {
       if (need_second) {
         // The best beyond best +- 1: those three keys masked out.
         const std::uint16_t* near = kTables.near[best];
-        const unsigned second_key = hmin16(_mm256_or_si256(left_lo, load(near)),
-                                           _mm256_or_si256(left_hi, load(near + 16)));
+        const unsigned second_key =
+            hmin16(_mm256_or_si256(left_lo, load(near)), _mm256_or_si256(left_hi, load(near + 16)));
         second = second_key >> 5;
       }
       if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
