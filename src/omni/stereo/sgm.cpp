@@ -77,6 +77,7 @@ struct SgmMatcher::Workspace {
   std::vector<PathCost> rl;
   std::vector<std::uint8_t> p2[5];
   std::vector<std::uint16_t> right_key;
+  std::vector<std::int32_t> winners;  // 6 x W: each pixel's winner (sgm_kernel_d32.inl)
   std::size_t candidates = 0, lr_consistent = 0;   // MatchStats of this strip
 
   void allocate(int width, int d) {
@@ -98,6 +99,7 @@ struct SgmMatcher::Workspace {
     right_arg.assign(std::size_t(W + D + 8), 0);
     for (auto& p : p2) p.assign(std::size_t(W + 1), 0);
     right_key.assign(std::size_t(W + D + 8), 0);
+    winners.assign(std::size_t(W) * 6, 0);
     // L-R costs of every pixel of the row (added to the sums in the R-L sweep), kInf pads.
     lr.assign(std::size_t(W) * Dp, kInf);
     rl.assign(std::size_t(W) * Dp, kInf);

@@ -84,6 +84,82 @@ constexpr Tables make_tables() {
 }
 constexpr Tables kTables = make_tables();
 
+// Each pixel's winner of a row, recorded by the R-L sweep for finish_row.
+struct Winners {
+  std::int32_t *best, *cost, *second;  // window-relative disparity, its sum, the best beyond +- 1
+  std::int32_t *cm, *c0, *cp;  // the costs for the sub-pixel fit at best - 1, best, best + 1
+};
+inline Winners winners(SgmMatcher::Workspace& ws, int W) {
+  std::int32_t* w = ws.winners.data();
+  return {w, w + W, w + 2 * W, w + 3 * W, w + 4 * W, w + 5 * W};
+}
+
+// The row's outputs from its winners, as run_strip_rows' wta_pixel (the same float operations in
+// the same order): uniqueness test (uniq > 0), sub-pixel fit, 1/16 px and float disparities,
+// confidence. 8 pixels at a time.
+inline void finish_pixel(const Winners& w, int x, int d_first, int uniq, bool need_second,
+                         bool parabola, std::int16_t* out, float* fout, float* conf) {
+  const unsigned best_cost = unsigned(w.cost[x]), second = unsigned(w.second[x]);
+  if (uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
+    out[x] = -16;
+    conf[x] = 0;
+    return;
+  }
+  const int cm = w.cm[x], c0 = w.c0[x], cp = w.cp[x];
+  float offset = 0;
+  const int denom = parabola ? cm + cp - 2 * c0 : std::max(cm, cp) - c0;
+  if (denom > 0) offset = std::clamp(0.5f * float(cm - cp) / float(denom), -1.0f, 1.0f);
+  const float df = std::max(float(w.best[x] + d_first) + offset, 0.0f);
+  fout[x] = df;
+  out[x] = std::int16_t(int(df * 16.0f + 0.5f));  // df >= 0: round half up
+  conf[x] = !need_second ? 1.0f
+            : second > 0 ? float(second - std::min(second, best_cost)) / float(second)
+                         : 0.0f;
+}
+inline void finish_row(const Winners& w, int W, int d_first, int uniq, bool need_second,
+                       bool parabola, std::int16_t* out, float* fout, float* conf) {
+  const __m256i zero = _mm256_setzero_si256();
+  const __m256 fzero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  int x = 0;
+  for (; x + 8 <= W; x += 8) {
+    const __m256i cost = load(w.cost + x), second = load(w.second + x);
+    const __m256i cm = load(w.cm + x), c0 = load(w.c0 + x), cp = load(w.cp + x);
+    // Products below 2^24: exact in 32 bits, signed.
+    const __m256i rejected =
+        uniq > 0 ? _mm256_cmpgt_epi32(_mm256_mullo_epi32(cost, _mm256_set1_epi32(100)),
+                                      _mm256_mullo_epi32(second, _mm256_set1_epi32(100 - uniq)))
+                 : zero;
+    const __m256i denom = parabola
+                              ? _mm256_sub_epi32(_mm256_add_epi32(cm, cp), _mm256_add_epi32(c0, c0))
+                              : _mm256_sub_epi32(_mm256_max_epi32(cm, cp), c0);
+    const __m256 ratio = _mm256_div_ps(
+        _mm256_mul_ps(_mm256_set1_ps(0.5f), _mm256_cvtepi32_ps(_mm256_sub_epi32(cm, cp))),
+        _mm256_cvtepi32_ps(denom));
+    const __m256 offset =
+        _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(denom, zero)),
+                      _mm256_min_ps(_mm256_max_ps(ratio, _mm256_set1_ps(-1.0f)), one));
+    const __m256i d = _mm256_add_epi32(load(w.best + x), _mm256_set1_epi32(d_first));
+    const __m256 df = _mm256_max_ps(_mm256_add_ps(_mm256_cvtepi32_ps(d), offset), fzero);
+    __m256i d16 = _mm256_cvttps_epi32(
+        _mm256_add_ps(_mm256_mul_ps(df, _mm256_set1_ps(16.0f)), _mm256_set1_ps(0.5f)));
+    d16 = _mm256_blendv_epi8(d16, _mm256_set1_epi32(-16), rejected);
+    __m256 c = one;
+    if (need_second) {
+      const __m256 s = _mm256_cvtepi32_ps(second);
+      const __m256 q = _mm256_div_ps(
+          _mm256_cvtepi32_ps(_mm256_sub_epi32(second, _mm256_min_epi32(second, cost))), s);
+      c = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(second, zero)), q);
+    }
+    c = _mm256_andnot_ps(_mm256_castsi256_ps(rejected), c);
+    _mm256_storeu_ps(fout + x, df);  // rejected pixels too: nothing reads them (disp16 < 0)
+    _mm_storeu_si128(
+        reinterpret_cast<__m128i*>(out + x),
+        _mm_packs_epi32(_mm256_castsi256_si128(d16), _mm256_extracti128_si256(d16, 1)));
+    _mm256_storeu_ps(conf + x, c);
+  }
+  for (; x < W; ++x) finish_pixel(w, x, d_first, uniq, need_second, parabola, out, fout, conf);
+}
+
 template <int NV, bool PAIR>
 void run_strip(const StripJob& j) {
   SgmMatcher::Workspace& ws = *j.ws;
@@ -177,6 +253,7 @@ void run_strip(const StripJob& j) {
     __m256i rl = _mm256_setzero_si256(), rl_min = rl;
     const PathCost* rl_prev = row_start;
     alignas(32) std::uint16_t sums[D];
+    const Winners win = winners(ws, W);
     for (int x = W - 1; x >= 0; --x) {
       const std::size_t px = std::size_t(x) * kDp;
       rl = path_step(rl_prev, rl, rl_min, p2h + x + 1, load(cost + std::size_t(x) * D), p1);
@@ -217,15 +294,9 @@ void run_strip(const StripJob& j) {
             hmin16(_mm256_or_si256(left_lo, load(near)), _mm256_or_si256(left_hi, load(near + 16)));
         second = second_key >> 5;
       }
-      if (need_second && uniq > 0 && second * unsigned(100 - uniq) < best_cost * 100u) {
-        out[x] = -16;
-        conf[x] = 0;
-        continue;
-      }
-      // Sub-pixel fit as run_strip_rows' (see there).
-      float offset = 0;
+      // The cost curve beside the winner for the sub-pixel fit (zeros: no fit), as run_strip_rows'.
+      int cm = 0, c0 = 0, cp = 0;
       if (subpixel && best > 0 && best < D - 1) {
-        int cm, c0, cp;
         if (sub_rows) {
           const PathCost* l = lr_row + px;
           const PathCost* r = rl_row + px;
@@ -239,16 +310,15 @@ void run_strip(const StripJob& j) {
           c0 = int(best_cost);
           cp = sums[best + 1];
         }
-        const int denom = parabola ? cm + cp - 2 * c0 : std::max(cm, cp) - c0;
-        if (denom > 0) offset = std::clamp(0.5f * float(cm - cp) / float(denom), -1.0f, 1.0f);
       }
-      const float df = std::max(float(best + d_first) + offset, 0.0f);
-      fout[x] = df;
-      out[x] = std::int16_t(int(df * 16.0f + 0.5f));  // df >= 0: round half up
-      conf[x] = !need_second ? 1.0f
-                : second > 0 ? float(second - std::min(second, best_cost)) / float(second)
-                             : 0.0f;
+      win.best[x] = best;
+      win.cost[x] = int(best_cost);
+      win.second[x] = int(second);
+      win.cm[x] = cm;
+      win.c0[x] = c0;
+      win.cp[x] = cp;
     }
+    finish_row(win, W, d_first, need_second ? uniq : 0, need_second, parabola, out, fout, conf);
     if (track_right) {
       // As run_strip_rows: consistent when either right pixel beside the sub-pixel match points
       // back within the tolerance. right_key[W - 1 - d_first - xr]: right pixel xr's best.
