@@ -42,19 +42,19 @@ void SpeckleFilter::run_strip(int strip) {
   st.runs.clear();
   for (int y = y0; y < y1; ++y) {
     const int row = y * W;
-    for (int p = row; p < row + W; ++p) {
-      if (d[p] == new_value_) continue;
-      if (p > row && linked(p - 1, p)) {
-        run[p] = run[p - 1];  // still its own root: rows are joined below
-        ++size_[std::size_t(run[p])];
-        ++st.runs.back().size;
-      } else {
-        run[p] = p;
-        parent_[std::size_t(p)] = p;
-        size_[std::size_t(p)] = 1;
-        touch_[std::size_t(p)] = 0;
-        st.runs.push_back({p, 1});
+    for (int p = row; p < row + W;) {
+      if (d[p] == new_value_) {
+        ++p;
+        continue;
       }
+      // A run from p: still its own root (rows are joined below).
+      const int start = p;
+      for (++p; p < row + W && linked(p - 1, p); ++p) run[p] = start;
+      run[start] = start;
+      parent_[std::size_t(start)] = start;
+      size_[std::size_t(start)] = p - start;
+      touch_[std::size_t(start)] = 0;
+      st.runs.push_back({start, p - start});
     }
     if (y == y0) continue;
     int last_a = -1, last_b = -1;  // runs overlap over many pixels: join each pair once
