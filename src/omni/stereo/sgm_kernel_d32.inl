@@ -94,9 +94,9 @@ inline Winners winners(SgmMatcher::Workspace& ws, int W) {
   return {w, w + W, w + 2 * W, w + 3 * W, w + 4 * W, w + 5 * W};
 }
 
-// The row's outputs from its winners, as run_strip_rows' wta_pixel (the same float operations in
+// One pixel's outputs from its winner, as run_strip_rows' wta_pixel (the same float operations in
 // the same order): uniqueness test (uniq > 0), sub-pixel fit, 1/16 px and float disparities,
-// confidence. 8 pixels at a time.
+// confidence.
 inline void finish_pixel(const Winners& w, int x, int d_first, int uniq, bool need_second,
                          bool parabola, std::int16_t* out, float* fout, float* conf) {
   const unsigned best_cost = unsigned(w.cost[x]), second = unsigned(w.second[x]);
@@ -116,6 +116,7 @@ inline void finish_pixel(const Winners& w, int x, int d_first, int uniq, bool ne
             : second > 0 ? float(second - std::min(second, best_cost)) / float(second)
                          : 0.0f;
 }
+// finish_pixel over a row, 8 pixels at a time.
 inline void finish_row(const Winners& w, int W, int d_first, int uniq, bool need_second,
                        bool parabola, std::int16_t* out, float* fout, float* conf) {
   const __m256i zero = _mm256_setzero_si256();
