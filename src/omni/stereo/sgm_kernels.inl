@@ -258,7 +258,7 @@ void run_strip_rows(const StripJob& j) {
   const std::uint16_t p1 = std::uint16_t(o.p1);
   const std::uint8_t border = std::uint8_t(o.max_cost());
   const bool cs9x7 = o.census == "cs9x7";
-  const std::uint16_t* p2 = j.p2_lut;
+  const std::uint8_t* p2 = j.p2_lut;
   const bool subpixel = o.subpixel;
   const bool parabola = o.subpixel_fit == "parabola";
   const int uniq = o.uniqueness_percent;
@@ -285,11 +285,7 @@ void run_strip_rows(const StripJob& j) {
     // same disparity as this row's d (its pads, kInf, stand for disparities it did not search).
     const int d_first = j.first ? j.first[y] : 0;
     const int shift = j.first && !first_row ? d_first - j.first[y - step] : 0;
-    AdRow ad{o.ad_cap, o.ad_shift, o.ad_dead_zone, nullptr, nullptr};
-    if (o.ad_cap > 0) {
-      ad.left = j.ad_left->ptr<std::uint8_t>(y);
-      ad.right_reversed = j.ad_right_reversed + std::size_t(y) * j.plane_stride;
-    }
+    const AdRow ad = ad_row(j, y);
     if (cs9x7)
       cost_row<8, DC>(cl, planes, j.plane_stride, W, D, d_first, border, ad, ws.cost.data());
     else
@@ -380,7 +376,8 @@ void run_strip_rows(const StripJob& j) {
         aggregate<NV, 0, true, PAIR>(in, nullptr, c, p1, D, sin, ws.pixel_sum.data(), mins);
       else
         aggregate<NV, 0, false, PAIR>(in, nullptr, c, p1, D, nullptr, nullptr, mins);
-      for (int p = 0; p < n_vert; ++p) ws.vert_min[p][cur][std::size_t(x + 1)] = mins[p];
+      for (int p = 0; p < n_vert; ++p)
+        ws.vert_min[p][cur][std::size_t(x + 1)] = std::uint8_t(mins[p]);
       if (horizontal) horiz_min = mins[np - 1];
       if (sin && wta) wta_pixel(x, nullptr);
     }
