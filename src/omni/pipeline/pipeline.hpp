@@ -29,10 +29,13 @@ struct PipelineOptions {
   // these (docs/dem.md). The front end's sub-pixel post-filters (edge-aware mean, photometric
   // step) buy depth accuracy the 0.1 m cells cannot use, for about 9 ms a frame, and the mean
   // costs the DEM precision: on the 200 busy frames 0.850 / 0.748 without them, 0.825 / 0.696
-  // with both, 0.777 / 0.696 with the mean alone.
+  // with both, 0.777 / 0.696 with the mean alone. With AD-census (session 5) the confidence bar
+  // rose from 0.55 to 0.65, with the matches below it kept as weak ground evidence (below): busy
+  // 0.904 / 0.759 -> 0.907 / 0.794, NaN scan bearings 16.1 -> 13.3 %, and better on every
+  // built-in scenario (docs/dem.md).
   PipelineOptions() {
     stereo.matcher.sgm.median = 3;
-    stereo.cloud.min_confidence = 0.55;
+    stereo.cloud.min_confidence = 0.65;
     stereo.subpixel_filter.radius = 0;
     stereo.photometric_refine.window_px = 0;
     dem.obstacle_sigmas = 8.0;
@@ -40,11 +43,11 @@ struct PipelineOptions {
   StereoFrontendOptions stereo;
   // Matches with a confidence in [weak_ground_confidence, stereo.cloud.min_confidence) are weak
   // ground evidence (dem/ground_evidence.hpp): they may turn unknown floor cells into ground,
-  // never into obstacles. 0 = off: such matches are dropped. With 0.1 the unknown scan bearings
-  // fall from 16.3 to 12.5 % on warehouse-busy (occlusion 17.5 -> 13.0 %), with the same
-  // hypotheses and the cell accuracy within 0.2 points, for ~1 ms more in the DEM stage and ~1.5
-  // ms in the cloud, which the DEM stage's 3 ms do not have (docs/dem.md): off for now.
-  double weak_ground_confidence = 0.0;
+  // never into obstacles. 0 = off: such matches are dropped. With the confidence bar at 0.55 and
+  // census costs, 0.1 took the unknown scan bearings from 16.3 to 12.5 % on warehouse-busy with
+  // the same hypotheses, for ~1 ms more in the DEM stage and ~1.5 ms in the cloud; with the bar at
+  // 0.65 it is what keeps the bearings known (busy 22.9 % NaN without, 12.5 % with, frames 0-59).
+  double weak_ground_confidence = 0.1;
   DemOptions dem;  // camera height and ego box are taken from the rig
   DetectOptions detect;
   ScanOptions scan;
