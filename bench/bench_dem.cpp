@@ -1,5 +1,16 @@
-// DEM and DEM-obstacle stages on a realistic frame: ~300k points, 20 objects (issue 5 target: DEM +
-// clustering + polygons together at most 3 ms a frame).
+// DEM and DEM-obstacle stages (issue 5 target: DEM + clustering + polygons together at most 3 ms a
+// frame). Two clouds:
+// - synthetic (BM_DemBuild ... BM_DemFrameWithout): ~300k points of a flat floor with 20 objects
+//   (dem/synthetic_cloud.hpp), none touching;
+// - real (BM_DemRealFrame, BM_VirtualScanRealFrame): frame 100 of warehouse-busy rendered by the
+//   simulator and run through the stereo front end with the pipeline's options (PipelineOptions):
+//   the ego drives between racks on both sides among people and forklifts, with stereo noise:
+//   224k points (the pipeline's confidence threshold drops a fifth of the default front end's
+//   274k), 22 obstacles. It is built once, on first use (a few seconds).
+//   BM_DemRealFrame times what Pipeline::process does after the cloud for the "dem" and "detect"
+//   stages: build_dem with dem_options_for_rig, then DemObstacleDetector::detect (clusters,
+//   cuboids, polygons); BM_VirtualScanRealFrame the "scan" stage apart. For callgrind, the timed
+//   body is real_frame_stages: --toggle-collect='*real_frame_stages*' leaves the setup out.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -8,6 +19,9 @@
 #include "omni/dem/synthetic_cloud.hpp"
 #include "omni/detect/dem_obstacles.hpp"
 #include "omni/detect/virtual_scan.hpp"
+#include "omni/pipeline/pipeline.hpp"
+#include "omni/sim/simulator.hpp"
+#include "omni/stereo/frontend.hpp"
 
 namespace {
 
@@ -138,5 +152,63 @@ void BM_DemFrameWithout(benchmark::State& state) {
   state.counters["obstacles"] = static_cast<double>(obstacles.size());
 }
 BENCHMARK(BM_DemFrameWithout)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
+// The real frame's cloud and the options the pipeline runs its DEM stages with.
+struct RealFrame {
+  omni::PipelineOptions options;
+  omni::PointCloud cloud;
+};
+
+const RealFrame& real_frame() {
+  static const RealFrame frame = [] {
+    constexpr int kFrameIndex = 100;
+    omni::sim::Simulator sim(omni::sim::load_scenario("warehouse-busy"));
+    omni::sim::SimFrame sim_frame;
+    sim.render(kFrameIndex, sim_frame, false);
+    RealFrame out;
+    out.options.dem = omni::dem_options_for_rig(sim.rig(), out.options.dem);
+    omni::StereoFrontend frontend(sim.rig(), out.options.stereo);
+    frontend.process(sim_frame.images.left, sim_frame.images.right, out.cloud);
+    return out;
+  }();
+  return frame;
+}
+
+// Not inlined: callgrind's --toggle-collect names it.
+[[gnu::noinline]] void real_frame_stages(const RealFrame& frame, omni::Dem& dem,
+                                         omni::DemObstacleDetector& detector,
+                                         std::vector<omni::Obstacle>& obstacles) {
+  omni::build_dem(frame.cloud, frame.options.dem, dem);
+  detector.detect(dem, frame.options.detect, obstacles);
+}
+
+void BM_DemRealFrame(benchmark::State& state) {
+  const RealFrame& frame = real_frame();
+  omni::Dem dem;
+  omni::DemObstacleDetector detector;
+  std::vector<omni::Obstacle> obstacles;
+  // Once untimed, as the pipeline's first frame: the grid's geometry is set up, buffers sized.
+  omni::build_dem(frame.cloud, frame.options.dem, dem);
+  detector.detect(dem, frame.options.detect, obstacles);
+  for (auto _ : state) {
+    real_frame_stages(frame, dem, detector, obstacles);
+    benchmark::DoNotOptimize(obstacles.data());
+  }
+  state.counters["points"] = static_cast<double>(frame.cloud.size());
+  state.counters["obstacles"] = static_cast<double>(obstacles.size());
+}
+BENCHMARK(BM_DemRealFrame)->Unit(benchmark::kMillisecond);
+
+void BM_VirtualScanRealFrame(benchmark::State& state) {
+  const RealFrame& frame = real_frame();
+  omni::Dem dem;
+  omni::build_dem(frame.cloud, frame.options.dem, dem);
+  omni::VirtualScan scan;
+  for (auto _ : state) {
+    omni::virtual_scan(dem, frame.options.scan, scan);
+    benchmark::DoNotOptimize(scan.range_m.data());
+  }
+}
+BENCHMARK(BM_VirtualScanRealFrame)->Unit(benchmark::kMillisecond);
 
 }  // namespace
