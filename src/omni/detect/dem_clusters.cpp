@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <numbers>
@@ -306,7 +307,8 @@ std::int32_t nearby_high_host(const Dem& dem, const DemClusterOptions& o, DemClu
                               std::int32_t ra) {
   CuboidScratch& s = out.scratch;
   const int cols = dem.cols(), rows = dem.rows(), reach = o.high_piece_gap_cells + 1;
-  std::vector<std::pair<std::int32_t, int>> near;  // root, cells of a that reach it
+  std::vector<std::pair<std::int32_t, std::int32_t>>& near = s.touch;  // root, cells that reach it
+  near.clear();
   const DemCluster& ca = out.clusters[a];
   for (int i = ca.begin; i < ca.end; ++i) {
     const int cell = out.cells[i], c = dem.col_of(cell), r = dem.row_of(cell);
@@ -469,9 +471,16 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   constexpr std::int32_t kDropped = -2;
   std::vector<int> part_ends;
   out.scratch.component.clear();
+  std::vector<std::int32_t>& dropped = out.scratch.dropped;
+  dropped.clear();
   std::int32_t component = -1;
+  const CellState* state = dem.states().data();
   for (int seed = 0; seed < n; ++seed) {
-    if (dem.state(seed) != CellState::kObstacle || out.label[seed] != -1) continue;
+    // Obstacle cells are a minority: memchr skips to the next one many cells at a time.
+    const void* next = std::memchr(state + seed, static_cast<int>(CellState::kObstacle), n - seed);
+    if (!next) break;
+    seed = static_cast<int>(static_cast<const CellState*>(next) - state);
+    if (out.label[seed] != -1) continue;
     ++component;
     // Breadth-first search over one connected component; out.cells doubles as the queue.
     const int begin = static_cast<int>(out.cells.size());
@@ -510,7 +519,10 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
       read = begin + part_end;
       float top = 0.0f;
       for (int k = part_begin; k < read; ++k) top = std::max(top, dem.height(out.cells[k]));
-      if (count < options.min_cells || top < options.min_height_m) continue;
+      if (count < options.min_cells || top < options.min_height_m) {
+        dropped.insert(dropped.end(), out.cells.begin() + part_begin, out.cells.begin() + read);
+        continue;
+      }
       const std::int32_t id = static_cast<std::int32_t>(out.clusters.size());
       out.scratch.component.push_back(component);
       std::copy(out.cells.begin() + part_begin, out.cells.begin() + read,
@@ -525,8 +537,7 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
     }
     out.cells.resize(write);
   }
-  for (auto& l : out.label)
-    if (l == kDropped) l = -1;
+  for (const std::int32_t cell : dropped) out.label[cell] = -1;
   merge_pieces(dem, options, out);
 
   // Cuboids; a cluster wholly in the context margin is not reported.

@@ -107,11 +107,13 @@ struct CuboidScratch {
   // Summit split: union-find over a component's cells, its parts and their contacts.
   std::vector<std::int32_t> order, parent, size, local, parts, contacts;
   std::vector<std::int32_t> head, next;  // summit split: each part's cells as linked lists
-  std::vector<std::pair<std::int32_t, std::int32_t>> touch;  // a small part's neighbours
+  // A small part's neighbours (summit split), the clusters a high piece comes near (piece merge).
+  std::vector<std::pair<std::int32_t, std::int32_t>> touch;
   std::vector<std::int32_t> component;       // per cluster: its connected component (sliver merge)
   std::vector<std::int32_t> piece_contacts;  // piece merge: contacts with any cluster
   std::vector<std::array<float, 8>> summit;  // per part: its highest cells' heights, descending
   std::vector<std::int32_t> part_cells;
+  std::vector<std::int32_t> dropped;  // cells of the parts too small or low to keep
 };
 
 struct DemClusters {
