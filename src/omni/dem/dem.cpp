@@ -804,17 +804,19 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     if (state_[p.cell] != CellState::kObstacle) continue;
     const float d = std::max(dist_[p.cell], 1e-3f);
     const float top = height_[p.cell];
+    // The cell's bins as two runs, up to the end of the horizon and on from its start: no
+    // division a bin.
+    const int end = std::min(p.bin + p.bins, bins), wrapped = p.bin + p.bins - end;
     float lowest = std::numeric_limits<float>::infinity();
-    for (int k = 0; k < p.bins; ++k) lowest = std::min(lowest, horizon_[(p.bin + k) % bins]);
+    for (int b = p.bin; b < end; ++b) lowest = std::min(lowest, horizon_[b]);
+    for (int b = 0; b < wrapped; ++b) lowest = std::min(lowest, horizon_[b]);
     if ((top + margin - h_cam) / d < lowest) {
       state_[p.cell] = CellState::kUnknown;  // hidden: no evidence either way
       continue;
     }
     const float slope = (top - h_cam) / d;
-    for (int k = 0; k < p.bins; ++k) {
-      float& h = horizon_[(p.bin + k) % bins];
-      h = std::max(h, slope);
-    }
+    for (int b = p.bin; b < end; ++b) horizon_[b] = std::max(horizon_[b], slope);
+    for (int b = 0; b < wrapped; ++b) horizon_[b] = std::max(horizon_[b], slope);
   }
 }
 
