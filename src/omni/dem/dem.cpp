@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 
@@ -280,6 +281,39 @@ void count_above(const Dem::Binned* b, std::size_t n, const float* thr, float th
   if (simd != DemSimd::kScalar) return count_above_sse(b, n, thr, thr_min, above);
 #endif
   count_above_scalar(b, 0, n, thr, thr_min, above);
+}
+
+// The classification's sparse passes test eight cells at a time (bytes of a uint64_t): a mask
+// with the top bit of each byte whose cell may qualify; a group with none is skipped, and the
+// others' cells are tested one by one, so the mask may have false positives but no misses.
+constexpr std::uint64_t kByteOnes = 0x0101010101010101ULL, kByteTops = 0x8080808080808080ULL;
+
+std::uint64_t load8(const void* p) {
+  std::uint64_t x;
+  std::memcpy(&x, p, sizeof(x));
+  return x;
+}
+
+// Bytes >= k, for bytes and k in [1, 128].
+std::uint64_t bytes_at_least(std::uint64_t x, unsigned k) {
+  return (x + kByteOnes * (128 - k)) & kByteTops;
+}
+
+// Bytes equal to v (exact: no borrow between bytes).
+std::uint64_t bytes_equal(std::uint64_t x, std::uint8_t v) {
+  const std::uint64_t y = x ^ (kByteOnes * v);
+  return ~(((y & ~kByteTops) + ~kByteTops) | y) & kByteTops;
+}
+
+// Calls visit(i) for the cells of [begin, end) that mask8(i) (eight cells from i) flags, in order,
+// and for every cell of the last incomplete group; visit tests the cell's whole condition.
+template <class Mask, class Visit>
+[[gnu::always_inline]] inline void for_each_flagged(int begin, int end, Mask&& mask8,
+                                                    Visit&& visit) {
+  int i = begin;
+  for (; i + 8 <= end; i += 8)
+    for (std::uint64_t m = mask8(i); m != 0; m &= m - 1) visit(i + __builtin_ctzll(m) / 8);
+  for (; i < end; ++i) visit(i);
 }
 
 }  // namespace
@@ -844,12 +878,16 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
   }
   // Isolated obstacle cells are stereo noise; decide all first so the order does not matter.
   const int n = num_cells();
+  const std::uint8_t kObstacleByte = static_cast<std::uint8_t>(CellState::kObstacle);
+  const std::uint8_t kUnknownByte = static_cast<std::uint8_t>(CellState::kUnknown);
+  auto obstacles_at = [&](int i) { return bytes_equal(load8(state_.data() + i), kObstacleByte); };
   if (o.min_obstacle_neighbors > 0) {
     count_neighbors(CellState::kObstacle, obstacle_count_);
     revert_.clear();
-    for (int i = 0; i < n; ++i)
+    for_each_flagged(0, n, obstacles_at, [&](int i) {
       if (state_[i] == CellState::kObstacle && obstacle_count_[i] < o.min_obstacle_neighbors)
         revert_.push_back(i);
+    });
     for (const int i : revert_)
       state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
   }
@@ -858,13 +896,16 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
   if (o.fill_min_neighbors > 0) {
     count_neighbors(CellState::kObstacle, obstacle_count_);
     revert_.clear();
+    const unsigned fill_min = static_cast<unsigned>(o.fill_min_neighbors);
     for (int r = 1; r + 1 < rows_; ++r)
-      for (int c = 1; c + 1 < cols_; ++c) {
-        const int i = r * cols_ + c;
-        if (classified_[i] && state_[i] == CellState::kUnknown &&
-            obstacle_count_[i] >= o.fill_min_neighbors)
-          revert_.push_back(i);
-      }
+      for_each_flagged(
+          r * cols_ + 1, (r + 1) * cols_ - 1,
+          [&](int i) { return bytes_at_least(load8(obstacle_count_.data() + i), fill_min); },
+          [&](int i) {
+            if (classified_[i] && state_[i] == CellState::kUnknown &&
+                obstacle_count_[i] >= o.fill_min_neighbors)
+              revert_.push_back(i);
+          });
     for (const int i : revert_) {
       float h = height_[i];
       for (const int d : {-cols_ - 1, -cols_, -cols_ + 1, -1, 1, cols_ - 1, cols_, cols_ + 1})
@@ -876,14 +917,21 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
   if (o.open_min_neighbors > 0) {
     count_neighbors(CellState::kObstacle, obstacle_count_);
     core_.resize(n);
-    for (int i = 0; i < n; ++i)
-      core_[i] = state_[i] == CellState::kObstacle && obstacle_count_[i] >= o.open_min_neighbors;
+    {
+      // Through pointers, as in count_neighbors: the loop vectorises.
+      const CellState* state = state_.data();
+      const std::uint8_t* count = obstacle_count_.data();
+      std::uint8_t* core = core_.data();
+      const std::uint8_t open_min = static_cast<std::uint8_t>(o.open_min_neighbors);
+      for (int i = 0; i < n; ++i)
+        core[i] = (state[i] == CellState::kObstacle) & (count[i] >= open_min);
+    }
     count_neighbors(core_, core_count_);
     revert_.clear();
-    for (int i = 0; i < n; ++i) {
-      if (state_[i] != CellState::kObstacle || frame_sigma_[i] <= o.open_min_sigma_m) continue;
+    for_each_flagged(0, n, obstacles_at, [&](int i) {
+      if (state_[i] != CellState::kObstacle || frame_sigma_[i] <= o.open_min_sigma_m) return;
       if (!core_[i] && core_count_[i] == 0) revert_.push_back(i);  // no core within one cell
-    }
+    });
     for (const int i : revert_)
       state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
   }
@@ -891,13 +939,20 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     count_neighbors(CellState::kObstacle, obstacle_count_);
     count_neighbors(CellState::kGround, ground_count_);
     revert_.clear();
+    const unsigned ground_min = static_cast<unsigned>(o.ground_fill_min_neighbors);
     for (int r = 1; r + 1 < rows_; ++r)
-      for (int c = 1; c + 1 < cols_; ++c) {
-        const int i = r * cols_ + c;
-        if (classified_[i] && state_[i] == CellState::kUnknown &&
-            ground_count_[i] >= o.ground_fill_min_neighbors && obstacle_count_[i] == 0)
-          revert_.push_back(i);
-      }
+      for_each_flagged(
+          r * cols_ + 1, (r + 1) * cols_ - 1,
+          [&](int i) {
+            return bytes_equal(load8(state_.data() + i), kUnknownByte) &
+                   bytes_at_least(load8(ground_count_.data() + i), ground_min) &
+                   bytes_equal(load8(obstacle_count_.data() + i), 0);
+          },
+          [&](int i) {
+            if (classified_[i] && state_[i] == CellState::kUnknown &&
+                ground_count_[i] >= o.ground_fill_min_neighbors && obstacle_count_[i] == 0)
+              revert_.push_back(i);
+          });
     for (const int i : revert_) state_[i] = CellState::kGround;
   }
 }
