@@ -160,12 +160,22 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
                    const DemClusterOptions& o, CuboidScratch& s, std::vector<int>& part_ends) {
   const int cols = dem.cols(), rows = dem.rows();
   for (int i = 0; i < n; ++i) s.local[cells[i]] = i;
+  // Highest first, ties by cell index: sorted as one integer key a cell, the height's bits
+  // flipped so that the integer order is the descending height order (+0 for -0, which compares
+  // equal), the cell in the low half.
+  std::vector<std::uint64_t>& keys = s.sort_keys;
+  keys.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const float h = dem.height(cells[i]) + 0.0f;
+    std::uint32_t bits;
+    std::memcpy(&bits, &h, sizeof(bits));
+    const std::uint32_t ascending = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
+    keys[i] = std::uint64_t(~ascending) << 32 | std::uint32_t(cells[i]);
+  }
+  std::sort(keys.begin(), keys.end());
   s.order.resize(n);
-  for (int i = 0; i < n; ++i) s.order[i] = i;
-  std::sort(s.order.begin(), s.order.end(), [&](std::int32_t a, std::int32_t b) {
-    const float ha = dem.height(cells[a]), hb = dem.height(cells[b]);
-    return ha != hb ? ha > hb : cells[a] < cells[b];
-  });
+  for (int i = 0; i < n; ++i)
+    s.order[i] = s.local[static_cast<std::int32_t>(keys[i] & 0xffffffffu)];
   s.parent.assign(n, -1);
   s.size.assign(n, 0);
   s.summit.resize(n);

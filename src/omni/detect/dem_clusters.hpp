@@ -106,6 +106,7 @@ struct CuboidScratch {
   std::vector<std::int64_t> corners, hull;
   // Summit split: union-find over a component's cells, its parts and their contacts.
   std::vector<std::int32_t> order, parent, size, local, parts, contacts;
+  std::vector<std::uint64_t> sort_keys;  // summit split: the cells' flooding order
   std::vector<std::int32_t> head, next;  // summit split: each part's cells as linked lists
   // A small part's neighbours (summit split), the clusters a high piece comes near (piece merge).
   std::vector<std::pair<std::int32_t, std::int32_t>> touch;
