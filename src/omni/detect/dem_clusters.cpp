@@ -385,7 +385,7 @@ void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) 
       for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr)
         for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1); ++cc) {
           const std::int32_t l = out.label[rr * cols + cc];
-          if (l < 0) continue;
+          if (l < 0 || l == a) continue;  // most are a's own cells: no root to look up
           const std::int32_t root = find_root(s.parent, l);
           if (root == ra) continue;
           const bool other = s.component[l] != s.component[a];
@@ -477,7 +477,9 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   const int reach = options.gap_tolerance_cells + 1;
   const float max_step = static_cast<float>(options.max_height_step_m);
   const bool split = options.split_prominence_m > 0;
-  if (split) out.scratch.local.assign(n, -1);
+  // split_summits puts every cell it marks back to -1: the fill is needed when the grid changes.
+  if (split && out.scratch.local.size() != static_cast<std::size_t>(n))
+    out.scratch.local.assign(n, -1);
   constexpr std::int32_t kDropped = -2;
   std::vector<int> part_ends;
   out.scratch.component.clear();
