@@ -296,7 +296,8 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
     }
   }
   for (std::size_t k = 1; k < part_ends.size(); ++k) part_ends[k] += part_ends[k - 1];
-  std::vector<int> fill(part_ends.size(), 0);
+  std::vector<int>& fill = s.part_fill;  // each part's next write position
+  fill.assign(part_ends.size(), 0);
   for (std::size_t k = 1; k < part_ends.size(); ++k) fill[k] = part_ends[k - 1];
   for (int i = 0; i < n; ++i) s.part_cells[fill[position[find_root(s.parent, i)]]++] = cells[i];
   for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
@@ -481,7 +482,7 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   if (split && out.scratch.local.size() != static_cast<std::size_t>(n))
     out.scratch.local.assign(n, -1);
   constexpr std::int32_t kDropped = -2;
-  std::vector<int> part_ends;
+  std::vector<int>& part_ends = out.scratch.part_ends;
   out.scratch.component.clear();
   std::vector<std::int32_t>& dropped = out.scratch.dropped;
   dropped.clear();

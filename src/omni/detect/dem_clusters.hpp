@@ -114,6 +114,7 @@ struct CuboidScratch {
   std::vector<std::int32_t> piece_contacts;  // piece merge: contacts with any cluster
   std::vector<std::array<float, 8>> summit;  // per part: its highest cells' heights, descending
   std::vector<std::int32_t> part_cells;
+  std::vector<int> part_ends, part_fill;  // summit split: each part's end and write position
   std::vector<std::int32_t> dropped;  // cells of the parts too small or low to keep
 };
 
