@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <numbers>
@@ -159,12 +160,22 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
                    const DemClusterOptions& o, CuboidScratch& s, std::vector<int>& part_ends) {
   const int cols = dem.cols(), rows = dem.rows();
   for (int i = 0; i < n; ++i) s.local[cells[i]] = i;
+  // Highest first, ties by cell index: sorted as one integer key a cell, the height's bits
+  // flipped so that the integer order is the descending height order (+0 for -0, which compares
+  // equal), the cell in the low half.
+  std::vector<std::uint64_t>& keys = s.sort_keys;
+  keys.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const float h = dem.height(cells[i]) + 0.0f;
+    std::uint32_t bits;
+    std::memcpy(&bits, &h, sizeof(bits));
+    const std::uint32_t ascending = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
+    keys[i] = std::uint64_t(~ascending) << 32 | std::uint32_t(cells[i]);
+  }
+  std::sort(keys.begin(), keys.end());
   s.order.resize(n);
-  for (int i = 0; i < n; ++i) s.order[i] = i;
-  std::sort(s.order.begin(), s.order.end(), [&](std::int32_t a, std::int32_t b) {
-    const float ha = dem.height(cells[a]), hb = dem.height(cells[b]);
-    return ha != hb ? ha > hb : cells[a] < cells[b];
-  });
+  for (int i = 0; i < n; ++i)
+    s.order[i] = s.local[static_cast<std::int32_t>(keys[i] & 0xffffffffu)];
   s.parent.assign(n, -1);
   s.size.assign(n, 0);
   s.summit.resize(n);
@@ -285,7 +296,8 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
     }
   }
   for (std::size_t k = 1; k < part_ends.size(); ++k) part_ends[k] += part_ends[k - 1];
-  std::vector<int> fill(part_ends.size(), 0);
+  std::vector<int>& fill = s.part_fill;  // each part's next write position
+  fill.assign(part_ends.size(), 0);
   for (std::size_t k = 1; k < part_ends.size(); ++k) fill[k] = part_ends[k - 1];
   for (int i = 0; i < n; ++i) s.part_cells[fill[position[find_root(s.parent, i)]]++] = cells[i];
   for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
@@ -306,7 +318,8 @@ std::int32_t nearby_high_host(const Dem& dem, const DemClusterOptions& o, DemClu
                               std::int32_t ra) {
   CuboidScratch& s = out.scratch;
   const int cols = dem.cols(), rows = dem.rows(), reach = o.high_piece_gap_cells + 1;
-  std::vector<std::pair<std::int32_t, int>> near;  // root, cells of a that reach it
+  std::vector<std::pair<std::int32_t, std::int32_t>>& near = s.touch;  // root, cells that reach it
+  near.clear();
   const DemCluster& ca = out.clusters[a];
   for (int i = ca.begin; i < ca.end; ++i) {
     const int cell = out.cells[i], c = dem.col_of(cell), r = dem.row_of(cell);
@@ -373,7 +386,7 @@ void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) 
       for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr)
         for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1); ++cc) {
           const std::int32_t l = out.label[rr * cols + cc];
-          if (l < 0) continue;
+          if (l < 0 || l == a) continue;  // most are a's own cells: no root to look up
           const std::int32_t root = find_root(s.parent, l);
           if (root == ra) continue;
           const bool other = s.component[l] != s.component[a];
@@ -465,13 +478,22 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   const int reach = options.gap_tolerance_cells + 1;
   const float max_step = static_cast<float>(options.max_height_step_m);
   const bool split = options.split_prominence_m > 0;
-  if (split) out.scratch.local.assign(n, -1);
+  // split_summits puts every cell it marks back to -1: the fill is needed when the grid changes.
+  if (split && out.scratch.local.size() != static_cast<std::size_t>(n))
+    out.scratch.local.assign(n, -1);
   constexpr std::int32_t kDropped = -2;
-  std::vector<int> part_ends;
+  std::vector<int>& part_ends = out.scratch.part_ends;
   out.scratch.component.clear();
+  std::vector<std::int32_t>& dropped = out.scratch.dropped;
+  dropped.clear();
   std::int32_t component = -1;
+  const CellState* state = dem.states().data();
   for (int seed = 0; seed < n; ++seed) {
-    if (dem.state(seed) != CellState::kObstacle || out.label[seed] != -1) continue;
+    // Obstacle cells are a minority: memchr skips to the next one many cells at a time.
+    const void* next = std::memchr(state + seed, static_cast<int>(CellState::kObstacle), n - seed);
+    if (!next) break;
+    seed = static_cast<int>(static_cast<const CellState*>(next) - state);
+    if (out.label[seed] != -1) continue;
     ++component;
     // Breadth-first search over one connected component; out.cells doubles as the queue.
     const int begin = static_cast<int>(out.cells.size());
@@ -510,7 +532,10 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
       read = begin + part_end;
       float top = 0.0f;
       for (int k = part_begin; k < read; ++k) top = std::max(top, dem.height(out.cells[k]));
-      if (count < options.min_cells || top < options.min_height_m) continue;
+      if (count < options.min_cells || top < options.min_height_m) {
+        dropped.insert(dropped.end(), out.cells.begin() + part_begin, out.cells.begin() + read);
+        continue;
+      }
       const std::int32_t id = static_cast<std::int32_t>(out.clusters.size());
       out.scratch.component.push_back(component);
       std::copy(out.cells.begin() + part_begin, out.cells.begin() + read,
@@ -525,8 +550,7 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
     }
     out.cells.resize(write);
   }
-  for (auto& l : out.label)
-    if (l == kDropped) l = -1;
+  for (const std::int32_t cell : dropped) out.label[cell] = -1;
   merge_pieces(dem, options, out);
 
   // Cuboids; a cluster wholly in the context margin is not reported.

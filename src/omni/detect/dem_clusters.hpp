@@ -106,12 +106,16 @@ struct CuboidScratch {
   std::vector<std::int64_t> corners, hull;
   // Summit split: union-find over a component's cells, its parts and their contacts.
   std::vector<std::int32_t> order, parent, size, local, parts, contacts;
+  std::vector<std::uint64_t> sort_keys;  // summit split: the cells' flooding order
   std::vector<std::int32_t> head, next;  // summit split: each part's cells as linked lists
-  std::vector<std::pair<std::int32_t, std::int32_t>> touch;  // a small part's neighbours
+  // A small part's neighbours (summit split), the clusters a high piece comes near (piece merge).
+  std::vector<std::pair<std::int32_t, std::int32_t>> touch;
   std::vector<std::int32_t> component;       // per cluster: its connected component (sliver merge)
   std::vector<std::int32_t> piece_contacts;  // piece merge: contacts with any cluster
   std::vector<std::array<float, 8>> summit;  // per part: its highest cells' heights, descending
   std::vector<std::int32_t> part_cells;
+  std::vector<int> part_ends, part_fill;  // summit split: each part's end and write position
+  std::vector<std::int32_t> dropped;  // cells of the parts too small or low to keep
 };
 
 struct DemClusters {
