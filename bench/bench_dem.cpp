@@ -5,17 +5,19 @@
 // - real (BM_DemRealFrame, BM_VirtualScanRealFrame): frame 100 of warehouse-busy rendered by the
 //   simulator and run through the stereo front end with the pipeline's options (PipelineOptions):
 //   the ego drives between racks on both sides among people and forklifts, with stereo noise:
-//   224k points (the pipeline's confidence threshold drops a fifth of the default front end's
-//   274k), 22 obstacles. It is built once, on first use (a few seconds).
+//   the pipeline's confidence bar keeps part of the front end's points, the rest are weak
+//   evidence (counters "points", "weak_points"), ~22 obstacles. It is built once, on first use (a few seconds).
 //   BM_DemRealFrame times what Pipeline::process does after the cloud for the "dem" and "detect"
-//   stages: build_dem with dem_options_for_rig, then DemObstacleDetector::detect (clusters,
-//   cuboids, polygons); BM_VirtualScanRealFrame the "scan" stage apart. For callgrind, the timed
+//   stages: build_dem with dem_options_for_rig, the weak ground evidence (the matches below the
+//   cloud's confidence bar, as the pipeline uses them), then DemObstacleDetector::detect
+//   (clusters, cuboids, polygons); BM_VirtualScanRealFrame the "scan" stage apart. For callgrind, the timed
 //   body is real_frame_stages: --toggle-collect='*real_frame_stages*' leaves the setup out.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
 #include "omni/dem/dem.hpp"
+#include "omni/dem/ground_evidence.hpp"
 #include "omni/dem/synthetic_cloud.hpp"
 #include "omni/detect/dem_obstacles.hpp"
 #include "omni/detect/virtual_scan.hpp"
@@ -156,7 +158,7 @@ BENCHMARK(BM_DemFrameWithout)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 // The real frame's cloud and the options the pipeline runs its DEM stages with.
 struct RealFrame {
   omni::PipelineOptions options;
-  omni::PointCloud cloud;
+  omni::PointCloud cloud, weak;  // weak: the weak ground evidence, when the options use it
 };
 
 const RealFrame& real_frame() {
@@ -168,7 +170,9 @@ const RealFrame& real_frame() {
     RealFrame out;
     out.options.dem = omni::dem_options_for_rig(sim.rig(), out.options.dem);
     omni::StereoFrontend frontend(sim.rig(), out.options.stereo);
-    frontend.process(sim_frame.images.left, sim_frame.images.right, out.cloud);
+    const bool weak = out.options.weak_ground_confidence > 0;
+    frontend.process(sim_frame.images.left, sim_frame.images.right, out.cloud, nullptr,
+                     weak ? &out.weak : nullptr, out.options.weak_ground_confidence);
     return out;
   }();
   return frame;
@@ -177,8 +181,10 @@ const RealFrame& real_frame() {
 // Not inlined: callgrind's --toggle-collect names it.
 [[gnu::noinline]] void real_frame_stages(const RealFrame& frame, omni::Dem& dem,
                                          omni::DemObstacleDetector& detector,
-                                         std::vector<omni::Obstacle>& obstacles) {
+                                         std::vector<omni::Obstacle>& obstacles,
+                                         std::vector<std::int32_t>& evidence_scratch) {
   omni::build_dem(frame.cloud, frame.options.dem, dem);
+  if (!frame.weak.points.empty()) omni::add_ground_evidence(frame.weak, dem, evidence_scratch);
   detector.detect(dem, frame.options.detect, obstacles);
 }
 
@@ -187,14 +193,15 @@ void BM_DemRealFrame(benchmark::State& state) {
   omni::Dem dem;
   omni::DemObstacleDetector detector;
   std::vector<omni::Obstacle> obstacles;
+  std::vector<std::int32_t> evidence_scratch;
   // Once untimed, as the pipeline's first frame: the grid's geometry is set up, buffers sized.
-  omni::build_dem(frame.cloud, frame.options.dem, dem);
-  detector.detect(dem, frame.options.detect, obstacles);
+  real_frame_stages(frame, dem, detector, obstacles, evidence_scratch);
   for (auto _ : state) {
-    real_frame_stages(frame, dem, detector, obstacles);
+    real_frame_stages(frame, dem, detector, obstacles, evidence_scratch);
     benchmark::DoNotOptimize(obstacles.data());
   }
   state.counters["points"] = static_cast<double>(frame.cloud.size());
+  state.counters["weak_points"] = static_cast<double>(frame.weak.size());
   state.counters["obstacles"] = static_cast<double>(obstacles.size());
 }
 BENCHMARK(BM_DemRealFrame)->Unit(benchmark::kMillisecond);
