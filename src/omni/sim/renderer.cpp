@@ -283,7 +283,7 @@ Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o, V3 d, float 
     for (const CameraBins::Block* blk = list.begin; blk < list.end; ++blk) {
       if (blk->near[0] >= best) break;
       float tn[4];
-      int hits = slab4(*blk, r, 0.0f, best, tn) &
+      int hits = slab4_from_origin(*blk, r, 0.0f, best, tn) &
                  _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(blk->near), _mm_set1_ps(best)));
       while (hits) {
         const int i = __builtin_ctz(unsigned(hits));
@@ -503,6 +503,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       0, tiles,
       [&](std::size_t k0, std::size_t k1) {
         constexpr float kGrow = 1e-3f;  // m: float rounding of the bounds never loses a hit
+        const V3 from = v3(eye);  // the rays' origin, as Renderer::render has it
         for (std::size_t k = k0; k < k1; ++k) {
           const std::uint32_t a = b.start[k], e = b.start[k + 1];
           for (std::uint32_t q = b.block_start[k]; q < b.block_start[k + 1]; ++q) {
@@ -516,13 +517,15 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
                 blk.prim[lane] = 0;
                 continue;
               }
+              // The grown bound first, then the eye subtracted: the two roundings slab4 makes.
               const Aabb& box = boxes[b.prim[j]];
-              blk.lo_x[lane] = box.lo.x - kGrow;
-              blk.lo_y[lane] = box.lo.y - kGrow;
-              blk.lo_z[lane] = box.lo.z - kGrow;
-              blk.hi_x[lane] = box.hi.x + kGrow;
-              blk.hi_y[lane] = box.hi.y + kGrow;
-              blk.hi_z[lane] = box.hi.z + kGrow;
+              const V3 lo = box.lo - V3{kGrow, kGrow, kGrow}, hi = box.hi + V3{kGrow, kGrow, kGrow};
+              blk.lo_x[lane] = lo.x - from.x;
+              blk.lo_y[lane] = lo.y - from.y;
+              blk.lo_z[lane] = lo.z - from.z;
+              blk.hi_x[lane] = hi.x - from.x;
+              blk.hi_y[lane] = hi.y - from.y;
+              blk.hi_z[lane] = hi.z - from.z;
               blk.near[lane] = b.near[j];
               blk.prim[lane] = b.prim[j];
             }

@@ -40,8 +40,9 @@ struct CameraBins {
   std::vector<std::uint8_t> use_bvh;  // per tile
   // Too big to bin by projection: listed in every tile whose ray cone may meet them.
   std::vector<std::uint32_t> always;
-  // The lists again in blocks of four with the primitives' bounds (grown by a millimetre), for a
-  // four-wide box test before the exact one; a block's unused lanes have near = +inf.
+  // The lists again in blocks of four with the primitives' bounds (grown by a millimetre, relative
+  // to the camera's eye: every ray that reads the lists starts there), for a four-wide box test
+  // before the exact one; a block's unused lanes have near = +inf.
   struct Block {
     float lo_x[4], lo_y[4], lo_z[4], hi_x[4], hi_y[4], hi_z[4], near[4];
     std::uint32_t prim[4];
@@ -81,7 +82,8 @@ class Renderer {
               CameraFrame& out) const;
 
   // One ray in the world frame (dir unit); footprint_rad: the pixel's angular size. With bins,
-  // the primary hit comes from pixel (px, py)'s tile list instead of the BVH.
+  // the primary hit comes from pixel (px, py)'s tile list instead of the BVH (origin: the eye of
+  // the camera the bins were made for).
   TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad,
                     const CameraBins* bins = nullptr, int px = 0, int py = 0) const;
 
