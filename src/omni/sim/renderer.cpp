@@ -150,7 +150,9 @@ Renderer::Renderer(const World& world, const Rig& rig)
   }
 }
 
-V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) const {
+// Always inline: as a call, a fifth of its cost went on saving and restoring registers.
+[[gnu::always_inline]] inline V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb,
+                                                 float baked_shadow) const {
   // Ambient light from the hall (brighter on surfaces facing up).
   float e = ambient_ * (0.6f + 0.4f * n.z);
   // The four lamps around the point; the brightest casts a shadow.
