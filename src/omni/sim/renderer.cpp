@@ -346,7 +346,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
           // The box's edges, sampled densely enough that the fisheye's bending stays inside the
           // pad. Where an edge leaves the field of view, the crossing is found by bisection so the
           // visible part is bounded exactly; a box wholly outside it is never binned.
-          const int steps = ext.maxCoeff() > 1.5 ? 12 : 4;
+          const int max_steps = ext.maxCoeff() > 1.5 ? 12 : 4;
           float u0 = 1e9f, v0 = 1e9f, u1 = -1e9f, v1 = -1e9f;
           int valid = 0;
           auto grow = [&](float u, float v) {
@@ -368,8 +368,17 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
             if (cok[c]) grow(cu[c], cv[c]);
           }
           const V3 bext = box.hi - box.lo;
+          // An edge's image strays from the chord between two samples' images by about
+          // fx phi^2 / 8 where the samples are phi apart as seen from the eye: under 0.3 px for
+          // 0.1 rad, far inside the pad. Samples 0.1 near apart are at most 0.1 rad apart, so
+          // small or distant boxes need few (corners only where the whole edge is that short).
+          int axis_steps[3];
+          for (int axis = 0; axis < 3; ++axis)
+            axis_steps[axis] = std::clamp(int(std::ceil(bext[axis] / (0.1f * sp.near))), 1,
+                                          max_steps);
           for (int e = 0; e < 12; ++e) {
             const int axis = e / 4, a = (axis + 1) % 3, c = (axis + 2) % 3;
+            const int steps = axis_steps[axis];
             const int c0 = (e & 1 ? 1 << a : 0) | (e & 2 ? 1 << c : 0);
             const V3 p0 = corner(c0);
             const V3 step{axis == 0 ? bext.x / float(steps) : 0.0f,
