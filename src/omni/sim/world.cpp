@@ -341,6 +341,11 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
   lamp_origin_ = {-0.5f * float(lamp_nx_ - 1) * lamp_dx_ + float(s.lighting.offset[0]),
                   -0.5f * float(lamp_ny_ - 1) * lamp_dy_ + float(s.lighting.offset[1]),
                   float(s.lighting.height)};
+  ceiling_height_ = float(s.structure.ceiling_height);
+  lamp_lanes_ = {{lamp_origin_.x, lamp_origin_.y, 0, 0},
+                 {lamp_dx_, lamp_dy_, 1, 1},
+                 {std::max(0, lamp_nx_ - 2), std::max(0, lamp_ny_ - 2), 0, 0},
+                 {lamp_nx_ > 1 ? 0 : -1, lamp_ny_ > 1 ? 0 : -1, 0, 0}};
   ego_material_ = material(Pattern::kMesh, {0.55f, 0.45f, 0.05f}, {0.05f, 0.05f, 0.05f}, 0.15f);
   board_material_ = material(Pattern::kChecker, {0.85f, 0.85f, 0.85f}, {0.03f, 0.03f, 0.03f},
                              float(s.board.square_m), 0.0f);

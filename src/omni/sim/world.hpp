@@ -154,7 +154,7 @@ class World {
   float lamp_spacing_y() const { return lamp_dy_; }
   int lamp_nx() const { return lamp_nx_; }
   int lamp_ny() const { return lamp_ny_; }
-  float ceiling_height() const { return float(scenario_.structure.ceiling_height); }
+  float ceiling_height() const { return ceiling_height_; }
   std::uint16_t ceiling_material() const { return ceiling_material_; }
   // Inline: every shaded point asks.
   LampLight lamps(V3 p, V3 n) const;
@@ -195,6 +195,14 @@ class World {
   V3 lamp_origin_;
   float lamp_dx_ = 6, lamp_dy_ = 6;
   int lamp_nx_ = 1, lamp_ny_ = 1;
+  // The lamp grid as lamps() loads it, x and y in lanes 0 and 1: origin, spacing, the last cell
+  // index and whether the row or column is single (all bits set).
+  struct LampLanes {
+    alignas(16) float origin[4], spacing[4];
+    alignas(16) std::int32_t last_cell[4], single[4];
+  };
+  LampLanes lamp_lanes_{};
+  float ceiling_height_ = 0;  // the scenario's, in float once (every ray asks)
 };
 
 inline LampLight World::lamps(V3 p, V3 n) const {
@@ -203,17 +211,17 @@ inline LampLight World::lamps(V3 p, V3 n) const {
   const V3 o = lamp_origin_;
   // The lamp cell of x and y in one pass (lanes 0 and 1; the same operations as one at a time):
   // i0 = clamp(floor((p.x - o.x) / dx), 0, nx - 2), x0 = o.x + i0 dx - p.x, x1 = x0 + dx.
-  const __m128 pxy = _mm_setr_ps(p.x, p.y, 0, 0), oxy = _mm_setr_ps(o.x, o.y, 0, 0);
-  const __m128 dxy = _mm_setr_ps(lamp_dx_, lamp_dy_, 1, 1);
+  const LampLanes& g = lamp_lanes_;
+  const __m128 pxy = _mm_setr_ps(p.x, p.y, 0, 0), oxy = _mm_load_ps(g.origin);
+  const __m128 dxy = _mm_load_ps(g.spacing);
   const __m128i cell = _mm_min_epi32(
       _mm_max_epi32(_mm_cvttps_epi32(_mm_floor_ps(_mm_div_ps(_mm_sub_ps(pxy, oxy), dxy))),
                     _mm_setzero_si128()),
-      _mm_setr_epi32(std::max(0, lamp_nx_ - 2), std::max(0, lamp_ny_ - 2), 0, 0));
+      _mm_load_si128(reinterpret_cast<const __m128i*>(g.last_cell)));
   const __m128 lo = _mm_sub_ps(_mm_add_ps(oxy, _mm_mul_ps(_mm_cvtepi32_ps(cell), dxy)), pxy);
   // A single row or column of lamps has no second one: it is put far away.
-  const __m128 hi = _mm_blendv_ps(
-      _mm_add_ps(lo, dxy), _mm_set1_ps(1e6f),
-      _mm_castsi128_ps(_mm_setr_epi32(lamp_nx_ > 1 ? 0 : -1, lamp_ny_ > 1 ? 0 : -1, 0, 0)));
+  const __m128 hi = _mm_blendv_ps(_mm_add_ps(lo, dxy), _mm_set1_ps(1e6f),
+                                  _mm_load_ps(reinterpret_cast<const float*>(g.single)));
   // (x0, x1, x0, x1) and (y0, y0, y1, y1).
   const __m128 vx =
       _mm_shuffle_ps(_mm_unpacklo_ps(lo, hi), _mm_unpacklo_ps(lo, hi), _MM_SHUFFLE(1, 0, 1, 0));
