@@ -315,4 +315,33 @@ bool Bvh::any(V3 o, V3 d, float tmin, float tmax) const {
   return false;
 }
 
+bool Bvh::may_overlap(const Aabb& box) const {
+  if (wide_.empty()) return false;
+  std::int32_t stack[256];
+  int sp = 0;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const Node4& n = wide_[std::size_t(stack[--sp])];
+    for (int i = 0; i < 4; ++i) {
+      if (!(n.valid >> i & 1u) || n.lo_x[i] > box.hi.x || n.hi_x[i] < box.lo.x ||
+          n.lo_y[i] > box.hi.y || n.hi_y[i] < box.lo.y || n.lo_z[i] > box.hi.z ||
+          n.hi_z[i] < box.lo.z)
+        continue;
+      if (n.child[i] >= 0) {
+        stack[sp++] = n.child[i];
+        continue;
+      }
+      // A leaf can group far-apart primitives (the walls): their own bounds.
+      const std::uint32_t first = std::uint32_t(~n.child[i]);
+      for (std::uint32_t j = first; j < first + n.count[i]; ++j) {
+        const Aabb b = bounds(prims_[j]);
+        if (b.lo.x <= box.hi.x && b.hi.x >= box.lo.x && b.lo.y <= box.hi.y &&
+            b.hi.y >= box.lo.y && b.lo.z <= box.hi.z && b.hi.z >= box.lo.z)
+          return true;
+      }
+    }
+  }
+  return false;
+}
+
 }  // namespace omni::sim

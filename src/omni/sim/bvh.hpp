@@ -31,6 +31,9 @@ class Bvh {
                      std::int64_t only_object = -1) const;
   // Whether anything is hit with t in (tmin, tmax).
   bool any(V3 origin, V3 dir, float tmin, float tmax) const;
+  // Whether the box overlaps a primitive's bounds (conservative: false proves that no primitive
+  // reaches into it).
+  bool may_overlap(const Aabb& box) const;
 
  private:
   struct Node {

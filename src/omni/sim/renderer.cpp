@@ -169,7 +169,12 @@ Renderer::Renderer(const World& world, const Rig& rig)
           scene.dynamic_bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f))
         shadow = 1;
     } else {
-      shadow = scene.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f) ? 1.0f : 0.0f;
+      // Scene::any, without the static tree where no static bounds stand in front of the lamp.
+      const V3 from = p + n * 2e-3f;
+      const bool hit = (scene.static_bvh && scene.static_may_shadow(from, light.best_dir) &&
+                        scene.static_bvh->any(from, light.best_dir, kEps, 1.0f)) ||
+                       scene.dynamic_bvh.any(from, light.best_dir, kEps, 1.0f);
+      shadow = hit ? 1.0f : 0.0f;
     }
     light.total -= 0.85f * shadow * light.best;
   }

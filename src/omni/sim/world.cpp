@@ -788,6 +788,48 @@ float World::floor_shadow(float x, float y) const {
   return (row[0] * (1 - fu) + row[1] * fu) * (1 - fv) + (next[0] * (1 - fu) + next[1] * fu) * fv;
 }
 
+Scene::LampsInSight World::lamps_in_sight(float x0, float y0, int layers) const {
+  // The segments from the cell to a lamp lie in their convex hull, which eight boxes along the way
+  // cover (a box moved towards a point sweeps the box spanned by its two ends), each tested
+  // against the static primitives' bounds. A centimetre of margin covers the shadow ray's offset
+  // from the surface and rounding.
+  constexpr float c = Scene::kMovingCell, margin = 0.01f;
+  constexpr int kHullBoxes = 8;
+  const V3 pad{margin, margin, margin};
+  // The lamp cell of a coordinate, as World::lamps picks it.
+  auto lamp_cell = [](float v, float o, float d, int n) {
+    return std::clamp(int(std::floor((v - o) / d)), 0, std::max(0, n - 2));
+  };
+  Scene::LampsInSight sight;
+  sight.i0 = lamp_cell(x0, lamp_origin_.x, lamp_dx_, lamp_nx_);
+  sight.j0 = lamp_cell(y0, lamp_origin_.y, lamp_dy_, lamp_ny_);
+  const int i1 = std::min(
+      {sight.i0 + 3, lamp_cell(x0 + c, lamp_origin_.x, lamp_dx_, lamp_nx_) + 1, lamp_nx_ - 1});
+  const int j1 = std::min(
+      {sight.j0 + 3, lamp_cell(y0 + c, lamp_origin_.y, lamp_dy_, lamp_ny_) + 1, lamp_ny_ - 1});
+  for (int layer = 0; layer < layers; ++layer) {
+    const float z0 = float(layer) * Scene::kSightLayer;
+    const Aabb from{V3{x0, y0, z0} - pad, V3{x0 + c, y0 + c, z0 + Scene::kSightLayer} + pad};
+    for (int lj = sight.j0; lj <= j1; ++lj)
+      for (int li = sight.i0; li <= i1; ++li) {
+        const V3 lamp{lamp_origin_.x + float(li) * lamp_dx_, lamp_origin_.y + float(lj) * lamp_dy_,
+                      lamp_origin_.z};
+        auto swept = [&](float t) {
+          return Aabb{from.lo * (1 - t) + (lamp - pad) * t, from.hi * (1 - t) + (lamp + pad) * t};
+        };
+        bool clear = true;
+        for (int b = 0; b < kHullBoxes && clear; ++b) {
+          Aabb hull = swept(float(b) / kHullBoxes);
+          hull.grow(swept(float(b + 1) / kHullBoxes));
+          clear = !static_bvh_->may_overlap(hull);
+        }
+        if (clear)
+          sight.bits |= std::uint64_t(1) << (16 * layer + 4 * (lj - sight.j0) + (li - sight.i0));
+      }
+  }
+  return sight;
+}
+
 Rigid3 World::world_from_vehicle(double t) const {
   const Path::State st = ego_path_.at(t);
   return Rigid3::from_axis_angle(Eigen::Vector3d::UnitZ(), st.heading,
@@ -917,6 +959,31 @@ void World::build(double t, Scene& out) const {
           out.moving_cells[std::size_t(j) * std::size_t(out.moving_nx) + std::size_t(i)] = 1;
     }
     if (prims.empty()) out.moving_cells.clear();
+  }
+  // Which lamps each cell under moving things sees past the static geometry.
+  out.lamps_in_sight.clear();
+  if (scenario_.lighting.shadows && !out.moving_cells.empty() && static_bvh_) {
+    out.lamp_x0 = lamp_origin_.x;
+    out.lamp_y0 = lamp_origin_.y;
+    out.lamp_dx = lamp_dx_;
+    out.lamp_dy = lamp_dy_;
+    out.lamps_in_sight.assign(std::size_t(out.moving_nx) * std::size_t(out.moving_ny), {});
+    const int layers =
+        std::clamp(int(std::ceil(out.moving_top / Scene::kSightLayer)), 0, Scene::kSightLayers);
+    // On the pool, rows of cells: the frame's serial part stays small.
+    ThreadPool::shared().parallel_for(
+        0, std::size_t(out.moving_ny),
+        [&](std::size_t j0, std::size_t j1) {
+          for (std::size_t j = j0; j < j1; ++j)
+            for (int i = 0; i < out.moving_nx; ++i) {
+              const std::size_t k = j * std::size_t(out.moving_nx) + std::size_t(i);
+              if (out.moving_cells[k])
+                out.lamps_in_sight[k] =
+                    lamps_in_sight(out.cells_x0 + float(i) * Scene::kMovingCell,
+                                   out.cells_y0 + float(j) * Scene::kMovingCell, layers);
+            }
+        },
+        16);
   }
   out.dynamic_bvh.build(std::move(prims));
   out.static_bvh = static_bvh_;

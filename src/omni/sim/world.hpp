@@ -96,6 +96,34 @@ struct Scene {
     }
     return false;
   }
+  // Per moving cell and 1 m layer above the floor, filled under what moves: the lamps (4 x 4 from
+  // lamp (i0, j0) of the lamp grid) that no static bounds stand in front of, seen from anywhere in
+  // the cell (bit 16 layer + 4 (j - j0) + (i - i0)). A point that moves, lit by such a lamp, needs
+  // no shadow ray against the static tree.
+  struct LampsInSight {
+    std::int32_t i0 = 0, j0 = 0;
+    std::uint64_t bits = 0;
+  };
+  static constexpr int kSightLayers = 4;
+  static constexpr float kSightLayer = 1.0f;  // m
+  std::vector<LampsInSight> lamps_in_sight;   // moving_nx * moving_ny
+  float lamp_x0 = 0, lamp_y0 = 0, lamp_dx = 1, lamp_dy = 1;
+  // Whether the segment o + t d, t in [0, 1], from a point that moves to its lamp (o + d, within a
+  // few millimetres) may meet static geometry.
+  bool static_may_shadow(V3 o, V3 d) const {
+    if (lamps_in_sight.empty()) return true;
+    const float fx = (o.x - cells_x0) / kMovingCell, fy = (o.y - cells_y0) / kMovingCell;
+    const float fz = o.z / kSightLayer;
+    if (!(fx >= 0 && fy >= 0 && fz >= 0 && fx < float(moving_nx) && fy < float(moving_ny) &&
+          fz < float(kSightLayers)))
+      return true;
+    const LampsInSight& cell =
+        lamps_in_sight[std::size_t(int(fy)) * std::size_t(moving_nx) + std::size_t(int(fx))];
+    const long li = std::lround((o.x + d.x - lamp_x0) / lamp_dx) - cell.i0;
+    const long lj = std::lround((o.y + d.y - lamp_y0) / lamp_dy) - cell.j0;
+    if (li < 0 || lj < 0 || li > 3 || lj > 3) return true;
+    return !(cell.bits >> (16 * int(fz) + 4 * lj + li) & 1u);
+  }
 };
 
 // Light reaching a point from the lamps around it; `best` is the brightest lamp's part of `total`
@@ -175,6 +203,8 @@ class World {
   void add_obstacle(const ObstacleSpec& o, std::uint32_t seed);
   void make_board_poses(const Rig& rig);
   void bake_floor_shadows();
+  // Scene::lamps_in_sight of the moving cell from (x0, y0), its lowest `layers` layers.
+  Scene::LampsInSight lamps_in_sight(float x0, float y0, int layers) const;
 
   Scenario scenario_;
   Rig rig_;
