@@ -119,8 +119,9 @@ struct Scene {
       return true;
     const LampsInSight& cell =
         lamps_in_sight[std::size_t(int(fy)) * std::size_t(moving_nx) + std::size_t(int(fx))];
-    const long li = std::lround((o.x + d.x - lamp_x0) / lamp_dx) - cell.i0;
-    const long lj = std::lround((o.y + d.y - lamp_y0) / lamp_dy) - cell.j0;
+    // The lamp's indices (o + d lies within millimetres of it: any rounding to nearest will do).
+    const int li = int(std::floor((o.x + d.x - lamp_x0) / lamp_dx + 0.5f)) - cell.i0;
+    const int lj = int(std::floor((o.y + d.y - lamp_y0) / lamp_dy + 0.5f)) - cell.j0;
     if (li < 0 || lj < 0 || li > 3 || lj > 3) return true;
     return !(cell.bits >> (16 * int(fz) + 4 * lj + li) & 1u);
   }
