@@ -741,6 +741,8 @@ void World::bake_floor_shadows() {
   shadow_ny_ = int(std::ceil(2 * hy / shadow_cell_)) + 1;
   shadow_x0_ = -hx;
   shadow_y0_ = -hy;
+  shadow_u_end_ = float(shadow_nx_ - 1);
+  shadow_v_end_ = float(shadow_ny_ - 1);
   floor_shadow_.assign(std::size_t(shadow_nx_) * std::size_t(shadow_ny_), 0.0f);
   // Static primitives get one shadow value each, averaged over points just above their top:
   // the lower shelves of a rack sit in the shade of the upper ones. Rays for every pixel of every
@@ -774,18 +776,6 @@ void World::bake_floor_shadows() {
           }
       },
       std::size_t(std::max(1, shadow_ny_ / 16)));
-}
-
-float World::floor_shadow(float x, float y) const {
-  if (floor_shadow_.empty()) return 0;
-  const float u = (x - shadow_x0_) / shadow_cell_, v = (y - shadow_y0_) / shadow_cell_;
-  if (!(u >= 0 && v >= 0 && u < float(shadow_nx_ - 1) && v < float(shadow_ny_ - 1))) return 0;
-  const int i = int(u), j = int(v);
-  const float fu = u - float(i), fv = v - float(j);
-  const float* row =
-      floor_shadow_.data() + std::size_t(j) * std::size_t(shadow_nx_) + std::size_t(i);
-  const float* next = row + shadow_nx_;
-  return (row[0] * (1 - fu) + row[1] * fu) * (1 - fv) + (next[0] * (1 - fu) + next[1] * fu) * fv;
 }
 
 Scene::LampsInSight World::lamps_in_sight(float x0, float y0, int layers) const {

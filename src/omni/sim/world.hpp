@@ -188,6 +188,7 @@ class World {
   // Inline: every shaded point asks.
   LampLight lamps(V3 p, V3 n) const;
   // Static geometry's shadow on the floor from each point's brightest lamp, [0, 1] (baked once).
+  // Inline: every ray that meets the floor asks.
   float floor_shadow(float x, float y) const;
 
   // The board's pose for a frame (vehicle frame), when the scenario has a board.
@@ -216,6 +217,7 @@ class World {
   std::vector<float> floor_shadow_;  // row-major grid over the floor
   float shadow_x0_ = 0, shadow_y0_ = 0, shadow_cell_ = 0.04f;
   int shadow_nx_ = 0, shadow_ny_ = 0;
+  float shadow_u_end_ = 0, shadow_v_end_ = 0;  // the last texel's coordinates, nx - 1 and ny - 1
   std::vector<SceneObject> static_objects_;
   std::vector<Pedestrian> peds_;
   std::vector<Agv> agvs_;
@@ -235,6 +237,18 @@ class World {
   LampLanes lamp_lanes_{};
   float ceiling_height_ = 0;  // the scenario's, in float once (every ray asks)
 };
+
+inline float World::floor_shadow(float x, float y) const {
+  if (floor_shadow_.empty()) return 0;
+  const float u = (x - shadow_x0_) / shadow_cell_, v = (y - shadow_y0_) / shadow_cell_;
+  if (!(u >= 0 && v >= 0 && u < shadow_u_end_ && v < shadow_v_end_)) return 0;
+  const int i = int(u), j = int(v);
+  const float fu = u - float(i), fv = v - float(j);
+  const float* row =
+      floor_shadow_.data() + std::size_t(j) * std::size_t(shadow_nx_) + std::size_t(i);
+  const float* next = row + shadow_nx_;
+  return (row[0] * (1 - fu) + row[1] * fu) * (1 - fv) + (next[0] * (1 - fu) + next[1] * fu) * fv;
+}
 
 inline LampLight World::lamps(V3 p, V3 n) const {
   // The 2x2 lamps around the point, all four at once (SSE): this runs for every shaded ray.
