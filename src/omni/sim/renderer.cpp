@@ -590,9 +590,18 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
     r.t = hit.t;
     p = o + d * hit.t;
     const V3 q = to_local(prim, p);
-    const V3 nl = local_normal(prim, q);
+    // A box's face comes with its normal; other shapes' from the normal's dominant axis.
+    std::uint32_t face;
+    V3 nl;
+    if (prim.shape == Shape::kBox) {
+      face = box_face(q, prim.half);
+      nl = box_face_normal(face);
+    } else {
+      nl = local_normal(prim, q);
+      face = face_of(nl);
+    }
     r.instance = scene.objects[prim.object].id;
-    r.surface = (std::uint32_t(hit.prim) + 1) * 8 + face_of(nl);
+    r.surface = (std::uint32_t(hit.prim) + 1) * 8 + face;
     if (r.surface == same_surface) {
       r.radiance = same_radiance;
       return r;

@@ -38,16 +38,23 @@ Primitive make_cone(V3 center, float r_bottom, float r_top, float half_height, c
 
 // Local-frame point and unit normal at a world point on the surface.
 inline V3 to_local(const Primitive& p, V3 world) { return mul(p.rot, world - p.center); }
+// The face of a box (half extents h) that local point q lies on: 2 axis + 1 on the positive side.
+inline std::uint32_t box_face(V3 q, V3 h) {
+  const float ax = std::fabs(q.x) / h.x, ay = std::fabs(q.y) / h.y, az = std::fabs(q.z) / h.z;
+  if (ax >= ay && ax >= az) return q.x > 0 ? 1 : 0;
+  if (ay >= az) return q.y > 0 ? 3 : 2;
+  return q.z > 0 ? 5 : 4;
+}
+inline V3 box_face_normal(std::uint32_t face) {
+  const float s = face & 1 ? 1.0f : -1.0f;
+  return {face < 2 ? s : 0.0f, face / 2 == 1 ? s : 0.0f, face > 3 ? s : 0.0f};
+}
 // Inline: every hit asks.
 inline V3 local_normal(const Primitive& p, V3 q) {
   const V3 h = p.half;
   switch (p.shape) {
-    case Shape::kBox: {
-      const float ax = std::fabs(q.x) / h.x, ay = std::fabs(q.y) / h.y, az = std::fabs(q.z) / h.z;
-      if (ax >= ay && ax >= az) return {q.x > 0 ? 1.0f : -1.0f, 0, 0};
-      if (ay >= az) return {0, q.y > 0 ? 1.0f : -1.0f, 0};
-      return {0, 0, q.z > 0 ? 1.0f : -1.0f};
-    }
+    case Shape::kBox:
+      return box_face_normal(box_face(q, h));
     case Shape::kEllipsoid:
       return normalize(q / (h * h));
     case Shape::kCylinder: {
