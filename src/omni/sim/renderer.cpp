@@ -600,7 +600,7 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
       nl = local_normal(prim, q);
       face = face_of(nl);
     }
-    r.instance = scene.objects[prim.object].id;
+    r.instance = scene.prim_instance[std::size_t(hit.prim)];
     r.surface = (std::uint32_t(hit.prim) + 1) * 8 + face;
     if (r.surface == same_surface) {
       r.radiance = same_radiance;

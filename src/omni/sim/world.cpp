@@ -983,6 +983,9 @@ void World::build(double t, Scene& out) const {
   out.prims.reserve(fixed.size() + moving.size());
   out.prims.insert(out.prims.end(), fixed.begin(), fixed.end());
   out.prims.insert(out.prims.end(), moving.begin(), moving.end());
+  out.prim_instance.resize(out.prims.size());
+  for (std::size_t i = 0; i < out.prims.size(); ++i)
+    out.prim_instance[i] = out.objects[out.prims[i].object].id;
 }
 
 }  // namespace omni::sim

@@ -37,6 +37,7 @@ struct Scene {
   // Every primitive: the static ones in static_bvh's order, then the moving ones in
   // dynamic_bvh's order. Hit::prim from closest() indexes this.
   std::vector<Primitive> prims;
+  std::vector<std::uint16_t> prim_instance;  // the instance id of each primitive's object
   std::shared_ptr<const Bvh> static_bvh;  // built once by the World: structure and obstacles
   Bvh dynamic_bvh;  // what moves (people, AGVs, ego, board), rebuilt each frame
   Rigid3 world_from_vehicle;
