@@ -138,5 +138,28 @@ TEST(Bvh, ClosestAndAnyAgreeWithBruteForce) {
   }
 }
 
+TEST(Bvh, MayOverlapAgreesWithThePrimitivesBounds) {
+  Random r(12);
+  const auto prims = random_prims(r, 400);
+  Bvh bvh;
+  bvh.build(prims);
+  int overlapping = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const V3 c{float(r.uniform(-8, 8)), float(r.uniform(-8, 8)), float(r.uniform(0, 6))};
+    const V3 h{float(r.uniform(0.01, 1)), float(r.uniform(0.01, 1)), float(r.uniform(0.01, 1))};
+    const Aabb box{c - h, c + h};
+    bool any = false;
+    for (const Primitive& p : prims) {
+      const Aabb b = bounds(p);
+      any = any || (b.lo.x <= box.hi.x && b.hi.x >= box.lo.x && b.lo.y <= box.hi.y &&
+                    b.hi.y >= box.lo.y && b.lo.z <= box.hi.z && b.hi.z >= box.lo.z);
+    }
+    EXPECT_EQ(bvh.may_overlap(box), any);
+    overlapping += any;
+  }
+  EXPECT_GT(overlapping, 100);
+  EXPECT_LT(overlapping, 1900);
+}
+
 }  // namespace
 }  // namespace omni::sim

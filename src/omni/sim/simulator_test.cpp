@@ -9,6 +9,7 @@
 #include "omni/camera/calibration.hpp"
 #include "omni/core/error.hpp"
 #include "omni/io/gt_images.hpp"
+#include "omni/sim/random.hpp"
 
 namespace omni::sim {
 namespace {
@@ -332,6 +333,41 @@ TEST(Renderer, TileBinsGiveTheSameHitsAsTheBvh) {
       EXPECT_EQ(cv::countNonZero(tiles.instance != bvh.instance), 0) << name;
     }
   }
+}
+
+TEST(World, LampsInSightHaveNoStaticShadow) {
+  // Where Scene::static_may_shadow says no, no segment to that lamp meets the static tree.
+  Scenario s = load_scenario("warehouse-busy");
+  s.rig.image_size = 96;
+  const Rig rig = scenario_rig(s);
+  World world(s, rig);
+  Scene scene;
+  world.build(2.0, scene);
+  ASSERT_FALSE(scene.lamps_in_sight.empty());
+  Random r(3);
+  int skipped = 0, tried = 0;
+  for (int j = 0; j < scene.moving_ny; ++j)
+    for (int i = 0; i < scene.moving_nx; ++i) {
+      if (!scene.moving_cells[std::size_t(j) * std::size_t(scene.moving_nx) + std::size_t(i)])
+        continue;
+      for (int k = 0; k < 20; ++k) {
+        const V3 o{scene.cells_x0 + (float(i) + float(r.uniform(0, 1))) * Scene::kMovingCell,
+                   scene.cells_y0 + (float(j) + float(r.uniform(0, 1))) * Scene::kMovingCell,
+                   float(r.uniform(0, std::min(4.0, double(scene.moving_top))))};
+        for (int lj = 0; lj < world.lamp_ny(); ++lj)
+          for (int li = 0; li < world.lamp_nx(); ++li) {
+            const V3 lamp = world.lamp_origin() + V3{float(li) * world.lamp_spacing_x(),
+                                                     float(lj) * world.lamp_spacing_y(), 0};
+            const V3 d = lamp - o;
+            if (std::hypot(d.x, d.y) > 12) continue;
+            ++tried;
+            if (scene.static_may_shadow(o, d)) continue;
+            ++skipped;
+            EXPECT_FALSE(scene.static_bvh->any(o, d, 1e-4f, 1.0f));
+          }
+      }
+    }
+  EXPECT_GT(skipped, tried / 20);
 }
 
 TEST(Simulator, RandomWarehousesRenderWithGroundTruth) {
