@@ -150,7 +150,9 @@ Renderer::Renderer(const World& world, const Rig& rig)
   }
 }
 
-V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) const {
+// Always inline: as a call, a fifth of its cost went on saving and restoring registers.
+[[gnu::always_inline]] inline V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb,
+                                                 float baked_shadow) const {
   // Ambient light from the hall (brighter on surfaces facing up).
   float e = ambient_ * (0.6f + 0.4f * n.z);
   // The four lamps around the point; the brightest casts a shadow.
@@ -167,7 +169,12 @@ V3 Renderer::shade(const Scene& scene, V3 p, V3 n, V3 alb, float baked_shadow) c
           scene.dynamic_bvh.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f))
         shadow = 1;
     } else {
-      shadow = scene.any(p + n * 2e-3f, light.best_dir, kEps, 1.0f) ? 1.0f : 0.0f;
+      // Scene::any, without the static tree where no static bounds stand in front of the lamp.
+      const V3 from = p + n * 2e-3f;
+      const bool hit = (scene.static_bvh && scene.static_may_shadow(from, light.best_dir) &&
+                        scene.static_bvh->any(from, light.best_dir, kEps, 1.0f)) ||
+                       scene.dynamic_bvh.any(from, light.best_dir, kEps, 1.0f);
+      shadow = hit ? 1.0f : 0.0f;
     }
     light.total -= 0.85f * shadow * light.best;
   }
@@ -283,7 +290,7 @@ Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o, V3 d, float 
     for (const CameraBins::Block* blk = list.begin; blk < list.end; ++blk) {
       if (blk->near[0] >= best) break;
       float tn[4];
-      int hits = slab4(*blk, r, 0.0f, best, tn) &
+      int hits = slab4_from_origin(*blk, r, 0.0f, best, tn) &
                  _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(blk->near), _mm_set1_ps(best)));
       while (hits) {
         const int i = __builtin_ctz(unsigned(hits));
@@ -344,7 +351,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
           // The box's edges, sampled densely enough that the fisheye's bending stays inside the
           // pad. Where an edge leaves the field of view, the crossing is found by bisection so the
           // visible part is bounded exactly; a box wholly outside it is never binned.
-          const int steps = ext.maxCoeff() > 1.5 ? 12 : 4;
+          const int max_steps = ext.maxCoeff() > 1.5 ? 12 : 4;
           float u0 = 1e9f, v0 = 1e9f, u1 = -1e9f, v1 = -1e9f;
           int valid = 0;
           auto grow = [&](float u, float v) {
@@ -366,8 +373,17 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
             if (cok[c]) grow(cu[c], cv[c]);
           }
           const V3 bext = box.hi - box.lo;
+          // An edge's image strays from the chord between two samples' images by about
+          // fx phi^2 / 8 where the samples are phi apart as seen from the eye: under 0.3 px for
+          // 0.1 rad, far inside the pad. Samples 0.1 near apart are at most 0.1 rad apart, so
+          // small or distant boxes need few (corners only where the whole edge is that short).
+          int axis_steps[3];
+          for (int axis = 0; axis < 3; ++axis)
+            axis_steps[axis] = std::clamp(int(std::ceil(bext[axis] / (0.1f * sp.near))), 1,
+                                          max_steps);
           for (int e = 0; e < 12; ++e) {
             const int axis = e / 4, a = (axis + 1) % 3, c = (axis + 2) % 3;
+            const int steps = axis_steps[axis];
             const int c0 = (e & 1 ? 1 << a : 0) | (e & 2 ? 1 << c : 0);
             const V3 p0 = corner(c0);
             const V3 step{axis == 0 ? bext.x / float(steps) : 0.0f,
@@ -503,6 +519,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
       0, tiles,
       [&](std::size_t k0, std::size_t k1) {
         constexpr float kGrow = 1e-3f;  // m: float rounding of the bounds never loses a hit
+        const V3 from = v3(eye);  // the rays' origin, as Renderer::render has it
         for (std::size_t k = k0; k < k1; ++k) {
           const std::uint32_t a = b.start[k], e = b.start[k + 1];
           for (std::uint32_t q = b.block_start[k]; q < b.block_start[k + 1]; ++q) {
@@ -516,13 +533,15 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
                 blk.prim[lane] = 0;
                 continue;
               }
+              // The grown bound first, then the eye subtracted: the two roundings slab4 makes.
               const Aabb& box = boxes[b.prim[j]];
-              blk.lo_x[lane] = box.lo.x - kGrow;
-              blk.lo_y[lane] = box.lo.y - kGrow;
-              blk.lo_z[lane] = box.lo.z - kGrow;
-              blk.hi_x[lane] = box.hi.x + kGrow;
-              blk.hi_y[lane] = box.hi.y + kGrow;
-              blk.hi_z[lane] = box.hi.z + kGrow;
+              const V3 lo = box.lo - V3{kGrow, kGrow, kGrow}, hi = box.hi + V3{kGrow, kGrow, kGrow};
+              blk.lo_x[lane] = lo.x - from.x;
+              blk.lo_y[lane] = lo.y - from.y;
+              blk.lo_z[lane] = lo.z - from.z;
+              blk.hi_x[lane] = hi.x - from.x;
+              blk.hi_y[lane] = hi.y - from.y;
+              blk.hi_z[lane] = hi.z - from.z;
               blk.near[lane] = b.near[j];
               blk.prim[lane] = b.prim[j];
             }
@@ -571,9 +590,18 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
     r.t = hit.t;
     p = o + d * hit.t;
     const V3 q = to_local(prim, p);
-    const V3 nl = local_normal(prim, q);
-    r.instance = scene.objects[prim.object].id;
-    r.surface = (std::uint32_t(hit.prim) + 1) * 8 + face_of(nl);
+    // A box's face comes with its normal; other shapes' from the normal's dominant axis.
+    std::uint32_t face;
+    V3 nl;
+    if (prim.shape == Shape::kBox) {
+      face = box_face(q, prim.half);
+      nl = box_face_normal(face);
+    } else {
+      nl = local_normal(prim, q);
+      face = face_of(nl);
+    }
+    r.instance = scene.prim_instance[std::size_t(hit.prim)];
+    r.surface = (std::uint32_t(hit.prim) + 1) * 8 + face;
     if (r.surface == same_surface) {
       r.radiance = same_radiance;
       return r;

@@ -341,6 +341,11 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
   lamp_origin_ = {-0.5f * float(lamp_nx_ - 1) * lamp_dx_ + float(s.lighting.offset[0]),
                   -0.5f * float(lamp_ny_ - 1) * lamp_dy_ + float(s.lighting.offset[1]),
                   float(s.lighting.height)};
+  ceiling_height_ = float(s.structure.ceiling_height);
+  lamp_lanes_ = {{lamp_origin_.x, lamp_origin_.y, 0, 0},
+                 {lamp_dx_, lamp_dy_, 1, 1},
+                 {std::max(0, lamp_nx_ - 2), std::max(0, lamp_ny_ - 2), 0, 0},
+                 {lamp_nx_ > 1 ? 0 : -1, lamp_ny_ > 1 ? 0 : -1, 0, 0}};
   ego_material_ = material(Pattern::kMesh, {0.55f, 0.45f, 0.05f}, {0.05f, 0.05f, 0.05f}, 0.15f);
   board_material_ = material(Pattern::kChecker, {0.85f, 0.85f, 0.85f}, {0.03f, 0.03f, 0.03f},
                              float(s.board.square_m), 0.0f);
@@ -736,6 +741,8 @@ void World::bake_floor_shadows() {
   shadow_ny_ = int(std::ceil(2 * hy / shadow_cell_)) + 1;
   shadow_x0_ = -hx;
   shadow_y0_ = -hy;
+  shadow_u_end_ = float(shadow_nx_ - 1);
+  shadow_v_end_ = float(shadow_ny_ - 1);
   floor_shadow_.assign(std::size_t(shadow_nx_) * std::size_t(shadow_ny_), 0.0f);
   // Static primitives get one shadow value each, averaged over points just above their top:
   // the lower shelves of a rack sit in the shade of the upper ones. Rays for every pixel of every
@@ -771,16 +778,46 @@ void World::bake_floor_shadows() {
       std::size_t(std::max(1, shadow_ny_ / 16)));
 }
 
-float World::floor_shadow(float x, float y) const {
-  if (floor_shadow_.empty()) return 0;
-  const float u = (x - shadow_x0_) / shadow_cell_, v = (y - shadow_y0_) / shadow_cell_;
-  if (!(u >= 0 && v >= 0 && u < float(shadow_nx_ - 1) && v < float(shadow_ny_ - 1))) return 0;
-  const int i = int(u), j = int(v);
-  const float fu = u - float(i), fv = v - float(j);
-  const float* row =
-      floor_shadow_.data() + std::size_t(j) * std::size_t(shadow_nx_) + std::size_t(i);
-  const float* next = row + shadow_nx_;
-  return (row[0] * (1 - fu) + row[1] * fu) * (1 - fv) + (next[0] * (1 - fu) + next[1] * fu) * fv;
+Scene::LampsInSight World::lamps_in_sight(float x0, float y0, int layers) const {
+  // The segments from the cell to a lamp lie in their convex hull, which eight boxes along the way
+  // cover (a box moved towards a point sweeps the box spanned by its two ends), each tested
+  // against the static primitives' bounds. A centimetre of margin covers the shadow ray's offset
+  // from the surface and rounding.
+  constexpr float c = Scene::kMovingCell, margin = 0.01f;
+  constexpr int kHullBoxes = 8;
+  const V3 pad{margin, margin, margin};
+  // The lamp cell of a coordinate, as World::lamps picks it.
+  auto lamp_cell = [](float v, float o, float d, int n) {
+    return std::clamp(int(std::floor((v - o) / d)), 0, std::max(0, n - 2));
+  };
+  Scene::LampsInSight sight;
+  sight.i0 = lamp_cell(x0, lamp_origin_.x, lamp_dx_, lamp_nx_);
+  sight.j0 = lamp_cell(y0, lamp_origin_.y, lamp_dy_, lamp_ny_);
+  const int i1 = std::min(
+      {sight.i0 + 3, lamp_cell(x0 + c, lamp_origin_.x, lamp_dx_, lamp_nx_) + 1, lamp_nx_ - 1});
+  const int j1 = std::min(
+      {sight.j0 + 3, lamp_cell(y0 + c, lamp_origin_.y, lamp_dy_, lamp_ny_) + 1, lamp_ny_ - 1});
+  for (int layer = 0; layer < layers; ++layer) {
+    const float z0 = float(layer) * Scene::kSightLayer;
+    const Aabb from{V3{x0, y0, z0} - pad, V3{x0 + c, y0 + c, z0 + Scene::kSightLayer} + pad};
+    for (int lj = sight.j0; lj <= j1; ++lj)
+      for (int li = sight.i0; li <= i1; ++li) {
+        const V3 lamp{lamp_origin_.x + float(li) * lamp_dx_, lamp_origin_.y + float(lj) * lamp_dy_,
+                      lamp_origin_.z};
+        auto swept = [&](float t) {
+          return Aabb{from.lo * (1 - t) + (lamp - pad) * t, from.hi * (1 - t) + (lamp + pad) * t};
+        };
+        bool clear = true;
+        for (int b = 0; b < kHullBoxes && clear; ++b) {
+          Aabb hull = swept(float(b) / kHullBoxes);
+          hull.grow(swept(float(b + 1) / kHullBoxes));
+          clear = !static_bvh_->may_overlap(hull);
+        }
+        if (clear)
+          sight.bits |= std::uint64_t(1) << (16 * layer + 4 * (lj - sight.j0) + (li - sight.i0));
+      }
+  }
+  return sight;
 }
 
 Rigid3 World::world_from_vehicle(double t) const {
@@ -913,6 +950,31 @@ void World::build(double t, Scene& out) const {
     }
     if (prims.empty()) out.moving_cells.clear();
   }
+  // Which lamps each cell under moving things sees past the static geometry.
+  out.lamps_in_sight.clear();
+  if (scenario_.lighting.shadows && !out.moving_cells.empty() && static_bvh_) {
+    out.lamp_x0 = lamp_origin_.x;
+    out.lamp_y0 = lamp_origin_.y;
+    out.lamp_dx = lamp_dx_;
+    out.lamp_dy = lamp_dy_;
+    out.lamps_in_sight.assign(std::size_t(out.moving_nx) * std::size_t(out.moving_ny), {});
+    const int layers =
+        std::clamp(int(std::ceil(out.moving_top / Scene::kSightLayer)), 0, Scene::kSightLayers);
+    // On the pool, rows of cells: the frame's serial part stays small.
+    ThreadPool::shared().parallel_for(
+        0, std::size_t(out.moving_ny),
+        [&](std::size_t j0, std::size_t j1) {
+          for (std::size_t j = j0; j < j1; ++j)
+            for (int i = 0; i < out.moving_nx; ++i) {
+              const std::size_t k = j * std::size_t(out.moving_nx) + std::size_t(i);
+              if (out.moving_cells[k])
+                out.lamps_in_sight[k] =
+                    lamps_in_sight(out.cells_x0 + float(i) * Scene::kMovingCell,
+                                   out.cells_y0 + float(j) * Scene::kMovingCell, layers);
+            }
+        },
+        16);
+  }
   out.dynamic_bvh.build(std::move(prims));
   out.static_bvh = static_bvh_;
   const std::vector<Primitive>& fixed = static_bvh_->prims();
@@ -921,6 +983,9 @@ void World::build(double t, Scene& out) const {
   out.prims.reserve(fixed.size() + moving.size());
   out.prims.insert(out.prims.end(), fixed.begin(), fixed.end());
   out.prims.insert(out.prims.end(), moving.begin(), moving.end());
+  out.prim_instance.resize(out.prims.size());
+  for (std::size_t i = 0; i < out.prims.size(); ++i)
+    out.prim_instance[i] = out.objects[out.prims[i].object].id;
 }
 
 }  // namespace omni::sim

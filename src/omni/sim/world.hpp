@@ -37,6 +37,7 @@ struct Scene {
   // Every primitive: the static ones in static_bvh's order, then the moving ones in
   // dynamic_bvh's order. Hit::prim from closest() indexes this.
   std::vector<Primitive> prims;
+  std::vector<std::uint16_t> prim_instance;  // the instance id of each primitive's object
   std::shared_ptr<const Bvh> static_bvh;  // built once by the World: structure and obstacles
   Bvh dynamic_bvh;  // what moves (people, AGVs, ego, board), rebuilt each frame
   Rigid3 world_from_vehicle;
@@ -96,6 +97,35 @@ struct Scene {
     }
     return false;
   }
+  // Per moving cell and 1 m layer above the floor, filled under what moves: the lamps (4 x 4 from
+  // lamp (i0, j0) of the lamp grid) that no static bounds stand in front of, seen from anywhere in
+  // the cell (bit 16 layer + 4 (j - j0) + (i - i0)). A point that moves, lit by such a lamp, needs
+  // no shadow ray against the static tree.
+  struct LampsInSight {
+    std::int32_t i0 = 0, j0 = 0;
+    std::uint64_t bits = 0;
+  };
+  static constexpr int kSightLayers = 4;
+  static constexpr float kSightLayer = 1.0f;  // m
+  std::vector<LampsInSight> lamps_in_sight;   // moving_nx * moving_ny
+  float lamp_x0 = 0, lamp_y0 = 0, lamp_dx = 1, lamp_dy = 1;
+  // Whether the segment o + t d, t in [0, 1], from a point that moves to its lamp (o + d, within a
+  // few millimetres) may meet static geometry.
+  bool static_may_shadow(V3 o, V3 d) const {
+    if (lamps_in_sight.empty()) return true;
+    const float fx = (o.x - cells_x0) / kMovingCell, fy = (o.y - cells_y0) / kMovingCell;
+    const float fz = o.z / kSightLayer;
+    if (!(fx >= 0 && fy >= 0 && fz >= 0 && fx < float(moving_nx) && fy < float(moving_ny) &&
+          fz < float(kSightLayers)))
+      return true;
+    const LampsInSight& cell =
+        lamps_in_sight[std::size_t(int(fy)) * std::size_t(moving_nx) + std::size_t(int(fx))];
+    // The lamp's indices (o + d lies within millimetres of it: any rounding to nearest will do).
+    const int li = int(std::floor((o.x + d.x - lamp_x0) / lamp_dx + 0.5f)) - cell.i0;
+    const int lj = int(std::floor((o.y + d.y - lamp_y0) / lamp_dy + 0.5f)) - cell.j0;
+    if (li < 0 || lj < 0 || li > 3 || lj > 3) return true;
+    return !(cell.bits >> (16 * int(fz) + 4 * lj + li) & 1u);
+  }
 };
 
 // Light reaching a point from the lamps around it; `best` is the brightest lamp's part of `total`
@@ -154,11 +184,12 @@ class World {
   float lamp_spacing_y() const { return lamp_dy_; }
   int lamp_nx() const { return lamp_nx_; }
   int lamp_ny() const { return lamp_ny_; }
-  float ceiling_height() const { return float(scenario_.structure.ceiling_height); }
+  float ceiling_height() const { return ceiling_height_; }
   std::uint16_t ceiling_material() const { return ceiling_material_; }
   // Inline: every shaded point asks.
   LampLight lamps(V3 p, V3 n) const;
   // Static geometry's shadow on the floor from each point's brightest lamp, [0, 1] (baked once).
+  // Inline: every ray that meets the floor asks.
   float floor_shadow(float x, float y) const;
 
   // The board's pose for a frame (vehicle frame), when the scenario has a board.
@@ -175,6 +206,8 @@ class World {
   void add_obstacle(const ObstacleSpec& o, std::uint32_t seed);
   void make_board_poses(const Rig& rig);
   void bake_floor_shadows();
+  // Scene::lamps_in_sight of the moving cell from (x0, y0), its lowest `layers` layers.
+  Scene::LampsInSight lamps_in_sight(float x0, float y0, int layers) const;
 
   Scenario scenario_;
   Rig rig_;
@@ -185,6 +218,7 @@ class World {
   std::vector<float> floor_shadow_;  // row-major grid over the floor
   float shadow_x0_ = 0, shadow_y0_ = 0, shadow_cell_ = 0.04f;
   int shadow_nx_ = 0, shadow_ny_ = 0;
+  float shadow_u_end_ = 0, shadow_v_end_ = 0;  // the last texel's coordinates, nx - 1 and ny - 1
   std::vector<SceneObject> static_objects_;
   std::vector<Pedestrian> peds_;
   std::vector<Agv> agvs_;
@@ -195,7 +229,27 @@ class World {
   V3 lamp_origin_;
   float lamp_dx_ = 6, lamp_dy_ = 6;
   int lamp_nx_ = 1, lamp_ny_ = 1;
+  // The lamp grid as lamps() loads it, x and y in lanes 0 and 1: origin, spacing, the last cell
+  // index and whether the row or column is single (all bits set).
+  struct LampLanes {
+    alignas(16) float origin[4], spacing[4];
+    alignas(16) std::int32_t last_cell[4], single[4];
+  };
+  LampLanes lamp_lanes_{};
+  float ceiling_height_ = 0;  // the scenario's, in float once (every ray asks)
 };
+
+inline float World::floor_shadow(float x, float y) const {
+  if (floor_shadow_.empty()) return 0;
+  const float u = (x - shadow_x0_) / shadow_cell_, v = (y - shadow_y0_) / shadow_cell_;
+  if (!(u >= 0 && v >= 0 && u < shadow_u_end_ && v < shadow_v_end_)) return 0;
+  const int i = int(u), j = int(v);
+  const float fu = u - float(i), fv = v - float(j);
+  const float* row =
+      floor_shadow_.data() + std::size_t(j) * std::size_t(shadow_nx_) + std::size_t(i);
+  const float* next = row + shadow_nx_;
+  return (row[0] * (1 - fu) + row[1] * fu) * (1 - fv) + (next[0] * (1 - fu) + next[1] * fu) * fv;
+}
 
 inline LampLight World::lamps(V3 p, V3 n) const {
   // The 2x2 lamps around the point, all four at once (SSE): this runs for every shaded ray.
@@ -203,17 +257,17 @@ inline LampLight World::lamps(V3 p, V3 n) const {
   const V3 o = lamp_origin_;
   // The lamp cell of x and y in one pass (lanes 0 and 1; the same operations as one at a time):
   // i0 = clamp(floor((p.x - o.x) / dx), 0, nx - 2), x0 = o.x + i0 dx - p.x, x1 = x0 + dx.
-  const __m128 pxy = _mm_setr_ps(p.x, p.y, 0, 0), oxy = _mm_setr_ps(o.x, o.y, 0, 0);
-  const __m128 dxy = _mm_setr_ps(lamp_dx_, lamp_dy_, 1, 1);
+  const LampLanes& g = lamp_lanes_;
+  const __m128 pxy = _mm_setr_ps(p.x, p.y, 0, 0), oxy = _mm_load_ps(g.origin);
+  const __m128 dxy = _mm_load_ps(g.spacing);
   const __m128i cell = _mm_min_epi32(
       _mm_max_epi32(_mm_cvttps_epi32(_mm_floor_ps(_mm_div_ps(_mm_sub_ps(pxy, oxy), dxy))),
                     _mm_setzero_si128()),
-      _mm_setr_epi32(std::max(0, lamp_nx_ - 2), std::max(0, lamp_ny_ - 2), 0, 0));
+      _mm_load_si128(reinterpret_cast<const __m128i*>(g.last_cell)));
   const __m128 lo = _mm_sub_ps(_mm_add_ps(oxy, _mm_mul_ps(_mm_cvtepi32_ps(cell), dxy)), pxy);
   // A single row or column of lamps has no second one: it is put far away.
-  const __m128 hi = _mm_blendv_ps(
-      _mm_add_ps(lo, dxy), _mm_set1_ps(1e6f),
-      _mm_castsi128_ps(_mm_setr_epi32(lamp_nx_ > 1 ? 0 : -1, lamp_ny_ > 1 ? 0 : -1, 0, 0)));
+  const __m128 hi = _mm_blendv_ps(_mm_add_ps(lo, dxy), _mm_set1_ps(1e6f),
+                                  _mm_load_ps(reinterpret_cast<const float*>(g.single)));
   // (x0, x1, x0, x1) and (y0, y0, y1, y1).
   const __m128 vx =
       _mm_shuffle_ps(_mm_unpacklo_ps(lo, hi), _mm_unpacklo_ps(lo, hi), _MM_SHUFFLE(1, 0, 1, 0));
