@@ -179,12 +179,12 @@ const RealFrame& real_frame() {
 }
 
 // Not inlined: callgrind's --toggle-collect names it.
-[[gnu::noinline]] void real_frame_stages(const RealFrame& frame, omni::Dem& dem,
+[[gnu::noinline]] void real_frame_stages(const RealFrame& frame, bool weak, omni::Dem& dem,
                                          omni::DemObstacleDetector& detector,
                                          std::vector<omni::Obstacle>& obstacles,
                                          std::vector<std::int32_t>& evidence_scratch) {
   omni::build_dem(frame.cloud, frame.options.dem, dem);
-  if (!frame.weak.points.empty()) omni::add_ground_evidence(frame.weak, dem, evidence_scratch);
+  if (weak) omni::add_ground_evidence(frame.weak, dem, evidence_scratch);
   detector.detect(dem, frame.options.detect, obstacles);
 }
 
@@ -194,17 +194,20 @@ void BM_DemRealFrame(benchmark::State& state) {
   omni::DemObstacleDetector detector;
   std::vector<omni::Obstacle> obstacles;
   std::vector<std::int32_t> evidence_scratch;
+  const bool weak = state.range(0) != 0 && !frame.weak.points.empty();
   // Once untimed, as the pipeline's first frame: the grid's geometry is set up, buffers sized.
-  real_frame_stages(frame, dem, detector, obstacles, evidence_scratch);
+  real_frame_stages(frame, weak, dem, detector, obstacles, evidence_scratch);
   for (auto _ : state) {
-    real_frame_stages(frame, dem, detector, obstacles, evidence_scratch);
+    real_frame_stages(frame, weak, dem, detector, obstacles, evidence_scratch);
     benchmark::DoNotOptimize(obstacles.data());
   }
   state.counters["points"] = static_cast<double>(frame.cloud.size());
-  state.counters["weak_points"] = static_cast<double>(frame.weak.size());
+  state.counters["weak_points"] = weak ? static_cast<double>(frame.weak.size()) : 0.0;
   state.counters["obstacles"] = static_cast<double>(obstacles.size());
 }
-BENCHMARK(BM_DemRealFrame)->Unit(benchmark::kMillisecond);
+// Arg: 1 with the weak ground evidence (as the pipeline runs), 0 the DEM, clusters and polygons
+// alone (the 3 ms).
+BENCHMARK(BM_DemRealFrame)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_VirtualScanRealFrame(benchmark::State& state) {
   const RealFrame& frame = real_frame();

@@ -26,7 +26,7 @@ constexpr std::size_t kMinPointsPerPart = 20000;
 
 // Where a point falls in the grid: the cell, or `off_grid` off the grid or outside the height band
 // about the seed plane. The float arithmetic is the binning's; the SIMD paths do the same
-// operations in the same order, so all give the same cells.
+// operations in the same order, so all give the same cells (and Dem::binned_cell).
 struct PointLocator {
   float ox, oy, inv_cell, fcols, frows;  // grid corner (m), 1 / cell size, grid size (cells)
   float sa, sb, sc, zmin, zmax;          // seed plane z = sa x + sb y + sc; band about it (m)

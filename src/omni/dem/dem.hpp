@@ -228,6 +228,16 @@ class Dem {
   int row_of(int index) const { return index / cols_; }
   // The cell containing (x, y); false outside the grid.
   bool cell_of(double x, double y, int& col, int& row) const;
+  // The cell build_dem bins a cloud point into (the same float arithmetic), or -1 off the grid.
+  int binned_cell(const Eigen::Vector3f& p) const {
+    const float inv = static_cast<float>(1.0 / options_.cell_size_m);
+    const float fx = (p.x() - static_cast<float>(origin_x_)) * inv;
+    const float fy = (p.y() - static_cast<float>(origin_y_)) * inv;
+    if (!(fx >= 0.0f && fx < static_cast<float>(cols_) && fy >= 0.0f &&
+          fy < static_cast<float>(rows_)))
+      return -1;
+    return static_cast<int>(fy) * cols_ + static_cast<int>(fx);
+  }
   Eigen::Vector2d cell_center(int col, int row) const {
     return {origin_x_ + (col + 0.5) * cell_size(), origin_y_ + (row + 0.5) * cell_size()};
   }
@@ -241,7 +251,8 @@ class Dem {
   const CellStats& stats(int index) const { return stats_[index]; }
   // Robust top of the cell above the ground, m (0 when empty).
   float height(int index) const { return height_[index]; }
-  // Distance from the cameras, m, and the cell's obstacle-point height threshold above ground, m.
+  // Distance from the cameras, m, and the cell's obstacle-point threshold, m: an absolute
+  // height in the vehicle frame (the ground under the cell plus the margin above it).
   float range(int index) const { return range_[index]; }
   float threshold(int index) const { return threshold_[index]; }
   float min_points(int index) const { return min_points_[index]; }

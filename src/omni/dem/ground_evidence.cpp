@@ -21,25 +21,27 @@ bool touches_obstacle(const Dem& dem, int i) {
 int add_ground_evidence(const PointCloud& weak, Dem& dem, std::vector<std::int32_t>& scratch) {
   constexpr std::int32_t kVetoed = -1;
   // Per cell: its ground points (the confident ones binned already, then the weak ones), or
-  // kVetoed once a point lies off the ground.
-  scratch.resize(dem.num_cells());
-  for (int i = 0; i < dem.num_cells(); ++i)
-    scratch[i] = dem.stats(i).above > 0 ? kVetoed : dem.stats(i).count;
+  // kVetoed once a point lies off the ground. Cells that cannot change (known, outside the
+  // classified area) start vetoed, so most weak points cost one look-up.
+  const int n = dem.num_cells();
+  scratch.resize(n);
+  for (int i = 0; i < n; ++i)
+    scratch[i] = dem.state(i) == CellState::kUnknown && dem.classified(i) && dem.stats(i).above == 0
+                     ? dem.stats(i).count
+                     : kVetoed;
+  const DemOptions& o = dem.options();
   const GroundModel& ground = dem.ground();
-  int col = 0, row = 0;
   for (const CloudPoint& p : weak.points) {
-    const double x = p.p_vehicle.x(), y = p.p_vehicle.y();
-    if (!dem.cell_of(x, y, col, row)) continue;
-    const int i = dem.index(col, row);
-    if (scratch[i] == kVetoed || dem.state(i) != CellState::kUnknown || !dem.classified(i))
-      continue;
-    const double h = p.p_vehicle.z() - ground.height_at(x, y);
-    scratch[i] = std::abs(h) <= dem.threshold(i) ? scratch[i] + 1 : kVetoed;
+    const int i = dem.binned_cell(p.p_vehicle);
+    if (i < 0 || scratch[i] == kVetoed) continue;
+    // The cell's band about the ground: its obstacle threshold's margin (threshold() is absolute).
+    const double band = std::max(o.obstacle_height_m, o.obstacle_sigmas * double(dem.sigma(i)));
+    const double h = p.p_vehicle.z() - ground.height_at(p.p_vehicle.x(), p.p_vehicle.y());
+    scratch[i] = std::abs(h) <= band ? scratch[i] + 1 : kVetoed;
   }
   int added = 0;
-  for (int i = 0; i < dem.num_cells(); ++i)
-    if (dem.state(i) == CellState::kUnknown && dem.classified(i) && scratch[i] > 0 &&
-        scratch[i] >= dem.min_points(i) && !touches_obstacle(dem, i)) {
+  for (int i = 0; i < n; ++i)
+    if (scratch[i] > 0 && scratch[i] >= dem.min_points(i) && !touches_obstacle(dem, i)) {
       dem.set_state(i, CellState::kGround);
       ++added;
     }

@@ -55,5 +55,34 @@ TEST(GroundEvidence, WeakFloorPointsMarkUnknownFloorButNeverAnObstacle) {
   EXPECT_EQ(state_at(dem, 2.35, -2.0), CellState::kGround);
 }
 
+// The floor 0.25 m above the vehicle frame's z = 0 (a rig mounted lower than its calibration
+// says): the band about the ground is the cell threshold's margin, not the threshold itself,
+// which is an absolute height. A weak point 0.3 m above this floor vetoes its cell.
+TEST(GroundEvidence, TheBandFollowsTheFittedGround) {
+  SyntheticScene scene;
+  scene.ground = {0.0, 0.0, 0.25};
+  const PointCloud all = make_synthetic_cloud(scene);
+  PointCloud confident, weak;
+  for (const CloudPoint& p : all.points)
+    (in_patch(p, 5.0, 6.0, 1.0, 2.0) ? weak : confident).points.push_back(p);
+  CloudPoint high;
+  high.p_vehicle = {5.45f, 1.45f, 0.25f + 0.3f};
+  weak.points.push_back(high);
+  DemOptions options;
+  options.ground.max_offset_m = 0.4;  // accept the raised floor
+  Dem dem;
+  build_dem(confident, options, dem);
+  ASSERT_TRUE(dem.ground().fitted);
+  ASSERT_NEAR(dem.ground().c, 0.25, 0.02);
+  int col = 0, row = 0;
+  ASSERT_TRUE(dem.cell_of(5.45, 1.45, col, row));
+  // Read as a band about the ground, the absolute threshold would let the point pass.
+  ASSERT_GT(dem.threshold(dem.index(col, row)), 0.3f);
+  std::vector<std::int32_t> scratch;
+  EXPECT_GT(add_ground_evidence(weak, dem, scratch), 50);
+  EXPECT_EQ(state_at(dem, 5.55, 1.55), CellState::kGround);
+  EXPECT_EQ(state_at(dem, 5.45, 1.45), CellState::kUnknown);  // vetoed
+}
+
 }  // namespace
 }  // namespace omni
