@@ -1,6 +1,7 @@
 // `omnistereo run`: the per-frame pipeline over a sequence, writing obstacles, the virtual scan,
 // DEM cells, timings and (with --viz) overlay pictures and a video.
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
@@ -23,6 +24,23 @@ struct Args {
   std::string input, out, config, frames;
   bool viz = false, force = false, dump_config = false, oracle_depth = false;
 };
+
+// One frame's inputs, read from disk.
+struct FrameInputs {
+  StereoImages images;
+  cv::Mat depth;  // GT depth, with --oracle-depth only
+};
+
+FrameInputs load_inputs(const SequenceReader& seq, const Args& a, std::size_t i) {
+  FrameInputs in;
+  in.images = seq.load(i);
+  if (a.oracle_depth) {
+    const fs::path p = fs::path(a.input) / gt_depth_path(Side::kLeft, seq.frames()[i].index);
+    if (!fs::exists(p)) throw Error(p.string(), "--oracle-depth", "the frame's GT depth image");
+    in.depth = read_depth_image(p);
+  }
+  return in;
+}
 
 // "A:B" (B exclusive), "A:" or "N": the frame indices (of frames.csv) to run.
 std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s) {
@@ -87,19 +105,23 @@ int run(const Args& a) {
   FrameOutput fo;
   int done = 0, skipped = 0;
   Progress progress("run", todo.size(), globals().quiet);
-  for (std::size_t i : todo) {
+  // The next frame is read and decoded on a thread of its own while this one is processed, as a
+  // camera driver would deliver it; "load" is the time spent waiting for it.
+  const auto read_async = [&](std::size_t k) {
+    return std::async(std::launch::async, [&seq, &a, i = todo[k]] { return load_inputs(seq, a, i); });
+  };
+  std::future<FrameInputs> next = read_async(0);
+  for (std::size_t k = 0; k < todo.size(); ++k) {
+    const std::size_t i = todo[k];
     const FrameRecord& f = seq.frames()[i];
     try {
       Stopwatch sw;
-      const StereoImages images = seq.load(i);
-      cv::Mat depth;
-      if (a.oracle_depth) {
-        const fs::path p = fs::path(a.input) / gt_depth_path(Side::kLeft, f.index);
-        if (!fs::exists(p)) throw Error(p.string(), "--oracle-depth", "the frame's GT depth image");
-        depth = read_depth_image(p);
-      }
+      std::future<FrameInputs> current = std::move(next);
+      if (k + 1 < todo.size()) next = read_async(k + 1);
+      const FrameInputs inputs = current.get();  // rethrows a reading error
+      const StereoImages& images = inputs.images;
       const double load_ms = sw.ms();
-      pipeline.process(f, images, fo, &timer, a.oracle_depth ? &depth : nullptr);
+      pipeline.process(f, images, fo, &timer, a.oracle_depth ? &inputs.depth : nullptr);
       timer.add("load", load_ms);
       timer.add_frame(sw.ms());
       obstacles_out.write(to_json(fo.result));
@@ -132,7 +154,7 @@ int run(const Args& a) {
   std::printf("%-10s %9s %9s %9s\n", "stage", "median", "p95", "max ms");
   for (const auto& [stage, s] : t.stages)
     std::printf("%-10s %9.2f %9.2f %9.2f\n", stage.c_str(), s.median_ms, s.p95_ms, s.max_ms);
-  std::printf("%.1f frames/s (including image loading)\n", t.fps);
+  std::printf("%.1f frames/s (including waiting for image loading)\n", t.fps);
   if (video && !video->path().empty()) std::printf("video: %s (%d frames)\n", video->path().c_str(), video->frames());
   return done > 0 ? 0 : 1;
 }
