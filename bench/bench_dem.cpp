@@ -4,14 +4,15 @@
 //   (dem/synthetic_cloud.hpp), none touching;
 // - real (BM_DemRealFrame, BM_VirtualScanRealFrame): frame 100 of warehouse-busy rendered by the
 //   simulator and run through the stereo front end with the pipeline's options (PipelineOptions):
-//   the ego drives between racks on both sides among people and forklifts, with stereo noise:
-//   the pipeline's confidence bar keeps part of the front end's points, the rest are weak
-//   evidence (counters "points", "weak_points"), ~22 obstacles. It is built once, on first use (a few seconds).
+//   the ego drives between racks on both sides among people and forklifts, with stereo noise;
+//   the pipeline's confidence bar keeps part of the front end's points and the rest are weak
+//   evidence (counters "points", "weak_points"), ~25 obstacles. It is built once, on first use
+//   (a few seconds).
 //   BM_DemRealFrame times what Pipeline::process does after the cloud for the "dem" and "detect"
-//   stages: build_dem with dem_options_for_rig, the weak ground evidence (the matches below the
-//   cloud's confidence bar, as the pipeline uses them), then DemObstacleDetector::detect
-//   (clusters, cuboids, polygons); BM_VirtualScanRealFrame the "scan" stage apart. For callgrind, the timed
-//   body is real_frame_stages: --toggle-collect='*real_frame_stages*' leaves the setup out.
+//   stages: build_dem with dem_options_for_rig, the weak ground evidence (as the pipeline uses
+//   it), then DemObstacleDetector::detect (clusters, cuboids, polygons); BM_VirtualScanRealFrame
+//   the "scan" stage apart. For callgrind, the timed body is real_frame_stages:
+//   --toggle-collect='*real_frame_stages*' leaves the setup out.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

@@ -108,7 +108,8 @@ int run(const Args& a) {
   // The next frame is read and decoded on a thread of its own while this one is processed, as a
   // camera driver would deliver it; "load" is the time spent waiting for it.
   const auto read_async = [&](std::size_t k) {
-    return std::async(std::launch::async, [&seq, &a, i = todo[k]] { return load_inputs(seq, a, i); });
+    return std::async(std::launch::async,
+                      [&seq, &a, i = todo[k]] { return load_inputs(seq, a, i); });
   };
   std::future<FrameInputs> next = read_async(0);
   for (std::size_t k = 0; k < todo.size(); ++k) {

@@ -36,12 +36,13 @@ struct SgmOptions {
   // Gaussian smoothing of both images before the census, against sensor noise: 0 (off) or 3
   // (3x3, sigma 0.8).
   int prefilter = 0;
-  // AD-census: the two pixels' absolute grey-level difference (after the prefilter), divided by
-  // 2^ad_shift and capped at ad_cap, is added to the census cost (0 = census only). The census
-  // compares a whole window, so near a depth edge it also scores the nearer surface's pixels and
-  // carries its disparity a few pixels onto the farther one; the pixel's own grey level does not.
-  int ad_cap = 0;    // cost units (census bits), [0, 32]
-  int ad_shift = 2;  // [0, 4]
+  // AD-census: the two pixels' absolute grey-level difference (after the prefilter), less
+  // ad_dead_zone, divided by 2^ad_shift and capped at ad_cap, is added to the census cost (0 =
+  // census only). The census keeps only the signs of grey-level differences over its window,
+  // which are noise on a surface nearly flat in grey (a jacket, a carton's side); the size of the
+  // pixels' difference still says where they match (docs/stereo.md).
+  int ad_cap = 0;        // cost units (census bits), [0, 32]
+  int ad_shift = 2;      // [0, 4]
   int ad_dead_zone = 0;  // grey levels, [0, 32]: differences up to this (noise) add nothing
 
   template <class V>

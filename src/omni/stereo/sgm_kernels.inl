@@ -92,8 +92,8 @@ template <int NP, int NE, bool SUM, bool PAIR>
 // of cr[W - 1 - j], so the D right pixels of one left pixel are contiguous bytes and a 16-lane
 // byte shuffle counts the bits of 16 disparities at once (SSE has no popcount instruction).
 // DC: D known at compile time (0: the run-time D).
-// With ad.cap > 0 the AD term is added: min(|gl[x] - gr[x - first - d]| >> shift, cap), the right
-// grey row reversed as the planes are (ad.right_reversed[j] = gr[W - 1 - j]).
+// With ad.cap > 0 the AD term is added: min(max(|gl[x] - gr[x - first - d]| - dead, 0) >> shift,
+// cap), the right grey row reversed as the planes are (ad.right_reversed[j] = gr[W - 1 - j]).
 template <int NP, int DC>
 void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t stride, int W,
               int run_time_d, int first, std::uint8_t border, const AdRow& ad,

@@ -97,7 +97,8 @@ TEST(SimClip, AdCensusPlacesObjectPointsBetter) {
   census_only.matcher.sgm.ad_cap = 0;
   ASSERT_GT(StereoFrontendOptions().matcher.sgm.ad_cap, 0);
   const double without = gross_share(census_only), with = gross_share(StereoFrontendOptions());
-  std::printf("object points off by > 5 %%: %.2f %% with the census alone, %.2f %% with AD-census\n",
+  std::printf("object points off by > 5 %%: %.2f %% with the census alone, %.2f %% with "
+              "AD-census\n",
               100 * without, 100 * with);
   EXPECT_LT(with, 0.95 * without);
 }
