@@ -139,10 +139,6 @@ inline __m128i hash32x4(__m128i x) {
   x = _mm_mullo_epi32(x, _mm_set1_epi32(int(0x846ca68bu)));
   return _mm_xor_si128(x, _mm_srli_epi32(x, 16));
 }
-inline __m128i ifloor4(__m128 v) {
-  const __m128i i = _mm_cvttps_epi32(v);
-  return _mm_add_epi32(i, _mm_castps_si128(_mm_cmplt_ps(v, _mm_cvtepi32_ps(i))));
-}
 inline __m128 smooth4(__m128 t) {
   return _mm_mul_ps(_mm_mul_ps(t, t), _mm_sub_ps(_mm_set1_ps(3), _mm_mul_ps(_mm_set1_ps(2), t)));
 }
@@ -228,16 +224,22 @@ inline OctaveSetup octave_setup(const NoiseLayer& l) {
   const __m128 v = _mm_mul_ps(p.v, layer.inv);
   // value_noise, four at once.
   const __m128i m255 = _mm_set1_epi32(255);
-  const __m128i xi = ifloor4(u), yi = ifloor4(v);
-  const __m128 fx = smooth4(_mm_sub_ps(u, _mm_cvtepi32_ps(xi)));
-  const __m128 fy = smooth4(_mm_sub_ps(v, _mm_cvtepi32_ps(yi)));
-  const __m128i x0 = _mm_and_si128(_mm_add_epi32(xi, layer.sx), m255);
-  const __m128i y0 = _mm_and_si128(_mm_add_epi32(yi, layer.sy), m255);
-  alignas(16) std::int32_t cell[4];
-  _mm_store_si128(reinterpret_cast<__m128i*>(cell), _mm_add_epi32(_mm_slli_epi32(y0, 8), x0));
+  // floor as a float (SSE4.1), then its integer: ifloor's numbers where |u|, |v| < 2^31.
+  const __m128 uf = _mm_floor_ps(u), vf = _mm_floor_ps(v);
+  const __m128 fx = smooth4(_mm_sub_ps(u, uf));
+  const __m128 fy = smooth4(_mm_sub_ps(v, vf));
+  const __m128i x0 = _mm_and_si128(_mm_add_epi32(_mm_cvttps_epi32(uf), layer.sx), m255);
+  const __m128i y0 = _mm_and_si128(_mm_add_epi32(_mm_cvttps_epi32(vf), layer.sy), m255);
+  // Byte offsets of the cells' quads (16 bytes a cell), so the loads need no shifts.
+  alignas(16) std::int32_t at[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(at),
+                  _mm_add_epi32(_mm_slli_epi32(y0, 12), _mm_slli_epi32(x0, 4)));
+  const char* quads = reinterpret_cast<const char*>(kQuads.v);
   // Octave o's corners in row o, transposed: a, b, c, d of every octave.
-  __m128 a = _mm_load_ps(kQuads.v[cell[0]]), b = _mm_load_ps(kQuads.v[cell[1]]);
-  __m128 c = _mm_load_ps(kQuads.v[cell[2]]), d = _mm_load_ps(kQuads.v[cell[3]]);
+  __m128 a = _mm_load_ps(reinterpret_cast<const float*>(quads + at[0]));
+  __m128 b = _mm_load_ps(reinterpret_cast<const float*>(quads + at[1]));
+  __m128 c = _mm_load_ps(reinterpret_cast<const float*>(quads + at[2]));
+  __m128 d = _mm_load_ps(reinterpret_cast<const float*>(quads + at[3]));
   _MM_TRANSPOSE4_PS(a, b, c, d);
   // a + (b - a) fx + (c - a) fy + (a - b - c + d) fx fy, left to right.
   __m128 vn = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), fx));
