@@ -37,7 +37,8 @@ inline float lattice3(int x, int y, int z, std::uint32_t seed) {
                                  std::uint32_t(z) * 0xcb1ab31fu ^ seed);
   return float(h) * (2.0f / 4294967296.0f) - 1.0f;
 }
-inline float fract(float v) { return v - float(ifloor(v)); }
+// v - float(ifloor(v)) where |v| < 2^31, with one SSE4.1 round instead of two conversions.
+inline float fract(float v) { return v - std::floor(v); }
 inline float clamp01(float v) { return std::clamp(v, 0.0f, 1.0f); }
 // Weight of a feature of size `size` seen with a pixel footprint: 1 when well resolved, 0 when
 // below two pixels (so it averages out instead of aliasing).
@@ -250,10 +251,14 @@ inline OctaveSetup octave_setup(const NoiseLayer& l) {
   // nothing): the same sum as fbm_scalar's without a loop.
   const __m128 used =
       _mm_castsi128_ps(_mm_cmplt_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(n)));
-  alignas(16) float term[4];
-  _mm_store_ps(term,
-               _mm_and_ps(_mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(kOctaves.amp), w), vn), used));
-  const float sum = (((0.0f + term[0]) + term[1]) + term[2]) + term[3];
+  const __m128 term =
+      _mm_and_ps(_mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(kOctaves.amp), w), vn), used);
+  // (((0 + term 0) + term 1) + term 2) + term 3 in lane 0, the terms shuffled down.
+  __m128 sum4 = _mm_add_ss(_mm_setzero_ps(), term);
+  sum4 = _mm_add_ss(sum4, _mm_movehdup_ps(term));
+  sum4 = _mm_add_ss(sum4, _mm_movehl_ps(term, term));
+  sum4 = _mm_add_ss(sum4, _mm_shuffle_ps(term, term, _MM_SHUFFLE(3, 3, 3, 3)));
+  const float sum = _mm_cvtss_f32(sum4);
   return sum / kNorms.norm[n] * 1.6f;
 }
 
