@@ -12,10 +12,8 @@ namespace omni::sim {
 
 namespace {
 
-inline int ifloor(float v) {
-  const int i = int(v);
-  return i - (v < float(i));
-}
+// floor(v) as an int where |v| < 2^31: one SSE4.1 round and a conversion.
+inline int ifloor(float v) { return int(std::floor(v)); }
 inline float smooth(float t) { return t * t * (3 - 2 * t); }
 // Lattice values come from a 256 x 256 table (a hash would cost four multiplies a corner); the
 // seed shifts where in the table an octave reads, and octaves are rotated, so the 256-cell period
@@ -37,7 +35,6 @@ inline float lattice3(int x, int y, int z, std::uint32_t seed) {
                                  std::uint32_t(z) * 0xcb1ab31fu ^ seed);
   return float(h) * (2.0f / 4294967296.0f) - 1.0f;
 }
-// v - float(ifloor(v)) where |v| < 2^31, with one SSE4.1 round instead of two conversions.
 inline float fract(float v) { return v - std::floor(v); }
 inline float clamp01(float v) { return std::clamp(v, 0.0f, 1.0f); }
 // Weight of a feature of size `size` seen with a pixel footprint: 1 when well resolved, 0 when
