@@ -62,11 +62,14 @@ inline __m128i mix64x2(__m128i x) {
 // pixel_noise of pixels index .. index + 3, the same bits: the four 16-bit parts of a hash are
 // summed as integers (exact, as the float sum of such small integers is).
 inline __m128 pixel_noise4(std::uint64_t seed, std::uint32_t index) {
-  const __m128i golden = _mm_set1_epi64x(std::int64_t(0x9e3779b97f4a7c15ull));
   const __m128i s = _mm_set1_epi64x(std::int64_t(seed));
   auto hash2 = [&](std::uint32_t i) {
-    const __m128i idx = _mm_set_epi64x(std::int64_t(i + 1), std::int64_t(i));
-    const __m128i h = mix64x2(_mm_xor_si128(s, mul64(idx, golden)));
+    // index * golden of pixels i and i + 1: one scalar multiply (mod 2^64, the same bits; i + 1
+    // never wraps, an image has far fewer than 2^32 values).
+    const std::uint64_t g = std::uint64_t(i) * 0x9e3779b97f4a7c15ull;
+    const __m128i idx_golden = _mm_add_epi64(_mm_set1_epi64x(std::int64_t(g)),
+                                             _mm_set_epi64x(std::int64_t(0x9e3779b97f4a7c15ull), 0));
+    const __m128i h = mix64x2(_mm_xor_si128(s, idx_golden));
     // Per 32-bit half: its two 16-bit parts added.
     return _mm_add_epi32(_mm_and_si128(h, _mm_set1_epi32(0xffff)), _mm_srli_epi32(h, 16));
   };
