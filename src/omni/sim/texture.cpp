@@ -228,8 +228,9 @@ inline OctaveSetup octave_setup(const NoiseLayer& l) {
   const __m128 fy = smooth4(_mm_sub_ps(v, vf));
   const __m128i x0 = _mm_and_si128(_mm_add_epi32(_mm_cvttps_epi32(uf), layer.sx), m255);
   const __m128i y0 = _mm_and_si128(_mm_add_epi32(_mm_cvttps_epi32(vf), layer.sy), m255);
-  // Byte offsets of the cells' quads (16 bytes a cell), so the loads need no shifts.
-  alignas(16) std::int32_t at[4];
+  // Byte offsets of the cells' quads (16 bytes a cell), so the loads need no shifts; unsigned,
+  // so they need no sign extension either.
+  alignas(16) std::uint32_t at[4];
   _mm_store_si128(reinterpret_cast<__m128i*>(at),
                   _mm_add_epi32(_mm_slli_epi32(y0, 12), _mm_slli_epi32(x0, 4)));
   const char* quads = reinterpret_cast<const char*>(kQuads.v);
