@@ -301,7 +301,7 @@ NoiseLayer::NoiseLayer(std::uint32_t seed, float base, int n) : octaves(n) {
   _mm_store_si128(reinterpret_cast<__m128i*>(sy), setup.sy);
 }
 
-V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float fp) {
+V3 albedo(const Material& m, V3 p, V3 n, const V3& half, std::uint32_t seed, float fp) {
   float u, v;
   int axis;
   plane_coords(p, n, u, v, axis);

@@ -47,7 +47,8 @@ float value_noise3(float x, float y, float z, std::uint32_t seed);
 float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float footprint);
 
 // The albedo of a material at a local point with a local normal; footprint: pixel size there (m).
-V3 albedo(const Material& m, V3 p, V3 n, V3 half, std::uint32_t seed, float footprint);
+// half by reference: the tracer passes the primitive's own (no copy through registers).
+V3 albedo(const Material& m, V3 p, V3 n, const V3& half, std::uint32_t seed, float footprint);
 
 // The parts of fbm that depend only on its seed and base wavelength, worked out once for a
 // noise layer that is evaluated at many points (the floor's): per octave lane, the wavelength,
