@@ -672,10 +672,11 @@ void expose_gray4(const cv::Vec3f* rad, const float* vignette, const unsigned ch
   const __m128i i = _mm_min_epi32(_mm_cvttps_epi32(q), _mm_set1_epi32(steps - 1));
   const __m128 f = _mm_sub_ps(q, _mm_cvtepi32_ps(i));
   // Entries i and i + 1 side by side: (v, sigma, next v, next sigma) a pixel, transposed.
-  alignas(16) std::uint32_t at[4];  // unsigned (i >= 0): no sign extension for the loads
-  _mm_store_si128(reinterpret_cast<__m128i*>(at), i);
-  __m128 v0 = _mm_loadu_ps(tone + 2 * at[0]), s0 = _mm_loadu_ps(tone + 2 * at[1]);
-  __m128 v1 = _mm_loadu_ps(tone + 2 * at[2]), s1 = _mm_loadu_ps(tone + 2 * at[3]);
+  // The floats' offsets 2 i, doubled in SSE; unsigned (i >= 0): the loads need no extension.
+  alignas(16) std::uint32_t at[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(at), _mm_add_epi32(i, i));
+  __m128 v0 = _mm_loadu_ps(tone + at[0]), s0 = _mm_loadu_ps(tone + at[1]);
+  __m128 v1 = _mm_loadu_ps(tone + at[2]), s1 = _mm_loadu_ps(tone + at[3]);
   _MM_TRANSPOSE4_PS(v0, s0, v1, s1);
   const __m128 v = _mm_add_ps(v0, _mm_mul_ps(_mm_sub_ps(v1, v0), f));
   const __m128 sigma = _mm_add_ps(s0, _mm_mul_ps(_mm_sub_ps(s1, s0), f));
