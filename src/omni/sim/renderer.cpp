@@ -658,13 +658,20 @@ void expose_gray4(const cv::Vec3f* rad, const float* vignette, const unsigned ch
     std::memset(dst, 0, 4);
     return;
   }
-  auto channel = [rad](int c) {
-    return _mm_setr_ps(rad[0][c], rad[1][c], rad[2][c], rad[3][c]);
-  };
-  const __m128 lum =
-      _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(0.2126f), channel(0)),
-                            _mm_mul_ps(_mm_set1_ps(0.7152f), channel(1))),
-                 _mm_mul_ps(_mm_set1_ps(0.0722f), channel(2)));
+  // The four pixels' R, G, B from three loads: (r0 g0 b0 r1) (g1 b1 r2 g2) (b2 r3 g3 b3).
+  const float* px = &rad[0][0];
+  const __m128 p0 = _mm_loadu_ps(px), p1 = _mm_loadu_ps(px + 4), p2 = _mm_loadu_ps(px + 8);
+  const __m128 r01 = _mm_shuffle_ps(p0, p0, _MM_SHUFFLE(3, 3, 3, 0));  // r0 r1 . .
+  const __m128 r23 = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(1, 1, 2, 2));  // r2 . r3 .
+  const __m128 red = _mm_shuffle_ps(r01, r23, _MM_SHUFFLE(2, 0, 1, 0));
+  const __m128 g01 = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(0, 0, 1, 1));  // g0 . g1 .
+  const __m128 g23 = _mm_shuffle_ps(p1, p2, _MM_SHUFFLE(2, 2, 3, 3));  // g2 . g3 .
+  const __m128 green = _mm_shuffle_ps(g01, g23, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m128 b01 = _mm_shuffle_ps(p0, p1, _MM_SHUFFLE(1, 1, 2, 2));  // b0 . b1 .
+  const __m128 blue = _mm_shuffle_ps(b01, p2, _MM_SHUFFLE(3, 0, 2, 0));
+  const __m128 lum = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(0.2126f), red),
+                                           _mm_mul_ps(_mm_set1_ps(0.7152f), green)),
+                                _mm_mul_ps(_mm_set1_ps(0.0722f), blue));
   __m128 lin = _mm_mul_ps(_mm_mul_ps(lum, _mm_set1_ps(gain)), _mm_loadu_ps(vignette));
   lin = _mm_max_ps(lin, _mm_setzero_ps());
   const __m128 q =
