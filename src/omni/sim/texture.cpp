@@ -245,10 +245,12 @@ inline OctaveSetup octave_setup(const NoiseLayer& l) {
   vn = _mm_add_ps(vn, _mm_mul_ps(_mm_sub_ps(c, a), fy));
   vn = _mm_add_ps(
       vn, _mm_mul_ps(_mm_mul_ps(_mm_add_ps(_mm_sub_ps(_mm_sub_ps(a, b), c), d), fx), fy));
-  // The octaves past n add +0 (a sum that starts at +0 is never -0, so adding +0 changes
-  // nothing): the same sum as fbm_scalar's without a loop.
-  const __m128 used =
-      _mm_castsi128_ps(_mm_cmplt_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(n)));
+  // The octaves past n add +-0: up to the layer's octaves their weight is +0 (the weights fall
+  // with the wavelength), past it the mask's; a sum that starts at +0 is never -0, so adding +-0
+  // changes nothing: the same sum as fbm_scalar's without a loop. Masking by the layer's count,
+  // not n, makes the mask a constant where the count is one.
+  const __m128 used = _mm_castsi128_ps(
+      _mm_cmplt_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(layer.octaves)));
   const __m128 term =
       _mm_and_ps(_mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(kOctaves.amp), w), vn), used);
   // (((0 + term 0) + term 1) + term 2) + term 3 in lane 0, the terms shuffled down.
