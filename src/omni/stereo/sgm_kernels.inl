@@ -117,8 +117,9 @@ void cost_row(const std::uint32_t* cl, const std::uint8_t* planes, std::size_t s
       const std::uint8_t* r = planes + (W - 1 - x + first);
       std::uint8_t* out = cost + std::size_t(x) * D;
       const int xf = x - first;  // the right pixel of d = 0
+      // Without the AD term the rows are null: no offset may be applied to them.
       const V gl = ad.cap > 0 ? S::set1_8(ad.left[x]) : S::zero();
-      const std::uint8_t* gr = ad.right_reversed + (W - 1 - x + first);
+      const std::uint8_t* gr = ad.cap > 0 ? ad.right_reversed + (W - 1 - x + first) : nullptr;
       for (int d = 0; d < D; d += L) {
         V c = S::shuffle(lut, S::xor_(lb[0], S::load(r + d)));
         for (int k = 1; k < NP; ++k)
