@@ -26,7 +26,8 @@ constexpr std::size_t kMinPointsPerPart = 20000;
 
 // Where a point falls in the grid: the cell, or `off_grid` off the grid or outside the height band
 // about the seed plane. The float arithmetic is the binning's; the SIMD paths do the same
-// operations in the same order, so all give the same cells (and Dem::binned_cell).
+// operations in the same order, so all give the same cells (and Dem::CellLocator, whose
+// constants fill this one's grid fields).
 struct PointLocator {
   float ox, oy, inv_cell, fcols, frows;  // grid corner (m), 1 / cell size, grid size (cells)
   float sa, sb, sc, zmin, zmax;          // seed plane z = sa x + sb y + sc; band about it (m)
@@ -961,7 +962,6 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
 // baseline, and for AVX2 (the byte loops vectorise twice as wide, and the three-operand encoding
 // spares register copies); no FMA either way, so both compute the same.
 [[gnu::always_inline]] inline void Dem::finish(const Binned* binned, std::size_t np) {
-  const DemOptions& o = options_;
   fit_ground();
   ground_heights();
   measure_noise();
@@ -971,8 +971,7 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
   float* thr = point_threshold_.data();
   float thr_min = std::numeric_limits<float>::infinity();
   for (int i = 0; i < num_cells(); ++i) {
-    const float t = static_cast<float>(
-        ground_z_[i] + std::max(o.obstacle_height_m, o.obstacle_sigmas * frame_sigma_[i]));
+    const float t = static_cast<float>(ground_z_[i] + obstacle_margin(i));
     threshold_[i] = t;
     if (!classified_[i]) continue;
     thr[i] = t;
@@ -992,10 +991,7 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
 void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   out.reset(options);
   const DemOptions& o = out.options_;
-  const float inv_cell = static_cast<float>(1.0 / o.cell_size_m);
-  const float ox = static_cast<float>(out.origin_x_), oy = static_cast<float>(out.origin_y_);
-  const float fcols = static_cast<float>(out.cols_), frows = static_cast<float>(out.rows_);
-  const int cols = out.cols_;
+  const Dem::CellLocator grid = out.cell_locator();
   const float sa = static_cast<float>(o.ground.seed_plane[0]);
   const float sb = static_cast<float>(o.ground.seed_plane[1]);
   const float sc = static_cast<float>(o.ground.seed_plane[2]);
@@ -1016,8 +1012,8 @@ void build_dem(const PointCloud& cloud, const DemOptions& options, Dem& out) {
   for (int k = 1; k < parts; ++k) out.part_stats_[k - 1].assign(out.stats_.size(), empty);
   Dem::Binned* binned = out.binned_.data();
   const CloudPoint* pts = cloud.points.data();
-  const PointLocator locator{ox, oy, inv_cell, fcols, frows, sa, sb, sc, zmin, zmax,
-                             cols, out.num_cells()};
+  const PointLocator locator{grid.ox, grid.oy, grid.inv_cell, grid.fcols, grid.frows, sa, sb, sc,
+                             zmin, zmax, grid.cols, out.num_cells()};
   auto bin_part = [&](int k) {
     const std::size_t begin = np * k / parts, end = np * (k + 1) / parts;
     CellStats* stats = k == 0 ? out.stats_.data() : out.part_stats_[k - 1].data();

@@ -11,6 +11,7 @@
 // error grows about quadratically with range, and the point density falls with it, so both the
 // obstacle height threshold and the minimum point count are functions of R.
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -228,15 +229,21 @@ class Dem {
   int row_of(int index) const { return index / cols_; }
   // The cell containing (x, y); false outside the grid.
   bool cell_of(double x, double y, int& col, int& row) const;
-  // The cell build_dem bins a cloud point into (the same float arithmetic), or -1 off the grid.
-  int binned_cell(const Eigen::Vector3f& p) const {
-    const float inv = static_cast<float>(1.0 / options_.cell_size_m);
-    const float fx = (p.x() - static_cast<float>(origin_x_)) * inv;
-    const float fy = (p.y() - static_cast<float>(origin_y_)) * inv;
-    if (!(fx >= 0.0f && fx < static_cast<float>(cols_) && fy >= 0.0f &&
-          fy < static_cast<float>(rows_)))
-      return -1;
-    return static_cast<int>(fy) * cols_ + static_cast<int>(fx);
+  // The float grid arithmetic build_dem bins cloud points with (its locator's SIMD paths do the
+  // same operations): a point's cell, or -1 off the grid. Made once, used for many points.
+  struct CellLocator {
+    float ox, oy, inv_cell, fcols, frows;  // grid corner (m), 1 / cell size, grid size (cells)
+    std::int32_t cols;
+    int cell(const Eigen::Vector3f& p) const {
+      const float fx = (p.x() - ox) * inv_cell, fy = (p.y() - oy) * inv_cell;
+      if (!(fx >= 0.0f && fx < fcols && fy >= 0.0f && fy < frows)) return -1;  // NaN fails too
+      return static_cast<std::int32_t>(fy) * cols + static_cast<std::int32_t>(fx);
+    }
+  };
+  CellLocator cell_locator() const {
+    return {static_cast<float>(origin_x_), static_cast<float>(origin_y_),
+            static_cast<float>(1.0 / options_.cell_size_m), static_cast<float>(cols_),
+            static_cast<float>(rows_), cols_};
   }
   Eigen::Vector2d cell_center(int col, int row) const {
     return {origin_x_ + (col + 0.5) * cell_size(), origin_y_ + (row + 0.5) * cell_size()};
@@ -258,6 +265,11 @@ class Dem {
   float min_points(int index) const { return min_points_[index]; }
   // One point's height noise used this frame (model, or measured when larger), m.
   float sigma(int index) const { return frame_sigma_[index]; }
+  // How far above the ground a point must lie to be an obstacle point, m: threshold() less the
+  // ground under the cell.
+  double obstacle_margin(int index) const {
+    return std::max(options_.obstacle_height_m, options_.obstacle_sigmas * frame_sigma_[index]);
+  }
   // The measured noise per range ring (ring k covers R in [camera_height + k * ring, ...)), m;
   // 0 where a ring had too few observed cells. Empty unless measure_noise.
   const std::vector<float>& measured_sigma() const { return ring_sigma_; }

@@ -29,15 +29,13 @@ int add_ground_evidence(const PointCloud& weak, Dem& dem, std::vector<std::int32
     scratch[i] = dem.state(i) == CellState::kUnknown && dem.classified(i) && dem.stats(i).above == 0
                      ? dem.stats(i).count
                      : kVetoed;
-  const DemOptions& o = dem.options();
+  const Dem::CellLocator grid = dem.cell_locator();
   const GroundModel& ground = dem.ground();
   for (const CloudPoint& p : weak.points) {
-    const int i = dem.binned_cell(p.p_vehicle);
+    const int i = grid.cell(p.p_vehicle);
     if (i < 0 || scratch[i] == kVetoed) continue;
-    // The cell's band about the ground: its obstacle threshold's margin (threshold() is absolute).
-    const double band = std::max(o.obstacle_height_m, o.obstacle_sigmas * double(dem.sigma(i)));
     const double h = p.p_vehicle.z() - ground.height_at(p.p_vehicle.x(), p.p_vehicle.y());
-    scratch[i] = std::abs(h) <= band ? scratch[i] + 1 : kVetoed;
+    scratch[i] = std::abs(h) <= dem.obstacle_margin(i) ? scratch[i] + 1 : kVetoed;
   }
   int added = 0;
   for (int i = 0; i < n; ++i)
