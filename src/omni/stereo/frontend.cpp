@@ -23,9 +23,6 @@ void concatenate(const std::vector<std::vector<CloudPoint>>& parts, PointCloud& 
   for (const auto& p : parts) cloud.points.insert(cloud.points.end(), p.begin(), p.end());
 }
 
-}  // namespace
-
-namespace {
 constexpr std::size_t kRowBlocks = 2;  // row blocks a channel: finishing steps, post-filters
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
