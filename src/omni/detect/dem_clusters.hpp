@@ -53,11 +53,12 @@ struct DemClusterOptions {
   // forklift's overhead guard, cut by the height step from its load and mast, is as big as they
   // are (0 = off). And it joins a cluster above the band that it does not touch but comes within
   // high_piece_gap_cells of (cells the mast's crossbar hides part the guard from the mast; 0 =
-  // touching only). Both are off: with exact depth (`run --oracle-depth`) 0.25 and 2 lift the
-  // pedestrian precision on warehouse-busy from 92.5 to 96.7 %, but with stereo they cost as
-  // much recall as they gain precision (docs/dem.md).
+  // touching only). The gap is on: on warehouse-busy it lifts the pedestrian precision by 1.7
+  // points with stereo and 2.3 with exact depth, for 4 of 1196 people. The host fraction is off:
+  // with stereo a rack fragment above the band then takes in the person it touches, and costs
+  // as much recall as it gains precision (docs/dem.md).
   double high_piece_host_fraction = 0.0;  // [0, 1]
-  int high_piece_gap_cells = 0;           // cells, [0, 5]
+  int high_piece_gap_cells = 2;           // cells, [0, 5]
   int min_cells = 8;                 // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;         // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it

@@ -256,15 +256,16 @@ TEST(DemClusters, AForkliftsGuardAndMastJoinAcrossTheCellsTheyHide) {
   paint(dem, 2.0, 6.0, 3.0, 3.8, 3.5f);    // a rack, 320 cells
   paint(dem, 3.0, 3.6, 2.2, 2.8, 2.3f);    // a tall stack 2 cells from the rack, 36 cells
   DemClusterOptions o;
+  o.high_piece_gap_cells = 0;  // touching only
   DemClusters out;
   cluster_dem(dem, o, out);
   EXPECT_NE(cluster_at(dem, out, 4.5, -0.5), cluster_at(dem, out, 6.0, -0.5));
   EXPECT_NE(cluster_at(dem, out, 3.3, 2.5), cluster_at(dem, out, 4.0, 3.4));
-  o.high_piece_gap_cells = 2;
+  o = {};
+  ASSERT_EQ(o.high_piece_gap_cells, 2);  // the default
   cluster_dem(dem, o, out);
   expect_consistent_labels(out);
-  // The price of the gap, which is why it is off by default: a tall stack 2 cells from a rack
-  // joins the rack.
+  // The price of the gap: a tall stack 2 cells from a rack joins the rack.
   EXPECT_EQ(cluster_at(dem, out, 3.3, 2.5), cluster_at(dem, out, 4.0, 3.4));
   const DemCluster* forklift = cluster_at(dem, out, 4.5, -0.5);
   ASSERT_NE(forklift, nullptr);
