@@ -541,8 +541,13 @@ std::string format_report(const EvalReport& r) {
         continue;
       }
       const Counts& c = pedestrian ? it->second.pedestrian.counts : it->second.all.counts;
-      out += fmt::format("{:<24} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}\n", label,
+      out += fmt::format("{:<24} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}", label,
                          percent(c.recall()), percent(c.precision()), c.tp, c.fp, c.fn, c.ignored);
+      // Until obstacles are classified, a class-aware source has no pedestrians to count: say
+      // so rather than leave a bare 0 %.
+      if (pedestrian && it->second.class_aware && c.tp + c.fp == 0)
+        out += "  (no prediction of class pedestrian)";
+      out += "\n";
     }
   };
   table("Pedestrians (the paper's Table II)", true);

@@ -144,6 +144,12 @@ TEST(Eval, EmptyPredictionHasZeroRecall) {
   const std::string table = format_report(r);
   EXPECT_NE(table.find("not in the results"), std::string::npos) << table;  // no window source
   EXPECT_NE(table.find("n/a"), std::string::npos) << table;
+  // The fused row is class-aware and has no pedestrian prediction; the DEM row is not.
+  const std::size_t note = table.find("  (no prediction of class pedestrian)");
+  ASSERT_NE(note, std::string::npos) << table;
+  EXPECT_EQ(note, table.rfind("  (no prediction of class pedestrian)")) << table;
+  const std::size_t line = table.rfind('\n', note) + 1;
+  EXPECT_EQ(table.compare(line, 20, "DEM + Sliding Window"), 0) << table;
 }
 
 TEST(Eval, PredictionsShiftedByOneAndAHalfMetresMatchNoPedestrian) {
