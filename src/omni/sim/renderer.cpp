@@ -493,30 +493,43 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
     b.near[fill[k]++] = near;
   });
   b.use_bvh.assign(tiles, 0);
-  ThreadPool::shared().parallel_for(
-      0, tiles,
-      [&](std::size_t k0, std::size_t k1) {
-        std::vector<std::pair<float, std::uint32_t>> tmp;
-        for (std::size_t k = k0; k < k1; ++k) {
-          const std::uint32_t a = b.start[k], e = b.start[k + 1];
-          if (e - a > kMaxTileList) {
-            b.use_bvh[k] = 1;
-            continue;
+  // A projected rectangle covers tiles that no ray of theirs meets (boxes seen obliquely, long
+  // thin ones across the image): the tile's ray cone drops those (conservative, so every hit
+  // stays), and the rest are sorted nearest first. `count` becomes the entries kept.
+  {
+    const M3 rot = world_from_camera_m3(world_from_camera);
+    const V3 e = v3(eye);
+    const std::vector<TileCone>& cones = cones_[int(side)];
+    ThreadPool::shared().parallel_for(
+        0, tiles,
+        [&](std::size_t k0, std::size_t k1) {
+          std::vector<std::pair<float, std::uint32_t>> tmp;
+          for (std::size_t k = k0; k < k1; ++k) {
+            const std::uint32_t a = b.start[k], end = b.start[k + 1];
+            if (end - a > kMaxTileList) {
+              b.use_bvh[k] = 1;
+              count[k] = 0;
+              continue;
+            }
+            const TileCone cone = k < cones.size() ? cones[k] : TileCone{};
+            const V3 axis = mul(rot, cone.axis);
+            tmp.clear();
+            for (std::uint32_t j = a; j < end; ++j)
+              if (cone.sin_half > 1 || cone_may_meet(boxes[b.prim[j]], e, axis, cone.sin_half))
+                tmp.emplace_back(b.near[j], b.prim[j]);
+            std::sort(tmp.begin(), tmp.end());
+            for (std::uint32_t j = 0; j < tmp.size(); ++j) {
+              b.near[a + j] = tmp[j].first;
+              b.prim[a + j] = tmp[j].second;
+            }
+            count[k] = std::uint32_t(tmp.size());
           }
-          tmp.clear();
-          for (std::uint32_t j = a; j < e; ++j) tmp.emplace_back(b.near[j], b.prim[j]);
-          std::sort(tmp.begin(), tmp.end());
-          for (std::uint32_t j = a; j < e; ++j) {
-            b.near[j] = tmp[j - a].first;
-            b.prim[j] = tmp[j - a].second;
-          }
-        }
-      },
-      64);
+        },
+        64);
+  }
   b.block_start.assign(tiles + 1, 0);
   for (std::size_t k = 0; k < tiles; ++k)
-    b.block_start[k + 1] =
-        b.block_start[k] + (b.use_bvh[k] ? 0u : (b.start[k + 1] - b.start[k] + 3) / 4);
+    b.block_start[k + 1] = b.block_start[k] + (count[k] + 3) / 4;
   b.blocks.resize(b.block_start[tiles]);
   ThreadPool::shared().parallel_for(
       0, tiles,

@@ -28,13 +28,16 @@ struct CameraFrame {
 };
 
 // Primary rays all start at the camera, so the primitives can be binned by where they project:
-// each 16 x 16 pixel tile lists the primitives whose projection may cover it, nearest first, and
-// a pixel tests them in that order until the next is farther than its hit. Built per frame and
+// each 16 x 16 pixel tile lists the primitives whose projection may cover it and that its ray
+// cone may meet, nearest first, and a pixel tests them in that order until the next is farther
+// than its hit. Built per frame and
 // camera; tiles with long lists, and primitives that are too big or reach behind the lens, fall
 // back to the BVH.
 struct CameraBins {
   int tile = 16, nx = 0, ny = 0;
-  std::vector<std::uint32_t> start;   // nx * ny + 1 offsets into prim / near
+  // nx * ny + 1 offsets into prim / near: the projection's candidates; those the cone keeps
+  // come first, sorted.
+  std::vector<std::uint32_t> start;
   std::vector<std::uint32_t> prim;    // indices into the scene's prims
   std::vector<float> near;            // distance from the camera to the primitive's bounds
   std::vector<std::uint8_t> use_bvh;  // per tile
