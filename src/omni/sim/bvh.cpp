@@ -180,8 +180,7 @@ std::int32_t Bvh::collapse(std::uint32_t node) {
   return me;
 }
 
-
-Hit Bvh::closest(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) const {
+OMNI_SIM_HOT Hit Bvh::closest(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) const {
   Hit hit;
   if (wide_.empty()) return hit;
   const Ray4 r = ray4(o, safe_inverse(d));
@@ -288,7 +287,7 @@ Hit Bvh::closest_binary(V3 o, V3 d, float tmin, float tmax, std::int64_t only_ob
   return hit;
 }
 
-bool Bvh::any(V3 o, V3 d, float tmin, float tmax) const {
+OMNI_SIM_HOT bool Bvh::any(V3 o, V3 d, float tmin, float tmax) const {
   if (wide_.empty()) return false;
   const Ray4 r = ray4(o, safe_inverse(d));
   std::int32_t stack[256];

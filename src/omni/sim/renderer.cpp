@@ -280,7 +280,10 @@ inline TileList tile_list(const CameraBins& b, int px, int py) {
   return {blocks + b.block_start[k], blocks + b.block_start[k + 1], b.use_bvh[k] != 0};
 }
 
-Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o, V3 d, float tmax) {
+// Always inline: the tracer is built for two targets (OMNI_SIM_HOT), and GCC inlines a plain
+// function into neither build by itself then.
+[[gnu::always_inline]] inline Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o,
+                                                  V3 d, float tmax) {
   const auto& prims = scene.prims;
   Hit hit;
   float best = tmax, t;
@@ -583,9 +586,9 @@ inline std::uint32_t face_of(V3 nl) {
 }
 }  // namespace
 
-TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
-                            const TileList* tile, std::uint32_t same_surface,
-                            V3 same_radiance) const {
+OMNI_SIM_HOT TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
+                                         const TileList* tile, std::uint32_t same_surface,
+                                         V3 same_radiance) const {
   TraceResult r;
   const float ceiling = world_.ceiling_height();
   float tmax = 1e30f;

@@ -303,7 +303,8 @@ NoiseLayer::NoiseLayer(std::uint32_t seed, float base, int n) : octaves(n) {
   _mm_store_si128(reinterpret_cast<__m128i*>(sy), setup.sy);
 }
 
-V3 albedo(const Material& m, V3 p, V3 n, const V3& half, std::uint32_t seed, float fp) {
+OMNI_SIM_HOT V3 albedo(const Material& m, V3 p, V3 n, const V3& half, std::uint32_t seed,
+                       float fp) {
   float u, v;
   int axis;
   plane_coords(p, n, u, v, axis);
@@ -474,7 +475,7 @@ void FloorTexture::add_lane(const Lane& l) {
   lanes_.push_back(l);
 }
 
-V3 FloorTexture::albedo(float x, float y, float fp) const {
+OMNI_SIM_HOT V3 FloorTexture::albedo(float x, float y, float fp) const {
   const float k = texture;
   const std::uint32_t seed = seed_;
   // Every layer of the floor is noise at the same point.
