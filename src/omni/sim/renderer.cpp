@@ -272,6 +272,20 @@ bool cone_may_meet(const Aabb& box, V3 e, V3 d, float sin_half) {
   return true;
 }
 
+// The same for the box's bounding sphere (centre c, radius r): tight for small boxes, which the
+// test above grows by their distance. Seen from the eye the sphere spans asin(r / |c - e|) round
+// its centre, so a ray of the cone may meet it only when the centre lies within the half-angle
+// plus that much of the axis: cos(angle) >= cos(half + asin(r / |c - e|)), both sides times
+// |c - e|. Padded by two millimetres and a tenth of a milliradian for rounding.
+bool cone_may_meet_sphere(const Aabb& box, V3 e, V3 d, float cos_half, float sin_half) {
+  const V3 v = box.center() - e;
+  const float r = 0.5f * length(box.hi - box.lo) + 2e-3f;
+  const float dist2 = dot(v, v);
+  if (dist2 <= r * r) return true;
+  const float slack = 1e-4f * std::sqrt(dist2);
+  return dot(v, d) >= cos_half * std::sqrt(dist2 - r * r) - sin_half * r - slack;
+}
+
 // The list of the tile that holds pixel (px, py).
 inline TileList tile_list(const CameraBins& b, int px, int py) {
   const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
@@ -304,6 +318,9 @@ inline TileList tile_list(const CameraBins& b, int px, int py) {
         if (intersect(prims[blk->prim[i]], o, d, kEps, best, t)) {
           best = t;
           hit.prim = std::int32_t(blk->prim[i]);
+          // The lanes the ray enters past this hit (their bounds are grown by a millimetre, far
+          // more than rounding) cannot hold a closer one.
+          hits &= _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(tn), _mm_set1_ps(best)));
         }
       }
     }
@@ -516,10 +533,15 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
             }
             const TileCone cone = k < cones.size() ? cones[k] : TileCone{};
             const V3 axis = mul(rot, cone.axis);
+            const float cos_half = std::sqrt(std::max(0.0f, 1 - cone.sin_half * cone.sin_half));
             tmp.clear();
-            for (std::uint32_t j = a; j < end; ++j)
-              if (cone.sin_half > 1 || cone_may_meet(boxes[b.prim[j]], e, axis, cone.sin_half))
+            for (std::uint32_t j = a; j < end; ++j) {
+              const Aabb& box = boxes[b.prim[j]];
+              if (cone.sin_half > 1 ||
+                  (cone_may_meet_sphere(box, e, axis, cos_half, cone.sin_half) &&
+                   cone_may_meet(box, e, axis, cone.sin_half)))
                 tmp.emplace_back(b.near[j], b.prim[j]);
+            }
             std::sort(tmp.begin(), tmp.end());
             for (std::uint32_t j = 0; j < tmp.size(); ++j) {
               b.near[a + j] = tmp[j].first;
