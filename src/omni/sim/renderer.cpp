@@ -739,7 +739,162 @@ void expose_gray4(const cv::Vec3f* rad, const float* vignette, const unsigned ch
   std::memcpy(dst, &packed, 4);
 }
 
+// expose_gray4 along a row of n pixels from index `row` on, four at a time; returns how many it
+// did (a multiple of four: the rest are left to the scalar expose()).
+OMNI_SIM_HOT int expose_gray_row(const cv::Vec3f* rad, const float* vignette,
+                                 const unsigned char* ok, int n, float gain, const float* tone,
+                                 int steps, std::uint64_t noise_seed, std::uint32_t row,
+                                 unsigned char* dst) {
+  int x = 0;
+  for (; x + 4 <= n; x += 4)
+    expose_gray4(rad + x, vignette + x, ok + x, gain, tone, steps, noise_seed,
+                 row + std::uint32_t(x), dst + x);
+  return x;
+}
+
 }  // namespace
+
+// The primary rays of rows [y0, y1): every pixel's radiance, depth, instance and surface.
+OMNI_SIM_HOT void Renderer::primary_rows(const Scene& scene, Side side, M3 to_world, V3 eye,
+                                         const CameraBins* lists, int y0, int y1,
+                                         CameraFrame& out) const {
+  const cv::Mat& rays = rays_[int(side)];
+  const cv::Mat& valid = valid_[int(side)];
+  const float pixel_angle = pixel_angle_[int(side)];
+  const int width = out.radiance.cols;
+  for (int y = y0; y < y1; ++y) {
+    cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+    float* dep = out.depth.ptr<float>(y);
+    std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
+    std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
+    const unsigned char* ok = valid.ptr<unsigned char>(y);
+    const cv::Vec3f* ray = rays.ptr<cv::Vec3f>(y);
+    TileList tile;  // the list of x's tile, looked up where a tile starts
+    int next_tile = 0;
+    for (int x = 0; x < width; ++x) {
+      if (lists && x == next_tile) {
+        tile = tile_list(*lists, x, y);
+        next_tile = x + lists->tile;
+      }
+      if (!ok[x]) {
+        rad[x] = cv::Vec3f(0, 0, 0);
+        dep[x] = 0;
+        ins[x] = 0;
+        srf[x] = 0;
+        continue;
+      }
+      // The centre ray shares no surface's shading (surface 0 is never hit).
+      const V3 dir = mul(to_world, V3{ray[x][0], ray[x][1], ray[x][2]});
+      const TraceResult s = trace(scene, eye, dir, pixel_angle, lists ? &tile : nullptr, 0, {});
+      rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
+      dep[x] = s.t;
+      ins[x] = s.instance;
+      srf[x] = s.surface;
+    }
+  }
+}
+
+// Edges in rows [y0, y1): a different object or a depth jump next door. Two more rays inside
+// the pixel, their directions interpolated from the neighbours' rays. Returns the edge pixels.
+OMNI_SIM_HOT std::int64_t Renderer::antialias_rows(const Scene& scene, Side side, M3 to_world,
+                                                   V3 eye, const CameraBins* lists, int y0, int y1,
+                                                   CameraFrame& out) const {
+  const cv::Mat& rays = rays_[int(side)];
+  const cv::Mat& valid = valid_[int(side)];
+  const float pixel_angle = pixel_angle_[int(side)];
+  const int width = out.radiance.cols;
+  std::int64_t n_edges = 0;
+  for (int y = y0; y < y1; ++y) {
+    const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
+    const std::uint16_t* iu = out.instance.ptr<std::uint16_t>(y - 1);
+    const std::uint16_t* id = out.instance.ptr<std::uint16_t>(y + 1);
+    const float* d0 = out.depth.ptr<float>(y);
+    const float* du = out.depth.ptr<float>(y - 1);
+    const float* dd = out.depth.ptr<float>(y + 1);
+    const unsigned char* ok = valid.ptr<unsigned char>(y);
+    cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+    const unsigned char* ok_u = valid.ptr<unsigned char>(y - 1);
+    const unsigned char* ok_d = valid.ptr<unsigned char>(y + 1);
+    const std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
+    auto antialias = [&](int x) {
+      ++n_edges;
+      const V3 rc = ray_at(rays, y, x);
+      const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
+      const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
+      const V3 centre{rad[x][0], rad[x][1], rad[x][2]};
+      const std::uint32_t centre_surface = srf[x];
+      V3 sum = centre;
+      const TileList tile = lists ? tile_list(*lists, x, y) : TileList{};
+      // Two rays on the diagonal with the centre one: three samples a pixel (each more
+      // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
+      static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
+      for (const auto& off : kOff) {
+        const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
+        // A sample on the centre's surface (same primitive and face) takes the centre's
+        // radiance: only the samples across the edge are shaded. An approximation: the
+        // texture, lane paint or a moving shadow can change within a third of a pixel
+        // (about 1.6 % of the pixels differ from shading every sample).
+        sum = sum + trace(scene, eye, mul(to_world, r), pixel_angle, lists ? &tile : nullptr,
+                          centre_surface, centre)
+                        .radiance;
+      }
+      sum = sum * (1.0f / 3.0f);
+      rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
+    };
+    // An edge pixel (all five of its cross valid): its instance differs from a
+    // neighbour's or its depth by more than 6 %. Four pixels at a time (SSE, the same
+    // comparisons); the edge pixels only read the depth and instance images.
+    auto u8x4 = [](const unsigned char* q) {
+      std::int32_t v;
+      std::memcpy(&v, q, 4);
+      return _mm_cvtepu8_epi32(_mm_cvtsi32_si128(v));
+    };
+    auto u16x4 = [](const std::uint16_t* q) {
+      return _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q)));
+    };
+    const __m128i zero = _mm_setzero_si128();
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const __m128 k06 = _mm_set1_ps(0.06f);
+    int x = 1;
+    for (; x + 4 <= width - 1; x += 4) {
+      const __m128i bad =
+          _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x), zero),
+                                    _mm_cmpeq_epi32(u8x4(ok + x - 1), zero)),
+                       _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x + 1), zero),
+                                    _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok_u + x), zero),
+                                                 _mm_cmpeq_epi32(u8x4(ok_d + x), zero))));
+      const __m128i ic = u16x4(i0 + x);
+      const __m128i same = _mm_and_si128(
+          _mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(i0 + x - 1)),
+                        _mm_cmpeq_epi32(ic, u16x4(i0 + x + 1))),
+          _mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(iu + x)), _mm_cmpeq_epi32(ic, u16x4(id + x))));
+      const __m128 dc = _mm_loadu_ps(d0 + x), tol = _mm_mul_ps(k06, dc);
+      auto jump = [&](const float* q) {
+        return _mm_cmpgt_ps(_mm_and_ps(_mm_sub_ps(dc, _mm_loadu_ps(q)), abs_mask), tol);
+      };
+      const __m128 jumps = _mm_or_ps(_mm_or_ps(jump(d0 + x - 1), jump(d0 + x + 1)),
+                                     _mm_or_ps(jump(du + x), jump(dd + x)));
+      const __m128i edge = _mm_andnot_si128(
+          bad, _mm_or_si128(_mm_andnot_si128(same, _mm_set1_epi32(-1)), _mm_castps_si128(jumps)));
+      int m = _mm_movemask_ps(_mm_castsi128_ps(edge));
+      while (m) {
+        const int i = __builtin_ctz(unsigned(m));
+        m &= m - 1;
+        antialias(x + i);
+      }
+    }
+    for (; x < width - 1; ++x) {
+      if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !ok_u[x] || !ok_d[x]) continue;
+      const float dc = d0[x], tol = 0.06f * dc;
+      const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
+                        i0[x] != id[x] || std::fabs(dc - d0[x - 1]) > tol ||
+                        std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
+                        std::fabs(dc - dd[x]) > tol;
+      if (edge) antialias(x);
+    }
+  }
+  return n_edges;
+}
 
 void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noise_seed,
                       CameraFrame& out) const {
@@ -752,9 +907,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
   const M3 rot = world_from_camera_m3(world_from_camera);
   const V3 origin = v3(world_from_camera.translation());
-  const cv::Mat& rays = rays_[int(side)];
   const cv::Mat& valid = valid_[int(side)];
-  const float fp = pixel_angle_[int(side)];
   ThreadPool& pool = ThreadPool::shared();
   const std::size_t chunks = std::size_t(std::max(1, h / 8));
   using Clock = std::chrono::steady_clock;
@@ -776,153 +929,17 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   pool.parallel_for(
       0, std::size_t(h),
       [&](std::size_t y0, std::size_t y1) {
-        // Copies, not the closure's references: the trace call would make every pixel reload them.
-        const M3 to_world = rot;
-        const V3 eye = origin;
-        const float pixel_angle = fp;
-        const CameraBins* const lists = bp;
-        const int width = w;
-        for (int y = int(y0); y < int(y1); ++y) {
-          cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-          float* dep = out.depth.ptr<float>(y);
-          std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
-          std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
-          const unsigned char* ok = valid.ptr<unsigned char>(y);
-          const cv::Vec3f* ray = rays.ptr<cv::Vec3f>(y);
-          TileList tile;  // the list of x's tile, looked up where a tile starts
-          int next_tile = 0;
-          for (int x = 0; x < width; ++x) {
-            if (lists && x == next_tile) {
-              tile = tile_list(*lists, x, y);
-              next_tile = x + lists->tile;
-            }
-            if (!ok[x]) {
-              rad[x] = cv::Vec3f(0, 0, 0);
-              dep[x] = 0;
-              ins[x] = 0;
-              srf[x] = 0;
-              continue;
-            }
-            // The centre ray shares no surface's shading (surface 0 is never hit).
-            const V3 dir = mul(to_world, V3{ray[x][0], ray[x][1], ray[x][2]});
-            const TraceResult s =
-                trace(scene, eye, dir, pixel_angle, lists ? &tile : nullptr, 0, {});
-            rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
-            dep[x] = s.t;
-            ins[x] = s.instance;
-            srf[x] = s.surface;
-          }
-        }
+        primary_rows(scene, side, rot, origin, bp, int(y0), int(y1), out);
       },
       chunks);
   out.stats.primary_s = lap();
 
   std::atomic<std::int64_t> edges{0};
   if (world_.scenario().sensor.antialias) {
-    // Edges: a different object or a depth jump next door. Two more rays inside the pixel,
-    // their directions interpolated from the neighbours' rays.
     pool.parallel_for(
         1, std::size_t(h - 1),
         [&](std::size_t y0, std::size_t y1) {
-          // Local copies, as in the primary rays' loop.
-          const M3 to_world = rot;
-          const V3 eye = origin;
-          const float pixel_angle = fp;
-          const CameraBins* const lists = bp;
-          const int width = w;
-          std::int64_t n_edges = 0;
-          for (int y = int(y0); y < int(y1); ++y) {
-            const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
-            const std::uint16_t* iu = out.instance.ptr<std::uint16_t>(y - 1);
-            const std::uint16_t* id = out.instance.ptr<std::uint16_t>(y + 1);
-            const float* d0 = out.depth.ptr<float>(y);
-            const float* du = out.depth.ptr<float>(y - 1);
-            const float* dd = out.depth.ptr<float>(y + 1);
-            const unsigned char* ok = valid.ptr<unsigned char>(y);
-            cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-            const unsigned char* ok_u = valid.ptr<unsigned char>(y - 1);
-            const unsigned char* ok_d = valid.ptr<unsigned char>(y + 1);
-            const std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
-            auto antialias = [&](int x) {
-              ++n_edges;
-              const V3 rc = ray_at(rays, y, x);
-              const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
-              const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
-              const V3 centre{rad[x][0], rad[x][1], rad[x][2]};
-              const std::uint32_t centre_surface = srf[x];
-              V3 sum = centre;
-              const TileList tile = lists ? tile_list(*lists, x, y) : TileList{};
-              // Two rays on the diagonal with the centre one: three samples a pixel (each more
-              // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
-              static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
-              for (const auto& off : kOff) {
-                const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
-                // A sample on the centre's surface (same primitive and face) takes the centre's
-                // radiance: only the samples across the edge are shaded. An approximation: the
-                // texture, lane paint or a moving shadow can change within a third of a pixel
-                // (about 1.6 % of the pixels differ from shading every sample).
-                sum = sum + trace(scene, eye, mul(to_world, r), pixel_angle,
-                                  lists ? &tile : nullptr, centre_surface, centre)
-                                .radiance;
-              }
-              sum = sum * (1.0f / 3.0f);
-              rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
-            };
-            // An edge pixel (all five of its cross valid): its instance differs from a
-            // neighbour's or its depth by more than 6 %. Four pixels at a time (SSE, the same
-            // comparisons); the edge pixels only read the depth and instance images.
-            auto u8x4 = [](const unsigned char* q) {
-              std::int32_t v;
-              std::memcpy(&v, q, 4);
-              return _mm_cvtepu8_epi32(_mm_cvtsi32_si128(v));
-            };
-            auto u16x4 = [](const std::uint16_t* q) {
-              return _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q)));
-            };
-            const __m128i zero = _mm_setzero_si128();
-            const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-            const __m128 k06 = _mm_set1_ps(0.06f);
-            int x = 1;
-            for (; x + 4 <= width - 1; x += 4) {
-              const __m128i bad = _mm_or_si128(
-                  _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x), zero),
-                               _mm_cmpeq_epi32(u8x4(ok + x - 1), zero)),
-                  _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x + 1), zero),
-                               _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok_u + x), zero),
-                                            _mm_cmpeq_epi32(u8x4(ok_d + x), zero))));
-              const __m128i ic = u16x4(i0 + x);
-              const __m128i same =
-                  _mm_and_si128(_mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(i0 + x - 1)),
-                                              _mm_cmpeq_epi32(ic, u16x4(i0 + x + 1))),
-                                _mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(iu + x)),
-                                              _mm_cmpeq_epi32(ic, u16x4(id + x))));
-              const __m128 dc = _mm_loadu_ps(d0 + x), tol = _mm_mul_ps(k06, dc);
-              auto jump = [&](const float* q) {
-                return _mm_cmpgt_ps(_mm_and_ps(_mm_sub_ps(dc, _mm_loadu_ps(q)), abs_mask), tol);
-              };
-              const __m128 jumps = _mm_or_ps(_mm_or_ps(jump(d0 + x - 1), jump(d0 + x + 1)),
-                                             _mm_or_ps(jump(du + x), jump(dd + x)));
-              const __m128i edge = _mm_andnot_si128(
-                  bad, _mm_or_si128(_mm_andnot_si128(same, _mm_set1_epi32(-1)),
-                                    _mm_castps_si128(jumps)));
-              int m = _mm_movemask_ps(_mm_castsi128_ps(edge));
-              while (m) {
-                const int i = __builtin_ctz(unsigned(m));
-                m &= m - 1;
-                antialias(x + i);
-              }
-            }
-            for (; x < width - 1; ++x) {
-              if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !ok_u[x] || !ok_d[x]) continue;
-              const float dc = d0[x], tol = 0.06f * dc;
-              const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
-                                i0[x] != id[x] || std::fabs(dc - d0[x - 1]) > tol ||
-                                std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
-                                std::fabs(dc - dd[x]) > tol;
-              if (edge) antialias(x);
-            }
-          }
-          edges += n_edges;
+          edges += antialias_rows(scene, side, rot, origin, bp, int(y0), int(y1), out);
         },
         chunks);
   }
@@ -971,10 +988,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           const std::uint32_t row = std::uint32_t(y * w * ch);
           if (fused) {
             const cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-            int x = 0;
-            for (; x + 4 <= w; x += 4)
-              expose_gray4(rad + x, vg + x, ok + x, g, &tone->v, kToneSteps, noise_seed,
-                           row + std::uint32_t(x), dst + x);
+            int x = expose_gray_row(rad, vg, ok, w, g, &tone->v, kToneSteps, noise_seed, row, dst);
             for (; x < w; ++x) {
               if (!ok[x]) {
                 dst[x] = 0;

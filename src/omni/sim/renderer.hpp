@@ -109,6 +109,12 @@ class Renderer {
   // returns same_radiance without shading it.
   TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad,
                     const TileList* tile, std::uint32_t same_surface, V3 same_radiance) const;
+  // render()'s passes over rows [y0, y1) (the camera at to_world and eye; lists: the bins or
+  // nullptr); antialias_rows returns its edge pixels.
+  void primary_rows(const Scene& scene, Side side, M3 to_world, V3 eye, const CameraBins* lists,
+                    int y0, int y1, CameraFrame& out) const;
+  std::int64_t antialias_rows(const Scene& scene, Side side, M3 to_world, V3 eye,
+                              const CameraBins* lists, int y0, int y1, CameraFrame& out) const;
   // baked_shadow: the static shadow when known, else -1 (a ray against everything).
   V3 shade(const Scene& scene, V3 p, V3 n, V3 albedo, float baked_shadow) const;
 
