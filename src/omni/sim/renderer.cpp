@@ -608,9 +608,11 @@ inline std::uint32_t face_of(V3 nl) {
 }
 }  // namespace
 
-OMNI_SIM_HOT TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
-                                         const TileList* tile, std::uint32_t same_surface,
-                                         V3 same_radiance) const {
+OMNI_SIM_HOT TraceResult Renderer::trace(const Scene& scene, const V3& origin, const V3& dir,
+                                         float footprint_rad, const TileList* tile,
+                                         std::uint32_t same_surface,
+                                         const V3& same_radiance) const {
+  const V3 o = origin, d = dir;
   TraceResult r;
   const float ceiling = world_.ceiling_height();
   float tmax = 1e30f;

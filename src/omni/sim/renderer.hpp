@@ -107,8 +107,10 @@ class Renderer {
  private:
   // The same with the pixel's tile list (nullptr: the BVH); a hit on same_surface (when not 0)
   // returns same_radiance without shading it.
-  TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad,
-                    const TileList* tile, std::uint32_t same_surface, V3 same_radiance) const;
+  // The vectors by reference: by value, their packed registers went through the stack.
+  TraceResult trace(const Scene& scene, const V3& origin, const V3& dir, float footprint_rad,
+                    const TileList* tile, std::uint32_t same_surface,
+                    const V3& same_radiance) const;
   // render()'s passes over rows [y0, y1) (the camera at to_world and eye; lists: the bins or
   // nullptr); antialias_rows returns its edge pixels.
   void primary_rows(const Scene& scene, Side side, M3 to_world, V3 eye, const CameraBins* lists,

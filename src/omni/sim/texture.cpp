@@ -303,8 +303,9 @@ NoiseLayer::NoiseLayer(std::uint32_t seed, float base, int n) : octaves(n) {
   _mm_store_si128(reinterpret_cast<__m128i*>(sy), setup.sy);
 }
 
-OMNI_SIM_HOT V3 albedo(const Material& m, V3 p, V3 n, const V3& half, std::uint32_t seed,
-                       float fp) {
+OMNI_SIM_HOT V3 albedo(const Material& m, const V3& point, const V3& normal, const V3& half,
+                       std::uint32_t seed, float fp) {
+  const V3 p = point, n = normal;
   float u, v;
   int axis;
   plane_coords(p, n, u, v, axis);

@@ -47,8 +47,10 @@ float value_noise3(float x, float y, float z, std::uint32_t seed);
 float fbm(float x, float y, std::uint32_t seed, float base, int octaves, float footprint);
 
 // The albedo of a material at a local point with a local normal; footprint: pixel size there (m).
-// half by reference: the tracer passes the primitive's own (no copy through registers).
-V3 albedo(const Material& m, V3 p, V3 n, const V3& half, std::uint32_t seed, float footprint);
+// The vectors by reference: by value, their packed registers went through the stack (and the
+// tracer passes the primitive's own half).
+V3 albedo(const Material& m, const V3& point, const V3& normal, const V3& half, std::uint32_t seed,
+          float footprint);
 
 // The parts of fbm that depend only on its seed and base wavelength, worked out once for a
 // noise layer that is evaluated at many points (the floor's): per octave lane, the wavelength,
