@@ -307,6 +307,7 @@ inline TileList tile_list(const CameraBins& b, int px, int py) {
   } else if (list.begin < list.end) {
     // Nearest first, four bounds at a time; the exact test only where the ray meets the bounds.
     const Ray4 r = ray4(o, safe_inverse(d));
+    const V3 inv{1.0f / d.x, 1.0f / d.y, 1.0f / d.z};  // hit_box's reciprocals
     for (const CameraBins::Block* blk = list.begin; blk < list.end; ++blk) {
       if (blk->near[0] >= best) break;
       float tn[4];
@@ -315,7 +316,13 @@ inline TileList tile_list(const CameraBins& b, int px, int py) {
       while (hits) {
         const int i = __builtin_ctz(unsigned(hits));
         hits &= hits - 1;
-        if (intersect(prims[blk->prim[i]], o, d, kEps, best, t)) {
+        const bool exact =
+            blk->aligned >> i & 1u
+                ? shape_detail::hit_box_slabs(
+                      {blk->box_lo_x[i], blk->box_lo_y[i], blk->box_lo_z[i]},
+                      {blk->box_hi_x[i], blk->box_hi_y[i], blk->box_hi_z[i]}, inv, kEps, best, t)
+                : intersect(prims[blk->prim[i]], o, d, kEps, best, t);
+        if (exact) {
           best = t;
           hit.prim = std::int32_t(blk->prim[i]);
           // The lanes the ray enters past this hit (their bounds are grown by a millimetre, far
@@ -565,6 +572,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
           const std::uint32_t a = b.start[k], e = b.start[k + 1];
           for (std::uint32_t q = b.block_start[k]; q < b.block_start[k + 1]; ++q) {
             CameraBins::Block& blk = b.blocks[q];
+            blk.aligned = 0;
             for (int lane = 0; lane < 4; ++lane) {
               const std::uint32_t j = a + 4 * (q - b.block_start[k]) + std::uint32_t(lane);
               if (j >= e) {  // an empty box, never hit
@@ -585,6 +593,18 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
               blk.hi_z[lane] = hi.z - from.z;
               blk.near[lane] = b.near[j];
               blk.prim[lane] = b.prim[j];
+              // hit_box's offsets as intersect() works them out for a ray from the eye.
+              const Primitive& prim = prims[b.prim[j]];
+              if (prim.aligned) {
+                const V3 o = from - prim.center, h = prim.half;
+                blk.box_lo_x[lane] = -h.x - o.x;
+                blk.box_lo_y[lane] = -h.y - o.y;
+                blk.box_lo_z[lane] = -h.z - o.z;
+                blk.box_hi_x[lane] = h.x - o.x;
+                blk.box_hi_y[lane] = h.y - o.y;
+                blk.box_hi_z[lane] = h.z - o.z;
+                blk.aligned |= 1u << lane;
+              }
             }
           }
         }

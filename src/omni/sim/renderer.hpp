@@ -49,6 +49,10 @@ struct CameraBins {
   struct Block {
     float lo_x[4], lo_y[4], lo_z[4], hi_x[4], hi_y[4], hi_z[4], near[4];
     std::uint32_t prim[4];
+    // Axis-aligned boxes (most exact tests): the exact test's slab offsets from the eye
+    // (hit_box_slabs), worked out once; lanes whose bit in `aligned` is clear use intersect().
+    float box_lo_x[4], box_lo_y[4], box_lo_z[4], box_hi_x[4], box_hi_y[4], box_hi_z[4];
+    std::uint32_t aligned;
   };
   std::vector<std::uint32_t> block_start;  // nx * ny + 1 offsets into blocks
   std::vector<Block> blocks;

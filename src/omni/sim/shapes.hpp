@@ -105,12 +105,12 @@ inline bool roots(float a, float b, float c, float& t0, float& t1) {
   return true;
 }
 
-inline bool hit_box(V3 o, V3 d, V3 h, float tmin, float tmax, float& t) {
-  // A ray parallel to a slab gets +-inf there; one exactly on a slab plane (NaN) misses.
-  const float ix = 1.0f / d.x, iy = 1.0f / d.y, iz = 1.0f / d.z;
-  const float x0 = (-h.x - o.x) * ix, x1 = (h.x - o.x) * ix;
-  const float y0 = (-h.y - o.y) * iy, y1 = (h.y - o.y) * iy;
-  const float z0 = (-h.z - o.z) * iz, z1 = (h.z - o.z) * iz;
+// hit_box from the slabs' offsets from the origin (lo = -h - o, hi = h - o) and the direction's
+// reciprocals (1 / d): the same bits, for many rays from one origin.
+inline bool hit_box_slabs(V3 lo, V3 hi, V3 inv, float tmin, float tmax, float& t) {
+  const float x0 = lo.x * inv.x, x1 = hi.x * inv.x;
+  const float y0 = lo.y * inv.y, y1 = hi.y * inv.y;
+  const float z0 = lo.z * inv.z, z1 = hi.z * inv.z;
   const float t0 = std::max(std::max(std::min(x0, x1), std::min(y0, y1)), std::min(z0, z1));
   const float t1 = std::min(std::min(std::max(x0, x1), std::max(y0, y1)), std::max(z0, z1));
   if (!(t0 <= t1)) return false;
@@ -123,6 +123,12 @@ inline bool hit_box(V3 o, V3 d, V3 h, float tmin, float tmax, float& t) {
     return true;
   }
   return false;
+}
+
+inline bool hit_box(V3 o, V3 d, V3 h, float tmin, float tmax, float& t) {
+  // A ray parallel to a slab gets +-inf there; one exactly on a slab plane (NaN) misses.
+  return hit_box_slabs({-h.x - o.x, -h.y - o.y, -h.z - o.z}, {h.x - o.x, h.y - o.y, h.z - o.z},
+                       {1.0f / d.x, 1.0f / d.y, 1.0f / d.z}, tmin, tmax, t);
 }
 
 inline bool hit_ellipsoid(V3 o, V3 d, V3 r, float tmin, float tmax, float& t) {
@@ -211,8 +217,10 @@ inline bool hit_cone(V3 o, V3 d, float r0, float r1, float h, float tmin, float 
 
 }  // namespace shape_detail
 
-// Inline: the BVH calls this for every candidate primitive.
-inline bool intersect(const Primitive& p, V3 origin, V3 dir, float tmin, float tmax, float& t) {
+// Always inline: the BVH calls this for every candidate primitive, and the callers built for
+// AVX2 too (OMNI_SIM_HOT) inline nothing by themselves.
+[[gnu::always_inline]] inline bool intersect(const Primitive& p, V3 origin, V3 dir, float tmin,
+                                             float tmax, float& t) {
   using namespace shape_detail;
   if (p.aligned) return hit_box(origin - p.center, dir, p.half, tmin, tmax, t);
   const V3 o = mul(p.rot, origin - p.center), d = mul(p.rot, dir);
