@@ -628,10 +628,9 @@ inline std::uint32_t face_of(V3 nl) {
 }
 }  // namespace
 
-OMNI_SIM_HOT TraceResult Renderer::trace(const Scene& scene, const V3& origin, const V3& dir,
-                                         float footprint_rad, const TileList* tile,
-                                         std::uint32_t same_surface,
-                                         const V3& same_radiance) const {
+[[gnu::always_inline]] inline TraceResult Renderer::trace_inline(
+    const Scene& scene, const V3& origin, const V3& dir, float footprint_rad, const TileList* tile,
+    std::uint32_t same_surface, const V3& same_radiance) const {
   const V3 o = origin, d = dir;
   TraceResult r;
   const float ceiling = world_.ceiling_height();
@@ -700,6 +699,13 @@ OMNI_SIM_HOT TraceResult Renderer::trace(const Scene& scene, const V3& origin, c
   }
   r.radiance = shade(scene, p, n, alb, baked);
   return r;
+}
+
+OMNI_SIM_HOT TraceResult Renderer::trace(const Scene& scene, const V3& origin, const V3& dir,
+                                         float footprint_rad, const TileList* tile,
+                                         std::uint32_t same_surface,
+                                         const V3& same_radiance) const {
+  return trace_inline(scene, origin, dir, footprint_rad, tile, same_surface, same_radiance);
 }
 
 namespace {
@@ -807,7 +813,8 @@ OMNI_SIM_HOT void Renderer::primary_rows(const Scene& scene, Side side, M3 to_wo
       }
       // The centre ray shares no surface's shading (surface 0 is never hit).
       const V3 dir = mul(to_world, V3{ray[x][0], ray[x][1], ray[x][2]});
-      const TraceResult s = trace(scene, eye, dir, pixel_angle, lists ? &tile : nullptr, 0, {});
+      const TraceResult s =
+          trace_inline(scene, eye, dir, pixel_angle, lists ? &tile : nullptr, 0, {});
       rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
       dep[x] = s.t;
       ins[x] = s.instance;

@@ -115,6 +115,11 @@ class Renderer {
   TraceResult trace(const Scene& scene, const V3& origin, const V3& dir, float footprint_rad,
                     const TileList* tile, std::uint32_t same_surface,
                     const V3& same_radiance) const;
+  // Its body, inlined into the primary rays' loop (saves the call's register traffic there; in
+  // the anti-aliasing loop, with a tenth of the rays, inlining measured worse).
+  TraceResult trace_inline(const Scene& scene, const V3& origin, const V3& dir, float footprint_rad,
+                           const TileList* tile, std::uint32_t same_surface,
+                           const V3& same_radiance) const;
   // render()'s passes over rows [y0, y1) (the camera at to_world and eye; lists: the bins or
   // nullptr); antialias_rows returns its edge pixels.
   void primary_rows(const Scene& scene, Side side, M3 to_world, V3 eye, const CameraBins* lists,
