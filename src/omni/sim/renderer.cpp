@@ -294,8 +294,8 @@ inline TileList tile_list(const CameraBins& b, int px, int py) {
   return {blocks + b.block_start[k], blocks + b.block_start[k + 1], b.use_bvh[k] != 0};
 }
 
-// Always inline: the tracer is built for two targets (OMNI_SIM_HOT), and GCC inlines a plain
-// function into neither build by itself then.
+// Always inline: the tracer is built for two targets (OMNI_SIM_HOT), and GCC would not inline
+// this into either build by itself.
 [[gnu::always_inline]] inline Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o,
                                                   V3 d, float tmax) {
   const auto& prims = scene.prims;

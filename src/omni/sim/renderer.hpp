@@ -65,7 +65,7 @@ struct TileList {
   bool use_bvh = true;  // a long list: the BVH instead
 };
 
-// The cone that holds every ray of a tile (camera frame), for culling big primitives per tile.
+// The cone that holds every ray of a tile (camera frame), for culling the primitives of its list.
 struct TileCone {
   V3 axis{0, 0, 1};
   float sin_half = 2;  // > 1: no valid pixel, or too wide to cull with

@@ -217,8 +217,8 @@ inline bool hit_cone(V3 o, V3 d, float r0, float r1, float h, float tmin, float 
 
 }  // namespace shape_detail
 
-// Always inline: the BVH calls this for every candidate primitive, and the callers built for
-// AVX2 too (OMNI_SIM_HOT) inline nothing by themselves.
+// Always inline: the BVH calls this for every candidate primitive, and GCC would not inline it
+// into the callers built for AVX2 too (OMNI_SIM_HOT) by itself.
 [[gnu::always_inline]] inline bool intersect(const Primitive& p, V3 origin, V3 dir, float tmin,
                                              float tmax, float& t) {
   using namespace shape_detail;
