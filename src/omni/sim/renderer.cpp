@@ -1043,8 +1043,8 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   out.stats.sensor_s = lap();
 }
 
-double Renderer::unoccluded_pixels(const Scene& scene, Side side, const Bvh& alone,
-                                   const cv::Rect& rect, int stride) const {
+OMNI_SIM_HOT double Renderer::unoccluded_pixels(const Scene& scene, Side side, const Bvh& alone,
+                                                const cv::Rect& rect, int stride) const {
   const RigCamera& cam = rig_.camera(side);
   const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
   const M3 rot = world_from_camera_m3(world_from_camera);
