@@ -272,6 +272,20 @@ bool cone_may_meet(const Aabb& box, V3 e, V3 d, float sin_half) {
   return true;
 }
 
+// The same for the box's bounding sphere (centre c, radius r): tight for small boxes, which the
+// test above grows by their distance. Seen from the eye the sphere spans asin(r / |c - e|) round
+// its centre, so a ray of the cone may meet it only when the centre lies within the half-angle
+// plus that much of the axis: cos(angle) >= cos(half + asin(r / |c - e|)), both sides times
+// |c - e|. Padded by two millimetres and a tenth of a milliradian for rounding.
+bool cone_may_meet_sphere(const Aabb& box, V3 e, V3 d, float cos_half, float sin_half) {
+  const V3 v = box.center() - e;
+  const float r = 0.5f * length(box.hi - box.lo) + 2e-3f;
+  const float dist2 = dot(v, v);
+  if (dist2 <= r * r) return true;
+  const float slack = 1e-4f * std::sqrt(dist2);
+  return dot(v, d) >= cos_half * std::sqrt(dist2 - r * r) - sin_half * r - slack;
+}
+
 // The list of the tile that holds pixel (px, py).
 inline TileList tile_list(const CameraBins& b, int px, int py) {
   const int tx = std::clamp(px / b.tile, 0, b.nx - 1), ty = std::clamp(py / b.tile, 0, b.ny - 1);
@@ -280,7 +294,10 @@ inline TileList tile_list(const CameraBins& b, int px, int py) {
   return {blocks + b.block_start[k], blocks + b.block_start[k + 1], b.use_bvh[k] != 0};
 }
 
-Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o, V3 d, float tmax) {
+// Always inline: the tracer is built for two targets (OMNI_SIM_HOT), and GCC would not inline
+// this into either build by itself.
+[[gnu::always_inline]] inline Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o,
+                                                  V3 d, float tmax) {
   const auto& prims = scene.prims;
   Hit hit;
   float best = tmax, t;
@@ -290,6 +307,7 @@ Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o, V3 d, float 
   } else if (list.begin < list.end) {
     // Nearest first, four bounds at a time; the exact test only where the ray meets the bounds.
     const Ray4 r = ray4(o, safe_inverse(d));
+    const V3 inv{1.0f / d.x, 1.0f / d.y, 1.0f / d.z};  // hit_box's reciprocals
     for (const CameraBins::Block* blk = list.begin; blk < list.end; ++blk) {
       if (blk->near[0] >= best) break;
       float tn[4];
@@ -298,9 +316,18 @@ Hit closest_in_tile(const Scene& scene, const TileList& list, V3 o, V3 d, float 
       while (hits) {
         const int i = __builtin_ctz(unsigned(hits));
         hits &= hits - 1;
-        if (intersect(prims[blk->prim[i]], o, d, kEps, best, t)) {
+        const bool exact =
+            blk->aligned >> i & 1u
+                ? shape_detail::hit_box_slabs(
+                      {blk->box_lo_x[i], blk->box_lo_y[i], blk->box_lo_z[i]},
+                      {blk->box_hi_x[i], blk->box_hi_y[i], blk->box_hi_z[i]}, inv, kEps, best, t)
+                : intersect(prims[blk->prim[i]], o, d, kEps, best, t);
+        if (exact) {
           best = t;
           hit.prim = std::int32_t(blk->prim[i]);
+          // The lanes the ray enters past this hit (their bounds are grown by a millimetre, far
+          // more than rounding) cannot hold a closer one.
+          hits &= _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(tn), _mm_set1_ps(best)));
         }
       }
     }
@@ -493,30 +520,48 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
     b.near[fill[k]++] = near;
   });
   b.use_bvh.assign(tiles, 0);
-  ThreadPool::shared().parallel_for(
-      0, tiles,
-      [&](std::size_t k0, std::size_t k1) {
-        std::vector<std::pair<float, std::uint32_t>> tmp;
-        for (std::size_t k = k0; k < k1; ++k) {
-          const std::uint32_t a = b.start[k], e = b.start[k + 1];
-          if (e - a > kMaxTileList) {
-            b.use_bvh[k] = 1;
-            continue;
+  // A projected rectangle covers tiles that no ray of theirs meets (boxes seen obliquely, long
+  // thin ones across the image): the tile's ray cone drops those (conservative, so every hit
+  // stays), and the rest are sorted nearest first. `count` becomes the entries kept.
+  {
+    const M3 rot = world_from_camera_m3(world_from_camera);
+    const V3 e = v3(eye);
+    const std::vector<TileCone>& cones = cones_[int(side)];
+    ThreadPool::shared().parallel_for(
+        0, tiles,
+        [&](std::size_t k0, std::size_t k1) {
+          std::vector<std::pair<float, std::uint32_t>> tmp;
+          for (std::size_t k = k0; k < k1; ++k) {
+            const std::uint32_t a = b.start[k], end = b.start[k + 1];
+            if (end - a > kMaxTileList) {
+              b.use_bvh[k] = 1;
+              count[k] = 0;
+              continue;
+            }
+            const TileCone cone = k < cones.size() ? cones[k] : TileCone{};
+            const V3 axis = mul(rot, cone.axis);
+            const float cos_half = std::sqrt(std::max(0.0f, 1 - cone.sin_half * cone.sin_half));
+            tmp.clear();
+            for (std::uint32_t j = a; j < end; ++j) {
+              const Aabb& box = boxes[b.prim[j]];
+              if (cone.sin_half > 1 ||
+                  (cone_may_meet_sphere(box, e, axis, cos_half, cone.sin_half) &&
+                   cone_may_meet(box, e, axis, cone.sin_half)))
+                tmp.emplace_back(b.near[j], b.prim[j]);
+            }
+            std::sort(tmp.begin(), tmp.end());
+            for (std::uint32_t j = 0; j < tmp.size(); ++j) {
+              b.near[a + j] = tmp[j].first;
+              b.prim[a + j] = tmp[j].second;
+            }
+            count[k] = std::uint32_t(tmp.size());
           }
-          tmp.clear();
-          for (std::uint32_t j = a; j < e; ++j) tmp.emplace_back(b.near[j], b.prim[j]);
-          std::sort(tmp.begin(), tmp.end());
-          for (std::uint32_t j = a; j < e; ++j) {
-            b.near[j] = tmp[j - a].first;
-            b.prim[j] = tmp[j - a].second;
-          }
-        }
-      },
-      64);
+        },
+        64);
+  }
   b.block_start.assign(tiles + 1, 0);
   for (std::size_t k = 0; k < tiles; ++k)
-    b.block_start[k + 1] =
-        b.block_start[k] + (b.use_bvh[k] ? 0u : (b.start[k + 1] - b.start[k] + 3) / 4);
+    b.block_start[k + 1] = b.block_start[k] + (count[k] + 3) / 4;
   b.blocks.resize(b.block_start[tiles]);
   ThreadPool::shared().parallel_for(
       0, tiles,
@@ -527,6 +572,7 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
           const std::uint32_t a = b.start[k], e = b.start[k + 1];
           for (std::uint32_t q = b.block_start[k]; q < b.block_start[k + 1]; ++q) {
             CameraBins::Block& blk = b.blocks[q];
+            blk.aligned = 0;
             for (int lane = 0; lane < 4; ++lane) {
               const std::uint32_t j = a + 4 * (q - b.block_start[k]) + std::uint32_t(lane);
               if (j >= e) {  // an empty box, never hit
@@ -547,6 +593,18 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
               blk.hi_z[lane] = hi.z - from.z;
               blk.near[lane] = b.near[j];
               blk.prim[lane] = b.prim[j];
+              // hit_box's offsets as intersect() works them out for a ray from the eye.
+              const Primitive& prim = prims[b.prim[j]];
+              if (prim.aligned) {
+                const V3 o = from - prim.center, h = prim.half;
+                blk.box_lo_x[lane] = -h.x - o.x;
+                blk.box_lo_y[lane] = -h.y - o.y;
+                blk.box_lo_z[lane] = -h.z - o.z;
+                blk.box_hi_x[lane] = h.x - o.x;
+                blk.box_hi_y[lane] = h.y - o.y;
+                blk.box_hi_z[lane] = h.z - o.z;
+                blk.aligned |= 1u << lane;
+              }
             }
           }
         }
@@ -570,9 +628,10 @@ inline std::uint32_t face_of(V3 nl) {
 }
 }  // namespace
 
-TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
-                            const TileList* tile, std::uint32_t same_surface,
-                            V3 same_radiance) const {
+[[gnu::always_inline]] inline TraceResult Renderer::trace_inline(
+    const Scene& scene, const V3& origin, const V3& dir, float footprint_rad, const TileList* tile,
+    std::uint32_t same_surface, const V3& same_radiance) const {
+  const V3 o = origin, d = dir;
   TraceResult r;
   const float ceiling = world_.ceiling_height();
   float tmax = 1e30f;
@@ -642,6 +701,13 @@ TraceResult Renderer::trace(const Scene& scene, V3 o, V3 d, float footprint_rad,
   return r;
 }
 
+OMNI_SIM_HOT TraceResult Renderer::trace(const Scene& scene, const V3& origin, const V3& dir,
+                                         float footprint_rad, const TileList* tile,
+                                         std::uint32_t same_surface,
+                                         const V3& same_radiance) const {
+  return trace_inline(scene, origin, dir, footprint_rad, tile, same_surface, same_radiance);
+}
+
 namespace {
 
 // The gray sensor on four pixels at once (SSE): luminance, gain and vignetting, gamma and noise
@@ -701,7 +767,163 @@ void expose_gray4(const cv::Vec3f* rad, const float* vignette, const unsigned ch
   std::memcpy(dst, &packed, 4);
 }
 
+// expose_gray4 along a row of n pixels from index `row` on, four at a time; returns how many it
+// did (a multiple of four: the rest are left to the scalar expose()).
+OMNI_SIM_HOT int expose_gray_row(const cv::Vec3f* rad, const float* vignette,
+                                 const unsigned char* ok, int n, float gain, const float* tone,
+                                 int steps, std::uint64_t noise_seed, std::uint32_t row,
+                                 unsigned char* dst) {
+  int x = 0;
+  for (; x + 4 <= n; x += 4)
+    expose_gray4(rad + x, vignette + x, ok + x, gain, tone, steps, noise_seed,
+                 row + std::uint32_t(x), dst + x);
+  return x;
+}
+
 }  // namespace
+
+// The primary rays of rows [y0, y1): every pixel's radiance, depth, instance and surface.
+OMNI_SIM_HOT void Renderer::primary_rows(const Scene& scene, Side side, M3 to_world, V3 eye,
+                                         const CameraBins* lists, int y0, int y1,
+                                         CameraFrame& out) const {
+  const cv::Mat& rays = rays_[int(side)];
+  const cv::Mat& valid = valid_[int(side)];
+  const float pixel_angle = pixel_angle_[int(side)];
+  const int width = out.radiance.cols;
+  for (int y = y0; y < y1; ++y) {
+    cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+    float* dep = out.depth.ptr<float>(y);
+    std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
+    std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
+    const unsigned char* ok = valid.ptr<unsigned char>(y);
+    const cv::Vec3f* ray = rays.ptr<cv::Vec3f>(y);
+    TileList tile;  // the list of x's tile, looked up where a tile starts
+    int next_tile = 0;
+    for (int x = 0; x < width; ++x) {
+      if (lists && x == next_tile) {
+        tile = tile_list(*lists, x, y);
+        next_tile = x + lists->tile;
+      }
+      if (!ok[x]) {
+        rad[x] = cv::Vec3f(0, 0, 0);
+        dep[x] = 0;
+        ins[x] = 0;
+        srf[x] = 0;
+        continue;
+      }
+      // The centre ray shares no surface's shading (surface 0 is never hit).
+      const V3 dir = mul(to_world, V3{ray[x][0], ray[x][1], ray[x][2]});
+      const TraceResult s =
+          trace_inline(scene, eye, dir, pixel_angle, lists ? &tile : nullptr, 0, {});
+      rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
+      dep[x] = s.t;
+      ins[x] = s.instance;
+      srf[x] = s.surface;
+    }
+  }
+}
+
+// Edges in rows [y0, y1): a different object or a depth jump next door. Two more rays inside
+// the pixel, their directions interpolated from the neighbours' rays. Returns the edge pixels.
+OMNI_SIM_HOT std::int64_t Renderer::antialias_rows(const Scene& scene, Side side, M3 to_world,
+                                                   V3 eye, const CameraBins* lists, int y0, int y1,
+                                                   CameraFrame& out) const {
+  const cv::Mat& rays = rays_[int(side)];
+  const cv::Mat& valid = valid_[int(side)];
+  const float pixel_angle = pixel_angle_[int(side)];
+  const int width = out.radiance.cols;
+  std::int64_t n_edges = 0;
+  for (int y = y0; y < y1; ++y) {
+    const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
+    const std::uint16_t* iu = out.instance.ptr<std::uint16_t>(y - 1);
+    const std::uint16_t* id = out.instance.ptr<std::uint16_t>(y + 1);
+    const float* d0 = out.depth.ptr<float>(y);
+    const float* du = out.depth.ptr<float>(y - 1);
+    const float* dd = out.depth.ptr<float>(y + 1);
+    const unsigned char* ok = valid.ptr<unsigned char>(y);
+    cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
+    const unsigned char* ok_u = valid.ptr<unsigned char>(y - 1);
+    const unsigned char* ok_d = valid.ptr<unsigned char>(y + 1);
+    const std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
+    auto antialias = [&](int x) {
+      ++n_edges;
+      const V3 rc = ray_at(rays, y, x);
+      const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
+      const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
+      const V3 centre{rad[x][0], rad[x][1], rad[x][2]};
+      const std::uint32_t centre_surface = srf[x];
+      V3 sum = centre;
+      const TileList tile = lists ? tile_list(*lists, x, y) : TileList{};
+      // Two rays on the diagonal with the centre one: three samples a pixel (each more
+      // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
+      static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
+      for (const auto& off : kOff) {
+        const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
+        // A sample on the centre's surface (same primitive and face) takes the centre's
+        // radiance: only the samples across the edge are shaded. An approximation: the
+        // texture, lane paint or a moving shadow can change within a third of a pixel
+        // (about 1.6 % of the pixels differ from shading every sample).
+        sum = sum + trace(scene, eye, mul(to_world, r), pixel_angle, lists ? &tile : nullptr,
+                          centre_surface, centre)
+                        .radiance;
+      }
+      sum = sum * (1.0f / 3.0f);
+      rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
+    };
+    // An edge pixel (all five of its cross valid): its instance differs from a
+    // neighbour's or its depth by more than 6 %. Four pixels at a time (SSE, the same
+    // comparisons); the edge pixels only read the depth and instance images.
+    auto u8x4 = [](const unsigned char* q) {
+      std::int32_t v;
+      std::memcpy(&v, q, 4);
+      return _mm_cvtepu8_epi32(_mm_cvtsi32_si128(v));
+    };
+    auto u16x4 = [](const std::uint16_t* q) {
+      return _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q)));
+    };
+    const __m128i zero = _mm_setzero_si128();
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const __m128 k06 = _mm_set1_ps(0.06f);
+    int x = 1;
+    for (; x + 4 <= width - 1; x += 4) {
+      const __m128i bad =
+          _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x), zero),
+                                    _mm_cmpeq_epi32(u8x4(ok + x - 1), zero)),
+                       _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x + 1), zero),
+                                    _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok_u + x), zero),
+                                                 _mm_cmpeq_epi32(u8x4(ok_d + x), zero))));
+      const __m128i ic = u16x4(i0 + x);
+      const __m128i same = _mm_and_si128(
+          _mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(i0 + x - 1)),
+                        _mm_cmpeq_epi32(ic, u16x4(i0 + x + 1))),
+          _mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(iu + x)), _mm_cmpeq_epi32(ic, u16x4(id + x))));
+      const __m128 dc = _mm_loadu_ps(d0 + x), tol = _mm_mul_ps(k06, dc);
+      auto jump = [&](const float* q) {
+        return _mm_cmpgt_ps(_mm_and_ps(_mm_sub_ps(dc, _mm_loadu_ps(q)), abs_mask), tol);
+      };
+      const __m128 jumps = _mm_or_ps(_mm_or_ps(jump(d0 + x - 1), jump(d0 + x + 1)),
+                                     _mm_or_ps(jump(du + x), jump(dd + x)));
+      const __m128i edge = _mm_andnot_si128(
+          bad, _mm_or_si128(_mm_andnot_si128(same, _mm_set1_epi32(-1)), _mm_castps_si128(jumps)));
+      int m = _mm_movemask_ps(_mm_castsi128_ps(edge));
+      while (m) {
+        const int i = __builtin_ctz(unsigned(m));
+        m &= m - 1;
+        antialias(x + i);
+      }
+    }
+    for (; x < width - 1; ++x) {
+      if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !ok_u[x] || !ok_d[x]) continue;
+      const float dc = d0[x], tol = 0.06f * dc;
+      const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
+                        i0[x] != id[x] || std::fabs(dc - d0[x - 1]) > tol ||
+                        std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
+                        std::fabs(dc - dd[x]) > tol;
+      if (edge) antialias(x);
+    }
+  }
+  return n_edges;
+}
 
 void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noise_seed,
                       CameraFrame& out) const {
@@ -714,9 +936,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
   const M3 rot = world_from_camera_m3(world_from_camera);
   const V3 origin = v3(world_from_camera.translation());
-  const cv::Mat& rays = rays_[int(side)];
   const cv::Mat& valid = valid_[int(side)];
-  const float fp = pixel_angle_[int(side)];
   ThreadPool& pool = ThreadPool::shared();
   const std::size_t chunks = std::size_t(std::max(1, h / 8));
   using Clock = std::chrono::steady_clock;
@@ -738,153 +958,17 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   pool.parallel_for(
       0, std::size_t(h),
       [&](std::size_t y0, std::size_t y1) {
-        // Copies, not the closure's references: the trace call would make every pixel reload them.
-        const M3 to_world = rot;
-        const V3 eye = origin;
-        const float pixel_angle = fp;
-        const CameraBins* const lists = bp;
-        const int width = w;
-        for (int y = int(y0); y < int(y1); ++y) {
-          cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-          float* dep = out.depth.ptr<float>(y);
-          std::uint16_t* ins = out.instance.ptr<std::uint16_t>(y);
-          std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
-          const unsigned char* ok = valid.ptr<unsigned char>(y);
-          const cv::Vec3f* ray = rays.ptr<cv::Vec3f>(y);
-          TileList tile;  // the list of x's tile, looked up where a tile starts
-          int next_tile = 0;
-          for (int x = 0; x < width; ++x) {
-            if (lists && x == next_tile) {
-              tile = tile_list(*lists, x, y);
-              next_tile = x + lists->tile;
-            }
-            if (!ok[x]) {
-              rad[x] = cv::Vec3f(0, 0, 0);
-              dep[x] = 0;
-              ins[x] = 0;
-              srf[x] = 0;
-              continue;
-            }
-            // The centre ray shares no surface's shading (surface 0 is never hit).
-            const V3 dir = mul(to_world, V3{ray[x][0], ray[x][1], ray[x][2]});
-            const TraceResult s =
-                trace(scene, eye, dir, pixel_angle, lists ? &tile : nullptr, 0, {});
-            rad[x] = cv::Vec3f(s.radiance.x, s.radiance.y, s.radiance.z);
-            dep[x] = s.t;
-            ins[x] = s.instance;
-            srf[x] = s.surface;
-          }
-        }
+        primary_rows(scene, side, rot, origin, bp, int(y0), int(y1), out);
       },
       chunks);
   out.stats.primary_s = lap();
 
   std::atomic<std::int64_t> edges{0};
   if (world_.scenario().sensor.antialias) {
-    // Edges: a different object or a depth jump next door. Two more rays inside the pixel,
-    // their directions interpolated from the neighbours' rays.
     pool.parallel_for(
         1, std::size_t(h - 1),
         [&](std::size_t y0, std::size_t y1) {
-          // Local copies, as in the primary rays' loop.
-          const M3 to_world = rot;
-          const V3 eye = origin;
-          const float pixel_angle = fp;
-          const CameraBins* const lists = bp;
-          const int width = w;
-          std::int64_t n_edges = 0;
-          for (int y = int(y0); y < int(y1); ++y) {
-            const std::uint16_t* i0 = out.instance.ptr<std::uint16_t>(y);
-            const std::uint16_t* iu = out.instance.ptr<std::uint16_t>(y - 1);
-            const std::uint16_t* id = out.instance.ptr<std::uint16_t>(y + 1);
-            const float* d0 = out.depth.ptr<float>(y);
-            const float* du = out.depth.ptr<float>(y - 1);
-            const float* dd = out.depth.ptr<float>(y + 1);
-            const unsigned char* ok = valid.ptr<unsigned char>(y);
-            cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-            const unsigned char* ok_u = valid.ptr<unsigned char>(y - 1);
-            const unsigned char* ok_d = valid.ptr<unsigned char>(y + 1);
-            const std::uint32_t* srf = out.surface.ptr<std::uint32_t>(y);
-            auto antialias = [&](int x) {
-              ++n_edges;
-              const V3 rc = ray_at(rays, y, x);
-              const V3 gx = (ray_at(rays, y, x + 1) - ray_at(rays, y, x - 1)) * 0.5f;
-              const V3 gy = (ray_at(rays, y + 1, x) - ray_at(rays, y - 1, x)) * 0.5f;
-              const V3 centre{rad[x][0], rad[x][1], rad[x][2]};
-              const std::uint32_t centre_surface = srf[x];
-              V3 sum = centre;
-              const TileList tile = lists ? tile_list(*lists, x, y) : TileList{};
-              // Two rays on the diagonal with the centre one: three samples a pixel (each more
-              // costs a tenth of the frame: a tenth of the pixels are edges in a racked hall).
-              static constexpr float kOff[2][2] = {{-0.33f, -0.33f}, {0.33f, 0.33f}};
-              for (const auto& off : kOff) {
-                const V3 r = normalize(rc + gx * off[0] + gy * off[1]);
-                // A sample on the centre's surface (same primitive and face) takes the centre's
-                // radiance: only the samples across the edge are shaded. An approximation: the
-                // texture, lane paint or a moving shadow can change within a third of a pixel
-                // (about 1.6 % of the pixels differ from shading every sample).
-                sum = sum + trace(scene, eye, mul(to_world, r), pixel_angle,
-                                  lists ? &tile : nullptr, centre_surface, centre)
-                                .radiance;
-              }
-              sum = sum * (1.0f / 3.0f);
-              rad[x] = cv::Vec3f(sum.x, sum.y, sum.z);
-            };
-            // An edge pixel (all five of its cross valid): its instance differs from a
-            // neighbour's or its depth by more than 6 %. Four pixels at a time (SSE, the same
-            // comparisons); the edge pixels only read the depth and instance images.
-            auto u8x4 = [](const unsigned char* q) {
-              std::int32_t v;
-              std::memcpy(&v, q, 4);
-              return _mm_cvtepu8_epi32(_mm_cvtsi32_si128(v));
-            };
-            auto u16x4 = [](const std::uint16_t* q) {
-              return _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q)));
-            };
-            const __m128i zero = _mm_setzero_si128();
-            const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-            const __m128 k06 = _mm_set1_ps(0.06f);
-            int x = 1;
-            for (; x + 4 <= width - 1; x += 4) {
-              const __m128i bad = _mm_or_si128(
-                  _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x), zero),
-                               _mm_cmpeq_epi32(u8x4(ok + x - 1), zero)),
-                  _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok + x + 1), zero),
-                               _mm_or_si128(_mm_cmpeq_epi32(u8x4(ok_u + x), zero),
-                                            _mm_cmpeq_epi32(u8x4(ok_d + x), zero))));
-              const __m128i ic = u16x4(i0 + x);
-              const __m128i same =
-                  _mm_and_si128(_mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(i0 + x - 1)),
-                                              _mm_cmpeq_epi32(ic, u16x4(i0 + x + 1))),
-                                _mm_and_si128(_mm_cmpeq_epi32(ic, u16x4(iu + x)),
-                                              _mm_cmpeq_epi32(ic, u16x4(id + x))));
-              const __m128 dc = _mm_loadu_ps(d0 + x), tol = _mm_mul_ps(k06, dc);
-              auto jump = [&](const float* q) {
-                return _mm_cmpgt_ps(_mm_and_ps(_mm_sub_ps(dc, _mm_loadu_ps(q)), abs_mask), tol);
-              };
-              const __m128 jumps = _mm_or_ps(_mm_or_ps(jump(d0 + x - 1), jump(d0 + x + 1)),
-                                             _mm_or_ps(jump(du + x), jump(dd + x)));
-              const __m128i edge = _mm_andnot_si128(
-                  bad, _mm_or_si128(_mm_andnot_si128(same, _mm_set1_epi32(-1)),
-                                    _mm_castps_si128(jumps)));
-              int m = _mm_movemask_ps(_mm_castsi128_ps(edge));
-              while (m) {
-                const int i = __builtin_ctz(unsigned(m));
-                m &= m - 1;
-                antialias(x + i);
-              }
-            }
-            for (; x < width - 1; ++x) {
-              if (!ok[x] || !ok[x - 1] || !ok[x + 1] || !ok_u[x] || !ok_d[x]) continue;
-              const float dc = d0[x], tol = 0.06f * dc;
-              const bool edge = i0[x] != i0[x - 1] || i0[x] != i0[x + 1] || i0[x] != iu[x] ||
-                                i0[x] != id[x] || std::fabs(dc - d0[x - 1]) > tol ||
-                                std::fabs(dc - d0[x + 1]) > tol || std::fabs(dc - du[x]) > tol ||
-                                std::fabs(dc - dd[x]) > tol;
-              if (edge) antialias(x);
-            }
-          }
-          edges += n_edges;
+          edges += antialias_rows(scene, side, rot, origin, bp, int(y0), int(y1), out);
         },
         chunks);
   }
@@ -933,10 +1017,7 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
           const std::uint32_t row = std::uint32_t(y * w * ch);
           if (fused) {
             const cv::Vec3f* rad = out.radiance.ptr<cv::Vec3f>(y);
-            int x = 0;
-            for (; x + 4 <= w; x += 4)
-              expose_gray4(rad + x, vg + x, ok + x, g, &tone->v, kToneSteps, noise_seed,
-                           row + std::uint32_t(x), dst + x);
+            int x = expose_gray_row(rad, vg, ok, w, g, &tone->v, kToneSteps, noise_seed, row, dst);
             for (; x < w; ++x) {
               if (!ok[x]) {
                 dst[x] = 0;
@@ -962,8 +1043,8 @@ void Renderer::render(const Scene& scene, Side side, double t, std::uint64_t noi
   out.stats.sensor_s = lap();
 }
 
-double Renderer::unoccluded_pixels(const Scene& scene, Side side, const Bvh& alone,
-                                   const cv::Rect& rect, int stride) const {
+OMNI_SIM_HOT double Renderer::unoccluded_pixels(const Scene& scene, Side side, const Bvh& alone,
+                                                const cv::Rect& rect, int stride) const {
   const RigCamera& cam = rig_.camera(side);
   const Rigid3 world_from_camera = scene.world_from_vehicle * cam.vehicle_from_camera;
   const M3 rot = world_from_camera_m3(world_from_camera);

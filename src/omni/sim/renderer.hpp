@@ -28,13 +28,16 @@ struct CameraFrame {
 };
 
 // Primary rays all start at the camera, so the primitives can be binned by where they project:
-// each 16 x 16 pixel tile lists the primitives whose projection may cover it, nearest first, and
-// a pixel tests them in that order until the next is farther than its hit. Built per frame and
+// each 16 x 16 pixel tile lists the primitives whose projection may cover it and that its ray
+// cone may meet, nearest first, and a pixel tests them in that order until the next is farther
+// than its hit. Built per frame and
 // camera; tiles with long lists, and primitives that are too big or reach behind the lens, fall
 // back to the BVH.
 struct CameraBins {
   int tile = 16, nx = 0, ny = 0;
-  std::vector<std::uint32_t> start;   // nx * ny + 1 offsets into prim / near
+  // nx * ny + 1 offsets into prim / near: the projection's candidates; those the cone keeps
+  // come first, sorted.
+  std::vector<std::uint32_t> start;
   std::vector<std::uint32_t> prim;    // indices into the scene's prims
   std::vector<float> near;            // distance from the camera to the primitive's bounds
   std::vector<std::uint8_t> use_bvh;  // per tile
@@ -46,6 +49,10 @@ struct CameraBins {
   struct Block {
     float lo_x[4], lo_y[4], lo_z[4], hi_x[4], hi_y[4], hi_z[4], near[4];
     std::uint32_t prim[4];
+    // Axis-aligned boxes (most exact tests): the exact test's slab offsets from the eye
+    // (hit_box_slabs), worked out once; lanes whose bit in `aligned` is clear use intersect().
+    float box_lo_x[4], box_lo_y[4], box_lo_z[4], box_hi_x[4], box_hi_y[4], box_hi_z[4];
+    std::uint32_t aligned;
   };
   std::vector<std::uint32_t> block_start;  // nx * ny + 1 offsets into blocks
   std::vector<Block> blocks;
@@ -58,7 +65,7 @@ struct TileList {
   bool use_bvh = true;  // a long list: the BVH instead
 };
 
-// The cone that holds every ray of a tile (camera frame), for culling big primitives per tile.
+// The cone that holds every ray of a tile (camera frame), for culling the primitives of its list.
 struct TileCone {
   V3 axis{0, 0, 1};
   float sin_half = 2;  // > 1: no valid pixel, or too wide to cull with
@@ -104,8 +111,21 @@ class Renderer {
  private:
   // The same with the pixel's tile list (nullptr: the BVH); a hit on same_surface (when not 0)
   // returns same_radiance without shading it.
-  TraceResult trace(const Scene& scene, V3 origin, V3 dir, float footprint_rad,
-                    const TileList* tile, std::uint32_t same_surface, V3 same_radiance) const;
+  // The vectors by reference: by value, their packed registers went through the stack.
+  TraceResult trace(const Scene& scene, const V3& origin, const V3& dir, float footprint_rad,
+                    const TileList* tile, std::uint32_t same_surface,
+                    const V3& same_radiance) const;
+  // Its body, inlined into the primary rays' loop (saves the call's register traffic there; in
+  // the anti-aliasing loop, with a tenth of the rays, inlining measured worse).
+  TraceResult trace_inline(const Scene& scene, const V3& origin, const V3& dir, float footprint_rad,
+                           const TileList* tile, std::uint32_t same_surface,
+                           const V3& same_radiance) const;
+  // render()'s passes over rows [y0, y1) (the camera at to_world and eye; lists: the bins or
+  // nullptr); antialias_rows returns its edge pixels.
+  void primary_rows(const Scene& scene, Side side, M3 to_world, V3 eye, const CameraBins* lists,
+                    int y0, int y1, CameraFrame& out) const;
+  std::int64_t antialias_rows(const Scene& scene, Side side, M3 to_world, V3 eye,
+                              const CameraBins* lists, int y0, int y1, CameraFrame& out) const;
   // baked_shadow: the static shadow when known, else -1 (a ray against everything).
   V3 shade(const Scene& scene, V3 p, V3 n, V3 albedo, float baked_shadow) const;
 
