@@ -183,7 +183,7 @@ std::int32_t Bvh::collapse(std::uint32_t node) {
 OMNI_SIM_HOT Hit Bvh::closest(V3 o, V3 d, float tmin, float tmax, std::int64_t only_object) const {
   Hit hit;
   if (wide_.empty()) return hit;
-  const Ray4 r = ray4(o, safe_inverse(d));
+  const Ray4 r = ray4(o, inverse(d).safe);
   std::int32_t stack[256];
   float stack_t[256];
   int sp = 0;
@@ -289,7 +289,7 @@ Hit Bvh::closest_binary(V3 o, V3 d, float tmin, float tmax, std::int64_t only_ob
 
 OMNI_SIM_HOT bool Bvh::any(V3 o, V3 d, float tmin, float tmax) const {
   if (wide_.empty()) return false;
-  const Ray4 r = ray4(o, safe_inverse(d));
+  const Ray4 r = ray4(o, inverse(d).safe);
   std::int32_t stack[256];
   int sp = 0;
   stack[sp++] = 0;

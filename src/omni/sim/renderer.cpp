@@ -306,8 +306,9 @@ inline TileList tile_list(const CameraBins& b, int px, int py) {
     if (h.prim >= 0) return h;
   } else if (list.begin < list.end) {
     // Nearest first, four bounds at a time; the exact test only where the ray meets the bounds.
-    const Ray4 r = ray4(o, safe_inverse(d));
-    const V3 inv{1.0f / d.x, 1.0f / d.y, 1.0f / d.z};  // hit_box's reciprocals
+    const Inverse inverse_d = inverse(d);
+    const Ray4 r = ray4(o, inverse_d.safe);
+    const V3 inv = lanes3(inverse_d.plain);  // hit_box's reciprocals
     for (const CameraBins::Block* blk = list.begin; blk < list.end; ++blk) {
       if (blk->near[0] >= best) break;
       float tn[4];

@@ -3,24 +3,42 @@
 // nodes and the renderer's per-tile primitive lists share it.
 #include <immintrin.h>
 
-#include <cmath>
-
 #include "omni/sim/vec.hpp"
 
 namespace omni::sim {
 
-// 1 / d per component, finite (+-1e30 for a zero component) so that slab products never give NaN.
-inline V3 safe_inverse(V3 d) {
-  auto inv = [](float v) { return std::fabs(v) > 1e-20f ? 1.0f / v : (v >= 0 ? 1e30f : -1e30f); };
-  return {inv(d.x), inv(d.y), inv(d.z)};
+// 1 / d per component in lanes 0-2 (lane 3: 1), the scalar division's bits; and the same made
+// finite, +-1e30 where |d| <= 1e-20 (+ where d >= 0), so that slab products never give NaN: one
+// division and two blends for both (the list search needs both).
+struct Inverse {
+  __m128 plain, safe;
+};
+inline Inverse inverse(V3 d) {
+  const __m128 v = _mm_setr_ps(d.x, d.y, d.z, 1.0f);
+  const __m128 plain = _mm_div_ps(_mm_set1_ps(1.0f), v);
+  const __m128 huge = _mm_blendv_ps(_mm_set1_ps(-1e30f), _mm_set1_ps(1e30f),
+                                    _mm_cmpge_ps(v, _mm_setzero_ps()));
+  const __m128 abs = _mm_andnot_ps(_mm_set1_ps(-0.0f), v);
+  return {plain, _mm_blendv_ps(huge, plain, _mm_cmpgt_ps(abs, _mm_set1_ps(1e-20f)))};
 }
+inline V3 lanes3(__m128 v) {
+  alignas(16) float f[4];
+  _mm_store_ps(f, v);
+  return {f[0], f[1], f[2]};
+}
+inline V3 safe_inverse(V3 d) { return lanes3(inverse(d).safe); }
 
 struct Ray4 {
   __m128 ox, oy, oz, ix, iy, iz;
 };
-inline Ray4 ray4(V3 o, V3 inv) {
-  return {_mm_set1_ps(o.x),   _mm_set1_ps(o.y),   _mm_set1_ps(o.z),
-          _mm_set1_ps(inv.x), _mm_set1_ps(inv.y), _mm_set1_ps(inv.z)};
+// The ray from o with the (safe) inverse direction inv's lanes 0-2.
+inline Ray4 ray4(V3 o, __m128 inv) {
+  return {_mm_set1_ps(o.x),
+          _mm_set1_ps(o.y),
+          _mm_set1_ps(o.z),
+          _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(0, 0, 0, 0)),
+          _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(1, 1, 1, 1)),
+          _mm_shuffle_ps(inv, inv, _MM_SHUFFLE(2, 2, 2, 2))};
 }
 
 // The slab test's end: the entry and exit distances of four boxes from the slab distances of each
