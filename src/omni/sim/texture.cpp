@@ -145,19 +145,23 @@ inline __m128 smooth4(__m128 t) {
 
 namespace {
 
-// Each lattice cell's four corners side by side, (x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1):
-// one load gives an octave's four values (1 MiB; the floor's neighbouring pixels share cells).
+// Each lattice cell's bilinear coefficients side by side, from its corners a = (x, y),
+// b = (x + 1, y), c = (x, y + 1), d = (x + 1, y + 1): a, b - a, c - a, a - b - c + d, worked out
+// as value_noise does, so the same bits. One load gives an octave's four (1 MiB; the floor's
+// neighbouring pixels share cells).
 struct LatticeQuads {
   alignas(16) float v[256 * 256][4];
   LatticeQuads() {
     for (std::uint32_t y = 0; y < 256; ++y)
       for (std::uint32_t x = 0; x < 256; ++x) {
         const std::uint32_t x1 = (x + 1) & 255u, y1 = (y + 1) & 255u;
+        const float a = kLattice.v[y * 256 + x], b = kLattice.v[y * 256 + x1];
+        const float c = kLattice.v[y1 * 256 + x], d = kLattice.v[y1 * 256 + x1];
         float* q = v[y * 256 + x];
-        q[0] = kLattice.v[y * 256 + x];
-        q[1] = kLattice.v[y * 256 + x1];
-        q[2] = kLattice.v[y1 * 256 + x];
-        q[3] = kLattice.v[y1 * 256 + x1];
+        q[0] = a;
+        q[1] = b - a;
+        q[2] = c - a;
+        q[3] = a - b - c + d;
       }
   }
 };
@@ -234,17 +238,16 @@ inline OctaveSetup octave_setup(const NoiseLayer& l) {
   _mm_store_si128(reinterpret_cast<__m128i*>(at),
                   _mm_add_epi32(_mm_slli_epi32(y0, 12), _mm_slli_epi32(x0, 4)));
   const char* quads = reinterpret_cast<const char*>(kQuads.v);
-  // Octave o's corners in row o, transposed: a, b, c, d of every octave.
+  // Octave o's coefficients in row o, transposed: a, b - a, c - a, a - b - c + d of every octave.
   __m128 a = _mm_load_ps(reinterpret_cast<const float*>(quads + at[0]));
-  __m128 b = _mm_load_ps(reinterpret_cast<const float*>(quads + at[1]));
-  __m128 c = _mm_load_ps(reinterpret_cast<const float*>(quads + at[2]));
-  __m128 d = _mm_load_ps(reinterpret_cast<const float*>(quads + at[3]));
-  _MM_TRANSPOSE4_PS(a, b, c, d);
+  __m128 ba = _mm_load_ps(reinterpret_cast<const float*>(quads + at[1]));
+  __m128 ca = _mm_load_ps(reinterpret_cast<const float*>(quads + at[2]));
+  __m128 abcd = _mm_load_ps(reinterpret_cast<const float*>(quads + at[3]));
+  _MM_TRANSPOSE4_PS(a, ba, ca, abcd);
   // a + (b - a) fx + (c - a) fy + (a - b - c + d) fx fy, left to right.
-  __m128 vn = _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), fx));
-  vn = _mm_add_ps(vn, _mm_mul_ps(_mm_sub_ps(c, a), fy));
-  vn = _mm_add_ps(
-      vn, _mm_mul_ps(_mm_mul_ps(_mm_add_ps(_mm_sub_ps(_mm_sub_ps(a, b), c), d), fx), fy));
+  __m128 vn = _mm_add_ps(a, _mm_mul_ps(ba, fx));
+  vn = _mm_add_ps(vn, _mm_mul_ps(ca, fy));
+  vn = _mm_add_ps(vn, _mm_mul_ps(_mm_mul_ps(abcd, fx), fy));
   // The octaves past n add +-0: up to the layer's octaves their weight is +0 (the weights fall
   // with the wavelength), past it the mask's; a sum that starts at +0 is never -0, so adding +-0
   // changes nothing: the same sum as fbm_scalar's without a loop. Masking by the layer's count,
