@@ -312,7 +312,7 @@ inline TileList tile_list(const CameraBins& b, int px, int py) {
     for (const CameraBins::Block* blk = list.begin; blk < list.end; ++blk) {
       if (blk->near[0] >= best) break;
       float tn[4];
-      int hits = slab4_from_origin(*blk, r, 0.0f, best, tn) &
+      int hits = slab4_from_origin(*blk, r, best, tn) &
                  _mm_movemask_ps(_mm_cmplt_ps(_mm_loadu_ps(blk->near), _mm_set1_ps(best)));
       while (hits) {
         const int i = __builtin_ctz(unsigned(hits));

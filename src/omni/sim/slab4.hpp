@@ -66,12 +66,21 @@ inline int slab4(const N& n, const Ray4& r, float tmin, float tmax, float tnear[
 }
 
 // The same for boxes stored relative to the ray's origin (lo - o and hi - o, worked out as slab4
-// does), so the same bits without the subtractions: the tile lists serve rays from one eye.
+// does), so the same bits without the subtractions: the tile lists serve rays from one eye. No
+// tmin: a box behind the origin may pass (entry < 0), and the exact test then rejects it; the
+// lists hold few such boxes, so the clip costs more than it saves.
 template <class N>
-inline int slab4_from_origin(const N& n, const Ray4& r, float tmin, float tmax, float tnear[4]) {
+inline int slab4_from_origin(const N& n, const Ray4& r, float tmax, float tnear[4]) {
   auto slab = [](const float* bound, __m128 inv) { return _mm_mul_ps(_mm_loadu_ps(bound), inv); };
-  return slab4_clip(slab(n.lo_x, r.ix), slab(n.hi_x, r.ix), slab(n.lo_y, r.iy), slab(n.hi_y, r.iy),
-                    slab(n.lo_z, r.iz), slab(n.hi_z, r.iz), tmin, tmax, tnear);
+  const __m128 x0 = slab(n.lo_x, r.ix), x1 = slab(n.hi_x, r.ix);
+  const __m128 y0 = slab(n.lo_y, r.iy), y1 = slab(n.hi_y, r.iy);
+  const __m128 z0 = slab(n.lo_z, r.iz), z1 = slab(n.hi_z, r.iz);
+  const __m128 t0 =
+      _mm_max_ps(_mm_max_ps(_mm_min_ps(x0, x1), _mm_min_ps(y0, y1)), _mm_min_ps(z0, z1));
+  const __m128 t1 = _mm_min_ps(_mm_min_ps(_mm_max_ps(x0, x1), _mm_max_ps(y0, y1)),
+                               _mm_min_ps(_mm_max_ps(z0, z1), _mm_set1_ps(tmax)));
+  _mm_storeu_ps(tnear, t0);
+  return _mm_movemask_ps(_mm_cmple_ps(t0, t1));
 }
 
 }  // namespace omni::sim
