@@ -225,18 +225,19 @@ inline OctaveSetup octave_setup(const NoiseLayer& l) {
   const __m128 u = _mm_add_ps(_mm_mul_ps(p.u, layer.inv), _mm_loadu_ps(kOctaves.offset));
   const __m128 v = _mm_mul_ps(p.v, layer.inv);
   // value_noise, four at once.
-  const __m128i m255 = _mm_set1_epi32(255);
   // floor as a float (SSE4.1), then its integer: ifloor's numbers where |u|, |v| < 2^31.
   const __m128 uf = _mm_floor_ps(u), vf = _mm_floor_ps(v);
   const __m128 fx = smooth4(_mm_sub_ps(u, uf));
   const __m128 fy = smooth4(_mm_sub_ps(v, vf));
-  const __m128i x0 = _mm_and_si128(_mm_add_epi32(_mm_cvttps_epi32(uf), layer.sx), m255);
-  const __m128i y0 = _mm_and_si128(_mm_add_epi32(_mm_cvttps_epi32(vf), layer.sy), m255);
-  // Byte offsets of the cells' quads (16 bytes a cell), so the loads need no shifts; unsigned,
-  // so they need no sign extension either.
+  const __m128i x = _mm_add_epi32(_mm_cvttps_epi32(uf), layer.sx);
+  const __m128i y = _mm_add_epi32(_mm_cvttps_epi32(vf), layer.sy);
+  // Byte offsets of the cells' quads (16 bytes a cell, 256 cells a row), so the loads need no
+  // shifts; unsigned, so they need no sign extension either. Shifting the low byte to the top and
+  // back down takes it mod 256 without a mask constant.
   alignas(16) std::uint32_t at[4];
   _mm_store_si128(reinterpret_cast<__m128i*>(at),
-                  _mm_add_epi32(_mm_slli_epi32(y0, 12), _mm_slli_epi32(x0, 4)));
+                  _mm_add_epi32(_mm_srli_epi32(_mm_slli_epi32(y, 24), 12),
+                                _mm_srli_epi32(_mm_slli_epi32(x, 24), 20)));
   const char* quads = reinterpret_cast<const char*>(kQuads.v);
   // Octave o's coefficients in row o, transposed: a, b - a, c - a, a - b - c + d of every octave.
   __m128 a = _mm_load_ps(reinterpret_cast<const float*>(quads + at[0]));
