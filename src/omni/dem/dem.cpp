@@ -473,6 +473,7 @@ void Dem::reset(const DemOptions& o) {
   o.check();
   o.ground.check();
   if (!same_geometry(o)) {
+    options_ = o;  // first: the cell look-ups below (cell_of, cell_center) read its cell size
     const double cs = o.cell_size_m;
     // The grid is the bounding box of the ellipse grown by the context margin; radii that are a
     // whole number of cells give a grid symmetric about the origin.
@@ -527,10 +528,9 @@ void Dem::reset(const DemOptions& o) {
         obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
         const double d = std::hypot(x, y);
         const double ux = d > 0 ? x / d * cs : 0.0, uy = d > 0 ? y / d * cs : 0.0;
-        auto cell_at = [&](double px, double py) {  // options_ is not yet o: no cell_of
-          const double fx = (px - origin_x_) / cs, fy = (py - origin_y_) / cs;
-          if (!(fx >= 0 && fx < cols_ && fy >= 0 && fy < rows_)) return i;
-          return static_cast<int>(fy) * cols_ + static_cast<int>(fx);
+        auto cell_at = [&](double px, double py) {  // the cell itself off the grid
+          int col, row;
+          return cell_of(px, py, col, row) ? index(col, row) : i;
         };
         ray_inner_[i] = cell_at(x - ux, y - uy);
         ray_outer_[i] = cell_at(x + ux, y + uy);
@@ -544,8 +544,8 @@ void Dem::reset(const DemOptions& o) {
     for (int i = 0; i < static_cast<int>(n); ++i) {
       if (!classified_[i]) unclassified_.push_back(i);
       if (!classified_[i]) continue;
-      // Not cell_center(): options_ (the cell size it reads) is set after the geometry.
-      const double x = origin_x_ + (i % cols_ + 0.5) * cs, y = origin_y_ + (i / cols_ + 0.5) * cs;
+      const Eigen::Vector2d c = cell_center(i);
+      const double x = c.x(), y = c.y();
       const double centre = std::atan2(y, x);
       double lo = 0.0, hi = 0.0;  // the corners' angles relative to the centre's
       for (const double dx : {-0.5, 0.5})
