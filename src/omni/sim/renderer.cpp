@@ -597,13 +597,14 @@ void Renderer::bin(const Scene& scene, Side side, CameraBins& b) const {
               // hit_box's offsets as intersect() works them out for a ray from the eye.
               const Primitive& prim = prims[b.prim[j]];
               if (prim.aligned) {
-                const V3 o = from - prim.center, h = prim.half;
-                blk.box_lo_x[lane] = -h.x - o.x;
-                blk.box_lo_y[lane] = -h.y - o.y;
-                blk.box_lo_z[lane] = -h.z - o.z;
-                blk.box_hi_x[lane] = h.x - o.x;
-                blk.box_hi_y[lane] = h.y - o.y;
-                blk.box_hi_z[lane] = h.z - o.z;
+                V3 slab_lo, slab_hi;
+                shape_detail::box_slab_offsets(from - prim.center, prim.half, slab_lo, slab_hi);
+                blk.box_lo_x[lane] = slab_lo.x;
+                blk.box_lo_y[lane] = slab_lo.y;
+                blk.box_lo_z[lane] = slab_lo.z;
+                blk.box_hi_x[lane] = slab_hi.x;
+                blk.box_hi_y[lane] = slab_hi.y;
+                blk.box_hi_z[lane] = slab_hi.z;
                 blk.aligned |= 1u << lane;
               }
             }

@@ -125,10 +125,17 @@ inline bool hit_box_slabs(V3 lo, V3 hi, V3 inv, float tmin, float tmax, float& t
   return false;
 }
 
+// The slabs' offsets hit_box_slabs takes, of a box of half extents h from origin o (box frame).
+inline void box_slab_offsets(V3 o, V3 h, V3& lo, V3& hi) {
+  lo = {-h.x - o.x, -h.y - o.y, -h.z - o.z};
+  hi = {h.x - o.x, h.y - o.y, h.z - o.z};
+}
+
 inline bool hit_box(V3 o, V3 d, V3 h, float tmin, float tmax, float& t) {
   // A ray parallel to a slab gets +-inf there; one exactly on a slab plane (NaN) misses.
-  return hit_box_slabs({-h.x - o.x, -h.y - o.y, -h.z - o.z}, {h.x - o.x, h.y - o.y, h.z - o.z},
-                       {1.0f / d.x, 1.0f / d.y, 1.0f / d.z}, tmin, tmax, t);
+  V3 lo, hi;
+  box_slab_offsets(o, h, lo, hi);
+  return hit_box_slabs(lo, hi, {1.0f / d.x, 1.0f / d.y, 1.0f / d.z}, tmin, tmax, t);
 }
 
 inline bool hit_ellipsoid(V3 o, V3 d, V3 r, float tmin, float tmax, float& t) {
