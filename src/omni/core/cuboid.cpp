@@ -41,11 +41,26 @@ std::array<Eigen::Vector3d, 8> Cuboid::corners() const {
   return out;
 }
 
+namespace {
+
+// (x, y) in the footprint's own axes: along the yaw direction, then across it.
+Eigen::Vector2d to_footprint_axes(const Cuboid& c, const Eigen::Vector2d& xy) {
+  const Eigen::Vector2d d = xy - c.center.head<2>();
+  return {d.x() * std::cos(c.yaw) + d.y() * std::sin(c.yaw),
+          -d.x() * std::sin(c.yaw) + d.y() * std::cos(c.yaw)};
+}
+
+}  // namespace
+
 bool Cuboid::footprint_contains(const Eigen::Vector2d& xy) const {
-  const Eigen::Vector2d d = xy - center.head<2>();
-  const double lx = d.x() * std::cos(yaw) + d.y() * std::sin(yaw);
-  const double ly = -d.x() * std::sin(yaw) + d.y() * std::cos(yaw);
-  return std::abs(lx) <= size.x() / 2 && std::abs(ly) <= size.y() / 2;
+  const Eigen::Vector2d l = to_footprint_axes(*this, xy);
+  return std::abs(l.x()) <= size.x() / 2 && std::abs(l.y()) <= size.y() / 2;
+}
+
+double Cuboid::footprint_distance(const Eigen::Vector2d& xy) const {
+  const Eigen::Vector2d l = to_footprint_axes(*this, xy);
+  return std::hypot(std::max(0.0, std::abs(l.x()) - size.x() / 2),
+                    std::max(0.0, std::abs(l.y()) - size.y() / 2));
 }
 
 namespace {

@@ -28,6 +28,8 @@ struct Cuboid {
   std::array<Eigen::Vector3d, 8> corners() const;
   // Whether the ground-plane point (x, y) lies inside the footprint.
   bool footprint_contains(const Eigen::Vector2d& xy) const;
+  // Ground-plane distance from (x, y) to the footprint, 0 inside it.
+  double footprint_distance(const Eigen::Vector2d& xy) const;
   double volume() const { return size.x() * size.y() * size.z(); }
 };
 

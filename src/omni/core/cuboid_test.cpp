@@ -27,6 +27,11 @@ TEST(Cuboid, FootprintContainsAndClassNames) {
   Cuboid a{{0, 0, 1}, {2, 1, 2}, std::numbers::pi / 2};
   EXPECT_TRUE(a.footprint_contains({0.0, 0.9}));
   EXPECT_FALSE(a.footprint_contains({0.9, 0.0}));
+  // Turned by 90 degrees the 2 x 1 box spans |x| <= 0.5, |y| <= 1.
+  EXPECT_DOUBLE_EQ(a.footprint_distance({0.2, -0.9}), 0.0);
+  EXPECT_NEAR(a.footprint_distance({0.9, 0.0}), 0.4, 1e-12);
+  EXPECT_NEAR(a.footprint_distance({0.0, -1.3}), 0.3, 1e-12);
+  EXPECT_NEAR(a.footprint_distance({-0.8, 1.4}), 0.5, 1e-12);  // off a corner: hypot(0.3, 0.4)
   EXPECT_EQ(class_from_name("agv"), ObjectClass::kAgv);
   EXPECT_EQ(class_name(ObjectClass::kSmallObstacle), "small_obstacle");
   EXPECT_FALSE(class_from_name("cat").has_value());

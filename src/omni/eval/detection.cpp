@@ -48,10 +48,15 @@ Outcome outcome_of(int g, const std::vector<bool>& counted, const Obstacle& p,
   return Outcome::kFalsePositive;
 }
 
-void add_outcome(Counts& c, Outcome out) {
+void add_outcome(RowResult& row, Outcome out, const Obstacle& p, const std::vector<GtObject>& gt,
+                 const EvalOptions& o) {
+  Counts& c = row.counts;
   if (out == Outcome::kTruePositive) ++c.tp;
-  if (out == Outcome::kFalsePositive) ++c.fp;
   if (out == Outcome::kIgnored) ++c.ignored;
+  if (out == Outcome::kFalsePositive) {
+    ++c.fp;
+    ++row.fp_near[nearest_gt_class(p, gt, o)];
+  }
 }
 
 // Recall bookkeeping of the counted GT objects of one row (want: the classes the row looks for).
@@ -99,7 +104,8 @@ json counts_json(const RowResult& r, const std::vector<double>& edges) {
           {"fn", r.counts.fn},
           {"ignored", r.counts.ignored},
           {"by_distance", std::move(bins)},
-          {"by_class", std::move(classes)}};
+          {"by_class", std::move(classes)},
+          {"fp_near", r.fp_near}};
 }
 
 void add_row(RowResult& into, const RowResult& r) {
@@ -107,6 +113,7 @@ void add_row(RowResult& into, const RowResult& r) {
   if (into.by_distance.size() < r.by_distance.size()) into.by_distance.resize(r.by_distance.size());
   for (std::size_t i = 0; i < r.by_distance.size(); ++i) into.by_distance[i] += r.by_distance[i];
   for (const auto& [name, c] : r.by_class) into.by_class[name] += c;
+  for (const auto& [name, n] : r.fp_near) into.fp_near[name] += n;
 }
 
 std::string percent(double v) { return std::isnan(v) ? "n/a" : fmt::format("{:.1f} %", 100 * v); }
@@ -121,7 +128,8 @@ std::string join_frames(const std::vector<std::int64_t>& frames) {
 
 json row_details(const std::vector<Obstacle>& preds, const std::vector<GtObject>& gt,
                  const std::vector<int>& match, const std::vector<Outcome>& outcome,
-                 const std::vector<bool>& counted, const std::vector<bool>& wanted) {
+                 const std::vector<bool>& counted, const std::vector<bool>& wanted,
+                 const EvalOptions& o) {
   json tp = json::array(), fp = json::array(), ignored = json::array(), fn = json::array();
   std::vector<bool> found(gt.size(), false);
   for (std::size_t p = 0; p < preds.size(); ++p) {
@@ -134,7 +142,10 @@ json row_details(const std::vector<Obstacle>& preds, const std::vector<GtObject>
                     {"gt_id", gt[g].id},
                     {"distance_m", (xy - ground_xy(gt[g].cuboid)).norm()}});
     } else if (outcome[p] == Outcome::kFalsePositive) {
-      fp.push_back({{"index", p}, {"id", preds[p].id}, {"xy", {xy.x(), xy.y()}}});
+      fp.push_back({{"index", p},
+                    {"id", preds[p].id},
+                    {"xy", {xy.x(), xy.y()}},
+                    {"near", nearest_gt_class(preds[p], gt, o)}});
     } else if (outcome[p] == Outcome::kIgnored) {
       ignored.push_back(p);
     }
@@ -157,9 +168,9 @@ json frame_details(const std::vector<Obstacle>& preds, const std::vector<GtObjec
     counted[g] = counts_towards_recall(gt[g], o);
     is_ped[g] = gt[g].cls == ObjectClass::kPedestrian;
   }
-  return {{"all", row_details(preds, gt, r.match, r.all_outcome, counted, any)},
+  return {{"all", row_details(preds, gt, r.match, r.all_outcome, counted, any, o)},
           {"pedestrian",
-           row_details(preds, gt, r.pedestrian_match, r.pedestrian_outcome, counted, is_ped)}};
+           row_details(preds, gt, r.pedestrian_match, r.pedestrian_outcome, counted, is_ped, o)}};
 }
 
 }  // namespace
@@ -177,6 +188,7 @@ void EvalOptions::check() const {
     require(distance_bins_m[i] > distance_bins_m[i - 1], "distance_bins_m",
             "strictly increasing bin edges");
   require(distance_bins_m.front() >= 0, "distance_bins_m", "non-negative bin edges");
+  require(fp_near_m >= 0 && std::isfinite(fp_near_m), "fp_near_m", "a distance >= 0 m");
 }
 
 bool inside_area_of_interest(const Eigen::Vector2d& xy, const EvalOptions& o) {
@@ -188,6 +200,21 @@ bool inside_area_of_interest(const Eigen::Vector2d& xy, const EvalOptions& o) {
 bool counts_towards_recall(const GtObject& g, const EvalOptions& o) {
   return g.cls != ObjectClass::kStructure && inside_area_of_interest(ground_xy(g.cuboid), o) &&
          std::max(g.visible_left, g.visible_right) >= o.min_visible;
+}
+
+std::string nearest_gt_class(const Obstacle& p, const std::vector<GtObject>& gt,
+                             const EvalOptions& o) {
+  const Eigen::Vector2d xy = ground_xy(p.cuboid);
+  const GtObject* nearest = nullptr;
+  double best = o.fp_near_m;
+  for (const GtObject& g : gt) {
+    const double d = g.cuboid.footprint_distance(xy);
+    if (d < best || (!nearest && d == best)) {  // ties: the first in the list
+      best = d;
+      nearest = &g;
+    }
+  }
+  return nearest ? std::string(class_name(nearest->cls)) : "none";
 }
 
 bool can_match(const Obstacle& p, const GtObject& g, const EvalOptions& o) {
@@ -241,7 +268,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
   std::vector<bool> found(gt.size(), false);
   for (std::size_t p = 0; p < preds.size(); ++p) {
     r.all_outcome.push_back(outcome_of(r.match[p], counted, preds[p], gt));
-    add_outcome(r.all.counts, r.all_outcome.back());
+    add_outcome(r.all, r.all_outcome.back(), preds[p], gt, o);
     if (r.match[p] >= 0) found[r.match[p]] = true;
   }
   add_gt(r.all, gt, counted, found, any, o.distance_bins_m);
@@ -273,7 +300,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
       const Outcome out = outcome_of(g, counted, pp[i], gt);
       r.pedestrian_outcome[pp_index[i]] = out;
       r.pedestrian_match[pp_index[i]] = g;
-      add_outcome(r.pedestrian.counts, out);
+      add_outcome(r.pedestrian, out, pp[i], gt, o);
       if (g >= 0) ped_found[g] = true;
     }
   } else {
@@ -289,7 +316,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
         out = Outcome::kFalsePositive;
       r.pedestrian_outcome[p] = out;
       r.pedestrian_match[p] = g;
-      add_outcome(r.pedestrian.counts, out);
+      add_outcome(r.pedestrian, out, preds[p], gt, o);
       if (g >= 0) ped_found[g] = true;
     }
   }
@@ -386,6 +413,7 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
                     const EvalOptions& o, const DemCellsLoader& dem, bool details) {
   EvalReport r;
   r.distance_bins_m = o.distance_bins_m;
+  r.fp_near_m = o.fp_near_m;
   std::map<std::int64_t, const GtFrame*> gt_by_frame;
   for (const GtFrame& f : gt)
     if (!gt_by_frame.emplace(f.frame, &f).second)
@@ -511,6 +539,7 @@ json to_json(const EvalReport& r) {
           {"missing_in_pred", r.missing_in_pred},
           {"missing_in_gt", r.missing_in_gt},
           {"distance_bins_m", r.distance_bins_m},
+          {"fp_near_m", r.fp_near_m},
           {"notes", r.notes}};
 }
 
@@ -555,6 +584,37 @@ std::string format_report(const EvalReport& r) {
       "(paper, Costea et al. 2015: Sliding Window 78 % / 96 %, DEM 85 % / 97 %, "
       "DEM + Sliding Window 93 % / 94 %)\n";
   table("All obstacles", false);
+
+  // What the false positives are: the class of the GT object each lies nearest, or none.
+  std::set<std::string> near_names;
+  for (const auto& [name, s] : r.sources)
+    for (const RowResult* row : {&s.pedestrian, &s.all})
+      for (const auto& [cls, n] : row->fp_near) near_names.insert(cls);
+  if (!near_names.empty()) {
+    near_names.erase("none");
+    std::vector<std::string> columns(near_names.begin(), near_names.end());
+    columns.push_back("none");
+    out += fmt::format(
+        "\nFalse positives by the GT object nearest them (a footprint within {:g} m of the "
+        "prediction's centre; none: no object that near)\n{:<24} | {:<10} |",
+        r.fp_near_m, "APPROACH", "ROW");
+    for (const std::string& cls : columns) out += fmt::format(" {:>14}", cls);
+    out += "\n";
+    for (const auto& [name, label] : rows) {
+      const auto it = r.sources.find(name);
+      if (it == r.sources.end()) continue;
+      for (const auto& [row_name, row] :
+           {std::pair{"pedestrian", &it->second.pedestrian}, std::pair{"all", &it->second.all}}) {
+        if (row->counts.fp == 0) continue;
+        out += fmt::format("{:<24} | {:<10} |", label, row_name);
+        for (const std::string& cls : columns) {
+          const auto n = row->fp_near.find(cls);
+          out += fmt::format(" {:>14}", n == row->fp_near.end() ? 0 : n->second);
+        }
+        out += "\n";
+      }
+    }
+  }
 
   // Recall per GT class of the all-obstacles row: which kinds of object a detector misses.
   std::set<std::string> class_names;

@@ -30,6 +30,9 @@ struct EvalOptions {
   // m, increasing, >= 2 values: edges of the distance bins of the per-distance recall
   // (ground-plane distance of the GT centre from the vehicle origin).
   std::vector<double> distance_bins_m = {0, 2, 4, 6, 8, 11};
+  // m, >= 0: a false positive is put with the GT object whose footprint lies nearest its centre,
+  // when within this distance ("none" beyond): what the false positives are made of.
+  double fp_near_m = 0.35;
 
   template <class V>
   void visit(V& v) {
@@ -42,6 +45,7 @@ struct EvalOptions {
     v("object_match_m", object_match_m, "m, > 0, other objects' centre match distance");
     v("class_agnostic_sources", class_agnostic_sources, "sources whose hypotheses carry no class");
     v("distance_bins_m", distance_bins_m, "m, increasing bin edges for per-distance recall");
+    v("fp_near_m", fp_near_m, "m, >= 0, a false positive within this of a GT footprint is near it");
   }
   void check() const;
 };
@@ -51,6 +55,10 @@ bool inside_area_of_interest(const Eigen::Vector2d& xy, const EvalOptions& o);
 // Whether a GT object counts towards recall: not structure, centre inside the area of interest,
 // at least min_visible visible in either camera.
 bool counts_towards_recall(const GtObject& g, const EvalOptions& o);
+// The class name of the GT object (structure included) whose footprint lies nearest the
+// prediction's ground-plane centre, within o.fp_near_m; "none" when there is none that near.
+std::string nearest_gt_class(const Obstacle& p, const std::vector<GtObject>& gt,
+                             const EvalOptions& o);
 // Whether prediction p and GT object g may be matched (before the one-to-one assignment).
 bool can_match(const Obstacle& p, const GtObject& g, const EvalOptions& o);
 
@@ -77,6 +85,9 @@ struct RowResult {
   Counts counts;
   std::vector<Counts> by_distance;         // one per distance bin (tp and fn only)
   std::map<std::string, Counts> by_class;  // GT class name -> tp and fn (recall per class)
+  // False positives by the class of the GT object nearest them (EvalOptions::fp_near_m), "none"
+  // when no footprint is that near: pieces of an AGV, rack smear, phantoms.
+  std::map<std::string, std::int64_t> fp_near;
 };
 
 // The outcome of one frame for one source. pred_outcome: per prediction, for the "all" row and
@@ -132,6 +143,7 @@ struct EvalReport {
   std::optional<DemCellCounts> dem_cells;        // when DEM cell images were available
   std::vector<std::int64_t> dem_frames_missing;  // evaluated frames without a DEM image
   std::vector<double> distance_bins_m;
+  double fp_near_m = 0;  // EvalOptions::fp_near_m, for the false-positive table
   std::vector<std::string> notes;  // skipped bad lines and the like
   // With details requested: one JSON object per evaluated frame listing, per source and row, the
   // true positives (prediction index, GT id, distance), false positives (prediction index, id,

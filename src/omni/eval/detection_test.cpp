@@ -313,6 +313,41 @@ TEST(Eval, DetailsListHitsFalsePositivesAndMisses) {
   EXPECT_TRUE(evaluate({g}, {p}, EvalOptions{}).details.empty());
 }
 
+TEST(Eval, FalsePositivesArePutWithTheObjectNearestThem) {
+  GtObject agv = gt_object(1, ObjectClass::kAgv, 6, 0);
+  agv.cuboid.size = {2, 1, 2.2};  // x in [5, 7]
+  GtObject rack = gt_object(2, ObjectClass::kStructure, 0, 3);
+  rack.cuboid.size = {6, 0.5, 3};  // x in [-3, 3], y in [2.75, 3.25]
+  GtFrame g;
+  g.objects = {agv, rack, gt_object(3, ObjectClass::kPedestrian, 3, 0)};
+  ResultFrame p;
+  p.hypotheses["dem"] = {
+      prediction(ObjectClass::kLargeObstacle, 3.05, 0),  // the pedestrian
+      prediction(ObjectClass::kLargeObstacle, 6, 0),     // the AGV
+      prediction(ObjectClass::kLargeObstacle, 7.2, 0.2, 0.2),  // a second piece of it: 0.2 m off
+      prediction(ObjectClass::kLargeObstacle, 2, 2.5, 0.2),    // rack smear, 0.25 m in front
+      prediction(ObjectClass::kLargeObstacle, 9, -2.5, 0.2)};  // a phantom
+  const EvalReport r = evaluate({g}, {p}, EvalOptions{}, {}, /*details=*/true);
+  const std::map<std::string, std::int64_t> want = {{"agv", 1}, {"structure", 1}, {"none", 1}};
+  const SourceResult& dem = r.sources.at("dem");
+  EXPECT_EQ(dem.pedestrian.counts.fp, 3);
+  EXPECT_EQ(dem.pedestrian.fp_near, want);
+  EXPECT_EQ(dem.all.fp_near, want);
+  const nlohmann::json& fp = r.details[0]["sources"]["dem"]["pedestrian"]["fp"];
+  ASSERT_EQ(fp.size(), 3u);
+  EXPECT_EQ(fp[0]["near"], "agv");
+  EXPECT_EQ(fp[1]["near"], "structure");
+  EXPECT_EQ(fp[2]["near"], "none");
+  EXPECT_EQ(to_json(r)["detection"]["dem"]["pedestrian"]["fp_near"]["agv"], 1);
+  const std::string text = format_report(r);
+  EXPECT_NE(text.find("False positives by the GT object nearest them"), std::string::npos);
+  // A smaller radius leaves the smear and the AGV piece with no object near.
+  EvalOptions tight;
+  tight.fp_near_m = 0.1;
+  EXPECT_EQ(evaluate({g}, {p}, tight).sources.at("dem").pedestrian.fp_near,
+            (std::map<std::string, std::int64_t>{{"none", 3}}));
+}
+
 TEST(Eval, RecallByDistance) {
   EvalOptions o;
   o.distance_bins_m = {0, 5, 11};
@@ -459,6 +494,7 @@ TEST(Eval, OptionsLoadAndCheck) {
   EvalOptions bad;
   EXPECT_THROW(load_options(YAML::Load("aoi_radius: 9\n"), bad, "eval.yaml"), Error);
   EXPECT_THROW(load_options(YAML::Load("distance_bins_m: [3, 1]\n"), bad, "eval.yaml"), Error);
+  EXPECT_THROW(load_options(YAML::Load("fp_near_m: -1\n"), bad, "eval.yaml"), Error);
 }
 
 }  // namespace
