@@ -52,6 +52,8 @@ void DemClusterOptions::check() const {
           "a fraction in [0, 1]");
   require(high_piece_gap_cells >= 0 && high_piece_gap_cells <= 5, "high_piece_gap_cells",
           "an integer in [0, 5]");
+  require(low_piece_gap_cells >= 0 && low_piece_gap_cells <= 5, "low_piece_gap_cells",
+          "an integer in [0, 5]");
   require(high_piece_host_fraction >= 0 && high_piece_host_fraction <= 1,
           "high_piece_host_fraction", "a fraction in [0, 1]");
   require(max_height_step_m >= 0, "max_height_step_m", "a non-negative height step (m)");
@@ -310,14 +312,26 @@ bool can_host_high_piece(const DemClusterOptions& o, double piece_size, double h
                                         host_size >= o.high_piece_host_fraction * piece_size));
 }
 
-// The cluster above the pedestrian band that the cells of cluster a (root ra, also above it)
-// come nearest to within high_piece_gap_cells free or unknown cells, if it is big enough to host
-// a (high_piece_host_fraction): a forklift's overhead guard and its mast, parted by the chassis
-// cells the mast's crossbar hides from the cameras. -1 if none.
-std::int32_t nearby_high_host(const Dem& dem, const DemClusterOptions& o, DemClusters& out, int a,
-                              std::int32_t ra) {
+// Whether every cell strictly between (c0, r0) and (c1, r1), on a straight digital line, is
+// unknown: no evidence of floor between two clusters.
+bool unknown_between(const Dem& dem, int c0, int r0, int c1, int r1) {
+  const int steps = std::max(std::abs(c1 - c0), std::abs(r1 - r0));
+  for (int t = 1; t < steps; ++t) {
+    const int c = c0 + static_cast<int>(std::lround(double(c1 - c0) * t / steps));
+    const int r = r0 + static_cast<int>(std::lround(double(r1 - r0) * t / steps));
+    if (dem.state(r * dem.cols() + c) != CellState::kUnknown) return false;
+  }
+  return true;
+}
+
+// The cluster (root) that accepts(root) and that the cells of cluster a (root ra) come within
+// reach cells of most often (ties: the lower root), through unknown cells only when asked; -1 if
+// none.
+template <class Accepts>
+std::int32_t nearby_cluster(const Dem& dem, DemClusters& out, int a, std::int32_t ra, int reach,
+                            bool unknown_only, const Accepts& accepts) {
   CuboidScratch& s = out.scratch;
-  const int cols = dem.cols(), rows = dem.rows(), reach = o.high_piece_gap_cells + 1;
+  const int cols = dem.cols(), rows = dem.rows();
   std::vector<std::pair<std::int32_t, std::int32_t>>& near = s.touch;  // root, cells that reach it
   near.clear();
   const DemCluster& ca = out.clusters[a];
@@ -330,8 +344,9 @@ std::int32_t nearby_high_host(const Dem& dem, const DemClusterOptions& o, DemClu
         const std::int32_t l = out.label[rr * cols + cc];
         if (l < 0) continue;
         const std::int32_t root = find_root(s.parent, l);
-        if (root == ra || out.clusters[root].max_height_m <= o.person_max_height_m) continue;
+        if (root == ra || !accepts(root)) continue;
         if (std::find(seen, seen + n_seen, root) != seen + n_seen || n_seen == 64) continue;
+        if (unknown_only && !unknown_between(dem, c, r, cc, rr)) continue;
         seen[n_seen++] = root;
         auto it = std::find_if(near.begin(), near.end(), [&](const auto& e) { return e.first == root; });
         if (it == near.end())
@@ -344,8 +359,36 @@ std::int32_t nearby_high_host(const Dem& dem, const DemClusterOptions& o, DemClu
   int best_count = 0;
   for (const auto& [root, count] : near)
     if (count > best_count || (count == best_count && root < best)) best = root, best_count = count;
+  return best;
+}
+
+// The cluster above the pedestrian band that the cells of cluster a (root ra, also above it)
+// come nearest to within high_piece_gap_cells free or unknown cells, if it is big enough to host
+// a (high_piece_host_fraction): a forklift's overhead guard and its mast, parted by the chassis
+// cells the mast's crossbar hides from the cameras. -1 if none.
+std::int32_t nearby_high_host(const Dem& dem, const DemClusterOptions& o, DemClusters& out, int a,
+                              std::int32_t ra) {
+  const std::int32_t best =
+      nearby_cluster(dem, out, a, ra, o.high_piece_gap_cells + 1, false, [&](std::int32_t root) {
+        return out.clusters[root].max_height_m > o.person_max_height_m;
+      });
   if (best < 0) return -1;
+  CuboidScratch& s = out.scratch;
   return can_host_high_piece(o, s.size[ra], s.size[best]) ? best : -1;
+}
+
+// The cluster below the pedestrian band, at least twice as big as cluster a (root ra, also below
+// it) and with a top within the height step of a's, that a's cells come nearest to across at most
+// low_piece_gap_cells unknown cells: the far edge of a box whose textureless top stayed unknown.
+// -1 if none.
+std::int32_t nearby_low_host(const Dem& dem, const DemClusterOptions& o, DemClusters& out, int a,
+                             std::int32_t ra) {
+  const CuboidScratch& s = out.scratch;
+  return nearby_cluster(dem, out, a, ra, o.low_piece_gap_cells + 1, true, [&](std::int32_t root) {
+    const float top = out.clusters[root].max_height_m;
+    return top < o.person_min_height_m && s.size[root] >= 2 * s.size[ra] &&
+           std::abs(top - out.clusters[ra].max_height_m) <= o.max_height_step_m;
+  });
 }
 
 // Joins the pieces of one object: a cluster most of whose cells touch one bigger cluster of
@@ -435,6 +478,8 @@ void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) 
     if (host < 0 && o.high_piece_gap_cells > 0 && o.person_max_height_m > 0 &&
         top > o.person_max_height_m)
       host = nearby_high_host(dem, o, out, a, ra);
+    if (host < 0 && o.low_piece_gap_cells > 0 && top < o.person_min_height_m)
+      host = nearby_low_host(dem, o, out, a, ra);
     if (host >= 0) {
       s.parent[ra] = host;
       s.size[host] += s.size[ra];

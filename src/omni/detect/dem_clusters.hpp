@@ -59,6 +59,13 @@ struct DemClusterOptions {
   // as much recall as it gains precision (docs/dem.md).
   double high_piece_host_fraction = 0.0;  // [0, 1]
   int high_piece_gap_cells = 2;           // cells, [0, 5]
+  // A cluster below the band joins another one below it, at least twice its size and with a top
+  // within max_height_step_m of its own, that it comes within low_piece_gap_cells of across
+  // unknown cells only: a box whose textureless top gave no matches, its near part and its far
+  // edge apart. Floor seen between them says they are two objects; two pallets of a size with the
+  // shadow of one between them stay two (0 = off). On warehouse-basic it lifts the pedestrian
+  // precision from 0.78 to 0.92 (one box's far edge), for 2 of busy's 2602 matches (docs/dem.md).
+  int low_piece_gap_cells = 2;  // cells, [0, 5]
   int min_cells = 8;                 // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;         // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
@@ -83,6 +90,8 @@ struct DemClusterOptions {
       "[0, 1], a piece above the band joins a host down to this fraction of its size, 0 = off");
     v("high_piece_gap_cells", high_piece_gap_cells,
       "cells, [0, 5], a piece above the band joins one above it this near");
+    v("low_piece_gap_cells", low_piece_gap_cells,
+      "cells, [0, 5], a piece below the band joins one below it across this many unknown cells");
     v("min_cells", min_cells, "cells, >= 1");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");

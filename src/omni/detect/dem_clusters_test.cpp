@@ -281,6 +281,44 @@ TEST(DemClusters, AForkliftsGuardAndMastJoinAcrossTheCellsTheyHide) {
   EXPECT_EQ(forklift->num_cells(), 96 + 16 + 121);
 }
 
+TEST(DemClusters, ABoxsEdgesJoinAcrossItsUnseenTop) {
+  // A 0.8 m box whose textureless top gave no matches: its near part and a sliver of its far edge
+  // (0.7 m) are two unknown cells apart.
+  auto scene = [](float far_top) {
+    Dem dem(DemOptions{});
+    paint(dem, 4.0, 4.6, 1.0, 1.7, 0.8f);      // near part, 42 cells
+    paint(dem, 4.8, 5.1, 1.2, 1.5, far_top);   // far edge, 9 cells
+    return dem;
+  };
+  DemClusterOptions o;
+  ASSERT_EQ(o.low_piece_gap_cells, 2);  // the default
+  DemClusters out;
+  Dem dem = scene(0.7f);
+  cluster_dem(dem, o, out);
+  expect_consistent_labels(out);
+  ASSERT_EQ(out.clusters.size(), 1u);
+  EXPECT_EQ(out.clusters[0].num_cells(), 42 + 9);
+  o.low_piece_gap_cells = 0;
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+  o = {};
+  // Floor seen between them: two objects.
+  int col = 0, row = 0;
+  for (double x = 4.65; x < 4.8; x += 0.1)
+    for (double y = 0.85; y < 1.8; y += 0.1)
+      if (dem.cell_of(x, y, col, row)) dem.set_state(dem.index(col, row), CellState::kGround);
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+  // Tops further apart than the height step: a carton before a pallet, two objects.
+  dem = scene(0.4f);
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+  // A person's top (inside the pedestrian band) is never such a piece or host.
+  dem = scene(1.7f);
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+}
+
 TEST(DemClusters, TheContextMarginIsClusteredApartAndNotReported) {
   // A person just inside the area's border (y < 4 m at x ~ 0) against a rack face just beyond it,
   // in the context margin, with no height step or dip between them.
@@ -326,6 +364,9 @@ TEST(DemClusters, OptionsAreChecked) {
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.high_piece_gap_cells = 6;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.low_piece_gap_cells = -1;
   EXPECT_THROW(o.check(), std::exception);
 }
 
