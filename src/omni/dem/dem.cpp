@@ -500,6 +500,7 @@ void Dem::reset(const DemOptions& o) {
     // their points are never counted.
     point_threshold_.assign(n + 1, std::numeric_limits<float>::infinity());
     height_.assign(n, 0.0f);
+    slack_.assign(n, std::numeric_limits<float>::quiet_NaN());
     state_.assign(n, CellState::kUnknown);
     stats_.assign(n + 1, CellStats{});  // the last: points off the grid, never read
     above_.assign(n + 1, 0);
@@ -864,6 +865,7 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
       state_[p.cell] = CellState::kUnknown;  // hidden: no evidence either way
       continue;
     }
+    slack_[p.cell] = top - (h_cam + lowest * d);
     const float slope = (top - h_cam) / d;
     for (int b = p.bin; b < end; ++b) horizon_[b] = std::max(horizon_[b], slope);
     for (int b = 0; b < wrapped; ++b) horizon_[b] = std::max(horizon_[b], slope);
@@ -927,6 +929,7 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     for (const int i : revert_)
       state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
   }
+  slack_.assign(state_.size(), std::numeric_limits<float>::quiet_NaN());
   if (o.occlusion_check) remove_occluded();
   // Holes inside objects (cells no ray hit) take the state and height of their neighbours.
   if (o.fill_min_neighbors > 0) {

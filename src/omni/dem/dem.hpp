@@ -272,6 +272,11 @@ class Dem {
   const CellStats& stats(int index) const { return stats_[index]; }
   // Robust top of the cell above the ground, m (0 when empty).
   float height(int index) const { return height_[index]; }
+  // How far an obstacle cell's top rose above the line of sight from the cameras over the nearer
+  // obstacle tops (m, in the best of its bearing bins; +inf with nothing nearer), as the occlusion
+  // check saw it; NaN for cells it did not see as obstacles (filled holes, other states, check
+  // off). Range noise smeared behind an object lies on that line; a seen object rises above it.
+  float occlusion_slack(int index) const { return slack_[index]; }
   // Distance from the cameras, m, and the cell's obstacle-point threshold, m: an absolute
   // height in the vehicle frame (the ground under the cell plus the margin above it).
   float range(int index) const { return range_[index]; }
@@ -300,6 +305,7 @@ class Dem {
 
   void set_state(int index, CellState s) { state_[index] = s; }
   void set_height(int index, float h) { height_[index] = h; }
+  void set_occlusion_slack(int index, float s) { slack_[index] = s; }
   void set_ground(const GroundModel& g) { ground_ = g; }
 
   // One point of the cloud as build_dem bins it: its cell (num_cells() when it falls off the
@@ -376,6 +382,7 @@ class Dem {
   };
   std::vector<PolarCell> polar_;
   std::vector<float> horizon_;
+  std::vector<float> slack_;  // occlusion_slack per cell
 };
 
 // The instruction set of the binning's point loops and of the ground fit's scoring: the widest

@@ -285,6 +285,7 @@ TEST(Dem, ObstaclesHiddenBehindATallerOneBecomeUnknown) {
   ASSERT_TRUE(dem.cell_of(7.25, 0.05, col, row));
   const int behind = dem.index(col, row);
   EXPECT_EQ(dem.state(behind), CellState::kObstacle);
+  EXPECT_TRUE(std::isnan(dem.occlusion_slack(behind)));  // no check, no slack
   o.occlusion_check = true;
   build_dem(cloud, o, dem);
   EXPECT_EQ(dem.state(behind), CellState::kUnknown);
@@ -293,6 +294,21 @@ TEST(Dem, ObstaclesHiddenBehindATallerOneBecomeUnknown) {
   ASSERT_TRUE(dem.cell_of(-5.0, 0.05, col, row));  // so does the person behind the pallet
   EXPECT_EQ(dem.state(dem.index(col, row)), CellState::kObstacle);
   EXPECT_NEAR(dem.height(dem.index(col, row)), 1.8, 0.1);
+  // The person's near side rises far above the line of sight over the pallet; their farther
+  // cells lie behind their own near ones. The wall's face meets no nearer obstacle; the hidden
+  // cell and the floor have no slack.
+  float person_rise = 0;
+  for (double x = -4.75; x > -5.3; x -= 0.1)
+    if (dem.cell_of(x, 0.05, col, row) && dem.state(dem.index(col, row)) == CellState::kObstacle)
+      person_rise = std::max(person_rise, dem.occlusion_slack(dem.index(col, row)));
+  EXPECT_GT(person_rise, 1.0);
+  EXPECT_LT(person_rise, 1.8);
+  ASSERT_TRUE(dem.cell_of(5.9, 0.05, col, row));
+  EXPECT_EQ(dem.occlusion_slack(dem.index(col, row)), std::numeric_limits<float>::infinity());
+  EXPECT_TRUE(std::isnan(dem.occlusion_slack(behind)));
+  ASSERT_TRUE(dem.cell_of(2.0, 2.0, col, row));
+  EXPECT_EQ(dem.state(dem.index(col, row)), CellState::kGround);
+  EXPECT_TRUE(std::isnan(dem.occlusion_slack(dem.index(col, row))));
 }
 
 TEST(Dem, RayTailsInFrontOfTallFacesAreRemoved) {

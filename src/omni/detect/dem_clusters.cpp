@@ -52,6 +52,8 @@ void DemClusterOptions::check() const {
           "a fraction in [0, 1]");
   require(high_piece_gap_cells >= 0 && high_piece_gap_cells <= 5, "high_piece_gap_cells",
           "an integer in [0, 5]");
+  require(hidden_rise_m >= 0 && std::isfinite(hidden_rise_m), "hidden_rise_m",
+          "a non-negative height (m)");
   require(low_piece_gap_cells >= 0 && low_piece_gap_cells <= 5, "low_piece_gap_cells",
           "an integer in [0, 5]");
   require(high_piece_host_fraction >= 0 && high_piece_host_fraction <= 1,
@@ -391,6 +393,39 @@ std::int32_t nearby_low_host(const Dem& dem, const DemClusterOptions& o, DemClus
   });
 }
 
+// Drops the clusters none of whose cells rose hidden_rise_m above the line of sight over nearer
+// obstacle tops: smear behind a nearer object. Keeps the others in order, relabelled.
+void drop_hidden(const Dem& dem, const DemClusterOptions& o, DemClusters& out) {
+  if (!o.drop_hidden) return;
+  const float rise = static_cast<float>(o.hidden_rise_m);
+  auto seen = [&](const DemCluster& c) {
+    bool any = false;
+    for (int i = c.begin; i < c.end; ++i) {
+      const float s = dem.occlusion_slack(out.cells[i]);
+      if (s >= rise) return true;
+      any = any || !std::isnan(s);
+    }
+    return !any;  // no cell the check saw: nothing to say
+  };
+  int write_cluster = 0, write_cell = 0;
+  for (const DemCluster& c : out.clusters) {
+    if (!seen(c)) {
+      for (int i = c.begin; i < c.end; ++i) out.label[out.cells[i]] = -1;
+      continue;
+    }
+    DemCluster k = c;
+    k.begin = write_cell;
+    for (int i = c.begin; i < c.end; ++i) {
+      out.cells[write_cell++] = out.cells[i];
+      out.label[out.cells[i]] = write_cluster;
+    }
+    k.end = write_cell;
+    out.clusters[write_cluster++] = k;
+  }
+  out.clusters.resize(write_cluster);
+  out.cells.resize(write_cell);
+}
+
 // Joins the pieces of one object: a cluster most of whose cells touch one bigger cluster of
 // another component is a fringe of it (a rack face's smear cut off by the height step); a cluster
 // outside the pedestrian height band that touches one at least its size (piece_size_fraction) is
@@ -597,6 +632,7 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   }
   for (const std::int32_t cell : dropped) out.label[cell] = -1;
   merge_pieces(dem, options, out);
+  drop_hidden(dem, options, out);
 
   // Cuboids; a cluster wholly in the context margin is not reported.
   std::size_t kept = 0;

@@ -66,6 +66,14 @@ struct DemClusterOptions {
   // shadow of one between them stay two (0 = off). On warehouse-basic it lifts the pedestrian
   // precision from 0.78 to 0.92 (one box's far edge), for 2 of busy's 2602 matches (docs/dem.md).
   int low_piece_gap_cells = 2;  // cells, [0, 5]
+  // A cluster none of whose cells rose hidden_rise_m above the line of sight over nearer obstacle
+  // tops (Dem::occlusion_slack) was not seen: it is range noise smeared behind a nearer object,
+  // along the rays over its top (a person's head, a box's far edge), and is dropped. Its cells stay
+  // obstacles for the virtual scan. Cells with no slack (filled holes) do not count; a cluster
+  // with none is kept. On warehouse-busy: pedestrian precision 0.810 -> 0.823, one small
+  // obstacle lost in one frame (docs/dem.md).
+  bool drop_hidden = true;
+  double hidden_rise_m = 0.3;  // m, >= 0
   int min_cells = 8;                 // cells, >= 1: smaller clusters are noise
   double min_height_m = 0.0;         // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
@@ -92,6 +100,8 @@ struct DemClusterOptions {
       "cells, [0, 5], a piece above the band joins one above it this near");
     v("low_piece_gap_cells", low_piece_gap_cells,
       "cells, [0, 5], a piece below the band joins one below it across this many unknown cells");
+    v("drop_hidden", drop_hidden, "drop clusters that never rise above nearer objects' sight line");
+    v("hidden_rise_m", hidden_rise_m, "m, >= 0, how far above it a seen cluster's best cell rises");
     v("min_cells", min_cells, "cells, >= 1");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace omni {
 namespace {
@@ -319,6 +320,45 @@ TEST(DemClusters, ABoxsEdgesJoinAcrossItsUnseenTop) {
   EXPECT_EQ(out.clusters.size(), 2u);
 }
 
+TEST(DemClusters, ClustersThatNeverRiseAboveTheSightLineOverNearerTopsAreDropped) {
+  Dem dem(DemOptions{});
+  paint(dem, 3.0, 3.5, 0.0, 0.5, 1.8f);  // a person, nothing nearer
+  paint(dem, 4.0, 4.3, 0.0, 0.3, 1.5f);  // smear behind them, on the line over the head
+  paint(dem, 6.0, 6.5, 0.0, 0.5, 1.7f);  // a person further back, head clearly above it
+  auto set_slack = [&](double x0, double x1, double y0, double y1, float slack) {
+    int col = 0, row = 0;
+    for (double x = x0 + 0.05; x < x1; x += 0.1)
+      for (double y = y0 + 0.05; y < y1; y += 0.1)
+        if (dem.cell_of(x, y, col, row)) dem.set_occlusion_slack(dem.index(col, row), slack);
+  };
+  set_slack(3.0, 3.5, 0.0, 0.5, std::numeric_limits<float>::infinity());
+  set_slack(4.0, 4.3, 0.0, 0.3, 0.1f);
+  set_slack(6.0, 6.5, 0.0, 0.5, -0.2f);
+  set_slack(6.2, 6.3, 0.2, 0.3, 0.6f);  // one cell of the far person's head is enough
+  DemClusterOptions o;
+  ASSERT_TRUE(o.drop_hidden);
+  ASSERT_EQ(o.hidden_rise_m, 0.3);
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  expect_consistent_labels(out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+  EXPECT_NE(cluster_at(dem, out, 3.25, 0.25), nullptr);
+  EXPECT_EQ(cluster_at(dem, out, 4.15, 0.15), nullptr);
+  EXPECT_NE(cluster_at(dem, out, 6.25, 0.25), nullptr);
+  // A lower bar keeps the smear; so does switching the rule off; a cluster without slack (the
+  // occlusion check off) is kept.
+  o.hidden_rise_m = 0.05;
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 3u);
+  o = {};
+  o.drop_hidden = false;
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 3u);
+  set_slack(4.0, 4.3, 0.0, 0.3, std::numeric_limits<float>::quiet_NaN());
+  cluster_dem(dem, DemClusterOptions{}, out);
+  EXPECT_EQ(out.clusters.size(), 3u);
+}
+
 TEST(DemClusters, TheContextMarginIsClusteredApartAndNotReported) {
   // A person just inside the area's border (y < 4 m at x ~ 0) against a rack face just beyond it,
   // in the context margin, with no height step or dip between them.
@@ -367,6 +407,9 @@ TEST(DemClusters, OptionsAreChecked) {
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.low_piece_gap_cells = -1;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.hidden_rise_m = -0.1;
   EXPECT_THROW(o.check(), std::exception);
 }
 
