@@ -64,13 +64,13 @@ struct DemClusterOptions {
   // unknown cells only: a box whose textureless top gave no matches, its near part and its far
   // edge apart. Floor seen between them says they are two objects; two pallets of a size with the
   // shadow of one between them stay two (0 = off). On warehouse-basic it lifts the pedestrian
-  // precision from 0.78 to 0.92 (one box's far edge), for 2 of busy's 2602 matches (docs/dem.md).
+  // precision from 0.79 to 0.93 (one box's far edge), losing no match (docs/dem.md).
   int low_piece_gap_cells = 2;  // cells, [0, 5]
   // A cluster none of whose cells rose hidden_rise_m above the line of sight over nearer obstacle
   // tops (Dem::occlusion_slack) was not seen: it is range noise smeared behind a nearer object,
   // along the rays over its top (a person's head, a box's far edge), and is dropped. Its cells stay
   // obstacles for the virtual scan. Cells with no slack (filled holes) do not count; a cluster
-  // with none is kept. On warehouse-busy: pedestrian precision 0.810 -> 0.823, one small
+  // with none is kept. On warehouse-busy: pedestrian precision 0.808 -> 0.824, one small
   // obstacle lost in one frame (docs/dem.md).
   bool drop_hidden = true;
   double hidden_rise_m = 0.3;  // m, >= 0
