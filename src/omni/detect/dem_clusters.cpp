@@ -393,37 +393,20 @@ std::int32_t nearby_low_host(const Dem& dem, const DemClusterOptions& o, DemClus
   });
 }
 
-// Drops the clusters none of whose cells rose hidden_rise_m above the line of sight over nearer
-// obstacle tops: smear behind a nearer object. Keeps the others in order, relabelled.
-void drop_hidden(const Dem& dem, const DemClusterOptions& o, DemClusters& out) {
-  if (!o.drop_hidden) return;
+// Whether a cluster was clearly seen: one of its cells rose hidden_rise_m above the line of sight
+// over nearer obstacle tops. One that never did is smear behind a nearer object. A cluster none
+// of whose cells the occlusion check saw (no slack) has nothing to say against it.
+bool seen_clearly(const Dem& dem, const DemClusterOptions& o, const DemClusters& out,
+                  const DemCluster& c) {
+  if (!o.drop_hidden) return true;
   const float rise = static_cast<float>(o.hidden_rise_m);
-  auto seen = [&](const DemCluster& c) {
-    bool any = false;
-    for (int i = c.begin; i < c.end; ++i) {
-      const float s = dem.occlusion_slack(out.cells[i]);
-      if (s >= rise) return true;
-      any = any || !std::isnan(s);
-    }
-    return !any;  // no cell the check saw: nothing to say
-  };
-  int write_cluster = 0, write_cell = 0;
-  for (const DemCluster& c : out.clusters) {
-    if (!seen(c)) {
-      for (int i = c.begin; i < c.end; ++i) out.label[out.cells[i]] = -1;
-      continue;
-    }
-    DemCluster k = c;
-    k.begin = write_cell;
-    for (int i = c.begin; i < c.end; ++i) {
-      out.cells[write_cell++] = out.cells[i];
-      out.label[out.cells[i]] = write_cluster;
-    }
-    k.end = write_cell;
-    out.clusters[write_cluster++] = k;
+  bool any = false;
+  for (int i = c.begin; i < c.end; ++i) {
+    const float s = dem.occlusion_slack(out.cells[i]);
+    if (s >= rise) return true;
+    any = any || !std::isnan(s);
   }
-  out.clusters.resize(write_cluster);
-  out.cells.resize(write_cell);
+  return !any;
 }
 
 // Joins the pieces of one object: a cluster most of whose cells touch one bigger cluster of
@@ -632,17 +615,17 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   }
   for (const std::int32_t cell : dropped) out.label[cell] = -1;
   merge_pieces(dem, options, out);
-  drop_hidden(dem, options, out);
 
-  // Cuboids; a cluster wholly in the context margin is not reported.
+  // Cuboids; a cluster wholly in the context margin, or never clearly seen, is not reported.
   std::size_t kept = 0;
   for (std::size_t k = 0; k < out.clusters.size(); ++k) {
     DemCluster cl = out.clusters[k];
     bool in_aoi = false;
     for (int i = cl.begin; i < cl.end && !in_aoi; ++i) in_aoi = dem.in_aoi(out.cells[i]);
-    const std::int32_t id = in_aoi ? static_cast<std::int32_t>(kept) : -1;
+    const bool reported = in_aoi && seen_clearly(dem, options, out, cl);
+    const std::int32_t id = reported ? static_cast<std::int32_t>(kept) : -1;
     for (int i = cl.begin; i < cl.end; ++i) out.label[out.cells[i]] = id;
-    if (!in_aoi) continue;
+    if (!reported) continue;
     cl.cuboid = cells_cuboid(dem, out.cells.data() + cl.begin, cl.num_cells(), cl.max_height_m,
                              out.scratch);
     const double min_side = dem.cell_size();
