@@ -5,5 +5,5 @@ if(bench_sources)
   omni_existing_layers(bench_layers)
   target_link_libraries(omni_bench PRIVATE ${bench_layers} benchmark::benchmark
                                            benchmark::benchmark_main omni_flags)
-  target_compile_definitions(omni_bench PRIVATE OMNI_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+  target_compile_definitions(omni_bench PRIVATE OMNI_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 endif()

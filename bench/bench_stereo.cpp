@@ -14,7 +14,7 @@
 
 namespace {
 
-const std::string kMiddlebury = std::string(OMNI_SHARED_DIR) + "/data/middlebury/";
+const std::string kMiddlebury = std::string(OMNI_DATA_DIR) + "/middlebury/";
 
 struct Pair {
   cv::Mat left, right;

@@ -21,7 +21,7 @@ function(omni_layer name)
     target_link_libraries(omni_${name}_test PRIVATE omni_${name} ${ARG_TEST_DEPS} GTest::gtest
                                                     GTest::gmock GTest::gtest_main omni_flags)
     target_compile_definitions(omni_${name}_test PRIVATE
-      OMNI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OMNI_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+      OMNI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OMNI_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
     gtest_discover_tests(omni_${name}_test TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
                          PROPERTIES ENVIRONMENT "OMNI_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
   endif()

@@ -4,6 +4,7 @@ add_executable(omnistereo ${cli_sources})
 omni_existing_layers(cli_layers)
 target_link_libraries(omnistereo PRIVATE ${cli_layers} CLI11::CLI11 nlohmann_json::nlohmann_json
                                          omni_flags)
+target_compile_definitions(omnistereo PRIVATE OMNI_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 
 # End-to-end tests of the command line: they run the built binary.
 if(OMNI_BUILD_TESTS)
@@ -12,7 +13,7 @@ if(OMNI_BUILD_TESTS)
   target_link_libraries(omni_cli_test PRIVATE omni_io nlohmann_json::nlohmann_json GTest::gtest
                                               GTest::gtest_main omni_flags)
   target_compile_definitions(omni_cli_test PRIVATE OMNISTEREO_BIN="$<TARGET_FILE:omnistereo>"
-    OMNI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OMNI_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+    OMNI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OMNI_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
   add_dependencies(omni_cli_test omnistereo)
   gtest_discover_tests(omni_cli_test TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "OMNI_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")

@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "data_dir.hpp"
 #include "omni/camera/rig.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
@@ -56,7 +57,7 @@ double quantile(std::vector<double> v, double q) {
 }
 
 struct BenchArgs {
-  std::string left, right, gt, config, frame_config;
+  std::string left, right, gt, config, frame_config, data = default_data_dir();
   double gt_scale = 1.0;
   int max_disp = 256, repeat = 7, threads = 2;
   bool json = false, no_frame = false, frame_only = false;
@@ -184,6 +185,8 @@ const RegisterBench kBenchStereo(
                      "Left rectified image (default: the Middlebury aloe and cones pairs)");
       app.add_option("--right", a->right, "Right rectified image");
       app.add_option("--gt", a->gt, "GT disparity image for bad-2 (optional)");
+      app.add_option("--data", a->data, "The data folder with middlebury/ (data/README.md)")
+          ->capture_default_str();
       app.add_option("--gt-scale", a->gt_scale, "GT disparity = value / scale");
       app.add_option("--max-disp", a->max_disp, "Disparities (multiple of 16), with --left");
       app.add_option("--repeat", a->repeat, "Runs of each matcher (median reported)")
@@ -208,8 +211,7 @@ const RegisterBench kBenchStereo(
             throw Error("", "--left/--right", "both images of the pair");
           pairs.push_back({"pair", a->left, a->right, a->gt, a->gt_scale, a->max_disp});
         } else {
-          // Relative to the project root, where the shared data sits beside it (README).
-          const std::string mb = "../shared/data/middlebury/";
+          const std::string mb = a->data + "/middlebury/";
           pairs.push_back({"aloe", mb + "aloe/aloeL.jpg", mb + "aloe/aloeR.jpg",
                            mb + "aloe/aloeGT.png", 1.0, 256});
           pairs.push_back({"cones", mb + "cones/im2.png", mb + "cones/im6.png",

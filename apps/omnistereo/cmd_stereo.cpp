@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The Intel RealSense T265 pairs in ../shared/data/t265-fisheye (calibration from its README):
+// The Intel RealSense T265 pairs in data/t265-fisheye (calibration from data/README.md):
 // forward-looking, the right camera 6.4 cm to the right of the left one, rotation identity.
 Rig t265_rig(const std::string& which) {
   const bool wang = which == "wang";
@@ -93,7 +93,7 @@ const RegisterCommand kStereo(
       app.add_option("--right", a->right, "One right fisheye image")->check(kExistingPath);
       app.add_option("--rig", a->rig, "rig.yaml for --left/--right")->check(kExistingPath);
       app.add_option("--t265", a->t265,
-                     "Built-in rig of the T265 pairs in ../shared/data/t265-fisheye: fs, robot, "
+                     "Built-in rig of the T265 pairs in data/t265-fisheye: fs, robot, "
                      "wang");
       app.add_option("--mask", a->mask,
                      "Valid-pixel mask (non-zero = valid) applied to both images")

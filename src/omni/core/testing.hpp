@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
 namespace omni::testing {
@@ -18,5 +19,16 @@ inline std::filesystem::path fresh_temp_dir(const std::string& name) {
   std::filesystem::create_directories(p);
   return p;
 }
+
+#ifdef OMNI_DATA_DIR
+// A file of the repository's data/ folder (data/README.md): its path, or an exception naming it
+// when it is missing, so that a test without its data fails instead of skipping.
+inline std::string data_file(const std::string& relative) {
+  const std::filesystem::path p = std::filesystem::path(OMNI_DATA_DIR) / relative;
+  if (!std::filesystem::is_regular_file(p))
+    throw std::runtime_error("test data file missing: " + p.string() + " (see data/README.md)");
+  return p.string();
+}
+#endif
 
 }  // namespace omni::testing

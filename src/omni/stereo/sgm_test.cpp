@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "omni/core/error.hpp"
+#include "omni/core/testing.hpp"
 #include "omni/stereo/disparity_eval.hpp"
 #include "omni/stereo/disparity_io.hpp"
 #include "omni/stereo/frontend.hpp"
@@ -17,7 +19,13 @@
 namespace omni {
 namespace {
 
-const std::string kMiddlebury = std::string(OMNI_SHARED_DIR) + "/data/middlebury/";
+// A Middlebury image of data/ (data/README.md); a missing file fails the test, naming it.
+cv::Mat middlebury(const std::string& relative, int flags = cv::IMREAD_GRAYSCALE) {
+  const std::string path = testing::data_file("middlebury/" + relative);
+  cv::Mat m = cv::imread(path, flags);
+  if (m.empty()) throw std::runtime_error("cannot decode test data " + path);
+  return m;
+}
 
 // A random texture and its copy shifted by a constant disparity (bilinear, sub-pixel).
 void shifted_pair(int w, int h, double disparity, cv::Mat& left, cv::Mat& right) {
@@ -173,9 +181,8 @@ TEST(Sgm, DeterministicAcrossCalls) {
 // what one block gives (the speckle filter itself is compared with cv::filterSpeckles in
 // speckle_test.cpp).
 TEST(Sgm, FinishingDoesNotDependOnItsRowBlocks) {
-  const cv::Mat left = cv::imread(kMiddlebury + "cones/im2.png", cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = cv::imread(kMiddlebury + "cones/im6.png", cv::IMREAD_GRAYSCALE);
-  if (left.empty() || right.empty()) GTEST_SKIP() << "no Middlebury cones";
+  const cv::Mat left = middlebury("cones/im2.png");
+  const cv::Mat right = middlebury("cones/im6.png");
   for (int median : {0, 3, 5}) {
     SgmOptions o;
     o.max_disparity = 64;
@@ -202,8 +209,8 @@ TEST(Sgm, FinishingDoesNotDependOnItsRowBlocks) {
 // confidences bit for bit: same lanes per disparity class, same tie-breaking.
 TEST(Sgm, Avx2AndSseKernelsAgree) {
   if (!SgmMatcher::avx2_available()) GTEST_SKIP() << "no AVX2 on this CPU";
-  const cv::Mat l = cv::imread(kMiddlebury + "cones/im2.png", cv::IMREAD_GRAYSCALE);
-  const cv::Mat r = cv::imread(kMiddlebury + "cones/im6.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat l = middlebury("cones/im2.png");
+  const cv::Mat r = middlebury("cones/im6.png");
   ASSERT_FALSE(l.empty());
   for (const int paths : {4, 8, 0})
     for (const std::string census : {"5x5", "cs9x7"}) {
@@ -231,8 +238,8 @@ TEST(Sgm, Avx2AndSseKernelsAgree) {
 // row windows, and in several strips.
 TEST(Sgm, Avx2KernelFor32DisparitiesAgreesWithSse) {
   if (!SgmMatcher::avx2_available()) GTEST_SKIP() << "no AVX2 on this CPU";
-  const cv::Mat l = cv::imread(kMiddlebury + "cones/im2.png", cv::IMREAD_GRAYSCALE);
-  const cv::Mat r = cv::imread(kMiddlebury + "cones/im6.png", cv::IMREAD_GRAYSCALE);
+  const cv::Mat l = middlebury("cones/im2.png");
+  const cv::Mat r = middlebury("cones/im6.png");
   ASSERT_FALSE(l.empty());
   std::vector<SgmOptions> variants;
   for (const int paths : {3, 4, 5}) {
@@ -335,10 +342,9 @@ MatcherOptions dense_profile(int max_disp) {
 }
 
 void compare_with_opencv(const MiddleburyCase& c) {
-  const cv::Mat l = cv::imread(kMiddlebury + c.left, cv::IMREAD_GRAYSCALE);
-  const cv::Mat r = cv::imread(kMiddlebury + c.right, cv::IMREAD_GRAYSCALE);
-  const cv::Mat gt = cv::imread(kMiddlebury + c.gt, cv::IMREAD_UNCHANGED);
-  ASSERT_FALSE(l.empty() || r.empty() || gt.empty()) << "Middlebury data under " << kMiddlebury;
+  const cv::Mat l = middlebury(c.left);
+  const cv::Mat r = middlebury(c.right);
+  const cv::Mat gt = middlebury(c.gt, cv::IMREAD_UNCHANGED);
   MatcherOptions o = dense_profile(c.max_disp);
   cv::Mat ds, dc, dd;
   o.backend = "sgm";

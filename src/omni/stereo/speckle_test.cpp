@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "omni/core/testing.hpp"
 #include "omni/stereo/sgm.hpp"
 
 namespace omni {
@@ -54,10 +55,9 @@ TEST(Speckle, SameAsOpenCvOnRandomBlobs) {
 }
 
 TEST(Speckle, SameAsOpenCvOnSgmDisparities) {
-  const std::string dir = std::string(OMNI_SHARED_DIR) + "/data/middlebury/cones/";
-  const cv::Mat left = cv::imread(dir + "im2.png", cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = cv::imread(dir + "im6.png", cv::IMREAD_GRAYSCALE);
-  if (left.empty() || right.empty()) GTEST_SKIP() << "no Middlebury cones in " << dir;
+  const cv::Mat left = cv::imread(testing::data_file("middlebury/cones/im2.png"), cv::IMREAD_GRAYSCALE);
+  const cv::Mat right = cv::imread(testing::data_file("middlebury/cones/im6.png"), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(left.empty() || right.empty());
   SgmOptions o;
   o.max_disparity = 64;
   o.speckle_window = 0;
