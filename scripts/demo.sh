@@ -15,7 +15,7 @@ echo "== 1/4 Calibrate a simulated fisheye stereo rig from noisy chessboard corn
 "$bin" calibrate --left-corners "$out/calibration/left_corners.yaml" \
   --right-corners "$out/calibration/right_corners.yaml" \
   --object-points "$out/calibration/object_points.yaml" --image-size 1024x1024 \
-  --out "$out/calibration/rig.yaml" --report "$out/calibration/report.json" | tail -n 4
+  --out "$out/calibration/rig.yaml" --report "$out/calibration/report.json" | tail -n 6
 
 echo
 echo "== 2/4 Simulate $frames frames of the warehouse-basic scenario (1024x1024 fisheye pair)"

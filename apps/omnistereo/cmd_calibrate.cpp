@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <regex>
 
@@ -17,11 +18,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-cv::Size parse_size(const std::string& text, const std::string& option, const std::string& what) {
+// "WxH" with each side in [1, max_side].
+cv::Size parse_size(const std::string& text, const std::string& option, const std::string& what,
+                    int max_side) {
   std::smatch m;
-  static const std::regex re(R"((\d+)[xX](\d+))");
-  if (!std::regex_match(text, m, re)) throw Error("", option, what, "'" + text + "'");
-  return {std::stoi(m[1]), std::stoi(m[2])};
+  static const std::regex re(R"((\d{1,9})[xX](\d{1,9}))");
+  const std::string expected = what + ", each 1-" + std::to_string(max_side);
+  if (!std::regex_match(text, m, re)) throw Error("", option, expected, "'" + text + "'");
+  const int w = std::stoi(m[1]), h = std::stoi(m[2]);
+  if (w < 1 || h < 1 || w > max_side || h > max_side) throw Error("", option, expected, "'" + text + "'");
+  return {w, h};
 }
 
 nlohmann::json matrix_json(const cv::Matx33d& m) {
@@ -39,7 +45,7 @@ void refuse_overwrite(const std::string& path, bool force, const std::string& op
 struct Args {
   std::string left_images, right_images, board, left_corners, right_corners, object_points;
   std::string image_size, out, report, mounting, kalibr, synthesize;
-  double square_m = 0, fov_deg = 190, noise_px = 0.2;
+  double square_m = 0, fov_deg = 0, noise_px = 0.2;
   int views = 25;
   unsigned seed = 1;
   bool force = false;
@@ -47,7 +53,7 @@ struct Args {
 
 int write_synthetic(const Args& a) {
   const Rig truth = a.mounting.empty() ? default_forklift_rig() : read_rig(a.mounting);
-  const cv::Size board = a.board.empty() ? cv::Size(9, 6) : parse_size(a.board, "--board", "COLSxROWS");
+  const cv::Size board = a.board.empty() ? cv::Size(9, 6) : parse_size(a.board, "--board", "COLSxROWS inner corners", kMaxBoardSide);
   const double square = a.square_m > 0 ? a.square_m : 0.08;
   const CornerViews views = synthesize_board_views(truth, board, square, a.views, a.noise_px, a.seed);
   fs::create_directories(a.synthesize);
@@ -73,8 +79,10 @@ int run(const Args& a) {
   const Rig mounting = a.mounting.empty() ? default_forklift_rig() : read_rig(a.mounting);
 
   if (!a.kalibr.empty()) {
+    std::vector<std::string> choices;
     const Rig rig = import_kalibr_camchain(a.kalibr, mounting.left().vehicle_from_camera, a.fov_deg,
-                                           mounting.body());
+                                           mounting.body(), &choices);
+    for (const auto& c : choices) std::cout << c << " (Kalibr records none; --fov-deg sets it)\n";
     write_rig(rig, a.out);
     std::cout << "imported " << a.kalibr << " -> " << a.out << " (baseline " << rig.baseline() << " m)\n";
     return 0;
@@ -89,14 +97,16 @@ int run(const Args& a) {
   if (from_images) {
     if (a.left_images.empty() || a.right_images.empty() || a.board.empty() || !(a.square_m > 0))
       throw Error("", "--left-images", "--left-images, --right-images, --board COLSxROWS and --square M together");
-    views = detect_chessboard_views(expand_glob(a.left_images, "--left-images"),
-                                    expand_glob(a.right_images, "--right-images"),
-                                    parse_size(a.board, "--board", "COLSxROWS inner corners"), a.square_m);
+    const cv::Size board = parse_size(a.board, "--board", "COLSxROWS inner corners", kMaxBoardSide);
+    check_board_size(board, "--board");
+    const auto left = expand_glob(a.left_images, "--left-images");
+    const auto right = expand_glob(a.right_images, "--right-images");
+    views = detect_chessboard_views(left, right, board, a.square_m);
   } else {
     if (a.left_corners.empty() || a.right_corners.empty() || a.object_points.empty() || a.image_size.empty())
       throw Error("", "--left-corners", "--left-corners, --right-corners, --object-points and --image-size together");
     views = read_corner_files(a.left_corners, a.right_corners, a.object_points,
-                              parse_size(a.image_size, "--image-size", "WxH in pixels"));
+                              parse_size(a.image_size, "--image-size", "WxH in pixels", kMaxImageSide));
   }
   for (const auto& r : views.rejected) log::warn("view rejected: {}", r);
 
@@ -114,19 +124,43 @@ int run(const Args& a) {
                 c->D[0], c->D[1], c->D[2], c->D[3], c->rms_px);
   std::printf("stereo T [%.5f %.5f %.5f] m, baseline %.5f m, rms %.3f px, %d views used, %zu rejected\n",
               r.T[0], r.T[1], r.T[2], r.rig.baseline(), r.stereo_rms_px, r.views_used, r.rejected.size());
+  std::printf("views: %d pairs, board found in %d left, %d right, %d both\n", views.pairs,
+              views.found_left, views.found_right, views.found_both);
+  for (int s = 0; s < 2; ++s) {
+    const ImageCircle& c = views.circles[std::size_t(s)];
+    const std::string circle =
+        !c.found ? "image circle unknown (corner files: the frame corners bound the view)"
+        : c.cropped ? "the lens lights the frame to its border"
+                    : fmt::format("image circle centre ({:.1f}, {:.1f}) px, radius {:.1f} px",
+                                  c.centre.x, c.centre.y, c.radius_px);
+    const FieldOfViewChoice& f = (s == 0 ? r.left : r.right).fov;
+    std::printf("%-5s %s; %s\n", s == 0 ? "left" : "right", circle.c_str(),
+                f.bound == "--fov-deg" ? fmt::format("field of view {:.2f} deg (--fov-deg)", f.fov_deg).c_str()
+                                       : f.explain().c_str());
+  }
   std::printf("wrote %s\n", a.out.c_str());
 
   if (!a.report.empty()) {
     nlohmann::json per_view = nlohmann::json::array();
     for (const auto& v : r.per_view) per_view.push_back({{"name", v.name}, {"left_rms", v.left_rms_px}, {"right_rms", v.right_rms_px}});
-    auto cam = [](const CameraCalibration& c) {
-      return nlohmann::json{{"K", matrix_json(c.K)}, {"D", {c.D[0], c.D[1], c.D[2], c.D[3]}}, {"rms", c.rms_px}};
+    auto cam = [&](const CameraCalibration& c, const ImageCircle& circle) {
+      nlohmann::json fov{{"fov_deg", c.fov.fov_deg}, {"bound", c.fov.bound}, {"reach_deg", c.fov.reach_deg},
+                         {"measured_at", c.fov.rim}, {"polynomial_turn_deg", c.fov.turn_deg}};
+      nlohmann::json circ{{"found", circle.found}, {"cropped", circle.cropped}};
+      if (circle.found && !circle.cropped)
+        circ.update({{"centre", {circle.centre.x, circle.centre.y}}, {"radius_px", circle.radius_px}});
+      return nlohmann::json{{"K", matrix_json(c.K)}, {"D", {c.D[0], c.D[1], c.D[2], c.D[3]}},
+                            {"rms", c.rms_px}, {"alone_rms", c.alone_rms_px},
+                            {"field_of_view", fov}, {"image_circle", circ}};
     };
     const nlohmann::json rep = {
-        {"left", cam(r.left)},
-        {"right", cam(r.right)},
+        {"left", cam(r.left, views.circles[0])},
+        {"right", cam(r.right, views.circles[1])},
         {"stereo", {{"R", matrix_json(r.R)}, {"T", {r.T[0], r.T[1], r.T[2]}}, {"rms", r.stereo_rms_px}, {"baseline", r.rig.baseline()}}},
         {"views_used", r.views_used},
+        {"views", {{"pairs", views.pairs}, {"found_left", views.found_left},
+                   {"found_right", views.found_right}, {"found_both", views.found_both},
+                   {"used", r.views_used}}},
         {"per_view", per_view},
         {"rejected", r.rejected}};
     std::ofstream(a.report) << rep.dump(2) << "\n";
@@ -151,7 +185,10 @@ const RegisterCommand kCalibrate(
       app.add_option("--out", a->out, "rig.yaml to write");
       app.add_option("--report", a->report, "JSON report to write");
       app.add_option("--mounting", a->mounting, "rig.yaml whose left-camera mounting and ego body the result keeps (default: the built-in forklift rig)");
-      app.add_option("--fov-deg", a->fov_deg, "Field of view written into the rig, deg")->check(CLI::Range(1.0, 359.0));
+      app.add_option("--fov-deg", a->fov_deg,
+                     "Field of view written into the rig, deg (default: each camera's, from its image "
+                     "circle and distortion polynomial)")
+          ->check(CLI::Range(1.0, 359.0));
       app.add_flag("--force", a->force, "Replace existing output files");
       app.add_option("--synthesize", a->synthesize, "Write synthetic corner files of the --mounting rig (default rig) to DIR and exit")->group("Synthetic corners");
       app.add_option("--views", a->views, "Synthetic views")->group("Synthetic corners")->check(CLI::Range(1, 1000));

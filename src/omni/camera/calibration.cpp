@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fmt/format.h>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <regex>
 
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
@@ -119,6 +121,7 @@ CornerViews read_corner_files(const std::string& left_path, const std::string& r
                       "(" + std::to_string(p.x) + ", " + std::to_string(p.y) + ")");
     v.names.push_back(key);
   }
+  v.pairs = v.found_left = v.found_right = v.found_both = int(v.size());
   return v;
 }
 
@@ -155,23 +158,33 @@ std::vector<std::string> expand_glob(const std::string& pattern, const std::stri
   return out;
 }
 
+void check_board_size(cv::Size board_size, const std::string& option) {
+  if (board_size.width < 2 || board_size.height < 2 || board_size.width > kMaxBoardSide ||
+      board_size.height > kMaxBoardSide || board_size.area() > kMaxBoardCorners)
+    throw Error("", option,
+                "COLSxROWS inner corners, each 2-" + std::to_string(kMaxBoardSide) + " and at most " +
+                    std::to_string(kMaxBoardCorners) + " in all",
+                std::to_string(board_size.width) + "x" + std::to_string(board_size.height));
+}
+
 CornerViews detect_chessboard_views(const std::vector<std::string>& left_images,
                                     const std::vector<std::string>& right_images,
                                     cv::Size board_size, double square_m) {
   if (left_images.size() != right_images.size())
     throw Error("", "--right-images", std::to_string(left_images.size()) + " images as --left-images",
                 std::to_string(right_images.size()));
-  if (board_size.width < 2 || board_size.height < 2)
-    throw Error("", "--board", "COLSxROWS inner corners, each at least 2");
-  if (!(square_m > 0)) throw Error("", "--square", "a positive square size in metres");
+  check_board_size(board_size, "--board");
+  if (!(square_m > 0 && std::isfinite(square_m)))
+    throw Error("", "--square", "a positive square size in metres");
   std::vector<cv::Point3d> board;
   for (int r = 0; r < board_size.height; ++r)
     for (int c = 0; c < board_size.width; ++c) board.emplace_back(c * square_m, r * square_m, 0.0);
   CornerViews v;
+  ImageCircleFinder circles[2];
   for (std::size_t i = 0; i < left_images.size(); ++i) {
     std::vector<cv::Point2d> found[2];
-    std::string why;
-    for (int s = 0; s < 2 && why.empty(); ++s) {
+    bool ok[2] = {false, false};
+    for (int s = 0; s < 2; ++s) {
       const std::string& path = s == 0 ? left_images[i] : right_images[i];
       const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
       if (img.empty()) throw Error(path, "", "a readable image");
@@ -179,19 +192,24 @@ CornerViews detect_chessboard_views(const std::vector<std::string>& left_images,
       if (img.size() != v.image_size)
         throw Error(path, "image size", std::to_string(v.image_size.width) + "x" +
                                             std::to_string(v.image_size.height) + " like the first image");
+      circles[s].add(img);
       std::vector<cv::Point2f> corners;
-      if (!cv::findChessboardCorners(img, board_size, corners,
-                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
-        why = std::string(s == 0 ? "left" : "right") + " image: board not found";
-        break;
-      }
+      ok[s] = cv::findChessboardCorners(img, board_size, corners,
+                                        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      if (!ok[s]) continue;
       cv::cornerSubPix(img, corners, {5, 5}, {-1, -1},
                        {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 0.01});
       for (const auto& c : corners) found[s].emplace_back(c.x, c.y);
     }
+    ++v.pairs;
+    v.found_left += ok[0];
+    v.found_right += ok[1];
+    v.found_both += ok[0] && ok[1];
     const std::string name = std::filesystem::path(left_images[i]).filename().string();
-    if (!why.empty()) {
-      v.rejected.push_back(name + ": " + why);
+    if (!ok[0] || !ok[1]) {
+      v.rejected.push_back(name + ": board not found in the " +
+                           (!ok[0] && !ok[1] ? std::string("left and right images")
+                                             : std::string(!ok[0] ? "left" : "right") + " image"));
       continue;
     }
     v.names.push_back(name);
@@ -199,65 +217,165 @@ CornerViews detect_chessboard_views(const std::vector<std::string>& left_images,
     v.left.push_back(found[0]);
     v.right.push_back(found[1]);
   }
+  for (int s = 0; s < 2; ++s) v.circles[std::size_t(s)] = circles[s].find();
   return v;
 }
 
-CalibrationResult calibrate_stereo(const CornerViews& views, const CalibrationOptions& o) {
+namespace {
+
+// Why a view cannot enter a calibration, or "" when it can: non-finite values, corners that
+// coincide, or corners that span less than kMinSpanPx in either image direction.
+std::string unusable(const std::vector<cv::Point3d>& obj, const std::vector<cv::Point2d>& l,
+                     const std::vector<cv::Point2d>& r) {
+  constexpr double kMinSpanPx = 4;
+  if (obj.size() < 4) return "fewer than 4 corners";
+  for (const auto& p : obj)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return "a non-finite board point";
+  for (int s = 0; s < 2; ++s) {
+    const auto& pts = s == 0 ? l : r;
+    const std::string side = s == 0 ? "left" : "right";
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      if (!std::isfinite(pts[i].x) || !std::isfinite(pts[i].y))
+        return side + " corner " + std::to_string(i) + " is not a finite number";
+    double x0 = pts[0].x, x1 = x0, y0 = pts[0].y, y1 = y0;
+    for (const auto& p : pts) {
+      x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+    }
+    if (x1 - x0 < kMinSpanPx || y1 - y0 < kMinSpanPx)
+      return side + " corners span " + fmt::format("{:.1f}x{:.1f}", x1 - x0, y1 - y0) +
+             " px (at least " + std::to_string(int(kMinSpanPx)) + " px each way)";
+    std::vector<cv::Point2d> sorted = pts;
+    std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
+      return a.x < b.x || (a.x == b.x && a.y < b.y);
+    });
+    for (std::size_t i = 1; i < sorted.size(); ++i)
+      if (sorted[i] == sorted[i - 1]) return side + " corners coincide";
+  }
+  return "";
+}
+
+// The view index in OpenCV's CALIB_CHECK_COND message ("... for input array 3"), or -1.
+int ill_conditioned_view(const cv::Exception& e) {
+  static const std::regex re(R"(CALIB_CHECK_COND.*input array (\d+))");
+  std::smatch m;
+  const std::string msg = e.what();
+  if (!std::regex_search(msg, m, re)) return -1;
+  return std::stoi(m[1]);
+}
+
+// The RMS reprojection error (px) of one view seen by a camera of intrinsics K, D: the board
+// pose from PnP on the undistorted corners, then cv::fisheye::projectPoints.
+double view_rms(const std::vector<cv::Point3d>& obj, const std::vector<cv::Point2d>& pts,
+                const cv::Matx33d& K, const cv::Vec4d& D) {
+  std::vector<cv::Point2d> normalized, proj;
+  cv::fisheye::undistortPoints(pts, normalized, K, D);
+  cv::Vec3d rvec, tvec;
+  if (!cv::solvePnP(obj, normalized, cv::Matx33d::eye(), cv::noArray(), rvec, tvec)) return NAN;
+  cv::fisheye::projectPoints(obj, proj, rvec, tvec, K, D);
+  return rms(proj, pts);
+}
+
+}  // namespace
+
+CalibrationResult calibrate_stereo(const CornerViews& input, const CalibrationOptions& o) {
   CalibrationResult res;
-  res.rejected = views.rejected;
-  if (views.size() < 3)
-    throw Error("", "views", "at least 3 views with the board found in both images",
-                std::to_string(views.size()) +
-                    (views.rejected.empty() ? "" : " (rejected: " + std::to_string(views.rejected.size()) + ")"));
+  res.rejected = input.rejected;
+  CornerViews views;
+  views.image_size = input.image_size;
+  for (std::size_t i = 0; i < input.size(); ++i) {
+    const std::string why = unusable(input.object_points[i], input.left[i], input.right[i]);
+    if (!why.empty()) {
+      res.rejected.push_back(input.names[i] + ": " + why);
+      continue;
+    }
+    views.names.push_back(input.names[i]);
+    views.object_points.push_back(input.object_points[i]);
+    views.left.push_back(input.left[i]);
+    views.right.push_back(input.right[i]);
+  }
   const cv::TermCriteria crit(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, o.max_iterations, o.epsilon);
-  const int flags = cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW;
-  std::vector<cv::Vec3d> rv[2], tv[2];
+  const int flags = cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_CHECK_COND |
+                    cv::fisheye::CALIB_FIX_SKEW;
   CameraCalibration* cams[2] = {&res.left, &res.right};
   const std::vector<std::vector<cv::Point2d>>* pts[2] = {&views.left, &views.right};
-  try {
-    for (int s = 0; s < 2; ++s) {
-      cams[s]->K = cv::Matx33d::eye();
-      cams[s]->D = cv::Vec4d::all(0);
-      cams[s]->rms_px = cv::fisheye::calibrate(views.object_points, *pts[s], views.image_size,
-                                               cams[s]->K, cams[s]->D, rv[s], tv[s], flags, crit);
+  // Each camera alone, then both jointly; a view OpenCV names ill-conditioned is dropped and the
+  // whole calibration starts again without it.
+  for (;;) {
+    if (views.size() < 3)
+      throw Error("", "views", "at least 3 views with the board found in both images",
+                  std::to_string(views.size()) +
+                      (res.rejected.empty() ? "" : " (rejected: " + std::to_string(res.rejected.size()) + ")"));
+    try {
+      for (int s = 0; s < 2; ++s) {
+        cams[s]->K = cv::Matx33d::eye();
+        cams[s]->D = cv::Vec4d::all(0);
+        cams[s]->alone_rms_px = cv::fisheye::calibrate(views.object_points, *pts[s], views.image_size,
+                                                       cams[s]->K, cams[s]->D, cv::noArray(),
+                                                       cv::noArray(), flags, crit);
+      }
+      cv::Mat R, T;
+      res.stereo_rms_px = cv::fisheye::stereoCalibrate(
+          views.object_points, views.left, views.right, res.left.K, res.left.D, res.right.K,
+          res.right.D, views.image_size, R, T, flags | cv::fisheye::CALIB_USE_INTRINSIC_GUESS, crit);
+      res.R = cv::Matx33d(R);
+      res.T = cv::Vec3d(T.reshape(1, 3));
+      break;
+    } catch (const cv::Exception& e) {
+      const int bad = ill_conditioned_view(e);
+      if (bad < 0 || bad >= int(views.size()))
+        throw Error("", "views", "views OpenCV's fisheye calibration can use (board poses within the "
+                                 "lens's first 90 degrees, varied tilts)",
+                    e.err);
+      const auto at = std::ptrdiff_t(bad);
+      res.rejected.push_back(views.names[std::size_t(bad)] + ": ill-conditioned (OpenCV CALIB_CHECK_COND)");
+      views.names.erase(views.names.begin() + at);
+      views.object_points.erase(views.object_points.begin() + at);
+      views.left.erase(views.left.begin() + at);
+      views.right.erase(views.right.begin() + at);
     }
-    cv::Mat R, T;
-    res.stereo_rms_px = cv::fisheye::stereoCalibrate(
-        views.object_points, views.left, views.right, res.left.K, res.left.D, res.right.K,
-        res.right.D, views.image_size, R, T,
-        cv::fisheye::CALIB_FIX_INTRINSIC | cv::fisheye::CALIB_FIX_SKEW, crit);
-    res.R = cv::Matx33d(R);
-    res.T = cv::Vec3d(T.reshape(1, 3));
-  } catch (const cv::Exception& e) {
-    throw Error("", "views", "views OpenCV's fisheye calibration can use (board poses within the "
-                             "lens's first 90 degrees, varied tilts)",
-                e.err);
   }
+  double sum[2] = {0, 0};
+  std::size_t corners = 0;
   for (std::size_t i = 0; i < views.size(); ++i) {
     ViewError ve{views.names[i]};
     for (int s = 0; s < 2; ++s) {
-      std::vector<cv::Point2d> proj;
-      cv::fisheye::projectPoints(views.object_points[i], proj, rv[s][i], tv[s][i], cams[s]->K, cams[s]->D);
-      (s == 0 ? ve.left_rms_px : ve.right_rms_px) = rms(proj, (*pts[s])[i]);
+      const double e = view_rms(views.object_points[i], (*pts[s])[i], cams[s]->K, cams[s]->D);
+      (s == 0 ? ve.left_rms_px : ve.right_rms_px) = e;
+      sum[s] += e * e * double(views.object_points[i].size());
     }
+    corners += views.object_points[i].size();
     res.per_view.push_back(ve);
   }
+  for (int s = 0; s < 2; ++s) cams[s]->rms_px = std::sqrt(sum[s] / double(std::max<std::size_t>(1, corners)));
   res.views_used = int(views.size());
 
-  auto model = [&](const CameraCalibration& c) {
-    return Fisheye(views.image_size.width, views.image_size.height, c.K(0, 0), c.K(1, 1), c.K(0, 2),
-                   c.K(1, 2), {c.D[0], c.D[1], c.D[2], c.D[3]}, o.fov_deg);
+  auto model = [&](CameraCalibration& c, int side) {
+    const std::array<double, 4> k{c.D[0], c.D[1], c.D[2], c.D[3]};
+    c.fov = choose_field_of_view(c.K(0, 0), c.K(1, 1), c.K(0, 2), c.K(1, 2), k, views.image_size,
+                                 input.circles[std::size_t(side)]);
+    if (o.fov_deg > 0) {
+      c.fov.fov_deg = o.fov_deg;
+      c.fov.bound = "--fov-deg";
+    }
+    try {
+      return Fisheye(views.image_size.width, views.image_size.height, c.K(0, 0), c.K(1, 1),
+                     c.K(0, 2), c.K(1, 2), k, c.fov.fov_deg);
+    } catch (const Error& e) {
+      throw Error("", "--fov-deg", std::string(side == 0 ? "left" : "right") + " camera: " + e.expected(),
+                  fmt::format("{}", c.fov.fov_deg));
+    }
   };
   const Rigid3 right_from_left = Rigid3::from_cv(cv::Mat(res.R), cv::Mat(res.T));
   const Rigid3 vehicle_from_left = o.mounting.left().vehicle_from_camera;
-  res.rig = Rig({"left", model(res.left), vehicle_from_left},
-                {"right", model(res.right), vehicle_from_left * right_from_left.inverse()},
+  res.rig = Rig({"left", model(res.left, 0), vehicle_from_left},
+                {"right", model(res.right, 1), vehicle_from_left * right_from_left.inverse()},
                 o.mounting.body());
   return res;
 }
 
 CornerViews synthesize_board_views(const Rig& rig, cv::Size board_size, double square_m, int count,
                                    double noise_px, unsigned seed, double max_angle_deg) {
+  check_board_size(board_size, "--board");
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(0, 1);
   std::normal_distribution<double> noise(0, noise_px);

@@ -1,10 +1,13 @@
 #pragma once
 // Fisheye stereo calibration on top of OpenCV's cv::fisheye (the well-kept implementation; we only
 // add input handling, view rejection, per-view errors and the rig around it).
+#include <array>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "omni/camera/field_of_view.hpp"
+#include "omni/camera/image_circle.hpp"
 #include "omni/camera/rig.hpp"
 
 namespace omni {
@@ -16,8 +19,20 @@ struct CornerViews {
   std::vector<std::vector<cv::Point3d>> object_points;  // m, board frame
   std::vector<std::vector<cv::Point2d>> left, right;    // px
   std::vector<std::string> rejected;                    // "name: why" for views not used
+  // Image pairs looked at, and those whose board was found in the left image, the right one and
+  // both (corner files: every view counts as found in both).
+  int pairs = 0, found_left = 0, found_right = 0, found_both = 0;
+  // Each camera's image circle, from the images (corner files: not found).
+  std::array<ImageCircle, 2> circles;
   std::size_t size() const { return names.size(); }
 };
+
+// The largest chessboard detect_chessboard_views and synthesize_board_views take: inner corners
+// per side and in all.
+inline constexpr int kMaxBoardSide = 200;
+inline constexpr int kMaxBoardCorners = 10000;
+// Throws omni::Error naming option unless board_size is within those limits.
+void check_board_size(cv::Size board_size, const std::string& option);
 
 // Corner files in the format of OpenCV's fisheye test data: FileStorage nodes image_0, image_1,
 // ... each a flat list of 2D (object points: 3D) coordinates, or a matrix of them.
@@ -27,7 +42,8 @@ void write_corner_files(const CornerViews& views, const std::string& left_path,
                         const std::string& right_path, const std::string& object_path);
 
 // Finds an inner-corner chessboard of board_size (cols x rows) with square_m squares in image
-// pairs (sorted globs); pairs where either image lacks the board are listed in rejected.
+// pairs (sorted globs); pairs where either image lacks the board are listed in rejected, and the
+// board is looked for in both images of every pair so that found_left/right/both count each.
 CornerViews detect_chessboard_views(const std::vector<std::string>& left_images,
                                     const std::vector<std::string>& right_images,
                                     cv::Size board_size, double square_m);
@@ -36,7 +52,9 @@ CornerViews detect_chessboard_views(const std::vector<std::string>& left_images,
 std::vector<std::string> expand_glob(const std::string& pattern, const std::string& option);
 
 struct CalibrationOptions {
-  double fov_deg = 190.0;  // field of view written into the rig, deg
+  // Field of view written into the rig, deg; 0 = each camera's own, from the calibration and its
+  // image circle (choose_field_of_view).
+  double fov_deg = 0;
   int max_iterations = 200;
   double epsilon = 1e-10;
   // Mounting of the left camera on the vehicle and the ego body (calibration gives only the
@@ -52,7 +70,9 @@ struct ViewError {
 struct CameraCalibration {
   cv::Matx33d K;
   cv::Vec4d D;
-  double rms_px = 0;
+  double rms_px = 0;        // over every corner of the used views, with the final K and D
+  double alone_rms_px = 0;  // of this camera's own calibration, before the joint stereo step
+  FieldOfViewChoice fov;    // the field of view written into the rig, and why
 };
 
 struct CalibrationResult {
@@ -66,7 +86,10 @@ struct CalibrationResult {
   Rig rig;
 };
 
-// Calibrates each camera (cv::fisheye::calibrate), then the pair (cv::fisheye::stereoCalibrate).
+// Calibrates each camera (cv::fisheye::calibrate), then the pair: cv::fisheye::stereoCalibrate
+// refines both cameras' intrinsics jointly with their relative pose (flags RECOMPUTE_EXTRINSIC,
+// CHECK_COND, FIX_SKEW, starting from each camera's own result). Views with non-finite,
+// coinciding or collapsed corners, and views OpenCV finds ill-conditioned, are rejected by name.
 // Throws omni::Error with fewer than 3 usable views.
 CalibrationResult calibrate_stereo(const CornerViews& views, const CalibrationOptions& options = {});
 

@@ -10,7 +10,10 @@ namespace omni {
 Fisheye::Fisheye(int width, int height, double fx, double fy, double cx, double cy,
                  const std::array<double, 4>& k, double fov_deg)
     : width_(width), height_(height), fx_(fx), fy_(fy), cx_(cx), cy_(cy), k_(k), fov_deg_(fov_deg) {
-  if (width <= 0 || height <= 0) throw Error("", "image_size", "positive width and height");
+  if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide)
+    throw Error("", "image_size",
+                "width and height in [1, " + std::to_string(kMaxImageSide) + "] px",
+                std::to_string(width) + "x" + std::to_string(height));
   if (!(fx > 0 && fy > 0)) throw Error("", "fx/fy", "positive focal lengths");
   if (!(fov_deg > 0 && fov_deg < 360)) throw Error("", "fov_deg", "a field of view in (0, 360)");
   max_theta_ = fov_deg * std::numbers::pi / 360.0;

@@ -21,6 +21,9 @@ struct Unprojection {
   bool valid = false;  // the pixel is within the field of view
 };
 
+// The largest image side a camera model takes, px: larger sizes are errors, not allocations.
+inline constexpr int kMaxImageSide = 16384;
+
 class Fisheye {
  public:
   Fisheye() = default;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <opencv2/core/eigen.hpp>
 
+#include "omni/camera/field_of_view.hpp"
 #include "omni/core/error.hpp"
 
 namespace omni {
@@ -151,7 +152,7 @@ void write_rig(const Rig& rig, const std::string& path) {
 }
 
 Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left, double fov_deg,
-                           const EgoBody& body) {
+                           const EgoBody& body, std::vector<std::string>* choices) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -180,9 +181,17 @@ Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_l
     const auto in = seq(c["intrinsics"], key + ".intrinsics", 4);
     const auto d = seq(c["distortion_coeffs"], key + ".distortion_coeffs", 4);
     const auto res = seq(c["resolution"], key + ".resolution", 2);
+    double fov = fov_deg;
+    if (fov <= 0) {
+      // Kalibr records no field of view: the largest the frame and the polynomial allow.
+      const FieldOfViewChoice choice = choose_field_of_view(in[0], in[1], in[2], in[3], {d[0], d[1], d[2], d[3]},
+                                                       cv::Size(int(res[0]), int(res[1])), ImageCircle{});
+      fov = choice.fov_deg;
+      if (choices) choices->push_back(key + ": " + choice.explain());
+    }
     try {
       return Fisheye(int(res[0]), int(res[1]), in[0], in[1], in[2], in[3], {d[0], d[1], d[2], d[3]},
-                     fov_deg);
+                     fov);
     } catch (const Error& e) {
       throw Error(path, key + "." + e.field(), e.expected());
     }

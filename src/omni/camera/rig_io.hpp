@@ -2,6 +2,7 @@
 // rig.yaml (OpenCV FileStorage YAML, so cv::FileStorage reads it too) and Kalibr camchain import.
 // The format is documented in docs/formats.md.
 #include <string>
+#include <vector>
 
 #include "omni/camera/rig.hpp"
 
@@ -13,8 +14,11 @@ void write_rig(const Rig& rig, const std::string& path);
 
 // Kalibr camchain.yaml with two cameras (cam0 = left, cam1 = right), camera_model pinhole and
 // distortion_model equidistant (= Kannala-Brandt). Kalibr gives only the cameras' relative pose,
-// so the left camera keeps left_mounting; the right follows from T_cn_cnm1.
+// so the left camera keeps left_mounting; the right follows from T_cn_cnm1. fov_deg 0: each
+// camera's field of view is the largest its frame and distortion polynomial allow
+// (choose_field_of_view without an image circle), and the choice is appended to *choices.
 Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left,
-                           double fov_deg = 190.0, const EgoBody& body = {});
+                           double fov_deg = 0, const EgoBody& body = {},
+                           std::vector<std::string>* choices = nullptr);
 
 }  // namespace omni
