@@ -1,6 +1,7 @@
 // simulate -> run -> evaluate through the command line, and how `run` copes with damaged input.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -120,6 +121,47 @@ TEST(RunCli, BadRigAndConfigAreNamed) {
   const CommandResult r = omnistereo("run --input " + seq.string() + " --out " + (dir / "o2").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("800x800"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace omni::test
+
+namespace omni::test {
+namespace {
+
+// bench scenes: simulates, runs and evaluates each scene; a second call takes the sequences from
+// the cache and evaluates again.
+TEST(BenchScenesCli, TablePerSceneWithMeanAndWorstAndACache) {
+  const std::string d = fresh_dir("bench_scenes").string();
+  const std::string cmd = "--quiet bench scenes --seeds 13 --scenarios warehouse-basic --frames 2 --out " + d +
+                          "/out --cache " + d + "/cache";
+  const CommandResult r = omnistereo(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* row : {"seed-13 ", "warehouse-basic ", "mean ", "worst ", "dem ped R", "cells"})
+    EXPECT_NE(r.output.find(row), std::string::npos) << row << "\n" << r.output;
+  std::ifstream in(d + "/out/bench.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["scenes"].size(), 2u);
+  for (const auto& s : j["scenes"]) {
+    EXPECT_TRUE(s["ok"].get<bool>()) << s.dump();
+    EXPECT_TRUE(s["simulated"].get<bool>());
+    EXPECT_EQ(s["report"]["frames"], 2);
+    EXPECT_TRUE(s["figures"].contains("dem.pedestrian.recall"));
+  }
+  EXPECT_TRUE(j["worst"].contains("dem_cells"));
+  EXPECT_TRUE(std::filesystem::exists(d + "/out/bench.png"));
+  const CommandResult again = omnistereo(cmd);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  std::ifstream in2(d + "/out/bench.json");
+  const auto j2 = nlohmann::json::parse(in2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_FALSE(j2["scenes"][i]["simulated"].get<bool>());
+    auto a = j["scenes"][i]["figures"], b = j2["scenes"][i]["figures"];
+    a.erase("fps");
+    b.erase("fps");
+    EXPECT_EQ(a, b) << "same sequences, same results";
+  }
+  EXPECT_EQ(omnistereo("bench scenes --seeds 5:3 --out " + d + "/bad").exit_code, 1);
 }
 
 }  // namespace
