@@ -5,10 +5,16 @@ namespace {
 std::string compose(const std::string& file, const std::string& field, const std::string& expected,
                     const std::string& got) {
   std::string msg;
-  if (!file.empty()) msg += file + ": ";
-  if (!field.empty()) msg += "'" + field + "': ";
-  msg += "expected " + expected;
-  if (!got.empty()) msg += ", got " + got;
+  if (!file.empty()) msg.append(file).append(": ");
+  if (!field.empty()) msg.append("'").append(field).append("': ");
+  msg.append("expected ").append(expected);
+  // What was found comes from outside and may be huge: at most kMaxGot characters of it.
+  constexpr std::size_t kMaxGot = 200;
+  if (!got.empty()) {
+    msg.append(", got ").append(got, 0, kMaxGot);
+    if (got.size() > kMaxGot)
+      msg.append("... (").append(std::to_string(got.size())).append(" characters)");
+  }
   return msg;
 }
 }  // namespace

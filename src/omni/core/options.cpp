@@ -1,6 +1,7 @@
 #include "omni/core/options.hpp"
 
-#include <filesystem>
+#include "omni/core/input_limits.hpp"
+#include "omni/core/yaml_input.hpp"
 
 namespace omni {
 namespace detail {
@@ -13,7 +14,7 @@ std::string where(const std::string& file, const YAML::Node& node) {
 
 std::string yaml_type_name(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Scalar: return quote_for_message(node.Scalar());
     case YAML::NodeType::Sequence: return "a list";
     case YAML::NodeType::Map: return "a mapping";
     case YAML::NodeType::Null: return "nothing";
@@ -29,11 +30,11 @@ void Loader::fail(const YAML::Node& n, const std::string& field,
 void Loader::reject_unknown() const {
   const auto& known = seen_;
   for (const auto& kv : node_) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "(a non-scalar key)";
     if (known.count(key)) continue;
     std::string list;
     for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-    throw Error(where(file_, kv.first), prefix_ + key, "one of the known keys (" + list + ")",
+    throw Error(where(file_, kv.first), prefix_ + truncate_for_message(key), "one of the known keys (" + list + ")",
                 "an unknown key");
   }
 }
@@ -41,12 +42,7 @@ void Loader::reject_unknown() const {
 }  // namespace detail
 
 YAML::Node load_yaml_file(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw Error(path, "", "a readable YAML file", "no such file");
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw Error(path + ":" + std::to_string(e.mark.line + 1), "", "valid YAML", e.msg);
-  }
+  return load_yaml_path(path, "a readable YAML file");
 }
 
 }  // namespace omni
