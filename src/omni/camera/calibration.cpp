@@ -11,6 +11,7 @@
 #include <random>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
 #include "omni/core/log.hpp"
 
 namespace omni {
@@ -29,6 +30,11 @@ std::vector<P> read_points_node(const cv::FileNode& node, const std::string& pat
       flat.push_back(double(v));
     }
   } else if (node.isMap()) {
+    // OpenCV allocates rows x cols before it compares with the data: check the sizes first.
+    const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+    if (!rows.isInt() || !cols.isInt() || !data.isSeq() || int(rows) < 0 || int(cols) < 0 ||
+        double(int(rows)) * double(int(cols)) > double(data.size()))
+      throw Error(path, field, expected, "a matrix whose rows x cols do not match its data");
     cv::Mat m;
     try {
       node >> m;
@@ -53,10 +59,12 @@ std::vector<P> read_points_node(const cv::FileNode& node, const std::string& pat
 }
 
 cv::FileStorage open_storage(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw Error(path, "", "a corner file", "no such file");
+  const std::string text = read_text_file(path, "a corner file", limits::kMaxCornerFileBytes);
+  // OpenCV's parsers recurse per nesting level: bound the nesting before handing them the text.
+  check_storage_nesting(text, path);
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::READ);
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception&) {
     throw Error(path, "", "an OpenCV FileStorage file (YAML/XML/JSON)", "unparsable (truncated?)");
   }

@@ -1,10 +1,13 @@
 #include "omni/camera/rig.hpp"
 
+#include <cmath>
 #include <numbers>
+#include <sstream>
 #include <opencv2/imgproc.hpp>
 
 #include "omni/camera/batch.hpp"
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
 
 namespace omni {
 
@@ -60,6 +63,62 @@ cv::Mat Rig::valid_mask(Side side) const {
       valid.at<unsigned char>(y, x) = cam.model.unproject({double(x), double(y)}).valid ? 255 : 0;
   valid.setTo(0, body_mask(side));
   return valid;
+}
+
+namespace {
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+void check_rig_camera(const RigCamera& cam) {
+  const Fisheye& m = cam.model;
+  const int side = std::max(m.width(), m.height());
+  if (m.width() < 1 || m.height() < 1 || side > limits::kMaxImageSide)
+    throw Error("", "image_size",
+                "width and height in [1, " + std::to_string(limits::kMaxImageSide) + "] px",
+                std::to_string(m.width()) + "x" + std::to_string(m.height()));
+  for (const auto& [name, f] : {std::pair{"fx", m.fx()}, std::pair{"fy", m.fy()}})
+    if (!(std::isfinite(f) && f >= 0.01 * side && f <= 100.0 * side))
+      throw Error("", name,
+                  "a focal length in [0.01, 100] times the longer image side (" +
+                      num(0.01 * side) + " to " + num(100.0 * side) + " px)",
+                  num(f));
+  if (!(std::isfinite(m.cx()) && m.cx() >= -0.5 && m.cx() <= m.width() - 0.5))
+    throw Error("", "cx", "a principal point inside the image, -0.5 to " + num(m.width() - 0.5),
+                num(m.cx()));
+  if (!(std::isfinite(m.cy()) && m.cy() >= -0.5 && m.cy() <= m.height() - 0.5))
+    throw Error("", "cy", "a principal point inside the image, -0.5 to " + num(m.height() - 0.5),
+                num(m.cy()));
+  for (double k : m.k())
+    if (!(std::isfinite(k) && std::abs(k) <= 10.0))
+      throw Error("", "distortion", "4 finite coefficients within [-10, 10]", num(k));
+  const Eigen::Matrix4d t = cam.vehicle_from_camera.matrix();
+  if (!t.allFinite())
+    throw Error("", "vehicle_from_camera", "a finite rigid transform", "NaN or infinity");
+  if (cam.vehicle_from_camera.translation().norm() > 100.0)
+    throw Error("", "vehicle_from_camera", "a camera within 100 m of the vehicle origin",
+                num(cam.vehicle_from_camera.translation().norm()) + " m");
+}
+
+void check_rig(const Rig& rig) {
+  for (int i = 0; i < 2; ++i) {
+    try {
+      check_rig_camera(rig.camera(Side(i)));
+    } catch (const Error& e) {
+      throw Error("", "cameras[" + std::to_string(i) + "]." + e.field(), e.expected(), e.got());
+    }
+  }
+  const EgoBody& b = rig.body();
+  if (!b.center.allFinite() || b.center.norm() > 100.0)
+    throw Error("", "ego_body.center", "a finite point within 100 m of the vehicle origin");
+  if (!b.size.allFinite() || b.size.minCoeff() < 0 || b.size.maxCoeff() > 100.0)
+    throw Error("", "ego_body.size", "sizes in [0, 100] m");
+  if (!(rig.baseline() > 1e-6))
+    throw Error("", "cameras", "two cameras at distinct positions",
+                "a baseline of " + num(rig.baseline()) + " m");
 }
 
 Eigen::Matrix3d vehicle_from_downward_camera_rotation() {

@@ -51,6 +51,16 @@ class Rig {
   EgoBody body_;
 };
 
+// Throws omni::Error(file "", field as in rig.yaml: "image_size", "fx", ..., "distortion",
+// "vehicle_from_camera") unless every intrinsic and extrinsic of the camera is finite and
+// physically plausible (docs/formats.md, rig.yaml): image sides in [1, limits::kMaxImageSide] px,
+// focal lengths in [0.01, 100] times the longer image side, the principal point inside the image,
+// |k_i| <= 10, the camera within 100 m of the vehicle origin.
+void check_rig_camera(const RigCamera& cam);
+// check_rig_camera for both cameras (fields prefixed "cameras[0]." / "cameras[1].") and the ego
+// body (finite, sizes in [0, 100] m), then two distinct camera positions.
+void check_rig(const Rig& rig);
+
 // The built-in forklift rig: both cameras `height_m` above the ground looking straight down, image
 // top towards the driving direction (+x), the left camera at +baseline/2 on y.
 struct DefaultRigOptions {

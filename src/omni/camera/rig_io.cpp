@@ -6,11 +6,24 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
+#include "omni/core/yaml_input.hpp"
 
 namespace omni {
 namespace {
 
 constexpr int kFormatVersion = 1;
+
+// An image size read as numbers: whole numbers in [1, limits::kMaxImageSide] (checked before
+// the conversion to int, and before any image of that size is allocated).
+void check_image_size(const std::vector<double>& size, const std::string& path,
+                      const std::string& field) {
+  for (double v : size)
+    if (!(v >= 1 && v <= limits::kMaxImageSide && v == std::floor(v)))
+      throw Error(path, field,
+                  "whole numbers of pixels in [1, " + std::to_string(limits::kMaxImageSide) + "]",
+                  truncate_for_message(std::to_string(v)));
+}
 
 class RigReader {
  public:
@@ -43,6 +56,10 @@ class RigReader {
                           const std::string& prefix) const {
     const std::string expected = "a 4x4 !!opencv-matrix";
     const cv::FileNode n = need(parent, key, prefix + key, expected);
+    // OpenCV allocates rows x cols before it compares with the data: check the sizes first.
+    if (!n.isMap() || !n["rows"].isInt() || !n["cols"].isInt() || int(n["rows"]) != 4 ||
+        int(n["cols"]) != 4 || !n["data"].isSeq() || n["data"].size() != 16)
+      throw Error(path_, prefix + key, expected, describe(n));
     cv::Mat m;
     try {
       n >> m;
@@ -53,6 +70,7 @@ class RigReader {
     m.convertTo(m, CV_64F);
     Eigen::Matrix4d e;
     cv::cv2eigen(m, e);
+    if (!e.allFinite()) throw Error(path_, prefix + key, "a finite rigid transform", "NaN or infinity");
     if ((e.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9 ||
         (e.topLeftCorner<3, 3>() * e.topLeftCorner<3, 3>().transpose() - Eigen::Matrix3d::Identity())
                 .norm() > 1e-6)
@@ -60,7 +78,7 @@ class RigReader {
     return e;
   }
   static std::string describe(const cv::FileNode& n) {
-    if (n.isString()) return "'" + std::string(n) + "'";
+    if (n.isString()) return quote_for_message(std::string(n));
     if (n.isSeq()) return "a list of " + std::to_string(n.size());
     if (n.isMap()) return "a mapping";
     if (n.isInt() || n.isReal()) return std::to_string(double(n));
@@ -77,6 +95,7 @@ class RigReader {
     if (!model.isString() || std::string(model) != "kannala_brandt")
       throw Error(path_, p + "model", "'kannala_brandt'", describe(model));
     const auto size = numbers(node, "image_size", p, 2);
+    check_image_size(size, path_, p + "image_size");
     const auto d = numbers(node, "distortion", p, 4);
     try {
       cam.model = Fisheye(int(size[0]), int(size[1]), number(node, "fx", p), number(node, "fy", p),
@@ -84,26 +103,37 @@ class RigReader {
                           number(node, "fov_deg", p));
     } catch (const Error& e) {
       if (!e.file().empty()) throw;
-      throw Error(path_, p + e.field(), e.expected());
+      throw Error(path_, p + e.field(), e.expected(), e.got());
     }
     cam.vehicle_from_camera = Rigid3::from_matrix(matrix4(node, "vehicle_from_camera", p));
+    try {
+      check_rig_camera(cam);
+    } catch (const Error& e) {
+      throw Error(path_, p + e.field(), e.expected(), e.got());
+    }
     return cam;
   }
 
   Rig read() const {
-    if (!std::filesystem::is_regular_file(path_))
-      throw Error(path_, "", "a rig.yaml file", "no such file");
+    const std::string text = read_text_file(path_, "a rig.yaml file", limits::kMaxConfigBytes);
+    return parse(text);
+  }
+
+  Rig parse(const std::string& text) const {
+    // OpenCV's parser recurses per nesting level: bound the nesting before handing it the text.
+    check_storage_nesting(text, path_);
     cv::FileStorage fs;
     try {
-      fs.open(path_, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+      fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     } catch (const cv::Exception& e) {
-      throw Error(path_, "", "an OpenCV FileStorage YAML file", "unparsable YAML (" + e.err + ")");
+      throw Error(path_, "", "an OpenCV FileStorage YAML file",
+                  "unparsable YAML (" + truncate_for_message(e.err) + ")");
     }
     if (!fs.isOpened()) throw Error(path_, "", "an OpenCV FileStorage YAML file", "unreadable");
     const cv::FileNode root = fs.root();
-    const int version = int(number(root, "format_version", ""));
+    const double version = number(root, "format_version", "");
     if (version != kFormatVersion)
-      throw Error(path_, "format_version", std::to_string(kFormatVersion), std::to_string(version));
+      throw Error(path_, "format_version", std::to_string(kFormatVersion), describe(root["format_version"]));
     const cv::FileNode cams = need(root, "cameras", "cameras", "a list of 2 cameras");
     if (!cams.isSeq() || cams.size() != 2)
       throw Error(path_, "cameras", "a list of 2 cameras (left, right)", describe(cams));
@@ -116,7 +146,13 @@ class RigReader {
     } else {
       body.size.setZero();
     }
-    return Rig(camera(cams[0], 0), camera(cams[1], 1), body);
+    Rig rig(camera(cams[0], 0), camera(cams[1], 1), body);
+    try {
+      check_rig(rig);
+    } catch (const Error& e) {
+      throw Error(path_, e.field(), e.expected(), e.got());
+    }
+    return rig;
   }
 
  private:
@@ -126,6 +162,8 @@ class RigReader {
 }  // namespace
 
 Rig read_rig(const std::string& path) { return RigReader(path).read(); }
+
+Rig parse_rig(const std::string& text, const std::string& path) { return RigReader(path).parse(text); }
 
 void write_rig(const Rig& rig, const std::string& path) {
   cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
@@ -152,12 +190,15 @@ void write_rig(const Rig& rig, const std::string& path) {
 
 Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left, double fov_deg,
                            const EgoBody& body) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw Error(path, "", "a Kalibr camchain.yaml", e.what());
-  }
+  return parse_kalibr_camchain(
+      read_text_file(path, "a Kalibr camchain.yaml", limits::kMaxConfigBytes), path,
+      vehicle_from_left, fov_deg, body);
+}
+
+Rig parse_kalibr_camchain(const std::string& text, const std::string& path,
+                          const Rigid3& vehicle_from_left, double fov_deg, const EgoBody& body) {
+  const YAML::Node root = parse_yaml(text, path);
+  if (!root.IsMap()) throw Error(path, "", "a Kalibr camchain.yaml (a mapping cam0, cam1)");
   auto seq = [&](const YAML::Node& n, const std::string& field, std::size_t count) {
     const std::string expected = "a list of " + std::to_string(count) + " numbers";
     if (!n || !n.IsSequence() || n.size() != count) throw Error(path, field, expected);
@@ -172,20 +213,34 @@ Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_l
   auto camera = [&](const std::string& key) {
     const YAML::Node c = root[key];
     if (!c || !c.IsMap()) throw Error(path, key, "a camera mapping");
-    const auto model = c["camera_model"] ? c["camera_model"].as<std::string>() : "";
-    if (model != "pinhole") throw Error(path, key + ".camera_model", "'pinhole'", "'" + model + "'");
-    const auto dist = c["distortion_model"] ? c["distortion_model"].as<std::string>() : "";
+    auto text_of = [&](const char* k) {
+      const YAML::Node n = c[k];
+      return n && n.IsScalar() ? n.Scalar() : std::string();
+    };
+    const std::string model = text_of("camera_model");
+    if (model != "pinhole")
+      throw Error(path, key + ".camera_model", "'pinhole'", quote_for_message(model));
+    const std::string dist = text_of("distortion_model");
     if (dist != "equidistant")
-      throw Error(path, key + ".distortion_model", "'equidistant' (Kannala-Brandt)", "'" + dist + "'");
+      throw Error(path, key + ".distortion_model", "'equidistant' (Kannala-Brandt)",
+                  quote_for_message(dist));
     const auto in = seq(c["intrinsics"], key + ".intrinsics", 4);
     const auto d = seq(c["distortion_coeffs"], key + ".distortion_coeffs", 4);
     const auto res = seq(c["resolution"], key + ".resolution", 2);
+    check_image_size(res, path, key + ".resolution");
     try {
       return Fisheye(int(res[0]), int(res[1]), in[0], in[1], in[2], in[3], {d[0], d[1], d[2], d[3]},
                      fov_deg);
     } catch (const Error& e) {
-      throw Error(path, key + "." + e.field(), e.expected());
+      throw Error(path, key + "." + e.field(), e.expected(), e.got());
     }
+  };
+  // Kalibr's field names for the ones check_rig_camera names as in rig.yaml.
+  auto kalibr_field = [](const std::string& f) {
+    if (f == "image_size") return std::string("resolution");
+    if (f == "fx" || f == "fy" || f == "cx" || f == "cy") return "intrinsics (" + f + ")";
+    if (f == "distortion") return std::string("distortion_coeffs");
+    return f;
   };
   const Fisheye left = camera("cam0"), right = camera("cam1");
   const YAML::Node t = root["cam1"]["T_cn_cnm1"];
@@ -196,14 +251,23 @@ Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_l
     const auto row = seq(t[r], "cam1.T_cn_cnm1[" + std::to_string(r) + "]", 4);
     for (int c = 0; c < 4; ++c) m(r, c) = row[c];
   }
-  Rigid3 right_from_left;
+  if (!m.allFinite() || (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9 ||
+      (m.topLeftCorner<3, 3>() * m.topLeftCorner<3, 3>().transpose() - Eigen::Matrix3d::Identity())
+              .norm() > 1e-6)
+    throw Error(path, "cam1.T_cn_cnm1",
+                "a rigid transform (orthonormal rotation, last row 0 0 0 1)");
+  const Rigid3 right_from_left = Rigid3::from_matrix(m);
+  Rig rig({"left", left, vehicle_from_left},
+          {"right", right, vehicle_from_left * right_from_left.inverse()}, body);
   try {
-    right_from_left = Rigid3::from_matrix(m);
-  } catch (const CheckFailure&) {
-    throw Error(path, "cam1.T_cn_cnm1", "a rigid transform");
+    check_rig(rig);
+  } catch (const Error& e) {
+    std::string f = e.field();
+    if (f.rfind("cameras[0].", 0) == 0) f = "cam0." + kalibr_field(f.substr(11));
+    else if (f.rfind("cameras[1].", 0) == 0) f = "cam1." + kalibr_field(f.substr(11));
+    throw Error(path, f, e.expected(), e.got());
   }
-  return Rig({"left", left, vehicle_from_left},
-             {"right", right, vehicle_from_left * right_from_left.inverse()}, body);
+  return rig;
 }
 
 }  // namespace omni

@@ -8,7 +8,11 @@
 namespace omni {
 
 // Throws omni::Error naming the file and the field (e.g. "cameras[1].fx") on any problem.
+// The file must be a regular file of at most limits::kMaxConfigBytes, nested at most
+// limits::kMaxNestingDepth levels; every field is checked with check_rig.
 Rig read_rig(const std::string& path);
+// read_rig on text already read; path names it in errors.
+Rig parse_rig(const std::string& text, const std::string& path);
 void write_rig(const Rig& rig, const std::string& path);
 
 // Kalibr camchain.yaml with two cameras (cam0 = left, cam1 = right), camera_model pinhole and
@@ -16,5 +20,9 @@ void write_rig(const Rig& rig, const std::string& path);
 // so the left camera keeps left_mounting; the right follows from T_cn_cnm1.
 Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left,
                            double fov_deg = 190.0, const EgoBody& body = {});
+// import_kalibr_camchain on text already read; path names it in errors.
+Rig parse_kalibr_camchain(const std::string& text, const std::string& path,
+                          const Rigid3& vehicle_from_left, double fov_deg = 190.0,
+                          const EgoBody& body = {});
 
 }  // namespace omni

@@ -120,5 +120,90 @@ TEST(Rig, DefaultRigGeometryAndBodyMask) {
   EXPECT_LT(body_fraction, 0.5);
 }
 
+// Issue 14: a rig with fx .inf, 1e-300 or 1e300, or cx or distortion NaN was accepted (exit 0,
+// every frame empty); a NaN translation was later blamed on "baseline 0".
+TEST(RigIo, ImplausibleIntrinsicsAndExtrinsicsNameTheField) {
+  for (const char* fx : {".inf", "1e-300", "1e300", ".nan"}) {
+    const std::string e = error_after("fx: [^\\n]*\\n", std::string("fx: ") + fx + "\n");
+    EXPECT_NE(e.find("cameras[0].fx"), std::string::npos) << fx << ": " << e;
+  }
+  const std::string cx = error_after("cx: [^\\n]*\\n", "cx: .nan\n");
+  EXPECT_NE(cx.find("cameras[0].cx"), std::string::npos) << cx;
+  const std::string k = error_after("distortion: \\[ [^,]*,", "distortion: [ .nan,");
+  EXPECT_NE(k.find("cameras[0].distortion"), std::string::npos) << k;
+  const std::string t = error_after("1.4999999999999999e-01", ".nan");
+  EXPECT_NE(t.find("cameras[0].vehicle_from_camera"), std::string::npos) << t;
+  EXPECT_EQ(t.find("baseline"), std::string::npos) << t;
+  EXPECT_NE(error_after("fov_deg: [^\\n]*\\n", "fov_deg: .nan\n").find("fov_deg"),
+            std::string::npos);
+}
+
+// Issue 14: image_size [100000, 100000] passed and Rig::valid_mask allocated without end.
+TEST(RigIo, ImageSizeIsBounded) {
+  const std::string e = error_after("image_size: [^\\n]*\\n", "image_size: [ 100000, 100000 ]\n");
+  EXPECT_NE(e.find("cameras[0].image_size"), std::string::npos) << e;
+  EXPECT_NE(e.find("16384"), std::string::npos) << e;
+  EXPECT_NE(error_after("image_size: [^\\n]*\\n", "image_size: [ 1e300, 5 ]\n").find("image_size"),
+            std::string::npos);
+}
+
+// Issue 14: a rig.yaml nested 50,000 levels overflowed OpenCV FileStorage's recursive parser.
+TEST(RigIo, DeeplyNestedRigIsAnError) {
+  const std::string path = temp("deep.yaml");
+  std::ofstream(path) << "%YAML:1.0\n---\nformat_version: " << std::string(50'000, '[') << "1"
+                      << std::string(50'000, ']') << "\n";
+  try {
+    read_rig(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nesting of at most 64"), std::string::npos) << e.what();
+  }
+  // A matrix claiming a huge size is refused before OpenCV allocates it.
+  const std::string big = error_after("rows: 4", "rows: 100000");
+  EXPECT_NE(big.find("vehicle_from_camera"), std::string::npos) << big;
+}
+
+TEST(RigIo, RigThatIsNotARegularFileIsNamed) {
+  try {
+    read_rig("/dev/zero");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("a character device"), std::string::npos) << e.what();
+  }
+}
+
+std::string kalibr_error(const std::string& resolution, const std::string& intrinsics) {
+  const std::string path = temp("camchain_bad.yaml");
+  std::ofstream(path) << "cam0:\n  camera_model: pinhole\n  intrinsics: " << intrinsics
+                      << "\n  distortion_model: equidistant\n  distortion_coeffs: [0, 0, 0, 0]\n"
+                      << "  resolution: " << resolution << "\ncam1:\n  camera_model: pinhole\n"
+                      << "  intrinsics: [300, 300, 512, 512]\n  distortion_model: equidistant\n"
+                      << "  distortion_coeffs: [0, 0, 0, 0]\n  resolution: [1024, 1024]\n"
+                      << "  T_cn_cnm1: [[1, 0, 0, -0.3], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]\n";
+  try {
+    import_kalibr_camchain(path, default_forklift_rig().left().vehicle_from_camera);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Issue 14: a Kalibr resolution of 100000 x 100000 passed; alias bombs and deep nesting in the
+// camchain must be clear errors too.
+TEST(RigIo, KalibrResolutionIntrinsicsAndNestingAreChecked) {
+  EXPECT_EQ(kalibr_error("[1024, 1024]", "[300, 300, 512, 512]"), "");
+  EXPECT_NE(kalibr_error("[100000, 100000]", "[300, 300, 512, 512]").find("cam0.resolution"),
+            std::string::npos);
+  EXPECT_NE(kalibr_error("[1024, 1024]", "[.inf, 300, 512, 512]").find("cam0.intrinsics"),
+            std::string::npos);
+  EXPECT_NE(kalibr_error("[1024, 1024]", "[300, 300, .nan, 512]").find("cam0.intrinsics (cx)"),
+            std::string::npos);
+  const std::string deep = kalibr_error("[1024, 1024]", std::string(50'000, '['));
+  EXPECT_NE(deep.find("nesting of at most"), std::string::npos) << deep;
+  const std::string path = temp("camchain_map.yaml");
+  std::ofstream(path) << "cam0: {camera_model: {a: 1}}\ncam1: {}\n";
+  EXPECT_THROW(import_kalibr_camchain(path, Rigid3()), Error);
+}
+
 }  // namespace
 }  // namespace omni

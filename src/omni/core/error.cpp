@@ -23,7 +23,8 @@ Error::Error(std::string file, std::string field, std::string expected, std::str
     : std::runtime_error(compose(file, field, expected, got)),
       file_(std::move(file)),
       field_(std::move(field)),
-      expected_(std::move(expected)) {}
+      expected_(std::move(expected)),
+      got_(std::move(got)) {}
 
 namespace detail {
 CheckMessage::CheckMessage(const char* cond, const char* file, int line) {

@@ -16,9 +16,10 @@ class Error : public std::runtime_error {
   const std::string& file() const { return file_; }
   const std::string& field() const { return field_; }
   const std::string& expected() const { return expected_; }
+  const std::string& got() const { return got_; }
 
  private:
-  std::string file_, field_, expected_;
+  std::string file_, field_, expected_, got_;
 };
 
 // A broken invariant inside the library: a bug, not bad input.
