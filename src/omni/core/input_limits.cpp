@@ -86,6 +86,12 @@ LineReader::LineReader(const fs::path& path, const std::string& expected,
   if (!file_) throw Error(path_, "", expected, std::strerror(errno));
 }
 
+LineReader::LineReader(InMemory text, std::string name, std::size_t max_line_bytes)
+    : path_(std::move(name)),
+      max_line_bytes_(max_line_bytes),
+      buf_(text.text.begin(), text.text.end()),
+      end_(text.text.size()) {}
+
 LineReader::~LineReader() {
   if (file_) std::fclose(file_);
 }
@@ -95,6 +101,7 @@ bool LineReader::next(std::string& line) {
   bool any = false;
   for (;;) {
     if (pos_ == end_) {
+      if (!file_) break;  // text in memory: all of it is in buf_
       end_ = std::fread(buf_.data(), 1, buf_.size(), file_);
       pos_ = 0;
       if (end_ == 0) {

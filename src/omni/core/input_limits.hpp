@@ -64,6 +64,12 @@ class LineReader {
   LineReader(const std::filesystem::path& path, const std::string& expected,
              std::uintmax_t max_file_bytes = limits::kMaxTableBytes,
              std::size_t max_line_bytes = limits::kMaxLineBytes);
+  // Lines of text already in memory; name is for messages.
+  struct InMemory {
+    std::string_view text;
+  };
+  explicit LineReader(InMemory text, std::string name = "text",
+                      std::size_t max_line_bytes = limits::kMaxLineBytes);
   ~LineReader();
   LineReader(const LineReader&) = delete;
   LineReader& operator=(const LineReader&) = delete;

@@ -6,6 +6,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
+#include "omni/io/json_input.hpp"
+#include "omni/io/png_header.hpp"
 #include "omni/io/sequence.hpp"
 
 namespace omni {
@@ -17,15 +20,19 @@ namespace {
 
 double grid_number(const json& j, const char* key, const std::string& file) {
   if (!j.contains(key)) throw Error(file, key, "a number", "nothing (missing)");
-  if (!j[key].is_number()) throw Error(file, key, "a number", j[key].dump());
+  if (!j[key].is_number() || !std::isfinite(j[key].get<double>()) ||
+      std::abs(j[key].get<double>()) > 1e6)
+    throw Error(file, key, "a finite number (m, |x| <= 10^6)", brief(j[key]));
   return j[key].get<double>();
 }
 
 int grid_int(const json& j, const char* key, const std::string& file) {
   if (!j.contains(key)) throw Error(file, key, "a positive integer", "nothing (missing)");
   if (!j[key].is_number_integer() || j[key].get<std::int64_t>() <= 0 ||
-      j[key].get<std::int64_t>() > 1'000'000)
-    throw Error(file, key, "a positive integer", j[key].dump());
+      j[key].get<std::int64_t>() > limits::kMaxImageSide)
+    throw Error(file, key,
+                "a positive integer up to " + std::to_string(limits::kMaxImageSide) + " cells",
+                brief(j[key]));
   return int(j[key].get<std::int64_t>());
 }
 
@@ -76,21 +83,19 @@ void write_dem_grid(const fs::path& dem_dir, const DemGrid& grid) {
 
 DemGrid read_dem_grid(const fs::path& dem_dir) {
   const std::string file = (dem_dir / "grid.json").string();
-  std::ifstream in(file);
-  if (!in) throw Error(file, "", "a DEM grid.json file", "no such file or not readable");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error(file, "", "a JSON object", e.what());
-  }
-  if (!j.is_object()) throw Error(file, "", "a JSON object", j.dump());
+  return parse_dem_grid(read_text_file(file, "a DEM grid.json file", limits::kMaxSmallJsonBytes),
+                        file);
+}
+
+DemGrid parse_dem_grid(std::string_view text, const std::string& file) {
+  const json j = parse_json(text, file);
+  if (!j.is_object()) throw Error(file, "", "a JSON object", brief(j));
   DemGrid g;
   g.x_min = grid_number(j, "x_min", file);
   g.y_min = grid_number(j, "y_min", file);
   g.cell_m = grid_number(j, "cell_m", file);
   if (!(g.cell_m > 0) || !std::isfinite(g.cell_m))
-    throw Error(file, "cell_m", "a positive number", j["cell_m"].dump());
+    throw Error(file, "cell_m", "a positive number", brief(j["cell_m"]));
   g.cols = grid_int(j, "cols", file);
   g.rows = grid_int(j, "rows", file);
   return g;
@@ -99,7 +104,10 @@ DemGrid read_dem_grid(const fs::path& dem_dir) {
 std::optional<DemCells> read_dem_cells(const fs::path& dem_dir, const DemGrid& grid,
                                        std::int64_t frame) {
   const fs::path path = dem_dir / frame_file_name(frame);
-  if (!fs::exists(path)) return std::nullopt;
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(path, ec))) return std::nullopt;
+  check_readable_file(path, "an 8-bit PNG of DEM cell states", limits::kMaxImageBytes);
+  check_png_size(path, grid.cols, grid.rows, "the size of grid.json");
   cv::Mat img;
   try {
     img = cv::imread(path.string(), cv::IMREAD_UNCHANGED);

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace omni {
 
@@ -58,6 +59,8 @@ class DemCellsWriter {
 void write_dem_grid(const std::filesystem::path& dem_dir, const DemGrid& grid);
 // Reads dem_dir/grid.json. Throws omni::Error naming the file and the field.
 DemGrid read_dem_grid(const std::filesystem::path& dem_dir);
+// read_dem_grid on the text of a grid.json; file names it in errors.
+DemGrid parse_dem_grid(std::string_view text, const std::string& file);
 // Reads dem_dir/NNNNNN.png; nullopt when the frame has no image. Throws omni::Error naming the file
 // when it is unreadable, not 8-bit single channel or not of the grid's size.
 std::optional<DemCells> read_dem_cells(const std::filesystem::path& dem_dir, const DemGrid& grid,

@@ -1,8 +1,9 @@
 #include "omni/io/ground_truth.hpp"
 
-#include <fstream>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
+#include "omni/io/json_input.hpp"
 
 namespace omni {
 
@@ -18,7 +19,7 @@ const json& need(const json& j, const char* key, const std::string& where, const
 
 double number(const json& j, const char* key, const std::string& where, const std::string& field) {
   const json& v = need(j, key, where, field, "a number");
-  if (!v.is_number()) throw Error(where, field + key, "a number", v.dump());
+  if (!v.is_number()) throw Error(where, field + key, "a number", brief(v));
   return v.get<double>();
 }
 
@@ -27,10 +28,10 @@ Eigen::Matrix<double, N, 1> vec(const json& j, const char* key, const std::strin
                                 const std::string& field) {
   const std::string expected = "a list of " + std::to_string(N) + " numbers";
   const json& v = need(j, key, where, field, expected.c_str());
-  if (!v.is_array() || v.size() != N) throw Error(where, field + key, expected, v.dump());
+  if (!v.is_array() || v.size() != N) throw Error(where, field + key, expected, brief(v));
   Eigen::Matrix<double, N, 1> out;
   for (int i = 0; i < N; ++i) {
-    if (!v[i].is_number()) throw Error(where, field + key, expected, v.dump());
+    if (!v[i].is_number()) throw Error(where, field + key, expected, brief(v));
     out[i] = v[i].get<double>();
   }
   return out;
@@ -82,8 +83,8 @@ GtFrame gt_frame_from_json(const json& j, const std::string& where) {
   GtFrame f;
   const json& fr = need(j, "frame", where, "", "an integer");
   const json& ts = need(j, "timestamp_ns", where, "", "an integer");
-  if (!fr.is_number_integer()) throw Error(where, "frame", "an integer", fr.dump());
-  if (!ts.is_number_integer()) throw Error(where, "timestamp_ns", "an integer", ts.dump());
+  if (!fr.is_number_integer()) throw Error(where, "frame", "an integer", brief(fr));
+  if (!ts.is_number_integer()) throw Error(where, "timestamp_ns", "an integer", brief(ts));
   f.frame = fr.get<std::int64_t>();
   f.timestamp_ns = ts.get<std::int64_t>();
   if (j.contains("ego")) {
@@ -93,19 +94,19 @@ GtFrame gt_frame_from_json(const json& j, const std::string& where) {
     f.ego.velocity = vec<2>(e, "velocity", where, "ego.");
   }
   const json& objs = need(j, "objects", where, "", "a list of objects");
-  if (!objs.is_array()) throw Error(where, "objects", "a list of objects", objs.dump());
+  if (!objs.is_array()) throw Error(where, "objects", "a list of objects", brief(objs));
   for (std::size_t i = 0; i < objs.size(); ++i) {
     const json& o = objs[i];
     const std::string p = "objects[" + std::to_string(i) + "].";
     GtObject g;
     const json& id = need(o, "id", where, p, "an integer");
-    if (!id.is_number_integer()) throw Error(where, p + "id", "an integer", id.dump());
+    if (!id.is_number_integer()) throw Error(where, p + "id", "an integer", brief(id));
     g.id = id.get<std::int64_t>();
     const json& cls = need(o, "class", where, p, "a class name");
     const auto c = cls.is_string() ? class_from_name(cls.get<std::string>()) : std::nullopt;
     if (!c)
       throw Error(where, p + "class", "pedestrian, agv, large_obstacle, small_obstacle or structure",
-                  cls.dump());
+                  brief(cls));
     g.cls = *c;
     g.cuboid = cuboid_from_json(need(o, "cuboid", where, p, "a cuboid"), where, p + "cuboid");
     g.velocity = vec<2>(o, "velocity", where, p);
@@ -124,19 +125,16 @@ GtFrame gt_frame_from_json(const json& j, const std::string& where) {
 }
 
 std::vector<GtFrame> read_gt_objects(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, "", "a gt/objects.jsonl file", "no such file");
+  LineReader in(path, "a gt/objects.jsonl file");
   std::vector<GtFrame> frames;
   std::string line;
-  for (int lineno = 1; std::getline(in, line); ++lineno) {
-    if (line.empty()) continue;
-    const std::string where = path + ":" + std::to_string(lineno);
-    json j;
-    try {
-      j = json::parse(line);
-    } catch (const json::exception& e) {
-      throw Error(where, "", "one JSON object a line", e.what());
-    }
+  while (in.next(line)) {
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    const std::string where = path + ":" + std::to_string(in.line_number());
+    if (std::int64_t(frames.size()) >= limits::kMaxFrames)
+      throw Error(where, "", "at most " + std::to_string(limits::kMaxFrames) + " lines", "more");
+    const json j = parse_json(line, where);
+    if (!j.is_object()) throw Error(where, "", "one JSON object a line", brief(j));
     frames.push_back(gt_frame_from_json(j, where));
   }
   return frames;

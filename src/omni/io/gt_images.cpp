@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
 
 namespace omni {
 
@@ -25,8 +26,13 @@ void write(const fs::path& path, const cv::Mat& img, int type, const char* what)
 }
 
 cv::Mat read(const fs::path& path, int type, const char* what) {
-  if (!fs::is_regular_file(path)) throw Error(path.string(), "", what, "no such file");
-  cv::Mat img = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  check_readable_file(path, what, limits::kMaxImageBytes);
+  cv::Mat img;
+  try {
+    img = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw Error(path.string(), "", what, truncate_for_message(e.err));
+  }
   if (img.empty()) throw Error(path.string(), "", what, "unreadable or corrupt");
   if (img.type() != type) throw Error(path.string(), "pixel type", what, "another pixel type");
   return img;

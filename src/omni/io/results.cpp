@@ -7,6 +7,8 @@
 #include <limits>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
+#include "omni/io/json_input.hpp"
 #include "omni/io/ground_truth.hpp"
 
 namespace omni {
@@ -23,18 +25,18 @@ const json& need(const json& j, const char* key, const std::string& where, const
 }
 
 std::int64_t integer(const json& v, const std::string& where, const std::string& field) {
-  if (!v.is_number_integer()) throw Error(where, field, "an integer", v.dump());
+  if (!v.is_number_integer()) throw Error(where, field, "an integer", brief(v));
   return v.get<std::int64_t>();
 }
 
 double number(const json& v, const std::string& where, const std::string& field) {
-  if (!v.is_number()) throw Error(where, field, "a number", v.dump());
+  if (!v.is_number()) throw Error(where, field, "a number", brief(v));
   return v.get<double>();
 }
 
 Eigen::Vector2d vec2(const json& v, const std::string& where, const std::string& field) {
   if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
-    throw Error(where, field, "a list of 2 numbers", v.dump());
+    throw Error(where, field, "a list of 2 numbers", brief(v));
   return {v[0].get<double>(), v[1].get<double>()};
 }
 
@@ -44,13 +46,13 @@ json vec2_json(const Eigen::Vector2d& v) { return json::array({v.x(), v.y()}); }
 // null reads back as NaN there rather than failing the whole line.
 double number_or_nan(const json& v, const std::string& where, const std::string& field) {
   if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
-  if (!v.is_number()) throw Error(where, field, "a number (or null for NaN)", v.dump());
+  if (!v.is_number()) throw Error(where, field, "a number (or null for NaN)", brief(v));
   return v.get<double>();
 }
 
 Eigen::Vector2d vec2_or_nan(const json& v, const std::string& where, const std::string& field) {
   if (!v.is_array() || v.size() != 2)
-    throw Error(where, field, "a list of 2 numbers (null for NaN)", v.dump());
+    throw Error(where, field, "a list of 2 numbers (null for NaN)", brief(v));
   return {number_or_nan(v[0], where, field), number_or_nan(v[1], where, field)};
 }
 
@@ -67,7 +69,7 @@ float range_from_json(const json& v, const std::string& where, const std::string
   if (v.is_string() && v.get<std::string>() == "inf") return std::numeric_limits<float>::infinity();
   if (v.is_string() && v.get<std::string>() == "-inf")
     return -std::numeric_limits<float>::infinity();
-  throw Error(where, field, "a number, \"inf\" or null (unknown)", v.dump());
+  throw Error(where, field, "a number, \"inf\" or null (unknown)", brief(v));
 }
 
 json obstacles_json(const std::vector<Obstacle>& list) {
@@ -79,7 +81,7 @@ json obstacles_json(const std::vector<Obstacle>& list) {
 std::vector<Obstacle> obstacles_from_json(const json& v, const std::string& where,
                                           const std::string& field,
                                           const std::string& default_source) {
-  if (!v.is_array()) throw Error(where, field, "a list of obstacles", v.dump());
+  if (!v.is_array()) throw Error(where, field, "a list of obstacles", brief(v));
   std::vector<Obstacle> out;
   out.reserve(v.size());
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -93,21 +95,18 @@ std::vector<Obstacle> obstacles_from_json(const json& v, const std::string& wher
 template <class T, class Parse>
 std::vector<T> read_jsonl(const std::string& path, const std::string& what,
                           std::vector<std::string>* bad_lines, Parse parse) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, "", what, "no such file or not readable");
+  LineReader in(path, what);
   std::vector<T> out;
   std::string line;
-  for (int lineno = 1; std::getline(in, line); ++lineno) {
+  std::int64_t lines = 0;
+  while (in.next(line)) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = path + ":" + std::to_string(lineno);
+    const std::string where = path + ":" + std::to_string(in.line_number());
+    if (++lines > limits::kMaxFrames)
+      throw Error(where, "", "at most " + std::to_string(limits::kMaxFrames) + " lines", "more");
     try {
-      json j;
-      try {
-        j = json::parse(line);
-      } catch (const json::exception& e) {
-        throw Error(where, "", "one JSON object a line", e.what());
-      }
-      if (!j.is_object()) throw Error(where, "", "one JSON object a line", j.dump());
+      const json j = parse_json(line, where);
+      if (!j.is_object()) throw Error(where, "", "one JSON object a line", brief(j));
       out.push_back(parse(j, where));
     } catch (const Error& e) {
       if (!bad_lines) throw;
@@ -139,7 +138,7 @@ json to_json(const Obstacle& o) {
 
 Obstacle obstacle_from_json(const json& j, const std::string& where, const std::string& field,
                             const std::string& default_source) {
-  if (!j.is_object()) throw Error(where, field, "an obstacle object", j.dump());
+  if (!j.is_object()) throw Error(where, field, "an obstacle object", brief(j));
   const std::string p = field + ".";
   Obstacle o;
   o.id = integer(need(j, "id", where, p, "an integer"), where, p + "id");
@@ -147,26 +146,26 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
   const auto c = cls.is_string() ? class_from_name(cls.get<std::string>()) : std::nullopt;
   if (!c)
     throw Error(where, p + "class", "pedestrian, agv, large_obstacle, small_obstacle or structure",
-                cls.dump());
+                brief(cls));
   o.cls = *c;
   o.cuboid = cuboid_from_json(need(j, "cuboid", where, p, "a cuboid"), where, p + "cuboid");
   // The rest is optional: early pipelines write no scores, visibility or track age.
   if (j.contains("scores")) {
     const json& s = j["scores"];
     if (!s.is_object())
-      throw Error(where, p + "scores", "an object of class name -> score", s.dump());
+      throw Error(where, p + "scores", "an object of class name -> score", brief(s));
     for (const auto& [name, v] : s.items())
       o.scores[name] = number_or_nan(v, where, p + "scores." + name);
   }
   o.source = default_source;
   if (j.contains("source")) {
     const json& s = j["source"];
-    if (!s.is_string()) throw Error(where, p + "source", "a string (dem, window, both)", s.dump());
+    if (!s.is_string()) throw Error(where, p + "source", "a string (dem, window, both)", brief(s));
     o.source = s.get<std::string>();
   }
   if (j.contains("polygon")) {
     const json& poly = j["polygon"];
-    if (!poly.is_array()) throw Error(where, p + "polygon", "a list of [x, y]", poly.dump());
+    if (!poly.is_array()) throw Error(where, p + "polygon", "a list of [x, y]", brief(poly));
     for (std::size_t i = 0; i < poly.size(); ++i)
       o.polygon.push_back(vec2(poly[i], where, p + "polygon[" + std::to_string(i) + "]"));
   }
@@ -175,10 +174,10 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
     if (!vis.is_array() || vis.size() != o.polygon.size())
       throw Error(where, p + "polygon_visible",
                   "a list of " + std::to_string(o.polygon.size()) + " 0/1 (one per polygon vertex)",
-                  vis.dump());
+                  brief(vis));
     for (const json& v : vis) {
       if (!v.is_number_integer() && !v.is_boolean())
-        throw Error(where, p + "polygon_visible", "0 or 1 per vertex", vis.dump());
+        throw Error(where, p + "polygon_visible", "0 or 1 per vertex", brief(vis));
       o.polygon_visible.push_back(v.is_boolean() ? v.get<bool>() : v.get<std::int64_t>() != 0);
     }
   }
@@ -205,7 +204,7 @@ ResultFrame result_frame_from_json(const json& j, const std::string& where) {
   if (j.contains("hypotheses")) {
     const json& h = j["hypotheses"];
     if (!h.is_object())
-      throw Error(where, "hypotheses", "an object of source -> list of obstacles", h.dump());
+      throw Error(where, "hypotheses", "an object of source -> list of obstacles", brief(h));
     for (const auto& [name, list] : h.items())
       f.hypotheses[name] = obstacles_from_json(list, where, "hypotheses." + name, name);
   }
@@ -229,10 +228,10 @@ ScanFrame scan_frame_from_json(const json& j, const std::string& where) {
   s.bearing_step_deg =
       number(need(j, "bearing_step_deg", where, "", "a number"), where, "bearing_step_deg");
   if (!(s.bearing_step_deg > 0))
-    throw Error(where, "bearing_step_deg", "a positive number", j["bearing_step_deg"].dump());
+    throw Error(where, "bearing_step_deg", "a positive number", brief(j["bearing_step_deg"]));
   if (j.contains("origin")) s.origin = vec2(j["origin"], where, "origin");
   const json& r = need(j, "ranges", where, "", "a list of ranges");
-  if (!r.is_array()) throw Error(where, "ranges", "a list of ranges", r.dump());
+  if (!r.is_array()) throw Error(where, "ranges", "a list of ranges", brief(r));
   s.ranges.reserve(r.size());
   for (std::size_t i = 0; i < r.size(); ++i)
     s.ranges.push_back(range_from_json(r[i], where, "ranges[" + std::to_string(i) + "]"));
@@ -252,7 +251,7 @@ RunTiming run_timing_from_json(const json& j, const std::string& where) {
   t.fps = number(need(j, "fps", where, "", "a number"), where, "fps");
   const json& stages = need(j, "stages", where, "", "an object of stage -> timing");
   if (!stages.is_object())
-    throw Error(where, "stages", "an object of stage -> timing", stages.dump());
+    throw Error(where, "stages", "an object of stage -> timing", brief(stages));
   for (const auto& [name, s] : stages.items()) {
     const std::string p = "stages." + name + ".";
     StageTiming st;
@@ -296,14 +295,9 @@ void write_timing(const std::string& path, const RunTiming& t) {
 }
 
 RunTiming read_timing(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, "", "a timing.json file", "no such file or not readable");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error(path, "", "a JSON object", e.what());
-  }
+  const json j =
+      parse_json(read_text_file(path, "a timing.json file", limits::kMaxSmallJsonBytes), path);
+  if (!j.is_object()) throw Error(path, "", "a JSON object", brief(j));
   return run_timing_from_json(j, path);
 }
 

@@ -4,9 +4,12 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <unordered_map>
 
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
+#include "omni/io/png_header.hpp"
 
 namespace omni {
 
@@ -19,6 +22,8 @@ std::string frame_file_name(std::int64_t index) {
 }
 
 namespace {
+// A frames.csv line holds 9 numbers: 4 KiB is plenty.
+constexpr std::size_t kMaxCsvLineBytes = 4096;
 constexpr const char* kCsvHeader = "index,timestamp_ns,x,y,z,qw,qx,qy,qz";
 
 // Parses one frames.csv line; returns an empty string on success, else what is wrong.
@@ -49,20 +54,34 @@ std::string parse_frame_line(const std::string& line, FrameRecord& out) {
 }  // namespace
 
 SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
-  if (!fs::is_directory(dir_)) throw Error(dir_.string(), "", "a sequence folder", "no such folder");
+  std::error_code ec;
+  if (!fs::is_directory(dir_, ec))
+    throw Error(dir_.string(), "", "a sequence folder", describe_path(dir_));
   rig_ = read_rig((dir_ / "rig.yaml").string());
   const fs::path csv = dir_ / "frames.csv";
-  std::ifstream in(csv);
-  if (!in) throw Error(csv.string(), "", "a frames.csv file", "no such file");
+  LineReader in(csv, "a frames.csv file", limits::kMaxTableBytes, kMaxCsvLineBytes);
+  parse_frames(in, csv.string());
+}
+
+SequenceReader::SequenceReader(const Rig& rig, const std::string& frames_csv_text,
+                               const std::string& csv_name)
+    : rig_(rig) {
+  LineReader in(LineReader::InMemory{frames_csv_text}, csv_name, kMaxCsvLineBytes);
+  parse_frames(in, csv_name);
+}
+
+void SequenceReader::parse_frames(LineReader& in, const std::string& csv) {
   std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+  // Where each index was first seen, for the duplicate error.
+  std::unordered_map<std::int64_t, int> line_of_index;
+  int previous_line = 0;
+  while (in.next(line)) {
+    const int lineno = in.line_number();
     if (line.empty()) continue;
     if (lineno == 1 && line.rfind("index", 0) == 0) {
       if (line != kCsvHeader)
-        throw Error(csv.string() + ":1", "header", std::string("'") + kCsvHeader + "'", "'" + line + "'");
+        throw Error(csv + ":1", "header", std::string("'") + kCsvHeader + "'",
+                    quote_for_message(line));
       continue;
     }
     FrameRecord f;
@@ -71,8 +90,26 @@ SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
       bad_lines_.push_back("frames.csv:" + std::to_string(lineno) + ": " + err);
       continue;
     }
+    const std::string where = csv + ":" + std::to_string(lineno);
+    if (std::int64_t(frames_.size()) >= limits::kMaxFrames)
+      throw Error(where, "", "at most " + std::to_string(limits::kMaxFrames) + " frames", "more");
+    const auto [it, fresh] = line_of_index.emplace(f.index, lineno);
+    if (!fresh)
+      throw Error(where, "index", "each frame index once",
+                  std::to_string(f.index) + " again (first on line " + std::to_string(it->second) +
+                      ")");
+    // The tracker steps by the time between frames: time must not run backwards.
+    if (!frames_.empty() && f.timestamp_ns < frames_.back().timestamp_ns)
+      throw Error(where, "timestamp_ns",
+                  "timestamps that do not decrease (line " + std::to_string(previous_line) +
+                      " has " + std::to_string(frames_.back().timestamp_ns) + ")",
+                  std::to_string(f.timestamp_ns));
     frames_.push_back(f);
+    previous_line = lineno;
   }
+  if (frames_.empty())
+    throw Error(csv, "", "at least one frame line after the header",
+                bad_lines_.empty() ? "none" : bad_lines_.front());
 }
 
 StereoImages SequenceReader::load(std::size_t i) const {
@@ -80,10 +117,17 @@ StereoImages SequenceReader::load(std::size_t i) const {
   StereoImages out;
   for (Side side : {Side::kLeft, Side::kRight}) {
     const fs::path p = dir_ / (side == Side::kLeft ? "left" : "right") / frame_file_name(f.index);
-    if (!fs::is_regular_file(p)) throw Error(p.string(), "", "an image file", "no such file");
-    cv::Mat img = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
-    if (img.empty()) throw Error(p.string(), "", "a readable PNG image", "unreadable or corrupt");
+    check_readable_file(p, "a PNG image", limits::kMaxImageBytes);
     const Fisheye& m = rig_.camera(side).model;
+    // The header first: a PNG claiming a huge size is refused before it is decoded.
+    check_png_size(p, m.width(), m.height(), "as in rig.yaml");
+    cv::Mat img;
+    try {
+      img = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
+    } catch (const cv::Exception& e) {
+      throw Error(p.string(), "", "a readable PNG image", truncate_for_message(e.err));
+    }
+    if (img.empty()) throw Error(p.string(), "", "a readable PNG image", "unreadable or corrupt");
     if (img.cols != m.width() || img.rows != m.height())
       throw Error(p.string(), "image size",
                   std::to_string(m.width()) + "x" + std::to_string(m.height()) + " as in rig.yaml",

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "omni/camera/rig.hpp"
+#include "omni/core/input_limits.hpp"
 #include "omni/core/rigid3.hpp"
 
 namespace omni {
@@ -31,8 +32,13 @@ std::string frame_file_name(std::int64_t index);
 class SequenceReader {
  public:
   // Reads rig.yaml and frames.csv. A bad frames.csv line is reported (bad_lines()) and skipped,
-  // the good lines are kept; a missing rig.yaml or frames.csv throws omni::Error.
+  // the good lines are kept. Throws omni::Error naming the file and line for a missing or
+  // non-regular rig.yaml or frames.csv, a frame index given twice, a timestamp smaller than the
+  // previous line's, no frame at all, or more than limits::kMaxFrames frames.
   explicit SequenceReader(std::filesystem::path dir);
+  // The frames.csv checks on text (csv_name names it in errors), with a given rig; dir() is
+  // empty, so load() finds no images.
+  SequenceReader(const Rig& rig, const std::string& frames_csv_text, const std::string& csv_name);
 
   const std::filesystem::path& dir() const { return dir_; }
   const Rig& rig() const { return rig_; }
@@ -41,10 +47,13 @@ class SequenceReader {
   const std::vector<std::string>& bad_lines() const { return bad_lines_; }
 
   // Loads both images of frames()[i] as 8-bit gray. Throws omni::Error naming the file when an
-  // image is missing, unreadable or not of the rig's image size.
+  // image is missing, not a regular file, unreadable or not of the rig's image size (the PNG
+  // header is checked before the image is decoded).
   StereoImages load(std::size_t i) const;
 
  private:
+  void parse_frames(LineReader& in, const std::string& csv);
+
   std::filesystem::path dir_;
   Rig rig_;
   std::vector<FrameRecord> frames_;

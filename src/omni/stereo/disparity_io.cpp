@@ -1,5 +1,6 @@
 #include "omni/stereo/disparity_io.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -9,32 +10,37 @@
 #include <sstream>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
 
 namespace omni {
 
-void write_pfm(const std::string& path, const cv::Mat& image) {
-  OMNI_CHECK(image.type() == CV_32FC1) << "write_pfm needs CV_32FC1";
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw Error(path, "", "a writable file path");
-  out << "Pf\n" << image.cols << " " << image.rows << "\n-1\n";
-  for (int y = image.rows - 1; y >= 0; --y)
-    out.write(reinterpret_cast<const char*>(image.ptr<float>(y)),
-              std::streamsize(sizeof(float)) * image.cols);
-  if (!out) throw Error(path, "", "a writable file (write failed)");
-}
+namespace {
 
-cv::Mat read_pfm(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path, "", "an existing, readable PFM file");
+// Reads a PFM of file_bytes bytes: the header's size is checked against limits::kMaxImageSide
+// and against the bytes actually there before the image is allocated.
+cv::Mat read_pfm_stream(std::istream& in, std::uintmax_t file_bytes, const std::string& path) {
+  // The header is three short whitespace-separated tokens and a scale: read it in a bounded way.
   std::string magic;
-  in >> magic;
-  if (magic != "Pf") throw Error(path, "header", "a single-channel PFM ('Pf')", magic);
+  char c = 0;
+  while (magic.size() < 3 && in.get(c) && !std::isspace(static_cast<unsigned char>(c))) magic += c;
+  if (magic != "Pf")
+    throw Error(path, "header", "a single-channel PFM ('Pf')", quote_for_message(magic));
   long long w = 0, h = 0;
   double scale = 0;
   in >> w >> h >> scale;
-  if (!in || w <= 0 || h <= 0 || w > 100000 || h > 100000 || scale == 0)
-    throw Error(path, "header", "'Pf', width, height and a non-zero scale");
+  const std::string side = std::to_string(limits::kMaxImageSide);
+  if (!in || w <= 0 || h <= 0 || w > limits::kMaxImageSide || h > limits::kMaxImageSide ||
+      scale == 0 || !std::isfinite(scale))
+    throw Error(path, "header",
+                "'Pf', width and height in [1, " + side + "] and a finite non-zero scale");
   in.get();  // the single whitespace after the scale
+  const std::uintmax_t need = std::uintmax_t(w) * std::uintmax_t(h) * sizeof(float);
+  const std::streamoff at = in.tellg();
+  if (at < 0 || std::uintmax_t(at) + need > file_bytes)
+    throw Error(path, "data",
+                std::to_string(w * h) + " float values (" + std::to_string(w) + "x" +
+                    std::to_string(h) + ")",
+                "a file of " + std::to_string(file_bytes) + " bytes");
   cv::Mat image(int(h), int(w), CV_32FC1);
   const bool swap = scale > 0;  // positive scale: big-endian
   for (int y = int(h) - 1; y >= 0; --y) {
@@ -51,6 +57,31 @@ cv::Mat read_pfm(const std::string& path) {
     }
   }
   return image;
+}
+
+}  // namespace
+
+void write_pfm(const std::string& path, const cv::Mat& image) {
+  OMNI_CHECK(image.type() == CV_32FC1) << "write_pfm needs CV_32FC1";
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(path, "", "a writable file path");
+  out << "Pf\n" << image.cols << " " << image.rows << "\n-1\n";
+  for (int y = image.rows - 1; y >= 0; --y)
+    out.write(reinterpret_cast<const char*>(image.ptr<float>(y)),
+              std::streamsize(sizeof(float)) * image.cols);
+  if (!out) throw Error(path, "", "a writable file (write failed)");
+}
+
+cv::Mat read_pfm(const std::string& path) {
+  const std::uintmax_t size = check_readable_file(path, "a PFM file", limits::kMaxImageBytes);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "", "an existing, readable PFM file");
+  return read_pfm_stream(in, size, path);
+}
+
+cv::Mat parse_pfm(const std::string& bytes, const std::string& path) {
+  std::istringstream in(bytes);
+  return read_pfm_stream(in, bytes.size(), path);
 }
 
 cv::Mat colorize_disparity(const cv::Mat& disparity, double max_disparity) {

@@ -11,7 +11,11 @@ namespace omni {
 void write_pfm(const std::string& path, const cv::Mat& image);
 // Reads a single-channel PFM (either endianness). Throws omni::Error naming the path and what is
 // wrong (missing, bad header, truncated).
+// The file must be a regular file; its header's width and height are at most
+// limits::kMaxImageSide and must fit in the file's actual size.
 cv::Mat read_pfm(const std::string& path);
+// read_pfm on bytes already read; path names them in errors.
+cv::Mat parse_pfm(const std::string& bytes, const std::string& path);
 
 // Colour picture of a disparity map: 0..max_disparity on a TURBO colour map, invalid black.
 cv::Mat colorize_disparity(const cv::Mat& disparity, double max_disparity);
