@@ -10,6 +10,8 @@
 
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
+#include "omni/core/yaml_input.hpp"
 #include "omni/sim/random.hpp"
 
 namespace omni::sim {
@@ -232,6 +234,25 @@ void Scenario::check() const {
        frame_rate_hz);
   need(duration_s > 0 && duration_s <= 36000, "duration_s", "a duration in (0, 36000] s",
        duration_s);
+  need(duration_s * frame_rate_hz <= double(limits::kMaxFrames), "duration_s",
+       "at most " + std::to_string(limits::kMaxFrames) + " frames (duration_s x frame_rate_hz)",
+       duration_s);
+  // The renderer numbers materials in 16 bits; these bounds keep the worst case (8 materials a
+  // person, 12 an AGV, 8 a rack, 32 an obstacle) below 65535.
+  std::int64_t people = 0;
+  for (const PedestrianSpec& p : pedestrians) people += std::max(0, p.group);
+  need(people <= kMaxScenarioPeople, "pedestrians",
+       "at most " + std::to_string(kMaxScenarioPeople) + " people (groups counted in full)",
+       double(people));
+  need(agvs.size() <= kMaxScenarioAgvs, "agvs",
+       "at most " + std::to_string(kMaxScenarioAgvs) + " AGVs", double(agvs.size()));
+  need(racks.size() <= kMaxScenarioRacks, "racks",
+       "at most " + std::to_string(kMaxScenarioRacks) + " racks", double(racks.size()));
+  need(obstacles.size() <= kMaxScenarioObstacles, "obstacles",
+       "at most " + std::to_string(kMaxScenarioObstacles) + " obstacles",
+       double(obstacles.size()));
+  need(pillars.size() <= kMaxScenarioPillars, "pillars",
+       "at most " + std::to_string(kMaxScenarioPillars) + " pillars", double(pillars.size()));
   check_one(floor, "floor");
   check_one(structure, "structure");
   check_each(pillars, "pillars");
@@ -277,12 +298,8 @@ int Scenario::frame_count() const {
 }
 
 Scenario parse_scenario(const std::string& text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw Error(file + ":" + std::to_string(e.mark.line + 1), "", "valid YAML", e.msg);
-  }
+  // Bounded: nesting, node count (aliases expanded), duplicate keys, a single document.
+  const YAML::Node root = parse_yaml(text, file);
   Scenario s;
   if (!root.IsNull()) {
     if (!root.IsMap()) throw Error(file, "", "a YAML mapping of scenario keys", "something else");
@@ -331,11 +348,8 @@ Scenario load_scenario(const std::string& name_or_file) {
     }
     path = builtin;
   }
-  std::ifstream in(path);
-  if (!in) throw Error(path.string(), "", "a readable scenario file", "unreadable");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), path.string());
+  return parse_scenario(read_text_file(path, "a scenario YAML file", limits::kMaxConfigBytes),
+                        path.string());
 }
 
 std::string scenario_to_yaml(Scenario s) { return dump_options(s); }

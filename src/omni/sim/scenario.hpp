@@ -274,6 +274,13 @@ struct GtSpec {
   void check() const;
 };
 
+// What one scenario may hold (docs/reliability.md): the renderer numbers materials in 16 bits.
+inline constexpr int kMaxScenarioPeople = 4000;  // pedestrians, groups counted in full
+inline constexpr std::size_t kMaxScenarioAgvs = 500;
+inline constexpr std::size_t kMaxScenarioRacks = 500;
+inline constexpr std::size_t kMaxScenarioObstacles = 500;
+inline constexpr std::size_t kMaxScenarioPillars = 5000;
+
 struct Scenario {
   std::string name = "unnamed";
   std::string description;
