@@ -1,5 +1,6 @@
 // `omnistereo run`: the per-frame pipeline over a sequence, writing obstacles, the virtual scan,
 // DEM cells, timings and (with --viz) overlay pictures and a video.
+#include <charconv>
 #include <filesystem>
 #include <future>
 #include <iostream>
@@ -45,15 +46,27 @@ FrameInputs load_inputs(const SequenceReader& seq, const Args& a, std::size_t i)
 // "A:B" (B exclusive), "A:" or "N": the frame indices (of frames.csv) to run.
 std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s) {
   if (s.empty()) return {0, INT64_MAX};
+  // A frame index: digits that fit in int64 (std::from_chars reports overflow, std::stoll throws
+  // a bare out_of_range).
+  auto index = [&](const std::string& digits) {
+    std::int64_t v = 0;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+    if (ec != std::errc() || end != digits.data() + digits.size() || v == INT64_MAX)
+      throw Error("", "--frames", "frame indices below 2^63 - 1 (A:B, A: or N)", "'" + s + "'");
+    return v;
+  };
   std::smatch m;
   static const std::regex re(R"((\d*):(\d*))");
   if (std::regex_match(s, m, re)) {
-    const std::int64_t a = m[1].length() ? std::stoll(m[1]) : 0;
-    const std::int64_t b = m[2].length() ? std::stoll(m[2]) : INT64_MAX;
+    const std::int64_t a = m[1].length() ? index(m[1]) : 0;
+    const std::int64_t b = m[2].length() ? index(m[2]) : INT64_MAX;
     if (b <= a) throw Error("", "--frames", "A:B with A < B", "'" + s + "'");
     return {a, b};
   }
-  if (std::regex_match(s, std::regex(R"(\d+)"))) return {std::stoll(s), std::stoll(s) + 1};
+  if (std::regex_match(s, std::regex(R"(\d+)"))) {
+    const std::int64_t n = index(s);
+    return {n, n + 1};
+  }
   throw Error("", "--frames", "A:B (B exclusive), A: or N", "'" + s + "'");
 }
 
