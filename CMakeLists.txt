@@ -16,9 +16,17 @@ option(OMNI_X86_64_V3 "Optimise for x86-64-v3 (AVX2, FMA); default is the portab
 option(OMNI_WERROR "Treat warnings as errors" OFF)
 option(OMNI_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(OMNI_BUILD_BENCH "Build the Google Benchmark suite" ON)
+# libFuzzer harnesses (fuzz/), clang only, in a build folder of their own: `make fuzz`.
+option(OMNI_FUZZ "Build the libFuzzer harnesses with ASan and UBSan (clang)" OFF)
 
 include(cmake/OmniWarnings.cmake)
 include(cmake/OmniLayer.cmake)
+if(OMNI_FUZZ)
+  # Every library is instrumented for coverage and sanitizers; the harnesses link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -44,6 +52,9 @@ foreach(layer IN LISTS OMNI_LAYERS)
 endforeach()
 
 add_subdirectory(apps/omnistereo)
+if(OMNI_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(OMNI_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

@@ -2,7 +2,7 @@
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps build test demo bench clean format
+.PHONY: all deps build test demo bench clean format fuzz
 
 all: build
 
@@ -23,6 +23,13 @@ demo: build
 
 bench: build
 	$(BUILD_DIR)/bin/omnistereo bench
+
+# libFuzzer harnesses (clang, ASan + UBSan) in their own build folder; docs/reliability.md.
+FUZZ_SECONDS ?= 60
+FUZZ_JOBS ?= $(shell nproc)
+FUZZ_BUILD_DIR ?= build-fuzz
+fuzz:
+	bash fuzz/run.sh $(FUZZ_BUILD_DIR) $(FUZZ_SECONDS) $(FUZZ_JOBS)
 
 format:
 	find src apps bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i

@@ -1,0 +1,3 @@
+backend: sgm
+sgm:
+  median: 5

@@ -1,0 +1,2 @@
+backend: opencv
+opencv: {}
