@@ -29,6 +29,7 @@ FUZZ_SECONDS ?= 60
 FUZZ_JOBS ?= $(shell nproc)
 FUZZ_BUILD_DIR ?= build-fuzz
 fuzz:
+	bash scripts/install-deps.sh fuzz
 	bash fuzz/run.sh $(FUZZ_BUILD_DIR) $(FUZZ_SECONDS) $(FUZZ_JOBS)
 
 format:

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package omnistereo's build, tests and demo need.
 # Idempotent; runs as root (no sudo), or with sudo when run by a normal user.
+# `install-deps.sh fuzz` adds clang and libFuzzer for `make fuzz` (docs/reliability.md); `make
+# test` does not need them.
 set -euo pipefail
 
 packages=(
@@ -9,6 +11,7 @@ packages=(
   libfmt-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+if [[ ${1:-} == fuzz ]]; then packages+=(clang libclang-rt-dev); fi
 
 missing=()
 for p in "${packages[@]}"; do
