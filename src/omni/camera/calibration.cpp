@@ -73,7 +73,7 @@ cv::FileStorage open_storage(const std::string& path) {
 }
 
 template <class P>
-std::vector<std::vector<P>> read_views(const std::string& path) {
+std::vector<std::vector<P>> read_views_of(const std::string& path) {
   cv::FileStorage fs = open_storage(path);
   std::vector<std::vector<P>> views;
   for (int i = 0;; ++i) {
@@ -84,6 +84,22 @@ std::vector<std::vector<P>> read_views(const std::string& path) {
   }
   if (views.empty()) throw Error(path, "image_0", "nodes image_0, image_1, ... of corner lists");
   return views;
+}
+
+// OpenCV's parser and nodes throw std::exception-derived errors besides cv::Exception (a node
+// lookup on a root that is a list asserts): any of them is a bad file.
+template <class P>
+std::vector<std::vector<P>> read_views(const std::string& path) {
+  try {
+    return read_views_of<P>(path);
+  } catch (const Error&) {
+    throw;
+  } catch (const cv::Exception& e) {
+    throw Error(path, "", "an OpenCV FileStorage file of corner lists", truncate_for_message(e.err));
+  } catch (const std::exception& e) {
+    throw Error(path, "", "an OpenCV FileStorage file of corner lists",
+                truncate_for_message(e.what()));
+  }
 }
 
 double rms(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b) {

@@ -46,5 +46,16 @@ TEST(CornerFileInput, ReadsValidFilesAndRefusesOddMatricesAndDevices) {
   EXPECT_NE(read_error(dir, dir / "l.yaml", dir / "o.yaml").find("a folder"), std::string::npos);
 }
 
+// Found by fuzzing the rig reader (the same OpenCV parser): std::length_error from OpenCV, and a
+// root that is a list.
+TEST(CornerFileInput, OpenCvParserFailuresAreErrors) {
+  const fs::path dir = testing::fresh_temp_dir("corner_files_fuzz");
+  for (const std::string& text : {std::string("%YAML:1.\n{6:5, :"), std::string("%YAML:1.\n- 1\n")}) {
+    std::ofstream(dir / "c.yaml") << text;
+    const std::string e = read_error(dir / "c.yaml", dir / "c.yaml", dir / "c.yaml");
+    EXPECT_NE(e.find("c.yaml"), std::string::npos) << text << ": " << e;
+  }
+}
+
 }  // namespace
 }  // namespace omni

@@ -31,6 +31,7 @@ class RigReader {
 
   cv::FileNode need(const cv::FileNode& parent, const std::string& key, const std::string& field,
                     const std::string& expected) const {
+    if (!parent.isMap()) throw Error(path_, field, expected + " (in a mapping)", describe(parent));
     cv::FileNode n = parent[key];
     if (n.empty() || n.isNone()) throw Error(path_, field, expected, "nothing (missing)");
     return n;
@@ -120,6 +121,23 @@ class RigReader {
   }
 
   Rig parse(const std::string& text) const {
+    // OpenCV's parser throws std::exception-derived errors besides cv::Exception (a fuzzed
+    // rig.yaml made it throw std::length_error): any of them is a bad file.
+    try {
+      return parse_storage(text);
+    } catch (const Error&) {
+      throw;
+    } catch (const cv::Exception& e) {
+      throw Error(path_, "", "an OpenCV FileStorage YAML file",
+                  "unparsable YAML (" + truncate_for_message(e.err) + ")");
+    } catch (const std::exception& e) {
+      throw Error(path_, "", "an OpenCV FileStorage YAML file",
+                  "unparsable YAML (" + truncate_for_message(e.what()) + ")");
+    }
+  }
+
+ private:
+  Rig parse_storage(const std::string& text) const {
     // OpenCV's parser recurses per nesting level: bound the nesting before handing it the text.
     check_storage_nesting(text, path_);
     cv::FileStorage fs;
@@ -155,7 +173,6 @@ class RigReader {
     return rig;
   }
 
- private:
   std::string path_;
 };
 

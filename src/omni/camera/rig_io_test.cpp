@@ -205,5 +205,19 @@ TEST(RigIo, KalibrResolutionIntrinsicsAndNestingAreChecked) {
   EXPECT_THROW(import_kalibr_camchain(path, Rigid3()), Error);
 }
 
+// Found by fuzz_rig_yaml: OpenCV threw std::length_error on this text, and a root that is a list
+// made the node lookup assert (cv::Exception); both escaped the reader.
+TEST(RigIo, FuzzFindingsAreErrors) {
+  for (const std::string& text : {std::string("%YAML:1.\n{6:5, :"), std::string("%YAML:1.\n-"),
+                                 std::string("%YAML:1.0\n---\n- 1\n- 2\n")}) {
+    try {
+      parse_rig(text, "rig.yaml");
+      ADD_FAILURE() << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("rig.yaml"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace omni
