@@ -106,7 +106,7 @@ int run(const Args& a) {
     if (a.left_corners.empty() || a.right_corners.empty() || a.object_points.empty() || a.image_size.empty())
       throw Error("", "--left-corners", "--left-corners, --right-corners, --object-points and --image-size together");
     views = read_corner_files(a.left_corners, a.right_corners, a.object_points,
-                              parse_size(a.image_size, "--image-size", "WxH in pixels", kMaxImageSide));
+                              parse_size(a.image_size, "--image-size", "WxH in pixels", limits::kMaxImageSide));
   }
   for (const auto& r : views.rejected) log::warn("view rejected: {}", r);
 

@@ -13,6 +13,7 @@
 #include <regex>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
 #include "omni/core/log.hpp"
 
 namespace omni {
@@ -31,6 +32,11 @@ std::vector<P> read_points_node(const cv::FileNode& node, const std::string& pat
       flat.push_back(double(v));
     }
   } else if (node.isMap()) {
+    // OpenCV allocates rows x cols before it compares with the data: check the sizes first.
+    const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+    if (!rows.isInt() || !cols.isInt() || !data.isSeq() || int(rows) < 0 || int(cols) < 0 ||
+        double(int(rows)) * double(int(cols)) > double(data.size()))
+      throw Error(path, field, expected, "a matrix whose rows x cols do not match its data");
     cv::Mat m;
     try {
       node >> m;
@@ -55,10 +61,12 @@ std::vector<P> read_points_node(const cv::FileNode& node, const std::string& pat
 }
 
 cv::FileStorage open_storage(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw Error(path, "", "a corner file", "no such file");
+  const std::string text = read_text_file(path, "a corner file", limits::kMaxCornerFileBytes);
+  // OpenCV's parsers recurse per nesting level: bound the nesting before handing them the text.
+  check_storage_nesting(text, path);
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::READ);
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception&) {
     throw Error(path, "", "an OpenCV FileStorage file (YAML/XML/JSON)", "unparsable (truncated?)");
   }
@@ -67,7 +75,7 @@ cv::FileStorage open_storage(const std::string& path) {
 }
 
 template <class P>
-std::vector<std::vector<P>> read_views(const std::string& path) {
+std::vector<std::vector<P>> read_views_of(const std::string& path) {
   cv::FileStorage fs = open_storage(path);
   std::vector<std::vector<P>> views;
   for (int i = 0;; ++i) {
@@ -78,6 +86,22 @@ std::vector<std::vector<P>> read_views(const std::string& path) {
   }
   if (views.empty()) throw Error(path, "image_0", "nodes image_0, image_1, ... of corner lists");
   return views;
+}
+
+// OpenCV's parser and nodes throw std::exception-derived errors besides cv::Exception (a node
+// lookup on a root that is a list asserts): any of them is a bad file.
+template <class P>
+std::vector<std::vector<P>> read_views(const std::string& path) {
+  try {
+    return read_views_of<P>(path);
+  } catch (const Error&) {
+    throw;
+  } catch (const cv::Exception& e) {
+    throw Error(path, "", "an OpenCV FileStorage file of corner lists", truncate_for_message(e.err));
+  } catch (const std::exception& e) {
+    throw Error(path, "", "an OpenCV FileStorage file of corner lists",
+                truncate_for_message(e.what()));
+  }
 }
 
 double rms(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b) {

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "omni/core/input_limits.hpp"
+
 namespace omni {
 
 struct Projection {
@@ -20,9 +22,6 @@ struct Unprojection {
   Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();  // unit vector in the camera frame
   bool valid = false;  // the pixel is within the field of view
 };
-
-// The largest image side a camera model takes, px: larger sizes are errors, not allocations.
-inline constexpr int kMaxImageSide = 16384;
 
 class Fisheye {
  public:

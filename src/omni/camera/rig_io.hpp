@@ -9,7 +9,11 @@
 namespace omni {
 
 // Throws omni::Error naming the file and the field (e.g. "cameras[1].fx") on any problem.
+// The file must be a regular file of at most limits::kMaxConfigBytes, nested at most
+// limits::kMaxNestingDepth levels; every field is checked with check_rig.
 Rig read_rig(const std::string& path);
+// read_rig on text already read; path names it in errors.
+Rig parse_rig(const std::string& text, const std::string& path);
 void write_rig(const Rig& rig, const std::string& path);
 
 // Kalibr camchain.yaml with two cameras (cam0 = left, cam1 = right), camera_model pinhole and
@@ -20,5 +24,9 @@ void write_rig(const Rig& rig, const std::string& path);
 Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left,
                            double fov_deg = 0, const EgoBody& body = {},
                            std::vector<std::string>* choices = nullptr);
+// import_kalibr_camchain on text already read; path names it in errors.
+Rig parse_kalibr_camchain(const std::string& text, const std::string& path,
+                          const Rigid3& vehicle_from_left, double fov_deg = 0,
+                          const EgoBody& body = {}, std::vector<std::string>* choices = nullptr);
 
 }  // namespace omni
