@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "omni/core/error.hpp"
+#include "omni/io/output_file.hpp"
 #include "omni/io/sequence.hpp"
 
 namespace omni {
@@ -32,9 +33,7 @@ int grid_int(const json& j, const char* key, const std::string& file) {
 }  // namespace
 
 DemCellsWriter::DemCellsWriter(fs::path dem_dir) : dir_(std::move(dem_dir)) {
-  std::error_code ec;
-  fs::create_directories(dir_, ec);
-  if (ec) throw Error(dir_.string(), "", "a folder that can be created", ec.message());
+  make_output_subdir(dir_);
 }
 
 void DemCellsWriter::write(std::int64_t frame, const DemCells& cells) {
@@ -47,31 +46,15 @@ void DemCellsWriter::write(std::int64_t frame, const DemCells& cells) {
   }
   OMNI_CHECK(*grid_ == grid) << "the DEM grid changed within a run";
   // Written under a temporary name and renamed, so a crash never leaves a half-written image.
-  const fs::path path = dir_ / frame_file_name(frame);
-  const fs::path tmp = dir_ / (frame_file_name(frame) + ".tmp.png");
-  bool ok = false;
-  try {
-    ok = cv::imwrite(tmp.string(), cells.states);
-  } catch (const cv::Exception& e) {
-    throw Error(tmp.string(), "", "a writable PNG file", e.what());
-  }
-  if (!ok) throw Error(tmp.string(), "", "a writable PNG file", "write failed");
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw Error(path.string(), "", "a writable file", ec.message());
+  write_image_atomic(dir_ / frame_file_name(frame), cells.states);
 }
 
 void write_dem_grid(const fs::path& dem_dir, const DemGrid& grid) {
-  const fs::path path = dem_dir / "grid.json";
-  std::ofstream out(path);
-  out << json{{"x_min", grid.x_min},
-              {"y_min", grid.y_min},
-              {"cell_m", grid.cell_m},
-              {"cols", grid.cols},
-              {"rows", grid.rows}}
-             .dump(2)
-      << "\n";
-  if (!out) throw Error(path.string(), "", "a writable file");
+  write_json_atomic(dem_dir / "grid.json", json{{"x_min", grid.x_min},
+                                                {"y_min", grid.y_min},
+                                                {"cell_m", grid.cell_m},
+                                                {"cols", grid.cols},
+                                                {"rows", grid.rows}});
 }
 
 DemGrid read_dem_grid(const fs::path& dem_dir) {

@@ -41,13 +41,14 @@ struct DemCells {
   DemCellState at(int ix, int iy) const { return DemCellState(states.at<std::uint8_t>(iy, ix)); }
 };
 
-// Writes DEM cell images into one folder (created if missing) and grid.json with the first frame.
+// Writes DEM cell images into one folder (created if missing; a symlink there is refused) and
+// grid.json with the first frame, each file atomically (output_file.hpp).
 class DemCellsWriter {
  public:
   explicit DemCellsWriter(std::filesystem::path dem_dir);
   const std::filesystem::path& dir() const { return dir_; }
   // Writes dem_dir/NNNNNN.png (and grid.json the first time). Every frame of a run must have the
-  // same grid (a broken invariant otherwise). Throws omni::Error naming the file on failure.
+  // same grid (a broken invariant otherwise). Throws WriteError naming the file on failure.
   void write(std::int64_t frame, const DemCells& cells);
 
  private:

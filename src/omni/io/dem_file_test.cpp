@@ -8,6 +8,7 @@
 
 #include "omni/core/error.hpp"
 #include "omni/core/testing.hpp"
+#include "omni/io/output_file.hpp"
 
 namespace omni {
 namespace {
@@ -79,6 +80,26 @@ TEST(DemFile, ErrorsNameTheFile) {
   }
   std::ofstream(dir / "000002.png") << "not a png";
   EXPECT_THROW(read_dem_cells(dir, grid, 2), Error);
+}
+
+// The cells folder and its files are never written through a link.
+TEST(DemFile, WriterNeverWritesThroughASymlink) {
+  const fs::path dir = temp_dir("links");
+  fs::create_directories(dir / "outside");
+  fs::create_directories(dir / "out");
+  fs::create_directory_symlink(dir / "outside", dir / "out" / "dem");
+  EXPECT_THROW(DemCellsWriter(dir / "out" / "dem"), WriteError);
+  fs::remove(dir / "out" / "dem");
+  std::ofstream(dir / "outside" / "precious.png") << "keep";
+  fs::create_directories(dir / "out" / "dem");
+  fs::create_symlink(dir / "outside" / "precious.png", dir / "out" / "dem" / "000003.png");
+  DemCellsWriter w(dir / "out" / "dem");
+  DemCells cells;
+  cells.states = cv::Mat(2, 3, CV_8U, cv::Scalar(1));
+  w.write(3, cells);
+  EXPECT_FALSE(fs::is_symlink(dir / "out" / "dem" / "000003.png"));
+  EXPECT_EQ(fs::file_size(dir / "outside" / "precious.png"), 4u);
+  EXPECT_TRUE(read_dem_cells(dir / "out" / "dem", read_dem_grid(dir / "out" / "dem"), 3).has_value());
 }
 
 }  // namespace

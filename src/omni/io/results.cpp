@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <unistd.h>
 
 #include "omni/core/error.hpp"
 #include "omni/io/ground_truth.hpp"
@@ -265,18 +266,40 @@ RunTiming run_timing_from_json(const json& j, const std::string& where) {
 }
 
 JsonlWriter::JsonlWriter(std::filesystem::path path, bool append) : path_(std::move(path)) {
-  file_ = std::fopen(path_.c_str(), append ? "a" : "w");
-  if (!file_) throw Error(path_.string(), "", "a writable file", std::strerror(errno));
+  fd_ = open_output_fd(path_, append);
+  const off_t end = ::lseek(fd_, 0, SEEK_END);
+  size_ = end > 0 ? std::int64_t(end) : 0;
 }
 
 JsonlWriter::~JsonlWriter() {
-  if (file_) std::fclose(file_);
+  if (fd_ >= 0) ::close(fd_);
 }
 
 void JsonlWriter::write(const json& j) {
-  const std::string line = j.dump() + "\n";
-  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
-    throw Error(path_.string(), "", "room to write a line", std::strerror(errno));
+  if (failed_)
+    throw WriteError(path_.string(), "", "room to write a line", "an earlier write failed");
+  const std::string line = dump_json(j) + "\n";
+  const char* p = line.data();
+  std::size_t left = line.size();
+  int err = 0;
+  while (left > 0) {
+    const ssize_t n = ::write(fd_, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      err = n < 0 ? errno : ENOSPC;
+      break;
+    }
+    p += n;
+    left -= std::size_t(n);
+  }
+  if (err != 0) {
+    failed_ = true;
+    // Cut off the part of the line that was written (fails harmlessly on a device or a pipe).
+    [[maybe_unused]] const int cut = ::ftruncate(fd_, off_t(size_));
+    throw WriteError(path_.string(), "", "room to write a line", std::strerror(err));
+  }
+  size_ += std::int64_t(line.size());
+  ++lines_;
 }
 
 std::vector<ResultFrame> read_obstacles(const std::string& path,
@@ -289,11 +312,7 @@ std::vector<ScanFrame> read_scan(const std::string& path, std::vector<std::strin
   return read_jsonl<ScanFrame>(path, "a scan.jsonl file", bad_lines, scan_frame_from_json);
 }
 
-void write_timing(const std::string& path, const RunTiming& t) {
-  std::ofstream out(path);
-  out << to_json(t).dump(2) << "\n";
-  if (!out) throw Error(path, "", "a writable file", std::strerror(errno));
-}
+void write_timing(const std::string& path, const RunTiming& t) { write_json_atomic(path, to_json(t)); }
 
 RunTiming read_timing(const std::string& path) {
   std::ifstream in(path);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "omni/detect/obstacle.hpp"
+#include "omni/io/output_file.hpp"
 
 namespace omni {
 
@@ -60,23 +61,31 @@ ScanFrame scan_frame_from_json(const nlohmann::json& j, const std::string& where
 nlohmann::json to_json(const RunTiming& t);
 RunTiming run_timing_from_json(const nlohmann::json& j, const std::string& where);
 
-// Appends one JSON line a call to a file and flushes it.
+// Appends one JSON line a call to a file, each line with one write() so that a crash or a kill
+// leaves whole lines only. Never writes through a symlink (output_file.hpp: open_output_fd).
 class JsonlWriter {
  public:
-  // Truncates an existing file unless append is set. Throws omni::Error naming the file when it
-  // cannot be opened.
+  // Truncates an existing file unless append is set (a symlink at path is then replaced by the
+  // file; with append it is an error). Throws WriteError naming the file when it cannot be opened.
   explicit JsonlWriter(std::filesystem::path path, bool append = false);
   ~JsonlWriter();
   JsonlWriter(const JsonlWriter&) = delete;
   JsonlWriter& operator=(const JsonlWriter&) = delete;
 
   const std::filesystem::path& path() const { return path_; }
-  // Writes j.dump() and a newline, then flushes. Throws omni::Error when the write fails.
+  // Writes dump_json(j) and a newline. Throws WriteError naming the file when the write fails
+  // (disk full, file size limit): the part of the line written is cut off again, so the file ends
+  // with its last whole line, and every later write throws too (never a gap followed by lines).
   void write(const nlohmann::json& j);
+  // Lines written by this writer.
+  std::int64_t lines() const { return lines_; }
 
  private:
   std::filesystem::path path_;
-  std::FILE* file_ = nullptr;
+  int fd_ = -1;
+  std::int64_t size_ = 0;  // bytes of whole lines in the file
+  std::int64_t lines_ = 0;
+  bool failed_ = false;
 };
 
 class ObstaclesWriter {
@@ -110,7 +119,8 @@ std::vector<ResultFrame> read_obstacles(const std::string& path,
 std::vector<ScanFrame> read_scan(const std::string& path,
                                  std::vector<std::string>* bad_lines = nullptr);
 
-// timing.json, pretty-printed. Errors name the file and the field.
+// timing.json, pretty-printed, written atomically (write_json_atomic; a failure is a WriteError).
+// Read errors name the file and the field.
 void write_timing(const std::string& path, const RunTiming& t);
 RunTiming read_timing(const std::string& path);
 

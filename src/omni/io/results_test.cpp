@@ -1,7 +1,9 @@
 #include "omni/io/results.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
+#include <csignal>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -231,6 +233,83 @@ TEST(Results, TimingRoundTrips) {
   } catch (const Error& e) {
     EXPECT_EQ(e.field(), "stages.dem.p95_ms");
   }
+}
+
+// A JsonlWriter whose file cannot grow: every write is an error naming the file.
+TEST(Results, JsonlWriterOnAFullDeviceThrows) {
+  JsonlWriter w("/dev/full");
+  try {
+    w.write({{"frame", 0}});
+    FAIL() << "no error";
+  } catch (const WriteError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No space left"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(w.write({{"frame", 1}}), WriteError);
+}
+
+// A write that fails half-way (here: past the process's file size limit, as a disk filling up)
+// leaves the file ending with its last whole line, and no later line follows the gap.
+TEST(Results, JsonlWriterNeverLeavesAHalfLine) {
+  const fs::path path = temp_file("limited.jsonl");
+  JsonlWriter w(path);
+  const nlohmann::json line = {{"frame", 0}, {"pad", std::string(100, 'x')}};
+  const std::size_t line_bytes = line.dump().size() + 1;
+  rlimit saved{};
+  getrlimit(RLIMIT_FSIZE, &saved);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit lim = saved;
+  lim.rlim_cur = rlim_t(2 * line_bytes + line_bytes / 2);  // room for two lines and a half
+  setrlimit(RLIMIT_FSIZE, &lim);
+  int written = 0;
+  bool failed = false;
+  for (int i = 0; i < 5; ++i) {
+    try {
+      w.write(line);
+      ++written;
+    } catch (const WriteError& e) {
+      failed = true;
+      EXPECT_NE(std::string(e.what()).find("limited.jsonl"), std::string::npos) << e.what();
+    }
+  }
+  setrlimit(RLIMIT_FSIZE, &saved);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_TRUE(failed);
+  EXPECT_EQ(written, 2);
+  EXPECT_EQ(w.lines(), 2);
+  EXPECT_EQ(fs::file_size(path), 2 * line_bytes);
+  std::ifstream in(path);
+  for (std::string l; std::getline(in, l);) EXPECT_TRUE(nlohmann::json::accept(l)) << l;
+}
+
+TEST(Results, JsonlWriterNeverWritesThroughASymlink) {
+  const fs::path outside = temp_file("outside.txt");
+  std::ofstream(outside) << "keep\n";
+  const fs::path link = temp_file("linked.jsonl");
+  fs::create_symlink(outside, link);
+  EXPECT_THROW(JsonlWriter(link, true), WriteError);  // appending through a link: refused
+  {
+    JsonlWriter w(link);  // truncating: the link is replaced by the file
+    w.write({{"frame", 0}});
+  }
+  EXPECT_FALSE(fs::is_symlink(link));
+  std::ifstream in(outside);
+  std::string content;
+  std::getline(in, content);
+  EXPECT_EQ(content, "keep");
+}
+
+// Invalid UTF-8 (from a bad input line quoted in a message) is written as U+FFFD, not an error.
+TEST(Results, JsonlWriterReplacesInvalidUtf8) {
+  const fs::path path = temp_file("utf8.jsonl");
+  {
+    JsonlWriter w(path);
+    EXPECT_NO_THROW(w.write({{"bad", std::string("\xff")}}));
+  }
+  std::ifstream in(path);
+  std::string l;
+  std::getline(in, l);
+  EXPECT_EQ(nlohmann::json::parse(l)["bad"], "\xEF\xBF\xBD");
 }
 
 }  // namespace

@@ -80,6 +80,9 @@ StereoImages SequenceReader::load(std::size_t i) const {
   StereoImages out;
   for (Side side : {Side::kLeft, Side::kRight}) {
     const fs::path p = dir_ / (side == Side::kLeft ? "left" : "right") / frame_file_name(f.index);
+    std::error_code ec;  // a link loop or the like is this frame's fault, not the run's
+    const fs::file_status st = fs::status(p, ec);
+    if (ec && st.type() != fs::file_type::not_found) throw Error(p.string(), "", "an image file", ec.message());
     if (!fs::is_regular_file(p)) throw Error(p.string(), "", "an image file", "no such file");
     cv::Mat img = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
     if (img.empty()) throw Error(p.string(), "", "a readable PNG image", "unreadable or corrupt");

@@ -66,6 +66,30 @@ TEST(Sequence, BadLinesAreSkippedAndMissingImagesNamed) {
   }
 }
 
+// A symbolic link loop in place of an image is an error of that frame (omni::Error naming it),
+// not a std::filesystem error that would stop a whole run.
+TEST(Sequence, SymlinkLoopIsAnErrorOfThatFrame) {
+  DefaultRigOptions ro;
+  ro.image_size = 32;
+  const fs::path dir = temp_dir("loop");
+  {
+    SequenceWriter w(dir, default_forklift_rig(ro));
+    cv::Mat img(32, 32, CV_8U, cv::Scalar(1));
+    w.write({0, 0, {}}, {img, img});
+    w.write({1, 1, {}}, {img, img});
+  }
+  fs::remove(dir / "left" / "000000.png");
+  fs::create_symlink("000000.png", dir / "left" / "000000.png");  // points at itself
+  SequenceReader r(dir);
+  try {
+    r.load(0);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("left/000000.png"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(r.load(1).left.rows, 32);
+}
+
 TEST(GroundTruth, JsonRoundTripAndFieldErrors) {
   GtFrame f;
   f.frame = 4;

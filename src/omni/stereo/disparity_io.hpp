@@ -9,6 +9,8 @@ namespace omni {
 // Writes a CV_32FC1 image as little-endian PFM ("Pf", rows bottom to top). Throws omni::Error
 // naming the path when it cannot be written.
 void write_pfm(const std::string& path, const cv::Mat& image);
+// The bytes write_pfm writes (to write them some other way, e.g. atomically).
+std::string encode_pfm(const cv::Mat& image);
 // Reads a single-channel PFM (either endianness). Throws omni::Error naming the path and what is
 // wrong (missing, bad header, truncated).
 cv::Mat read_pfm(const std::string& path);
