@@ -205,7 +205,7 @@ const RegisterBench kBenchStereo(
           // the frame benchmark below only
         } else if (!a->left.empty() || !a->right.empty()) {
           if (a->left.empty() || a->right.empty())
-            throw Error("", "--left/--right", "both images of the pair");
+            throw UsageError("", a->left.empty() ? "--left" : "--right", "both images of the pair");
           pairs.push_back({"pair", a->left, a->right, a->gt, a->gt_scale, a->max_disp});
         } else {
           // Relative to the project root, where the shared data sits beside it (README).
@@ -340,8 +340,8 @@ const RegisterBench kBenchStereoDepth(
         const SequenceReader seq(a->input);
         std::FILE* dump = nullptr;
         if (!a->dump.empty()) {
-          dump = std::fopen(a->dump.c_str(), "w");
-          if (!dump) throw Error(a->dump, "--dump-points", "a writable file");
+          dump = ::fdopen(open_output_fd(a->dump, false), "w");  // never through a link
+          if (!dump) throw WriteError(a->dump, "--dump-points", "a writable file");
           std::fprintf(dump,
                        "frame,channel,u,v,disparity,true_disparity,ground_m,x,y,z,tx,ty,tz,"
                        "confidence\n");

@@ -1,7 +1,6 @@
 // `omnistereo calibrate`: fisheye stereo calibration from chessboard images or corner files, and
 // Kalibr camchain import; writes rig.yaml and a JSON report.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -20,7 +19,7 @@ namespace fs = std::filesystem;
 cv::Size parse_size(const std::string& text, const std::string& option, const std::string& what) {
   std::smatch m;
   static const std::regex re(R"((\d+)[xX](\d+))");
-  if (!std::regex_match(text, m, re)) throw Error("", option, what, "'" + text + "'");
+  if (!std::regex_match(text, m, re)) throw UsageError("", option, what, "'" + text + "'");
   return {std::stoi(m[1]), std::stoi(m[2])};
 }
 
@@ -31,10 +30,12 @@ nlohmann::json matrix_json(const cv::Matx33d& m) {
 }
 
 void refuse_overwrite(const std::string& path, bool force, const std::string& option) {
-  if (!path.empty() && fs::exists(path) && !force)
-    throw Error(path, option, "a path that does not exist yet (or --force to replace it)",
-                "an existing file");
+  if (!path.empty()) check_output_file(path, force, option);
 }
+
+// rig.yaml and corner files are written by the camera layer, which opens the path as given: a
+// link there is removed first so that the file replaces it instead of being written through.
+void replace_link(const std::string& path) { remove_symlink(path); }
 
 struct Args {
   std::string left_images, right_images, board, left_corners, right_corners, object_points;
@@ -54,6 +55,8 @@ int write_synthetic(const Args& a) {
   const fs::path d(a.synthesize);
   for (const char* f : {"left_corners.yaml", "right_corners.yaml", "object_points.yaml", "truth_rig.yaml"})
     refuse_overwrite((d / f).string(), a.force, "--synthesize");
+  for (const char* f : {"left_corners.yaml", "right_corners.yaml", "object_points.yaml", "truth_rig.yaml"})
+    replace_link((d / f).string());
   write_corner_files(views, (d / "left_corners.yaml").string(), (d / "right_corners.yaml").string(),
                      (d / "object_points.yaml").string());
   write_rig(truth, (d / "truth_rig.yaml").string());
@@ -67,7 +70,13 @@ int write_synthetic(const Args& a) {
 
 int run(const Args& a) {
   if (!a.synthesize.empty()) return write_synthetic(a);
-  if (a.out.empty()) throw Error("", "--out", "the rig.yaml path to write");
+  if (a.out.empty()) throw UsageError("", "--out", "the rig.yaml path to write");
+  const std::vector<std::pair<std::string, std::string>> inputs = {
+      {a.left_corners, "--left-corners"}, {a.right_corners, "--right-corners"},
+      {a.object_points, "--object-points"}, {a.mounting, "--mounting"}, {a.kalibr, "--from-kalibr"}};
+  refuse_output_is_input(a.out, "--out", inputs);
+  refuse_output_is_input(a.report, "--report", inputs);
+  refuse_output_is_input(a.report, "--report", {{a.out, "--out"}});
   refuse_overwrite(a.out, a.force, "--out");
   refuse_overwrite(a.report, a.force, "--report");
   const Rig mounting = a.mounting.empty() ? default_forklift_rig() : read_rig(a.mounting);
@@ -75,6 +84,7 @@ int run(const Args& a) {
   if (!a.kalibr.empty()) {
     const Rig rig = import_kalibr_camchain(a.kalibr, mounting.left().vehicle_from_camera, a.fov_deg,
                                            mounting.body());
+    replace_link(a.out);
     write_rig(rig, a.out);
     std::cout << "imported " << a.kalibr << " -> " << a.out << " (baseline " << rig.baseline() << " m)\n";
     return 0;
@@ -84,17 +94,17 @@ int run(const Args& a) {
   const bool from_images = !a.left_images.empty() || !a.right_images.empty();
   const bool from_corners = !a.left_corners.empty() || !a.right_corners.empty() || !a.object_points.empty();
   if (from_images == from_corners)
-    throw Error("", "input", "either --left-images/--right-images/--board/--square or "
-                             "--left-corners/--right-corners/--object-points/--image-size");
+    throw UsageError("", "input", "either --left-images/--right-images/--board/--square or "
+                                  "--left-corners/--right-corners/--object-points/--image-size");
   if (from_images) {
     if (a.left_images.empty() || a.right_images.empty() || a.board.empty() || !(a.square_m > 0))
-      throw Error("", "--left-images", "--left-images, --right-images, --board COLSxROWS and --square M together");
+      throw UsageError("", "--left-images", "--left-images, --right-images, --board COLSxROWS and --square M together");
     views = detect_chessboard_views(expand_glob(a.left_images, "--left-images"),
                                     expand_glob(a.right_images, "--right-images"),
                                     parse_size(a.board, "--board", "COLSxROWS inner corners"), a.square_m);
   } else {
     if (a.left_corners.empty() || a.right_corners.empty() || a.object_points.empty() || a.image_size.empty())
-      throw Error("", "--left-corners", "--left-corners, --right-corners, --object-points and --image-size together");
+      throw UsageError("", "--left-corners", "--left-corners, --right-corners, --object-points and --image-size together");
     views = read_corner_files(a.left_corners, a.right_corners, a.object_points,
                               parse_size(a.image_size, "--image-size", "WxH in pixels"));
   }
@@ -104,6 +114,7 @@ int run(const Args& a) {
   opts.fov_deg = a.fov_deg;
   opts.mounting = mounting;
   const CalibrationResult r = calibrate_stereo(views, opts);
+  replace_link(a.out);
   write_rig(r.rig, a.out);
 
   std::printf("%-24s %10s %10s\n", "view", "left px", "right px");
@@ -129,7 +140,7 @@ int run(const Args& a) {
         {"views_used", r.views_used},
         {"per_view", per_view},
         {"rejected", r.rejected}};
-    std::ofstream(a.report) << rep.dump(2) << "\n";
+    write_json_atomic(a.report, rep);
     std::printf("wrote %s\n", a.report.c_str());
   }
   return 0;

@@ -23,7 +23,7 @@ struct DisparityArgs {
   std::string left, right, out, png, config;
   std::string backend = "sgm";
   int max_disp = 64;
-  bool json = false, dump = false;
+  bool json = false, dump = false, force = false;
 };
 
 const RegisterCommand kDisparity(
@@ -40,18 +40,31 @@ const RegisterCommand kDisparity(
       app.add_option("--config", a->config, "Matcher options (YAML, see --dump-config)");
       app.add_flag("--json", a->json, "Print {ms, width, height, max_disp, valid_fraction}");
       app.add_flag("--dump-config", a->dump, "Print the effective matcher options and exit");
+      app.add_flag("--force", a->force, "Replace an existing --out or --png file");
       return [a]() -> int {
         MatcherOptions o;
         if (!a->config.empty()) load_options_file(a->config, o);
+        check_options(o);  // the file's values (bad input)
         o.backend = a->backend;
-        o.set_max_disparity(a->max_disp);
-        check_options(o);
+        try {
+          o.set_max_disparity(a->max_disp);
+          check_options(o);
+        } catch (const Error& e) {  // what the flags set (bad usage)
+          throw UsageError("", "--max-disp", e.expected(), std::to_string(a->max_disp));
+        }
         if (a->dump) {
           std::cout << dump_options(o) << "\n";
           return 0;
         }
         if (a->left.empty() || a->right.empty())
-          throw Error("", "--left/--right", "both rectified images");
+          throw UsageError("", a->left.empty() ? "--left" : "--right", "both --left and --right rectified images");
+        const std::vector<std::pair<std::string, std::string>> inputs = {
+            {a->left, "--left"}, {a->right, "--right"}, {a->config, "--config"}};
+        refuse_output_is_input(a->out, "--out", inputs);
+        refuse_output_is_input(a->png, "--png", inputs);
+        refuse_output_is_input(a->png, "--png", {{a->out, "--out"}});
+        if (!a->out.empty()) check_output_file(a->out, a->force, "--out");
+        if (!a->png.empty()) check_output_file(a->png, a->force, "--png");
         const cv::Mat left = load_gray(a->left, "--left");
         const cv::Mat right = load_gray(a->right, "--right");
         auto matcher = make_matcher(o);
@@ -61,9 +74,8 @@ const RegisterCommand kDisparity(
         const double ms =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count();
-        if (!a->out.empty()) write_pfm(a->out, disp);
-        if (!a->png.empty() && !cv::imwrite(a->png, colorize_disparity(disp, a->max_disp)))
-          throw Error(a->png, "--png", "a writable .png path");
+        if (!a->out.empty()) write_file_atomic(a->out, encode_pfm(disp));
+        if (!a->png.empty()) write_image_atomic(a->png, colorize_disparity(disp, a->max_disp));
         const double vf = valid_fraction(disp);
         if (a->json) {
           nlohmann::json j{{"ms", ms},

@@ -3,7 +3,6 @@
 // `omnistereo evaluate NAME ...` runs another evaluation registered with RegisterEvaluator.
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "command.hpp"
@@ -19,6 +18,7 @@ struct EvaluateArgs {
   std::string gt, pred, report, config, details;
   bool dump_config = false;
   bool skip_bad_lines = false;
+  bool force = false;
 };
 
 int run_detection(const EvaluateArgs& a) {
@@ -30,8 +30,22 @@ int run_detection(const EvaluateArgs& a) {
   }
   // Not CLI11-required: `evaluate NAME` subcommands have options of their own instead.
   if (a.gt.empty() || a.pred.empty())
-    throw Error("", a.gt.empty() ? "--gt" : "--pred",
-                "--gt SEQ and --pred OUT/obstacles.jsonl (or an evaluation name: evaluate --help)");
+    throw UsageError("", a.gt.empty() ? "--gt" : "--pred",
+                     "--gt SEQ and --pred OUT/obstacles.jsonl (or an evaluation name: evaluate --help)");
+  const std::string report_path =
+      a.report.empty() ? (std::filesystem::path(a.pred).parent_path() / "report.json").string()
+                       : a.report;
+  // Outputs never replace an input, nor each other, nor an existing file without --force.
+  const std::string gt_file =
+      std::filesystem::is_directory(a.gt) ? (std::filesystem::path(a.gt) / "gt" / "objects.jsonl").string() : a.gt;
+  const std::string grid_file = (std::filesystem::path(a.pred).parent_path() / "dem" / "grid.json").string();
+  const std::vector<std::pair<std::string, std::string>> inputs = {
+      {a.pred, "--pred"}, {gt_file, "--gt"}, {a.config, "--config"}, {grid_file, "--pred's dem/grid.json"}};
+  refuse_output_is_input(report_path, "--report", inputs);
+  refuse_output_is_input(a.details, "--details", inputs);
+  refuse_output_is_input(a.details, "--details", {{report_path, "--report"}});
+  check_output_file(report_path, a.force, "--report");
+  if (!a.details.empty()) check_output_file(a.details, a.force, "--details");
   EvalReport report;
   try {
     report = evaluate_files(a.gt, a.pred, options, a.skip_bad_lines, !a.details.empty());
@@ -43,16 +57,14 @@ int run_detection(const EvaluateArgs& a) {
   }
   std::cout << format_report(report);
 
-  const std::string report_path =
-      a.report.empty() ? (std::filesystem::path(a.pred).parent_path() / "report.json").string()
-                       : a.report;
-  std::ofstream out(report_path);
-  out << to_json(report).dump(2) << "\n";
-  if (!out) throw Error(report_path, "--report", "a writable file");
+  // Each file whole or not at all (written beside itself, then renamed): a failure never leaves
+  // it truncated nor loses the previous one.
+  write_json_atomic(report_path, to_json(report));
   log::info("report written to {}", report_path);
   if (!a.details.empty()) {
-    JsonlWriter details(a.details);
-    for (const auto& d : report.details) details.write(d);
+    std::string lines;
+    for (const auto& d : report.details) lines += dump_json(d) + "\n";
+    write_file_atomic(a.details, lines);
     log::info("per-frame details written to {}", a.details);
   }
   return 0;
@@ -79,6 +91,7 @@ const RegisterCommand kEvaluate(
       app.add_flag("--dump-config", args->dump_config, "Print the effective options and exit");
       app.add_flag("--skip-bad-lines", args->skip_bad_lines,
                    "Skip malformed prediction lines (noted in the report) instead of failing");
+      app.add_flag("--force", args->force, "Replace an existing --report or --details file");
 
       auto& list = evaluators();
       std::sort(list.begin(), list.end(), [](auto& a, auto& b) { return a.name < b.name; });

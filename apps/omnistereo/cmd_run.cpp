@@ -36,7 +36,9 @@ FrameInputs load_inputs(const SequenceReader& seq, const Args& a, std::size_t i)
   in.images = seq.load(i);
   if (a.oracle_depth) {
     const fs::path p = fs::path(a.input) / gt_depth_path(Side::kLeft, seq.frames()[i].index);
-    if (!fs::exists(p)) throw Error(p.string(), "--oracle-depth", "the frame's GT depth image");
+    std::error_code ec;  // a link loop is this frame's fault, not the run's
+    if (!fs::exists(p, ec))
+      throw Error(p.string(), "--oracle-depth", "the frame's GT depth image", ec ? ec.message() : "");
     in.depth = read_depth_image(p);
   }
   return in;
@@ -64,13 +66,10 @@ int run(const Args& a) {
     std::cout << dump_options(options) << "\n";
     return 0;
   }
-  if (a.input.empty() || a.out.empty()) throw Error("", "--input/--out", "both a sequence and an output folder");
+  if (a.input.empty() || a.out.empty())
+    throw UsageError("", a.input.empty() ? "--input" : "--out", "both --input SEQ and --out DIR");
   SequenceReader seq(a.input);
   for (const auto& bad : seq.bad_lines()) log::warn("{}: {} (line skipped)", a.input, bad);
-  if (fs::exists(a.out) && !fs::is_empty(a.out) && !a.force)
-    throw Error(a.out, "--out", "an empty or new folder (or --force)", "a non-empty folder");
-  fs::create_directories(a.out);
-  const fs::path out(a.out);
 
   // Ground truth, when the sequence has it, is only drawn (thin white) in the pictures.
   std::map<std::int64_t, GtFrame> gt;
@@ -83,17 +82,27 @@ int run(const Args& a) {
   }
 
   Pipeline pipeline(seq.rig(), options);
-  const auto [first, last] = parse_range(a.frames);
+  std::pair<std::int64_t, std::int64_t> range;
+  try {
+    range = parse_range(a.frames);
+  } catch (const Error& e) {
+    throw UsageError(e);  // a bad --frames value is bad usage
+  }
+  const auto [first, last] = range;
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < seq.frames().size(); ++i)
     if (seq.frames()[i].index >= first && seq.frames()[i].index < last) todo.push_back(i);
   if (todo.empty()) throw Error(a.input, "--frames", "a range containing frames of the sequence", "'" + a.frames + "'");
 
+  // Locked for the run: a second run on the same folder fails at once instead of mixing lines.
+  const OutputDir out_dir(a.out, a.force);
+  const fs::path out(a.out);
   JsonlWriter obstacles_out(out / "obstacles.jsonl"), scan_out(out / "scan.jsonl");
   DemCellsWriter cells_out(out / "dem");
   std::unique_ptr<VideoSink> video;
   if (a.viz) {
-    fs::create_directories(out / "viz" / "top");
+    make_output_subdir(out / "viz" / "top");
+    remove_symlink(out / "overlay.mp4");  // VideoWriter follows links
     const double dt = seq.frames().size() > 1
                           ? (seq.frames().back().timestamp_ns - seq.frames().front().timestamp_ns) * 1e-9 /
                                 (seq.frames().size() - 1)
@@ -104,6 +113,7 @@ int run(const Args& a) {
   StageTimer timer;
   FrameOutput fo;
   int done = 0, skipped = 0;
+  std::int64_t last_written = -1;  // index of the last frame with all its lines written
   Progress progress("run", todo.size(), globals().quiet);
   // The next frame is read and decoded on a thread of its own while this one is processed, as a
   // camera driver would deliver it; "load" is the time spent waiting for it.
@@ -125,22 +135,35 @@ int run(const Args& a) {
       pipeline.process(f, images, fo, &timer, a.oracle_depth ? &inputs.depth : nullptr);
       timer.add("load", load_ms);
       timer.add_frame(sw.ms());
-      obstacles_out.write(to_json(fo.result));
-      scan_out.write(to_json(fo.scan));
+      // obstacles.jsonl last: a frame whose line is there has its scan line and DEM cells too.
       cells_out.write(f.index, fo.cells);
+      scan_out.write(to_json(fo.scan));
+      obstacles_out.write(to_json(fo.result));
+      last_written = f.index;
       if (a.viz) {
         const auto g = gt.find(f.index);
         const std::vector<GtObject>* gto = g == gt.end() ? nullptr : &g->second.objects;
         const cv::Mat overlay = draw_fisheye_overlay(images.left, seq.rig(), Side::kLeft, fo.result.obstacles, gto);
         const cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());
         const cv::Mat both = hstack({overlay, top}, 720);
-        cv::imwrite((out / "viz" / frame_file_name(f.index)).string(), both);
+        write_image_atomic(out / "viz" / frame_file_name(f.index), both);
         // The top view at full scale (10 cm cells as 6 px), to read single cells.
         const cv::Mat top_full = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig(), {.pixels_per_m = 60.0});
-        cv::imwrite((out / "viz" / "top" / frame_file_name(f.index)).string(), top_full);
+        write_image_atomic(out / "viz" / "top" / frame_file_name(f.index), top_full);
         video->write(both);
       }
       ++done;
+    } catch (const WriteError& e) {
+      // Disk full or the like: no later frame could be written either. Stop, and say what is
+      // there and what is missing.
+      progress.finish();
+      log::error("{}", e.what());
+      log::error("run stopped at frame {}: {} frames written to {}{}; frame {} and later missing, "
+                 "timing.json not written",
+                 f.index, done, a.out,
+                 last_written >= 0 ? " (the last one frame " + std::to_string(last_written) + ")" : "",
+                 f.index);
+      return 1;
     } catch (const Error& e) {
       ++skipped;
       log::warn("frame {} skipped: {}", f.index, e.what());

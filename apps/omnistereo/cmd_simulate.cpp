@@ -59,14 +59,12 @@ const RegisterCommand kSimulate(
           std::cout << sim::scenario_to_yaml(s) << "\n";
           return 0;
         }
-        if (a->out.empty()) throw Error("", "--out", "an output folder");
+        if (a->out.empty()) throw UsageError("", "--out", "an output folder");
         const fs::path out = a->out;
-        if (fs::exists(out) && !fs::is_directory(out))
-          throw Error(a->out, "--out", "a folder", "a file");
-        if (fs::exists(out) && !fs::is_empty(out) && !a->force)
-          throw Error(a->out, "--out", "an empty or new folder (use --force to overwrite)",
-                      "a non-empty folder");
+        if (!a->contact_sheet.empty()) check_output_file(a->contact_sheet, a->force, "--contact-sheet");
         sim::Simulator simulator(s);
+        // Checked (a file, a non-empty folder without --force) and locked for the run.
+        const OutputDir out_dir(out, a->force);
         const int frames = a->frames > 0 ? a->frames : s.frame_count();
         log::info("simulate: scenario '{}' ({} frames, {}x{} px, seed {}) -> {}", s.name, frames,
                   simulator.rig().left().model.width(), simulator.rig().left().model.height(),
@@ -76,7 +74,7 @@ const RegisterCommand kSimulate(
         const int picks = std::min(frames, 8);
         std::vector<cv::Mat> tiles;
         int done = 0;
-        sim::write_sequence(simulator, out, frames, a->force, [&] {
+        sim::write_sequence(simulator, out, frames, /*overwrite=*/true, [&] {
           progress.step();
           const int i = done++;
           if (a->contact_sheet.empty() || (i * picks) / frames == ((i + 1) * picks) / frames)
@@ -100,8 +98,7 @@ const RegisterCommand kSimulate(
           for (std::size_t k = 0; k < tiles.size(); ++k)
             tiles[k].copyTo(
                 sheet(cv::Rect(int(k % cols) * tile, int(k / cols) * tile, tile, tile)));
-          if (!cv::imwrite(a->contact_sheet, sheet))
-            throw Error(a->contact_sheet, "--contact-sheet", "a writable PNG path");
+          write_image_atomic(a->contact_sheet, sheet);
           log::info("simulate: contact sheet {}", a->contact_sheet);
         }
         log::info("simulate: wrote {} frames to {}", frames, a->out);

@@ -1,7 +1,6 @@
 // `omnistereo stereo`: the stereo front end on fisheye images: per-channel rectified images,
 // disparities (PFM + PNG) and the merged vehicle-frame cloud (PLY), for a sequence or one pair.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -24,7 +23,7 @@ namespace fs = std::filesystem;
 Rig t265_rig(const std::string& which) {
   const bool wang = which == "wang";
   if (!wang && which != "fs" && which != "robot")
-    throw Error("", "--t265", "fs, robot or wang", which);
+    throw UsageError("", "--t265", "fs, robot or wang", which);
   const Fisheye model = wang ? Fisheye(848, 800, 286.518, 286.602, 423.142, 393.321,
                                        {-0.00727452, 0.05200624, -0.0510574, 0.01108238}, 170.0)
                              : Fisheye(848, 800, 285.722, 286.759, 420.135, 403.394,
@@ -47,7 +46,7 @@ Rig t265_rig(const std::string& which) {
 struct StereoArgs {
   std::string input, out, left, right, rig, t265, mask, config, write_rig;
   int frames = 0;
-  bool no_ply = false, dump = false;
+  bool no_ply = false, dump = false, force = false;
 };
 
 cv::Mat load_gray(const std::string& path, const char* field) {
@@ -59,22 +58,25 @@ cv::Mat load_gray(const std::string& path, const char* field) {
 // Writes one frame's channel images, disparities and cloud; returns its summary.
 nlohmann::json write_frame(const StereoFrontend& fe, const PointCloud& cloud,
                            const StereoFrontendTiming& t, const fs::path& dir, bool ply) {
-  fs::create_directories(dir);
+  make_output_subdir(dir);
   nlohmann::json channels = nlohmann::json::array();
   for (std::size_t k = 0; k < fe.num_channels(); ++k) {
     const std::string p = "ch" + std::to_string(k) + "_";
-    cv::imwrite((dir / (p + "left.png")).string(), fe.rectified(k, Side::kLeft));
-    cv::imwrite((dir / (p + "right.png")).string(), fe.rectified(k, Side::kRight));
-    write_pfm((dir / (p + "disp.pfm")).string(), fe.disparity(k));
-    cv::imwrite((dir / (p + "disp.png")).string(),
-                colorize_disparity(fe.disparity(k), fe.options().matcher.max_disparity()));
+    write_image_atomic(dir / (p + "left.png"), fe.rectified(k, Side::kLeft));
+    write_image_atomic(dir / (p + "right.png"), fe.rectified(k, Side::kRight));
+    write_file_atomic(dir / (p + "disp.pfm"), encode_pfm(fe.disparity(k)));
+    write_image_atomic(dir / (p + "disp.png"),
+                       colorize_disparity(fe.disparity(k), fe.options().matcher.max_disparity()));
     const MatchStats s = fe.match_stats(k);
     channels.push_back({{"angle_deg", fe.channel(k).angle_deg},
                         {"valid_fraction", valid_fraction(fe.disparity(k))},
                         {"lr_candidates", s.candidates},
                         {"lr_consistency", s.lr_consistency()}});
   }
-  if (ply) write_ply((dir / "cloud.ply").string(), cloud);
+  if (ply) {
+    remove_symlink(dir / "cloud.ply");  // write_ply follows links
+    write_ply((dir / "cloud.ply").string(), cloud);
+  }
   return {{"points", cloud.size()},
           {"rectify_ms", t.rectify_ms},
           {"match_ms", t.match_ms},
@@ -105,6 +107,7 @@ const RegisterCommand kStereo(
       app.add_option("--config", a->config, "StereoFrontendOptions (YAML; see --dump-config)");
       app.add_flag("--no-ply", a->no_ply, "Do not write the PLY clouds");
       app.add_flag("--dump-config", a->dump, "Print the effective options and exit");
+      app.add_flag("--force", a->force, "Write into a non-empty --out folder, replace --write-rig");
       return [a]() -> int {
         StereoFrontendOptions o;
         if (!a->config.empty()) load_options_file(a->config, o);
@@ -112,8 +115,20 @@ const RegisterCommand kStereo(
           std::cout << dump_options(o) << "\n";
           return 0;
         }
-        if (a->out.empty()) throw Error("", "--out", "an output folder");
-        fs::create_directories(a->out);
+        if (a->out.empty()) throw UsageError("", "--out", "an output folder");
+        const bool pair = !a->left.empty() || !a->right.empty();
+        if (pair && (a->left.empty() || a->right.empty()))
+          throw UsageError("", a->left.empty() ? "--left" : "--right", "both fisheye images");
+        if (pair && a->rig.empty() == a->t265.empty())
+          throw UsageError("", "--rig/--t265", "exactly one of --rig rig.yaml or --t265 NAME");
+        if (!pair && a->input.empty())
+          throw UsageError("", "--input", "a sequence folder (or --left/--right)");
+        const Rig single_rig = !pair ? Rig() : a->rig.empty() ? t265_rig(a->t265) : read_rig(a->rig);
+        refuse_output_is_input(a->write_rig, "--write-rig",
+                               {{a->rig, "--rig"},
+                                {a->input.empty() ? "" : (fs::path(a->input) / "rig.yaml").string(), "--input's rig.yaml"}});
+        if (!a->write_rig.empty()) check_output_file(a->write_rig, a->force, "--write-rig");
+        const OutputDir out_dir(a->out, a->force);
         cv::Mat mask;
         if (!a->mask.empty()) mask = load_gray(a->mask, "--mask");
         const auto masked = [&](cv::Mat im) {
@@ -126,13 +141,14 @@ const RegisterCommand kStereo(
           return im;
         };
         nlohmann::json summary{{"frames", nlohmann::json::array()}};
-        if (!a->left.empty() || !a->right.empty()) {
-          if (a->left.empty() || a->right.empty())
-            throw Error("", "--left/--right", "both fisheye images");
-          if (a->rig.empty() == a->t265.empty())
-            throw Error("", "--rig/--t265", "exactly one of --rig rig.yaml or --t265 NAME");
-          const Rig rig = a->rig.empty() ? t265_rig(a->t265) : read_rig(a->rig);
-          if (!a->write_rig.empty()) write_rig(rig, a->write_rig);
+        const auto save_rig = [&](const Rig& rig) {
+          if (a->write_rig.empty()) return;
+          remove_symlink(a->write_rig);  // write_rig follows links
+          write_rig(rig, a->write_rig);
+        };
+        if (pair) {
+          const Rig& rig = single_rig;
+          save_rig(rig);
           StereoFrontend fe(rig, o);
           PointCloud cloud;
           StereoFrontendTiming t;
@@ -142,9 +158,8 @@ const RegisterCommand kStereo(
           fe.process(l, r, cloud, &t);
           summary["frames"].push_back(write_frame(fe, cloud, t, a->out, !a->no_ply));
         } else {
-          if (a->input.empty()) throw Error("", "--input", "a sequence folder (or --left/--right)");
           const SequenceReader seq(a->input);
-          if (!a->write_rig.empty()) write_rig(seq.rig(), a->write_rig);
+          save_rig(seq.rig());
           StereoFrontend fe(seq.rig(), o);
           PointCloud cloud;
           std::size_t n = seq.frames().size();
@@ -162,8 +177,9 @@ const RegisterCommand kStereo(
                       seq.frames()[i].index, cloud.size(), t.rectify_ms, t.match_ms);
           }
         }
-        std::ofstream((fs::path(a->out) / "summary.json").string()) << summary.dump(2) << "\n";
-        std::cout << summary["frames"].back().dump() << "\n";
+        write_json_atomic(fs::path(a->out) / "summary.json", summary);
+        if (summary["frames"].empty()) throw Error(a->input, "frames.csv", "at least one frame");
+        std::cout << dump_json(summary["frames"].back()) << "\n";
         return 0;
       };
     });

@@ -3,10 +3,14 @@
 // so adding a command never touches main.cpp.
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <string>
 #include <vector>
+
+#include "omni/core/error.hpp"
+#include "omni/io/output_file.hpp"
 
 namespace omni::cli {
 
@@ -47,6 +51,25 @@ struct RegisterEvaluator : RegisterCommand {
   RegisterEvaluator(std::string name, std::string help, Setup setup)
       : RegisterCommand(std::move(name), std::move(help), std::move(setup), "evaluate") {}
 };
+
+// Bad usage that a command checks itself (a required flag missing, flags that exclude each other,
+// a flag value out of its range): main() reports it and exits 2, as CLI11's own parse errors.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+  explicit UsageError(const Error& e) : Error(e) {}  // the same message, as bad usage
+};
+
+// Refuses (bad usage) an output path that names one of the command's input files, so that an
+// output never destroys an input (`evaluate --pred X --report X`). Empty paths are ignored.
+inline void refuse_output_is_input(const std::string& output, const std::string& output_option,
+                                   const std::vector<std::pair<std::string, std::string>>& inputs) {
+  if (output.empty()) return;
+  for (const auto& [path, option] : inputs)
+    if (!path.empty() && same_file(output, path))
+      throw UsageError(output, output_option, "an output path other than the inputs",
+                       "the file of " + option);
+}
 
 // Checks that a path given by the user exists (CLI11's message names the option).
 inline const auto& kExistingPath = CLI::ExistingPath;

@@ -58,6 +58,9 @@ int main(int argc, char** argv) {
     if (!sub->parsed()) continue;
     try {
       return run();
+    } catch (const UsageError& e) {
+      log::error("{} (see {} --help)", e.what(), sub->get_name());
+      return 2;
     } catch (const Error& e) {
       log::error("{}", e.what());
       return 1;

@@ -53,7 +53,8 @@ TEST(CalibrateCli, FewerThanThreeViewsAndBadSizeFail) {
                                      "/object_points.yaml --image-size 1024x1024 --out " + d + "/rig.yaml");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("at least 3 views"), std::string::npos) << r.output;
-  EXPECT_EQ(omnistereo("calibrate --left-corners a --right-corners b --object-points c --image-size big --out " + d + "/z.yaml").exit_code, 1);
+  // A malformed flag value is bad usage.
+  EXPECT_EQ(omnistereo("calibrate --left-corners a --right-corners b --object-points c --image-size big --out " + d + "/z.yaml").exit_code, 2);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <regex>
 #include <sstream>
+#include <vector>
 
 #include "cli_support.hpp"
 
@@ -38,6 +39,41 @@ TEST(Cli, VersionAndExitCodes) {
   EXPECT_EQ(omnistereo("no-such-command").exit_code, 2);
   EXPECT_EQ(omnistereo("").exit_code, 2);
   EXPECT_EQ(omnistereo("calibrate --no-such-flag").exit_code, 2);
+}
+
+// What the commands check themselves (a required flag missing, flags that exclude each other, a
+// malformed flag value) is bad usage too: exit 2, the flag named, as for CLI11's own checks.
+TEST(Cli, UsageErrorsTheCommandsCheckExitTwo) {
+  const std::string dir = fresh_dir("usage").string();
+  const std::string file = std::string(OMNI_SOURCE_DIR) + "/README.md";  // any existing file
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"run --out " + dir + "/o", "--input"},
+      {"run --input " + dir, "--out"},
+      {"evaluate --gt " + file, "--pred"},
+      {"evaluate --pred " + file, "--gt"},
+      {"disparity --left " + file, "--right"},
+      {"disparity --left " + file + " --right " + file + " --max-disp 17", "--max-disp"},
+      {"stereo --input " + dir, "--out"},
+      {"stereo --out " + dir + "/s", "--input"},
+      {"stereo --left " + file + " --out " + dir + "/s", "--right"},
+      {"stereo --left " + file + " --right " + file + " --out " + dir + "/s", "--rig/--t265"},
+      {"stereo --left " + file + " --right " + file + " --t265 nope --out " + dir + "/s", "--t265"},
+      {"simulate --frames 1", "--out"},
+      {"calibrate --left-corners a", "--out"},
+      {"calibrate --out " + dir + "/r.yaml", "input"},
+      {"calibrate --left-corners a --out " + dir + "/r.yaml", "--left-corners"},
+      {"calibrate --left-images a --left-corners b --out " + dir + "/r.yaml", "input"},
+      {"calibrate --left-corners a --right-corners b --object-points c --image-size 12 --out " + dir + "/r.yaml",
+       "--image-size"},
+      {"calibrate --synthesize " + dir + "/syn --board 9by6", "--board"},
+  };
+  for (const auto& [args, flag] : cases) {
+    const CommandResult r = omnistereo(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("'" + flag + "'"), std::string::npos) << args << "\n" << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/o"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/s"));
 }
 
 }  // namespace
