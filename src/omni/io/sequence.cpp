@@ -1,12 +1,15 @@
 #include "omni/io/sequence.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
+#include "omni/io/output_file.hpp"
 
 namespace omni {
 
@@ -100,11 +103,12 @@ SequenceWriter::SequenceWriter(fs::path dir, const Rig& rig, bool overwrite) : d
   if (fs::exists(dir_) && !fs::is_empty(dir_) && !overwrite)
     throw Error(dir_.string(), "", "an empty or new folder (use --force to overwrite)",
                 "a non-empty folder");
-  fs::create_directories(dir_ / "left");
-  fs::create_directories(dir_ / "right");
+  make_output_subdir(dir_ / "left");
+  make_output_subdir(dir_ / "right");
+  remove_symlink(dir_ / "rig.yaml");  // write_rig follows links
   write_rig(rig, (dir_ / "rig.yaml").string());
-  csv_ = std::fopen((dir_ / "frames.csv").c_str(), "w");
-  if (!csv_) throw Error((dir_ / "frames.csv").string(), "", "a writable file");
+  csv_ = ::fdopen(open_output_fd(dir_ / "frames.csv", false), "w");
+  if (!csv_) throw WriteError((dir_ / "frames.csv").string(), "", "a writable file", std::strerror(errno));
   std::fprintf(csv_, "%s\n", kCsvHeader);
 }
 
@@ -116,14 +120,15 @@ void SequenceWriter::write(const FrameRecord& f, const StereoImages& images) {
   const std::string name = frame_file_name(f.index);
   for (const auto& [sub, img] : {std::pair{"left", &images.left}, std::pair{"right", &images.right}}) {
     const fs::path p = dir_ / sub / name;
-    if (!cv::imwrite(p.string(), *img)) throw Error(p.string(), "", "a writable image path");
+    write_image_atomic(p, *img);
   }
   const Eigen::Quaterniond q = f.world_from_vehicle.quaternion();
   const Eigen::Vector3d& t = f.world_from_vehicle.translation();
-  std::fprintf(csv_, "%lld,%lld,%.9g,%.9g,%.9g,%.12g,%.12g,%.12g,%.12g\n",
-               static_cast<long long>(f.index), static_cast<long long>(f.timestamp_ns), t.x(), t.y(),
-               t.z(), q.w(), q.x(), q.y(), q.z());
-  std::fflush(csv_);
+  if (std::fprintf(csv_, "%lld,%lld,%.9g,%.9g,%.9g,%.12g,%.12g,%.12g,%.12g\n",
+                   static_cast<long long>(f.index), static_cast<long long>(f.timestamp_ns), t.x(),
+                   t.y(), t.z(), q.w(), q.x(), q.y(), q.z()) < 0 ||
+      std::fflush(csv_) != 0)
+    throw WriteError((dir_ / "frames.csv").string(), "", "room to write a line", std::strerror(errno));
 }
 
 }  // namespace omni

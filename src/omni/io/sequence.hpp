@@ -61,7 +61,8 @@ class SequenceWriter {
   SequenceWriter& operator=(const SequenceWriter&) = delete;
 
   const std::filesystem::path& dir() const { return dir_; }
-  // Writes the images and appends the frames.csv line (flushed at once).
+  // Writes the images (each atomically, never through a link) and appends the frames.csv line
+  // (flushed at once). Throws WriteError naming the file when a write fails.
   void write(const FrameRecord& frame, const StereoImages& images);
 
  private:

@@ -9,6 +9,7 @@
 
 #include "omni/core/error.hpp"
 #include "omni/io/ground_truth.hpp"
+#include "omni/io/output_file.hpp"
 
 namespace omni {
 namespace {
@@ -88,6 +89,27 @@ TEST(Sequence, SymlinkLoopIsAnErrorOfThatFrame) {
     EXPECT_NE(std::string(e.what()).find("left/000000.png"), std::string::npos) << e.what();
   }
   EXPECT_EQ(r.load(1).left.rows, 32);
+}
+
+// The writer's folders and files are never written through a link.
+TEST(Sequence, WriterNeverWritesThroughASymlink) {
+  DefaultRigOptions ro;
+  ro.image_size = 32;
+  const fs::path dir = temp_dir("writer_links");
+  fs::create_directories(dir / "outside");
+  fs::create_directories(dir / "seq");
+  fs::create_directory_symlink(dir / "outside", dir / "seq" / "left");
+  EXPECT_THROW(SequenceWriter(dir / "seq", default_forklift_rig(ro), true), WriteError);
+  fs::remove(dir / "seq" / "left");
+  std::ofstream(dir / "outside" / "precious") << "keep";
+  fs::create_symlink(dir / "outside" / "precious", dir / "seq" / "frames.csv");
+  {
+    SequenceWriter w(dir / "seq", default_forklift_rig(ro), true);
+    cv::Mat img(32, 32, CV_8U, cv::Scalar(1));
+    w.write({0, 0, {}}, {img, img});
+  }
+  EXPECT_EQ(fs::file_size(dir / "outside" / "precious"), 4u);
+  EXPECT_EQ(SequenceReader(dir / "seq").frames().size(), 1u);
 }
 
 TEST(GroundTruth, JsonRoundTripAndFieldErrors) {
