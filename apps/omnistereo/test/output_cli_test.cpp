@@ -162,7 +162,8 @@ TEST(OutputCli, ExistingOutputsAreReplacedOnlyWithForce) {
   EXPECT_TRUE(contains(dr.output, "d.pfm")) << dr.output;
   EXPECT_EQ(slurp(dir / "d.pfm"), "old");
   ASSERT_EQ(omnistereo(disp + " --force").exit_code, 0);
-  EXPECT_EQ(slurp(dir / "d.pfm").substr(0, 3), "Pf\n");
+  EXPECT_EQ(slurp(dir / "d.pfm").substr(0, 12), "Pf\n64 48\n-1\n");
+  EXPECT_EQ(fs::file_size(dir / "d.pfm"), 12u + 64 * 48 * 4);  // header, then 64 x 48 floats
   EXPECT_EQ(omnistereo("disparity --left " + (dir / "l.png").string() + " --right " + (dir / "r.png").string() +
                        " --max-disp 16 --force --out " + (dir / "l.png").string())
                 .exit_code,

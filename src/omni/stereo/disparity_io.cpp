@@ -12,21 +12,14 @@
 
 namespace omni {
 
-std::string encode_pfm(const cv::Mat& image) {
-  OMNI_CHECK(image.type() == CV_32FC1) << "encode_pfm needs CV_32FC1";
-  std::string out = "Pf\n" + std::to_string(image.cols) + " " + std::to_string(image.rows) + "\n-1\n";
-  const std::size_t row_bytes = sizeof(float) * std::size_t(image.cols);
-  out.reserve(out.size() + row_bytes * std::size_t(image.rows));
-  for (int y = image.rows - 1; y >= 0; --y)
-    out.append(reinterpret_cast<const char*>(image.ptr<float>(y)), row_bytes);
-  return out;
-}
-
 void write_pfm(const std::string& path, const cv::Mat& image) {
-  const std::string bytes = encode_pfm(image);
+  OMNI_CHECK(image.type() == CV_32FC1) << "write_pfm needs CV_32FC1";
   std::ofstream out(path, std::ios::binary);
   if (!out) throw Error(path, "", "a writable file path");
-  out.write(bytes.data(), std::streamsize(bytes.size()));
+  out << "Pf\n" << image.cols << " " << image.rows << "\n-1\n";
+  for (int y = image.rows - 1; y >= 0; --y)
+    out.write(reinterpret_cast<const char*>(image.ptr<float>(y)),
+              std::streamsize(sizeof(float)) * image.cols);
   if (!out) throw Error(path, "", "a writable file (write failed)");
 }
 
@@ -88,6 +81,17 @@ double valid_fraction(const cv::Mat& disparity) {
     for (int x = 0; x < disparity.cols; ++x) n += std::isfinite(d[x]) ? 1 : 0;
   }
   return double(n) / double(disparity.total());
+}
+
+// The same bytes as write_pfm, for writing them some other way (atomically, output_file.hpp).
+std::string encode_pfm(const cv::Mat& image) {
+  OMNI_CHECK(image.type() == CV_32FC1) << "encode_pfm needs CV_32FC1";
+  std::string out = "Pf\n" + std::to_string(image.cols) + " " + std::to_string(image.rows) + "\n-1\n";
+  const std::size_t row_bytes = sizeof(float) * std::size_t(image.cols);
+  out.reserve(out.size() + row_bytes * std::size_t(image.rows));
+  for (int y = image.rows - 1; y >= 0; --y)
+    out.append(reinterpret_cast<const char*>(image.ptr<float>(y)), row_bytes);
+  return out;
 }
 
 }  // namespace omni
