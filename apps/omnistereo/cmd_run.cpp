@@ -101,6 +101,7 @@ int run(const Args& a) {
   DemCellsWriter cells_out(out / "dem");
   std::unique_ptr<VideoSink> video;
   if (a.viz) {
+    make_output_subdir(out / "viz");  // each level: neither may be a link
     make_output_subdir(out / "viz" / "top");
     remove_symlink(out / "overlay.mp4");  // VideoWriter follows links
     const double dt = seq.frames().size() > 1

@@ -282,10 +282,13 @@ TEST(OutputCli, SymlinkLoopAmongTheImagesSkipsThatFrame) {
 // A run killed at any moment leaves whole lines only.
 TEST(OutputCli, AKilledRunLeavesWholeLines) {
   const fs::path dir = fresh_dir("out_kill");
-  for (const char* sig : {"INT", "TERM", "KILL"}) {
+  // At different moments of the run (it takes about a second): set -m so that the background
+  // job does not ignore SIGINT.
+  const std::pair<const char*, const char*> kills[] = {{"INT", "0.5"}, {"TERM", "0.7"}, {"KILL", "0.9"}};
+  for (const auto& [sig, delay] : kills) {
     const fs::path out = dir / sig;
     const std::string cmd = std::string("bash -c 'set -m; ") + OMNISTEREO_BIN + " --quiet " + run_args(out) +
-                            " & pid=$!; sleep 0.4; kill -" + sig + " $pid; wait $pid; true'";
+                            " & pid=$!; sleep " + delay + "; kill -" + sig + " $pid; wait $pid; true'";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     if (fs::exists(out / "obstacles.jsonl")) frames_of(out / "obstacles.jsonl");
     if (fs::exists(out / "scan.jsonl")) frames_of(out / "scan.jsonl");

@@ -57,7 +57,7 @@ void remove_symlink(const std::filesystem::path& path);
 
 // Creates a folder inside an output folder (and its parents). Throws WriteError naming it when it
 // is a symbolic link or not a folder (outputs are never written through a link) or when it cannot
-// be created.
+// be created. Only dir itself is checked: for OUT/a/b, call it for OUT/a first.
 void make_output_subdir(const std::filesystem::path& dir);
 
 // Refuses an output file path that already exists (a file, or a link, even a dangling one)
