@@ -56,7 +56,8 @@ TEST(CalibrateCli, FewerThanThreeViewsAndBadSizeFail) {
                                      "/object_points.yaml --image-size 1024x1024 --out " + d + "/rig.yaml");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("at least 3 views"), std::string::npos) << r.output;
-  EXPECT_EQ(omnistereo("calibrate --left-corners a --right-corners b --object-points c --image-size big --out " + d + "/z.yaml").exit_code, 1);
+  // A malformed flag value is bad usage.
+  EXPECT_EQ(omnistereo("calibrate --left-corners a --right-corners b --object-points c --image-size big --out " + d + "/z.yaml").exit_code, 2);
 }
 
 }  // namespace
@@ -135,11 +136,11 @@ TEST(CalibrateCli, OversizedBoardsAndImageSizesAreClearErrors) {
   const std::string d = fresh_dir("calibrate_sizes").string();
   const CommandResult board = omnistereo("calibrate --left-images '" + d + "/*.png' --right-images '" + d +
                                          "/*.png' --board 100000x100000 --square 0.1 --out " + d + "/rig.yaml");
-  EXPECT_EQ(board.exit_code, 1) << board.output;
+  EXPECT_EQ(board.exit_code, 2) << board.output;  // a flag value out of range: bad usage
   EXPECT_NE(board.output.find("--board"), std::string::npos) << board.output;
   const CommandResult size = omnistereo("calibrate --left-corners a --right-corners b --object-points c "
                                         "--image-size 99999999999x1 --out " + d + "/rig.yaml");
-  EXPECT_EQ(size.exit_code, 1) << size.output;
+  EXPECT_EQ(size.exit_code, 2) << size.output;
   EXPECT_NE(size.output.find("--image-size"), std::string::npos) << size.output;
   EXPECT_EQ(size.output.find("stoi"), std::string::npos) << size.output;
 }

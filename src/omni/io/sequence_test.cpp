@@ -9,6 +9,7 @@
 
 #include "omni/core/error.hpp"
 #include "omni/io/ground_truth.hpp"
+#include "omni/io/output_file.hpp"
 
 namespace omni {
 namespace {
@@ -64,6 +65,51 @@ TEST(Sequence, BadLinesAreSkippedAndMissingImagesNamed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("right/000001.png"), std::string::npos) << e.what();
   }
+}
+
+// A symbolic link loop in place of an image is an error of that frame (omni::Error naming it),
+// not a std::filesystem error that would stop a whole run.
+TEST(Sequence, SymlinkLoopIsAnErrorOfThatFrame) {
+  DefaultRigOptions ro;
+  ro.image_size = 32;
+  const fs::path dir = temp_dir("loop");
+  {
+    SequenceWriter w(dir, default_forklift_rig(ro));
+    cv::Mat img(32, 32, CV_8U, cv::Scalar(1));
+    w.write({0, 0, {}}, {img, img});
+    w.write({1, 1, {}}, {img, img});
+  }
+  fs::remove(dir / "left" / "000000.png");
+  fs::create_symlink("000000.png", dir / "left" / "000000.png");  // points at itself
+  SequenceReader r(dir);
+  try {
+    r.load(0);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("left/000000.png"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(r.load(1).left.rows, 32);
+}
+
+// The writer's folders and files are never written through a link.
+TEST(Sequence, WriterNeverWritesThroughASymlink) {
+  DefaultRigOptions ro;
+  ro.image_size = 32;
+  const fs::path dir = temp_dir("writer_links");
+  fs::create_directories(dir / "outside");
+  fs::create_directories(dir / "seq");
+  fs::create_directory_symlink(dir / "outside", dir / "seq" / "left");
+  EXPECT_THROW(SequenceWriter(dir / "seq", default_forklift_rig(ro), true), WriteError);
+  fs::remove(dir / "seq" / "left");
+  std::ofstream(dir / "outside" / "precious") << "keep";
+  fs::create_symlink(dir / "outside" / "precious", dir / "seq" / "frames.csv");
+  {
+    SequenceWriter w(dir / "seq", default_forklift_rig(ro), true);
+    cv::Mat img(32, 32, CV_8U, cv::Scalar(1));
+    w.write({0, 0, {}}, {img, img});
+  }
+  EXPECT_EQ(fs::file_size(dir / "outside" / "precious"), 4u);
+  EXPECT_EQ(SequenceReader(dir / "seq").frames().size(), 1u);
 }
 
 TEST(GroundTruth, JsonRoundTripAndFieldErrors) {

@@ -114,4 +114,15 @@ double valid_fraction(const cv::Mat& disparity) {
   return double(n) / double(disparity.total());
 }
 
+// The same bytes as write_pfm, for writing them some other way (atomically, output_file.hpp).
+std::string encode_pfm(const cv::Mat& image) {
+  OMNI_CHECK(image.type() == CV_32FC1) << "encode_pfm needs CV_32FC1";
+  std::string out = "Pf\n" + std::to_string(image.cols) + " " + std::to_string(image.rows) + "\n-1\n";
+  const std::size_t row_bytes = sizeof(float) * std::size_t(image.cols);
+  out.reserve(out.size() + row_bytes * std::size_t(image.rows));
+  for (int y = image.rows - 1; y >= 0; --y)
+    out.append(reinterpret_cast<const char*>(image.ptr<float>(y)), row_bytes);
+  return out;
+}
+
 }  // namespace omni
