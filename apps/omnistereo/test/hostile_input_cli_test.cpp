@@ -31,7 +31,7 @@ TEST(HostileInputCli, FrameRangeOverflowNamesTheFlag) {
   const fs::path out = fresh_dir("hostile_frames") / "out";
   const CommandResult r = omnistereo("run --input " + small_sequence().string() + " --out " +
                                      out.string() + " --frames 0:99999999999999999999");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // a malformed flag value is bad usage
   EXPECT_NE(r.output.find("'--frames'"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("stoll"), std::string::npos) << r.output;
 }
