@@ -4,6 +4,12 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "OMNI_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
+# The SIMD kernels select AVX2 with `#pragma GCC target`, which clang does not honour: in this
+# build those layers get AVX2 for the whole file (the fuzzing machine must have it).
+set(OMNI_FUZZ_AVX2 -mavx2 -mfma -mf16c -mbmi -mbmi2 -mlzcnt)  # x86-64-v3's features
+target_compile_options(omni_stereo PRIVATE ${OMNI_FUZZ_AVX2})
+target_compile_options(omni_dem PRIVATE ${OMNI_FUZZ_AVX2})
+
 # fuzz_NAME from NAME.cpp, linked with the layers it reads through.
 set(OMNI_FUZZ_TARGETS)
 function(omni_fuzzer name)
@@ -17,7 +23,9 @@ endfunction()
 omni_fuzzer(rig_yaml omni_camera)
 omni_fuzzer(kalibr_camchain omni_camera)
 omni_fuzzer(corner_file omni_camera)
-omni_fuzzer(scenario_yaml omni_sim)
+# The scenario reader alone: the renderer's function multiversioning does not build with clang.
+omni_fuzzer(scenario_yaml omni_camera)
+target_sources(fuzz_scenario_yaml PRIVATE ${CMAKE_SOURCE_DIR}/src/omni/sim/scenario.cpp)
 omni_fuzzer(pipeline_config omni_pipeline)
 omni_fuzzer(matcher_config omni_stereo)
 omni_fuzzer(frames_csv omni_io)

@@ -5,7 +5,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    omni::parse_scenario(omni::fuzz::text(data, size), "scenario.yaml");
+    omni::sim::parse_scenario(omni::fuzz::text(data, size), "scenario.yaml");
   } catch (const omni::Error&) {
   }
   return 0;
