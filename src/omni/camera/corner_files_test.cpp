@@ -50,7 +50,11 @@ TEST(CornerFileInput, ReadsValidFilesAndRefusesOddMatricesAndDevices) {
 // root that is a list.
 TEST(CornerFileInput, OpenCvParserFailuresAreErrors) {
   const fs::path dir = testing::fresh_temp_dir("corner_files_fuzz");
-  for (const std::string& text : {std::string("%YAML:1.\n{6:5, :"), std::string("%YAML:1.\n- 1\n")}) {
+  // "<?xml n=": OpenCV's XML parser dereferenced a null pointer (SIGSEGV), found by
+  // fuzz_corner_file; it is refused before OpenCV sees it.
+  for (const std::string& text :
+       {std::string("%YAML:1.\n{6:5, :"), std::string("%YAML:1.\n- 1\n"), std::string("<?xml n="),
+        std::string("<?xml version=\"1.0\"?>\n<opencv_storage>\n<image_0 n=\n\n")}) {
     std::ofstream(dir / "c.yaml") << text;
     const std::string e = read_error(dir / "c.yaml", dir / "c.yaml", dir / "c.yaml");
     EXPECT_NE(e.find("c.yaml"), std::string::npos) << text << ": " << e;

@@ -164,6 +164,12 @@ int json_nesting_depth(std::string_view text, int limit) {
 }
 
 void check_storage_nesting(std::string_view text, const std::string& file) {
+  // OpenCV 4.6's XML parser dereferences a null pointer when an attribute's '=' is followed by
+  // nothing but white space up to the end of the text (found by fuzz_corner_file: "<?xml n=").
+  const std::size_t first = text.find_first_not_of(" \t\r\n");
+  const std::size_t last = text.find_last_not_of(" \t\r\n");
+  if (first != std::string_view::npos && text[first] == '<' && text[last] == '=')
+    throw Error(file, "", "complete XML (an attribute value after '=')", "the end of the file");
   const std::string expected =
       "nesting of at most " + std::to_string(limits::kMaxNestingDepth) + " levels";
   int flow = 0, xml = 0, line = 1;

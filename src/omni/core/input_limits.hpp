@@ -100,7 +100,8 @@ int json_nesting_depth(std::string_view text, int limit = limits::kMaxNestingDep
 
 // Throws omni::Error(file, "", ...) when the text, read as OpenCV FileStorage YAML, JSON or XML,
 // nests deeper than limits::kMaxNestingDepth (flow brackets, XML elements) or indents a block
-// line past limits::kMaxIndentColumns. A conservative pre-scan: OpenCV's parsers recurse.
+// line past limits::kMaxIndentColumns, or is XML ending in an attribute's '=' (OpenCV 4.6's XML
+// parser crashes on that). A conservative pre-scan: OpenCV's parsers recurse.
 void check_storage_nesting(std::string_view text, const std::string& file);
 
 }  // namespace omni

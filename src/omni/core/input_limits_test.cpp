@@ -109,6 +109,10 @@ TEST(InputLimits, StorageNestingPrescan) {
                                          }()),
                                      "c.xml"),
                Error);
+  // Found by fuzz_corner_file: OpenCV's XML parser crashed on an '=' at the end of the text.
+  EXPECT_THROW(check_storage_nesting("<?xml n=", "c.xml"), Error);
+  EXPECT_THROW(check_storage_nesting("<?xml version=\"1.0\"?>\n<a b= \n\n", "c.xml"), Error);
+  EXPECT_NO_THROW(check_storage_nesting("a: x=\n", "c.yaml"));
   EXPECT_NO_THROW(check_storage_nesting(
       "<?xml version=\"1.0\"?>\n<opencv_storage>\n<image_0 type_id=\"opencv-matrix\"/>\n"
       "<a><b>1 2</b></a><a><b>1 2</b></a><a><b>1 2</b></a></opencv_storage>\n",
