@@ -13,8 +13,9 @@ cd "$ROOT"
 if [[ ! -f $BUILD/build.ninja ]]; then
   launcher=()
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  # -O1: quick to build, and fast enough to fuzz; -g for the sanitizers' stack traces.
   cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-    -DOMNI_FUZZ=ON -DOMNI_BUILD_TESTS=OFF -DOMNI_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DOMNI_FUZZ=ON -DOMNI_BUILD_TESTS=OFF -DOMNI_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 fi
 cmake --build "$BUILD" --target omni_fuzz -j "$JOBS"
 
