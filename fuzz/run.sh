@@ -31,14 +31,17 @@ run_one() {  # NAME: runs one harness, writes BUILD/logs/NAME.log and BUILD/logs
     -artifact_prefix="$BUILD/artifacts/$name/" "$BUILD/corpus/$name" "fuzz/corpus/$name" \
     >"$BUILD/logs/$name.log" 2>&1 || rc=$?
   local runs result
-  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$BUILD/logs/$name.log" | tail -1 |
+  runs=$(grep -ao 'stat::number_of_executed_units: *[0-9]*' "$BUILD/logs/$name.log" | tail -1 |
          grep -o '[0-9]*$' || true)
+  local log="$BUILD/logs/$name.log" asan
+  asan=$(grep -ao 'ERROR: AddressSanitizer: [a-zA-Z-]*' "$log" | head -1 | awk '{print $3}' || true)
   if [[ $rc -eq 0 ]]; then result=ok
-  elif grep -q 'ERROR: libFuzzer: timeout' "$BUILD/logs/$name.log"; then result=timeout
-  elif grep -q 'out-of-memory' "$BUILD/logs/$name.log"; then result=out-of-memory
-  elif grep -q 'LeakSanitizer' "$BUILD/logs/$name.log"; then result=leak
-  elif grep -q 'runtime error:' "$BUILD/logs/$name.log"; then result=undefined-behaviour
-  elif grep -q 'AddressSanitizer' "$BUILD/logs/$name.log"; then result=address-error
+  elif grep -aq 'ERROR: libFuzzer: timeout' "$log"; then result=timeout
+  elif grep -aq 'out-of-memory' "$log"; then result=out-of-memory
+  elif grep -aq 'LeakSanitizer' "$log"; then result=leak
+  elif grep -aq 'runtime error:' "$log"; then result=undefined-behaviour
+  elif grep -aq 'terminate called' "$log"; then result=uncaught-exception
+  elif [[ -n $asan ]]; then result="address-sanitizer ($asan)"
   else result="crash (exit $rc)"
   fi
   printf '%-20s %12s runs  %s\n' "$name" "${runs:-?}" "$result" >"$BUILD/logs/$name.result"
