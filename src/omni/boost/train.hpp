@@ -46,14 +46,18 @@ class FeatureQuantizer {
   // max_rows rows). binning: "quantile" (edges at the 1/256 quantiles of each feature: bins hold
   // equal counts, good for heavy-tailed features such as gradients) or "uniform" (equal-width
   // bins between each feature's min and max, Dollár's choice).
+  // pool: features are fitted in parallel on it (nullptr: on the calling thread). Rows with
+  // NaN or infinite values take part, but only finite values place edges. Throws omni::Error
+  // (field "binning") for an unknown binning.
   static FeatureQuantizer fit(std::initializer_list<FeatureRows> sets, int num_features,
                               const std::string& binning = "quantile", std::uint64_t seed = 1,
-                              std::size_t max_rows = 20000);
+                              std::size_t max_rows = 20000, ThreadPool* pool = nullptr);
   static FeatureQuantizer fit(std::span<const FeatureRows> sets, int num_features,
                               const std::string& binning = "quantile", std::uint64_t seed = 1,
-                              std::size_t max_rows = 20000);
+                              std::size_t max_rows = 20000, ThreadPool* pool = nullptr);
 
   int num_features() const { return num_features_; }
+  // NaN falls in bin 0 (a split sends it left, as float scoring does).
   std::uint8_t bin(int feature, float x) const;
   // Edge b (1..255) of a feature: the smallest float value of bin b and above.
   float edge(int feature, int b) const { return edges_[std::size_t(feature) * 255 + b - 1]; }
