@@ -4,12 +4,20 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "omni/core/cuboid.hpp"
 
 namespace omni {
+
+// A window detector hypothesis's 2D detection (detect/window_detector.hpp).
+struct WindowBox {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // px, left fisheye image, box edges (pixel centres at
+                                          // integer coordinates)
+  double score = 0;                       // the boosted model's score (half log-odds)
+};
 
 struct Obstacle {
   std::int64_t id = -1;                               // per frame until tracking, then track id
@@ -21,6 +29,11 @@ struct Obstacle {
   std::vector<std::uint8_t> polygon_visible;          // per polygon vertex: 1 visible, 0 occluded
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero(); // m/s, vehicle frame
   int track_age = 0;                                  // frames the track has existed
+  // Window detector hypotheses (source "window") only: the 2D window in the left fisheye image,
+  // and whether the cuboid was placed from the feet ray on the ground (no stereo point in the
+  // window's centre) rather than from the stereo points.
+  std::optional<WindowBox> window;
+  bool ground_fallback = false;
 };
 
 }  // namespace omni

@@ -1,0 +1,138 @@
+#include "omni/detect/window_to_3d.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "omni/boost/model.hpp"
+
+namespace omni {
+
+void WindowTo3dOptions::check() const {
+  require(center_px >= 1 && center_px <= 80, "center_px", "px in [1, 80]");
+  require(min_points >= 1, "min_points", "an integer >= 1");
+  require(feet_fraction >= 0 && feet_fraction <= 1, "feet_fraction", "a fraction in [0, 1]");
+  require(behind_m >= 0 && behind_m <= 1, "behind_m", "m in [0, 1]");
+  for (double s : size_m) require(s > 0 && std::isfinite(s), "size_m", "3 sizes > 0, m");
+}
+
+WindowTo3d::WindowTo3d(const RigCamera& camera, const WindowTo3dOptions& options)
+    : camera_(camera), camera_from_vehicle_(camera.vehicle_from_camera.inverse()),
+      options_(options) {
+  check_options(options_);
+}
+
+bool WindowTo3d::ground_point(const Eigen::Vector2d& pixel, Eigen::Vector3d& out) const {
+  const Unprojection u = camera_.model.unproject(pixel);
+  if (!u.valid) return false;
+  const Eigen::Vector3d o = camera_.vehicle_from_camera * Eigen::Vector3d::Zero();
+  const Eigen::Vector3d d = camera_.vehicle_from_camera.rotation() * u.ray;
+  if (d.z() > -1e-6 || o.z() <= 0) return false;
+  out = o + d * (-o.z() / d.z());
+  out.z() = 0;
+  return true;
+}
+
+namespace {
+
+float median_of(std::vector<float>& v) {
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(m), v.end());
+  float hi = v[m];
+  if (v.size() % 2 == 0) {
+    const float lo = *std::max_element(v.begin(), v.begin() + std::ptrdiff_t(m));
+    return 0.5f * (lo + hi);
+  }
+  return hi;
+}
+
+}  // namespace
+
+void WindowTo3d::lift(const std::vector<WindowHit>& hits, const PointCloud& cloud,
+                      std::vector<Obstacle>& out, std::int64_t first_id) {
+  if (hits.empty()) return;
+  const Fisheye& model = camera_.model;
+  // The cloud in the camera frame, once a frame (only when there is something to lift).
+  cam_points_.resize(cloud.size());
+  const Eigen::Matrix3f R = camera_from_vehicle_.rotation().cast<float>();
+  const Eigen::Vector3f t = camera_from_vehicle_.translation().cast<float>();
+  for (std::size_t i = 0; i < cloud.size(); ++i) cam_points_[i] = R * cloud.points[i].p_vehicle + t;
+  const Eigen::Vector2d centre(model.cx(), model.cy());
+  std::int64_t id = first_id;
+  for (const WindowHit& h : hits) {
+    const ScoredBox& b = h.box;
+    const Eigen::Vector2d c(b.cx(), b.cy());
+    const double half_x = 0.5 * (b.x1 - b.x0) * options_.center_px / h.window_px;
+    const double half_y = 0.5 * (b.y1 - b.y0) * options_.center_px / h.window_px;
+    // A cone around the centre ray holding the centre region (its corners' rays), to project
+    // only the points that may fall in it.
+    const Unprojection uc = model.unproject(c);
+    double cos_max = 1.0;
+    bool cone_ok = uc.valid;
+    for (int k = 0; k < 4 && cone_ok; ++k) {
+      const Unprojection u = model.unproject(
+          {c.x() + (k & 1 ? half_x : -half_x), c.y() + (k & 2 ? half_y : -half_y)});
+      cone_ok = u.valid;
+      if (u.valid) cos_max = std::min(cos_max, uc.ray.dot(u.ray));
+    }
+    xs_.clear();
+    ys_.clear();
+    zs_.clear();
+    if (cone_ok) {
+      const Eigen::Vector3f axis = uc.ray.cast<float>();
+      const float cos2 = float(cos_max * cos_max) * 0.999f;
+      for (std::size_t i = 0; i < cam_points_.size(); ++i) {
+        const Eigen::Vector3f& q = cam_points_[i];
+        const float d = axis.dot(q);
+        if (d <= 0 || d * d < cos2 * q.squaredNorm()) continue;
+        const Projection p = model.project(q.cast<double>());
+        if (!p.valid || std::abs(p.pixel.x() - c.x()) > half_x ||
+            std::abs(p.pixel.y() - c.y()) > half_y)
+          continue;
+        const Eigen::Vector3f& v = cloud.points[i].p_vehicle;
+        xs_.push_back(v.x());
+        ys_.push_back(v.y());
+        zs_.push_back(v.z());
+      }
+    }
+    Eigen::Vector3d ground;
+    bool fallback = false;
+    const Eigen::Vector2d cam = (camera_.vehicle_from_camera * Eigen::Vector3d::Zero()).head<2>();
+    if (int(xs_.size()) >= options_.min_points) {
+      Eigen::Vector2d xy(median_of(xs_), median_of(ys_));
+      const Eigen::Vector2d away = xy - cam;
+      if (away.norm() > 1e-6) xy += options_.behind_m * away.normalized();
+      ground = {xy.x(), xy.y(), 0.0};
+    } else {
+      // From the window centre toward the image centre, feet_fraction of the way to the
+      // window's edge along that line (not past the image centre).
+      const Eigen::Vector2d to_centre = centre - c;
+      Eigen::Vector2d feet = c;
+      const double dist = to_centre.norm();
+      if (dist > 1e-9) {
+        const Eigen::Vector2d u = to_centre / dist;
+        const double hx = 0.5 * (b.x1 - b.x0), hy = 0.5 * (b.y1 - b.y0);
+        const double edge = std::min(std::abs(u.x()) > 1e-12 ? hx / std::abs(u.x()) : 1e300,
+                                     std::abs(u.y()) > 1e-12 ? hy / std::abs(u.y()) : 1e300);
+        feet = c + std::min(dist, options_.feet_fraction * edge) * u;
+      }
+      if (!ground_point(feet, ground)) continue;
+      fallback = true;
+    }
+    Obstacle o;
+    o.id = id++;
+    o.cls = ObjectClass::kPedestrian;
+    o.source = "window";
+    o.scores["pedestrian"] = BoostModel::probability(float(b.score));
+    o.cuboid.size = {options_.size_m[0], options_.size_m[1], options_.size_m[2]};
+    o.cuboid.center = {ground.x(), ground.y(), 0.5 * options_.size_m[2]};
+    // Facing the camera (the box is square by default, so this only orients the footprint).
+    o.cuboid.yaw = std::atan2(ground.y() - cam.y(), ground.x() - cam.x());
+    for (const Eigen::Vector2d& p : o.cuboid.footprint()) o.polygon.push_back(p);
+    o.polygon_visible.assign(o.polygon.size(), 1);
+    o.window = WindowBox{b.x0, b.y0, b.x1, b.y1, b.score};
+    o.ground_fallback = fallback;
+    out.push_back(std::move(o));
+  }
+}
+
+}  // namespace omni

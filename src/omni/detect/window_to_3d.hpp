@@ -1,0 +1,76 @@
+#pragma once
+// 2D window detections -> 3D pedestrian hypotheses (the paper's Fig. 4): the frame's stereo
+// points (vehicle frame) are projected into the left fisheye image; the component-wise median
+// of those falling in the window's centre region (10 x 10 px of the 512 x 512 scan image, scaled
+// to the fisheye image) is projected onto the ground, and a 0.5 x 0.5 x 2.0 m cuboid stands on
+// it. With fewer than min_points points there, the feet are found in the image instead: the ray
+// through the feet pixel meets the ground plane (z = 0) and the hypothesis is marked
+// ground_fallback. With cameras looking down, a standing person's feet are the part of the body
+// nearest the image centre (higher points are nearer the camera, so further off-axis): the feet
+// pixel lies on the line from the window centre toward the image centre, feet_fraction of the
+// way to the window's edge (1 = the window's point nearest the image centre along that line).
+// The stereo points lie on the body's surface facing the camera, so the cuboid is centred
+// behind_m further from the camera than their median, along the bearing from the camera.
+#include <array>
+#include <vector>
+
+#include "omni/camera/rig.hpp"
+#include "omni/core/options.hpp"
+#include "omni/detect/nms.hpp"
+#include "omni/detect/obstacle.hpp"
+#include "omni/stereo/point_cloud.hpp"
+
+namespace omni {
+
+struct WindowTo3dOptions {
+  double center_px = 10;       // side of the centre region, px of the scan image, [1, 80]
+  int min_points = 3;          // stereo points needed there, else the ground fallback, >= 1
+  double feet_fraction = 0.4;  // [0, 1], see above
+  double behind_m = 0.1;       // m, [0, 1]: body axis behind the visible surface
+  std::array<double, 3> size_m{0.5, 0.5, 2.0};  // cuboid length, width, height
+
+  template <class V>
+  void visit(V& v) {
+    v("center_px", center_px, "px of the scan image, [1, 80]");
+    v("min_points", min_points, ">= 1, else the feet ray meets the ground");
+    v("feet_fraction", feet_fraction, "[0, 1], window centre (0) to its point nearest the "
+                                      "image centre (1)");
+    v("behind_m", behind_m, "m, [0, 1], the body's axis behind its stereo points");
+    v("size_m", size_m, "m, cuboid length, width, height, each > 0");
+  }
+  void check() const;
+};
+
+// One window detection with its scan geometry: box in the fisheye image's pixels (edges), and
+// the box side in scan-image pixels (window_px) so that centre_px scales with it.
+struct WindowHit {
+  ScoredBox box;
+  double window_px = 80;
+};
+
+class WindowTo3d {
+ public:
+  WindowTo3d() = default;
+  // camera: the left camera (its model's image is the one the boxes are in).
+  WindowTo3d(const RigCamera& camera, const WindowTo3dOptions& options);
+
+  // Appends one Obstacle per hit that can be placed (a hit whose feet ray never meets the
+  // ground ahead of the camera, and which has no stereo points, is dropped): source "window",
+  // class pedestrian, scores["pedestrian"] = the model probability of the score, window = the
+  // box and score, ground_fallback when no stereo point was used. ids: first_id, first_id + 1...
+  void lift(const std::vector<WindowHit>& hits, const PointCloud& cloud,
+            std::vector<Obstacle>& out, std::int64_t first_id = 0);
+
+  // The ground point (vehicle frame, z = 0) the ray through a fisheye pixel meets; false when
+  // the ray does not go down.
+  bool ground_point(const Eigen::Vector2d& pixel, Eigen::Vector3d& out) const;
+
+ private:
+  RigCamera camera_;
+  Rigid3 camera_from_vehicle_;
+  WindowTo3dOptions options_;
+  std::vector<Eigen::Vector3f> cam_points_;  // the cloud in the camera frame (per frame)
+  std::vector<float> xs_, ys_, zs_;
+};
+
+}  // namespace omni

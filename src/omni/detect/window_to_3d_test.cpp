@@ -1,0 +1,139 @@
+#include "omni/detect/window_to_3d.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "omni/core/error.hpp"
+
+namespace omni {
+namespace {
+
+// What stereo would see of a standing person (a 0.3 x 0.3 x 1.75 m box at ground position xy):
+// every second pixel of the fisheye image around it cast as a ray, the nearest hit of the box
+// or the ground kept (so hidden surfaces have no points, as in a real cloud).
+PointCloud person_cloud(const RigCamera& cam, const Eigen::Vector2d& xy) {
+  PointCloud cloud;
+  const double h = 0.15, top = 1.75;
+  const Eigen::Vector3d lo(xy.x() - h, xy.y() - h, 0.0), hi(xy.x() + h, xy.y() + h, top);
+  const Eigen::Vector3d o = cam.vehicle_from_camera.translation();
+  const Projection c = cam.model.project(cam.vehicle_from_camera.inverse() *
+                                         Eigen::Vector3d(xy.x(), xy.y(), 0.875));
+  for (int v = int(c.pixel.y()) - 120; v <= int(c.pixel.y()) + 120; v += 2)
+    for (int u = int(c.pixel.x()) - 120; u <= int(c.pixel.x()) + 120; u += 2) {
+      const Unprojection r = cam.model.unproject({double(u), double(v)});
+      if (!r.valid) continue;
+      const Eigen::Vector3d d = cam.vehicle_from_camera.rotation() * r.ray;
+      double t_near = 0, t_far = 1e9;  // slab test against the box
+      for (int k = 0; k < 3; ++k) {
+        const double t0 = (lo[k] - o[k]) / d[k], t1 = (hi[k] - o[k]) / d[k];
+        t_near = std::max(t_near, std::min(t0, t1));
+        t_far = std::min(t_far, std::max(t0, t1));
+      }
+      double t = t_near <= t_far ? t_near : 1e9;
+      if (d.z() < 0) t = std::min(t, -o.z() / d.z());
+      if (t >= 1e9) continue;
+      CloudPoint p;
+      p.p_vehicle = (o + t * d).cast<float>();
+      cloud.points.push_back(p);
+    }
+  return cloud;
+}
+
+// The 80-px (scan image) window centred on the person's middle (0.875 m up), as a detector
+// trained on centred people reports it, in the fisheye image's pixels.
+WindowHit window_on(const RigCamera& cam, const Eigen::Vector2d& xy) {
+  const Projection p =
+      cam.model.project(cam.vehicle_from_camera.inverse() * Eigen::Vector3d(xy.x(), xy.y(), 0.875));
+  EXPECT_TRUE(p.valid);
+  const double half = 40.0 * cam.model.width() / 512.0;
+  WindowHit h;
+  h.box = {p.pixel.x() - half, p.pixel.y() - half, p.pixel.x() + half, p.pixel.y() + half, 1.5, 0};
+  h.window_px = 80;
+  return h;
+}
+
+const std::vector<Eigen::Vector2d> kPlaces = {{2.0, 0.5}, {-1.5, 2.0}, {3.5, -3.0}, {0.3, -5.0},
+                                              {-4.0, -1.0}};
+
+TEST(WindowTo3d, StereoPointsPlaceTheCuboidOnThePerson) {
+  const Rig rig = default_forklift_rig();
+  WindowTo3d lifter(rig.left(), {});
+  for (const Eigen::Vector2d& xy : kPlaces) {
+    std::vector<Obstacle> out;
+    lifter.lift({window_on(rig.left(), xy)}, person_cloud(rig.left(), xy), out, 7);
+    ASSERT_EQ(out.size(), 1u) << xy.transpose();
+    const Obstacle& o = out[0];
+    // Within one DEM cell (0.1 m) of where the person stands.
+    EXPECT_LT((o.cuboid.center.head<2>() - xy).norm(), 0.1) << xy.transpose();
+    EXPECT_FALSE(o.ground_fallback);
+    EXPECT_EQ(o.id, 7);
+    EXPECT_EQ(o.cls, ObjectClass::kPedestrian);
+    EXPECT_EQ(o.source, "window");
+    EXPECT_DOUBLE_EQ(o.cuboid.center.z(), 1.0);
+    EXPECT_EQ(o.cuboid.size, Eigen::Vector3d(0.5, 0.5, 2.0));
+    ASSERT_TRUE(o.window.has_value());
+    EXPECT_EQ(o.window->score, 1.5);
+    EXPECT_NEAR(o.scores.at("pedestrian"), 1 / (1 + std::exp(-3.0)), 1e-6);
+    EXPECT_EQ(o.polygon.size(), 4u);
+  }
+}
+
+TEST(WindowTo3d, WithoutStereoPointsTheFeetRayMeetsTheGround) {
+  const Rig rig = default_forklift_rig();
+  WindowTo3d lifter(rig.left(), {});
+  PointCloud empty;
+  for (const Eigen::Vector2d& xy : kPlaces) {
+    std::vector<Obstacle> out;
+    lifter.lift({window_on(rig.left(), xy)}, empty, out);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_TRUE(out[0].ground_fallback);
+    // The feet ray of a window centred on a person's middle: within 0.5 m of the person, and
+    // along the bearing from the camera (the error is in range, not in direction).
+    const Eigen::Vector2d got = out[0].cuboid.center.head<2>();
+    const Eigen::Vector2d cam = rig.left().vehicle_from_camera.translation().head<2>();
+    // The feet's true place in the window, as a fraction of the way to its edge (for tuning
+    // feet_fraction): printed on failure.
+    const WindowHit h = window_on(rig.left(), xy);
+    const Eigen::Vector2d feet_px =
+        rig.left().model.project(rig.left().vehicle_from_camera.inverse() * Eigen::Vector3d(xy.x(), xy.y(), 0)).pixel;
+    const double ideal = (feet_px - Eigen::Vector2d(h.box.cx(), h.box.cy())).norm() / (0.5 * (h.box.x1 - h.box.x0));
+    EXPECT_LT((got - xy).norm(), 0.3) << xy.transpose() << " -> " << got.transpose() << ", feet at "
+                                      << ideal << " of the half window (not counting diagonals)";
+    const double bearing = std::atan2((xy - cam).y(), (xy - cam).x());
+    const double got_bearing = std::atan2((got - cam).y(), (got - cam).x());
+    EXPECT_LT(std::abs(std::remainder(bearing - got_bearing, 2 * M_PI)), 0.05);
+  }
+}
+
+TEST(WindowTo3d, FeetLieTowardTheImageCentre) {
+  // With the cameras looking down, a person's feet project nearer the image centre than the
+  // head: the premise of the feet ray.
+  const Rig rig = default_forklift_rig();
+  const RigCamera& cam = rig.left();
+  const Rigid3 c = cam.vehicle_from_camera.inverse();
+  const Eigen::Vector2d centre(cam.model.cx(), cam.model.cy());
+  for (const Eigen::Vector2d& xy : kPlaces) {
+    const auto feet = cam.model.project(c * Eigen::Vector3d(xy.x(), xy.y(), 0.0));
+    const auto head = cam.model.project(c * Eigen::Vector3d(xy.x(), xy.y(), 1.75));
+    EXPECT_LT((feet.pixel - centre).norm(), (head.pixel - centre).norm());
+  }
+}
+
+TEST(WindowTo3d, GroundPointRoundTrips) {
+  const Rig rig = default_forklift_rig();
+  WindowTo3d lifter(rig.left(), {});
+  const Rigid3 c = rig.left().vehicle_from_camera.inverse();
+  for (const Eigen::Vector2d& xy : kPlaces) {
+    const auto px = rig.left().model.project(c * Eigen::Vector3d(xy.x(), xy.y(), 0.0));
+    Eigen::Vector3d g;
+    ASSERT_TRUE(lifter.ground_point(px.pixel, g));
+    EXPECT_LT((g.head<2>() - xy).norm(), 1e-6);
+  }
+  WindowTo3dOptions bad;
+  bad.feet_fraction = 2;
+  EXPECT_THROW(WindowTo3d(rig.left(), bad), Error);
+}
+
+}  // namespace
+}  // namespace omni
