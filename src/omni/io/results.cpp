@@ -126,15 +126,22 @@ json to_json(const Obstacle& o) {
   for (const Eigen::Vector2d& p : o.polygon) polygon.push_back(vec2_json(p));
   json visible = json::array();
   for (std::uint8_t v : o.polygon_visible) visible.push_back(v ? 1 : 0);
-  return {{"id", o.id},
-          {"class", std::string(class_name(o.cls))},
-          {"scores", std::move(scores)},
-          {"source", o.source},
-          {"cuboid", to_json(o.cuboid)},
-          {"polygon", std::move(polygon)},
-          {"polygon_visible", std::move(visible)},
-          {"velocity", vec2_json(o.velocity)},
-          {"track_age", o.track_age}};
+  json j = {{"id", o.id},
+            {"class", std::string(class_name(o.cls))},
+            {"scores", std::move(scores)},
+            {"source", o.source},
+            {"cuboid", to_json(o.cuboid)},
+            {"polygon", std::move(polygon)},
+            {"polygon_visible", std::move(visible)},
+            {"velocity", vec2_json(o.velocity)},
+            {"track_age", o.track_age}};
+  // Window detector fields, only on obstacles that carry a window.
+  if (o.window) {
+    const WindowBox& w = *o.window;
+    j["window"] = {{"box", json::array({w.x0, w.y0, w.x1, w.y1})}, {"score", w.score}};
+    j["ground_fallback"] = o.ground_fallback;
+  }
+  return j;
 }
 
 Obstacle obstacle_from_json(const json& j, const std::string& where, const std::string& field,
@@ -184,6 +191,25 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
   }
   if (j.contains("velocity")) o.velocity = vec2_or_nan(j["velocity"], where, p + "velocity");
   if (j.contains("track_age")) o.track_age = int(integer(j["track_age"], where, p + "track_age"));
+  if (j.contains("window")) {
+    const json& w = j["window"];
+    const json& box = need(w, "box", where, p + "window.", "[x0, y0, x1, y1]");
+    if (!box.is_array() || box.size() != 4)
+      throw Error(where, p + "window.box", "a list of 4 numbers [x0, y0, x1, y1]", box.dump());
+    WindowBox b;
+    b.x0 = number(box[0], where, p + "window.box[0]");
+    b.y0 = number(box[1], where, p + "window.box[1]");
+    b.x1 = number(box[2], where, p + "window.box[2]");
+    b.y1 = number(box[3], where, p + "window.box[3]");
+    b.score = number_or_nan(need(w, "score", where, p + "window.", "a number"), where,
+                            p + "window.score");
+    o.window = b;
+  }
+  if (j.contains("ground_fallback")) {
+    const json& g = j["ground_fallback"];
+    if (!g.is_boolean()) throw Error(where, p + "ground_fallback", "true or false", g.dump());
+    o.ground_fallback = g.get<bool>();
+  }
   return o;
 }
 

@@ -84,6 +84,37 @@ TEST(Results, ObstaclesRoundTripExactly) {
   }
 }
 
+TEST(Results, WindowFieldsRoundTripAndAreOptional) {
+  Obstacle o = make_obstacle(4, ObjectClass::kPedestrian, "window");
+  o.window = WindowBox{100.5, 200.25, 260.5, 360.25, 1.375};
+  o.ground_fallback = true;
+  const nlohmann::json j = to_json(o);
+  EXPECT_EQ(j["window"]["box"], nlohmann::json::array({100.5, 200.25, 260.5, 360.25}));
+  EXPECT_EQ(j["window"]["score"], 1.375);
+  EXPECT_EQ(j["ground_fallback"], true);
+  const Obstacle back = obstacle_from_json(j, "x.jsonl:1", "obstacles[0]");
+  expect_same(back, o);
+  ASSERT_TRUE(back.window.has_value());
+  EXPECT_EQ(back.window->x0, 100.5);
+  EXPECT_EQ(back.window->y1, 360.25);
+  EXPECT_EQ(back.window->score, 1.375);
+  EXPECT_TRUE(back.ground_fallback);
+  // A DEM obstacle writes neither field and reads back without a window.
+  const nlohmann::json d = to_json(make_obstacle(5, ObjectClass::kAgv, "dem"));
+  EXPECT_FALSE(d.contains("window"));
+  EXPECT_FALSE(d.contains("ground_fallback"));
+  EXPECT_FALSE(obstacle_from_json(d, "x.jsonl:1", "obstacles[0]").window.has_value());
+  // A malformed box names the field.
+  nlohmann::json bad = j;
+  bad["window"]["box"] = {1, 2, 3};
+  try {
+    obstacle_from_json(bad, "x.jsonl:1", "obstacles[0]");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "obstacles[0].window.box");
+  }
+}
+
 TEST(Results, WriterFlushesEveryLineAndAppends) {
   const fs::path path = temp_file("flush.jsonl");
   ObstaclesWriter w(path);

@@ -1,6 +1,9 @@
 #include "omni/viz/draw.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <set>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -52,9 +55,46 @@ cv::Mat to_bgr(const cv::Mat& img) {
 
 }  // namespace
 
+cv::Scalar window_color() { return {255, 60, 255}; }
+
+void draw_window_boxes(cv::Mat& bgr, const std::vector<WindowBox>& boxes) {
+  const cv::Scalar color = window_color();
+  for (const WindowBox& b : boxes) {
+    const cv::Point p0(int(std::lround(b.x0 * 16)), int(std::lround(b.y0 * 16)));
+    const cv::Point p1(int(std::lround(b.x1 * 16)), int(std::lround(b.y1 * 16)));
+    cv::rectangle(bgr, p0, p1, color, 2, cv::LINE_AA, 4);
+    char text[32];
+    std::snprintf(text, sizeof text, "%.2f", b.score);
+    cv::putText(bgr, text, {int(b.x0) + 3, int(b.y0) + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45, color,
+                1, cv::LINE_AA);
+  }
+}
+
+void draw_legend(cv::Mat& bgr, const std::vector<std::pair<std::string, cv::Scalar>>& entries) {
+  if (entries.empty()) return;
+  const int line = 18, pad = 6;
+  int width = 0;
+  for (const auto& e : entries) {
+    int base = 0;
+    width = std::max(width, cv::getTextSize(e.first, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base).width);
+  }
+  const cv::Rect box(4, 4, std::min(bgr.cols - 4, width + 3 * pad + 14),
+                     std::min(bgr.rows - 4, int(entries.size()) * line + 2 * pad));
+  cv::Mat roi = bgr(box);
+  roi *= 0.35;  // darken behind the text
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const int y = box.y + pad + int(i) * line;
+    cv::rectangle(bgr, {box.x + pad, y + 3}, {box.x + pad + 12, y + 13}, entries[i].second,
+                  cv::FILLED);
+    cv::putText(bgr, entries[i].first, {box.x + 2 * pad + 14, y + 13}, cv::FONT_HERSHEY_SIMPLEX,
+                0.45, {255, 255, 255}, 1, cv::LINE_AA);
+  }
+}
+
 cv::Mat draw_fisheye_overlay(const cv::Mat& gray, const Rig& rig, Side side,
                              const std::vector<Obstacle>& obstacles,
-                             const std::vector<GtObject>* ground_truth) {
+                             const std::vector<GtObject>* ground_truth,
+                             const std::vector<Obstacle>* windows) {
   cv::Mat out = to_bgr(gray);
   const RigCamera& cam = rig.camera(side);
   const Rigid3 camera_from_vehicle = cam.vehicle_from_camera.inverse();
@@ -73,6 +113,19 @@ cv::Mat draw_fisheye_overlay(const cv::Mat& gray, const Rig& rig, Side side,
     cv::putText(out, label, {int(pr.pixel.x()) + 4, int(pr.pixel.y()) - 4}, cv::FONT_HERSHEY_SIMPLEX,
                 0.4, color, 1, cv::LINE_AA);
   }
+  std::vector<std::pair<std::string, cv::Scalar>> legend;
+  if (windows) {
+    std::vector<WindowBox> boxes;
+    for (const Obstacle& o : *windows)
+      if (o.window) boxes.push_back(*o.window);
+    draw_window_boxes(out, boxes);
+    legend.emplace_back("window detection (score)", window_color());
+  }
+  std::set<ObjectClass> classes;
+  for (const Obstacle& o : obstacles) classes.insert(o.cls);
+  for (ObjectClass c : classes) legend.emplace_back(std::string(class_name(c)), class_color(c));
+  if (ground_truth) legend.emplace_back("ground truth", cv::Scalar(255, 255, 255));
+  if (windows) draw_legend(out, legend);
   return out;
 }
 

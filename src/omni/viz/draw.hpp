@@ -19,9 +19,22 @@ cv::Scalar class_color(ObjectClass c);
 // Draws each obstacle's cuboid (edges sampled, so they bend as the lens bends them) and its id and
 // class into a BGR copy of the gray fisheye image of `side`. GT cuboids, when given, are drawn thin
 // in white underneath.
+// Window detections (windows: obstacles with a window, e.g. hypotheses["window"]) are drawn as
+// their 2D boxes with the score, in window_color(); a legend in the top-left corner names the
+// colours of what is drawn.
 cv::Mat draw_fisheye_overlay(const cv::Mat& gray, const Rig& rig, Side side,
                              const std::vector<Obstacle>& obstacles,
-                             const std::vector<GtObject>* ground_truth = nullptr);
+                             const std::vector<GtObject>* ground_truth = nullptr,
+                             const std::vector<Obstacle>* windows = nullptr);
+
+// The window detector's colour (magenta, BGR): apart from every class colour.
+cv::Scalar window_color();
+
+// Draws scored 2D boxes (px of img) in window_color() with their scores: `omnistereo detect`.
+void draw_window_boxes(cv::Mat& bgr, const std::vector<WindowBox>& boxes);
+
+// A legend box in the top-left corner: one coloured swatch and name a line.
+void draw_legend(cv::Mat& bgr, const std::vector<std::pair<std::string, cv::Scalar>>& entries);
 
 struct TopViewOptions {
   double pixels_per_m = 30.0;

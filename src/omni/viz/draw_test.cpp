@@ -30,6 +30,34 @@ TEST(Viz, FisheyeOverlayDrawsTheCuboidWhereItProjects) {
   EXPECT_EQ(cv::countNonZero(full[1](cv::Rect(0, 900, 1024, 124))), 0);  // nothing behind the rig
 }
 
+TEST(Viz, WindowDetectionsInTheirOwnColourWithALegend) {
+  const Rig rig = default_forklift_rig();
+  cv::Mat gray(1024, 1024, CV_8U, cv::Scalar(90));
+  Obstacle w;
+  w.cls = ObjectClass::kPedestrian;
+  w.source = "window";
+  w.cuboid = {{3.0, 1.0, 1.0}, {0.5, 0.5, 2.0}, 0.0};
+  w.window = WindowBox{600, 300, 760, 460, 2.5};
+  const std::vector<Obstacle> windows = {w};
+  const cv::Mat img = draw_fisheye_overlay(gray, rig, Side::kLeft, {}, nullptr, &windows);
+  const cv::Scalar m = window_color();
+  const auto is_window = [&](cv::Vec3b p) {
+    return std::abs(p[0] - m[0]) < 30 && std::abs(p[1] - m[1]) < 30 && std::abs(p[2] - m[2]) < 30;
+  };
+  EXPECT_TRUE(is_window(img.at<cv::Vec3b>(380, 600)));  // the box's left edge
+  EXPECT_TRUE(is_window(img.at<cv::Vec3b>(460, 700)));  // its bottom edge
+  EXPECT_FALSE(is_window(img.at<cv::Vec3b>(380, 680)));  // inside it: the image
+  // The legend's swatch, top left, and its darkened background.
+  int swatch = 0;
+  for (int y = 4; y < 30; ++y)
+    for (int x = 4; x < 30; ++x) swatch += is_window(img.at<cv::Vec3b>(y, x));
+  EXPECT_GT(swatch, 50);
+  EXPECT_LT(img.at<cv::Vec3b>(8, 60)[1], 60);
+  // Without windows, no legend (the overlay stays as before).
+  const cv::Mat plain = draw_fisheye_overlay(gray, rig, Side::kLeft, {});
+  EXPECT_EQ(plain.at<cv::Vec3b>(8, 60)[1], 90);
+}
+
 TEST(Viz, TopViewShowsCellsAndWritesVideo) {
   DemCells cells;
   cells.states = cv::Mat(40, 40, CV_8U, cv::Scalar(int(DemCellState::kGround)));
