@@ -20,7 +20,7 @@ option(OMNI_BUILD_BENCH "Build the Google Benchmark suite" ON)
 include(cmake/OmniWarnings.cmake)
 include(cmake/OmniLayer.cmake)
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio objdetect)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

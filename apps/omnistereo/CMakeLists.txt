@@ -9,7 +9,7 @@ target_link_libraries(omnistereo PRIVATE ${cli_layers} CLI11::CLI11 nlohmann_jso
 if(OMNI_BUILD_TESTS)
   file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
   add_executable(omni_cli_test ${cli_tests})
-  target_link_libraries(omni_cli_test PRIVATE omni_io nlohmann_json::nlohmann_json GTest::gtest
+  target_link_libraries(omni_cli_test PRIVATE omni_io omni_detect nlohmann_json::nlohmann_json GTest::gtest
                                               GTest::gtest_main omni_flags)
   target_compile_definitions(omni_cli_test PRIVATE OMNISTEREO_BIN="$<TARGET_FILE:omnistereo>"
     OMNI_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OMNI_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")

@@ -131,7 +131,10 @@ int run(const Args& a) {
       if (a.viz) {
         const auto g = gt.find(f.index);
         const std::vector<GtObject>* gto = g == gt.end() ? nullptr : &g->second.objects;
-        const cv::Mat overlay = draw_fisheye_overlay(images.left, seq.rig(), Side::kLeft, fo.result.obstacles, gto);
+        // The window detector's hypotheses (when it runs) as boxes in their own colour.
+        const auto win = fo.result.hypotheses.find("window");
+        const std::vector<Obstacle>* windows = win == fo.result.hypotheses.end() ? nullptr : &win->second;
+        const cv::Mat overlay = draw_fisheye_overlay(images.left, seq.rig(), Side::kLeft, fo.result.obstacles, gto, windows);
         const cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());
         const cv::Mat both = hstack({overlay, top}, 720);
         cv::imwrite((out / "viz" / frame_file_name(f.index)).string(), both);

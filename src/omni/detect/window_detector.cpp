@@ -82,7 +82,10 @@ void WindowDetector::prepare(const cv::Size& input) {
         const int y = r * stride, x = c * stride;
         const double sum = integral.at<double>(y + n, x + n) - integral.at<double>(y, x + n) -
                            integral.at<double>(y + n, x) + integral.at<double>(y, x);
-        const bool centre = cell_valid.at<double>(y + n / 2, x + n / 2) >= 0.5;
+        // The window's centre: the 2 x 2 cells around it (n even) or the middle cell.
+        const int c0 = (n - 1) / 2, c1 = n / 2;
+        const bool centre = (cell_valid.at<double>(y + c0, x + c0) + cell_valid.at<double>(y + c0, x + c1) +
+                             cell_valid.at<double>(y + c1, x + c0) + cell_valid.at<double>(y + c1, x + c1)) >= 2.0;
         sc.valid[std::size_t(r) * sc.positions_c + c] =
             centre && sum >= options_.min_valid_fraction * n * n;
       }

@@ -6,8 +6,8 @@
 // above the threshold, mapped back to the input image's pixels, then non-maximum suppression.
 //
 // Only windows inside the image circle and off the ego body are scored: the caller gives the
-// image's valid mask (Rig::valid_mask), and a window is scanned when its centre cell is valid
-// and at least min_valid_fraction of its pixels are.
+// image's valid mask (Rig::valid_mask), and a window is scanned when at least half of its centre
+// (the 2 x 2 cells around it) and min_valid_fraction of all its pixels are valid.
 #include <opencv2/core.hpp>
 
 #include <string>

@@ -1,16 +1,45 @@
 #include "omni/pipeline/pipeline.hpp"
 
+#include <filesystem>
 #include <numbers>
 
+#include "omni/core/log.hpp"
+#include "omni/core/thread_pool.hpp"
 #include "omni/dem/ground_evidence.hpp"
 #include "omni/stereo/depth_cloud.hpp"
 
+#ifndef OMNI_MODELS_DIR
+#define OMNI_MODELS_DIR "models"
+#endif
+
 namespace omni {
+
+std::string resolve_window_model(const std::string& option) {
+  if (option.empty() || option == "none") return "";
+  if (option != "auto") return option;
+  namespace fs = std::filesystem;
+  for (const fs::path& dir : {fs::path("models"), fs::path(OMNI_MODELS_DIR)}) {
+    const fs::path p = dir / "pedestrian-acf.json";
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) return p.string();
+  }
+  return "";
+}
 
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
     : rig_(rig), options_(options), stereo_(rig, options.stereo) {
   options_.dem = dem_options_for_rig(rig, options.dem);
   check_options(options_);
+  window_model_path_ = resolve_window_model(options_.detector.model);
+  if (window_model_path_.empty()) {
+    if (options_.detector.model == "auto")
+      log::info("window detector off: no shipped model (models/pedestrian-acf.json)");
+    return;
+  }
+  window_ = WindowDetector(load_window_model(window_model_path_, options_.detector),
+                           options_.detector, rig.valid_mask(Side::kLeft));
+  window_3d_ = WindowTo3d(rig.left(), options_.detector.cuboid);
+  log::info("window detector: {} ({} trees)", window_model_path_, window_.model().num_trees());
 }
 
 void Pipeline::process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,
@@ -37,6 +66,20 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
   sw.restart();
   virtual_scan(dem_, options_.scan, scan_);
   const double scan_ms = sw.ms();
+  // The window detector on the left image, its windows lifted with the stereo cloud.
+  double window_ms = 0;
+  if (!window_.empty()) {
+    sw.restart();
+    window_.detect(images.left, window_boxes_, &ThreadPool::shared());
+    window_hits_.clear();
+    for (const ScoredBox& b : window_boxes_)
+      window_hits_.push_back({b, double(options_.detector.layout().window_px())});
+    std::vector<Obstacle>& hyps = out.result.hypotheses["window"];
+    hyps.clear();
+    // Ids after the DEM's, so that they are unique within the frame.
+    window_3d_.lift(window_hits_, cloud_, hyps, std::int64_t(dem_hyps.size()));
+    window_ms = sw.ms();
+  }
 
   out.result.frame = frame.index;
   out.result.timestamp_ns = frame.timestamp_ns;
@@ -58,6 +101,7 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     timer->add("dem", dem_ms);
     timer->add("detect", detect_ms);
     timer->add("scan", scan_ms);
+    if (!window_.empty()) timer->add("window", window_ms);
   }
 }
 

@@ -2,13 +2,16 @@
 // The per-frame pipeline: a chain of stages with plain inputs and outputs,
 //   fisheye pair -> stereo front end (rectify, match, cloud) -> DEM -> DEM obstacles + polygons
 //                -> virtual laser scan,
-// each stage timed. Later stages (window detector, fusion, tracking, classification) plug in
-// after detection.
+//                -> (with a model) the sliding-window pedestrian detector on the left image, its
+//                   windows lifted to 3D cuboids with the stereo cloud,
+// each stage timed. Later stages (fusion, tracking, classification) plug in after detection.
 #include <opencv2/core.hpp>
 
 #include "omni/dem/dem.hpp"
 #include "omni/detect/dem_obstacles.hpp"
 #include "omni/detect/virtual_scan.hpp"
+#include "omni/detect/window_detector.hpp"
+#include "omni/detect/window_to_3d.hpp"
 #include "omni/io/dem_file.hpp"
 #include "omni/io/results.hpp"
 #include "omni/io/sequence.hpp"
@@ -51,6 +54,9 @@ struct PipelineOptions {
   DemOptions dem;  // camera height and ego box are taken from the rig
   DetectOptions detect;
   ScanOptions scan;
+  // The sliding-window pedestrian detector (detect/window_detector.hpp): on when detector.model
+  // names a model file, or is "auto" and the shipped models/pedestrian-acf.json exists.
+  WindowDetectorOptions detector;
 
   template <class V>
   void visit(V& v) {
@@ -60,6 +66,7 @@ struct PipelineOptions {
     v("dem", dem);
     v("detect", detect);
     v("scan", scan);
+    v("detector", detector);
   }
   void check() const {
     require(weak_ground_confidence >= 0 && weak_ground_confidence <= stereo.cloud.min_confidence,
@@ -89,6 +96,9 @@ class Pipeline {
   const StereoFrontend& stereo() const { return stereo_; }
   const PointCloud& cloud() const { return cloud_; }
   const Dem& dem() const { return dem_; }
+  // The window detector (empty() when off) and the model file it uses ("" when off).
+  const WindowDetector& window_detector() const { return window_; }
+  const std::string& window_model_path() const { return window_model_path_; }
 
  private:
   Rig rig_;
@@ -99,7 +109,17 @@ class Pipeline {
   Dem dem_;
   DemObstacleDetector detector_;
   VirtualScan scan_;
+  WindowDetector window_;
+  WindowTo3d window_3d_;
+  std::string window_model_path_;
+  std::vector<ScoredBox> window_boxes_;
+  std::vector<WindowHit> window_hits_;
 };
+
+// The model file a detector.model option names: the path itself; for "auto" the shipped
+// models/pedestrian-acf.json (looked for under the working directory, then the source tree's
+// models/) or "" when there is none; "" for "" or "none".
+std::string resolve_window_model(const std::string& option);
 
 // The DEM's cell states in the file form evaluation reads (outside the area of interest: kOutside).
 void dem_to_cells(const Dem& dem, DemCells& out);

@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
+#include "omni/boost/train.hpp"
+#include "omni/core/testing.hpp"
 #include "omni/eval/detection.hpp"
 #include "omni/sim/simulator.hpp"
 
@@ -107,6 +110,78 @@ TEST(Pipeline, ScanSeesTheNearestObstacle) {
   ASSERT_GT(checked, 5);
   // Today 0.71: bearings whose far floor stays unknown (NaN) fail this check.
   EXPECT_GE(double(ok) / checked, 0.65) << ok << " of " << checked;
+}
+
+TEST(Pipeline, WindowDetectorStageLiftsItsWindows) {
+  // A tiny model trained here on random features, with a threshold every window passes: the
+  // stage end to end on a simulated frame (mask, scan, NMS, 2D -> 3D with the cloud, timing).
+  PipelineOptions options;
+  options.detector.threshold = -1e30;
+  options.detector.cascade = false;
+  const AcfWindowLayout layout = options.detector.layout();
+  const int n = layout.num_features();
+  std::mt19937 rng(3);
+  std::normal_distribution<float> g;
+  std::vector<float> pos(std::size_t(40) * n), neg(std::size_t(40) * n);
+  for (float& v : pos) v = 1 + g(rng);
+  for (float& v : neg) v = g(rng);
+  BoostTrainOptions bo;
+  bo.num_trees = 4;
+  ThreadPool pool(2);
+  const BoostModel model = train_boost({pos.data(), 40, std::size_t(n)},
+                                       {neg.data(), 40, std::size_t(n)}, n, layout.to_json(), bo,
+                                       pool);
+  const auto path = testing::fresh_temp_dir("pipeline_window") / "model.json";
+  model.save(path.string());
+  options.detector.model = path.string();
+
+  sim::Simulator simulator(sim::load_scenario("warehouse-basic"));
+  Pipeline pipeline(simulator.rig(), options);
+  ASSERT_FALSE(pipeline.window_detector().empty());
+  sim::SimFrame frame;
+  simulator.render(15, frame);
+  FrameOutput fo;
+  StageTimer timer;
+  pipeline.process(frame.record, frame.images, fo, &timer);
+  EXPECT_EQ(timer.summary().stages.count("window"), 1u);
+  const std::vector<Obstacle>& hyps = fo.result.hypotheses.at("window");
+  ASSERT_GT(hyps.size(), 10u);
+  const RigCamera& cam = simulator.rig().left();
+  const cv::Mat valid = simulator.rig().valid_mask(Side::kLeft);
+  const Eigen::Vector2d centre(cam.model.cx(), cam.model.cy());
+  int from_stereo = 0;
+  for (const Obstacle& o : hyps) {
+    EXPECT_EQ(o.source, "window");
+    EXPECT_EQ(o.cls, ObjectClass::kPedestrian);
+    ASSERT_TRUE(o.window.has_value());
+    EXPECT_GE(o.id, std::int64_t(fo.result.hypotheses.at("dem").size()));
+    const Eigen::Vector2d c(0.5 * (o.window->x0 + o.window->x1), 0.5 * (o.window->y0 + o.window->y1));
+    // Scanned inside the mask: at least half of the window's centre (2 x 2 cells) valid.
+    const double half_cell = (o.window->x1 - o.window->x0) / 20;  // one cell
+    const cv::Rect centre_px(int(std::lround(c.x() + 0.5 - half_cell)), int(std::lround(c.y() + 0.5 - half_cell)),
+                             int(2 * half_cell), int(2 * half_cell));
+    EXPECT_GE(cv::mean(valid(centre_px))[0], 0.45 * 255);
+    EXPECT_DOUBLE_EQ(o.cuboid.center.z(), 1.0);
+    from_stereo += !o.ground_fallback;
+    // The cuboid stands on the bearing the window looks along (as seen from above, the
+    // image's bearing about its centre is the ground's bearing about the camera).
+    const Eigen::Vector3d foot(o.cuboid.center.x(), o.cuboid.center.y(), 0.0);
+    const Eigen::Vector2d p = cam.model.project(cam.vehicle_from_camera.inverse() * foot).pixel;
+    if ((c - centre).norm() > 60) {
+      const double a = std::atan2((p - centre).y(), (p - centre).x());
+      const double b = std::atan2((c - centre).y(), (c - centre).x());
+      EXPECT_LT(std::abs(std::remainder(a - b, 2 * M_PI)), 0.15);
+    }
+  }
+  EXPECT_GT(from_stereo, int(hyps.size()) / 2);
+
+  // "none": no window stage and no window hypotheses.
+  options.detector.model = "none";
+  Pipeline off(simulator.rig(), options);
+  EXPECT_TRUE(off.window_detector().empty());
+  FrameOutput fo2;
+  off.process(frame.record, frame.images, fo2);
+  EXPECT_EQ(fo2.result.hypotheses.count("window"), 0u);
 }
 
 }  // namespace
