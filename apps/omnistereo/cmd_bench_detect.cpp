@@ -111,10 +111,16 @@ int run_bench(const Args& a) {
   std::vector<double> weights;
   det.detect(img512, boxes, &pool);  // warm-up
   hog.detectMultiScale(img512, found, weights, 0, {8, 8}, {0, 0}, 1.05, 2.0);
-  std::vector<double> ch, sc, nm, tot, cpu, hog_ms, hog_cpu;
+  // The channels alone too, for their CPU time (the detector's own timings are wall time).
+  AcfChannelComputer computer(o.acf);
+  AcfChannels channels;
+  std::vector<double> ch, sc, nm, tot, cpu, ch_cpu, hog_ms, hog_cpu;
   for (int i = 0; i < a.repeat; ++i) {
-    auto t0 = std::chrono::steady_clock::now();
     double c0 = cpu_ms();
+    computer.compute(img512, channels, &pool);
+    ch_cpu.push_back(cpu_ms() - c0);
+    auto t0 = std::chrono::steady_clock::now();
+    c0 = cpu_ms();
     det.detect(img512, boxes, &pool);
     tot.push_back(ms_since(t0));
     cpu.push_back(cpu_ms() - c0);
@@ -134,6 +140,7 @@ int run_bench(const Args& a) {
       {"model", model_desc},
       {"acf",
        {{"channels_ms", median(ch)},
+        {"channels_cpu_ms", median(ch_cpu)},
         {"scan_ms", median(sc)},
         {"nms_ms", median(nm)},
         {"total_ms", median(tot)},
@@ -152,10 +159,11 @@ int run_bench(const Args& a) {
     return 0;
   }
   std::printf("window detector vs OpenCV HOG people detector on %s, 512 x 512, %d threads,\n"
-              "median of %d interleaved runs (wall ms; cpu ms over all threads)\n",
+              "median of %d interleaved runs (wall ms; cpu ms over all threads: on a busy\n"
+              "machine wall time includes waiting for a core, cpu time does not)\n",
               source.c_str(), a.threads, a.repeat);
   std::printf("model: %s\n", model_desc.c_str());
-  std::printf("  ACF channels   %7.2f ms\n", median(ch));
+  std::printf("  ACF channels   %7.2f ms  %7.2f cpu-ms\n", median(ch), median(ch_cpu));
   std::printf("  window scan    %7.2f ms  (%d windows of 80 x 80 px at 4 px, %d passed)\n",
               median(sc), det.timing().windows_scanned, det.timing().windows_passed);
   std::printf("  NMS            %7.2f ms  (%zu detections)\n", median(nm), boxes.size());

@@ -67,6 +67,23 @@ TEST(DetectCli, AnyImageSizeGivesBoxesInItsPixels) {
   EXPECT_EQ(png.cols, 700);
 }
 
+TEST(DetectCli, BenchComparesWithHogInOneRun) {
+  const fs::path dir = test::fresh_dir("bench_detect");
+  const fs::path model = tiny_model(dir);
+  cv::Mat img(300, 300, CV_8U);
+  cv::randu(img, 0, 255);
+  cv::imwrite((dir / "in.png").string(), img);
+  const auto r = test::omnistereo("bench detect --image " + (dir / "in.png").string() +
+                                  " --model " + model.string() + " --repeat 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(j["acf"]["windows_scanned"], 109 * 109);
+  for (const char* k : {"channels_ms", "channels_cpu_ms", "scan_ms", "nms_ms", "total_ms"})
+    EXPECT_TRUE(j["acf"][k].is_number()) << k;
+  EXPECT_TRUE(j["hog"]["ms"].is_number());
+  EXPECT_GT(double(j["speedup"]), 0.0);
+}
+
 TEST(DetectCli, ZeroPeopleAndBadInput) {
   const fs::path dir = test::fresh_dir("detect0");
   const fs::path model = tiny_model(dir);

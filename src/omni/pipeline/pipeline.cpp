@@ -67,10 +67,12 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
   virtual_scan(dem_, options_.scan, scan_);
   const double scan_ms = sw.ms();
   // The window detector on the left image, its windows lifted with the stereo cloud.
-  double window_ms = 0;
+  double window_ms = 0, window_3d_ms = 0;
   if (!window_.empty()) {
     sw.restart();
     window_.detect(images.left, window_boxes_, &ThreadPool::shared());
+    window_ms = sw.ms();
+    sw.restart();
     window_hits_.clear();
     for (const ScoredBox& b : window_boxes_)
       window_hits_.push_back({b, double(options_.detector.layout().window_px())});
@@ -78,7 +80,7 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     hyps.clear();
     // Ids after the DEM's, so that they are unique within the frame.
     window_3d_.lift(window_hits_, cloud_, hyps, std::int64_t(dem_hyps.size()));
-    window_ms = sw.ms();
+    window_3d_ms = sw.ms();
   }
 
   out.result.frame = frame.index;
@@ -101,7 +103,10 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     timer->add("dem", dem_ms);
     timer->add("detect", detect_ms);
     timer->add("scan", scan_ms);
-    if (!window_.empty()) timer->add("window", window_ms);
+    if (!window_.empty()) {
+      timer->add("window", window_ms);
+      timer->add("window_3d", window_3d_ms);
+    }
   }
 }
 

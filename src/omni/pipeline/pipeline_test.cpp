@@ -144,6 +144,7 @@ TEST(Pipeline, WindowDetectorStageLiftsItsWindows) {
   StageTimer timer;
   pipeline.process(frame.record, frame.images, fo, &timer);
   EXPECT_EQ(timer.summary().stages.count("window"), 1u);
+  EXPECT_EQ(timer.summary().stages.count("window_3d"), 1u);
   const std::vector<Obstacle>& hyps = fo.result.hypotheses.at("window");
   ASSERT_GT(hyps.size(), 10u);
   const RigCamera& cam = simulator.rig().left();
