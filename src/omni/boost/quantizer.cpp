@@ -55,25 +55,32 @@ FeatureQuantizer FeatureQuantizer::fit(std::span<const FeatureRows> sets, int nu
   q.num_features_ = num_features;
   q.edges_.assign(std::size_t(num_features) * kEdges, 0.0F);
   const auto fit_features = [&](std::size_t f0, std::size_t f1) {
-    std::vector<float> v;
-    v.reserve(rows.size());
-    for (std::size_t f = f0; f < f1; ++f) {
-      v.clear();
+    // Columns gathered a block of features at a time: each row's block is one cache line or two.
+    constexpr std::size_t kBlock = 16;
+    std::vector<std::vector<float>> cols(kBlock);
+    for (auto& c : cols) c.reserve(rows.size());
+    for (std::size_t fb = f0; fb < f1; fb += kBlock) {
+      const std::size_t nb = std::min(kBlock, f1 - fb);
+      for (std::size_t j = 0; j < nb; ++j) cols[j].clear();
       for (const float* r : rows)
-        if (std::isfinite(r[f])) v.push_back(r[f]);
-      float* e = q.edges_.data() + f * kEdges;
-      if (v.empty()) {  // no finite value: every finite sample in bin 255, no split possible
-        std::fill(e, e + kEdges, 0.0F);
-        continue;
-      }
-      if (quantile) {
-        std::sort(v.begin(), v.end());
-        for (int b = 1; b <= kEdges; ++b) e[b - 1] = v[v.size() * std::size_t(b) / kBins];
-      } else {
-        const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-        const double a = *lo, w = double(*hi) - double(*lo);
-        for (int b = 1; b <= kEdges; ++b) e[b - 1] = float(a + w * b / kBins);
-        for (int b = 1; b < kEdges; ++b) e[b] = std::max(e[b], e[b - 1]);  // rounding
+        for (std::size_t j = 0; j < nb; ++j)
+          if (std::isfinite(r[fb + j])) cols[j].push_back(r[fb + j]);
+      for (std::size_t j = 0; j < nb; ++j) {
+        std::vector<float>& v = cols[j];
+        float* e = q.edges_.data() + (fb + j) * kEdges;
+        if (v.empty()) {  // no finite value: every finite sample in bin 255, no split possible
+          std::fill(e, e + kEdges, 0.0F);
+          continue;
+        }
+        if (quantile) {
+          std::sort(v.begin(), v.end());
+          for (int b = 1; b <= kEdges; ++b) e[b - 1] = v[v.size() * std::size_t(b) / kBins];
+        } else {
+          const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+          const double a = *lo, w = double(*hi) - double(*lo);
+          for (int b = 1; b <= kEdges; ++b) e[b - 1] = float(a + w * b / kBins);
+          for (int b = 1; b < kEdges; ++b) e[b] = std::max(e[b], e[b - 1]);  // rounding
+        }
       }
     }
   };
@@ -84,10 +91,19 @@ FeatureQuantizer FeatureQuantizer::fit(std::span<const FeatureRows> sets, int nu
   return q;
 }
 
+namespace {
+// The number of the 255 non-decreasing edges that are <= x, by a branch-free binary search
+// (x is not NaN).
+inline std::uint8_t count_le(const float* e, float x) {
+  int pos = 0;
+  for (int step = 128; step > 0; step >>= 1) pos += (e[pos + step - 1] <= x) ? step : 0;
+  return std::uint8_t(pos);
+}
+}  // namespace
+
 std::uint8_t FeatureQuantizer::bin(int feature, float x) const {
   if (std::isnan(x)) return 0;
-  const float* e = edges_.data() + std::size_t(feature) * kEdges;
-  return std::uint8_t(std::upper_bound(e, e + kEdges, x) - e);
+  return count_le(edges_.data() + std::size_t(feature) * kEdges, x);
 }
 
 std::span<const float> FeatureQuantizer::edges(int feature) const {
@@ -95,7 +111,9 @@ std::span<const float> FeatureQuantizer::edges(int feature) const {
 }
 
 void FeatureQuantizer::quantize(const float* x, std::uint8_t* out) const {
-  for (int f = 0; f < num_features_; ++f) out[f] = bin(f, x[f]);
+  const float* e = edges_.data();
+  for (int f = 0; f < num_features_; ++f, e += kEdges)
+    out[f] = std::isnan(x[f]) ? 0 : count_le(e, x[f]);
 }
 
 }  // namespace omni

@@ -33,6 +33,7 @@ void BoostTrainOptions::check() const {
           "a number in (0, 1]");
   require(min_weight >= 0.0 && min_weight < 1.0, "min_weight", "a number in [0, 1)");
   require(max_leaf > 0.0 && max_leaf <= 20.0, "max_leaf", "a number in (0, 20]");
+  require(weight_trim >= 0.0 && weight_trim < 0.5, "weight_trim", "a number in [0, 0.5)");
   require(std::isfinite(cascade_min_score), "cascade_min_score", "a finite number");
   require(cascade_slack >= 0.0 && std::isfinite(cascade_slack), "cascade_slack",
           "a finite number >= 0");
@@ -81,10 +82,10 @@ class TreeTrainer {
  public:
   TreeTrainer(const std::vector<std::uint8_t>& xt, const std::vector<std::uint8_t>& labels,
               std::size_t n, const BoostTrainOptions& o, ThreadPool& pool)
-      : xt_(xt), labels_(labels), n_(n), o_(o), pool_(pool),
-        real_(o.variant == "real"), depth_(o.depth) {
+      : xt_(xt), labels_(labels), n_(n), o_(o), pool_(pool), real_(o.variant == "real"),
+        depth_(o.depth) {
     node_.resize(n);
-    code_.resize(n);
+    order_.resize(n);
   }
 
   // Grows one tree on the normalised weights w over the given features. Fills the per-node
@@ -98,20 +99,25 @@ class TreeTrainer {
     // Node state: 0 live (may split), 1 not split (all its samples go left), 2 empty.
     std::vector<std::uint8_t> state(std::size_t(2 * nodes + 1), 0);
     sums_.assign(std::size_t(2 * nodes + 1) * 2, 0.0);
+    trim_sums_.assign(sums_.size(), 0.0);
     double total = 0.0;
     for (std::size_t i = 0; i < n_; ++i) total += w[i];
+    select_samples(w, total);
     for (int level = 0; level < depth_; ++level) {
       const int first = (1 << level) - 1, count = 1 << level;
-      // Class sums of this level's nodes.
-      for (std::size_t i = 0; i < n_; ++i)
-        sums_[std::size_t(node_[i]) * 2 + labels_[i]] += w[i];
+      // Class sums of this level's nodes, over all samples (the min_weight test) and over the
+      // samples the split search sees (its criterion).
+      for (std::size_t i = 0; i < n_; ++i) sums_[std::size_t(node_[i]) * 2 + labels_[i]] += w[i];
+      for (std::uint32_t i : used_)
+        trim_sums_[std::size_t(node_[i]) * 2 + labels_[i]] += w[i];
       std::vector<int> active;  // level-local indices of nodes that try to split
       for (int j = 0; j < count; ++j) {
-        const int k = first + j;
-        const double wn = sums_[std::size_t(k) * 2], wp = sums_[std::size_t(k) * 2 + 1];
-        if (state[std::size_t(k)] == 0) {
-          if (wp + wn < o_.min_weight * total || wp <= 0.0 || wn <= 0.0)
-            state[std::size_t(k)] = 1;
+        const std::size_t k = std::size_t(first + j);
+        const double wn = sums_[k * 2], wp = sums_[k * 2 + 1];
+        if (state[k] == 0) {
+          if (wp + wn < o_.min_weight * total || wp <= 0.0 || wn <= 0.0 ||
+              trim_sums_[k * 2] <= 0.0 || trim_sums_[k * 2 + 1] <= 0.0)
+            state[k] = 1;
           else
             active.push_back(j);
         }
@@ -119,17 +125,16 @@ class TreeTrainer {
       if (!active.empty()) search_level(w, features, first, count, active);
       // Apply: split nodes route by bin, others send everything left.
       for (int j = 0; j < count; ++j) {
-        const int k = first + j;
-        if (state[std::size_t(k)] == 0 && bin_[std::size_t(k)] == kNoSplit) state[std::size_t(k)] = 1;
-        if (state[std::size_t(k)] == 0) continue;
-        const std::uint8_t child = state[std::size_t(k)] == 1 ? 1 : 2;
-        state[std::size_t(2 * k + 1)] = child;  // not split (its samples) or empty
-        state[std::size_t(2 * k + 2)] = 2;
+        const std::size_t k = std::size_t(first + j);
+        if (state[k] == 0 && bin_[k] == kNoSplit) state[k] = 1;
+        if (state[k] == 0) continue;
+        state[2 * k + 1] = state[k] == 1 ? 1 : 2;  // not split (its samples) or empty
+        state[2 * k + 2] = 2;
       }
       for (std::size_t i = 0; i < n_; ++i) {
-        const int k = node_[i];
-        const std::uint16_t b = bin_[std::size_t(k)];
-        const int go_right = b != kNoSplit && xt_[std::size_t(feature_[std::size_t(k)]) * n_ + i] >= b;
+        const std::size_t k = node_[i];
+        const std::uint16_t b = bin_[k];
+        const int go_right = b != kNoSplit && xt_[std::size_t(feature_[k]) * n_ + i] >= b;
         node_[i] = std::uint8_t(2 * k + 1 + go_right);
       }
     }
@@ -149,34 +154,62 @@ class TreeTrainer {
   const std::vector<std::uint16_t>& bins() const { return bin_; }
   // Leaf index (0 .. 2^depth - 1) of sample i after grow().
   int leaf_of(std::size_t i) const { return node_[i] - ((1 << depth_) - 1); }
+  // Samples the split search used for the last tree.
+  std::size_t samples_used() const { return used_.size(); }
 
  private:
+  // Weight trimming (Friedman, Hastie, Tibshirani 2000): the split search skips the lightest
+  // samples that together hold less than weight_trim of the weight; leaves use every sample.
+  void select_samples(const std::vector<float>& w, double total) {
+    used_.clear();
+    if (o_.weight_trim <= 0.0) {
+      for (std::size_t i = 0; i < n_; ++i) used_.push_back(std::uint32_t(i));
+      return;
+    }
+    std::iota(order_.begin(), order_.end(), std::uint32_t(0));
+    std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return w[a] != w[b] ? w[a] < w[b] : a < b;
+    });
+    double dropped = 0.0;
+    std::size_t cut = 0;
+    while (cut < n_ && dropped + w[order_[cut]] < o_.weight_trim * total) dropped += w[order_[cut++]];
+    std::vector<std::uint8_t> keep(n_, 1);
+    for (std::size_t j = 0; j < cut; ++j) keep[order_[j]] = 0;
+    for (std::size_t i = 0; i < n_; ++i)
+      if (keep[i]) used_.push_back(std::uint32_t(i));
+  }
+
   void search_level(const std::vector<float>& w, const std::vector<std::int32_t>& features,
                     int first, int count, const std::vector<int>& active) {
-    // Sample codes: level-local node * 2 + label; samples of nodes that do not split go to a
-    // spare slot (count) whose histogram is ignored, so the pass has no branch.
+    // The samples of the active nodes among those used, with their histogram slot (level-local
+    // node * 2 + label) and weight, contiguous for the per-feature passes.
     std::vector<std::uint8_t> is_active(std::size_t(count), 0);
     for (int j : active) is_active[std::size_t(j)] = 1;
-    for (std::size_t i = 0; i < n_; ++i) {
+    idx_.clear();
+    slot_.clear();
+    wt_.clear();
+    for (std::uint32_t i : used_) {
       const int j = node_[i] - first;
-      code_[i] = std::uint8_t((is_active[std::size_t(j)] ? j : count) * 2 + labels_[i]);
+      if (!is_active[std::size_t(j)]) continue;
+      idx_.push_back(i);
+      slot_.push_back(std::uint16_t((j * 2 + labels_[i]) * kBins));
+      wt_.push_back(w[i]);
     }
-    const std::size_t na = active.size();
+    const std::size_t na = active.size(), m = idx_.size();
     results_.assign(features.size() * na, Split{});
     pool_.parallel_for(
         0, features.size(),
         [&](std::size_t c0, std::size_t c1) {
-          std::vector<float> hist(std::size_t(count + 1) * 2 * kBins);
+          std::vector<float> hist(std::size_t(count) * 2 * kBins);
           for (std::size_t c = c0; c < c1; ++c) {
             const std::int32_t f = features[c];
             std::fill(hist.begin(), hist.end(), 0.0F);
             const std::uint8_t* x = xt_.data() + std::size_t(f) * n_;
-            for (std::size_t i = 0; i < n_; ++i)
-              hist[std::size_t(code_[i]) * kBins + x[i]] += w[i];
+            for (std::size_t j = 0; j < m; ++j) hist[slot_[j] + x[idx_[j]]] += wt_[j];
             for (std::size_t a = 0; a < na; ++a) {
-              const int j = active[a], k = first + j;
-              const double wn = sums_[std::size_t(k) * 2], wp = sums_[std::size_t(k) * 2 + 1];
-              const float* hn = hist.data() + std::size_t(j * 2) * kBins;
+              const std::size_t k = std::size_t(first + active[a]);
+              const double wn = trim_sums_[k * 2], wp = trim_sums_[k * 2 + 1];
+              const float* hn = hist.data() + std::size_t(active[a] * 2) * kBins;
               const float* hp = hn + kBins;
               double ln = 0.0, lp = 0.0;
               Split best;
@@ -192,16 +225,16 @@ class TreeTrainer {
         },
         pool_.size() * 8);
     for (std::size_t a = 0; a < na; ++a) {
-      const int k = first + active[a];
-      const double wn = sums_[std::size_t(k) * 2], wp = sums_[std::size_t(k) * 2 + 1];
+      const std::size_t k = std::size_t(first + active[a]);
+      const double wn = trim_sums_[k * 2], wp = trim_sums_[k * 2 + 1];
       // Not splitting: Z = sqrt(wp wn) (real) or the minority weight (discrete).
       const double unsplit = real_ ? std::sqrt(wp * wn) : std::min(wp, wn);
       Split best;
       for (std::size_t c = 0; c < features.size(); ++c)
         if (results_[c * na + a].crit < best.crit) best = results_[c * na + a];
       if (best.bin != kNoSplit && best.crit < unsplit * (1.0 - 1e-9)) {
-        feature_[std::size_t(k)] = best.feature;
-        bin_[std::size_t(k)] = std::uint16_t(best.bin);
+        feature_[k] = best.feature;
+        bin_[k] = std::uint16_t(best.bin);
       }
     }
   }
@@ -213,8 +246,11 @@ class TreeTrainer {
   ThreadPool& pool_;
   bool real_;
   int depth_;
-  std::vector<std::uint8_t> node_, code_, state_;
-  std::vector<double> sums_;
+  std::vector<std::uint8_t> node_, state_;
+  std::vector<std::uint32_t> order_, used_, idx_;
+  std::vector<std::uint16_t> slot_;
+  std::vector<float> wt_;
+  std::vector<double> sums_, trim_sums_;
   std::vector<std::int32_t> feature_;
   std::vector<std::uint16_t> bin_;
   std::vector<Split> results_;

@@ -109,6 +109,10 @@ struct BoostTrainOptions {
   // A node is split only when it holds at least this share of the total sample weight, [0, 1)
   // (Dollár's minWeight).
   double min_weight = 0.01;
+  // Weight trimming: each tree's split search skips the lightest samples that together hold
+  // less than this share of the weight (leaf values still use every sample), [0, 0.5). Late
+  // trees concentrate the weight on few samples, so this speeds training several times.
+  double weight_trim = 0.01;
   // Positives and negatives are each given half the initial weight (as Dollár's toolbox does).
   // Stop as soon as the ensemble classifies every training sample correctly (score >= 0 for
   // positives, < 0 for negatives). Training also stops when a tree is no better than chance.
@@ -130,6 +134,7 @@ struct BoostTrainOptions {
     v("num_trees", num_trees, "[1, 65536]");
     v("feature_fraction", feature_fraction, "(0, 1]");
     v("min_weight", min_weight, "[0, 1): share of the total weight a node needs to split");
+    v("weight_trim", weight_trim, "[0, 0.5): weight share the split search may skip");
     v("stop_at_zero_error", stop_at_zero_error, "stop when the training error is 0");
     v("max_leaf", max_leaf, "(0, 20], real AdaBoost leaf clamp");
     v("seed", seed, "random seed");
