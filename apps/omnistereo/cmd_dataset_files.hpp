@@ -1,0 +1,67 @@
+#pragma once
+// The pedestrian window dataset that `omnistereo dataset pedestrians` writes and
+// `omnistereo train detector` reads (docs/formats.md, "Pedestrian window dataset"), and the
+// scene split between training and evaluation (docs/detector.md).
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace omni::cli {
+
+// Training scenes are `--random` seeds in [kTrainSeedMin, kTrainSeedMax]; the built-in scenarios
+// and the held-out seeds are never trained on (evaluation only).
+inline constexpr std::int64_t kTrainSeedMin = 1000, kTrainSeedMax = 1999;
+const std::vector<std::int64_t>& held_out_seeds();  // 7, 13, 21, 42, 77, 500..509
+bool is_training_seed(std::int64_t seed);
+
+// One window sample: a crop_px x crop_px gray PNG whose central window_px x window_px square is
+// the window; (u, v) its centre in the image_px x image_px frame (pixel centres at integers).
+struct DatasetSample {
+  std::string file;  // relative to the dataset folder
+  bool positive = false;
+  std::string scene;  // "random-<seed>" or a built-in scenario's name
+  std::int64_t seed = 0, frame = 0, object_id = -1;
+  double u = 0, v = 0;
+  double angle_deg = 0;  // rotation applied about the window centre (positives' copies)
+  double visible = 0;    // the pedestrian's visible fraction in the left camera (positives)
+  double distance_m = 0;  // horizontal distance from the vehicle (positives)
+};
+
+struct DatasetPedestrian {
+  std::int64_t id = 0;
+  double u = 0, v = 0;  // image_px frame
+  double visible = 0, distance_m = 0;
+};
+
+// A whole image_px x image_px left frame, for mining hard negatives away from its pedestrians.
+struct DatasetFrame {
+  std::string file;
+  std::string scene;
+  std::int64_t seed = 0, frame = 0;
+  std::vector<DatasetPedestrian> pedestrians;  // every GT pedestrian projected into the frame
+};
+
+struct PedestrianDataset {
+  std::filesystem::path dir;
+  nlohmann::json meta;  // dataset.json
+  int image_px = 512, window_px = 80, crop_px = 128;
+  std::vector<DatasetSample> samples;
+  std::vector<DatasetFrame> frames;
+};
+
+// Reads dir/dataset.json, dir/samples.csv and dir/frames.jsonl; throws omni::Error naming the
+// file (and line) and the field on malformed input.
+PedestrianDataset read_pedestrian_dataset(const std::filesystem::path& dir);
+
+// samples.csv's header and one line.
+std::string dataset_sample_header();
+std::string dataset_sample_line(const DatasetSample& s);
+nlohmann::json to_json(const DatasetFrame& f);
+
+// Intersection over union of two axis-aligned square windows of side `side` centred at a and b.
+double window_iou(double au, double av, double bu, double bv, double side);
+
+}  // namespace omni::cli
