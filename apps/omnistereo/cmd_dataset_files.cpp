@@ -51,7 +51,7 @@ nlohmann::json to_json(const DatasetFrame& f) {
                     {"center", {std::round(p.u * 1000) / 1000, std::round(p.v * 1000) / 1000}},
                     {"visible", std::round(p.visible * 1000) / 1000},
                     {"distance_m", std::round(p.distance_m * 1000) / 1000}});
-  return {{"file", f.file}, {"scene", f.scene}, {"seed", f.seed}, {"frame", f.frame},
+  return {{"file", f.file}, {"mask", f.mask}, {"scene", f.scene}, {"seed", f.seed}, {"frame", f.frame},
           {"pedestrians", std::move(peds)}};
 }
 
@@ -157,6 +157,7 @@ PedestrianDataset read_pedestrian_dataset(const fs::path& dir) {
         const nlohmann::json j = nlohmann::json::parse(line);
         DatasetFrame f;
         f.file = checked_file(j.at("file").get<std::string>(), where);
+        f.mask = checked_file(j.at("mask").get<std::string>(), where);
         f.scene = j.at("scene").get<std::string>();
         f.seed = j.at("seed").get<std::int64_t>();
         f.frame = j.at("frame").get<std::int64_t>();
@@ -171,7 +172,7 @@ PedestrianDataset read_pedestrian_dataset(const fs::path& dir) {
         }
         d.frames.push_back(std::move(f));
       } catch (const nlohmann::json::exception& e) {
-        throw Error(where, "", "a frame record {\"file\", \"scene\", \"seed\", \"frame\", \"pedestrians\"}",
+        throw Error(where, "", "a frame record {\"file\", \"mask\", \"scene\", \"seed\", \"frame\", \"pedestrians\"}",
                     e.what());
       }
     }

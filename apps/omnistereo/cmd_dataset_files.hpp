@@ -39,6 +39,7 @@ struct DatasetPedestrian {
 // A whole image_px x image_px left frame, for mining hard negatives away from its pedestrians.
 struct DatasetFrame {
   std::string file;
+  std::string mask;  // image_px PNG: 255 where a pixel is usable (image circle, off the body)
   std::string scene;
   std::int64_t seed = 0, frame = 0;
   std::vector<DatasetPedestrian> pedestrians;  // every GT pedestrian projected into the frame

@@ -186,7 +186,8 @@ const RegisterCommand kDatasetPedestrians(
         fs::remove_all(out / "pos");
         fs::remove_all(out / "neg");
         fs::remove_all(out / "frames");
-        for (const char* sub : {"pos", "neg", "frames"}) fs::create_directories(out / sub);
+        fs::remove_all(out / "masks");
+        for (const char* sub : {"pos", "neg", "frames", "masks"}) fs::create_directories(out / sub);
         std::ofstream csv(out / "samples.csv"), frames_jl(out / "frames.jsonl");
         if (!csv || !frames_jl) throw Error(a->out, "--out", "a writable folder");
         csv << dataset_sample_header() << "\n";
@@ -203,6 +204,8 @@ const RegisterCommand kDatasetPedestrians(
           // The usable pixels (inside the image circle, off the body) at the detector's size.
           cv::resize(simulator.rig().valid_mask(Side::kLeft), valid, cv::Size(image_px, image_px),
                      0, 0, cv::INTER_AREA);
+          const std::string mask_file = fmt::format("masks/{:04d}.png", &s - scenes.data());
+          write_png(out / mask_file, cv::Mat(valid > 127));
           cv::Mat valid01 = (valid > 127) / 255, integral;
           cv::integral(valid01, integral, CV_32S);
           const auto valid_fraction = [&](int u, int v) {
@@ -228,6 +231,7 @@ const RegisterCommand kDatasetPedestrians(
             const double scale = double(image_px) / double(gray.cols);
             DatasetFrame df;
             df.file = fmt::format("frames/{:06d}.png", n_frames);
+            df.mask = mask_file;
             df.scene = s.name;
             df.seed = s.seed;
             df.frame = fi;
