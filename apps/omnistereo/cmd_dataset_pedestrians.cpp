@@ -43,6 +43,7 @@ struct DatasetArgs {
 // "1000:1040" (1040 excluded), "7,13,21", or a mix: "1000:1010,1500".
 std::vector<std::int64_t> parse_seed_list(const std::string& text) {
   std::vector<std::int64_t> out;
+  if (text == "none") return out;
   std::stringstream ss(text);
   for (std::string part; std::getline(ss, part, ',');) {
     const auto colon = part.find(':');
@@ -64,7 +65,6 @@ std::vector<std::int64_t> parse_seed_list(const std::string& text) {
                   "'" + part + "'");
     }
   }
-  if (out.empty()) throw Error("", "--seeds", "at least one seed");
   return out;
 }
 
@@ -96,8 +96,8 @@ const RegisterCommand kDatasetPedestrians(
       auto a = std::make_shared<DatasetArgs>();
       app.add_option("--out", a->out, "Output dataset folder")->required();
       app.add_option("--seeds", a->seeds,
-                     "--random scene seeds: A:B (B excluded) and single seeds, comma-separated; "
-                     "training seeds are 1000-1999")
+                     "--random scene seeds: A:B (B excluded) and single seeds, comma-separated, or "
+                     "none; training seeds are 1000-1999")
           ->capture_default_str();
       app.add_option("--scenario", a->scenarios,
                      "Also a built-in scenario or scenario file (evaluation only: needs "
@@ -155,6 +155,8 @@ const RegisterCommand kDatasetPedestrians(
         if (a->render_size > 0) argv_text += fmt::format(" --render-size {}", a->render_size);
         if (a->allow_held_out) argv_text += " --allow-held-out";
         const std::vector<std::int64_t> seeds = parse_seed_list(a->seeds);
+        if (seeds.empty() && a->scenarios.empty())
+          throw Error("", "--seeds", "at least one seed or --scenario");
         if (!a->allow_held_out) {
           for (std::int64_t s : seeds)
             if (!is_training_seed(s))

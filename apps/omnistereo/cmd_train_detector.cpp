@@ -40,9 +40,16 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+cv::Mat read_gray(const fs::path& p) {
+  cv::Mat m = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
+  if (m.empty()) throw Error(p.string(), "", "a readable PNG image");
+  return m;
+}
+
 struct TrainDetectorArgs {
   std::string data, out, config;
   std::vector<int> rounds{32, 128, 512, 2048};
+  int random_negatives = 10000;    // the dataset's random negatives used, at most (a seeded pick)
   int negatives_per_frame = 25;    // hard negatives a frame and round, at most
   int new_negatives = 5000;        // hard negatives a round, at most
   int max_negatives = 25000;       // negatives in the training set, at most
@@ -50,8 +57,99 @@ struct TrainDetectorArgs {
   double pedestrian_iou = 0.1;     // a mined window overlaps every pedestrian's window less
   bool flip = true;
   bool allow_held_out = false, force = false;
+  std::vector<std::string> eval;  // held-out datasets to report window figures on
+  std::vector<double> eval_thresholds{-1, -0.5, 0, 0.5, 1, 2, 3};
   BoostTrainOptions boost;
 };
+
+// Window-level figures of a detector on a dataset's frames: its detections (after NMS) against
+// the pedestrians the dataset would take as positives (visible >= min_visible, within
+// max_range_m, window inside the usable image); detections on the other pedestrians are ignored.
+// A detection matches a pedestrian when its window's IoU with the pedestrian's is >= 0.5.
+struct WindowFigures {
+  double threshold = 0;
+  long tp = 0, fp = 0, fn = 0;
+  double recall() const { return tp + fn > 0 ? double(tp) / double(tp + fn) : 0.0; }
+  double precision() const { return tp + fp > 0 ? double(tp) / double(tp + fp) : 1.0; }
+};
+
+std::vector<WindowFigures> evaluate_windows(const BoostModel& model, WindowDetectorOptions det,
+                                            const PedestrianDataset& ds,
+                                            const std::vector<double>& thresholds,
+                                            ThreadPool& pool) {
+  const double min_visible = ds.meta.value("min_visible", 0.5);
+  const double max_range = ds.meta.value("max_range_m", 12.0);
+  const int win = ds.window_px, half = win / 2;
+  det.threshold = *std::min_element(thresholds.begin(), thresholds.end());
+  std::map<std::string, cv::Mat> masks;
+  for (const DatasetFrame& f : ds.frames)
+    if (!masks.count(f.mask)) masks[f.mask] = read_gray(ds.dir / f.mask);
+  std::vector<std::vector<WindowFigures>> per_frame(ds.frames.size());
+  pool.parallel_for(
+      0, ds.frames.size(),
+      [&](std::size_t b, std::size_t e) {
+        std::vector<ScoredBox> boxes;
+        for (std::size_t i = b; i < e; ++i) {
+          const DatasetFrame& f = ds.frames[i];
+          const cv::Mat& mask = masks.at(f.mask);
+          WindowDetector detector(model, det, mask);
+          detector.detect(read_gray(ds.dir / f.file), boxes, nullptr);
+          std::vector<bool> eligible;
+          for (const DatasetPedestrian& p : f.pedestrians) {
+            const int cu = int(std::lround(p.u)), cv_ = int(std::lround(p.v));
+            bool ok = p.visible >= min_visible && p.distance_m <= max_range && cu - half >= 0 &&
+                      cv_ - half >= 0 && cu + half <= mask.cols && cv_ + half <= mask.rows;
+            if (ok) {
+              const cv::Rect r(cu - half, cv_ - half, win, win);
+              ok = cv::countNonZero(mask(r)) >= win * win / 2;
+            }
+            eligible.push_back(ok);
+          }
+          for (double t : thresholds) {
+            WindowFigures w;
+            w.threshold = t;
+            std::vector<bool> matched(f.pedestrians.size(), false);
+            for (const ScoredBox& box : boxes) {  // decreasing score
+              if (box.score < t) continue;
+              int best = -1;
+              double best_iou = 0.5;
+              bool ignored = false;
+              for (std::size_t k = 0; k < f.pedestrians.size(); ++k) {
+                const double iou =
+                    window_iou(box.cx(), box.cy(), f.pedestrians[k].u, f.pedestrians[k].v, win);
+                if (iou < 0.5) continue;
+                if (!eligible[k]) {
+                  ignored = true;
+                } else if (!matched[k] && iou >= best_iou) {
+                  best = int(k);
+                  best_iou = iou;
+                }
+              }
+              if (best >= 0) {
+                matched[std::size_t(best)] = true;
+                ++w.tp;
+              } else if (!ignored) {
+                ++w.fp;
+              }
+            }
+            for (std::size_t k = 0; k < f.pedestrians.size(); ++k)
+              w.fn += eligible[k] && !matched[k];
+            per_frame[i].push_back(w);
+          }
+        }
+      },
+      pool.size() * 4);
+  std::vector<WindowFigures> total(thresholds.size());
+  for (std::size_t k = 0; k < thresholds.size(); ++k) {
+    total[k].threshold = thresholds[k];
+    for (const auto& f : per_frame) {
+      total[k].tp += f[k].tp;
+      total[k].fp += f[k].fp;
+      total[k].fn += f[k].fn;
+    }
+  }
+  return total;
+}
 
 // The features of the window in the middle of a crop (crop_px square, window_px window).
 class CropFeatures {
@@ -70,12 +168,6 @@ class CropFeatures {
   AcfChannels channels_;
   int offset_cells_;
 };
-
-cv::Mat read_gray(const fs::path& p) {
-  cv::Mat m = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw Error(p.string(), "", "a readable PNG image");
-  return m;
-}
 
 // What each round did, for the provenance file.
 struct RoundReport {
@@ -103,6 +195,10 @@ const RegisterCommand kTrainDetector(
                      "Trees of each round; hard negatives are mined after every round but the last")
           ->delimiter(',')
           ->check(CLI::Range(1, 65536))
+          ->capture_default_str();
+      app.add_option("--random-negatives", a->random_negatives,
+                     "The dataset's random negatives to start from, at most (a seeded pick)")
+          ->check(CLI::Range(1, 10000000))
           ->capture_default_str();
       app.add_option("--negatives-per-frame", a->negatives_per_frame,
                      "Hard negatives mined a frame and round, at most")
@@ -134,6 +230,13 @@ const RegisterCommand kTrainDetector(
       app.add_flag("--allow-held-out", a->allow_held_out,
                    "Allow a dataset with scenes outside the training seeds (experiments only)");
       app.add_flag("--force", a->force, "Overwrite --out");
+      app.add_option("--eval", a->eval,
+                     "Datasets of held-out scenes (dataset pedestrians --allow-held-out) to report "
+                     "window recall and precision on")
+          ->check(CLI::ExistingDirectory);
+      app.add_option("--eval-thresholds", a->eval_thresholds, "Detector thresholds of the report")
+          ->delimiter(',')
+          ->capture_default_str();
       return [a]() -> int {
         const auto t_start = Clock::now();
         if (a->rounds.empty()) throw Error("", "--rounds", "at least one round");
@@ -145,6 +248,18 @@ const RegisterCommand kTrainDetector(
         const AcfWindowLayout layout = det.layout();
         const nlohmann::json layout_json = layout.to_json();
         const PedestrianDataset ds = read_pedestrian_dataset(a->data);
+        std::vector<PedestrianDataset> evals;
+        for (const std::string& e : a->eval) {
+          evals.push_back(read_pedestrian_dataset(e));
+          if (evals.back().window_px != ds.window_px || evals.back().image_px != ds.image_px)
+            throw Error(e, "window_px", "the training dataset's window and image size");
+          // An evaluation set shares no scene with the training set.
+          for (const DatasetFrame& f : evals.back().frames)
+            for (const DatasetFrame& g : ds.frames)
+              if (f.scene == g.scene)
+                throw Error(e, f.file, "scenes the training set does not have", f.scene);
+        }
+        if (a->eval_thresholds.empty()) a->eval_thresholds = {det.threshold};
         const std::string meta = (fs::path(a->data) / "dataset.json").string();
         if (ds.window_px != layout.window_px())
           throw Error(meta, "window_px",
@@ -217,6 +332,10 @@ const RegisterCommand kTrainDetector(
           if (list.size() > n) list.resize(n);
           return list;
         };
+        if (neg.size() > std::size_t(a->random_negatives)) {
+          neg = subsample(neg, std::size_t(a->random_negatives));
+          std::sort(neg.begin(), neg.end());  // dataset order
+        }
         std::vector<float> rows_a, rows_b;
         crop_rows(subsample(pos, 2500), false, rows_a);
         crop_rows(subsample(neg, 2500), false, rows_b);
@@ -227,7 +346,8 @@ const RegisterCommand kTrainDetector(
         constexpr std::size_t kChunk = 1024;
         for (int cls = 0; cls < 2; ++cls) {
           const auto& list = cls == 0 ? pos : neg;
-          const std::size_t limit = cls == 0 ? list.size() : std::min<std::size_t>(list.size(), a->max_negatives);
+          const std::size_t limit =
+              cls == 0 ? list.size() : std::min<std::size_t>(list.size(), a->max_negatives);
           for (std::size_t b = 0; b < limit; b += kChunk) {
             const std::vector<const DatasetSample*> part(list.begin() + std::ptrdiff_t(b),
                                                          list.begin() + std::ptrdiff_t(std::min(limit, b + kChunk)));
@@ -340,16 +460,27 @@ const RegisterCommand kTrainDetector(
           reports.push_back(rep);
         }
         const double total_s = seconds_since(t_start);
+        std::vector<std::vector<WindowFigures>> eval_figures;
+        for (std::size_t e = 0; e < evals.size(); ++e) {
+          eval_figures.push_back(evaluate_windows(model, det, evals[e], a->eval_thresholds, pool));
+          for (const WindowFigures& w : eval_figures.back())
+            log::info("train detector: {} threshold {:g}: recall {:.3f} precision {:.3f} "
+                      "(tp {} fp {} fn {})",
+                      a->eval[e], w.threshold, w.recall(), w.precision(), w.tp, w.fp, w.fn);
+        }
 
         // Provenance: in the model and in a text file beside it.
         std::string command = fmt::format(
-            "omnistereo train detector --data {} --out {} --rounds {} --negatives-per-frame {} "
+            "omnistereo train detector --data {} --out {} --rounds {} --random-negatives {} "
+            "--negatives-per-frame {} "
             "--new-negatives {} --max-negatives {} --mining-threshold {:g} --variant {} --depth {} "
             "--feature-fraction {:g} --seed {}{}{}",
-            a->data, a->out, fmt::join(a->rounds, ","), a->negatives_per_frame, a->new_negatives,
+            a->data, a->out, fmt::join(a->rounds, ","), a->random_negatives,
+            a->negatives_per_frame, a->new_negatives,
             a->max_negatives, a->mining_threshold, a->boost.variant, a->boost.depth,
             a->boost.feature_fraction, a->boost.seed, a->flip ? "" : " --no-flip",
             a->config.empty() ? "" : " --config " + a->config);
+        for (const std::string& e : a->eval) command += " --eval " + e;
         nlohmann::json info;
         info["command"] = command;
         info["omnistereo_version"] = kVersion;
@@ -368,6 +499,18 @@ const RegisterCommand kTrainDetector(
         info["features_s"] = std::round(features_s * 10) / 10;
         info["total_s"] = std::round(total_s * 10) / 10;
         info["threads"] = pool.size();
+        nlohmann::json ev = nlohmann::json::array();
+        for (std::size_t e = 0; e < evals.size(); ++e) {
+          nlohmann::json rows = nlohmann::json::array();
+          for (const WindowFigures& w : eval_figures[e])
+            rows.push_back({{"threshold", w.threshold}, {"tp", w.tp}, {"fp", w.fp}, {"fn", w.fn}});
+          ev.push_back({{"dataset", a->eval[e]},
+                        {"seeds", evals[e].meta.value("seeds", nlohmann::json::array())},
+                        {"scenarios", evals[e].meta.value("scenarios", nlohmann::json::array())},
+                        {"frames", evals[e].frames.size()},
+                        {"figures", rows}});
+        }
+        info["window_evaluation"] = ev;
         model.set_info(info);
         if (out.has_parent_path()) fs::create_directories(out.parent_path());
         model.save(a->out);
@@ -396,6 +539,18 @@ const RegisterCommand kTrainDetector(
           t << fmt::format("| {} | {} | {} | {} | {:.4f} | {:.1f} | {} | {:.1f} |\n", r + 1,
                            rp.trees, rp.positives, rp.negatives, rp.training_error, rp.train_s,
                            rp.mined, rp.mine_s);
+        }
+        for (std::size_t e = 0; e < evals.size(); ++e) {
+          t << "\nWindow figures on " << a->eval[e] << " (held out: seeds "
+            << evals[e].meta.value("seeds", nlohmann::json::array()).dump() << ", scenarios "
+            << evals[e].meta.value("scenarios", nlohmann::json::array()).dump() << ", "
+            << evals[e].frames.size()
+            << " frames): a detection is right when its window's IoU with a pedestrian's is >= 0.5; "
+               "pedestrians less than min_visible visible or beyond max_range_m are ignored.\n\n"
+            << "| threshold | recall | precision | tp | fp | fn |\n|---|---|---|---|---|---|\n";
+          for (const WindowFigures& w : eval_figures[e])
+            t << fmt::format("| {:g} | {:.3f} | {:.3f} | {} | {} | {} |\n", w.threshold, w.recall(),
+                             w.precision(), w.tp, w.fp, w.fn);
         }
         if (!t) throw Error(txt.string(), "", "a writable file");
         log::info("train detector: {} trees -> {} ({} bytes) and {}, {:.1f} s", model.num_trees(),
