@@ -133,35 +133,35 @@ int run_bench(const Args& a) {
     hog_ms.push_back(ms_since(t0));
     hog_cpu.push_back(cpu_ms() - c0);
   }
-  const nlohmann::json j = {
-      {"image", source},
-      {"threads", a.threads},
-      {"repeat", a.repeat},
-      {"model", model_desc},
-      {"acf",
-       {{"channels_ms", median(ch)},
-        {"channels_cpu_ms", median(ch_cpu)},
-        {"scan_ms", median(sc)},
-        {"nms_ms", median(nm)},
-        {"total_ms", median(tot)},
-        {"cpu_ms", median(cpu)},
-        {"windows_scanned", det.timing().windows_scanned},
-        {"windows_passed", det.timing().windows_passed},
-        {"detections", boxes.size()}}},
-      {"hog",
-       {{"ms", median(hog_ms)},
-        {"cpu_ms", median(hog_cpu)},
-        {"window", "64x128, stride 8 px, 1 scale"},
-        {"detections", found.size()}}},
-      {"speedup", median(hog_ms) / std::max(1e-9, median(tot))}};
+  const nlohmann::json j = {{"image", source},
+                            {"threads", a.threads},
+                            {"repeat", a.repeat},
+                            {"model", model_desc},
+                            {"acf",
+                             {{"channels_ms", median(ch)},
+                              {"channels_cpu_ms", median(ch_cpu)},
+                              {"scan_ms", median(sc)},
+                              {"nms_ms", median(nm)},
+                              {"total_ms", median(tot)},
+                              {"cpu_ms", median(cpu)},
+                              {"windows_scanned", det.timing().windows_scanned},
+                              {"windows_passed", det.timing().windows_passed},
+                              {"detections", boxes.size()}}},
+                            {"hog",
+                             {{"ms", median(hog_ms)},
+                              {"cpu_ms", median(hog_cpu)},
+                              {"window", "64x128, stride 8 px, 1 scale"},
+                              {"detections", found.size()}}},
+                            {"speedup", median(hog_ms) / std::max(1e-9, median(tot))}};
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("window detector vs OpenCV HOG people detector on %s, 512 x 512, %d threads,\n"
-              "median of %d interleaved runs (wall ms; cpu ms over all threads: on a busy\n"
-              "machine wall time includes waiting for a core, cpu time does not)\n",
-              source.c_str(), a.threads, a.repeat);
+  std::printf(
+      "window detector vs OpenCV HOG people detector on %s, 512 x 512, %d threads,\n"
+      "median of %d interleaved runs (wall ms; cpu ms over all threads: on a busy\n"
+      "machine wall time includes waiting for a core, cpu time does not)\n",
+      source.c_str(), a.threads, a.repeat);
   std::printf("model: %s\n", model_desc.c_str());
   std::printf("  ACF channels   %7.2f ms  %7.2f cpu-ms\n", median(ch), median(ch_cpu));
   std::printf("  window scan    %7.2f ms  (%d windows of 80 x 80 px at 4 px, %d passed)\n",
@@ -175,8 +175,7 @@ int run_bench(const Args& a) {
 }
 
 const RegisterBench kBenchDetect(
-    "detect",
-    "Window pedestrian detector (channels, scan, NMS) vs OpenCV HOG, one 512 x 512 frame",
+    "detect", "Window pedestrian detector (channels, scan, NMS) vs OpenCV HOG, one 512 x 512 frame",
     [](CLI::App& app) -> std::function<int()> {
       auto a = std::make_shared<Args>();
       app.add_option("--image", a->image, "Fisheye image (default: a simulated frame)")

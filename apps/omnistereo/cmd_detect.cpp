@@ -52,16 +52,13 @@ int run_detect(const DetectArgs& a) {
   nlohmann::json dets = nlohmann::json::array();
   std::vector<WindowBox> drawn;
   for (const ScoredBox& b : boxes) {
-    dets.push_back({{"box", {b.x0, b.y0, b.x1, b.y1}}, {"center", {b.cx(), b.cy()}},
-                    {"score", b.score}});
+    dets.push_back(
+        {{"box", {b.x0, b.y0, b.x1, b.y1}}, {"center", {b.cx(), b.cy()}}, {"score", b.score}});
     drawn.push_back({b.x0, b.y0, b.x1, b.y1, b.score});
   }
-  const nlohmann::json out = {{"image", a.image},
-                              {"width", image.cols},
-                              {"height", image.rows},
-                              {"model", model_path},
-                              {"threshold", o.threshold},
-                              {"scales", o.scales},
+  const nlohmann::json out = {{"image", a.image},         {"width", image.cols},
+                              {"height", image.rows},     {"model", model_path},
+                              {"threshold", o.threshold}, {"scales", o.scales},
                               {"detections", dets}};
   if (!a.json.empty()) {
     std::ofstream f(a.json);

@@ -28,8 +28,8 @@ fs::path tiny_model(const fs::path& dir) {
   BoostTrainOptions bo;
   bo.num_trees = 4;
   ThreadPool pool(1);
-  const BoostModel m = train_boost({pos.data(), 30, std::size_t(n)}, {neg.data(), 30, std::size_t(n)},
-                                   n, layout.to_json(), bo, pool);
+  const BoostModel m = train_boost({pos.data(), 30, std::size_t(n)},
+                                   {neg.data(), 30, std::size_t(n)}, n, layout.to_json(), bo, pool);
   m.save((dir / "model.json").string());
   return dir / "model.json";
 }
@@ -44,15 +44,16 @@ TEST(DetectCli, AnyImageSizeGivesBoxesInItsPixels) {
   std::ofstream(dir / "all.yaml") << "cascade: false\n";
   const auto r = test::omnistereo("detect --image " + (dir / "in.png").string() + " --model " +
                                   model.string() + " --config " + (dir / "all.yaml").string() +
-                                  " --threshold=-1e30 --json " +
-                                  (dir / "d.json").string() + " --png " + (dir / "d.png").string());
+                                  " --threshold=-1e30 --json " + (dir / "d.json").string() +
+                                  " --png " + (dir / "d.png").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   nlohmann::json j;
   std::ifstream(dir / "d.json") >> j;
   EXPECT_EQ(j["width"], 700);
   EXPECT_EQ(j["height"], 600);
   ASSERT_GT(j["detections"].size(), 0u);
-  EXPECT_NE(r.output.find(std::to_string(j["detections"].size()) + " people found"), std::string::npos)
+  EXPECT_NE(r.output.find(std::to_string(j["detections"].size()) + " people found"),
+            std::string::npos)
       << r.output;
   for (const auto& d : j["detections"]) {
     const double x0 = d["box"][0], y0 = d["box"][1], x1 = d["box"][2], y1 = d["box"][3];
@@ -96,9 +97,12 @@ TEST(DetectCli, ZeroPeopleAndBadInput) {
   }
   std::ofstream(dir / "junk.png") << "not an image";
   EXPECT_EQ(test::omnistereo("detect --image " + (dir / "junk.png").string() + " --model " +
-                             model.string()).exit_code, 1);
-  EXPECT_EQ(test::omnistereo("detect --image " + (dir / "junk.png").string() +
-                             " --model none").exit_code, 1);
+                             model.string())
+                .exit_code,
+            1);
+  EXPECT_EQ(
+      test::omnistereo("detect --image " + (dir / "junk.png").string() + " --model none").exit_code,
+      1);
   EXPECT_EQ(test::omnistereo("detect --image /no/such.png").exit_code, 2);
   // A model for another layout names both.
   std::ofstream(dir / "cfg.yaml") << "acf: {norm_radius: 3}\n";

@@ -48,10 +48,17 @@ void acf_input_image(const cv::Mat& image, int size, cv::Mat& out) {
   if (image.depth() != CV_8U) throw Error("", "image", "an 8-bit image (gray, BGR or BGRA)");
   cv::Mat gray;
   switch (image.channels()) {
-    case 1: gray = image; break;
-    case 3: cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY); break;
-    case 4: cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY); break;
-    default: throw Error("", "image", "1, 3 or 4 channels");
+    case 1:
+      gray = image;
+      break;
+    case 3:
+      cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+      break;
+    case 4:
+      cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+      break;
+    default:
+      throw Error("", "image", "1, 3 or 4 channels");
   }
   if (gray.cols == size && gray.rows == size) {
     gray.copyTo(out);
@@ -75,7 +82,8 @@ cv::Mat triangle_kernel(int r, double gain) {
 template <class Fn>
 void for_rows(ThreadPool* pool, int n, Fn&& fn) {
   if (pool && pool->size() > 1) {
-    pool->parallel_for(0, std::size_t(n), [&](std::size_t b, std::size_t e) { fn(int(b), int(e)); });
+    pool->parallel_for(0, std::size_t(n),
+                       [&](std::size_t b, std::size_t e) { fn(int(b), int(e)); });
   } else {
     fn(0, n);
   }
@@ -122,7 +130,8 @@ void magnitude_rows(const cv::Mat& p, cv::Mat& mag, int y0, int y1) {
 #if OMNI_ACF_SSE
     const __m128 half = _mm_set1_ps(0.5f);
     for (; x + 4 <= w; x += 4) {
-      const __m128 gx = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc + x + 1), _mm_loadu_ps(pc + x - 1)), half);
+      const __m128 gx =
+          _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc + x + 1), _mm_loadu_ps(pc + x - 1)), half);
       const __m128 gy = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pd + x), _mm_loadu_ps(pu + x)), half);
       _mm_storeu_ps(m + x, _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(gx, gx), _mm_mul_ps(gy, gy))));
     }
@@ -136,8 +145,8 @@ void magnitude_rows(const cv::Mat& p, cv::Mat& mag, int y0, int y1) {
 
 struct CellPass {
   const cv::Mat* padded;
-  cv::Mat* mag;          // in: magnitude; out: normalised magnitude
-  const cv::Mat* mean;   // local mean magnitude, or nullptr (no normalisation)
+  cv::Mat* mag;         // in: magnitude; out: normalised magnitude
+  const cv::Mat* mean;  // local mean magnitude, or nullptr (no normalisation)
   float norm_const;
   int shrink;
   AcfChannels* out;
@@ -201,7 +210,8 @@ void cell_rows_sse4(const CellPass& j, int r0, int r1) {
         const float* pd = j.padded->ptr<float>(y + 2) + 1;
         float* m = j.mag->ptr<float>(y) + x;
         const __m128 I = _mm_loadu_ps(pc + x);
-        __m128 gx = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc + x + 1), _mm_loadu_ps(pc + x - 1)), half);
+        __m128 gx =
+            _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pc + x + 1), _mm_loadu_ps(pc + x - 1)), half);
         __m128 gy = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(pd + x), _mm_loadu_ps(pu + x)), half);
         __m128 mag = _mm_loadu_ps(m);
         if (j.mean) {
@@ -249,9 +259,10 @@ void AcfChannelComputer::compute(const cv::Mat& gray, AcfChannels& out, ThreadPo
   if (gray.empty() || gray.type() != CV_8UC1)
     throw Error("", "image", "an 8-bit single-channel image");
   if (gray.cols % s || gray.rows % s || gray.cols < 2 * s || gray.rows < 2 * s)
-    throw Error("", "image", "sides that are multiples of shrink (" + std::to_string(s) +
-                                 " px), at least 2 cells",
-                std::to_string(gray.cols) + " x " + std::to_string(gray.rows));
+    throw Error(
+        "", "image",
+        "sides that are multiples of shrink (" + std::to_string(s) + " px), at least 2 cells",
+        std::to_string(gray.cols) + " x " + std::to_string(gray.rows));
   const int w = gray.cols, h = gray.rows;
   out.rows = h / s;
   out.cols = w / s;

@@ -229,7 +229,7 @@ TEST(AcfChannels, VerticalEdgeLightsBinZeroAtTheEdgeCells) {
   AcfChannelComputer(o).compute(img, ch);
   for (int r = 0; r < ch.rows; ++r) {
     EXPECT_GT(ch.at(2, r, 7) + ch.at(2, r, 8), 0.1) << r;  // cells at x = 28..35
-    EXPECT_EQ(ch.at(2, r, 2), 0.0f);                         // far from the edge
+    EXPECT_EQ(ch.at(2, r, 2), 0.0f);                       // far from the edge
     for (int b = 1; b < 6; ++b) EXPECT_EQ(ch.at(2 + b, r, 8), 0.0f);
     EXPECT_NEAR(ch.at(1, r, 8), ch.at(2, r, 8), 1e-6);  // the magnitude is all in bin 0
   }

@@ -6,8 +6,7 @@
 namespace omni {
 
 void NmsOptions::check() const {
-  require(overlap == "iou" || overlap == "min" || overlap == "none", "overlap",
-          "iou, min or none");
+  require(overlap == "iou" || overlap == "min" || overlap == "none", "overlap", "iou, min or none");
   require(threshold > 0 && threshold <= 1, "threshold", "an overlap in (0, 1]");
 }
 
@@ -16,8 +15,8 @@ double box_overlap(const ScoredBox& a, const ScoredBox& b, const std::string& me
   const double h = std::min(a.y1, b.y1) - std::max(a.y0, b.y0);
   if (w <= 0 || h <= 0) return 0;
   const double inter = w * h;
-  const double denom = measure == "min" ? std::min(a.area(), b.area())
-                                        : a.area() + b.area() - inter;
+  const double denom =
+      measure == "min" ? std::min(a.area(), b.area()) : a.area() + b.area() - inter;
   return denom > 0 ? inter / denom : 0;
 }
 

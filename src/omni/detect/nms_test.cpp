@@ -22,9 +22,9 @@ TEST(Nms, OverlapMeasures) {
 
 TEST(Nms, GreedyKeepsLocalMaximaInScoreOrder) {
   // Two clusters of shifted windows and a lone one.
-  std::vector<ScoredBox> boxes = {box(0, 0, 80, 0.5),   box(4, 0, 80, 0.9),  box(8, 4, 80, 0.7),
-                                  box(200, 200, 80, 0.3), box(204, 196, 80, 0.8),
-                                  box(400, 0, 80, 0.1)};
+  std::vector<ScoredBox> boxes = {box(0, 0, 80, 0.5),     box(4, 0, 80, 0.9),
+                                  box(8, 4, 80, 0.7),     box(200, 200, 80, 0.3),
+                                  box(204, 196, 80, 0.8), box(400, 0, 80, 0.1)};
   NmsOptions o;
   non_maximum_suppression(boxes, o);
   ASSERT_EQ(boxes.size(), 3u);

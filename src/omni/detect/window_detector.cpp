@@ -21,8 +21,7 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 void WindowDetectorOptions::check() const {
   require(std::isfinite(threshold), "threshold", "a finite score");
   require(!scales.empty() && scales.size() <= 16, "scales", "a list of 1 to 16 scales");
-  for (double s : scales)
-    require(s >= 0.25 && s <= 4, "scales", "scales in [0.25, 4]");
+  for (double s : scales) require(s >= 0.25 && s <= 4, "scales", "scales in [0.25, 4]");
   require(stride_cells >= 1 && stride_cells <= 8, "stride_cells", "cells in [1, 8]");
   require(window_cells >= 4 && window_cells <= 64, "window_cells", "cells in [4, 64]");
   require(min_valid_fraction >= 0 && min_valid_fraction <= 1, "min_valid_fraction",
@@ -35,7 +34,9 @@ BoostModel load_window_model(const std::string& path, const WindowDetectorOption
 
 WindowDetector::WindowDetector(BoostModel model, const WindowDetectorOptions& options,
                                cv::Mat valid_mask)
-    : model_(std::move(model)), options_(options), valid_mask_(std::move(valid_mask)),
+    : model_(std::move(model)),
+      options_(options),
+      valid_mask_(std::move(valid_mask)),
       computer_(options.acf) {
   check_options(options_);
   const nlohmann::json expected = options_.layout().to_json();
@@ -84,8 +85,9 @@ void WindowDetector::prepare(const cv::Size& input) {
                            integral.at<double>(y + n, x) + integral.at<double>(y, x);
         // The window's centre: the 2 x 2 cells around it (n even) or the middle cell.
         const int c0 = (n - 1) / 2, c1 = n / 2;
-        const bool centre = (cell_valid.at<double>(y + c0, x + c0) + cell_valid.at<double>(y + c0, x + c1) +
-                             cell_valid.at<double>(y + c1, x + c0) + cell_valid.at<double>(y + c1, x + c1)) >= 2.0;
+        const bool centre =
+            (cell_valid.at<double>(y + c0, x + c0) + cell_valid.at<double>(y + c0, x + c1) +
+             cell_valid.at<double>(y + c1, x + c0) + cell_valid.at<double>(y + c1, x + c1)) >= 2.0;
         sc.valid[std::size_t(r) * sc.positions_c + c] =
             centre && sum >= options_.min_valid_fraction * n * n;
       }

@@ -29,15 +29,15 @@ struct WindowDetectorOptions {
   // (else the detector is off, with a log line); "" or "none": off. Read by the pipeline and the
   // commands, not by WindowDetector itself.
   std::string model = "auto";
-  double threshold = 0.0;             // model score a window needs (real AdaBoost: half log-odds)
-  std::vector<double> scales{1.0};    // image side 512 s px per scale; the paper: 1 only
-  int stride_cells = 1;               // window step in cells (1 = 4 px at shrink 4)
-  int window_cells = 20;              // window side in cells (80 px at shrink 4)
-  bool cascade = true;                // use the model's soft cascade (when it has one)
-  double min_valid_fraction = 0.5;    // of a window's pixels in the image circle, off the body
+  double threshold = 0.0;           // model score a window needs (real AdaBoost: half log-odds)
+  std::vector<double> scales{1.0};  // image side 512 s px per scale; the paper: 1 only
+  int stride_cells = 1;             // window step in cells (1 = 4 px at shrink 4)
+  int window_cells = 20;            // window side in cells (80 px at shrink 4)
+  bool cascade = true;              // use the model's soft cascade (when it has one)
+  double min_valid_fraction = 0.5;  // of a window's pixels in the image circle, off the body
   AcfOptions acf;
   NmsOptions nms;
-  WindowTo3dOptions cuboid;           // 2D -> 3D (window_to_3d.hpp)
+  WindowTo3dOptions cuboid;  // 2D -> 3D (window_to_3d.hpp)
 
   template <class V>
   void visit(V& v) {
@@ -69,8 +69,7 @@ class WindowDetector {
   // model: its layout must equal options.layout().to_json() (otherwise omni::Error naming both).
   // valid_mask: CV_8U, 255 where the pixel is usable, any size (resized to each input image);
   // empty: every window is scanned.
-  WindowDetector(BoostModel model, const WindowDetectorOptions& options,
-                 cv::Mat valid_mask = {});
+  WindowDetector(BoostModel model, const WindowDetectorOptions& options, cv::Mat valid_mask = {});
 
   bool empty() const { return model_.num_trees() == 0; }
   const WindowDetectorOptions& options() const { return options_; }
@@ -89,8 +88,8 @@ class WindowDetector {
 
  private:
   struct Scale {
-    int size = 0;                   // px, square scan image side
-    cv::Mat image;                  // the resized gray image
+    int size = 0;   // px, square scan image side
+    cv::Mat image;  // the resized gray image
     AcfChannels channels;
     BoostScorer scorer;
     std::vector<std::uint8_t> valid;  // per window position (row-major over positions)

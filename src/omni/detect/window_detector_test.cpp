@@ -23,7 +23,9 @@ void noise(cv::Mat& img, std::mt19937& rng) {
   (void)rng;
 }
 
-void disc(cv::Mat& img, cv::Point c, int r) { cv::circle(img, c, r, cv::Scalar(235), -1, cv::LINE_AA); }
+void disc(cv::Mat& img, cv::Point c, int r) {
+  cv::circle(img, c, r, cv::Scalar(235), -1, cv::LINE_AA);
+}
 
 struct Trained {
   BoostModel model;
@@ -61,9 +63,9 @@ const Trained& trained() {
     bo.num_trees = 32;
     bo.feature_fraction = 0.05;  // different trees, not one perfect split repeated
     ThreadPool pool(2);
-    out.model = train_boost({pos.data(), pos.size() / n, std::size_t(n)},
-                            {neg.data(), neg.size() / n, std::size_t(n)}, n, layout.to_json(), bo,
-                            pool);
+    out.model =
+        train_boost({pos.data(), pos.size() / n, std::size_t(n)},
+                    {neg.data(), neg.size() / n, std::size_t(n)}, n, layout.to_json(), bo, pool);
     return out;
   }();
   return t;

@@ -34,8 +34,9 @@ std::vector<std::int32_t> acf_window_offsets(const AcfWindowLayout& layout, int 
 void acf_window_features(const AcfChannels& ch, const AcfWindowLayout& layout, int cell_row,
                          int cell_col, float* out) {
   if (ch.shrink != layout.channels.shrink)
-    throw Error("", "shrink", "channels computed with the layout's shrink (" +
-                                  std::to_string(layout.channels.shrink) + ")",
+    throw Error("", "shrink",
+                "channels computed with the layout's shrink (" +
+                    std::to_string(layout.channels.shrink) + ")",
                 std::to_string(ch.shrink));
   if (!acf_window_fits(ch, layout, cell_row, cell_col))
     throw Error("", "window", "a window inside the channels",
@@ -50,7 +51,7 @@ void acf_window_features(const AcfChannels& ch, const AcfWindowLayout& layout, i
 }
 
 void acf_window_features_at(const AcfChannels& ch, const AcfWindowLayout& layout, double u,
-                           double v, float* out) {
+                            double v, float* out) {
   const int s = layout.channels.shrink, n = layout.window_cells;
   const int col = std::clamp(int(std::lround(u / s)) - n / 2, 0, std::max(0, ch.cols - n));
   const int row = std::clamp(int(std::lround(v / s)) - n / 2, 0, std::max(0, ch.rows - n));

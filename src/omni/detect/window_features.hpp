@@ -53,6 +53,6 @@ void acf_window_features(const AcfChannels& ch, const AcfWindowLayout& layout, i
 // grid allows) on pixel (u, v) of the acf_image_size(scale) image. The top-left cell is
 // round(u / shrink) - window_cells / 2 (likewise for v), clamped into the channels.
 void acf_window_features_at(const AcfChannels& ch, const AcfWindowLayout& layout, double u,
-                           double v, float* out);
+                            double v, float* out);
 
 }  // namespace omni

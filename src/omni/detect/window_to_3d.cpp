@@ -16,7 +16,8 @@ void WindowTo3dOptions::check() const {
 }
 
 WindowTo3d::WindowTo3d(const RigCamera& camera, const WindowTo3dOptions& options)
-    : camera_(camera), camera_from_vehicle_(camera.vehicle_from_camera.inverse()),
+    : camera_(camera),
+      camera_from_vehicle_(camera.vehicle_from_camera.inverse()),
       options_(options) {
   check_options(options_);
 }
@@ -69,8 +70,8 @@ void WindowTo3d::lift(const std::vector<WindowHit>& hits, const PointCloud& clou
     double cos_max = 1.0;
     bool cone_ok = uc.valid;
     for (int k = 0; k < 4 && cone_ok; ++k) {
-      const Unprojection u = model.unproject(
-          {c.x() + (k & 1 ? half_x : -half_x), c.y() + (k & 2 ? half_y : -half_y)});
+      const Unprojection u =
+          model.unproject({c.x() + (k & 1 ? half_x : -half_x), c.y() + (k & 2 ? half_y : -half_y)});
       cone_ok = u.valid;
       if (u.valid) cos_max = std::min(cos_max, uc.ray.dot(u.ray));
     }

@@ -33,8 +33,9 @@ struct WindowTo3dOptions {
   void visit(V& v) {
     v("center_px", center_px, "px of the scan image, [1, 80]");
     v("min_points", min_points, ">= 1, else the feet ray meets the ground");
-    v("feet_fraction", feet_fraction, "[0, 1], window centre (0) to its point nearest the "
-                                      "image centre (1)");
+    v("feet_fraction", feet_fraction,
+      "[0, 1], window centre (0) to its point nearest the "
+      "image centre (1)");
     v("behind_m", behind_m, "m, [0, 1], the body's axis behind its stereo points");
     v("size_m", size_m, "m, cuboid length, width, height, each > 0");
   }
@@ -58,8 +59,8 @@ class WindowTo3d {
   // ground ahead of the camera, and which has no stereo points, is dropped): source "window",
   // class pedestrian, scores["pedestrian"] = the model probability of the score, window = the
   // box and score, ground_fallback when no stereo point was used. ids: first_id, first_id + 1...
-  void lift(const std::vector<WindowHit>& hits, const PointCloud& cloud,
-            std::vector<Obstacle>& out, std::int64_t first_id = 0);
+  void lift(const std::vector<WindowHit>& hits, const PointCloud& cloud, std::vector<Obstacle>& out,
+            std::int64_t first_id = 0);
 
   // The ground point (vehicle frame, z = 0) the ray through a fisheye pixel meets; false when
   // the ray does not go down.

@@ -17,8 +17,8 @@ PointCloud person_cloud(const RigCamera& cam, const Eigen::Vector2d& xy) {
   const double h = 0.15, top = 1.75;
   const Eigen::Vector3d lo(xy.x() - h, xy.y() - h, 0.0), hi(xy.x() + h, xy.y() + h, top);
   const Eigen::Vector3d o = cam.vehicle_from_camera.translation();
-  const Projection c = cam.model.project(cam.vehicle_from_camera.inverse() *
-                                         Eigen::Vector3d(xy.x(), xy.y(), 0.875));
+  const Projection c =
+      cam.model.project(cam.vehicle_from_camera.inverse() * Eigen::Vector3d(xy.x(), xy.y(), 0.875));
   for (int v = int(c.pixel.y()) - 120; v <= int(c.pixel.y()) + 120; v += 2)
     for (int u = int(c.pixel.x()) - 120; u <= int(c.pixel.x()) + 120; u += 2) {
       const Unprojection r = cam.model.unproject({double(u), double(v)});
@@ -53,8 +53,8 @@ WindowHit window_on(const RigCamera& cam, const Eigen::Vector2d& xy) {
   return h;
 }
 
-const std::vector<Eigen::Vector2d> kPlaces = {{2.0, 0.5}, {-1.5, 2.0}, {3.5, -3.0}, {0.3, -5.0},
-                                              {-4.0, -1.0}};
+const std::vector<Eigen::Vector2d> kPlaces = {
+    {2.0, 0.5}, {-1.5, 2.0}, {3.5, -3.0}, {0.3, -5.0}, {-4.0, -1.0}};
 
 TEST(WindowTo3d, StereoPointsPlaceTheCuboidOnThePerson) {
   const Rig rig = default_forklift_rig();
@@ -96,8 +96,12 @@ TEST(WindowTo3d, WithoutStereoPointsTheFeetRayMeetsTheGround) {
     // feet_fraction): printed on failure.
     const WindowHit h = window_on(rig.left(), xy);
     const Eigen::Vector2d feet_px =
-        rig.left().model.project(rig.left().vehicle_from_camera.inverse() * Eigen::Vector3d(xy.x(), xy.y(), 0)).pixel;
-    const double ideal = (feet_px - Eigen::Vector2d(h.box.cx(), h.box.cy())).norm() / (0.5 * (h.box.x1 - h.box.x0));
+        rig.left()
+            .model
+            .project(rig.left().vehicle_from_camera.inverse() * Eigen::Vector3d(xy.x(), xy.y(), 0))
+            .pixel;
+    const double ideal =
+        (feet_px - Eigen::Vector2d(h.box.cx(), h.box.cy())).norm() / (0.5 * (h.box.x1 - h.box.x0));
     EXPECT_LT((got - xy).norm(), 0.3) << xy.transpose() << " -> " << got.transpose() << ", feet at "
                                       << ideal << " of the half window (not counting diagonals)";
     const double bearing = std::atan2((xy - cam).y(), (xy - cam).x());

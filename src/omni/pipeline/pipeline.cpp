@@ -1,6 +1,7 @@
 #include "omni/pipeline/pipeline.hpp"
 
 #include <filesystem>
+#include <future>
 #include <numbers>
 
 #include "omni/core/log.hpp"
@@ -45,6 +46,15 @@ Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
 void Pipeline::process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,
                        StageTimer* timer, const cv::Mat* oracle_depth) {
   StereoFrontendTiming st;
+  // The window detector needs only the left image: beside stereo it runs on a thread of its own
+  // (single-threaded, filling the cores stereo leaves idle), else after it on the core pool.
+  std::future<double> window_job;
+  if (!window_.empty() && options_.window_beside_stereo)
+    window_job = std::async(std::launch::async, [this, &images] {
+      Stopwatch w;
+      window_.detect(images.left, window_boxes_, nullptr);
+      return w.ms();
+    });
   Stopwatch sw;
   // Exact depth has no uncertain matches, so no weak evidence either.
   const bool weak = options_.weak_ground_confidence > 0 && !oracle_depth;
@@ -69,9 +79,13 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
   // The window detector on the left image, its windows lifted with the stereo cloud.
   double window_ms = 0, window_3d_ms = 0;
   if (!window_.empty()) {
-    sw.restart();
-    window_.detect(images.left, window_boxes_, &ThreadPool::shared());
-    window_ms = sw.ms();
+    if (window_job.valid()) {
+      window_ms = window_job.get();  // rethrows the detector's error
+    } else {
+      sw.restart();
+      window_.detect(images.left, window_boxes_, &ThreadPool::shared());
+      window_ms = sw.ms();
+    }
     sw.restart();
     window_hits_.clear();
     for (const ScoredBox& b : window_boxes_)

@@ -57,6 +57,10 @@ struct PipelineOptions {
   // The sliding-window pedestrian detector (detect/window_detector.hpp): on when detector.model
   // names a model file, or is "auto" and the shipped models/pedestrian-acf.json exists.
   WindowDetectorOptions detector;
+  // Run the window detector on a thread of its own while stereo runs (it needs only the left
+  // image; its detections are lifted to 3D after stereo), instead of after stereo on the core
+  // pool. Same results either way.
+  bool window_beside_stereo = true;
 
   template <class V>
   void visit(V& v) {
@@ -67,6 +71,8 @@ struct PipelineOptions {
     v("detect", detect);
     v("scan", scan);
     v("detector", detector);
+    v("window_beside_stereo", window_beside_stereo,
+      "run the window detector on its own thread beside stereo");
   }
   void check() const {
     require(weak_ground_confidence >= 0 && weak_ground_confidence <= stereo.cloud.min_confidence,

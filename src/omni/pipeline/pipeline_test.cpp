@@ -176,13 +176,21 @@ TEST(Pipeline, WindowDetectorStageLiftsItsWindows) {
   }
   EXPECT_GT(from_stereo, int(hyps.size()) / 2);
 
-  // "none": no window stage and no window hypotheses.
-  options.detector.model = "none";
-  Pipeline off(simulator.rig(), options);
-  EXPECT_TRUE(off.window_detector().empty());
+  // After stereo on the pool instead of beside it: the same hypotheses.
+  options.window_beside_stereo = !options.window_beside_stereo;
+  Pipeline after(simulator.rig(), options);
   FrameOutput fo2;
-  off.process(frame.record, frame.images, fo2);
-  EXPECT_EQ(fo2.result.hypotheses.count("window"), 0u);
+  after.process(frame.record, frame.images, fo2);
+  const std::vector<Obstacle>& again = fo2.result.hypotheses.at("window");
+  ASSERT_EQ(again.size(), hyps.size());
+  for (std::size_t i = 0; i < hyps.size(); ++i) {
+    EXPECT_EQ(again[i].window->x0, hyps[i].window->x0);
+    EXPECT_EQ(again[i].window->score, hyps[i].window->score);
+    EXPECT_EQ(again[i].cuboid.center, hyps[i].cuboid.center);
+  }
+  // "none": no window detector (and no window hypotheses).
+  options.detector.model = "none";
+  EXPECT_TRUE(Pipeline(simulator.rig(), options).window_detector().empty());
 }
 
 }  // namespace
