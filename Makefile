@@ -2,7 +2,7 @@
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps build test demo bench clean format
+.PHONY: all deps build test demo bench models clean format
 
 all: build
 
@@ -23,6 +23,23 @@ demo: build
 
 bench: build
 	$(BUILD_DIR)/bin/omnistereo bench
+
+# Reproduces the shipped pedestrian window detector (docs/detector.md, models/pedestrian-acf.txt):
+# renders the training scenes (random seeds 1000-1149) and two held-out evaluation sets, then
+# trains. `make demo` uses the shipped model and never trains.
+DATASETS ?= $(BUILD_DIR)/datasets
+models: build
+	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/pedestrians \
+	  --seeds 1000:1150 --frames-per-seed 6 --force
+	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/heldout-seeds \
+	  --seeds 500:510,7,13,21,42,77 --frames-per-seed 4 --allow-held-out \
+	  --negatives-per-frame 0 --angles "" --force
+	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/warehouse-basic \
+	  --seeds none --scenario warehouse-basic --frames-per-seed 20 --allow-held-out \
+	  --negatives-per-frame 0 --angles "" --force
+	$(BUILD_DIR)/bin/omnistereo train detector --data $(DATASETS)/pedestrians \
+	  --out models/pedestrian-acf.json --eval $(DATASETS)/heldout-seeds \
+	  --eval $(DATASETS)/warehouse-basic --force
 
 format:
 	find src apps bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
