@@ -99,5 +99,49 @@ TEST(DatasetCli, WritesWindowsFramesAndManifest) {
   EXPECT_EQ(omnistereo("dataset pedestrians --seeds 5:x --out " + (dir / "c").string()).exit_code, 1);
 }
 
+TEST(TrainDetectorCli, TrainsMinesAndRecordsProvenance) {
+  const fs::path dir = fresh_dir("train_detector");
+  const std::string tiny = " --frames-per-seed 1 --render-size 256 --negatives-per-frame 8 --angles 90 --out ";
+  ASSERT_EQ(omnistereo("-q dataset pedestrians --seeds 1000:1003" + tiny + (dir / "train").string()).exit_code, 0);
+  ASSERT_EQ(omnistereo("-q dataset pedestrians --seeds 500 --allow-held-out" + tiny + (dir / "held").string()).exit_code, 0);
+  const std::string model = (dir / "m" / "ped.json").string();
+  const CommandResult r = omnistereo("-q train detector --data " + (dir / "train").string() + " --out " + model +
+                                     " --rounds 2,4 --eval " + (dir / "held").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(model);
+  const nlohmann::json m = nlohmann::json::parse(in);
+  EXPECT_EQ(m["format"], "omnistereo-boosted-model");
+  EXPECT_EQ(m["num_trees"], 4);
+  EXPECT_EQ(m["num_features"], 3200);
+  EXPECT_EQ(m["layout"]["kind"], "acf");
+  ASSERT_EQ(m["info"]["rounds"].size(), 2u);
+  EXPECT_GT(m["info"]["rounds"][0]["mined"].get<int>(), 0);  // a 2-tree model has false positives
+  EXPECT_EQ(m["info"]["rounds"][1]["negatives"].get<int>(),
+            m["info"]["rounds"][0]["negatives"].get<int>() + m["info"]["rounds"][0]["mined"].get<int>());
+  EXPECT_EQ(m["info"]["window_evaluation"].size(), 1u);
+  std::ifstream txt(dir / "m" / "ped.txt");
+  std::stringstream text;
+  text << txt.rdbuf();
+  EXPECT_NE(text.str().find("omnistereo train detector --data"), std::string::npos);
+  EXPECT_NE(text.str().find("| round |"), std::string::npos);
+  // Deterministic for any thread count.
+  const std::string model2 = (dir / "m" / "ped2.json").string();
+  ASSERT_EQ(omnistereo("-q --threads 1 train detector --data " + (dir / "train").string() + " --out " + model2 +
+                       " --rounds 2,4").exit_code, 0);
+  std::ifstream in2(model2);
+  const nlohmann::json m2 = nlohmann::json::parse(in2);
+  EXPECT_EQ(m2["trees"], m["trees"]);
+  EXPECT_EQ(m2["cascade"], m["cascade"]);
+  // Never trains on evaluation scenes; never overwrites without --force.
+  const CommandResult held = omnistereo("train detector --data " + (dir / "held").string() + " --out " +
+                                        (dir / "m" / "x.json").string());
+  EXPECT_EQ(held.exit_code, 1);
+  EXPECT_NE(held.output.find("training scenes only"), std::string::npos) << held.output;
+  EXPECT_EQ(omnistereo("train detector --data " + (dir / "train").string() + " --out " + model).exit_code, 1);
+  const CommandResult same = omnistereo("train detector --data " + (dir / "train").string() + " --out " +
+                                        (dir / "m" / "y.json").string() + " --eval " + (dir / "train").string());
+  EXPECT_EQ(same.exit_code, 1);
+}
+
 }  // namespace
 }  // namespace omni::test
