@@ -58,7 +58,8 @@ struct TrainDetectorArgs {
   bool flip = true;
   bool allow_held_out = false, force = false;
   std::vector<std::string> eval;  // held-out datasets to report window figures on
-  std::vector<double> eval_thresholds{-1, -0.5, 0, 0.5, 1, 2, 3};
+  std::string evaluate_model;     // evaluate this model on --eval and exit (no training)
+  std::vector<double> eval_thresholds{0, 5, 10, 15, 20, 30, 40};
   BoostTrainOptions boost;
 };
 
@@ -69,6 +70,7 @@ struct TrainDetectorArgs {
 struct WindowFigures {
   double threshold = 0;
   long tp = 0, fp = 0, fn = 0;
+  long fp_near = 0;  // false positives overlapping a pedestrian's window (0.1 <= IoU < 0.5)
   double recall() const { return tp + fn > 0 ? double(tp) / double(tp + fn) : 0.0; }
   double precision() const { return tp + fp > 0 ? double(tp) / double(tp + fp) : 1.0; }
 };
@@ -113,10 +115,11 @@ std::vector<WindowFigures> evaluate_windows(const BoostModel& model, WindowDetec
               if (box.score < t) continue;
               int best = -1;
               double best_iou = 0.5;
-              bool ignored = false;
+              bool ignored = false, near = false;
               for (std::size_t k = 0; k < f.pedestrians.size(); ++k) {
                 const double iou =
                     window_iou(box.cx(), box.cy(), f.pedestrians[k].u, f.pedestrians[k].v, win);
+                near = near || iou >= 0.1;
                 if (iou < 0.5) continue;
                 if (!eligible[k]) {
                   ignored = true;
@@ -130,6 +133,7 @@ std::vector<WindowFigures> evaluate_windows(const BoostModel& model, WindowDetec
                 ++w.tp;
               } else if (!ignored) {
                 ++w.fp;
+                w.fp_near += near;
               }
             }
             for (std::size_t k = 0; k < f.pedestrians.size(); ++k)
@@ -146,6 +150,7 @@ std::vector<WindowFigures> evaluate_windows(const BoostModel& model, WindowDetec
       total[k].tp += f[k].tp;
       total[k].fp += f[k].fp;
       total[k].fn += f[k].fn;
+      total[k].fp_near += f[k].fp_near;
     }
   }
   return total;
@@ -186,8 +191,7 @@ const RegisterCommand kTrainDetector(
       app.add_option("--data", a->data, "Dataset folder (omnistereo dataset pedestrians)")
           ->required()
           ->check(CLI::ExistingDirectory);
-      app.add_option("--out", a->out, "Model file to write (e.g. models/pedestrian-acf.json)")
-          ->required();
+      app.add_option("--out", a->out, "Model file to write (e.g. models/pedestrian-acf.json)");
       app.add_option("--config", a->config,
                      "YAML of the window detector's options (the channels and window must be "
                      "those the detector runs with)");
@@ -234,6 +238,9 @@ const RegisterCommand kTrainDetector(
                      "Datasets of held-out scenes (dataset pedestrians --allow-held-out) to report "
                      "window recall and precision on")
           ->check(CLI::ExistingDirectory);
+      app.add_option("--evaluate-only", a->evaluate_model,
+                     "Do not train: report this model's window figures on the --eval datasets")
+          ->check(CLI::ExistingFile);
       app.add_option("--eval-thresholds", a->eval_thresholds, "Detector thresholds of the report")
           ->delimiter(',')
           ->capture_default_str();
@@ -241,7 +248,9 @@ const RegisterCommand kTrainDetector(
         const auto t_start = Clock::now();
         if (a->rounds.empty()) throw Error("", "--rounds", "at least one round");
         const fs::path out = a->out;
-        if (fs::exists(out) && !a->force)
+        if (a->evaluate_model.empty() && a->out.empty())
+          throw Error("", "--out", "the model file to write");
+        if (a->evaluate_model.empty() && fs::exists(out) && !a->force)
           throw Error(a->out, "--out", "a new file (use --force to overwrite)", "an existing file");
         WindowDetectorOptions det;
         if (!a->config.empty()) load_options_file(a->config, det);
@@ -253,13 +262,33 @@ const RegisterCommand kTrainDetector(
           evals.push_back(read_pedestrian_dataset(e));
           if (evals.back().window_px != ds.window_px || evals.back().image_px != ds.image_px)
             throw Error(e, "window_px", "the training dataset's window and image size");
-          // An evaluation set shares no scene with the training set.
-          for (const DatasetFrame& f : evals.back().frames)
-            for (const DatasetFrame& g : ds.frames)
-              if (f.scene == g.scene)
-                throw Error(e, f.file, "scenes the training set does not have", f.scene);
+          // An evaluation set shares no scene with the training set (--evaluate-only may report
+          // on training scenes too, labelled as such: that is where a threshold is chosen).
+          if (a->evaluate_model.empty())
+            for (const DatasetFrame& f : evals.back().frames)
+              for (const DatasetFrame& g : ds.frames)
+                if (f.scene == g.scene)
+                  throw Error(e, f.file, "scenes the training set does not have", f.scene);
         }
         if (a->eval_thresholds.empty()) a->eval_thresholds = {det.threshold};
+        if (!a->evaluate_model.empty()) {
+          const BoostModel m = load_window_model(a->evaluate_model, det);
+          for (std::size_t e = 0; e < evals.size(); ++e) {
+            bool training = false;
+            for (const DatasetFrame& f : evals[e].frames)
+              training = training || (is_training_seed(f.seed) &&
+                                      f.scene == "random-" + std::to_string(f.seed));
+            fmt::print("{} on {} ({} frames, {})\n| threshold | recall | precision | tp | fp | fn | "
+                       "fp near a pedestrian |\n|---|---|---|---|---|---|---|\n",
+                       a->evaluate_model, a->eval[e], evals[e].frames.size(),
+                       training ? "training scenes" : "held-out scenes");
+            for (const WindowFigures& w :
+                 evaluate_windows(m, det, evals[e], a->eval_thresholds, ThreadPool::shared()))
+              fmt::print("| {:g} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", w.threshold,
+                         w.recall(), w.precision(), w.tp, w.fp, w.fn, w.fp_near);
+          }
+          return 0;
+        }
         const std::string meta = (fs::path(a->data) / "dataset.json").string();
         if (ds.window_px != layout.window_px())
           throw Error(meta, "window_px",
@@ -503,7 +532,8 @@ const RegisterCommand kTrainDetector(
         for (std::size_t e = 0; e < evals.size(); ++e) {
           nlohmann::json rows = nlohmann::json::array();
           for (const WindowFigures& w : eval_figures[e])
-            rows.push_back({{"threshold", w.threshold}, {"tp", w.tp}, {"fp", w.fp}, {"fn", w.fn}});
+            rows.push_back({{"threshold", w.threshold}, {"tp", w.tp}, {"fp", w.fp}, {"fn", w.fn},
+                            {"fp_near", w.fp_near}});
           ev.push_back({{"dataset", a->eval[e]},
                         {"seeds", evals[e].meta.value("seeds", nlohmann::json::array())},
                         {"scenarios", evals[e].meta.value("scenarios", nlohmann::json::array())},
@@ -547,10 +577,11 @@ const RegisterCommand kTrainDetector(
             << evals[e].frames.size()
             << " frames): a detection is right when its window's IoU with a pedestrian's is >= 0.5; "
                "pedestrians less than min_visible visible or beyond max_range_m are ignored.\n\n"
-            << "| threshold | recall | precision | tp | fp | fn |\n|---|---|---|---|---|---|\n";
+            << "| threshold | recall | precision | tp | fp | fn | fp near a pedestrian |\n"
+            << "|---|---|---|---|---|---|---|\n";
           for (const WindowFigures& w : eval_figures[e])
-            t << fmt::format("| {:g} | {:.3f} | {:.3f} | {} | {} | {} |\n", w.threshold, w.recall(),
-                             w.precision(), w.tp, w.fp, w.fn);
+            t << fmt::format("| {:g} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", w.threshold,
+                             w.recall(), w.precision(), w.tp, w.fp, w.fn, w.fp_near);
         }
         if (!t) throw Error(txt.string(), "", "a writable file");
         log::info("train detector: {} trees -> {} ({} bytes) and {}, {:.1f} s", model.num_trees(),
