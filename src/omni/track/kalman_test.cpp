@@ -1,0 +1,49 @@
+#include "omni/track/kalman.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace omni {
+namespace {
+
+TEST(Kalman, ConvergesToAConstantVelocityFromNoisyPositions) {
+  KalmanOptions o;
+  ConstantVelocityKalman kf;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  const Eigen::Vector2d v(1.2, -0.4), p0(2.0, 1.0);
+  const double dt = 0.1;
+  kf.init(p0, o);
+  for (int k = 1; k <= 80; ++k) {
+    kf.predict(dt, o);
+    const Eigen::Vector2d p = p0 + v * (k * dt) + Eigen::Vector2d(noise(rng), noise(rng));
+    kf.update_position(p, o);
+  }
+  EXPECT_NEAR(kf.velocity().x(), v.x(), 0.15);
+  EXPECT_NEAR(kf.velocity().y(), v.y(), 0.15);
+  EXPECT_NEAR((kf.position() - (p0 + v * 8.0)).norm(), 0, 0.1);
+}
+
+TEST(Kalman, VelocityMeasurementsConvergeFasterThanPositionsAlone) {
+  KalmanOptions o;
+  ConstantVelocityKalman a, b;
+  const Eigen::Vector2d v(0.0, 1.5);
+  a.init({0, 0}, o);
+  b.init({0, 0}, o);
+  for (int k = 1; k <= 3; ++k) {
+    const Eigen::Vector2d p = v * (k * 0.1);
+    a.predict(0.1, o);
+    b.predict(0.1, o);
+    a.update_position(p, o);
+    b.update(p, v, o.icp_velocity_sigma_mps, o);
+  }
+  EXPECT_LT((b.velocity() - v).norm(), (a.velocity() - v).norm());
+  EXPECT_NEAR(b.velocity().y(), 1.5, 0.2);
+  // The covariance stays symmetric and positive.
+  EXPECT_TRUE(b.covariance().isApprox(b.covariance().transpose()));
+  EXPECT_GT(b.covariance().diagonal().minCoeff(), 0);
+}
+
+}  // namespace
+}  // namespace omni

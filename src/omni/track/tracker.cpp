@@ -1,0 +1,249 @@
+#include "omni/track/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace omni {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double yaw_of(const Rigid3& r) { return std::atan2(r.rotation()(1, 0), r.rotation()(0, 0)); }
+
+double wrap_angle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
+
+Eigen::Vector2d apply(const Rigid3& t, const Eigen::Vector2d& p) {
+  return (t * Eigen::Vector3d(p.x(), p.y(), 0)).head<2>();
+}
+
+Eigen::Vector2d rotate(const Rigid3& t, const Eigen::Vector2d& v) {
+  return t.rotate(Eigen::Vector3d(v.x(), v.y(), 0)).head<2>();
+}
+
+// Appends to a history capped at n entries (oldest dropped; no allocation once at capacity).
+template <class T>
+void push_capped(std::vector<T>& h, const T& x, int n) {
+  if (int(h.size()) >= n) {
+    std::rotate(h.begin(), h.begin() + (int(h.size()) - n + 1), h.end());
+    h.resize(n - 1);
+  }
+  h.push_back(x);
+}
+
+}  // namespace
+
+std::string_view track_state_name(TrackState s) {
+  switch (s) {
+    case TrackState::kTentative: return "tentative";
+    case TrackState::kConfirmed: return "confirmed";
+    case TrackState::kCoasting: return "coasting";
+  }
+  return "tentative";
+}
+
+std::string_view motion_source_name(MotionSource s) {
+  switch (s) {
+    case MotionSource::kNone: return "none";
+    case MotionSource::kIcp: return "icp";
+    case MotionSource::kCentroid: return "centroid";
+  }
+  return "none";
+}
+
+void TrackerOptions::check() const {
+  require(confirm_hits >= 1 && confirm_hits <= 100, "confirm_hits", "an integer in [1, 100]");
+  require(tentative_max_misses >= 0 && tentative_max_misses <= 100, "tentative_max_misses",
+          "an integer in [0, 100]");
+  require(max_misses >= 0 && max_misses <= 1000, "max_misses", "an integer in [0, 1000]");
+  require(report_coast_frames >= 0 && report_coast_frames <= max_misses, "report_coast_frames",
+          "an integer in [0, max_misses]");
+  require(icp_max_disagreement_m > 0, "icp_max_disagreement_m", "a positive distance (m)");
+  require(max_pose_jump_m > 0, "max_pose_jump_m", "a positive distance (m)");
+  require(max_pose_jump_deg > 0, "max_pose_jump_deg", "a positive angle (deg)");
+  require(max_frame_gap_s > 0, "max_frame_gap_s", "a positive time (s)");
+  require(history_length >= 1 && history_length <= 10000, "history_length",
+          "an integer in [1, 10000]");
+}
+
+Tracker::Tracker(const TrackerOptions& options) : options_(options) { check_options(options_); }
+
+void Tracker::reset() {
+  tracks_.clear();
+  started_ = false;
+}
+
+PoseEvent Tracker::check_pose(std::int64_t timestamp_ns, const Rigid3* pose) {
+  const bool has_pose = pose != nullptr;
+  PoseEvent event = has_pose ? PoseEvent::kOk : PoseEvent::kNoPose;
+  const Rigid3 current = has_pose ? *pose : Rigid3::identity();
+  if (!has_pose) ++frames_without_pose_;
+  if (started_) {
+    const double dt = (timestamp_ns - last_ns_) * 1e-9;
+    bool reset_now = false;
+    if (has_pose != had_pose_) {
+      event = PoseEvent::kPoseLost;
+      reset_now = true;
+    } else if (!(dt > 0) || dt > options_.max_frame_gap_s) {
+      event = PoseEvent::kTimeGap;
+      reset_now = true;
+    } else if (has_pose) {
+      const double jump = (current.translation() - world_from_vehicle_.translation()).head<2>().norm();
+      const double turn = std::abs(wrap_angle(yaw_of(current) - yaw_of(world_from_vehicle_)));
+      if (jump > options_.max_pose_jump_m || turn > options_.max_pose_jump_deg * std::numbers::pi / 180) {
+        event = PoseEvent::kPoseJump;
+        reset_now = true;
+      }
+    }
+    if (reset_now) {
+      reset();
+      ++resets_;
+    }
+  }
+  world_from_vehicle_ = current;
+  vehicle_from_world_ = current.inverse();
+  had_pose_ = has_pose;
+  return event;
+}
+
+PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
+                          std::vector<Obstacle>& obstacles) {
+  const PoseEvent event = check_pose(timestamp_ns, pose);
+  const double dt = started_ ? (timestamp_ns - last_ns_) * 1e-9 : 0.0;
+  started_ = true;
+  last_ns_ = timestamp_ns;
+  const TrackerOptions& o = options_;
+  const double ego_yaw = yaw_of(world_from_vehicle_);
+
+  // The detections in the world frame.
+  const std::size_t n = obstacles.size();
+  world_cuboids_.resize(n);
+  if (world_contours_.size() < n) world_contours_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Cuboid c = obstacles[i].cuboid;
+    c.center.head<2>() = apply(world_from_vehicle_, obstacles[i].cuboid.center.head<2>());
+    c.yaw = wrap_angle(c.yaw + ego_yaw);
+    world_cuboids_[i] = c;
+    auto& contour = world_contours_[i];
+    contour.resize(obstacles[i].polygon.size());
+    for (std::size_t k = 0; k < contour.size(); ++k)
+      contour[k] = apply(world_from_vehicle_, obstacles[i].polygon[k]);
+  }
+
+  // Predict, then associate.
+  predicted_.resize(tracks_.size());
+  for (std::size_t t = 0; t < tracks_.size(); ++t) {
+    tracks_[t].filter.predict(dt, o.kalman);
+    predicted_[t] = tracks_[t].filter.position();
+  }
+  associate(predicted_, world_cuboids_, o.association, track_to_det_, association_);
+  det_to_track_.assign(n, -1);
+  for (std::size_t t = 0; t < tracks_.size(); ++t)
+    if (track_to_det_[t] >= 0) det_to_track_[track_to_det_[t]] = int(t);
+
+  // Update the associated tracks; age the others.
+  for (std::size_t t = 0; t < tracks_.size(); ++t) {
+    Track& tr = tracks_[t];
+    ++tr.age;
+    const int d = track_to_det_[t];
+    if (d < 0) {
+      ++tr.misses;
+      tr.motion = MotionSource::kNone;
+      if (tr.state != TrackState::kTentative) tr.state = TrackState::kCoasting;
+      continue;
+    }
+    const Eigen::Vector2d centre = world_cuboids_[d].center.head<2>();
+    const double since = (timestamp_ns - tr.last_hit_ns) * 1e-9;
+    // Motion since the track's last detection: ICP between the contours, else the centroids.
+    const Eigen::Vector2d centroid_motion = centre - tr.last_centre;
+    Eigen::Vector2d motion = centroid_motion;
+    tr.motion = MotionSource::kCentroid;
+    const IcpResult icp = icp_2d(tr.contour, world_contours_[d], o.icp, icp_);
+    if (icp.converged) {
+      const Eigen::Vector2d icp_motion = icp.rotation * tr.last_centre + icp.translation - tr.last_centre;
+      if ((icp_motion - centroid_motion).norm() <= o.icp_max_disagreement_m) {
+        motion = icp_motion;
+        tr.motion = MotionSource::kIcp;
+      }
+    }
+    if (since > 0) {
+      const double sigma = tr.motion == MotionSource::kIcp ? o.kalman.icp_velocity_sigma_mps
+                                                           : o.kalman.centroid_velocity_sigma_mps;
+      tr.filter.update(centre, motion / since, sigma, o.kalman);
+      tr.has_velocity = true;
+    } else {
+      tr.filter.update_position(centre, o.kalman);
+    }
+    ++tr.hits;
+    tr.misses = 0;
+    if (tr.state == TrackState::kCoasting || (tr.state == TrackState::kTentative && tr.hits >= o.confirm_hits))
+      tr.state = TrackState::kConfirmed;
+    tr.last_hit_ns = timestamp_ns;
+    tr.last_centre = centre;
+    tr.contour = world_contours_[d];
+    tr.last_yaw = world_cuboids_[d].yaw;
+    tr.last = obstacles[d];
+    push_capped(tr.class_history, obstacles[d].cls, o.history_length);
+  }
+
+  // New tentative tracks for the detections no track took.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (det_to_track_[i] >= 0) continue;
+    Track tr;
+    tr.id = next_id_++;
+    tr.age = 1;
+    tr.hits = 1;
+    tr.state = o.confirm_hits <= 1 ? TrackState::kConfirmed : TrackState::kTentative;
+    tr.filter.init(world_cuboids_[i].center.head<2>(), o.kalman);
+    tr.last_hit_ns = timestamp_ns;
+    tr.last_centre = world_cuboids_[i].center.head<2>();
+    tr.contour = world_contours_[i];
+    tr.last_yaw = world_cuboids_[i].yaw;
+    tr.last = obstacles[i];
+    tr.class_history.reserve(std::min(o.history_length, 16));
+    tr.class_history.push_back(obstacles[i].cls);
+    det_to_track_[i] = int(tracks_.size());
+    tracks_.push_back(std::move(tr));
+  }
+
+  // Trails, then the output: the detections with their tracks' fields.
+  for (Track& tr : tracks_) push_capped(tr.trail, TrailPoint{timestamp_ns, tr.filter.position()}, o.history_length);
+  for (std::size_t i = 0; i < n; ++i) fill_output(tracks_[det_to_track_[i]], obstacles[i]);
+
+  // Coasting tracks still reported, then the deletions.
+  for (const Track& tr : tracks_) {
+    if (tr.state != TrackState::kCoasting || tr.misses == 0 || tr.misses > o.report_coast_frames)
+      continue;
+    Obstacle c = tr.last;
+    const Eigen::Vector2d shift = tr.filter.position() - tr.last_centre;
+    c.cuboid.center.head<2>() = apply(vehicle_from_world_, tr.filter.position());
+    c.cuboid.yaw = wrap_angle(tr.last_yaw - ego_yaw);
+    for (std::size_t k = 0; k < c.polygon.size() && k < tr.contour.size(); ++k)
+      c.polygon[k] = apply(vehicle_from_world_, tr.contour[k] + shift);
+    fill_output(tr, c);
+    obstacles.push_back(std::move(c));
+  }
+  std::erase_if(tracks_, [&](const Track& tr) {
+    return tr.misses > (tr.state == TrackState::kTentative ? o.tentative_max_misses : o.max_misses);
+  });
+  return event;
+}
+
+void Tracker::fill_output(const Track& t, Obstacle& o) const {
+  o.id = t.id;
+  o.track_age = t.age;
+  o.track_state = track_state_name(t.state);
+  o.motion_source = motion_source_name(t.motion);
+  if (t.has_velocity) {
+    o.velocity = rotate(vehicle_from_world_, t.filter.velocity());
+    o.speed = o.velocity.norm();
+    o.heading = std::atan2(o.velocity.y(), o.velocity.x());
+  } else {
+    o.velocity.setConstant(kNaN);
+    o.speed = o.heading = kNaN;
+  }
+}
+
+}  // namespace omni

@@ -1,0 +1,150 @@
+#pragma once
+// The multi-object tracker (the paper, section IV): every obstacle keeps an identity from frame to
+// frame and gets a ground velocity. It takes any obstacle list, whatever detector or fusion made
+// it.
+//
+// Per frame: the ego pose maps the obstacles into the world frame; each track's Kalman filter
+// predicts to the frame's time; detections are associated one to one with the predictions
+// (association.hpp); for each associated pair ICP between the track's previous contour and the
+// detection's contour gives the motion (icp.hpp; centroid motion when a contour is too small or
+// ICP fails), which with the detection's position updates the filter (kalman.hpp). Unassociated
+// detections start tentative tracks; tracks confirm after confirm_hits hits, coast through up to
+// max_misses consecutive misses and are then deleted. The output, in the vehicle frame, is the
+// input list with each obstacle's track id, velocity, speed, heading, age, state and motion
+// source filled in, followed by the coasting tracks that are still reported.
+//
+// Without a pose (or after a jump in pose or time no vehicle makes) the tracks are reset; without
+// poses the ego is taken as standing still (world = vehicle frame).
+#include <Eigen/Core>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "omni/core/options.hpp"
+#include "omni/core/rigid3.hpp"
+#include "omni/detect/obstacle.hpp"
+#include "omni/track/association.hpp"
+#include "omni/track/icp.hpp"
+#include "omni/track/kalman.hpp"
+
+namespace omni {
+
+enum class TrackState { kTentative, kConfirmed, kCoasting };
+std::string_view track_state_name(TrackState s);  // "tentative", "confirmed", "coasting"
+
+// Where this frame's motion measurement of a track came from.
+enum class MotionSource { kNone, kIcp, kCentroid };
+std::string_view motion_source_name(MotionSource s);  // "none", "icp", "centroid"
+
+struct TrackerOptions {
+  AssociationOptions association;
+  IcpOptions icp;
+  KalmanOptions kalman;
+  int confirm_hits = 3;          // [1, 100]: hits (frames with a detection) to confirm a track
+  int tentative_max_misses = 0;  // [0, 100]: a tentative track dies after more misses than this
+  int max_misses = 5;            // [0, 1000]: a confirmed track coasts through this many misses
+  // [0, max_misses]: coasting tracks are reported (in the output list) through this many misses.
+  int report_coast_frames = 2;
+  // m, > 0: an ICP motion farther than this from the centroid motion is not trusted (centroid
+  // used instead): ICP locked onto a wrong alignment.
+  double icp_max_disagreement_m = 0.3;
+  double max_pose_jump_m = 2.0;     // m, > 0: a larger ego translation in one frame resets tracks
+  double max_pose_jump_deg = 45.0;  // deg, > 0: the same for the ego's yaw
+  double max_frame_gap_s = 1.0;     // s, > 0: a larger gap between frames (or none) resets tracks
+  int history_length = 100;         // [1, 10000]: frames of trail and class history per track
+  template <class V>
+  void visit(V& v) {
+    v("association", association);
+    v("icp", icp);
+    v("kalman", kalman);
+    v("confirm_hits", confirm_hits, "[1, 100], hits to confirm a track");
+    v("tentative_max_misses", tentative_max_misses, "[0, 100], misses a tentative track survives");
+    v("max_misses", max_misses, "[0, 1000], misses a confirmed track coasts through");
+    v("report_coast_frames", report_coast_frames,
+      "[0, max_misses], misses through which a coasting track is still reported");
+    v("icp_max_disagreement_m", icp_max_disagreement_m,
+      "m, > 0, ICP motion this far from the centroid motion is rejected");
+    v("max_pose_jump_m", max_pose_jump_m, "m, > 0, ego translation in one frame that resets");
+    v("max_pose_jump_deg", max_pose_jump_deg, "deg, > 0, ego rotation in one frame that resets");
+    v("max_frame_gap_s", max_frame_gap_s, "s, > 0, time gap between frames that resets");
+    v("history_length", history_length, "[1, 10000], frames of trail and class history kept");
+  }
+  void check() const;
+};
+
+struct TrailPoint {
+  std::int64_t timestamp_ns = 0;
+  Eigen::Vector2d world = Eigen::Vector2d::Zero();  // filtered position, m, world frame
+};
+
+struct Track {
+  std::int64_t id = 0;
+  TrackState state = TrackState::kTentative;
+  int age = 0;     // frames since the track started, this one included
+  int hits = 0;    // frames with a detection
+  int misses = 0;  // consecutive frames without one
+  MotionSource motion = MotionSource::kNone;  // this frame's motion measurement
+  ConstantVelocityKalman filter;              // world frame
+  bool has_velocity = false;                  // a motion measurement has been filtered in
+  // The last detection: its time, measured centre and contour (world frame, m), its yaw in the
+  // world (rad) and the obstacle itself (vehicle frame of its frame), for coasting output.
+  std::int64_t last_hit_ns = 0;
+  Eigen::Vector2d last_centre = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> contour;
+  double last_yaw = 0;
+  Obstacle last;
+  // The detections' classes, oldest first (at most history_length): a later stage votes over it.
+  std::vector<ObjectClass> class_history;
+  std::vector<TrailPoint> trail;  // filtered positions, oldest first (at most history_length)
+};
+
+// What update() did with the frame's pose.
+enum class PoseEvent {
+  kOk,         // tracked in the world frame
+  kNoPose,     // no pose: the ego taken as standing still (world = vehicle frame)
+  kPoseJump,   // the pose jumped (max_pose_jump_m / deg): tracks reset
+  kTimeGap,    // time went backwards or jumped (max_frame_gap_s): tracks reset
+  kPoseLost,   // poses stopped or started mid-sequence: tracks reset
+};
+
+class Tracker {
+ public:
+  explicit Tracker(const TrackerOptions& options = {});
+
+  // Tracks one frame's obstacles (vehicle frame): fills in their tracking fields and appends the
+  // coasting tracks still reported. world_from_vehicle: the ego pose, nullptr when there is none.
+  // Never throws on any input; allocates only when tracks, contours or histories grow.
+  PoseEvent update(std::int64_t timestamp_ns, const Rigid3* world_from_vehicle,
+                   std::vector<Obstacle>& obstacles);
+  // Drops all tracks (ids keep counting up, so an id is never reused).
+  void reset();
+
+  const TrackerOptions& options() const { return options_; }
+  const std::vector<Track>& tracks() const { return tracks_; }
+  // The pose of the last frame (identity without poses).
+  const Rigid3& world_from_vehicle() const { return world_from_vehicle_; }
+  // Counters over the run: frames without a pose, resets (jumps, gaps, lost poses).
+  std::int64_t frames_without_pose() const { return frames_without_pose_; }
+  std::int64_t resets() const { return resets_; }
+
+ private:
+  PoseEvent check_pose(std::int64_t timestamp_ns, const Rigid3* pose);
+  void fill_output(const Track& t, Obstacle& o) const;
+
+  TrackerOptions options_;
+  std::vector<Track> tracks_;
+  std::int64_t next_id_ = 0;
+  std::int64_t last_ns_ = 0;
+  bool started_ = false, had_pose_ = false;
+  Rigid3 world_from_vehicle_, vehicle_from_world_;
+  std::int64_t frames_without_pose_ = 0, resets_ = 0;
+  // Per-frame buffers.
+  std::vector<Eigen::Vector2d> predicted_;
+  std::vector<Cuboid> world_cuboids_;
+  std::vector<std::vector<Eigen::Vector2d>> world_contours_;
+  std::vector<int> track_to_det_, det_to_track_;
+  AssociationScratch association_;
+  IcpScratch icp_;
+};
+
+}  // namespace omni

@@ -1,0 +1,181 @@
+#include "omni/track/tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace omni {
+namespace {
+
+constexpr std::int64_t kDt = 100'000'000;  // 0.1 s in ns
+
+// A 0.5 m square "person" at (x, y) of the vehicle frame, with its contour.
+Obstacle person(double x, double y) {
+  Obstacle o;
+  o.cls = ObjectClass::kLargeObstacle;
+  o.cuboid.center = {x, y, 0.9};
+  o.cuboid.size = {0.5, 0.5, 1.8};
+  o.polygon = {{x - 0.25, y - 0.25}, {x + 0.25, y - 0.25}, {x + 0.25, y + 0.25}, {x - 0.25, y + 0.25}};
+  o.polygon_visible = {1, 1, 0, 0};
+  return o;
+}
+
+Rigid3 pose(double x, double y, double yaw) {
+  return Rigid3::from_axis_angle(Eigen::Vector3d::UnitZ(), yaw, Eigen::Vector3d(x, y, 0));
+}
+
+TEST(Tracker, LifeCycleTentativeConfirmedCoastingDeleted) {
+  TrackerOptions o;
+  o.confirm_hits = 3;
+  o.max_misses = 2;
+  o.report_coast_frames = 1;
+  Tracker t(o);
+  const Rigid3 p = Rigid3::identity();
+  std::vector<Obstacle> list;
+  for (int k = 0; k < 3; ++k) {
+    list = {person(3, 1)};
+    t.update(k * kDt, &p, list);
+    ASSERT_EQ(list.size(), 1u);
+    EXPECT_EQ(list[0].id, 0);
+    EXPECT_EQ(list[0].track_age, k + 1);
+    EXPECT_EQ(list[0].track_state, k < 2 ? "tentative" : "confirmed");
+  }
+  // A new track has no velocity yet; a standing one's is near 0.
+  EXPECT_NEAR(list[0].speed, 0, 0.05);
+  // Miss 1: coasting and still reported; miss 2: coasting, not reported; miss 3: deleted.
+  list.clear();
+  t.update(3 * kDt, &p, list);
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].track_state, "coasting");
+  EXPECT_EQ(list[0].motion_source, "none");
+  EXPECT_EQ(list[0].id, 0);
+  list.clear();
+  t.update(4 * kDt, &p, list);
+  EXPECT_TRUE(list.empty());
+  ASSERT_EQ(t.tracks().size(), 1u);
+  // Back within max_misses: the same id, confirmed again.
+  list = {person(3, 1)};
+  t.update(5 * kDt, &p, list);
+  EXPECT_EQ(list[0].id, 0);
+  EXPECT_EQ(list[0].track_state, "confirmed");
+  for (int k = 6; k < 9; ++k) {
+    list.clear();
+    t.update(k * kDt, &p, list);
+  }
+  EXPECT_TRUE(t.tracks().empty());
+  // A tentative track dies at its first miss (tentative_max_misses 0) and a new id follows.
+  list = {person(3, 1)};
+  t.update(9 * kDt, &p, list);
+  EXPECT_EQ(list[0].id, 1);
+  EXPECT_TRUE(std::isnan(list[0].speed));
+  list.clear();
+  t.update(10 * kDt, &p, list);
+  EXPECT_TRUE(t.tracks().empty());
+}
+
+TEST(Tracker, GroundVelocityInVehicleAxesWhileTheEgoDrivesAndTurns) {
+  // The ego drives at 1 m/s along world x while turning at 0.2 rad/s; a person walks at 1.2 m/s
+  // along world +y. The tracker reports the person's ground velocity in the vehicle's axes.
+  Tracker t;
+  std::vector<Obstacle> list;
+  for (int k = 0; k < 30; ++k) {
+    const double s = k * 0.1;
+    const Rigid3 ego = pose(1.0 * s, 0, 0.2 * s);
+    const Eigen::Vector3d world(5.0, -2.0 + 1.2 * s, 0);
+    const Eigen::Vector3d veh = ego.inverse() * world;
+    list = {person(veh.x(), veh.y())};
+    t.update(k * kDt, &ego, list);
+  }
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].id, 0);
+  EXPECT_EQ(list[0].track_state, "confirmed");
+  EXPECT_EQ(list[0].motion_source, "icp");
+  const double yaw = 0.2 * 2.9;
+  const Eigen::Vector2d expected(1.2 * std::sin(yaw), 1.2 * std::cos(yaw));  // R(-yaw) (0, 1.2)
+  EXPECT_NEAR(list[0].velocity.x(), expected.x(), 0.05);
+  EXPECT_NEAR(list[0].velocity.y(), expected.y(), 0.05);
+  EXPECT_NEAR(list[0].speed, 1.2, 0.05);
+  EXPECT_NEAR(list[0].heading, std::atan2(expected.y(), expected.x()), 0.05);
+  EXPECT_EQ(t.tracks()[0].trail.size(), 30u);
+  EXPECT_EQ(t.tracks()[0].class_history.size(), 30u);
+}
+
+TEST(Tracker, TwoPeopleCrossingKeepTheirIds) {
+  // Two people walk towards each other along y = 0 and y = 0.4 at 1.3 m/s and pass.
+  Tracker t;
+  const Rigid3 p = Rigid3::identity();
+  std::vector<Obstacle> list;
+  for (int k = 0; k < 40; ++k) {
+    const double s = k * 0.1;
+    list = {person(1.0 + 1.3 * s, 0.0), person(6.2 - 1.3 * s, 0.4)};
+    t.update(k * kDt, &p, list);
+    ASSERT_EQ(list.size(), 2u);
+    EXPECT_EQ(list[0].id, 0) << k;
+    EXPECT_EQ(list[1].id, 1) << k;
+  }
+  EXPECT_NEAR(list[0].velocity.x(), 1.3, 0.1);
+  EXPECT_NEAR(list[1].velocity.x(), -1.3, 0.1);
+}
+
+TEST(Tracker, CentroidMotionWhenTheContourIsTooSmall) {
+  Tracker t;
+  const Rigid3 p = Rigid3::identity();
+  std::vector<Obstacle> list;
+  for (int k = 0; k < 5; ++k) {
+    Obstacle o = person(2 + 0.1 * k, 0);
+    o.polygon.clear();
+    o.polygon_visible.clear();
+    list = {o};
+    t.update(k * kDt, &p, list);
+  }
+  EXPECT_EQ(list[0].motion_source, "centroid");
+  EXPECT_GT(list[0].velocity.x(), 0.5);
+}
+
+TEST(Tracker, PoseJumpResetsAndNoPoseTakesTheEgoAsStanding) {
+  Tracker t;
+  std::vector<Obstacle> list;
+  Rigid3 ego = pose(0, 0, 0);
+  for (int k = 0; k < 4; ++k) {
+    list = {person(3, 0)};
+    EXPECT_EQ(t.update(k * kDt, &ego, list), PoseEvent::kOk);
+  }
+  EXPECT_EQ(list[0].id, 0);
+  ego = pose(10, 0, 0);  // a 10 m jump in 0.1 s
+  list = {person(3, 0)};
+  EXPECT_EQ(t.update(4 * kDt, &ego, list), PoseEvent::kPoseJump);
+  EXPECT_EQ(list[0].id, 1);
+  EXPECT_EQ(list[0].track_state, "tentative");
+  EXPECT_EQ(t.resets(), 1);
+  // Poses stop: reset once, then the ego is standing still: a fixed object keeps its id.
+  list = {person(3, 0)};
+  EXPECT_EQ(t.update(5 * kDt, nullptr, list), PoseEvent::kPoseLost);
+  EXPECT_EQ(list[0].id, 2);
+  for (int k = 6; k < 10; ++k) {
+    list = {person(3, 0)};
+    EXPECT_EQ(t.update(k * kDt, nullptr, list), PoseEvent::kNoPose);
+    EXPECT_EQ(list[0].id, 2);
+  }
+  EXPECT_EQ(t.frames_without_pose(), 5);
+  // Time going backwards resets too.
+  list = {person(3, 0)};
+  EXPECT_EQ(t.update(2 * kDt, nullptr, list), PoseEvent::kTimeGap);
+  EXPECT_EQ(list[0].id, 3);
+  // Garbage positions do not crash.
+  Obstacle bad = person(std::nan(""), 1e300);
+  list = {bad, person(3, 0)};
+  t.update(3 * kDt, nullptr, list);
+  EXPECT_EQ(list.size(), 2u);
+}
+
+TEST(Tracker, OptionsAreChecked) {
+  TrackerOptions o;
+  o.report_coast_frames = o.max_misses + 1;
+  EXPECT_THROW(Tracker{o}, Error);
+  o = {};
+  o.icp.min_points = 2;
+  EXPECT_THROW(Tracker{o}, Error);
+}
+
+}  // namespace
+}  // namespace omni
