@@ -11,6 +11,7 @@
 #include "omni/core/log.hpp"
 #include "omni/core/options.hpp"
 #include "omni/eval/detection.hpp"
+#include "omni/eval/tracking.hpp"
 
 namespace omni::cli {
 namespace {
@@ -42,12 +43,22 @@ int run_detection(const EvaluateArgs& a) {
     throw;
   }
   std::cout << format_report(report);
+  // Tracking (docs/evaluation.md, Tracking): the same files, read again.
+  std::vector<std::string> bad;
+  const std::filesystem::path gt_file = std::filesystem::is_directory(a.gt)
+                                            ? std::filesystem::path(a.gt) / "gt" / "objects.jsonl"
+                                            : std::filesystem::path(a.gt);
+  const TrackingReport tracking = evaluate_tracking(
+      read_gt_objects(gt_file.string()), read_obstacles(a.pred, a.skip_bad_lines ? &bad : nullptr), options);
+  std::cout << format_tracking(tracking);
 
   const std::string report_path =
       a.report.empty() ? (std::filesystem::path(a.pred).parent_path() / "report.json").string()
                        : a.report;
   std::ofstream out(report_path);
-  out << to_json(report).dump(2) << "\n";
+  nlohmann::json report_json = to_json(report);
+  report_json["tracking"] = to_json(tracking);
+  out << report_json.dump(2) << "\n";
   if (!out) throw Error(report_path, "--report", "a writable file");
   log::info("report written to {}", report_path);
   if (!a.details.empty()) {

@@ -22,8 +22,51 @@ namespace fs = std::filesystem;
 
 struct Args {
   std::string input, out, config, frames;
-  bool viz = false, force = false, dump_config = false, oracle_depth = false;
+  bool viz = false, force = false, dump_config = false, oracle_depth = false, tracks = false;
 };
+
+// One tracks.jsonl line (docs/formats.md): every live track after this frame, in the world frame
+// and in the vehicle frame.
+nlohmann::json tracks_json(const FrameRecord& f, const Tracker& tracker) {
+  const Rigid3 vehicle_from_world = tracker.world_from_vehicle().inverse();
+  const auto xy = [](const Eigen::Vector2d& v) { return nlohmann::json::array({v.x(), v.y()}); };
+  nlohmann::json list = nlohmann::json::array();
+  for (const Track& t : tracker.tracks()) {
+    const Eigen::Vector2d p = t.filter.position(), v = t.filter.velocity();
+    const Eigen::Vector2d pv = (vehicle_from_world * Eigen::Vector3d(p.x(), p.y(), 0)).head<2>();
+    const Eigen::Vector2d vv = vehicle_from_world.rotate(Eigen::Vector3d(v.x(), v.y(), 0)).head<2>();
+    nlohmann::json classes = nlohmann::json::array();
+    for (ObjectClass c : t.class_history) classes.push_back(std::string(class_name(c)));
+    const bool has_v = t.has_velocity && v.allFinite();
+    nlohmann::json j = {{"id", t.id},
+                        {"state", std::string(track_state_name(t.state))},
+                        {"age", t.age},
+                        {"hits", t.hits},
+                        {"misses", t.misses},
+                        {"motion", std::string(motion_source_name(t.motion))},
+                        {"world_xy", p.allFinite() ? xy(p) : nlohmann::json(nullptr)},
+                        {"world_velocity", has_v ? xy(v) : nlohmann::json(nullptr)},
+                        {"xy", pv.allFinite() ? xy(pv) : nlohmann::json(nullptr)},
+                        {"velocity", has_v ? xy(vv) : nlohmann::json(nullptr)},
+                        {"classes", std::move(classes)}};
+    list.push_back(std::move(j));
+  }
+  return {{"frame", f.index}, {"timestamp_ns", f.timestamp_ns}, {"pose", f.has_pose}, {"tracks", std::move(list)}};
+}
+
+// The tracks' trails in the vehicle frame of the current frame, for the top view.
+std::vector<TrackTrail> track_trails(const Tracker& tracker) {
+  const Rigid3 vehicle_from_world = tracker.world_from_vehicle().inverse();
+  std::vector<TrackTrail> out;
+  for (const Track& t : tracker.tracks()) {
+    if (t.state == TrackState::kTentative) continue;
+    TrackTrail trail{t.id, {}};
+    for (const TrailPoint& p : t.trail)
+      trail.points.push_back((vehicle_from_world * Eigen::Vector3d(p.world.x(), p.world.y(), 0)).head<2>());
+    out.push_back(std::move(trail));
+  }
+  return out;
+}
 
 // One frame's inputs, read from disk.
 struct FrameInputs {
@@ -90,6 +133,9 @@ int run(const Args& a) {
   if (todo.empty()) throw Error(a.input, "--frames", "a range containing frames of the sequence", "'" + a.frames + "'");
 
   JsonlWriter obstacles_out(out / "obstacles.jsonl"), scan_out(out / "scan.jsonl");
+  std::unique_ptr<JsonlWriter> tracks_out;
+  if (a.tracks) tracks_out = std::make_unique<JsonlWriter>(out / "tracks.jsonl");
+  std::int64_t pose_warnings = 0;
   DemCellsWriter cells_out(out / "dem");
   std::unique_ptr<VideoSink> video;
   if (a.viz) {
@@ -125,18 +171,33 @@ int run(const Args& a) {
       pipeline.process(f, images, fo, &timer, a.oracle_depth ? &inputs.depth : nullptr);
       timer.add("load", load_ms);
       timer.add_frame(sw.ms());
+      // Tracking resets are worth a warning each (the first few); frames without a pose once.
+      const PoseEvent pe = pipeline.last_pose_event();
+      if (pe == PoseEvent::kNoPose && pipeline.tracker().frames_without_pose() == 1)
+        log::warn("frame {}: no ego pose in frames.csv: tracking takes the vehicle as standing still", f.index);
+      if ((pe == PoseEvent::kPoseJump || pe == PoseEvent::kTimeGap || pe == PoseEvent::kPoseLost) &&
+          pose_warnings++ < 10)
+        log::warn("frame {}: tracks reset: {}", f.index,
+                  pe == PoseEvent::kPoseJump ? "the ego pose jumped"
+                  : pe == PoseEvent::kTimeGap ? "the time stamps jumped or went back"
+                                              : "the ego pose appeared or vanished");
+      if (tracks_out) tracks_out->write(tracks_json(f, pipeline.tracker()));
       obstacles_out.write(to_json(fo.result));
       scan_out.write(to_json(fo.scan));
       cells_out.write(f.index, fo.cells);
       if (a.viz) {
         const auto g = gt.find(f.index);
         const std::vector<GtObject>* gto = g == gt.end() ? nullptr : &g->second.objects;
-        const cv::Mat overlay = draw_fisheye_overlay(images.left, seq.rig(), Side::kLeft, fo.result.obstacles, gto);
-        const cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());
+        cv::Mat overlay = draw_fisheye_overlay(images.left, seq.rig(), Side::kLeft, fo.result.obstacles, gto);
+        draw_tracks_fisheye(overlay, seq.rig(), Side::kLeft, fo.result.obstacles);
+        const std::vector<TrackTrail> trails = track_trails(pipeline.tracker());
+        cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());
+        draw_tracks_top_view(top, fo.result.obstacles, trails);
         const cv::Mat both = hstack({overlay, top}, 720);
         cv::imwrite((out / "viz" / frame_file_name(f.index)).string(), both);
         // The top view at full scale (10 cm cells as 6 px), to read single cells.
-        const cv::Mat top_full = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig(), {.pixels_per_m = 60.0});
+        cv::Mat top_full = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig(), {.pixels_per_m = 60.0});
+        draw_tracks_top_view(top_full, fo.result.obstacles, trails, {.pixels_per_m = 60.0});
         cv::imwrite((out / "viz" / "top" / frame_file_name(f.index)).string(), top_full);
         video->write(both);
       }
@@ -156,6 +217,13 @@ int run(const Args& a) {
   for (const auto& [stage, s] : t.stages)
     std::printf("%-10s %9.2f %9.2f %9.2f\n", stage.c_str(), s.median_ms, s.p95_ms, s.max_ms);
   std::printf("%.1f frames/s (including waiting for image loading)\n", t.fps);
+  const Tracker& tracker = pipeline.tracker();
+  if (tracker.frames_without_pose() > 0)
+    std::printf("tracking: %lld frames without an ego pose (vehicle taken as standing still)\n",
+                static_cast<long long>(tracker.frames_without_pose()));
+  if (tracker.resets() > 0)
+    std::printf("tracking: reset %lld times (pose or time jumps)\n", static_cast<long long>(tracker.resets()));
+  if (tracks_out) std::printf("tracks: %s\n", tracks_out->path().c_str());
   if (video && !video->path().empty()) std::printf("video: %s (%d frames)\n", video->path().c_str(), video->frames());
   return done > 0 ? 0 : 1;
 }
@@ -172,6 +240,9 @@ const RegisterCommand kRun(
       app.add_flag("--oracle-depth", a->oracle_depth,
                    "Take the cloud from the sequence's GT depth (gt/depth_left) instead of stereo: "
                    "the DEM and detection stages on exact depth");
+      app.add_flag("--tracks", a->tracks,
+                   "Write every frame's live tracks (trajectories, world and vehicle frame) to "
+                   "tracks.jsonl");
       app.add_flag("--force", a->force, "Write into a non-empty output folder");
       app.add_flag("--dump-config", a->dump_config, "Print the effective options as YAML and exit");
       return [a] { return run(*a); };

@@ -126,7 +126,7 @@ json to_json(const Obstacle& o) {
   for (const Eigen::Vector2d& p : o.polygon) polygon.push_back(vec2_json(p));
   json visible = json::array();
   for (std::uint8_t v : o.polygon_visible) visible.push_back(v ? 1 : 0);
-  return {{"id", o.id},
+  json j = {{"id", o.id},
           {"class", std::string(class_name(o.cls))},
           {"scores", std::move(scores)},
           {"source", o.source},
@@ -135,6 +135,14 @@ json to_json(const Obstacle& o) {
           {"polygon_visible", std::move(visible)},
           {"velocity", vec2_json(o.velocity)},
           {"track_age", o.track_age}};
+  // Tracking fields, only on tracked obstacles (a detector's hypotheses carry none).
+  if (!o.track_state.empty()) {
+    j["speed"] = std::isnan(o.speed) ? json(nullptr) : json(o.speed);
+    j["heading"] = std::isnan(o.heading) ? json(nullptr) : json(o.heading);
+    j["track_state"] = o.track_state;
+    j["motion"] = o.motion_source;
+  }
+  return j;
 }
 
 Obstacle obstacle_from_json(const json& j, const std::string& where, const std::string& field,
@@ -184,6 +192,15 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
   }
   if (j.contains("velocity")) o.velocity = vec2_or_nan(j["velocity"], where, p + "velocity");
   if (j.contains("track_age")) o.track_age = int(integer(j["track_age"], where, p + "track_age"));
+  if (j.contains("speed")) o.speed = number_or_nan(j["speed"], where, p + "speed");
+  if (j.contains("heading")) o.heading = number_or_nan(j["heading"], where, p + "heading");
+  for (const auto& [key, out] : {std::pair{"track_state", &o.track_state},
+                                 std::pair{"motion", &o.motion_source}}) {
+    if (!j.contains(key)) continue;
+    const json& s = j[key];
+    if (!s.is_string()) throw Error(where, p + key, "a string", s.dump());
+    *out = s.get<std::string>();
+  }
   return o;
 }
 

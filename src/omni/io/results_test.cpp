@@ -157,6 +157,44 @@ TEST(Results, NaNScoresAndVelocityReadBack) {
   EXPECT_EQ(back.velocity.y(), 0);
 }
 
+TEST(Results, TrackingFieldsRoundTrip) {
+  Obstacle o = make_obstacle(41, ObjectClass::kPedestrian, "dem");
+  o.velocity = {1.25, -0.5};
+  o.speed = std::hypot(1.25, -0.5);
+  o.heading = std::atan2(-0.5, 1.25);
+  o.track_state = "coasting";
+  o.motion_source = "icp";
+  const nlohmann::json j = nlohmann::json::parse(to_json(o).dump());
+  EXPECT_EQ(j.at("track_state"), "coasting");
+  EXPECT_EQ(j.at("motion"), "icp");
+  const Obstacle back = obstacle_from_json(j, "f:1", "obstacles[0]");
+  expect_same(o, back);
+  EXPECT_EQ(back.speed, o.speed);
+  EXPECT_EQ(back.heading, o.heading);
+  EXPECT_EQ(back.track_state, "coasting");
+  EXPECT_EQ(back.motion_source, "icp");
+  // A new track has no velocity yet: NaN is written as null and reads back as NaN.
+  o.velocity.setConstant(std::numeric_limits<double>::quiet_NaN());
+  o.speed = o.heading = std::numeric_limits<double>::quiet_NaN();
+  o.track_state = "tentative";
+  o.motion_source = "none";
+  const Obstacle fresh =
+      obstacle_from_json(nlohmann::json::parse(to_json(o).dump()), "f:1", "obstacles[0]");
+  EXPECT_TRUE(std::isnan(fresh.speed) && std::isnan(fresh.heading) && std::isnan(fresh.velocity.x()));
+  EXPECT_EQ(fresh.track_state, "tentative");
+  // An untracked hypothesis carries no tracking fields.
+  const nlohmann::json h = to_json(make_obstacle(2, ObjectClass::kAgv, "dem"));
+  EXPECT_FALSE(h.contains("track_state") || h.contains("speed") || h.contains("motion"));
+  nlohmann::json bad = j;
+  bad["track_state"] = 3;
+  try {
+    obstacle_from_json(bad, "f:7", "obstacles[2]");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacles[2].track_state"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Results, PolygonVisibleMustMatchPolygon) {
   Obstacle o = make_obstacle(1, ObjectClass::kAgv, "dem");
   nlohmann::json j = to_json(o);

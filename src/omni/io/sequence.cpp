@@ -20,19 +20,25 @@ std::string frame_file_name(std::int64_t index) {
 
 namespace {
 constexpr const char* kCsvHeader = "index,timestamp_ns,x,y,z,qw,qx,qy,qz";
+constexpr const char* kCsvHeaderNoPose = "index,timestamp_ns";
 
 // Parses one frames.csv line; returns an empty string on success, else what is wrong.
-std::string parse_frame_line(const std::string& line, FrameRecord& out) {
+std::string parse_frame_line(const std::string& line, bool with_pose, FrameRecord& out) {
   std::vector<std::string> cells;
   std::stringstream ss(line);
   for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-  if (cells.size() != 9) return "expected 9 comma-separated values, got " + std::to_string(cells.size());
+  const std::size_t want = with_pose ? 9 : 2;
+  if (cells.size() != want)
+    return "expected " + std::to_string(want) + " comma-separated values, got " +
+           std::to_string(cells.size());
+  out.has_pose = with_pose;
   try {
     std::size_t used = 0;
     out.index = std::stoll(cells[0], &used);
     if (used != cells[0].size() || out.index < 0) return "index: expected a non-negative integer";
     out.timestamp_ns = std::stoll(cells[1], &used);
     if (used != cells[1].size()) return "timestamp_ns: expected an integer";
+    if (!with_pose) return "";
     double v[7];
     for (int i = 0; i < 7; ++i) {
       v[i] = std::stod(cells[2 + i], &used);
@@ -56,17 +62,21 @@ SequenceReader::SequenceReader(fs::path dir) : dir_(std::move(dir)) {
   if (!in) throw Error(csv.string(), "", "a frames.csv file", "no such file");
   std::string line;
   int lineno = 0;
+  bool with_pose = true;
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     if (lineno == 1 && line.rfind("index", 0) == 0) {
-      if (line != kCsvHeader)
-        throw Error(csv.string() + ":1", "header", std::string("'") + kCsvHeader + "'", "'" + line + "'");
+      with_pose = line != kCsvHeaderNoPose;
+      if (line != kCsvHeader && with_pose)
+        throw Error(csv.string() + ":1", "header",
+                    std::string("'") + kCsvHeader + "' (or '" + kCsvHeaderNoPose + "')",
+                    "'" + line + "'");
       continue;
     }
     FrameRecord f;
-    const std::string err = parse_frame_line(line, f);
+    const std::string err = parse_frame_line(line, with_pose, f);
     if (!err.empty()) {
       bad_lines_.push_back("frames.csv:" + std::to_string(lineno) + ": " + err);
       continue;

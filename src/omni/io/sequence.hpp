@@ -3,7 +3,8 @@
 // right/NNNNNN.png and, from the simulator, gt/.
 //
 // frames.csv: header `index,timestamp_ns,x,y,z,qw,qx,qy,qz` then one line a frame; the pose is
-// world_from_vehicle (metres, unit quaternion).
+// world_from_vehicle (metres, unit quaternion). A sequence without odometry may leave the pose
+// out: header `index,timestamp_ns` and two values a line (has_pose false).
 #include <cstdint>
 #include <filesystem>
 #include <opencv2/core.hpp>
@@ -19,6 +20,7 @@ struct FrameRecord {
   std::int64_t index = 0;
   std::int64_t timestamp_ns = 0;
   Rigid3 world_from_vehicle;
+  bool has_pose = true;  // false: frames.csv gave no pose (world_from_vehicle is the identity)
 };
 
 struct StereoImages {

@@ -66,6 +66,26 @@ TEST(Sequence, BadLinesAreSkippedAndMissingImagesNamed) {
   }
 }
 
+TEST(Sequence, FramesWithoutPosesAreRead) {
+  DefaultRigOptions ro;
+  ro.image_size = 32;
+  const fs::path dir = temp_dir("nopose");
+  {
+    SequenceWriter w(dir, default_forklift_rig(ro));
+    cv::Mat img(32, 32, CV_8U, cv::Scalar(1));
+    w.write({0, 0, {}}, {img, img});
+  }
+  std::ofstream(dir / "frames.csv") << "index,timestamp_ns\n0,0\n1,100000000\n2,0,0,0,0,1,0,0,0\n";
+  SequenceReader r(dir);
+  ASSERT_EQ(r.frames().size(), 2u);
+  EXPECT_FALSE(r.frames()[1].has_pose);
+  EXPECT_EQ(r.frames()[1].timestamp_ns, 100'000'000);
+  EXPECT_TRUE(r.frames()[1].world_from_vehicle.is_approx(Rigid3::identity()));
+  ASSERT_EQ(r.bad_lines().size(), 1u);  // a pose on a line of a pose-less file
+  std::ofstream(dir / "frames.csv") << "index,timestamp_ns,x\n0,0,1\n";
+  EXPECT_THROW(SequenceReader{dir}, Error);
+}
+
 TEST(GroundTruth, JsonRoundTripAndFieldErrors) {
   GtFrame f;
   f.frame = 4;

@@ -1,1 +1,1 @@
-omni_layer(pipeline DEPS omni_stereo omni_detect omni_io TEST_DEPS omni_sim omni_eval)
+omni_layer(pipeline DEPS omni_stereo omni_detect omni_track omni_io TEST_DEPS omni_sim omni_eval)

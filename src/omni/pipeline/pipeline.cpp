@@ -8,7 +8,7 @@
 namespace omni {
 
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
-    : rig_(rig), options_(options), stereo_(rig, options.stereo) {
+    : rig_(rig), options_(options), stereo_(rig, options.stereo), tracker_(options.track) {
   options_.dem = dem_options_for_rig(rig, options.dem);
   check_options(options_);
 }
@@ -42,6 +42,11 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
   out.result.timestamp_ns = frame.timestamp_ns;
   // Until fusion and classification exist, the final list is the DEM's hypotheses.
   out.result.obstacles = dem_hyps;
+  // Tracking, on the final list only: the hypotheses keep their per-frame ids.
+  sw.restart();
+  pose_event_ = tracker_.update(frame.timestamp_ns, frame.has_pose ? &frame.world_from_vehicle : nullptr,
+                                out.result.obstacles);
+  const double track_ms = sw.ms();
   out.scan.frame = frame.index;
   out.scan.timestamp_ns = frame.timestamp_ns;
   out.scan.bearing_step_deg = scan_.bearing_step_rad * 180.0 / std::numbers::pi;
@@ -58,6 +63,7 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     timer->add("dem", dem_ms);
     timer->add("detect", detect_ms);
     timer->add("scan", scan_ms);
+    timer->add("track", track_ms);
   }
 }
 

@@ -2,8 +2,8 @@
 // The per-frame pipeline: a chain of stages with plain inputs and outputs,
 //   fisheye pair -> stereo front end (rectify, match, cloud) -> DEM -> DEM obstacles + polygons
 //                -> virtual laser scan,
-// each stage timed. Later stages (window detector, fusion, tracking, classification) plug in
-// after detection.
+// each stage timed, then tracking of the final obstacle list (persistent ids, ground velocities).
+// Later stages (window detector, fusion, classification) plug in after detection.
 #include <opencv2/core.hpp>
 
 #include "omni/dem/dem.hpp"
@@ -14,6 +14,7 @@
 #include "omni/io/sequence.hpp"
 #include "omni/pipeline/timing.hpp"
 #include "omni/stereo/frontend.hpp"
+#include "omni/track/tracker.hpp"
 
 namespace omni {
 
@@ -51,6 +52,7 @@ struct PipelineOptions {
   DemOptions dem;  // camera height and ego box are taken from the rig
   DetectOptions detect;
   ScanOptions scan;
+  TrackerOptions track;  // tracking of the final list (docs/tracking.md)
 
   template <class V>
   void visit(V& v) {
@@ -60,6 +62,7 @@ struct PipelineOptions {
     v("dem", dem);
     v("detect", detect);
     v("scan", scan);
+    v("track", track);
   }
   void check() const {
     require(weak_ground_confidence >= 0 && weak_ground_confidence <= stereo.cloud.min_confidence,
@@ -89,6 +92,9 @@ class Pipeline {
   const StereoFrontend& stereo() const { return stereo_; }
   const PointCloud& cloud() const { return cloud_; }
   const Dem& dem() const { return dem_; }
+  const Tracker& tracker() const { return tracker_; }
+  // What the tracking stage did with the last frame's pose (kNoPose, kPoseJump: tracks reset).
+  PoseEvent last_pose_event() const { return pose_event_; }
 
  private:
   Rig rig_;
@@ -99,6 +105,8 @@ class Pipeline {
   Dem dem_;
   DemObstacleDetector detector_;
   VirtualScan scan_;
+  Tracker tracker_;
+  PoseEvent pose_event_ = PoseEvent::kOk;
 };
 
 // The DEM's cell states in the file form evaluation reads (outside the area of interest: kOutside).

@@ -155,6 +155,75 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
   return img;
 }
 
+cv::Scalar id_color(std::int64_t id) {
+  // Golden-angle hue steps at full saturation and value, converted HSV -> BGR by hand.
+  const double h = std::fmod(double(id < 0 ? -id : id) * 137.508, 360.0) / 60.0;
+  const double x = 1 - std::abs(std::fmod(h, 2.0) - 1);
+  double r = 0, g = 0, b = 0;
+  switch (int(h)) {
+    case 0: r = 1, g = x; break;
+    case 1: r = x, g = 1; break;
+    case 2: g = 1, b = x; break;
+    case 3: g = x, b = 1; break;
+    case 4: r = x, b = 1; break;
+    default: r = 1, b = x; break;
+  }
+  return {55 + 200 * b, 55 + 200 * g, 55 + 200 * r};
+}
+
+void draw_tracks_top_view(cv::Mat& img, const std::vector<Obstacle>& obstacles,
+                          const std::vector<TrackTrail>& trails, const TopViewOptions& o) {
+  // The mapping of draw_top_view: vehicle (x, y) -> image, x up, y to the left; 4 fractional bits.
+  const auto ipx = [&](const Eigen::Vector2d& p) {
+    return cv::Point(int(std::lround((img.cols / 2.0 - p.y() * o.pixels_per_m) * 16)),
+                     int(std::lround((img.rows / 2.0 - p.x() * o.pixels_per_m) * 16)));
+  };
+  const auto finite = [](const Eigen::Vector2d& p) { return p.allFinite() && p.cwiseAbs().maxCoeff() < 1e4; };
+  for (const TrackTrail& t : trails) {
+    std::vector<cv::Point> line;
+    for (const Eigen::Vector2d& p : t.points)
+      if (finite(p)) line.push_back(ipx(p));
+    if (line.size() >= 2) cv::polylines(img, line, false, id_color(t.id), 1, cv::LINE_AA, 4);
+  }
+  for (const Obstacle& ob : obstacles) {
+    if (ob.track_state.empty() || !finite(ob.cuboid.center.head<2>())) continue;
+    const cv::Scalar color = id_color(ob.id);
+    std::vector<cv::Point> fp;
+    for (const auto& c : ob.cuboid.footprint()) fp.push_back(ipx(c));
+    // Coasting tracks (no detection this frame) thin, detected ones thick.
+    cv::polylines(img, fp, true, color, ob.track_state == "coasting" ? 1 : 2, cv::LINE_AA, 4);
+    const Eigen::Vector2d c = ob.cuboid.center.head<2>();
+    if (finite(ob.velocity) && ob.speed > 0.2)
+      cv::arrowedLine(img, ipx(c), ipx(c + ob.velocity), color, 2, cv::LINE_AA, 4, 0.2);
+    const cv::Point at = ipx(c);
+    cv::putText(img, std::to_string(ob.id), {at.x / 16 + 6, at.y / 16 - 6}, cv::FONT_HERSHEY_SIMPLEX,
+                0.4, color, 1, cv::LINE_AA);
+  }
+}
+
+void draw_tracks_fisheye(cv::Mat& img, const Rig& rig, Side side,
+                         const std::vector<Obstacle>& obstacles) {
+  const RigCamera& cam = rig.camera(side);
+  const Rigid3 camera_from_vehicle = cam.vehicle_from_camera.inverse();
+  for (const Obstacle& o : obstacles) {
+    if (o.track_state.empty() || !o.cuboid.center.allFinite()) continue;
+    const cv::Scalar color = id_color(o.id);
+    const auto k = o.cuboid.footprint();
+    std::vector<cv::Point> line;
+    for (int e = 0; e <= 4 * 8; ++e) {  // the footprint's 4 edges, 8 steps each, bent by the lens
+      const Eigen::Vector2d a = k[(e / 8) % 4], b = k[(e / 8 + 1) % 4];
+      const Eigen::Vector2d p = a + (b - a) * ((e % 8) / 8.0);
+      const Projection pr = cam.model.project(camera_from_vehicle * Eigen::Vector3d(p.x(), p.y(), 0));
+      if (pr.valid) line.emplace_back(int(std::lround(pr.pixel.x() * 16)), int(std::lround(pr.pixel.y() * 16)));
+    }
+    if (line.size() >= 2) cv::polylines(img, line, true, color, 2, cv::LINE_AA, 4);
+    const Projection pr = cam.model.project(camera_from_vehicle * o.cuboid.center);
+    if (pr.valid)
+      cv::putText(img, "#" + std::to_string(o.id), {int(pr.pixel.x()) - 8, int(pr.pixel.y()) + 14},
+                  cv::FONT_HERSHEY_SIMPLEX, 0.45, color, 1, cv::LINE_AA);
+  }
+}
+
 cv::Mat hstack(const std::vector<cv::Mat>& images, int height) {
   std::vector<cv::Mat> parts;
   for (const cv::Mat& m : images) {

@@ -36,6 +36,26 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
                       const ScanFrame* scan, const std::vector<GtObject>* ground_truth,
                       const Rig& rig, const TopViewOptions& options = {});
 
+// A distinct colour for a track id (BGR; hues spread by the golden angle, so neighbouring ids differ).
+cv::Scalar id_color(std::int64_t id);
+
+// A track's recent positions in the vehicle frame of the frame drawn (m), oldest first.
+struct TrackTrail {
+  std::int64_t id = 0;
+  std::vector<Eigen::Vector2d> points;
+};
+
+// Tracking on a top view made by draw_top_view with the same options (the paper's Fig. 6 b): each
+// tracked obstacle's footprint and id in its id's colour, its velocity as an arrow (the distance
+// covered in 1 s) and each trail as a line in its id's colour. Untracked obstacles are skipped.
+void draw_tracks_top_view(cv::Mat& top, const std::vector<Obstacle>& obstacles,
+                          const std::vector<TrackTrail>& trails, const TopViewOptions& options = {});
+
+// Tracking in a fisheye overlay made by draw_fisheye_overlay (the paper's Fig. 6 a): each tracked
+// obstacle's ground footprint outlined in its id's colour and labelled with the id.
+void draw_tracks_fisheye(cv::Mat& overlay, const Rig& rig, Side side,
+                         const std::vector<Obstacle>& obstacles);
+
 // Places images side by side at a common height (BGR or gray inputs).
 cv::Mat hstack(const std::vector<cv::Mat>& images, int height);
 

@@ -52,5 +52,33 @@ TEST(Viz, TopViewShowsCellsAndWritesVideo) {
   EXPECT_TRUE(cap.read(f));
 }
 
+TEST(Viz, TracksTopViewDrawsTrailsAndArrowsInTheIdColour) {
+  EXPECT_NE(id_color(1), id_color(2));
+  EXPECT_EQ(id_color(7), id_color(7));
+  cv::Mat top(360, 720, CV_8UC3, cv::Scalar(0, 0, 0));  // the default options' size (12 x 6 m)
+  Obstacle o;
+  o.id = 3;
+  o.track_state = "confirmed";
+  o.cuboid = {{2.0, 1.0, 0.9}, {0.5, 0.5, 1.8}, 0.0};
+  o.velocity = {1.5, 0.0};
+  o.speed = 1.5;
+  Obstacle untracked = o;
+  untracked.track_state.clear();
+  untracked.cuboid.center = {-3.0, -3.0, 0.9};
+  TrackTrail trail{3, {{-2.0, 4.0}, {-2.0, 2.0}}};
+  draw_tracks_top_view(top, {o, untracked}, {trail});
+  const cv::Scalar c = id_color(3);
+  const auto near_colour = [&](int row, int col) {
+    const cv::Vec3b p = top.at<cv::Vec3b>(row, col);
+    return std::abs(p[0] - c[0]) + std::abs(p[1] - c[1]) + std::abs(p[2] - c[2]) < 60;
+  };
+  // The trail at x = -2 m (row 180 + 60), y from 2 to 4 m (cols 360 - 60 .. 360 - 120).
+  EXPECT_TRUE(near_colour(240, 360 - 90));
+  // The arrow from (2, 1) to (3.5, 1): column 330, rows 120 down to 75.
+  EXPECT_TRUE(near_colour(100, 330));
+  // Nothing drawn for the untracked obstacle at (-3, -3).
+  EXPECT_EQ(top.at<cv::Vec3b>(180 + 90, 360 + 90), cv::Vec3b(0, 0, 0));
+}
+
 }  // namespace
 }  // namespace omni
