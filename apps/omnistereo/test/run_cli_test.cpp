@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
@@ -120,6 +121,63 @@ TEST(RunCli, BadRigAndConfigAreNamed) {
   const CommandResult r = omnistereo("run --input " + seq.string() + " --out " + (dir / "o2").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("800x800"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace omni::test
+
+namespace omni::test {
+namespace {
+
+// Tracking on bad poses: frames.csv without poses, then with a 10 m jump between two frames. The
+// run warns, says so at the end, and writes tracked obstacles and tracks.jsonl all the same.
+TEST(RunCli, TrackingCopesWithMissingAndJumpingPoses) {
+  const fs::path dir = fresh_dir("run_poses");
+  const fs::path seq = dir / "seq";
+  fs::copy(sequence(), seq, fs::copy_options::recursive);
+  const std::vector<std::string> csv = lines(seq / "frames.csv");
+  ASSERT_EQ(csv.size(), 5u);
+  {
+    std::ofstream out(seq / "frames.csv");
+    out << "index,timestamp_ns\n";
+    for (std::size_t i = 1; i < csv.size(); ++i) out << csv[i].substr(0, csv[i].find(',', csv[i].find(',') + 1)) << "\n";
+  }
+  const CommandResult r = omnistereo("run --oracle-depth --tracks --input " + seq.string() + " --out " + (dir / "a").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("no ego pose"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("4 frames without an ego pose"), std::string::npos) << r.output;
+  EXPECT_EQ(lines(dir / "a" / "tracks.jsonl").size(), 4u);
+  const auto last = nlohmann::json::parse(lines(dir / "a" / "obstacles.jsonl").back());
+  ASSERT_FALSE(last["obstacles"].empty());
+  EXPECT_TRUE(last["obstacles"][0].contains("track_state"));
+  int kept = 0;  // obstacles tracked through all 4 frames
+  for (const auto& o : last["obstacles"]) kept += o["track_age"] == 4;
+  EXPECT_GT(kept, 0);
+
+  {  // Frame 2's pose 10 m away from frame 1's.
+    std::ofstream out(seq / "frames.csv");
+    out << csv[0] << "\n";
+    for (std::size_t i = 1; i < csv.size(); ++i) {
+      std::vector<std::string> cells;
+      std::stringstream ss(csv[i]);
+      for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+      if (i == 3) cells[2] = std::to_string(std::stod(cells[2]) + 10.0);
+      for (std::size_t k = 0; k < cells.size(); ++k) out << (k ? "," : "") << cells[k];
+      out << "\n";
+    }
+  }
+  const CommandResult j = omnistereo("run --oracle-depth --input " + seq.string() + " --out " + (dir / "b").string());
+  ASSERT_EQ(j.exit_code, 0) << j.output;
+  EXPECT_NE(j.output.find("tracks reset: the ego pose jumped"), std::string::npos) << j.output;
+  EXPECT_NE(j.output.find("tracking: reset"), std::string::npos) << j.output;
+
+  const CommandResult e = omnistereo("evaluate --gt " + seq.string() + " --pred " + (dir / "b" / "obstacles.jsonl").string());
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_NE(e.output.find("MOTA"), std::string::npos) << e.output;
+  std::ifstream rep(dir / "b" / "report.json");
+  const auto report = nlohmann::json::parse(rep);
+  EXPECT_TRUE(report["tracking"]["sources"].contains("fused"));
+  EXPECT_TRUE(report["tracking"]["sources"]["fused"]["all"].contains("mota"));
 }
 
 }  // namespace
