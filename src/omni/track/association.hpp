@@ -18,8 +18,11 @@ namespace omni {
 
 struct AssociationOptions {
   // m, > 0: a detection whose footprint centre lies within this of a track's predicted position
-  // may take the track.
-  double gate_m = 0.8;
+  // may take the track. A walking person moves 0.13 m a frame at 10 Hz, which the prediction
+  // follows, and a DEM cluster's centre jitters by about 0.12 m per axis: 0.5 m holds a person,
+  // while a wider gate lets tracks jump onto neighbouring clutter (0.8 m: lower MOTA on the
+  // training seeds, docs/tracking.md).
+  double gate_m = 0.5;
   // m, >= 0: so may one whose footprint (cuboid) lies within this of the predicted position, for
   // long objects whose visible part's centre moves as the view changes.
   double footprint_gate_m = 0.2;

@@ -26,7 +26,7 @@ TEST(Association, OneToOneMinimumTotalDistanceNotGreedy) {
 }
 
 TEST(Association, GateKeepsFarDetectionsOutUnlessTheFootprintIsNear) {
-  AssociationOptions o;  // gate 0.8 m, footprint 0.2 m
+  AssociationOptions o;  // gate 0.5 m, footprint 0.2 m
   AssociationScratch s;
   std::vector<int> t2d;
   associate({{0, 0}}, {box(2.0, 0)}, o, t2d, s);

@@ -13,10 +13,17 @@
 namespace omni {
 
 struct KalmanOptions {
-  double accel_sigma_mps2 = 1.5;      // m/s^2, > 0: process noise (how fast velocity may change)
-  double position_sigma_m = 0.10;     // m, > 0: measured position's noise (footprint centre)
-  double icp_velocity_sigma_mps = 0.35;       // m/s, > 0: an ICP motion's velocity noise
-  double centroid_velocity_sigma_mps = 0.8;   // m/s, > 0: a centroid motion's velocity noise
+  // m/s^2, > 0: process noise, how fast the velocity may change. People walk and vehicles drive
+  // at a steady speed most of the time; a low value averages the velocity over about a second.
+  double accel_sigma_mps2 = 0.4;
+  // m, > 0: measured position's noise. A DEM cluster's footprint centre moves by about 0.12 m per
+  // axis from frame to frame on a walking person (its visible side changes), i.e. 0.085 m a frame.
+  double position_sigma_m = 0.10;
+  double icp_velocity_sigma_mps = 0.35;  // m/s, > 0: an ICP motion's velocity noise
+  // m/s, > 0: a centroid motion's velocity noise. It is the difference of two positions the
+  // filter already takes in (0.12 m / 0.1 s = 1.2 m/s of noise and correlated with them), so it
+  // is weighted low: it mostly gives a new track its first velocity.
+  double centroid_velocity_sigma_mps = 3.0;
   double initial_velocity_sigma_mps = 2.0;    // m/s, > 0: a new track's velocity uncertainty
   template <class V>
   void visit(V& v) {

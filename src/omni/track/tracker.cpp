@@ -61,6 +61,8 @@ void TrackerOptions::check() const {
   require(report_coast_frames >= 0 && report_coast_frames <= max_misses, "report_coast_frames",
           "an integer in [0, max_misses]");
   require(icp_max_disagreement_m > 0, "icp_max_disagreement_m", "a positive distance (m)");
+  require(max_speed_mps > 0, "max_speed_mps", "a positive speed (m/s)");
+  require(duplicate_distance_m >= 0, "duplicate_distance_m", "a distance >= 0 (m)");
   require(max_pose_jump_m > 0, "max_pose_jump_m", "a positive distance (m)");
   require(max_pose_jump_deg > 0, "max_pose_jump_deg", "a positive angle (deg)");
   require(max_frame_gap_s > 0, "max_frame_gap_s", "a positive time (s)");
@@ -168,7 +170,8 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
         tr.motion = MotionSource::kIcp;
       }
     }
-    if (since > 0) {
+    if (since > 0 && motion.norm() > o.max_speed_mps * since) tr.motion = MotionSource::kNone;
+    if (since > 0 && tr.motion != MotionSource::kNone) {
       const double sigma = tr.motion == MotionSource::kIcp ? o.kalman.icp_velocity_sigma_mps
                                                            : o.kalman.centroid_velocity_sigma_mps;
       tr.filter.update(centre, motion / since, sigma, o.kalman);
@@ -178,8 +181,7 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     }
     ++tr.hits;
     tr.misses = 0;
-    if (tr.state == TrackState::kCoasting || (tr.state == TrackState::kTentative && tr.hits >= o.confirm_hits))
-      tr.state = TrackState::kConfirmed;
+    if (tr.state == TrackState::kCoasting) tr.state = TrackState::kConfirmed;
     tr.last_hit_ns = timestamp_ns;
     tr.last_centre = centre;
     tr.contour = world_contours_[d];
@@ -208,6 +210,13 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     tracks_.push_back(std::move(tr));
   }
 
+  // Confirmations (away from the reported tracks) and duplicates.
+  for (Track& tr : tracks_)
+    if (tr.state == TrackState::kTentative && tr.misses == 0 && tr.hits >= o.confirm_hits &&
+        !near_reported(tr))
+      tr.state = TrackState::kConfirmed;
+  demote_duplicates();
+
   // Trails, then the output: the detections with their tracks' fields.
   for (Track& tr : tracks_) push_capped(tr.trail, TrailPoint{timestamp_ns, tr.filter.position()}, o.history_length);
   for (std::size_t i = 0; i < n; ++i) fill_output(tracks_[det_to_track_[i]], obstacles[i]);
@@ -229,6 +238,33 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     return tr.misses > (tr.state == TrackState::kTentative ? o.tentative_max_misses : o.max_misses);
   });
   return event;
+}
+
+bool Tracker::near_reported(const Track& t) const {
+  const double d = options_.duplicate_distance_m;
+  if (d <= 0) return false;
+  for (const Track& u : tracks_)
+    if (&u != &t && u.state != TrackState::kTentative &&
+        (u.filter.position() - t.filter.position()).squaredNorm() < d * d)
+      return true;
+  return false;
+}
+
+void Tracker::demote_duplicates() {
+  const double d = options_.duplicate_distance_m;
+  if (d <= 0) return;
+  // The track with more hits (then the older, lower id) of each close pair stays reported.
+  for (Track& a : tracks_) {
+    if (a.state == TrackState::kTentative) continue;
+    for (const Track& b : tracks_) {
+      if (&a == &b || b.state == TrackState::kTentative) continue;
+      const bool b_wins = b.hits > a.hits || (b.hits == a.hits && b.id < a.id);
+      if (b_wins && (a.filter.position() - b.filter.position()).squaredNorm() < d * d) {
+        a.state = TrackState::kTentative;
+        break;
+      }
+    }
+  }
 }
 
 void Tracker::fill_output(const Track& t, Obstacle& o) const {

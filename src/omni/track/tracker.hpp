@@ -48,6 +48,15 @@ struct TrackerOptions {
   // m, > 0: an ICP motion farther than this from the centroid motion is not trusted (centroid
   // used instead): ICP locked onto a wrong alignment.
   double icp_max_disagreement_m = 0.3;
+  // m/s, > 0: a motion measurement implying a faster object is an outlier (an association or a
+  // cluster that split or merged, not motion): only the position updates the filter, motion
+  // "none". Nothing in a warehouse moves faster than a forklift's ~4 m/s.
+  double max_speed_mps = 4.0;
+  // m, >= 0 (0 = off): two reported tracks closer than this are one object seen twice (a person
+  // or an AGV split into two clusters, one of them coasting): the one with fewer hits goes back
+  // to tentative, and a tentative track is confirmed only this far from every reported track.
+  // It keeps its id and stays in the output, as tentative.
+  double duplicate_distance_m = 0.5;
   double max_pose_jump_m = 2.0;     // m, > 0: a larger ego translation in one frame resets tracks
   double max_pose_jump_deg = 45.0;  // deg, > 0: the same for the ego's yaw
   double max_frame_gap_s = 1.0;     // s, > 0: a larger gap between frames (or none) resets tracks
@@ -64,6 +73,9 @@ struct TrackerOptions {
       "[0, max_misses], misses through which a coasting track is still reported");
     v("icp_max_disagreement_m", icp_max_disagreement_m,
       "m, > 0, ICP motion this far from the centroid motion is rejected");
+    v("max_speed_mps", max_speed_mps, "m/s, > 0, faster motion measurements are outliers");
+    v("duplicate_distance_m", duplicate_distance_m,
+      "m, >= 0, a reported track this close to one with more hits is a duplicate, 0 = off");
     v("max_pose_jump_m", max_pose_jump_m, "m, > 0, ego translation in one frame that resets");
     v("max_pose_jump_deg", max_pose_jump_deg, "deg, > 0, ego rotation in one frame that resets");
     v("max_frame_gap_s", max_frame_gap_s, "s, > 0, time gap between frames that resets");
@@ -130,6 +142,8 @@ class Tracker {
  private:
   PoseEvent check_pose(std::int64_t timestamp_ns, const Rigid3* pose);
   void fill_output(const Track& t, Obstacle& o) const;
+  bool near_reported(const Track& t) const;  // within duplicate_distance_m of a reported track
+  void demote_duplicates();
 
   TrackerOptions options_;
   std::vector<Track> tracks_;
