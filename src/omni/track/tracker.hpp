@@ -44,7 +44,9 @@ struct TrackerOptions {
   int tentative_max_misses = 0;  // [0, 100]: a tentative track dies after more misses than this
   int max_misses = 5;            // [0, 1000]: a confirmed track coasts through this many misses
   // [0, max_misses]: coasting tracks are reported (in the output list) through this many misses.
-  int report_coast_frames = 2;
+  // A coasting track bridges a one-frame miss; one reported longer is mostly a false positive
+  // (an object that left or a piece that merged back): 1 beat 2 and 3 on the training seeds.
+  int report_coast_frames = 1;
   // m, > 0: an ICP motion farther than this from the centroid motion is not trusted (centroid
   // used instead): ICP locked onto a wrong alignment.
   double icp_max_disagreement_m = 0.3;
