@@ -50,7 +50,18 @@ TEST(Pipeline, EveryStageProducesItsOutput) {
   for (std::size_t i = 0; i < c.results.size(); ++i) {
     EXPECT_EQ(c.results[i].frame, c.gt[i].frame);
     EXPECT_FALSE(c.results[i].obstacles.empty());
-    EXPECT_EQ(c.results[i].hypotheses.at("dem").size(), c.results[i].obstacles.size());
+    // The final list: the DEM's hypotheses, tracked, then any coasting tracks.
+    const std::vector<Obstacle>& dem = c.results[i].hypotheses.at("dem");
+    ASSERT_GE(c.results[i].obstacles.size(), dem.size());
+    int kept = 0;  // obstacles whose track goes back to the first frame
+    for (std::size_t k = 0; k < c.results[i].obstacles.size(); ++k) {
+      const Obstacle& o = c.results[i].obstacles[k];
+      EXPECT_EQ(o.track_state.empty(), false);
+      if (k < dem.size()) EXPECT_EQ(o.cuboid.center, dem[k].cuboid.center);
+      else EXPECT_EQ(o.track_state, "coasting");
+      kept += o.track_age == int(i) + 1;
+    }
+    EXPECT_GT(kept, 0) << "frame " << i;
     EXPECT_EQ(c.scans[i].ranges.size(), 360u);
     EXPECT_GT(cv::countNonZero(c.cells[i].states == int(DemCellState::kGround)), 1000);
     for (const Obstacle& o : c.results[i].obstacles) {
@@ -59,7 +70,7 @@ TEST(Pipeline, EveryStageProducesItsOutput) {
       EXPECT_GE(o.polygon.size(), 1u);
     }
   }
-  for (const char* stage : {"rectify", "match", "cloud", "dem", "detect", "scan"})
+  for (const char* stage : {"rectify", "match", "cloud", "dem", "detect", "scan", "track"})
     EXPECT_EQ(c.timing.stages.count(stage), 1u) << stage;
 }
 
