@@ -140,10 +140,34 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     tracks_[t].filter.predict(dt, o.kalman);
     predicted_[t] = tracks_[t].filter.position();
   }
-  associate(predicted_, world_cuboids_, o.association, track_to_det_, association_);
+  // With the cascade in two rounds: the reported (confirmed, coasting) tracks first, then the
+  // tentative ones on the detections left, so that a new track on clutter never takes an
+  // established track's detection.
+  track_to_det_.assign(tracks_.size(), -1);
   det_to_track_.assign(n, -1);
-  for (std::size_t t = 0; t < tracks_.size(); ++t)
-    if (track_to_det_[t] >= 0) det_to_track_[track_to_det_[t]] = int(t);
+  for (int round = o.cascade ? 0 : 2; round < (o.cascade ? 2 : 3); ++round) {
+    // Round 0: reported tracks; 1: tentative ones; 2 (without the cascade): all at once.
+    round_tracks_.clear();
+    round_predicted_.clear();
+    for (std::size_t t = 0; t < tracks_.size(); ++t)
+      if (round == 2 || (tracks_[t].state == TrackState::kTentative) == (round == 1)) {
+        round_tracks_.push_back(int(t));
+        round_predicted_.push_back(predicted_[t]);
+      }
+    round_dets_.clear();
+    round_cuboids_.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (det_to_track_[i] < 0) {
+        round_dets_.push_back(int(i));
+        round_cuboids_.push_back(world_cuboids_[i]);
+      }
+    associate(round_predicted_, round_cuboids_, o.association, round_match_, association_);
+    for (std::size_t r = 0; r < round_tracks_.size(); ++r)
+      if (round_match_[r] >= 0) {
+        track_to_det_[round_tracks_[r]] = round_dets_[round_match_[r]];
+        det_to_track_[round_dets_[round_match_[r]]] = round_tracks_[r];
+      }
+  }
 
   // Update the associated tracks; age the others.
   for (std::size_t t = 0; t < tracks_.size(); ++t) {

@@ -38,6 +38,10 @@ std::string_view motion_source_name(MotionSource s);  // "none", "icp", "centroi
 
 struct TrackerOptions {
   AssociationOptions association;
+  // Associate the reported (confirmed, coasting) tracks first and the tentative ones with the
+  // detections left, rather than all tracks at once. Training seeds 21, 22, 24: all-obstacle MOTA
+  // 0.460 / 0.354 / 0.817 -> 0.467 / 0.434 / 0.787 (docs/tracking.md for what it costs).
+  bool cascade = true;
   IcpOptions icp;
   KalmanOptions kalman;
   int confirm_hits = 3;          // [1, 100]: hits (frames with a detection) to confirm a track
@@ -66,6 +70,7 @@ struct TrackerOptions {
   template <class V>
   void visit(V& v) {
     v("association", association);
+    v("cascade", cascade, "associate reported tracks before tentative ones");
     v("icp", icp);
     v("kalman", kalman);
     v("confirm_hits", confirm_hits, "[1, 100], hits to confirm a track");
@@ -127,7 +132,8 @@ class Tracker {
 
   // Tracks one frame's obstacles (vehicle frame): fills in their tracking fields and appends the
   // coasting tracks still reported. world_from_vehicle: the ego pose, nullptr when there is none.
-  // Never throws on any input; allocates only when tracks, contours or histories grow.
+  // Never throws on any input; allocates only when tracks, contours or histories grow and for the
+  // coasting tracks it appends.
   PoseEvent update(std::int64_t timestamp_ns, const Rigid3* world_from_vehicle,
                    std::vector<Obstacle>& obstacles);
   // Drops all tracks (ids keep counting up, so an id is never reused).
@@ -159,6 +165,9 @@ class Tracker {
   std::vector<Cuboid> world_cuboids_;
   std::vector<std::vector<Eigen::Vector2d>> world_contours_;
   std::vector<int> track_to_det_, det_to_track_;
+  std::vector<int> round_tracks_, round_dets_, round_match_;
+  std::vector<Eigen::Vector2d> round_predicted_;
+  std::vector<Cuboid> round_cuboids_;
   AssociationScratch association_;
   IcpScratch icp_;
 };

@@ -117,6 +117,30 @@ TEST(Tracker, TwoPeopleCrossingKeepTheirIds) {
   EXPECT_NEAR(list[1].velocity.x(), -1.3, 0.1);
 }
 
+TEST(Tracker, ReportedTracksAreAssociatedBeforeTentativeOnes) {
+  // A person confirmed at (3, 0); a clutter blob at (3.4, 0) starts a tentative track; then one
+  // detection at (3.3, 0): nearer the tentative track, but the confirmed one takes it first (the
+  // cascade); with all tracks in one round the tentative track would.
+  for (const bool cascade : {true, false}) {
+    TrackerOptions o;
+    o.cascade = cascade;
+    Tracker t(o);
+    const Rigid3 p = Rigid3::identity();
+    std::vector<Obstacle> list;
+    for (int k = 0; k < 3; ++k) {
+      list = {person(3, 0)};
+      t.update(k * kDt, &p, list);
+    }
+    list = {person(3, 0), person(3.4, 0)};
+    t.update(3 * kDt, &p, list);
+    ASSERT_EQ(list[1].track_state, "tentative");
+    const std::int64_t clutter = list[1].id;
+    list = {person(3.3, 0)};
+    t.update(4 * kDt, &p, list);
+    EXPECT_EQ(list[0].id, cascade ? 0 : clutter) << cascade;
+  }
+}
+
 TEST(Tracker, CentroidMotionWhenTheContourIsTooSmall) {
   Tracker t;
   const Rigid3 p = Rigid3::identity();
