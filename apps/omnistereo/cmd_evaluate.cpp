@@ -10,6 +10,7 @@
 #include "omni/core/log.hpp"
 #include "omni/core/options.hpp"
 #include "omni/eval/detection.hpp"
+#include "omni/eval/tracking.hpp"
 
 namespace omni::cli {
 namespace {
@@ -56,10 +57,17 @@ int run_detection(const EvaluateArgs& a) {
     throw;
   }
   std::cout << format_report(report);
+  // Tracking (docs/evaluation.md, Tracking): the same files, read again.
+  std::vector<std::string> bad;
+  const TrackingReport tracking = evaluate_tracking(
+      read_gt_objects(gt_file), read_obstacles(a.pred, a.skip_bad_lines ? &bad : nullptr), options);
+  std::cout << format_tracking(tracking);
 
   // Each file whole or not at all (written beside itself, then renamed): a failure never leaves
   // it truncated nor loses the previous one.
-  write_json_atomic(report_path, to_json(report));
+  nlohmann::json report_json = to_json(report);
+  report_json["tracking"] = to_json(tracking);
+  write_json_atomic(report_path, report_json);
   log::info("report written to {}", report_path);
   if (!a.details.empty()) {
     std::string lines;

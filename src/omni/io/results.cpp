@@ -141,6 +141,13 @@ json to_json(const Obstacle& o) {
     j["window"] = {{"box", json::array({w.x0, w.y0, w.x1, w.y1})}, {"score", w.score}};
     j["ground_fallback"] = o.ground_fallback;
   }
+  // Tracking fields, only on tracked obstacles (a detector's hypotheses carry none).
+  if (!o.track_state.empty()) {
+    j["speed"] = std::isnan(o.speed) ? json(nullptr) : json(o.speed);
+    j["heading"] = std::isnan(o.heading) ? json(nullptr) : json(o.heading);
+    j["track_state"] = o.track_state;
+    j["motion"] = o.motion_source;
+  }
   return j;
 }
 
@@ -195,7 +202,7 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
     const json& w = j["window"];
     const json& box = need(w, "box", where, p + "window.", "[x0, y0, x1, y1]");
     if (!box.is_array() || box.size() != 4)
-      throw Error(where, p + "window.box", "a list of 4 numbers [x0, y0, x1, y1]", box.dump());
+      throw Error(where, p + "window.box", "a list of 4 numbers [x0, y0, x1, y1]", brief(box));
     WindowBox b;
     b.x0 = number(box[0], where, p + "window.box[0]");
     b.y0 = number(box[1], where, p + "window.box[1]");
@@ -207,8 +214,17 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
   }
   if (j.contains("ground_fallback")) {
     const json& g = j["ground_fallback"];
-    if (!g.is_boolean()) throw Error(where, p + "ground_fallback", "true or false", g.dump());
+    if (!g.is_boolean()) throw Error(where, p + "ground_fallback", "true or false", brief(g));
     o.ground_fallback = g.get<bool>();
+  }
+  if (j.contains("speed")) o.speed = number_or_nan(j["speed"], where, p + "speed");
+  if (j.contains("heading")) o.heading = number_or_nan(j["heading"], where, p + "heading");
+  for (const auto& [key, out] : {std::pair{"track_state", &o.track_state},
+                                 std::pair{"motion", &o.motion_source}}) {
+    if (!j.contains(key)) continue;
+    const json& s = j[key];
+    if (!s.is_string()) throw Error(where, p + key, "a string", brief(s));
+    *out = s.get<std::string>();
   }
   return o;
 }

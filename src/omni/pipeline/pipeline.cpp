@@ -28,7 +28,7 @@ std::string resolve_window_model(const std::string& option) {
 }
 
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
-    : rig_(rig), options_(options), stereo_(rig, options.stereo) {
+    : rig_(rig), options_(options), stereo_(rig, options.stereo), tracker_(options.track) {
   options_.dem = dem_options_for_rig(rig, options.dem);
   check_options(options_);
   window_model_path_ = resolve_window_model(options_.detector.model);
@@ -101,6 +101,11 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
   out.result.timestamp_ns = frame.timestamp_ns;
   // Until fusion and classification exist, the final list is the DEM's hypotheses.
   out.result.obstacles = dem_hyps;
+  // Tracking, on the final list only: the hypotheses keep their per-frame ids.
+  sw.restart();
+  pose_event_ = tracker_.update(frame.timestamp_ns, frame.has_pose ? &frame.world_from_vehicle : nullptr,
+                                out.result.obstacles);
+  const double track_ms = sw.ms();
   out.scan.frame = frame.index;
   out.scan.timestamp_ns = frame.timestamp_ns;
   out.scan.bearing_step_deg = scan_.bearing_step_rad * 180.0 / std::numbers::pi;
@@ -121,6 +126,7 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
       timer->add("window", window_ms);
       timer->add("window_3d", window_3d_ms);
     }
+    timer->add("track", track_ms);
   }
 }
 

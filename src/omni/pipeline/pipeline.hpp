@@ -4,7 +4,8 @@
 //                -> virtual laser scan,
 //                -> (with a model) the sliding-window pedestrian detector on the left image, its
 //                   windows lifted to 3D cuboids with the stereo cloud,
-// each stage timed. Later stages (fusion, tracking, classification) plug in after detection.
+// each stage timed, then tracking of the final obstacle list (persistent ids, ground velocities).
+// Later stages (fusion, classification) plug in after detection.
 #include <opencv2/core.hpp>
 
 #include "omni/dem/dem.hpp"
@@ -17,6 +18,7 @@
 #include "omni/io/sequence.hpp"
 #include "omni/pipeline/timing.hpp"
 #include "omni/stereo/frontend.hpp"
+#include "omni/track/tracker.hpp"
 
 namespace omni {
 
@@ -61,6 +63,7 @@ struct PipelineOptions {
   // image; its detections are lifted to 3D after stereo), instead of after stereo on the core
   // pool. Same results either way.
   bool window_beside_stereo = true;
+  TrackerOptions track;  // tracking of the final list (docs/tracking.md)
 
   template <class V>
   void visit(V& v) {
@@ -73,6 +76,7 @@ struct PipelineOptions {
     v("detector", detector);
     v("window_beside_stereo", window_beside_stereo,
       "run the window detector on its own thread beside stereo");
+    v("track", track);
   }
   void check() const {
     require(weak_ground_confidence >= 0 && weak_ground_confidence <= stereo.cloud.min_confidence,
@@ -105,6 +109,9 @@ class Pipeline {
   // The window detector (empty() when off) and the model file it uses ("" when off).
   const WindowDetector& window_detector() const { return window_; }
   const std::string& window_model_path() const { return window_model_path_; }
+  const Tracker& tracker() const { return tracker_; }
+  // What the tracking stage did with the last frame's pose (kNoPose, kPoseJump: tracks reset).
+  PoseEvent last_pose_event() const { return pose_event_; }
 
  private:
   Rig rig_;
@@ -120,6 +127,8 @@ class Pipeline {
   std::string window_model_path_;
   std::vector<ScoredBox> window_boxes_;
   std::vector<WindowHit> window_hits_;
+  Tracker tracker_;
+  PoseEvent pose_event_ = PoseEvent::kOk;
 };
 
 // The model file a detector.model option names: the path itself; for "auto" the shipped
