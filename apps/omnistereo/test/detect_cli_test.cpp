@@ -88,8 +88,8 @@ TEST(DetectCli, BenchComparesWithHogInOneRun) {
 TEST(DetectCli, ZeroPeopleAndBadInput) {
   const fs::path dir = test::fresh_dir("detect0");
   const fs::path model = tiny_model(dir);
-  const std::string t265 = std::string(OMNI_SHARED_DIR) + "/data/t265-fisheye/robot1.png";
-  if (fs::exists(t265)) {
+  const std::string t265 = testing::data_file("t265-fisheye/robot1.png");  // a real fisheye image
+  {
     const auto r = test::omnistereo("detect --image " + t265 + " --model " + model.string() +
                                     " --threshold=1e30");
     EXPECT_EQ(r.exit_code, 0) << r.output;
