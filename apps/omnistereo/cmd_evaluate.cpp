@@ -3,7 +3,6 @@
 // `omnistereo evaluate NAME ...` runs another evaluation registered with RegisterEvaluator.
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "command.hpp"
@@ -20,6 +19,7 @@ struct EvaluateArgs {
   std::string gt, pred, report, config, details;
   bool dump_config = false;
   bool skip_bad_lines = false;
+  bool force = false;
 };
 
 int run_detection(const EvaluateArgs& a) {
@@ -31,8 +31,22 @@ int run_detection(const EvaluateArgs& a) {
   }
   // Not CLI11-required: `evaluate NAME` subcommands have options of their own instead.
   if (a.gt.empty() || a.pred.empty())
-    throw Error("", a.gt.empty() ? "--gt" : "--pred",
-                "--gt SEQ and --pred OUT/obstacles.jsonl (or an evaluation name: evaluate --help)");
+    throw UsageError("", a.gt.empty() ? "--gt" : "--pred",
+                     "--gt SEQ and --pred OUT/obstacles.jsonl (or an evaluation name: evaluate --help)");
+  const std::string report_path =
+      a.report.empty() ? (std::filesystem::path(a.pred).parent_path() / "report.json").string()
+                       : a.report;
+  // Outputs never replace an input, nor each other, nor an existing file without --force.
+  const std::string gt_file =
+      std::filesystem::is_directory(a.gt) ? (std::filesystem::path(a.gt) / "gt" / "objects.jsonl").string() : a.gt;
+  const std::string grid_file = (std::filesystem::path(a.pred).parent_path() / "dem" / "grid.json").string();
+  const std::vector<std::pair<std::string, std::string>> inputs = {
+      {a.pred, "--pred"}, {gt_file, "--gt"}, {a.config, "--config"}, {grid_file, "--pred's dem/grid.json"}};
+  refuse_output_is_input(report_path, "--report", inputs);
+  refuse_output_is_input(a.details, "--details", inputs);
+  refuse_output_is_input(a.details, "--details", {{report_path, "--report"}});
+  check_output_file(report_path, a.force, "--report");
+  if (!a.details.empty()) check_output_file(a.details, a.force, "--details");
   EvalReport report;
   try {
     report = evaluate_files(a.gt, a.pred, options, a.skip_bad_lines, !a.details.empty());
@@ -45,25 +59,20 @@ int run_detection(const EvaluateArgs& a) {
   std::cout << format_report(report);
   // Tracking (docs/evaluation.md, Tracking): the same files, read again.
   std::vector<std::string> bad;
-  const std::filesystem::path gt_file = std::filesystem::is_directory(a.gt)
-                                            ? std::filesystem::path(a.gt) / "gt" / "objects.jsonl"
-                                            : std::filesystem::path(a.gt);
   const TrackingReport tracking = evaluate_tracking(
-      read_gt_objects(gt_file.string()), read_obstacles(a.pred, a.skip_bad_lines ? &bad : nullptr), options);
+      read_gt_objects(gt_file), read_obstacles(a.pred, a.skip_bad_lines ? &bad : nullptr), options);
   std::cout << format_tracking(tracking);
 
-  const std::string report_path =
-      a.report.empty() ? (std::filesystem::path(a.pred).parent_path() / "report.json").string()
-                       : a.report;
-  std::ofstream out(report_path);
+  // Each file whole or not at all (written beside itself, then renamed): a failure never leaves
+  // it truncated nor loses the previous one.
   nlohmann::json report_json = to_json(report);
   report_json["tracking"] = to_json(tracking);
-  out << report_json.dump(2) << "\n";
-  if (!out) throw Error(report_path, "--report", "a writable file");
+  write_json_atomic(report_path, report_json);
   log::info("report written to {}", report_path);
   if (!a.details.empty()) {
-    JsonlWriter details(a.details);
-    for (const auto& d : report.details) details.write(d);
+    std::string lines;
+    for (const auto& d : report.details) lines += dump_json(d) + "\n";
+    write_file_atomic(a.details, lines);
     log::info("per-frame details written to {}", a.details);
   }
   return 0;
@@ -90,6 +99,7 @@ const RegisterCommand kEvaluate(
       app.add_flag("--dump-config", args->dump_config, "Print the effective options and exit");
       app.add_flag("--skip-bad-lines", args->skip_bad_lines,
                    "Skip malformed prediction lines (noted in the report) instead of failing");
+      app.add_flag("--force", args->force, "Replace an existing --report or --details file");
 
       auto& list = evaluators();
       std::sort(list.begin(), list.end(), [](auto& a, auto& b) { return a.name < b.name; });

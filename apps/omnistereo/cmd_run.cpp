@@ -1,5 +1,6 @@
 // `omnistereo run`: the per-frame pipeline over a sequence, writing obstacles, the virtual scan,
 // DEM cells, timings and (with --viz) overlay pictures and a video.
+#include <charconv>
 #include <filesystem>
 #include <future>
 #include <iostream>
@@ -79,7 +80,9 @@ FrameInputs load_inputs(const SequenceReader& seq, const Args& a, std::size_t i)
   in.images = seq.load(i);
   if (a.oracle_depth) {
     const fs::path p = fs::path(a.input) / gt_depth_path(Side::kLeft, seq.frames()[i].index);
-    if (!fs::exists(p)) throw Error(p.string(), "--oracle-depth", "the frame's GT depth image");
+    std::error_code ec;  // a link loop is this frame's fault, not the run's
+    if (!fs::exists(p, ec))
+      throw Error(p.string(), "--oracle-depth", "the frame's GT depth image", ec ? ec.message() : "");
     in.depth = read_depth_image(p);
   }
   return in;
@@ -88,15 +91,27 @@ FrameInputs load_inputs(const SequenceReader& seq, const Args& a, std::size_t i)
 // "A:B" (B exclusive), "A:" or "N": the frame indices (of frames.csv) to run.
 std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s) {
   if (s.empty()) return {0, INT64_MAX};
+  // A frame index: digits that fit in int64 (std::from_chars reports overflow, std::stoll throws
+  // a bare out_of_range).
+  auto index = [&](const std::string& digits) {
+    std::int64_t v = 0;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+    if (ec != std::errc() || end != digits.data() + digits.size() || v == INT64_MAX)
+      throw Error("", "--frames", "frame indices below 2^63 - 1 (A:B, A: or N)", "'" + s + "'");
+    return v;
+  };
   std::smatch m;
   static const std::regex re(R"((\d*):(\d*))");
   if (std::regex_match(s, m, re)) {
-    const std::int64_t a = m[1].length() ? std::stoll(m[1]) : 0;
-    const std::int64_t b = m[2].length() ? std::stoll(m[2]) : INT64_MAX;
+    const std::int64_t a = m[1].length() ? index(m[1]) : 0;
+    const std::int64_t b = m[2].length() ? index(m[2]) : INT64_MAX;
     if (b <= a) throw Error("", "--frames", "A:B with A < B", "'" + s + "'");
     return {a, b};
   }
-  if (std::regex_match(s, std::regex(R"(\d+)"))) return {std::stoll(s), std::stoll(s) + 1};
+  if (std::regex_match(s, std::regex(R"(\d+)"))) {
+    const std::int64_t n = index(s);
+    return {n, n + 1};
+  }
   throw Error("", "--frames", "A:B (B exclusive), A: or N", "'" + s + "'");
 }
 
@@ -107,13 +122,10 @@ int run(const Args& a) {
     std::cout << dump_options(options) << "\n";
     return 0;
   }
-  if (a.input.empty() || a.out.empty()) throw Error("", "--input/--out", "both a sequence and an output folder");
+  if (a.input.empty() || a.out.empty())
+    throw UsageError("", a.input.empty() ? "--input" : "--out", "both --input SEQ and --out DIR");
   SequenceReader seq(a.input);
   for (const auto& bad : seq.bad_lines()) log::warn("{}: {} (line skipped)", a.input, bad);
-  if (fs::exists(a.out) && !fs::is_empty(a.out) && !a.force)
-    throw Error(a.out, "--out", "an empty or new folder (or --force)", "a non-empty folder");
-  fs::create_directories(a.out);
-  const fs::path out(a.out);
 
   // Ground truth, when the sequence has it, is only drawn (thin white) in the pictures.
   std::map<std::int64_t, GtFrame> gt;
@@ -126,12 +138,21 @@ int run(const Args& a) {
   }
 
   Pipeline pipeline(seq.rig(), options);
-  const auto [first, last] = parse_range(a.frames);
+  std::pair<std::int64_t, std::int64_t> range;
+  try {
+    range = parse_range(a.frames);
+  } catch (const Error& e) {
+    throw UsageError(e);  // a bad --frames value is bad usage
+  }
+  const auto [first, last] = range;
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < seq.frames().size(); ++i)
     if (seq.frames()[i].index >= first && seq.frames()[i].index < last) todo.push_back(i);
   if (todo.empty()) throw Error(a.input, "--frames", "a range containing frames of the sequence", "'" + a.frames + "'");
 
+  // Locked for the run: a second run on the same folder fails at once instead of mixing lines.
+  const OutputDir out_dir(a.out, a.force);
+  const fs::path out(a.out);
   JsonlWriter obstacles_out(out / "obstacles.jsonl"), scan_out(out / "scan.jsonl");
   std::unique_ptr<JsonlWriter> tracks_out;
   if (a.tracks) tracks_out = std::make_unique<JsonlWriter>(out / "tracks.jsonl");
@@ -139,7 +160,9 @@ int run(const Args& a) {
   DemCellsWriter cells_out(out / "dem");
   std::unique_ptr<VideoSink> video;
   if (a.viz) {
-    fs::create_directories(out / "viz" / "top");
+    make_output_subdir(out / "viz");  // each level: neither may be a link
+    make_output_subdir(out / "viz" / "top");
+    remove_symlink(out / "overlay.mp4");  // VideoWriter follows links
     const double dt = seq.frames().size() > 1
                           ? (seq.frames().back().timestamp_ns - seq.frames().front().timestamp_ns) * 1e-9 /
                                 (seq.frames().size() - 1)
@@ -150,6 +173,7 @@ int run(const Args& a) {
   StageTimer timer;
   FrameOutput fo;
   int done = 0, skipped = 0;
+  std::int64_t last_written = -1;  // index of the last frame with all its lines written
   Progress progress("run", todo.size(), globals().quiet);
   // The next frame is read and decoded on a thread of its own while this one is processed, as a
   // camera driver would deliver it; "load" is the time spent waiting for it.
@@ -182,9 +206,11 @@ int run(const Args& a) {
                   : pe == PoseEvent::kTimeGap ? "the time stamps jumped or went back"
                                               : "the ego pose appeared or vanished");
       if (tracks_out) tracks_out->write(tracks_json(f, pipeline.tracker()));
-      obstacles_out.write(to_json(fo.result));
-      scan_out.write(to_json(fo.scan));
+      // obstacles.jsonl last: a frame whose line is there has its scan line and DEM cells too.
       cells_out.write(f.index, fo.cells);
+      scan_out.write(to_json(fo.scan));
+      obstacles_out.write(to_json(fo.result));
+      last_written = f.index;
       if (a.viz) {
         const auto g = gt.find(f.index);
         const std::vector<GtObject>* gto = g == gt.end() ? nullptr : &g->second.objects;
@@ -194,14 +220,25 @@ int run(const Args& a) {
         cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());
         draw_tracks_top_view(top, fo.result.obstacles, trails);
         const cv::Mat both = hstack({overlay, top}, 720);
-        cv::imwrite((out / "viz" / frame_file_name(f.index)).string(), both);
+        write_image_atomic(out / "viz" / frame_file_name(f.index), both);
         // The top view at full scale (10 cm cells as 6 px), to read single cells.
         cv::Mat top_full = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig(), {.pixels_per_m = 60.0});
         draw_tracks_top_view(top_full, fo.result.obstacles, trails, {.pixels_per_m = 60.0});
-        cv::imwrite((out / "viz" / "top" / frame_file_name(f.index)).string(), top_full);
+        write_image_atomic(out / "viz" / "top" / frame_file_name(f.index), top_full);
         video->write(both);
       }
       ++done;
+    } catch (const WriteError& e) {
+      // Disk full or the like: no later frame could be written either. Stop, and say what is
+      // there and what is missing.
+      progress.finish();
+      log::error("{}", e.what());
+      log::error("run stopped at frame {}: {} frames written to {}{}; frame {} and later missing, "
+                 "timing.json not written",
+                 f.index, done, a.out,
+                 last_written >= 0 ? " (the last one frame " + std::to_string(last_written) + ")" : "",
+                 f.index);
+      return 1;
     } catch (const Error& e) {
       ++skipped;
       log::warn("frame {} skipped: {}", f.index, e.what());

@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "omni/core/input_limits.hpp"
+
 namespace omni {
 
 struct Projection {

@@ -6,6 +6,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "omni/core/error.hpp"
+#include "omni/core/input_limits.hpp"
+#include "omni/io/json_input.hpp"
+#include "omni/io/output_file.hpp"
+#include "omni/io/png_header.hpp"
 #include "omni/io/sequence.hpp"
 
 namespace omni {
@@ -17,24 +21,26 @@ namespace {
 
 double grid_number(const json& j, const char* key, const std::string& file) {
   if (!j.contains(key)) throw Error(file, key, "a number", "nothing (missing)");
-  if (!j[key].is_number()) throw Error(file, key, "a number", j[key].dump());
+  if (!j[key].is_number() || !std::isfinite(j[key].get<double>()) ||
+      std::abs(j[key].get<double>()) > 1e6)
+    throw Error(file, key, "a finite number (m, |x| <= 10^6)", brief(j[key]));
   return j[key].get<double>();
 }
 
 int grid_int(const json& j, const char* key, const std::string& file) {
   if (!j.contains(key)) throw Error(file, key, "a positive integer", "nothing (missing)");
   if (!j[key].is_number_integer() || j[key].get<std::int64_t>() <= 0 ||
-      j[key].get<std::int64_t>() > 1'000'000)
-    throw Error(file, key, "a positive integer", j[key].dump());
+      j[key].get<std::int64_t>() > limits::kMaxImageSide)
+    throw Error(file, key,
+                "a positive integer up to " + std::to_string(limits::kMaxImageSide) + " cells",
+                brief(j[key]));
   return int(j[key].get<std::int64_t>());
 }
 
 }  // namespace
 
 DemCellsWriter::DemCellsWriter(fs::path dem_dir) : dir_(std::move(dem_dir)) {
-  std::error_code ec;
-  fs::create_directories(dir_, ec);
-  if (ec) throw Error(dir_.string(), "", "a folder that can be created", ec.message());
+  make_output_subdir(dir_);
 }
 
 void DemCellsWriter::write(std::int64_t frame, const DemCells& cells) {
@@ -47,50 +53,32 @@ void DemCellsWriter::write(std::int64_t frame, const DemCells& cells) {
   }
   OMNI_CHECK(*grid_ == grid) << "the DEM grid changed within a run";
   // Written under a temporary name and renamed, so a crash never leaves a half-written image.
-  const fs::path path = dir_ / frame_file_name(frame);
-  const fs::path tmp = dir_ / (frame_file_name(frame) + ".tmp.png");
-  bool ok = false;
-  try {
-    ok = cv::imwrite(tmp.string(), cells.states);
-  } catch (const cv::Exception& e) {
-    throw Error(tmp.string(), "", "a writable PNG file", e.what());
-  }
-  if (!ok) throw Error(tmp.string(), "", "a writable PNG file", "write failed");
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw Error(path.string(), "", "a writable file", ec.message());
+  write_image_atomic(dir_ / frame_file_name(frame), cells.states);
 }
 
 void write_dem_grid(const fs::path& dem_dir, const DemGrid& grid) {
-  const fs::path path = dem_dir / "grid.json";
-  std::ofstream out(path);
-  out << json{{"x_min", grid.x_min},
-              {"y_min", grid.y_min},
-              {"cell_m", grid.cell_m},
-              {"cols", grid.cols},
-              {"rows", grid.rows}}
-             .dump(2)
-      << "\n";
-  if (!out) throw Error(path.string(), "", "a writable file");
+  write_json_atomic(dem_dir / "grid.json", json{{"x_min", grid.x_min},
+                                                {"y_min", grid.y_min},
+                                                {"cell_m", grid.cell_m},
+                                                {"cols", grid.cols},
+                                                {"rows", grid.rows}});
 }
 
 DemGrid read_dem_grid(const fs::path& dem_dir) {
   const std::string file = (dem_dir / "grid.json").string();
-  std::ifstream in(file);
-  if (!in) throw Error(file, "", "a DEM grid.json file", "no such file or not readable");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error(file, "", "a JSON object", e.what());
-  }
-  if (!j.is_object()) throw Error(file, "", "a JSON object", j.dump());
+  return parse_dem_grid(read_text_file(file, "a DEM grid.json file", limits::kMaxSmallJsonBytes),
+                        file);
+}
+
+DemGrid parse_dem_grid(std::string_view text, const std::string& file) {
+  const json j = parse_json(text, file);
+  if (!j.is_object()) throw Error(file, "", "a JSON object", brief(j));
   DemGrid g;
   g.x_min = grid_number(j, "x_min", file);
   g.y_min = grid_number(j, "y_min", file);
   g.cell_m = grid_number(j, "cell_m", file);
   if (!(g.cell_m > 0) || !std::isfinite(g.cell_m))
-    throw Error(file, "cell_m", "a positive number", j["cell_m"].dump());
+    throw Error(file, "cell_m", "a positive number", brief(j["cell_m"]));
   g.cols = grid_int(j, "cols", file);
   g.rows = grid_int(j, "rows", file);
   return g;
@@ -99,7 +87,10 @@ DemGrid read_dem_grid(const fs::path& dem_dir) {
 std::optional<DemCells> read_dem_cells(const fs::path& dem_dir, const DemGrid& grid,
                                        std::int64_t frame) {
   const fs::path path = dem_dir / frame_file_name(frame);
-  if (!fs::exists(path)) return std::nullopt;
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(path, ec))) return std::nullopt;
+  check_readable_file(path, "an 8-bit PNG of DEM cell states", limits::kMaxImageBytes);
+  check_png_size(path, grid.cols, grid.rows, "the size of grid.json");
   cv::Mat img;
   try {
     img = cv::imread(path.string(), cv::IMREAD_UNCHANGED);

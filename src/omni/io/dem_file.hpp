@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace omni {
 
@@ -41,13 +42,14 @@ struct DemCells {
   DemCellState at(int ix, int iy) const { return DemCellState(states.at<std::uint8_t>(iy, ix)); }
 };
 
-// Writes DEM cell images into one folder (created if missing) and grid.json with the first frame.
+// Writes DEM cell images into one folder (created if missing; a symlink there is refused) and
+// grid.json with the first frame, each file atomically (output_file.hpp).
 class DemCellsWriter {
  public:
   explicit DemCellsWriter(std::filesystem::path dem_dir);
   const std::filesystem::path& dir() const { return dir_; }
   // Writes dem_dir/NNNNNN.png (and grid.json the first time). Every frame of a run must have the
-  // same grid (a broken invariant otherwise). Throws omni::Error naming the file on failure.
+  // same grid (a broken invariant otherwise). Throws WriteError naming the file on failure.
   void write(std::int64_t frame, const DemCells& cells);
 
  private:
@@ -58,6 +60,8 @@ class DemCellsWriter {
 void write_dem_grid(const std::filesystem::path& dem_dir, const DemGrid& grid);
 // Reads dem_dir/grid.json. Throws omni::Error naming the file and the field.
 DemGrid read_dem_grid(const std::filesystem::path& dem_dir);
+// read_dem_grid on the text of a grid.json; file names it in errors.
+DemGrid parse_dem_grid(std::string_view text, const std::string& file);
 // Reads dem_dir/NNNNNN.png; nullopt when the frame has no image. Throws omni::Error naming the file
 // when it is unreadable, not 8-bit single channel or not of the grid's size.
 std::optional<DemCells> read_dem_cells(const std::filesystem::path& dem_dir, const DemGrid& grid,
