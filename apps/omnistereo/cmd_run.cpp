@@ -205,8 +205,8 @@ int run(const Args& a) {
                   pe == PoseEvent::kPoseJump ? "the ego pose jumped"
                   : pe == PoseEvent::kTimeGap ? "the time stamps jumped or went back"
                                               : "the ego pose appeared or vanished");
+      // obstacles.jsonl last: a frame whose line is there has its tracks, scan line and DEM cells.
       if (tracks_out) tracks_out->write(tracks_json(f, pipeline.tracker()));
-      // obstacles.jsonl last: a frame whose line is there has its scan line and DEM cells too.
       cells_out.write(f.index, fo.cells);
       scan_out.write(to_json(fo.scan));
       obstacles_out.write(to_json(fo.result));
@@ -214,7 +214,11 @@ int run(const Args& a) {
       if (a.viz) {
         const auto g = gt.find(f.index);
         const std::vector<GtObject>* gto = g == gt.end() ? nullptr : &g->second.objects;
-        cv::Mat overlay = draw_fisheye_overlay(images.left, seq.rig(), Side::kLeft, fo.result.obstacles, gto);
+        // The window detector's hypotheses (when it runs) as boxes in their own colour; tracks
+        // by id colour with velocity arrows, and their trails in the top view.
+        const auto win = fo.result.hypotheses.find("window");
+        const std::vector<Obstacle>* windows = win == fo.result.hypotheses.end() ? nullptr : &win->second;
+        cv::Mat overlay = draw_fisheye_overlay(images.left, seq.rig(), Side::kLeft, fo.result.obstacles, gto, windows);
         draw_tracks_fisheye(overlay, seq.rig(), Side::kLeft, fo.result.obstacles);
         const std::vector<TrackTrail> trails = track_trails(pipeline.tracker());
         cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());

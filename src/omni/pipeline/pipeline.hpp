@@ -2,13 +2,17 @@
 // The per-frame pipeline: a chain of stages with plain inputs and outputs,
 //   fisheye pair -> stereo front end (rectify, match, cloud) -> DEM -> DEM obstacles + polygons
 //                -> virtual laser scan,
+//                -> (with a model) the sliding-window pedestrian detector on the left image, its
+//                   windows lifted to 3D cuboids with the stereo cloud,
 // each stage timed, then tracking of the final obstacle list (persistent ids, ground velocities).
-// Later stages (window detector, fusion, classification) plug in after detection.
+// Later stages (fusion, classification) plug in after detection.
 #include <opencv2/core.hpp>
 
 #include "omni/dem/dem.hpp"
 #include "omni/detect/dem_obstacles.hpp"
 #include "omni/detect/virtual_scan.hpp"
+#include "omni/detect/window_detector.hpp"
+#include "omni/detect/window_to_3d.hpp"
 #include "omni/io/dem_file.hpp"
 #include "omni/io/results.hpp"
 #include "omni/io/sequence.hpp"
@@ -52,6 +56,13 @@ struct PipelineOptions {
   DemOptions dem;  // camera height and ego box are taken from the rig
   DetectOptions detect;
   ScanOptions scan;
+  // The sliding-window pedestrian detector (detect/window_detector.hpp): on when detector.model
+  // names a model file, or is "auto" and the shipped models/pedestrian-acf.json exists.
+  WindowDetectorOptions detector;
+  // Run the window detector on a thread of its own while stereo runs (it needs only the left
+  // image; its detections are lifted to 3D after stereo), instead of after stereo on the core
+  // pool. Same results either way.
+  bool window_beside_stereo = true;
   TrackerOptions track;  // tracking of the final list (docs/tracking.md)
 
   template <class V>
@@ -62,6 +73,9 @@ struct PipelineOptions {
     v("dem", dem);
     v("detect", detect);
     v("scan", scan);
+    v("detector", detector);
+    v("window_beside_stereo", window_beside_stereo,
+      "run the window detector on its own thread beside stereo");
     v("track", track);
   }
   void check() const {
@@ -92,6 +106,9 @@ class Pipeline {
   const StereoFrontend& stereo() const { return stereo_; }
   const PointCloud& cloud() const { return cloud_; }
   const Dem& dem() const { return dem_; }
+  // The window detector (empty() when off) and the model file it uses ("" when off).
+  const WindowDetector& window_detector() const { return window_; }
+  const std::string& window_model_path() const { return window_model_path_; }
   const Tracker& tracker() const { return tracker_; }
   // What the tracking stage did with the last frame's pose (kNoPose, kPoseJump: tracks reset).
   PoseEvent last_pose_event() const { return pose_event_; }
@@ -105,9 +122,19 @@ class Pipeline {
   Dem dem_;
   DemObstacleDetector detector_;
   VirtualScan scan_;
+  WindowDetector window_;
+  WindowTo3d window_3d_;
+  std::string window_model_path_;
+  std::vector<ScoredBox> window_boxes_;
+  std::vector<WindowHit> window_hits_;
   Tracker tracker_;
   PoseEvent pose_event_ = PoseEvent::kOk;
 };
+
+// The model file a detector.model option names: the path itself; for "auto" the shipped
+// models/pedestrian-acf.json (looked for under the working directory, then the source tree's
+// models/) or "" when there is none; "" for "" or "none".
+std::string resolve_window_model(const std::string& option);
 
 // The DEM's cell states in the file form evaluation reads (outside the area of interest: kOutside).
 void dem_to_cells(const Dem& dem, DemCells& out);
