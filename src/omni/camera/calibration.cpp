@@ -12,6 +12,7 @@
 
 #include "omni/core/error.hpp"
 #include "omni/core/input_limits.hpp"
+#include "omni/core/yaml_input.hpp"
 #include "omni/core/log.hpp"
 
 namespace omni {
@@ -60,8 +61,12 @@ std::vector<P> read_points_node(const cv::FileNode& node, const std::string& pat
 
 cv::FileStorage open_storage(const std::string& path) {
   const std::string text = read_text_file(path, "a corner file", limits::kMaxCornerFileBytes);
-  // OpenCV's parsers recurse per nesting level: bound the nesting before handing them the text.
+  // OpenCV's parsers recurse per nesting level, and the YAML one loops for ever on some invalid
+  // text: bound the nesting, and vet YAML (neither XML nor JSON) with yaml-cpp first.
   check_storage_nesting(text, path);
+  const std::size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] != '<' && text[first] != '{')
+    check_yaml_text(text, path, limits::kMaxCornerFileBytes / 2);
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);

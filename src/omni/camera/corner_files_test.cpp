@@ -54,7 +54,10 @@ TEST(CornerFileInput, OpenCvParserFailuresAreErrors) {
   // fuzz_corner_file; it is refused before OpenCV sees it.
   for (const std::string& text :
        {std::string("%YAML:1.\n{6:5, :"), std::string("%YAML:1.\n- 1\n"), std::string("<?xml n="),
-        std::string("<?xml version=\"1.0\"?>\n<opencv_storage>\n<image_0 n=\n\n")}) {
+        std::string("<?xml version=\"1.0\"?>\n<opencv_storage>\n<image_0 n=\n\n"),
+        // The same crash behind NUL bytes (fuzz_corner_file, 600 s run), and the YAML hang.
+        std::string("<?xml version=\0\0\"?>\n<opencv_storage>\n", 37),
+        std::string("%YAML:1.\n---!: []}\n-")}) {
     std::ofstream(dir / "c.yaml") << text;
     const std::string e = read_error(dir / "c.yaml", dir / "c.yaml", dir / "c.yaml");
     EXPECT_NE(e.find("c.yaml"), std::string::npos) << text << ": " << e;

@@ -138,8 +138,10 @@ class RigReader {
 
  private:
   Rig parse_storage(const std::string& text) const {
-    // OpenCV's parser recurses per nesting level: bound the nesting before handing it the text.
+    // OpenCV's parser recurses per nesting level, and loops for ever on some invalid YAML: bound
+    // the nesting and vet the syntax (yaml-cpp) before handing it the text.
     check_storage_nesting(text, path_);
+    check_yaml_text(text, path_);
     cv::FileStorage fs;
     try {
       fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);

@@ -208,8 +208,12 @@ TEST(RigIo, KalibrResolutionIntrinsicsAndNestingAreChecked) {
 // Found by fuzz_rig_yaml: OpenCV threw std::length_error on this text, and a root that is a list
 // made the node lookup assert (cv::Exception); both escaped the reader.
 TEST(RigIo, FuzzFindingsAreErrors) {
-  for (const std::string& text : {std::string("%YAML:1.\n{6:5, :"), std::string("%YAML:1.\n-"),
-                                 std::string("%YAML:1.0\n---\n- 1\n- 2\n")}) {
+  // "%YAML:1.\n---!: []}\n-" made OpenCV's YAML parser loop for ever (fuzz_rig_yaml timeout):
+  // YAML is vetted with yaml-cpp first. A NUL byte ends the text for OpenCV: refused.
+  for (const std::string& text :
+       {std::string("%YAML:1.\n{6:5, :"), std::string("%YAML:1.\n-"),
+        std::string("%YAML:1.0\n---\n- 1\n- 2\n"), std::string("%YAML:1.\n---!: []}\n-"),
+        std::string("%YAML:1.0\nformat_version: 1\0\n", 29)}) {
     try {
       parse_rig(text, "rig.yaml");
       ADD_FAILURE() << text;

@@ -166,6 +166,9 @@ int json_nesting_depth(std::string_view text, int limit) {
 void check_storage_nesting(std::string_view text, const std::string& file) {
   // OpenCV 4.6's XML parser dereferences a null pointer when an attribute's '=' is followed by
   // nothing but white space up to the end of the text (found by fuzz_corner_file: "<?xml n=").
+  // OpenCV reads the text up to its first NUL byte: a text file has none.
+  if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos)
+    throw Error(file, "", "a text file", "a NUL byte at offset " + std::to_string(nul));
   const std::size_t first = text.find_first_not_of(" \t\r\n");
   const std::size_t last = text.find_last_not_of(" \t\r\n");
   if (first != std::string_view::npos && text[first] == '<' && text[last] == '=')

@@ -17,7 +17,7 @@ namespace {
 // Counts nodes (aliases expanded), tracks depth and the keys of each open mapping.
 class Precheck : public YAML::EventHandler {
  public:
-  explicit Precheck(const std::string& file) : file_(file) {}
+  Precheck(const std::string& file, std::size_t max_nodes) : file_(file), max_nodes_(max_nodes) {}
 
   void OnDocumentStart(const YAML::Mark&) override {}
   void OnDocumentEnd() override {}
@@ -64,9 +64,8 @@ class Precheck : public YAML::EventHandler {
   // A node of `size` nodes (after expansion) at mark; key_text is its text when a scalar.
   void node(const YAML::Mark& mark, std::size_t size, const std::string* key_text) {
     count_ += size;
-    if (count_ > limits::kMaxYamlNodes)
-      fail(mark,
-           "at most " + std::to_string(limits::kMaxYamlNodes) + " YAML nodes (aliases expanded)",
+    if (count_ > max_nodes_)
+      fail(mark, "at most " + std::to_string(max_nodes_) + " YAML nodes (aliases expanded)",
            "more (a list too long or an alias bomb)");
     if (stack_.empty() || !stack_.back().map) return;
     Open& parent = stack_.back();
@@ -97,6 +96,7 @@ class Precheck : public YAML::EventHandler {
   }
 
   const std::string& file_;
+  std::size_t max_nodes_;
   std::size_t count_ = 0;
   std::vector<Open> stack_;
   std::unordered_map<YAML::anchor_t, std::size_t> sizes_;
@@ -130,21 +130,41 @@ std::string where(const std::string& file, const YAML::Mark& mark) {
 
 }  // namespace
 
+namespace {
+void precheck(const std::string& text, const std::string& file, std::size_t max_nodes) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  Precheck check(file, max_nodes);
+  if (parser.HandleNextDocument(check)) {
+    // A second document is an error (the readers would ignore it); its start is enough.
+    SecondDocument second;
+    try {
+      parser.HandleNextDocument(second);
+    } catch (const SecondDocument::Stop&) {
+      throw Error(where(file, second.mark), "", "a single YAML document", "a second one");
+    }
+  }
+}
+}  // namespace
+
 YAML::Node parse_yaml(const std::string& text, const std::string& file) {
   try {
-    std::istringstream in(text);
-    YAML::Parser parser(in);
-    Precheck check(file);
-    if (parser.HandleNextDocument(check)) {
-      // A second document is an error (the readers would ignore it); its start is enough.
-      SecondDocument second;
-      try {
-        parser.HandleNextDocument(second);
-      } catch (const SecondDocument::Stop&) {
-        throw Error(where(file, second.mark), "", "a single YAML document", "a second one");
-      }
-    }
+    precheck(text, file, limits::kMaxYamlNodes);
     return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(where(file, e.mark), "", "valid YAML", truncate_for_message(e.msg));
+  }
+}
+
+void check_yaml_text(const std::string& text, const std::string& file, std::size_t max_nodes) {
+  try {
+    if (text.rfind("%YAML:", 0) == 0) {
+      std::string yaml = text;
+      yaml[5] = ' ';
+      precheck(yaml, file, max_nodes);
+    } else {
+      precheck(text, file, max_nodes);
+    }
   } catch (const YAML::Exception& e) {
     throw Error(where(file, e.mark), "", "valid YAML", truncate_for_message(e.msg));
   }
