@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <string>
@@ -69,6 +70,26 @@ inline void refuse_output_is_input(const std::string& output, const std::string&
     if (!path.empty() && same_file(output, path))
       throw UsageError(output, output_option, "an output path other than the inputs",
                        "the file of " + option);
+}
+
+// The setup of a command that only groups others ("bench", "dataset", "train"): one
+// subcommand a registered child of `parent`, sorted by name, exactly one of them required.
+inline Setup group_of(const std::string& parent) {
+  return [parent](CLI::App& app) -> std::function<int()> {
+    auto& list = commands(parent);
+    std::sort(list.begin(), list.end(), [](auto& a, auto& b) { return a.name < b.name; });
+    app.require_subcommand(1);
+    std::vector<std::pair<CLI::App*, std::function<int()>>> runs;
+    for (const auto& c : list) {
+      CLI::App* sub = app.add_subcommand(c.name, c.help);
+      runs.emplace_back(sub, c.setup(*sub));
+    }
+    return [runs] {
+      for (const auto& [sub, run] : runs)
+        if (sub->parsed()) return run();
+      return 2;
+    };
+  };
 }
 
 // Checks that a path given by the user exists (CLI11's message names the option).
