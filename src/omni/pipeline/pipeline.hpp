@@ -25,19 +25,13 @@ namespace omni {
 struct PipelineOptions {
   // The stereo front end's defaults are tuned for depth accuracy on textured pixels; the DEM wants
   // points it can trust more than it wants density: matches whose best cost is not clearly below
-  // the second best (confidence < 0.55) are dropped, mostly pixels on depth edges that range noise
+  // the second best are dropped (min_confidence), mostly pixels on depth edges that range noise
   // turns into "flying" points beside and behind objects, and the 3x3 median keeps people's heads
-  // and far objects that the 5x5 one erodes. The simulated clouds' measured height noise is far
-  // above the DEM's model (docs/dem.md), so single points must rise 8 noise sigmas, not 4, to
-  // count: the cell-mean test still finds low objects. On frames 0-99 of warehouse-busy:
-  // pedestrian DEM recall / precision 60.9 / 42.6 % with the layers' defaults, 82.6 / 69.0 % with
-  // these (docs/dem.md). The front end's sub-pixel post-filters (edge-aware mean, photometric
-  // step) buy depth accuracy the 0.1 m cells cannot use, for about 9 ms a frame, and the mean
-  // costs the DEM precision: on the 200 busy frames 0.850 / 0.748 without them, 0.825 / 0.696
-  // with both, 0.777 / 0.696 with the mean alone. With AD-census (session 5) the confidence bar
-  // rose from 0.55 to 0.65, with the matches below it kept as weak ground evidence (below): busy
-  // 0.904 / 0.759 -> 0.907 / 0.794, NaN scan bearings 16.1 -> 13.3 %, and better on every
-  // built-in scenario (docs/dem.md).
+  // and far objects that the 5x5 one erodes. The simulated clouds' height noise is far above the
+  // DEM's model, so single points must rise 8 noise sigmas, not 4, to count: the cell-mean test
+  // still finds low objects. The front end's sub-pixel post-filters (edge-aware mean, photometric
+  // step) buy depth accuracy the 0.1 m cells cannot use and cost time and DEM precision, so they
+  // are off. The measurements behind each choice: docs/dem.md and docs/dem-history.md.
   PipelineOptions() {
     stereo.matcher.sgm.median = 3;
     stereo.cloud.min_confidence = 0.65;
@@ -48,10 +42,8 @@ struct PipelineOptions {
   StereoFrontendOptions stereo;
   // Matches with a confidence in [weak_ground_confidence, stereo.cloud.min_confidence) are weak
   // ground evidence (dem/ground_evidence.hpp): they may turn unknown floor cells into ground,
-  // never into obstacles. 0 = off: such matches are dropped. With the confidence bar at 0.55 and
-  // census costs, 0.1 took the unknown scan bearings from 16.3 to 12.5 % on warehouse-busy with
-  // the same hypotheses, for ~1 ms more in the DEM stage and ~1.5 ms in the cloud; with the bar at
-  // 0.65 it is what keeps the bearings known (busy 22.9 % NaN without, 12.5 % with, frames 0-59).
+  // never into obstacles, which keeps the scan's bearings known. 0 = off: such matches are
+  // dropped (docs/dem.md, "weak ground evidence").
   double weak_ground_confidence = 0.1;
   DemOptions dem;  // camera height and ego box are taken from the rig
   DetectOptions detect;
