@@ -1,5 +1,6 @@
 // `omnistereo simulate`: renders a scenario into a sequence folder with ground truth.
 #include <filesystem>
+#include <fmt/format.h>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -47,7 +48,9 @@ const RegisterCommand kSimulate(
                      "Also write a PNG of up to 8 frames (left and right) of the run, to look at");
       return [a]() -> int {
         if (a->list) {
-          for (const auto& n : sim::builtin_scenarios()) std::cout << n << "\n";
+          // One line a scenario: its name and its one-line description.
+          for (const auto& n : sim::builtin_scenarios())
+            std::cout << fmt::format("{:<20} {}\n", n, sim::load_scenario(n).description);
           return 0;
         }
         if (a->threads > 0) ThreadPool::set_shared_size(std::size_t(a->threads));

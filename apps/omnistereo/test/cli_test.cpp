@@ -78,3 +78,19 @@ TEST(Cli, UsageErrorsTheCommandsCheckExitTwo) {
 
 }  // namespace
 }  // namespace omni::test
+
+namespace omni::test {
+namespace {
+
+// simulate --list names each built-in scenario with its one-line description.
+TEST(Cli, SimulateListDescribesEachScenario) {
+  const CommandResult r = omnistereo("simulate --list");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* line : {"warehouse-busy ", "occlusion ", "calibration-board "})
+    EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
+  EXPECT_NE(r.output.find("A chessboard moved in front of the rig at 24 poses"), std::string::npos)
+      << r.output;
+}
+
+}  // namespace
+}  // namespace omni::test
