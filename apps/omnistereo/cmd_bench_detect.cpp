@@ -13,6 +13,7 @@
 #include <opencv2/objdetect.hpp>
 #include <random>
 
+#include "bench_clock.hpp"
 #include "command.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
@@ -23,21 +24,6 @@
 
 namespace omni::cli {
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
 
 struct Args {
   std::string image, model, scenario = "warehouse-busy";

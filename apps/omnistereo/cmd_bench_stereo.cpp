@@ -18,6 +18,7 @@
 #include <random>
 #include <sstream>
 
+#include "bench_clock.hpp"
 #include "command.hpp"
 #include "data_dir.hpp"
 #include "omni/camera/rig.hpp"
@@ -32,23 +33,6 @@
 
 namespace omni::cli {
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// CPU time of the whole process (all threads), ms: less disturbed by other processes than wall
-// time on a shared machine.
-double cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
