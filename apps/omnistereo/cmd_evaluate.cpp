@@ -47,20 +47,19 @@ int run_detection(const EvaluateArgs& a) {
   refuse_output_is_input(a.details, "--details", {{report_path, "--report"}});
   check_output_file(report_path, a.force, "--report");
   if (!a.details.empty()) check_output_file(a.details, a.force, "--details");
-  EvalReport report;
+  EvalInputs files;
   try {
-    report = evaluate_files(a.gt, a.pred, options, a.skip_bad_lines, !a.details.empty());
+    files = read_eval_inputs(a.gt, a.pred, a.skip_bad_lines);
   } catch (const Error& e) {
     // A run that crashed can leave its last line cut short; say how to keep the good ones.
     if (!a.skip_bad_lines && e.file().rfind(a.pred + ":", 0) == 0)
       log::info("--skip-bad-lines evaluates the good lines and notes the bad ones in the report");
     throw;
   }
+  const EvalReport report = evaluate_inputs(files, options, !a.details.empty());
   std::cout << format_report(report);
-  // Tracking (docs/evaluation.md, Tracking): the same files, read again.
-  std::vector<std::string> bad;
-  const TrackingReport tracking = evaluate_tracking(
-      read_gt_objects(gt_file), read_obstacles(a.pred, a.skip_bad_lines ? &bad : nullptr), options);
+  // Tracking (docs/evaluation.md, Tracking) on the same lists.
+  const TrackingReport tracking = evaluate_tracking(files.gt, files.pred, options);
   std::cout << format_tracking(tracking);
 
   // Each file whole or not at all (written beside itself, then renamed): a failure never leaves

@@ -480,8 +480,8 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
   return r;
 }
 
-EvalReport evaluate_files(const std::string& gt_path, const std::string& pred_path,
-                          const EvalOptions& o, bool skip_bad_lines, bool details) {
+EvalInputs read_eval_inputs(const std::string& gt_path, const std::string& pred_path,
+                            bool skip_bad_lines) {
   std::string gt_file = gt_path;
   if (fs::is_directory(gt_path)) gt_file = (fs::path(gt_path) / "gt" / "objects.jsonl").string();
   if (!fs::exists(gt_file))
@@ -489,19 +489,26 @@ EvalReport evaluate_files(const std::string& gt_path, const std::string& pred_pa
                 "no such file");
   if (!fs::exists(pred_path))
     throw Error(pred_path, "", "an obstacles.jsonl written by omnistereo run", "no such file");
-  const std::vector<GtFrame> gt = read_gt_objects(gt_file);
-  std::vector<std::string> bad;
-  const std::vector<ResultFrame> pred = read_obstacles(pred_path, skip_bad_lines ? &bad : nullptr);
-
+  EvalInputs in;
+  in.gt = read_gt_objects(gt_file);
+  in.pred = read_obstacles(pred_path, skip_bad_lines ? &in.bad_lines : nullptr);
   const fs::path dem_dir = fs::path(pred_path).parent_path() / "dem";
-  DemCellsLoader loader;
   if (fs::is_directory(dem_dir)) {
     const DemGrid grid = read_dem_grid(dem_dir);
-    loader = [dem_dir, grid](std::int64_t frame) { return read_dem_cells(dem_dir, grid, frame); };
+    in.dem = [dem_dir, grid](std::int64_t frame) { return read_dem_cells(dem_dir, grid, frame); };
   }
-  EvalReport r = evaluate(gt, pred, o, loader, details);
-  for (const std::string& b : bad) r.notes.push_back("skipped " + b);
+  return in;
+}
+
+EvalReport evaluate_inputs(const EvalInputs& in, const EvalOptions& o, bool details) {
+  EvalReport r = evaluate(in.gt, in.pred, o, in.dem, details);
+  for (const std::string& b : in.bad_lines) r.notes.push_back("skipped " + b);
   return r;
+}
+
+EvalReport evaluate_files(const std::string& gt_path, const std::string& pred_path,
+                          const EvalOptions& o, bool skip_bad_lines, bool details) {
+  return evaluate_inputs(read_eval_inputs(gt_path, pred_path, skip_bad_lines), o, details);
 }
 
 json to_json(const EvalReport& r) {

@@ -160,6 +160,20 @@ using DemCellsLoader = std::function<std::optional<DemCells>(std::int64_t frame)
 EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFrame>& pred,
                     const EvalOptions& o, const DemCellsLoader& dem = {}, bool details = false);
 
+// What evaluate_files reads: the GT and prediction lists, the prediction lines skipped as bad
+// ("file:line: what is wrong"), and the DEM cells of <folder of pred_path>/dem when it exists.
+// Read once, they serve every evaluation of a run (detection, tracking).
+struct EvalInputs {
+  std::vector<GtFrame> gt;
+  std::vector<ResultFrame> pred;
+  std::vector<std::string> bad_lines;
+  DemCellsLoader dem;
+};
+EvalInputs read_eval_inputs(const std::string& gt_path, const std::string& pred_path,
+                            bool skip_bad_lines = false);
+// evaluate() on inputs read by read_eval_inputs, the skipped lines noted in the report.
+EvalReport evaluate_inputs(const EvalInputs& in, const EvalOptions& o, bool details = false);
+
 // Reads the files and evaluates: gt_path is a sequence folder (its gt/objects.jsonl is used) or an
 // objects.jsonl; the DEM cells come from <folder of pred_path>/dem when that folder exists.
 // skip_bad_lines: a malformed prediction line is noted in the report and skipped rather than an
