@@ -38,9 +38,9 @@ fuzz:
 DATASETS ?= $(BUILD_DIR)/datasets
 models: build
 	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/pedestrians \
-	  --seeds 1000:1150 --frames-per-seed 6 --force
+	  --seeds 1000:1150 --generator 1 --frames-per-seed 6 --force
 	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/heldout-seeds \
-	  --seeds 500:510,7,13,21,42,77 --frames-per-seed 4 --allow-held-out \
+	  --seeds 500:510,7,13,21,42,77 --generator 1 --frames-per-seed 4 --allow-held-out \
 	  --negatives-per-frame 0 --angles "" --force
 	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/warehouse-basic \
 	  --seeds none --scenario warehouse-basic --frames-per-seed 20 --allow-held-out \

@@ -29,6 +29,7 @@
 #include "omni/core/version.hpp"
 #include "omni/eval/detection.hpp"
 #include "omni/io/results.hpp"
+#include "omni/sim/scenario.hpp"
 #include "omni/viz/plot.hpp"
 
 namespace omni::cli {
@@ -39,6 +40,7 @@ namespace fs = std::filesystem;
 struct Args {
   std::string seeds = "500:510", scenarios, out, cache, config;
   int frames = 60;
+  int generator = sim::kRandomGeneratorLatest;  // of the --seeds scenes
   bool oracle_depth = false, refresh = false;
 };
 
@@ -100,10 +102,10 @@ std::vector<Scene> scenes_of(const Args& a) {
       const long lo = std::stol(m[1]), hi = std::stol(m[2]);
       if (hi <= lo || hi - lo > 1000)
         throw Error("", "--seeds", "A:B with A < B and at most 1000 seeds", quote(a.seeds));
-      for (long s = lo; s < hi; ++s) out.push_back({"seed-" + std::to_string(s), "--random --seed " + std::to_string(s)});
+      for (long s = lo; s < hi; ++s) out.push_back({"seed-" + std::to_string(s), fmt::format("--random --generator {} --seed {}", a.generator, s)});
     } else if (std::regex_match(a.seeds, list)) {
       std::stringstream ss(a.seeds);
-      for (std::string s; std::getline(ss, s, ',');) out.push_back({"seed-" + s, "--random --seed " + s});
+      for (std::string s; std::getline(ss, s, ',');) out.push_back({"seed-" + s, fmt::format("--random --generator {} --seed {}", a.generator, s)});
     } else {
       throw Error("", "--seeds", "A:B (B exclusive) or a comma-separated list of seeds", quote(a.seeds));
     }
@@ -313,6 +315,7 @@ int run(const Args& a) {
   // bench.json
   nlohmann::json j;
   j["frames"] = a.frames;
+  j["generator"] = a.generator;
   j["depth"] = a.oracle_depth ? "oracle" : "stereo";
   j["near_m"] = kNearM;
   j["distance_bins_m"] = kDistanceBins;
@@ -364,6 +367,9 @@ const RegisterBench kBenchScenes(
       auto a = std::make_shared<Args>();
       app.add_option("--seeds", a->seeds, "Random scenes: seeds A:B (B exclusive) or a list 13,21; '' for none")
           ->capture_default_str();
+      app.add_option("--generator", a->generator, "Random scene generator version of --seeds (docs/scenarios.md)")
+          ->capture_default_str()
+          ->check(CLI::Range(1, sim::kRandomGeneratorLatest));
       app.add_option("--scenarios", a->scenarios, "Built-in scenarios too, comma-separated (warehouse-busy,occlusion)");
       app.add_option("--frames", a->frames, "Frames a scene")->capture_default_str()->check(CLI::Range(1, 100000));
       app.add_option("--out", a->out, "Output folder: scenes/<name>/ runs, bench.json, bench.png")->required();

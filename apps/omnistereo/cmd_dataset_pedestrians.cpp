@@ -37,6 +37,7 @@ struct DatasetArgs {
   int image_px = 512, window_px = 80, crop_px = 128;
   int render_size = 0;
   std::int64_t seed = 1;
+  int generator = sim::kRandomGeneratorLatest;
   bool allow_held_out = false, force = false;
 };
 
@@ -138,6 +139,10 @@ const RegisterCommand kDatasetPedestrians(
           ->check(CLI::Range(0, 4096));
       app.add_option("--seed", a->seed, "Seed of the negative windows' positions")
           ->capture_default_str();
+      app.add_option("--generator", a->generator,
+                     "Random scene generator version of --seeds (docs/scenarios.md)")
+          ->check(CLI::Range(1, sim::kRandomGeneratorLatest))
+          ->capture_default_str();
       app.add_flag("--allow-held-out", a->allow_held_out,
                    "Allow seeds outside 1000-1999 and built-in scenarios (evaluation sets)");
       app.add_flag("--force", a->force, "Write into a non-empty --out folder");
@@ -148,9 +153,9 @@ const RegisterCommand kDatasetPedestrians(
         std::string argv_text = fmt::format(
             "omnistereo dataset pedestrians --out {} --seeds {} --frames-per-seed {} "
             "--min-visible {:g} --max-range {:g} --angles {} --negatives-per-frame {} "
-            "--image-size {} --window {} --crop {} --seed {}",
+            "--image-size {} --window {} --crop {} --seed {} --generator {}",
             a->out, a->seeds, a->frames_per_seed, a->min_visible, a->max_range_m, angle_list,
-            a->negatives_per_frame, a->image_px, a->window_px, a->crop_px, a->seed);
+            a->negatives_per_frame, a->image_px, a->window_px, a->crop_px, a->seed, a->generator);
         for (const std::string& n : a->scenarios) argv_text += " --scenario " + n;
         if (a->render_size > 0) argv_text += fmt::format(" --render-size {}", a->render_size);
         if (a->allow_held_out) argv_text += " --allow-held-out";
@@ -179,7 +184,7 @@ const RegisterCommand kDatasetPedestrians(
                       "a non-empty folder");
         // Every scene is built (and checked) before anything is written.
         std::vector<sim::Scenario> scenes;
-        for (std::int64_t s : seeds) scenes.push_back(sim::random_scenario(s));
+        for (std::int64_t s : seeds) scenes.push_back(sim::random_scenario(s, a->generator));
         for (const std::string& n : a->scenarios) scenes.push_back(sim::load_scenario(n));
         for (sim::Scenario& s : scenes) {
           if (a->render_size > 0) s.rig.image_size = a->render_size;
@@ -202,7 +207,7 @@ const RegisterCommand kDatasetPedestrians(
         cv::Mat gray, img, valid;
         for (const sim::Scenario& s : scenes) {
           sim::Simulator simulator(s);
-          const bool random_scene = s.name.rfind("random-", 0) == 0;
+          const bool random_scene = s.name.rfind("random", 0) == 0;
           // The usable pixels (inside the image circle, off the body) at the detector's size.
           cv::resize(simulator.rig().valid_mask(Side::kLeft), valid, cv::Size(image_px, image_px),
                      0, 0, cv::INTER_AREA);

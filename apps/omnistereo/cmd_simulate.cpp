@@ -24,6 +24,7 @@ struct SimulateArgs {
   std::string contact_sheet;
   bool seed_given = false, random = false, force = false, dump = false, list = false;
   int threads = 0;
+  int generator = sim::kRandomGeneratorLatest;
 };
 
 const RegisterCommand kSimulate(
@@ -39,6 +40,10 @@ const RegisterCommand kSimulate(
       app.add_option("--seed", a->seed, "Seed for every random choice (default: the scenario's)")
           ->each([a](const std::string&) { a->seed_given = true; });
       app.add_flag("--random", a->random, "Generate a new warehouse and traffic from --seed");
+      app.add_option("--generator", a->generator,
+                     "Random scene generator version (docs/scenarios.md, \"Random scenes\")")
+          ->check(CLI::Range(1, sim::kRandomGeneratorLatest))
+          ->capture_default_str();
       app.add_option("--threads", a->threads, "Worker threads (0 = all cores)")
           ->check(CLI::Range(0, 256));
       app.add_flag("--force", a->force, "Write into a non-empty --out folder");
@@ -55,7 +60,7 @@ const RegisterCommand kSimulate(
         }
         if (a->threads > 0) ThreadPool::set_shared_size(std::size_t(a->threads));
         // Everything is loaded and checked before anything is written.
-        sim::Scenario s = a->random ? sim::random_scenario(a->seed_given ? a->seed : 1)
+        sim::Scenario s = a->random ? sim::random_scenario(a->seed_given ? a->seed : 1, a->generator)
                                     : sim::load_scenario(a->scenario);
         if (a->seed_given) s.seed = a->seed;
         if (a->dump) {

@@ -168,12 +168,14 @@ struct EgoSpec {
   double speed = 0;                       // m/s, [0, 4]
   double yaw_deg = 0;                     // heading while standing
   bool loop = true;
+  bool reverse = false;  // drive backwards: the vehicle faces against its path (forks first)
   template <class V>
   void visit(V& v) {
     v("waypoints", waypoints, "m, world [[x, y], ...]; one point = standing");
     v("speed", speed, "m/s, [0, 4]");
     v("yaw_deg", yaw_deg, "deg, heading while standing");
     v("loop", loop, "drive back and forth, else stop at the end");
+    v("reverse", reverse, "drive backwards, facing against the path");
   }
   void check() const;
 };
@@ -337,8 +339,20 @@ Scenario load_scenario(const std::string& name_or_file);
 std::vector<std::string> builtin_scenarios();
 // The folder holding the built-in scenarios: $OMNI_SCENARIO_DIR, else the source tree's.
 std::string scenario_dir();
-// A new plausible warehouse with traffic, every choice from the seed.
-Scenario random_scenario(std::int64_t seed);
+// The versions of the random scene generator (docs/scenarios.md, "Random scenes"). A seed and a
+// generator version name one scene for good: a new generator gets a new version, the old ones
+// stay. 1: halls with rack rows, traffic spread over the whole floor (sessions 1-8, the shipped
+// detector's training scenes). 2: the situations a forklift meets each shift, set around the
+// ego's path: narrow and wide aisles, the ego in an aisle or in the open, driving forwards,
+// reversing or turning, order pickers at rack faces, people close to the vehicle and beside
+// parked vehicles and pallets, groups, small obstacles on open floor, dark/bright floors, low
+// and high texture, noisy sensors.
+inline constexpr int kRandomGeneratorLatest = 2;
+// A new plausible warehouse with traffic, every choice from the seed; throws omni::Error for a
+// generator version that does not exist.
+Scenario random_scenario(std::int64_t seed, int generator = kRandomGeneratorLatest);
+// Whether p lies on the floor, `margin` inside its edges.
+bool on_floor(const FloorSpec& f, const Point2& p, double margin);
 // The scenario as YAML (loads back to the same scenario).
 std::string scenario_to_yaml(Scenario s);
 // The rig the scenario renders with.

@@ -475,6 +475,7 @@ World::World(const Scenario& scenario, const Rig& rig) : scenario_(scenario), ri
     agvs_.push_back(std::move(a));
   }
   ego_path_ = Path(s.ego.waypoints, s.ego.speed, 0, s.ego.loop, s.ego.yaw_deg, true);
+  ego_heading_offset_ = s.ego.reverse && s.ego.waypoints.size() >= 2 ? kPi : 0.0;
   if (s.board.enabled) make_board_poses(rig);
 }
 
@@ -822,7 +823,7 @@ Scene::LampsInSight World::lamps_in_sight(float x0, float y0, int layers) const 
 
 Rigid3 World::world_from_vehicle(double t) const {
   const Path::State st = ego_path_.at(t);
-  return Rigid3::from_axis_angle(Eigen::Vector3d::UnitZ(), st.heading,
+  return Rigid3::from_axis_angle(Eigen::Vector3d::UnitZ(), st.heading + ego_heading_offset_,
                                  Eigen::Vector3d(st.position.x(), st.position.y(), 0));
 }
 

@@ -223,6 +223,7 @@ class World {
   std::vector<Pedestrian> peds_;
   std::vector<Agv> agvs_;
   Path ego_path_;
+  double ego_heading_offset_ = 0;  // rad: pi when the ego drives backwards (EgoSpec::reverse)
   std::vector<Rigid3> board_poses_;
   std::uint16_t ego_material_ = 0, board_material_ = 0, ceiling_material_ = 0;
   std::uint16_t next_id_ = 1;
