@@ -356,6 +356,10 @@ void DemOptions::check() const {
   require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
   require(mean_sigmas >= 0, "mean_sigmas", "a non-negative number");
+  require(pool_radius_cells >= 0 && pool_radius_cells <= 5, "pool_radius_cells",
+          "a whole number of cells in [0, 5]");
+  require(pool_height_m > 0, "pool_height_m", "a positive number of metres");
+  require(pool_sigmas >= 0, "pool_sigmas", "a non-negative number");
   require(open_min_sigma_m >= 0, "open_min_sigma_m", "a non-negative number of metres");
   require(occlusion_margin_m >= 0, "occlusion_margin_m", "a non-negative number of metres");
   require(occlusion_step_deg >= 0.05 && occlusion_step_deg <= 5, "occlusion_step_deg",
@@ -872,6 +876,54 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
   }
 }
 
+void Dem::pooled_low_obstacles() {
+  const DemOptions& o = options_;
+  const int w = cols_ + 1, r = o.pool_radius_cells;
+  const std::size_t size = std::size_t(w) * std::size_t(rows_ + 1);
+  pool_h_.assign(size, 0.0);
+  pool_n_.assign(size, 0.0);
+  // Integral images over the observed cells that are not obstacles yet: the sum of their points'
+  // heights above the ground without each cell's highest point, and the number of those points.
+  for (int row = 0; row < rows_; ++row) {
+    double h_run = 0, n_run = 0;
+    for (int col = 0; col < cols_; ++col) {
+      const int i = index(col, row);
+      const CellStats& s = stats_[i];
+      if (classified_[i] && state_[i] != CellState::kObstacle && s.count >= 3) {
+        h_run += double(s.sum_z - s.max_z) - double(s.count - 1) * ground_z_[i];
+        n_run += double(s.count - 1);
+      }
+      const std::size_t at = std::size_t(row + 1) * w + std::size_t(col + 1);
+      pool_h_[at] = pool_h_[at - w] + h_run;
+      pool_n_[at] = pool_n_[at - w] + n_run;
+    }
+  }
+  revert_.clear();
+  for (int row = 0; row < rows_; ++row) {
+    const int r0 = std::max(0, row - r), r1 = std::min(rows_, row + r + 1);
+    for (int col = 0; col < cols_; ++col) {
+      const int i = index(col, row);
+      const CellStats& s = stats_[i];
+      if (!classified_[i] || state_[i] == CellState::kObstacle || s.count < 3 ||
+          s.count < min_points_[i])
+        continue;
+      const double own = (double(s.sum_z - s.max_z) - double(s.count - 1) * ground_z_[i]) /
+                         double(s.count - 1);
+      if (own <= o.pool_height_m) continue;
+      const int c0 = std::max(0, col - r), c1 = std::min(cols_, col + r + 1);
+      const auto box = [&](const std::vector<double>& t) {
+        return t[std::size_t(r1) * w + c1] - t[std::size_t(r0) * w + c1] -
+               t[std::size_t(r1) * w + c0] + t[std::size_t(r0) * w + c0];
+      };
+      const double n = box(pool_n_);
+      if (n < 3) continue;
+      if (box(pool_h_) / n > o.pool_height_m + o.pool_sigmas * frame_sigma_[i] / std::sqrt(n))
+        revert_.push_back(i);
+    }
+  }
+  for (const int i : revert_) state_[i] = CellState::kObstacle;
+}
+
 [[gnu::always_inline]] inline void Dem::classify() {
   const DemOptions& o = options_;
   for (int i = 0; i < num_cells(); ++i) {
@@ -894,6 +946,7 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
       state_[i] = CellState::kGround;
     }
   }
+  if (o.pool_radius_cells > 0) pooled_low_obstacles();
   const int n = num_cells();
   const std::uint8_t kObstacleByte = static_cast<std::uint8_t>(CellState::kObstacle);
   const std::uint8_t kUnknownByte = static_cast<std::uint8_t>(CellState::kUnknown);

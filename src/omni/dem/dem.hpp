@@ -95,6 +95,15 @@ struct DemOptions {
   // lies more than obstacle_height_m + mean_sigmas * sigma(R) / sqrt(n - 1) above the ground,
   // with n >= max(3, min_points(R)), is an obstacle too (0 disables).
   double mean_sigmas = 3.0;           // >= 0
+  // A third test for objects lower than one point's noise (a pallet on the floor is 0.14 m): a
+  // cell whose own mean height without its highest point lies more than pool_height_m above the
+  // ground is an obstacle when the points of the observed non-obstacle cells within
+  // pool_radius_cells of it (a square), pooled, do too by pool_sigmas * sigma(R) / sqrt(N), N
+  // their number. The pool averages the noise down over the object's top; floor cells beside it
+  // dilute it, so an object's edge cells may fail while its middle passes (radius 0 = off).
+  int pool_radius_cells = 2;    // cells, [0, 5]
+  double pool_height_m = 0.10;  // m, > 0
+  double pool_sigmas = 4.0;     // >= 0
   // A cell is observed (ground unless obstacle) with at least
   // max(min_points_floor, min_points_ref * (ref_range_m / R)^density_exponent) points.
   double min_points_ref = 6.0;        // points, > 0
@@ -163,6 +172,9 @@ struct DemOptions {
     v("obstacle_height_m", obstacle_height_m, "m, > 0");
     v("obstacle_sigmas", obstacle_sigmas, ">= 0, threshold max(height, sigmas * sigma(R))");
     v("mean_sigmas", mean_sigmas, ">= 0, cell-mean test (0 disables)");
+    v("pool_radius_cells", pool_radius_cells, "cells, [0, 5], pooled low-obstacle test, 0 = off");
+    v("pool_height_m", pool_height_m, "m, > 0, least height of the pooled test");
+    v("pool_sigmas", pool_sigmas, ">= 0, noise margin of the pooled mean");
     v("min_points_ref", min_points_ref, "points at ref_range_m, > 0");
     v("ref_range_m", ref_range_m, "m, > 0");
     v("density_exponent", density_exponent, "[0, 4]");
@@ -338,6 +350,7 @@ class Dem {
   void ground_heights();  // ground_z_ from ground_
   void measure_noise();
   void classify();
+  void pooled_low_obstacles();
   void remove_occluded();
   // counts[i]: how many of cell i's 8 neighbours on the grid have mask 1 (mask: 0 or 1 a cell),
   // or have the state.
@@ -383,6 +396,7 @@ class Dem {
   std::vector<PolarCell> polar_;
   std::vector<float> horizon_;
   std::vector<float> slack_;  // occlusion_slack per cell
+  std::vector<double> pool_h_, pool_n_;  // pooled test: integral images of heights and counts
 };
 
 // The instruction set of the binning's point loops and of the ground fit's scoring: the widest
