@@ -26,6 +26,7 @@
 #include "omni/core/random.hpp"
 #include "omni/core/thread_pool.hpp"
 #include "omni/core/version.hpp"
+#include "omni/sim/scenario.hpp"
 #include "omni/detect/acf_channels.hpp"
 #include "omni/detect/window_detector.hpp"
 #include "omni/detect/window_features.hpp"
@@ -277,7 +278,7 @@ const RegisterCommand kTrainDetector(
             bool training = false;
             for (const DatasetFrame& f : evals[e].frames)
               training = training || (is_training_seed(f.seed) &&
-                                      f.scene == "random-" + std::to_string(f.seed));
+                                      sim::is_random_scenario_name(f.scene, f.seed));
             fmt::print("{} on {} ({} frames, {})\n| threshold | recall | precision | tp | fp | fn | "
                        "fp near a pedestrian |\n|---|---|---|---|---|---|---|\n",
                        a->evaluate_model, a->eval[e], evals[e].frames.size(),
@@ -306,13 +307,13 @@ const RegisterCommand kTrainDetector(
         // The split: a detector is never trained on an evaluation scene.
         if (!a->allow_held_out) {
           for (const DatasetSample& s : ds.samples)
-            if (!is_training_seed(s.seed) || s.scene != "random-" + std::to_string(s.seed))
+            if (!is_training_seed(s.seed) || !sim::is_random_scenario_name(s.scene, s.seed))
               throw Error((fs::path(a->data) / "samples.csv").string(), s.file,
                           fmt::format("training scenes only (random seeds {}-{})", kTrainSeedMin,
                                       kTrainSeedMax),
                           s.scene);
           for (const DatasetFrame& f : ds.frames)
-            if (!is_training_seed(f.seed) || f.scene != "random-" + std::to_string(f.seed))
+            if (!is_training_seed(f.seed) || !sim::is_random_scenario_name(f.scene, f.seed))
               throw Error((fs::path(a->data) / "frames.jsonl").string(), f.file,
                           fmt::format("training scenes only (random seeds {}-{})", kTrainSeedMin,
                                       kTrainSeedMax),

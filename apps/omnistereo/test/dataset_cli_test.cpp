@@ -55,7 +55,7 @@ TEST(DatasetCli, WritesWindowsFramesAndManifest) {
     ASSERT_EQ(crop.type(), CV_8UC1);
     const int seed = std::stoi(rows[i][3]);
     EXPECT_TRUE(seed >= 1000 && seed < 1003);
-    EXPECT_EQ(rows[i][2], "random-" + rows[i][3]);
+    EXPECT_EQ(rows[i][2], "random2-" + rows[i][3]);  // generator 2, the default
     positives += rows[i][1] == "1";
     if (rows[i][1] == "1") {
       EXPECT_GE(std::stod(rows[i][9]), 0.5);  // visible enough

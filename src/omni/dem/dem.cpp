@@ -379,10 +379,6 @@ void DemOptions::check() const {
           "an integer in [0, 8]");
   require(ground_fill_min_neighbors >= 0 && ground_fill_min_neighbors <= 8,
           "ground_fill_min_neighbors", "an integer in [0, 8]");
-  require(ray_tail_fraction >= 0 && ray_tail_fraction <= 1, "ray_tail_fraction",
-          "a fraction in [0, 1]");
-  require(ray_tail_face_height_m >= 0, "ray_tail_face_height_m", "a non-negative height (m)");
-  require(ray_tail_passes >= 1 && ray_tail_passes <= 4, "ray_tail_passes", "an integer in [1, 4]");
 }
 
 double DemOptions::sigma_at(double range_m) const {
@@ -508,8 +504,6 @@ void Dem::reset(const DemOptions& o) {
     state_.assign(n, CellState::kUnknown);
     stats_.assign(n + 1, CellStats{});  // the last: points off the grid, never read
     above_.assign(n + 1, 0);
-    ray_inner_.assign(n, 0);
-    ray_outer_.assign(n, 0);
     const double rx = o.aoi_radii_m[0], ry = o.aoi_radii_m[1];
     const bool has_ego = o.ego_box_m[1] > o.ego_box_m[0] && o.ego_box_m[3] > o.ego_box_m[2];
     for (int r = 0; r < rows_; ++r) {
@@ -531,14 +525,6 @@ void Dem::reset(const DemOptions& o) {
         ring_[i] = static_cast<std::int32_t>((range - o.camera_height_m) / o.noise_ring_m);
         min_points_[i] = static_cast<float>(o.min_points_at(range));
         obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
-        const double d = std::hypot(x, y);
-        const double ux = d > 0 ? x / d * cs : 0.0, uy = d > 0 ? y / d * cs : 0.0;
-        auto cell_at = [&](double px, double py) {  // the cell itself off the grid
-          int col, row;
-          return cell_of(px, py, col, row) ? index(col, row) : i;
-        };
-        ray_inner_[i] = cell_at(x - ux, y - uy);
-        ray_outer_[i] = cell_at(x + ux, y + uy);
       }
     }
     // The angular bins each classified cell covers, seen from the cameras' ground point (0, 0).
@@ -951,26 +937,6 @@ void Dem::pooled_low_obstacles() {
   const std::uint8_t kObstacleByte = static_cast<std::uint8_t>(CellState::kObstacle);
   const std::uint8_t kUnknownByte = static_cast<std::uint8_t>(CellState::kUnknown);
   auto obstacles_at = [&](int i) { return bytes_equal(load8(state_.data() + i), kObstacleByte); };
-  // Ray tails in front of tall faces; each pass decides all its cells first.
-  if (o.ray_tail_fraction > 0) {
-    const float fraction = static_cast<float>(o.ray_tail_fraction);
-    const float face_height = static_cast<float>(o.ray_tail_face_height_m);
-    for (int pass = 0; pass < o.ray_tail_passes; ++pass) {
-      revert_.clear();
-      for_each_flagged(0, n, obstacles_at, [&](int i) {
-        const int inner = ray_inner_[i], outer = ray_outer_[i];
-        if (state_[i] != CellState::kObstacle || inner == i || outer == i ||
-            state_[inner] == CellState::kObstacle || state_[outer] != CellState::kObstacle ||
-            height_[outer] < face_height)
-          return;
-        if (static_cast<float>(stats_[i].above) < fraction * static_cast<float>(stats_[outer].above))
-          revert_.push_back(i);
-      });
-      if (revert_.empty()) break;
-      for (const int i : revert_)
-        state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
-    }
-  }
   // Isolated obstacle cells are stereo noise; decide all first so the order does not matter.
   if (o.min_obstacle_neighbors > 0) {
     count_neighbors(CellState::kObstacle, obstacle_count_);

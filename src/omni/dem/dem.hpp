@@ -131,16 +131,6 @@ struct DemOptions {
   // ... applied only where one point's noise (Dem::sigma) exceeds this: near the rig, where the
   // cloud is clean, small objects (a few cells, no core) are kept.
   double open_min_sigma_m = 0.1;      // m, >= 0
-  // Ray tails: range noise spreads a surface's points along their rays, and a tall face (a rack,
-  // a forklift's mast) is smeared a cell or two towards the cameras, its top most (there the rays
-  // are nearly level). An obstacle cell whose nearer neighbour along the ray from the cameras'
-  // ground point is no obstacle, whose farther one is and stands at least ray_tail_face_height_m
-  // high, and that holds fewer than ray_tail_fraction times that one's obstacle points is such a
-  // tail and reverts; ray_tail_passes peel that many cells. People are lower than the face
-  // height, so their front cells stay (0 = off).
-  double ray_tail_fraction = 0.5;       // [0, 1]
-  double ray_tail_face_height_m = 2.0;  // m, >= 0
-  int ray_tail_passes = 2;              // [1, 4]
   // Visibility: every point was seen along a clear line from the cameras, so an obstacle cell
   // whose top lies below the line of sight over a nearer obstacle cell (seen from the cameras'
   // ground point at camera_height_m, in angular bins of occlusion_step_deg) by more than
@@ -186,10 +176,6 @@ struct DemOptions {
     v("ground_fill_min_neighbors", ground_fill_min_neighbors, "[0, 8], 0 disables");
     v("open_min_neighbors", open_min_neighbors, "[0, 8], 0 disables the opening");
     v("open_min_sigma_m", open_min_sigma_m, "m, >= 0, open only where sigma(R) is larger");
-    v("ray_tail_fraction", ray_tail_fraction,
-      "[0, 1], a cell before a tall face with fewer obstacle points reverts, 0 = off");
-    v("ray_tail_face_height_m", ray_tail_face_height_m, "m, >= 0, the face's least height");
-    v("ray_tail_passes", ray_tail_passes, "[1, 4], cells peeled per ray");
     v("occlusion_check", occlusion_check, "obstacle cells hidden behind nearer ones become unknown");
     v("occlusion_margin_m", occlusion_margin_m, "m, >= 0, how far below the line of sight");
     v("occlusion_step_deg", occlusion_step_deg, "deg, [0.05, 5], angular bins of the check");
@@ -386,7 +372,6 @@ class Dem {
   std::vector<std::int32_t> revert_;
   // Per cell: its neighbours one cell nearer and farther along the ray from the cameras' ground
   // point (the ray tails), the cell itself where that falls off the grid.
-  std::vector<std::int32_t> ray_inner_, ray_outer_;
   std::vector<std::uint8_t> core_, mask_, row_sums_, obstacle_count_, ground_count_, core_count_;
   // Occlusion check: classified cells by distance from the cameras' ground point, each with its
   // first angular bin and bin count (bins may run past the end: index modulo bins), the horizon.

@@ -334,42 +334,6 @@ TEST(Dem, ObstaclesHiddenBehindATallerOneBecomeUnknown) {
   EXPECT_TRUE(std::isnan(dem.occlusion_slack(dem.index(col, row))));
 }
 
-TEST(Dem, RayTailsInFrontOfTallFacesAreRemoved) {
-  // A 3 m rack face 6 m ahead and a 1.8 m person 5 m to the side, with range noise that smears
-  // both along their rays: the face's points spread a cell or two towards the rig.
-  SyntheticScene scene;
-  scene.noise_base_m = 0.02;
-  scene.noise_quad_per_m = 0.002;
-  const Cuboid rack = box_at(6.5, 0.0, 1.0, 3.0, 3.0, 0);
-  scene.boxes = {rack};
-  scene.cylinders = {{{-5.0, 0.0, 0.0}, 0.25, 1.8}};
-  const PointCloud cloud = make_synthetic_cloud(scene);
-  DemOptions off;
-  off.ray_tail_fraction = 0;
-  Dem dem;
-  build_dem(cloud, off, dem);
-  // Obstacle cells in front of the face's cell (x in [5.5, 5.9): three rows without the pass, the
-  // face starts at 6.0 m), the face's and the person's.
-  auto count = [&](double x0, double x1, double y0, double y1) {
-    int n = 0;
-    for (int i = 0; i < dem.num_cells(); ++i) {
-      const Eigen::Vector2d p = dem.cell_center(i);
-      n += p.x() >= x0 && p.x() < x1 && p.y() >= y0 && p.y() < y1 &&
-           dem.state(i) == CellState::kObstacle;
-    }
-    return n;
-  };
-  const int tail_before = count(5.5, 5.9, -1.4, 1.4);
-  const int person_before = count(-5.5, -4.5, -0.5, 0.5);
-  const int face_before = count(5.9, 7.0, -1.4, 1.4);
-  ASSERT_GT(tail_before, 10);
-  build_dem(cloud, DemOptions{}, dem);
-  EXPECT_LT(count(5.5, 5.9, -1.4, 1.4), tail_before / 3);  // two passes peel two rows
-  EXPECT_EQ(count(5.9, 7.0, -1.4, 1.4), face_before);       // the face itself stays
-  EXPECT_EQ(count(-5.5, -4.5, -0.5, 0.5), person_before);  // lower than a face: untouched
-  EXPECT_GT(person_before, 10);
-}
-
 TEST(Dem, GroundFitIgnoresLargeObstaclesAndFallsBackToTheSeed) {
   SyntheticScene scene;
   for (int k = 0; k < 6; ++k) scene.boxes.push_back(box_at(-8.0 + 3.0 * k, 2.4, 2.5, 1.2, 0.25, 0));
@@ -550,10 +514,10 @@ TEST(Dem, OptionsCheckLoadAndRig) {
   o.cell_size_m = 0.0;
   EXPECT_THROW(check_options(o), Error);
   o = {};
-  o.ray_tail_passes = 0;
+  o.pool_radius_cells = 6;
   EXPECT_THROW(check_options(o), Error);
   o = {};
-  o.ray_tail_fraction = 1.5;
+  o.pool_height_m = 0;
   EXPECT_THROW(check_options(o), Error);
   try {
     DemOptions p;

@@ -29,7 +29,7 @@ struct Rect {  // axis-aligned footprint, for keeping random things apart
 Scenario random_scenario_v1(std::int64_t seed) {
   Random rng(mix64(std::uint64_t(seed) ^ 0x5ce4a110ull));
   Scenario s;
-  s.name = "random-" + std::to_string(seed);
+  s.name = random_scenario_name(seed, 1);
   s.description =
       "A generated warehouse (omnistereo simulate --random --seed " + std::to_string(seed) + ")";
   s.seed = seed;
@@ -219,7 +219,7 @@ class Generator2 {
       : seed_(seed), rng_(mix64(std::uint64_t(seed) ^ 0x9e2a11e5c0ffeeull)) {}
 
   Scenario make() {
-    s_.name = "random2-" + std::to_string(seed_);
+    s_.name = random_scenario_name(seed_, 2);
     s_.description = "A generated warehouse (omnistereo simulate --random --generator 2 --seed " +
                      std::to_string(seed_) + ")";
     s_.seed = seed_;
@@ -662,6 +662,17 @@ class Generator2 {
 };
 
 }  // namespace
+
+std::string random_scenario_name(std::int64_t seed, int generator) {
+  return (generator == 1 ? std::string("random") : "random" + std::to_string(generator)) + "-" +
+         std::to_string(seed);
+}
+
+bool is_random_scenario_name(const std::string& name, std::int64_t seed) {
+  for (int g = 1; g <= kRandomGeneratorLatest; ++g)
+    if (name == random_scenario_name(seed, g)) return true;
+  return false;
+}
 
 Scenario random_scenario(std::int64_t seed, int generator) {
   switch (generator) {

@@ -351,6 +351,10 @@ inline constexpr int kRandomGeneratorLatest = 2;
 // A new plausible warehouse with traffic, every choice from the seed; throws omni::Error for a
 // generator version that does not exist.
 Scenario random_scenario(std::int64_t seed, int generator = kRandomGeneratorLatest);
+// The name random_scenario gives a seed's scene: "random-N" (generator 1), "random<G>-N" after.
+std::string random_scenario_name(std::int64_t seed, int generator = kRandomGeneratorLatest);
+// Whether `name` is the name of the random scene of `seed`, from any generator version.
+bool is_random_scenario_name(const std::string& name, std::int64_t seed);
 // Whether p lies on the floor, `margin` inside its edges.
 bool on_floor(const FloorSpec& f, const Point2& p, double margin);
 // The scenario as YAML (loads back to the same scenario).
