@@ -868,20 +868,25 @@ void Dem::pooled_low_obstacles() {
   const std::size_t size = std::size_t(w) * std::size_t(rows_ + 1);
   pool_h_.assign(size, 0.0);
   pool_n_.assign(size, 0.0);
+  pool_obstacles_.assign(size, 0.0);
   // Integral images over the observed cells that are not obstacles yet: the sum of their points'
-  // heights above the ground without each cell's highest point, and the number of those points.
+  // heights above the ground without each cell's highest point, and the number of those points;
+  // and the number of obstacle cells.
   for (int row = 0; row < rows_; ++row) {
-    double h_run = 0, n_run = 0;
+    double h_run = 0, n_run = 0, o_run = 0;
     for (int col = 0; col < cols_; ++col) {
       const int i = index(col, row);
       const CellStats& s = stats_[i];
-      if (classified_[i] && state_[i] != CellState::kObstacle && s.count >= 3) {
+      if (state_[i] == CellState::kObstacle) {
+        o_run += 1;
+      } else if (classified_[i] && s.count >= 3) {
         h_run += double(s.sum_z - s.max_z) - double(s.count - 1) * ground_z_[i];
         n_run += double(s.count - 1);
       }
       const std::size_t at = std::size_t(row + 1) * w + std::size_t(col + 1);
       pool_h_[at] = pool_h_[at - w] + h_run;
       pool_n_[at] = pool_n_[at - w] + n_run;
+      pool_obstacles_[at] = pool_obstacles_[at - w] + o_run;
     }
   }
   revert_.clear();
@@ -902,7 +907,7 @@ void Dem::pooled_low_obstacles() {
                t[std::size_t(r1) * w + c0] + t[std::size_t(r0) * w + c0];
       };
       const double n = box(pool_n_);
-      if (n < 3) continue;
+      if (n < 3 || box(pool_obstacles_) > 0) continue;
       if (box(pool_h_) / n > o.pool_height_m + o.pool_sigmas * frame_sigma_[i] / std::sqrt(n))
         revert_.push_back(i);
     }

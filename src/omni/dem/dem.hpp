@@ -100,10 +100,12 @@ struct DemOptions {
   // ground is an obstacle when the points of the observed non-obstacle cells within
   // pool_radius_cells of it (a square), pooled, do too by pool_sigmas * sigma(R) / sqrt(N), N
   // their number. The pool averages the noise down over the object's top; floor cells beside it
-  // dilute it, so an object's edge cells may fail while its middle passes (radius 0 = off).
-  int pool_radius_cells = 2;    // cells, [0, 5]
+  // dilute it, so an object's edge cells may fail while its middle passes. The pool must hold no
+  // obstacle cell: beside a person or a rack face the smear's raised points would pass and join
+  // them to their neighbours, so only low objects standing apart are found (radius 0 = off).
+  int pool_radius_cells = 3;    // cells, [0, 5]
   double pool_height_m = 0.10;  // m, > 0
-  double pool_sigmas = 4.0;     // >= 0
+  double pool_sigmas = 8.0;     // >= 0
   // A cell is observed (ground unless obstacle) with at least
   // max(min_points_floor, min_points_ref * (ref_range_m / R)^density_exponent) points.
   double min_points_ref = 6.0;        // points, > 0
@@ -381,7 +383,8 @@ class Dem {
   std::vector<PolarCell> polar_;
   std::vector<float> horizon_;
   std::vector<float> slack_;  // occlusion_slack per cell
-  std::vector<double> pool_h_, pool_n_;  // pooled test: integral images of heights and counts
+  // Pooled test: integral images of heights, point counts and obstacle cells.
+  std::vector<double> pool_h_, pool_n_, pool_obstacles_;
 };
 
 // The instruction set of the binning's point loops and of the ground fit's scoring: the widest
