@@ -1,0 +1,40 @@
+#pragma once
+// The obstacle classifier's model file (docs/formats.md, "Obstacle classifier model"): one
+// versioned JSON document holding the feature layout, the codebook and the two boosted models
+// (pedestrian vs rest, AGV vs rest), with the trainer's provenance.
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "omni/boost/model.hpp"
+#include "omni/classify/bow_features.hpp"
+
+namespace omni {
+
+struct ClassifierModel {
+  static constexpr int kFormatVersion = 1;
+  static constexpr const char* kFormat = "omnistereo-obstacle-classifier";
+
+  ObstacleImageOptions image;
+  DescriptorOptions descriptor;
+  Codebook codebook;
+  BoostModel pedestrian, agv;  // scores: half log-odds of the class against the rest
+  nlohmann::json info = nlohmann::json::object();  // provenance (free-form)
+
+  nlohmann::json layout() const {
+    return bow_feature_layout(image, descriptor, codebook.words());
+  }
+  int num_features() const { return kWordRegions * codebook.words(); }
+
+  // Writes the file; throws omni::Error naming it when it cannot be written.
+  void save(const std::string& path) const;
+  nlohmann::json to_json() const;
+  // Reads and checks a model file: malformed JSON, a wrong format or version, a layout this code
+  // cannot compute, a codebook whose size is not the layout's words, or a boosted model whose
+  // layout or feature count differs from the file's layout: omni::Error naming the file, the
+  // field and what differs.
+  static ClassifierModel load(const std::string& path);
+  static ClassifierModel from_json(const nlohmann::json& doc, const std::string& file);
+};
+
+}  // namespace omni
