@@ -23,6 +23,33 @@ const std::vector<std::int64_t>& held_out_seeds() {
   return seeds;
 }
 
+std::vector<std::int64_t> parse_seed_list(const std::string& text) {
+  std::vector<std::int64_t> out;
+  if (text == "none") return out;
+  std::stringstream ss(text);
+  for (std::string part; std::getline(ss, part, ',');) {
+    const auto colon = part.find(':');
+    try {
+      std::size_t used = 0;
+      if (colon == std::string::npos) {
+        out.push_back(std::stoll(part, &used));
+        if (used != part.size()) throw std::invalid_argument(part);
+      } else {
+        std::size_t u2 = 0;
+        const std::int64_t a = std::stoll(part.substr(0, colon), &used);
+        const std::int64_t b = std::stoll(part.substr(colon + 1), &u2);
+        if (used != colon || u2 != part.size() - colon - 1 || b <= a || b - a > 100000)
+          throw std::invalid_argument(part);
+        for (std::int64_t s = a; s < b; ++s) out.push_back(s);
+      }
+    } catch (const std::logic_error&) {
+      throw Error("", "--seeds", "seeds and ranges A:B (B excluded), comma-separated",
+                  "'" + part + "'");
+    }
+  }
+  return out;
+}
+
 bool is_training_seed(std::int64_t seed) {
   return seed >= kTrainSeedMin && seed <= kTrainSeedMax;
 }

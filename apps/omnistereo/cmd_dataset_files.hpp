@@ -16,6 +16,9 @@ namespace omni::cli {
 inline constexpr std::int64_t kTrainSeedMin = 1000, kTrainSeedMax = 1999;
 const std::vector<std::int64_t>& held_out_seeds();  // 7, 13, 21, 42, 77, 500..509
 bool is_training_seed(std::int64_t seed);
+// A --seeds value: "1000:1040" (1040 excluded), "7,13,21", a mix "1000:1010,1500", or "none".
+// Throws omni::Error(field "--seeds") on anything else.
+std::vector<std::int64_t> parse_seed_list(const std::string& text);
 
 // One window sample: a crop_px x crop_px gray PNG whose central window_px x window_px square is
 // the window; (u, v) its centre in the image_px x image_px frame (pixel centres at integers).

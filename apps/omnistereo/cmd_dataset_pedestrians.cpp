@@ -40,34 +40,6 @@ struct DatasetArgs {
   bool allow_held_out = false, force = false;
 };
 
-// "1000:1040" (1040 excluded), "7,13,21", or a mix: "1000:1010,1500".
-std::vector<std::int64_t> parse_seed_list(const std::string& text) {
-  std::vector<std::int64_t> out;
-  if (text == "none") return out;
-  std::stringstream ss(text);
-  for (std::string part; std::getline(ss, part, ',');) {
-    const auto colon = part.find(':');
-    try {
-      std::size_t used = 0;
-      if (colon == std::string::npos) {
-        out.push_back(std::stoll(part, &used));
-        if (used != part.size()) throw std::invalid_argument(part);
-      } else {
-        std::size_t u2 = 0;
-        const std::int64_t a = std::stoll(part.substr(0, colon), &used);
-        const std::int64_t b = std::stoll(part.substr(colon + 1), &u2);
-        if (used != colon || u2 != part.size() - colon - 1 || b <= a || b - a > 100000)
-          throw std::invalid_argument(part);
-        for (std::int64_t s = a; s < b; ++s) out.push_back(s);
-      }
-    } catch (const std::logic_error&) {
-      throw Error("", "--seeds", "seeds and ranges A:B (B excluded), comma-separated",
-                  "'" + part + "'");
-    }
-  }
-  return out;
-}
-
 // A crop_px x crop_px crop of `frame` centred on pixel (cu, cv), rotated by angle_deg
 // (counter-clockwise as displayed) about that centre; the border replicated. Angle 0 copies
 // pixels exactly.

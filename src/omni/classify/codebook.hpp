@@ -46,7 +46,10 @@ class Codebook {
   const float* center(int k) const { return centers_.data() + std::size_t(k) * kDims; }
 
   // words[i] = the index of the centre nearest (Euclidean) descriptor i (n descriptors of kDims
-  // floats, contiguous); ties go to the lower index. No allocation, no throw.
+  // floats, contiguous); ties go to the lower index. Values are compared in 16-bit fixed point
+  // (1/4096) where SSE2 is available: a centre less than about 1e-3 (squared distance) farther
+  // than the nearest may win a near tie. Descriptor and centre values must lie in [0, 8). No
+  // allocation, no throw.
   void assign(const float* descriptors, std::size_t n, std::uint16_t* words) const;
 
   nlohmann::json to_json() const;  // [[24 floats], ...]
@@ -61,6 +64,10 @@ class Codebook {
   // norms_[k] = |centre k|^2 (+inf for the padding), so that the nearest centre minimises
   // norms_[k] - 2 x . c_k.
   std::vector<float> ct_, norms_;
+  // The same in 16-bit fixed point (kScale units) for the SSE kernel (codebook.cpp).
+  static constexpr float kScale = 4096.0F;
+  std::vector<std::int16_t> cq_;
+  std::vector<std::int32_t> qnorms_;
 };
 
 // k-means (cv::kmeans, k-means++ initialisation from options.seed) over n descriptors.

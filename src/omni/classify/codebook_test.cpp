@@ -23,6 +23,7 @@ TEST(Codebook, AssignIsTheBruteForceNearestCentre) {
     const std::vector<float> x = random_rows(n, 99);
     std::vector<std::uint16_t> got(n);
     cb.assign(x.data(), n, got.data());
+    std::size_t exact = 0;
     for (std::size_t i = 0; i < n; ++i) {
       int best = 0;
       double best_d = 1e300;
@@ -34,14 +35,17 @@ TEST(Codebook, AssignIsTheBruteForceNearestCentre) {
         }
         if (d < best_d) best_d = d, best = k;
       }
-      // Equal up to float rounding of near ties: the chosen centre is as near as the best.
+      // The fixed-point kernel may take a near tie: the chosen centre is as near as the best
+      // within the rounding of 24 values to 1/4096.
       double dg = 0;
       for (int j = 0; j < Codebook::kDims; ++j) {
         const double e = double(x[i * Codebook::kDims + j]) - cb.center(got[i])[j];
         dg += e * e;
       }
-      EXPECT_LE(dg, best_d + 1e-5) << words << " " << i << " got " << got[i] << " want " << best;
+      EXPECT_LE(dg, best_d + 1e-3) << words << " " << i << " got " << got[i] << " want " << best;
+      exact += got[i] == best;
     }
+    EXPECT_GE(exact, n - 2) << words;
   }
 }
 

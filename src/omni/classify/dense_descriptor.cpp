@@ -1,7 +1,7 @@
 // OpenCV computes the border padding, the central differences and cartToPolar (vectorised); the
-// orientation binning and the cell sums are ours: plain loops over contiguous rows that the
-// compiler vectorises, running box sums instead of an integral image (the sums stay the size of a
-// cell, so float keeps them exact to 1e-6 relative).
+// orientation binning and the cell sums are ours: one plane per orientation, plain loops over
+// contiguous rows that the compiler vectorises, running box sums instead of an integral image
+// (the sums stay the size of a cell, so float keeps them exact to 1e-6 relative).
 #include "omni/classify/dense_descriptor.hpp"
 
 #include <algorithm>
@@ -11,6 +11,13 @@
 
 #include "omni/core/error.hpp"
 #include "omni/core/options.hpp"
+
+#if defined(__SSE2__) && !defined(OMNI_CLASSIFY_FORCE_SCALAR)
+#include <immintrin.h>
+#define OMNI_DESCRIPTOR_SSE 1
+#else
+#define OMNI_DESCRIPTOR_SSE 0
+#endif
 
 namespace omni {
 
@@ -39,62 +46,81 @@ void DenseDescriptor::compute(const cv::Mat& gray, DescriptorGrid& out) {
   cv::Sobel(padded_, gy_, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
   cv::cartToPolar(gx_, gy_, mag_, angle_);
 
-  // Orientation bins, 6 floats a pixel.
-  bins_.resize(std::size_t(wp) * std::size_t(hp) * B);
+  // Orientation bins, one plane per bin: the soft weights of all 6 bins computed branch-free
+  // (w_k = max(0, 1 - circular distance of t to k)), so the loop vectorises over pixels.
+  const std::size_t plane = std::size_t(wp) * std::size_t(hp);
+  bins_.resize(plane * B);
   constexpr float kPi = std::numbers::pi_v<float>;
   constexpr float kPerBin = float(B) / kPi;
+  trow_.resize(std::size_t(wp));
   for (int y = 0; y < hp; ++y) {
     const float* m = mag_.ptr<float>(y);
     const float* a = angle_.ptr<float>(y);
-    float* b = bins_.data() + std::size_t(y) * std::size_t(wp) * B;
-    for (int x = 0; x < wp; ++x) {
-      float ang = a[x];
-      ang = ang >= kPi ? ang - kPi : ang;
-      const float t = ang * kPerBin - 0.5F;
-      const float fl = std::floor(t);
-      const float frac = t - fl;
-      int b0 = int(fl);
-      b0 = b0 < 0 ? b0 + B : (b0 >= B ? b0 - B : b0);
-      const int b1 = b0 + 1 == B ? 0 : b0 + 1;
-      float* px = b + x * B;
-      for (int k = 0; k < B; ++k) px[k] = 0.0F;
-      px[b0] += m[x] * (1.0F - frac);
-      px[b1] += m[x] * frac;
+    float* t = trow_.data();
+    int x0 = 0;
+#if OMNI_DESCRIPTOR_SSE
+    const __m128 pi = _mm_set1_ps(kPi), per_bin = _mm_set1_ps(kPerBin), half = _mm_set1_ps(0.5F);
+    for (; x0 + 4 <= wp; x0 += 4) {
+      const __m128 av = _mm_loadu_ps(a + x0);
+      const __m128 folded = _mm_sub_ps(av, _mm_and_ps(_mm_cmpge_ps(av, pi), pi));
+      _mm_storeu_ps(t + x0, _mm_sub_ps(_mm_mul_ps(folded, per_bin), half));
     }
-  }
-  // The rows and columns of the padded image outside [1, hp - 2] x [1, wp - 2] have no central
-  // difference of their own; no cell reaches them.
-  // Horizontal sums over c pixels: hsum(y, x) = sum_{i < c} bins(y, x + i).
-  const int hw = wp - c + 1, bh = hp - c + 1;
-  hsum_.resize(std::size_t(hw) * std::size_t(hp) * B);
-  for (int y = 0; y < hp; ++y) {
-    const float* b = bins_.data() + std::size_t(y) * std::size_t(wp) * B;
-    float* o = hsum_.data() + std::size_t(y) * std::size_t(hw) * B;
-    float acc[B] = {};
-    for (int i = 0; i < c; ++i)
-      for (int k = 0; k < B; ++k) acc[k] += b[i * B + k];
-    for (int k = 0; k < B; ++k) o[k] = acc[k];
-    for (int x = 1; x < hw; ++x) {
-      for (int k = 0; k < B; ++k) {
-        acc[k] += b[(x + c - 1) * B + k] - b[(x - 1) * B + k];
-        o[x * B + k] = acc[k];
+#endif
+    for (int x = x0; x < wp; ++x) {
+      const float folded = a[x] >= kPi ? a[x] - kPi : a[x];
+      t[x] = folded * kPerBin - 0.5F;  // [-0.5, B - 0.5), bin units
+    }
+    float* b = bins_.data() + std::size_t(y) * std::size_t(wp);
+    for (int k = 0; k < B; ++k) {
+      float* bk = b + std::size_t(k) * plane;
+      const float fk = float(k);
+      int x = 0;
+#if OMNI_DESCRIPTOR_SSE
+      const __m128 kv = _mm_set1_ps(fk), nb = _mm_set1_ps(float(B)), one = _mm_set1_ps(1.0F);
+      const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+      for (; x + 4 <= wp; x += 4) {
+        const __m128 d0 = _mm_and_ps(_mm_sub_ps(_mm_loadu_ps(t + x), kv), abs_mask);
+        const __m128 d = _mm_min_ps(d0, _mm_sub_ps(nb, d0));
+        const __m128 w = _mm_max_ps(_mm_sub_ps(one, d), _mm_setzero_ps());
+        _mm_storeu_ps(bk + x, _mm_mul_ps(_mm_loadu_ps(m + x), w));
+      }
+#endif
+      for (; x < wp; ++x) {
+        const float d0 = std::fabs(t[x] - fk);
+        const float d1 = float(B) - d0;
+        const float d = d0 < d1 ? d0 : d1;
+        const float w = 1.0F - d;
+        bk[x] = w > 0.0F ? m[x] * w : 0.0F;
       }
     }
   }
-  // Vertical sums over c rows: box(y, x) = sum_{j < c} hsum(y + j, x), row by row.
-  const std::size_t row = std::size_t(hw) * B;
-  box_.resize(row * std::size_t(bh));
-  std::fill(box_.begin(), box_.begin() + std::ptrdiff_t(row), 0.0F);
-  for (int j = 0; j < c; ++j) {
-    const float* hs = hsum_.data() + std::size_t(j) * row;
-    for (std::size_t e = 0; e < row; ++e) box_[e] += hs[e];
-  }
-  for (int y = 1; y < bh; ++y) {
-    const float* prev = box_.data() + std::size_t(y - 1) * row;
-    const float* add = hsum_.data() + std::size_t(y + c - 1) * row;
-    const float* sub = hsum_.data() + std::size_t(y - 1) * row;
-    float* o = box_.data() + std::size_t(y) * row;
-    for (std::size_t e = 0; e < row; ++e) o[e] = prev[e] + add[e] - sub[e];
+  // Cell sums per plane: vertical running sums over c rows (vectorised along the row), then
+  // horizontal sums of c of them: box(y, x) = sum_{j < c, i < c} bins(y + j, x + i), for the
+  // top-left pixels y in [0, hp - c], x in [0, wp - c].
+  const int bw = wp - c + 1, bh = hp - c + 1;
+  hsum_.resize(std::size_t(wp) * std::size_t(bh));
+  box_.resize(std::size_t(bw) * std::size_t(bh) * B);
+  for (int k = 0; k < B; ++k) {
+    const float* bk = bins_.data() + std::size_t(k) * plane;
+    float* v0 = hsum_.data();
+    for (int x = 0; x < wp; ++x) v0[x] = 0.0F;
+    for (int j = 0; j < c; ++j)
+      for (int x = 0; x < wp; ++x) v0[x] += bk[std::size_t(j) * std::size_t(wp) + std::size_t(x)];
+    for (int y = 1; y < bh; ++y) {
+      const float* prev = hsum_.data() + std::size_t(y - 1) * std::size_t(wp);
+      const float* add = bk + std::size_t(y + c - 1) * std::size_t(wp);
+      const float* sub = bk + std::size_t(y - 1) * std::size_t(wp);
+      float* o = hsum_.data() + std::size_t(y) * std::size_t(wp);
+      for (int x = 0; x < wp; ++x) o[x] = prev[x] + add[x] - sub[x];
+    }
+    float* box = box_.data() + std::size_t(k) * std::size_t(bw) * std::size_t(bh);
+    for (int y = 0; y < bh; ++y) {
+      const float* v = hsum_.data() + std::size_t(y) * std::size_t(wp);
+      float* o = box + std::size_t(y) * std::size_t(bw);
+      for (int x = 0; x < bw; ++x) o[x] = 0.0F;
+      for (int i = 0; i < c; ++i)
+        for (int x = 0; x < bw; ++x) o[x] += v[x + i];
+    }
   }
   // Descriptors: the 4 cells around each grid position, normalised.
   out.cols = descriptor_grid_count(w, s);
@@ -102,19 +128,20 @@ void DenseDescriptor::compute(const cv::Mat& gray, DescriptorGrid& out) {
   out.data.resize(out.size() * D);
   const float eps = float(options_.norm_eps) * float(4 * c * c);
   const float eps2 = eps * eps;
+  const std::size_t bplane = std::size_t(bw) * std::size_t(bh);
   for (int j = 0; j < out.rows; ++j) {
     const int yp = j * s + s / 2 + pad;
-    const float* top = box_.data() + std::size_t(yp - c) * row;
-    const float* bottom = box_.data() + std::size_t(yp) * row;
+    const std::size_t top = std::size_t(yp - c) * std::size_t(bw);
+    const std::size_t bottom = std::size_t(yp) * std::size_t(bw);
     for (int i = 0; i < out.cols; ++i) {
       const int xp = i * s + s / 2 + pad;
       float* d = out.data.data() + (std::size_t(j) * std::size_t(out.cols) + std::size_t(i)) * D;
-      const float* cells[4] = {top + (xp - c) * B, top + xp * B, bottom + (xp - c) * B,
-                               bottom + xp * B};
+      const std::size_t cells[4] = {top + std::size_t(xp - c), top + std::size_t(xp),
+                                    bottom + std::size_t(xp - c), bottom + std::size_t(xp)};
       float n2 = 0.0F;
       for (int q = 0; q < 4; ++q)
         for (int k = 0; k < B; ++k) {
-          const float v = cells[q][k];
+          const float v = box_[std::size_t(k) * bplane + cells[q]];
           d[q * B + k] = v;
           n2 += v * v;
         }

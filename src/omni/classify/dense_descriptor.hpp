@@ -74,7 +74,7 @@ class DenseDescriptor {
  private:
   DescriptorOptions options_;
   cv::Mat padded_, gx_, gy_, mag_, angle_;
-  std::vector<float> bins_, hsum_, box_;  // per pixel 6 bins; horizontal sums; box sums
+  std::vector<float> trow_, bins_, hsum_, box_;  // 6 bin planes; vertical sums; 6 cell-sum planes
 };
 
 }  // namespace omni
