@@ -2,7 +2,7 @@
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps build test demo bench models clean format fuzz
+.PHONY: all deps build test demo bench models classifier-model clean format fuzz
 
 all: build
 
@@ -48,6 +48,22 @@ models: build
 	$(BUILD_DIR)/bin/omnistereo train detector --data $(DATASETS)/pedestrians \
 	  --out models/pedestrian-acf.json --eval $(DATASETS)/heldout-seeds \
 	  --eval $(DATASETS)/warehouse-basic --force
+	$(MAKE) classifier-model
+
+# Reproduces the shipped obstacle classifier (docs/classification.md,
+# models/obstacle-classifier.txt): the pipeline's obstacle images on the training scenes (random
+# seeds 1000-1199) and on the held-out seeds and built-in scenarios, then the trainer.
+classifier-model: build
+	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles \
+	  --seeds 1000:1200 --frames-per-seed 4 --force
+	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles-heldout-seeds \
+	  --seeds 7,13,21,42,77,500:510 --frames-per-seed 4 --allow-held-out --force
+	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles-heldout-scenarios \
+	  --seeds none --scenario warehouse-busy --scenario occlusion --scenario warehouse-basic \
+	  --frames-per-seed 8 --allow-held-out --force
+	$(BUILD_DIR)/bin/omnistereo -q train classifier --data $(DATASETS)/obstacles \
+	  --out models/obstacle-classifier.json --eval $(DATASETS)/obstacles-heldout-seeds \
+	  --eval $(DATASETS)/obstacles-heldout-scenarios --force
 
 format:
 	find src apps bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i

@@ -34,6 +34,7 @@ struct Args {
   bool gt_boxes = true;
   double gt_min_visible = 0.5, max_range_m = 12.0;
   int size_px = 100;
+  int render_size = 0;
   bool allow_held_out = false, force = false;
 };
 
@@ -91,6 +92,7 @@ int run(const Args& a) {
       a.gt_boxes ? "" : " --no-gt-boxes");
   for (const std::string& n : a.scenarios) argv_text += " --scenario " + n;
   if (!a.config.empty()) argv_text += " --config " + a.config;
+  if (a.render_size > 0) argv_text += fmt::format(" --render-size {}", a.render_size);
   if (a.allow_held_out) argv_text += " --allow-held-out";
   const std::vector<std::int64_t> seeds = parse_seed_list(a.seeds);
   if (seeds.empty() && a.scenarios.empty())
@@ -117,7 +119,10 @@ int run(const Args& a) {
   std::vector<sim::Scenario> scenes;
   for (std::int64_t s : seeds) scenes.push_back(sim::random_scenario(s));
   for (const std::string& n : a.scenarios) scenes.push_back(sim::load_scenario(n));
-  for (sim::Scenario& s : scenes) s.ground_truth.depth = false;
+  for (sim::Scenario& s : scenes) {
+    if (a.render_size > 0) s.rig.image_size = a.render_size;
+    s.ground_truth.depth = false;
+  }
   fs::remove_all(out / "img");
   fs::create_directories(out / "img");
   std::ofstream csv(out / "obstacles.csv");
@@ -201,6 +206,7 @@ int run(const Args& a) {
   for (const sim::Scenario& s : scenes) names.push_back(s.name);
   meta["scenes"] = names;
   meta["frames_per_seed"] = a.frames_per_seed;
+  meta["render_size"] = a.render_size;
   meta["image"] = {{"size_px", image.size_px}, {"margin", image.margin}};
   meta["counts"] = counts;
   meta["frames"] = n_frames;
@@ -244,6 +250,9 @@ const RegisterCommand kDatasetObstacles(
       app.add_option("--size", a->size_px, "Obstacle image's longer side, px (the classifier's)")
           ->check(CLI::Range(16, 256))
           ->capture_default_str();
+      app.add_option("--render-size", a->render_size,
+                     "Render at this image side instead of the scenario's (0: the scenario's)")
+          ->check(CLI::Range(0, 4096));
       app.add_option("--config", a->config, "Pipeline options YAML (omnistereo run --dump-config)");
       app.add_flag("--allow-held-out", a->allow_held_out,
                    "Allow seeds outside 1000-1999 and built-in scenarios (evaluation sets)");

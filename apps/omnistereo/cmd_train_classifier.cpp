@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
+#include <sstream>
 
 #include "cmd_dataset_files.hpp"
 #include "command.hpp"
@@ -23,6 +24,7 @@
 #include "omni/core/random.hpp"
 #include "omni/core/thread_pool.hpp"
 #include "omni/core/version.hpp"
+#include "omni/io/output_file.hpp"
 
 namespace omni::cli {
 namespace {
@@ -38,7 +40,7 @@ struct Args {
   std::size_t descriptors = 1000000;
   std::size_t max_other = 0;  // 0 = all
   double min_visible = 0.3;
-  bool flip = true;
+  bool flip = true, force = false;
   ClassifierOptions classifier;
 };
 
@@ -184,6 +186,9 @@ int run(Args& a) {
     if (a.data.empty() || a.out.empty())
       throw UsageError("", a.data.empty() ? "--data" : "--out",
                        "--data DIR and --out MODEL (or --evaluate-only MODEL)");
+    if (fs::exists(a.out) && !a.force)
+      throw Error(a.out, "--out", "a new file (use --force to overwrite)", "an existing file");
+    for (const std::string& d : a.data) refuse_output_is_input(a.out, "--out", {{d, "--data"}});
     train = load(a.data, a.min_visible, a.max_other, a.boost.seed);
     for (const std::string& s : train.scenes) {
       const bool random = s.rfind("random-", 0) == 0;
@@ -327,13 +332,14 @@ int run(Args& a) {
   model->info = info;
   const fs::path out = a.out;
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  model->save(a.out);
-  const std::uintmax_t bytes = fs::file_size(out);
+  const std::string doc = model->to_json().dump() + "\n";
+  write_file_atomic(out, doc);
+  const std::uintmax_t bytes = doc.size();
   std::size_t count[3] = {};
   for (int lb : train.labels) ++count[lb];
   fs::path txt = out;
   txt.replace_extension(".txt");
-  std::ofstream t(txt);
+  std::ostringstream t;
   t << "# " << out.filename().string() << "\n\n"
     << "The obstacle classifier (docs/classification.md): a " << model->codebook.words()
     << "-word codebook of 24-d dense HOG-type descriptors (cells of " << a.descriptor.cell_px
@@ -356,7 +362,7 @@ int run(Args& a) {
     << fmt::format("{:.1f}", boost_s[0]) << " s, AGV model " << fmt::format("{:.1f}", boost_s[1])
     << " s).\n"
     << report_text;
-  if (!t) throw Error(txt.string(), "", "a writable file");
+  write_file_atomic(txt, t.str());
   log::info("train classifier: -> {} ({} bytes) and {}, {:.1f} s", a.out, bytes, txt.string(),
             total_s);
   return 0;
@@ -395,6 +401,7 @@ const RegisterCommand kTrainClassifier(
       app.add_option("--max-other", a->max_other,
                      "At most this many 'other' images a dataset (a seeded pick; 0 = all)")
           ->capture_default_str();
+      app.add_flag("--force", a->force, "Overwrite --out and the training record beside it");
       app.add_flag("--flip,!--no-flip", a->flip, "Also train on mirror images")->capture_default_str();
       app.add_option("--seed", a->boost.seed, "Seed (descriptor sampling, k-means, boosting)")
           ->capture_default_str();
