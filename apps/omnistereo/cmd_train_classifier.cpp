@@ -33,7 +33,7 @@ namespace fs = std::filesystem;
 
 struct Args {
   std::vector<std::string> data, eval;
-  std::string out, evaluate_model;
+  std::string out, evaluate_model, predictions;
   CodebookTrainOptions codebook;
   DescriptorOptions descriptor;
   BoostTrainOptions boost;
@@ -52,7 +52,7 @@ struct Loaded {
   std::vector<cv::Mat> images;
   std::vector<int> labels;      // 0 pedestrian, 1 agv, 2 other
   std::vector<double> heights;  // m
-  std::vector<std::string> sources;
+  std::vector<std::string> sources, files;
   std::set<std::string> scenes;
 };
 
@@ -83,6 +83,7 @@ Loaded load(const std::vector<std::string>& dirs, double min_visible, std::size_
       l.labels.push_back(obstacle_label_index(s->label));
       l.heights.push_back(s->height_m);
       l.sources.push_back(s->source);
+      l.files.push_back((fs::path(dir) / s->file).string());
       l.scenes.insert(s->scene);
     }
   }
@@ -285,10 +286,21 @@ int run(Args& a) {
 
   // Evaluation (single frame) on the held-out sets.
   nlohmann::json ev = nlohmann::json::array();
-  std::string report_text;
+  std::string report_text, predictions = "file,source,label,predicted,p_pedestrian,p_agv\n";
   for (const auto& [dir, e] : evals) {
     const std::vector<float> rows = compute_features(e, *model, false, pool, "eval features");
     const Confusion all = evaluate(e, rows, *model, a.classifier);
+    if (!a.predictions.empty()) {
+      const std::size_t nf = std::size_t(model->num_features());
+      for (std::size_t i = 0; i < e.images.size(); ++i) {
+        const float* x = rows.data() + i * nf;
+        const double pp = BoostModel::probability(model->pedestrian.score(x));
+        const double pa = BoostModel::probability(model->agv.score(x));
+        predictions += fmt::format(
+            "{},{},{},{},{:.4f},{:.4f}\n", e.files[i], e.sources[i], kObstacleLabels[e.labels[i]],
+            kObstacleLabels[predicted_index(decide_class(pp, pa, e.heights[i], a.classifier))], pp, pa);
+      }
+    }
     nlohmann::json by_source;
     std::string text = fmt::format(
         "\nSingle-frame classification on {} (held out; scenes {}; {} images):\n\n{}", dir,
@@ -306,6 +318,7 @@ int run(Args& a) {
                   {"figures", all.to_json()},
                   {"by_source", by_source}});
   }
+  if (!a.predictions.empty()) write_file_atomic(a.predictions, predictions);
   if (!a.evaluate_model.empty()) return 0;
 
   const double total_s = seconds_since(t0);
@@ -378,6 +391,9 @@ const RegisterCommand kTrainClassifier(
       app.add_option("--out", a->out, "Model file to write (e.g. models/obstacle-classifier.json)");
       app.add_option("--eval", a->eval, "Held-out dataset folder to report on, repeatable");
       app.add_option("--evaluate-only", a->evaluate_model, "Only evaluate this model on --eval");
+      app.add_option("--predictions", a->predictions,
+                     "Write each --eval image's class and probabilities (CSV: file, source, label, "
+                     "predicted, p_pedestrian, p_agv)");
       app.add_option("--words", a->codebook.words, "Codebook size K")->capture_default_str();
       app.add_option("--kmeans-iterations", a->codebook.iterations, "k-means iterations at most")
           ->capture_default_str();

@@ -34,7 +34,7 @@ struct DescriptorOptions {
   static constexpr int kOrientations = 6, kCells = 4, kDims = kCells * kOrientations;
 
   int cell_px = 8;        // px, side of each of the 2 x 2 cells, [2, 16]
-  int stride_px = 2;      // px, step of the descriptor grid, [1, 8]
+  int stride_px = 3;      // px, step of the descriptor grid, [1, 8]
   double norm_eps = 1.0;  // grey levels per pixel, (0, 100]
 
   template <class V>

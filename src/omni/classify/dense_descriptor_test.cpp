@@ -85,7 +85,9 @@ TEST(DenseDescriptor, MatchesThePlainReference) {
 
 TEST(DenseDescriptor, FlatImageHasZeroDescriptors) {
   DescriptorGrid g;
-  DenseDescriptor(DescriptorOptions{}).compute(cv::Mat(20, 30, CV_8UC1, cv::Scalar(90)), g);
+  DescriptorOptions o;
+  o.stride_px = 2;
+  DenseDescriptor(o).compute(cv::Mat(20, 30, CV_8UC1, cv::Scalar(90)), g);
   EXPECT_EQ(g.cols, 15);
   EXPECT_EQ(g.rows, 10);
   for (float v : g.data) EXPECT_EQ(v, 0.0F);
