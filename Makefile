@@ -52,19 +52,17 @@ models: build
 
 # Reproduces the shipped obstacle classifier (docs/classification.md,
 # models/obstacle-classifier.txt): the pipeline's obstacle images on the training scenes (random
-# seeds 1000-1399) and on the held-out seeds and built-in scenarios, then the trainer.
+# seeds 1000-1199, generator 2) and on the held-out seeds and built-in scenarios, then the trainer.
 classifier-model: build
 	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles \
 	  --seeds 1000:1200 --frames-per-seed 4 --force
-	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles-2 \
-	  --seeds 1200:1400 --frames-per-seed 4 --force
 	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles-heldout-seeds \
 	  --seeds 7,13,21,42,77,500:510 --frames-per-seed 4 --allow-held-out --force
 	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles-heldout-scenarios \
 	  --seeds none --scenario warehouse-busy --scenario occlusion --scenario warehouse-basic \
 	  --frames-per-seed 8 --allow-held-out --force
 	$(BUILD_DIR)/bin/omnistereo -q train classifier --data $(DATASETS)/obstacles \
-	  --data $(DATASETS)/obstacles-2 --out models/obstacle-classifier.json \
+	  --max-other 10000 --out models/obstacle-classifier.json \
 	  --eval $(DATASETS)/obstacles-heldout-seeds --eval $(DATASETS)/obstacles-heldout-scenarios \
 	  --force
 

@@ -35,6 +35,7 @@ struct Args {
   double gt_min_visible = 0.5, max_range_m = 12.0;
   int size_px = 100;
   int render_size = 0;
+  int generator = sim::kRandomGeneratorLatest;
   bool allow_held_out = false, force = false;
 };
 
@@ -87,8 +88,8 @@ void write_png(const fs::path& path, const cv::Mat& img) {
 int run(const Args& a) {
   std::string argv_text = fmt::format(
       "omnistereo dataset obstacles --out {} --seeds {} --frames-per-seed {} --size {} "
-      "--max-range {:g} --gt-min-visible {:g}{}",
-      a.out, a.seeds, a.frames_per_seed, a.size_px, a.max_range_m, a.gt_min_visible,
+      "--max-range {:g} --gt-min-visible {:g} --generator {}{}",
+      a.out, a.seeds, a.frames_per_seed, a.size_px, a.max_range_m, a.gt_min_visible, a.generator,
       a.gt_boxes ? "" : " --no-gt-boxes");
   for (const std::string& n : a.scenarios) argv_text += " --scenario " + n;
   if (!a.config.empty()) argv_text += " --config " + a.config;
@@ -117,7 +118,7 @@ int run(const Args& a) {
     throw Error(a.out, "--out", "an empty or new folder (use --force to overwrite)",
                 "a non-empty folder");
   std::vector<sim::Scenario> scenes;
-  for (std::int64_t s : seeds) scenes.push_back(sim::random_scenario(s));
+  for (std::int64_t s : seeds) scenes.push_back(sim::random_scenario(s, a.generator));
   for (const std::string& n : a.scenarios) scenes.push_back(sim::load_scenario(n));
   for (sim::Scenario& s : scenes) {
     if (a.render_size > 0) s.rig.image_size = a.render_size;
@@ -206,6 +207,7 @@ int run(const Args& a) {
   for (const sim::Scenario& s : scenes) names.push_back(s.name);
   meta["scenes"] = names;
   meta["frames_per_seed"] = a.frames_per_seed;
+  meta["generator"] = a.generator;
   meta["render_size"] = a.render_size;
   meta["image"] = {{"size_px", image.size_px}, {"margin", image.margin}};
   meta["counts"] = counts;
@@ -249,6 +251,10 @@ const RegisterCommand kDatasetObstacles(
           ->capture_default_str();
       app.add_option("--size", a->size_px, "Obstacle image's longer side, px (the classifier's)")
           ->check(CLI::Range(16, 256))
+          ->capture_default_str();
+      app.add_option("--generator", a->generator,
+                     "Random scene generator version of --seeds (docs/scenarios.md)")
+          ->check(CLI::Range(1, sim::kRandomGeneratorLatest))
           ->capture_default_str();
       app.add_option("--render-size", a->render_size,
                      "Render at this image side instead of the scenario's (0: the scenario's)")

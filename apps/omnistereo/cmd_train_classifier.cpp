@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -192,8 +193,16 @@ int run(Args& a) {
     for (const std::string& d : a.data) refuse_output_is_input(a.out, "--out", {{d, "--data"}});
     train = load(a.data, a.min_visible, a.max_other, a.boost.seed);
     for (const std::string& s : train.scenes) {
-      const bool random = s.rfind("random-", 0) == 0;
-      if (!random || !is_training_seed(std::stoll(s.substr(7))))
+      // "random-<seed>" (generator 1) or "random<generator>-<seed>".
+      const std::size_t dash = s.find('-');
+      const std::string prefix = s.substr(0, dash), number = dash == std::string::npos ? "" : s.substr(dash + 1);
+      const auto digits = [](const std::string& t) {
+        return !t.empty() && t.size() < 10 &&
+               std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+      };
+      const bool random = prefix.rfind("random", 0) == 0 &&
+                          (prefix.size() == 6 || digits(prefix.substr(6))) && digits(number);
+      if (!random || !is_training_seed(std::stoll(number)))
         throw Error(a.data.front(), "scene",
                     fmt::format("training scenes only (--random seeds {}-{})", kTrainSeedMin,
                                 kTrainSeedMax),

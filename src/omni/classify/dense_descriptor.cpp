@@ -9,6 +9,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "omni/classify/image_buffer.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/options.hpp"
 
@@ -41,10 +42,16 @@ void DenseDescriptor::compute(const cv::Mat& gray, DescriptorGrid& out) {
   constexpr int B = DescriptorOptions::kOrientations, D = DescriptorOptions::kDims;
   const int c = options_.cell_px, s = options_.stride_px, pad = c + 1;
   const int w = gray.cols, h = gray.rows, wp = w + 2 * pad, hp = h + 2 * pad;
-  cv::copyMakeBorder(gray, padded_, pad, pad, pad, pad, cv::BORDER_REPLICATE);
-  cv::Sobel(padded_, gx_, CV_32F, 1, 0, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
-  cv::Sobel(padded_, gy_, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
-  cv::cartToPolar(gx_, gy_, mag_, angle_);
+  // Views of the largest buffers so far: OpenCV writes into a view of the right size and type
+  // without reallocating, so images of varying sizes allocate nothing once the buffers fit.
+  const cv::Size size(wp, hp);
+  cv::Mat padded = image_view(padded_, size, CV_8UC1), gx = image_view(gx_, size, CV_32F),
+          gy = image_view(gy_, size, CV_32F), mag = image_view(mag_, size, CV_32F),
+          angle = image_view(angle_, size, CV_32F);
+  cv::copyMakeBorder(gray, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
+  cv::Sobel(padded, gx, CV_32F, 1, 0, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
+  cv::Sobel(padded, gy, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
+  cv::cartToPolar(gx, gy, mag, angle);
 
   // Orientation bins, one plane per bin: the soft weights of all 6 bins computed branch-free
   // (w_k = max(0, 1 - circular distance of t to k)), so the loop vectorises over pixels.
@@ -54,8 +61,8 @@ void DenseDescriptor::compute(const cv::Mat& gray, DescriptorGrid& out) {
   constexpr float kPerBin = float(B) / kPi;
   trow_.resize(std::size_t(wp));
   for (int y = 0; y < hp; ++y) {
-    const float* m = mag_.ptr<float>(y);
-    const float* a = angle_.ptr<float>(y);
+    const float* m = mag.ptr<float>(y);
+    const float* a = angle.ptr<float>(y);
     float* t = trow_.data();
     int x0 = 0;
 #if OMNI_DESCRIPTOR_SSE

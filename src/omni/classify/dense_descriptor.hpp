@@ -73,7 +73,7 @@ class DenseDescriptor {
 
  private:
   DescriptorOptions options_;
-  cv::Mat padded_, gx_, gy_, mag_, angle_;
+  cv::Mat padded_, gx_, gy_, mag_, angle_;  // buffers; compute() works on views of them
   std::vector<float> trow_, bins_, hsum_, box_;  // 6 bin planes; vertical sums; 6 cell-sum planes
 };
 

@@ -8,6 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "omni/classify/image_buffer.hpp"
 #include "omni/core/random.hpp"
 
 namespace omni {
@@ -117,6 +118,39 @@ TEST(DenseDescriptor, EdgeOrientationsLightTheirBins) {
     const int strongest = int(std::max_element(per_bin, per_bin + 6) - per_bin);
     EXPECT_EQ(strongest, nearest) << deg << ": " << per_bin[0] << " " << per_bin[1] << " " << per_bin[2] << " " << per_bin[3] << " " << per_bin[4] << " " << per_bin[5];
   }
+}
+
+}  // namespace
+}  // namespace omni
+
+namespace omni {
+namespace {
+
+TEST(DenseDescriptor, ReusedBuffersGiveTheSameDescriptors) {
+  // A computer that has seen a larger image computes a smaller one exactly as a fresh one does
+  // (its buffers are views of the larger ones).
+  DenseDescriptor used{DescriptorOptions{}};
+  DescriptorGrid g;
+  used.compute(noise(100, 90, 1), g);
+  const cv::Mat small = noise(41, 57, 2);
+  DescriptorGrid a, b;
+  used.compute(small, a);
+  DenseDescriptor(DescriptorOptions{}).compute(small, b);
+  EXPECT_EQ(a.cols, b.cols);
+  EXPECT_EQ(a.data, b.data);
+}
+
+TEST(ImageView, GrowsOnlyWhenTooSmall) {
+  cv::Mat buf;
+  cv::Mat v = image_view(buf, cv::Size(30, 20), CV_32F);
+  EXPECT_EQ(v.size(), cv::Size(30, 20));
+  const uchar* data = buf.data;
+  v = image_view(buf, cv::Size(10, 15), CV_32F);
+  EXPECT_EQ(buf.data, data);
+  EXPECT_EQ(v.size(), cv::Size(10, 15));
+  v = image_view(buf, cv::Size(40, 10), CV_32F);
+  EXPECT_EQ(buf.cols, 40);
+  EXPECT_EQ(buf.rows, 20);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <filesystem>
 
+#include "omni/classify/image_buffer.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/options.hpp"
 
@@ -16,7 +17,7 @@ std::atomic<std::uint64_t> g_serial{0};
 struct Scratch {
   std::uint64_t serial = 0;
   BowFeatureExtractor extractor;
-  cv::Mat image, shrunk;
+  cv::Mat image, shrunk;  // buffers: the cut works on views of them (image_view)
   std::vector<float> features;
 };
 
@@ -120,8 +121,9 @@ void ObstacleClassifier::classify(const cv::Mat& left, const std::vector<Obstacl
       if (model_) {
         Scratch& s = scratch_for(*model_, serial_);
         const ObstacleImageGeometry g = obstacle_image_geometry(camera_, cuboid, model_->image);
-        if (cut_obstacle_image(left, g, s.image, &s.shrunk)) {
-          s.extractor.compute(s.image, s.features.data());
+        cv::Mat view = g.valid ? image_view(s.image, g.size, CV_8UC1) : cv::Mat();
+        if (cut_obstacle_image(left, g, view, &s.shrunk)) {
+          s.extractor.compute(view, s.features.data());
           c = classify_features(s.features.data(), cuboid.size.z());
           continue;
         }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "omni/classify/image_buffer.hpp"
 #include "omni/core/options.hpp"
 
 namespace omni {
@@ -96,7 +97,8 @@ bool cut_obstacle_image(const cv::Mat& image, const ObstacleImageGeometry& geome
     if (box.width >= 2 && box.height >= 2) {
       const int sw = std::max(1, int(std::lround(box.width * geometry.scale)));
       const int sh = std::max(1, int(std::lround(box.height * geometry.scale)));
-      cv::resize(image(box), shrunk, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
+      cv::Mat view = scratch ? image_view(shrunk, cv::Size(sw, sh), CV_8UC1) : shrunk;
+      cv::resize(image(box), view, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
       const double fx = double(sw) / box.width, fy = double(sh) / box.height;
       // shrunk = ((p - box.tl) + 0.5) * f - 0.5, applied after source_from_output.
       for (int c = 0; c < 3; ++c) {
@@ -105,7 +107,8 @@ bool cut_obstacle_image(const cv::Mat& image, const ObstacleImageGeometry& geome
       }
       m(0, 2) += (0.5 - box.x) * fx - 0.5;
       m(1, 2) += (0.5 - box.y) * fy - 0.5;
-      src = &shrunk;
+      local = view;
+      src = &local;
     }
   }
   out.create(geometry.size, CV_8UC1);
