@@ -128,6 +128,30 @@ TEST(ObstacleClassifier, FeaturesSeeTheObstacleImage) {
   EXPECT_NE(f_tex, f_flat);
 }
 
+// NaN, empty, enormous and badly rotated cuboids: no crash, probabilities in [0, 1].
+TEST(ObstacleClassifier, DegenerateCuboidsDoNotBreakIt) {
+  DefaultRigOptions ro;
+  ro.image_size = 256;
+  const Rig rig = default_forklift_rig(ro);
+  std::vector<Obstacle> obs(4);
+  obs[0].cuboid.center = Eigen::Vector3d(std::nan(""), 1, 1);  // NaN
+  obs[0].cuboid.size = Eigen::Vector3d(1, 1, 1);
+  obs[1].cuboid.center = Eigen::Vector3d(3, 0, 0);  // zero size
+  obs[2].cuboid.center = Eigen::Vector3d(0, 0, 0.1);  // huge, around the rig
+  obs[2].cuboid.size = Eigen::Vector3d(1e6, 1e6, 0.2);
+  obs[3] = obstacle(2, -2, 1.0);
+  obs[3].cuboid.yaw = std::numeric_limits<double>::infinity();
+  std::vector<Classification> out;
+  ObstacleClassifier(rig, {}, tiny_model(1.0F, -1.0F)).classify(textured(256), obs, out);
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_EQ(out[0].p_pedestrian, 0.0);
+  for (const Classification& c : out) {
+    EXPECT_GE(c.p_pedestrian, 0.0);
+    EXPECT_LE(c.p_pedestrian, 1.0);
+  }
+  EXPECT_EQ(out[0].cls, ObjectClass::kLargeObstacle);  // NaN: no image, classed by height (1 m)
+}
+
 TEST(ClassifierModel, FileRoundTripAndMismatches) {
   const auto dir = testing::fresh_temp_dir("classifier_model");
   const std::string path = (dir / "m.json").string();
