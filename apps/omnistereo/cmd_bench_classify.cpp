@@ -81,10 +81,10 @@ int run_bench(const Args& a) {
     model_desc = "none trained: a random 100-word codebook, 2 x 2048 random depth-2 trees";
   } else {
     classifier = ObstacleClassifier(simulator.rig(), o);
-    model_desc = fmt::format("{} ({} + {} trees, {} words, stride {} px)", path,
-                             classifier.model().pedestrian.num_trees(),
-                             classifier.model().agv.num_trees(), classifier.model().codebook.words(),
-                             classifier.model().descriptor.stride_px);
+    model_desc =
+        fmt::format("{} ({} + {} trees, {} words, stride {} px)", path,
+                    classifier.model().pedestrian.num_trees(), classifier.model().agv.num_trees(),
+                    classifier.model().codebook.words(), classifier.model().descriptor.stride_px);
   }
   const ClassifierModel& m = classifier.model();
   std::vector<Classification> out;
@@ -109,7 +109,8 @@ int run_bench(const Args& a) {
     positions = 0;
     for (const Obstacle& ob : obstacles) {
       t0 = std::chrono::steady_clock::now();
-      const ObstacleImageGeometry g = obstacle_image_geometry(simulator.rig().left(), ob.cuboid, m.image);
+      const ObstacleImageGeometry g =
+          obstacle_image_geometry(simulator.rig().left(), ob.cuboid, m.image);
       if (!cut_obstacle_image(left, g, img, &scratch)) continue;
       s_cut += ms_since(t0);
       t0 = std::chrono::steady_clock::now();
@@ -118,7 +119,8 @@ int run_bench(const Args& a) {
       t0 = std::chrono::steady_clock::now();
       w.resize(grid.size());
       m.codebook.assign(grid.data.data(), grid.size(), w.data());
-      word_histograms(w.data(), grid.cols, grid.rows, m.codebook.words(), feat.data(), counts.data());
+      word_histograms(w.data(), grid.cols, grid.rows, m.codebook.words(), feat.data(),
+                      counts.data());
       s_words += ms_since(t0);
       positions += double(grid.size());
       t0 = std::chrono::steady_clock::now();
@@ -126,7 +128,8 @@ int run_bench(const Args& a) {
       (void)sink;
       s_boost += ms_since(t0);
     }
-    cut.push_back(s_cut), desc.push_back(s_desc), words.push_back(s_words), boost.push_back(s_boost);
+    cut.push_back(s_cut), desc.push_back(s_desc), words.push_back(s_words),
+        boost.push_back(s_boost);
   }
   const nlohmann::json j = {{"frame", a.scenario + " frame " + std::to_string(a.frame)},
                             {"obstacles", a.obstacles},
@@ -146,10 +149,11 @@ int run_bench(const Args& a) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
-  std::printf("obstacle classifier on %s, %d obstacles (%zu distinct objects), %d threads,\n"
-              "median of %d runs (wall ms; cpu ms over all threads)\nmodel: %s\n",
-              (a.scenario + " frame " + std::to_string(a.frame)).c_str(), a.obstacles, real.size(),
-              a.threads, a.repeat, model_desc.c_str());
+  std::printf(
+      "obstacle classifier on %s, %d obstacles (%zu distinct objects), %d threads,\n"
+      "median of %d runs (wall ms; cpu ms over all threads)\nmodel: %s\n",
+      (a.scenario + " frame " + std::to_string(a.frame)).c_str(), a.obstacles, real.size(),
+      a.threads, a.repeat, model_desc.c_str());
   std::printf("  classify        %7.2f ms  %7.2f cpu-ms\n", median(wall), median(cpu));
   std::printf("  one thread, by stage (%.0f descriptor positions in all):\n", positions);
   std::printf("    image cut          %7.2f ms\n", median(cut));
@@ -166,7 +170,8 @@ const RegisterBench kBenchClassify(
       app.add_option("--scenario", a->scenario, "Scenario to render")->capture_default_str();
       app.add_option("--frame", a->frame, "Frame of the scenario")->capture_default_str();
       app.add_option("--model", a->model, "Model file (default: the shipped classifier)");
-      app.add_option("--obstacles", a->obstacles, "Obstacles a call (the frame's objects, repeated)")
+      app.add_option("--obstacles", a->obstacles,
+                     "Obstacles a call (the frame's objects, repeated)")
           ->check(CLI::Range(1, 1000))
           ->capture_default_str();
       app.add_option("--repeat", a->repeat, "Runs (median reported)")->check(CLI::Range(1, 1000));

@@ -143,8 +143,8 @@ struct Confusion {
   nlohmann::json to_json() const {
     nlohmann::json j;
     for (int c = 0; c < 3; ++c)
-      j[kObstacleLabels[c]] = {{"recall", recall(c)}, {"precision", precision(c)},
-                               {"row", {m[c][0], m[c][1], m[c][2]}}};
+      j[kObstacleLabels[c]] = {
+          {"recall", recall(c)}, {"precision", precision(c)}, {"row", {m[c][0], m[c][1], m[c][2]}}};
     return j;
   }
 };
@@ -195,7 +195,8 @@ int run(Args& a) {
     for (const std::string& s : train.scenes) {
       // "random-<seed>" (generator 1) or "random<generator>-<seed>".
       const std::size_t dash = s.find('-');
-      const std::string prefix = s.substr(0, dash), number = dash == std::string::npos ? "" : s.substr(dash + 1);
+      const std::string prefix = s.substr(0, dash),
+                        number = dash == std::string::npos ? "" : s.substr(dash + 1);
       const auto digits = [](const std::string& t) {
         return !t.empty() && t.size() < 10 &&
                std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -221,12 +222,14 @@ int run(Args& a) {
     // 1. The codebook: descriptors sampled evenly over the images, then k-means.
     auto t = std::chrono::steady_clock::now();
     model->descriptor = a.descriptor;
-    model->image.size_px = train.images.empty() ? 100 : std::max(train.images[0].cols, train.images[0].rows);
+    model->image.size_px =
+        train.images.empty() ? 100 : std::max(train.images[0].cols, train.images[0].rows);
     {
       const std::size_t per_image =
           std::max<std::size_t>(1, (a.descriptors + train.images.size() - 1) / train.images.size());
       std::vector<float> samples;
-      samples.reserve(std::min(a.descriptors, per_image * train.images.size()) * 24 + 24 * per_image);
+      samples.reserve(std::min(a.descriptors, per_image * train.images.size()) * 24 +
+                      24 * per_image);
       DenseDescriptor dd(a.descriptor);
       DescriptorGrid grid;
       SplitMix64 rng{mix64(a.codebook.seed ^ 0x636f6465ULL)};
@@ -263,12 +266,12 @@ int run(Args& a) {
       }
       BoostTrainOptions bo = a.boost;
       bo.cascade = false;
-      Progress progress(fmt::format("{} classifier", kObstacleLabels[cls]), std::size_t(bo.num_trees),
-                        globals().quiet);
+      Progress progress(fmt::format("{} classifier", kObstacleLabels[cls]),
+                        std::size_t(bo.num_trees), globals().quiet);
       BoostTrainReport report;
-      BoostModel b = train_boost({pos.data(), pos.size() / nf, nf}, {neg.data(), neg.size() / nf, nf},
-                                 int(nf), layout, bo, pool, &report,
-                                 [&](int done) { progress.step(std::size_t(done) - progress.done()); });
+      BoostModel b = train_boost(
+          {pos.data(), pos.size() / nf, nf}, {neg.data(), neg.size() / nf, nf}, int(nf), layout, bo,
+          pool, &report, [&](int done) { progress.step(std::size_t(done) - progress.done()); });
       progress.finish();
       boost_s[cls] = seconds_since(t);
       log::info("{}: {} trees, {} positives, {} negatives, training error {:.4f} ({}), {:.1f} s",
@@ -307,13 +310,14 @@ int run(Args& a) {
         const double pa = BoostModel::probability(model->agv.score(x));
         predictions += fmt::format(
             "{},{},{},{},{:.4f},{:.4f}\n", e.files[i], e.sources[i], kObstacleLabels[e.labels[i]],
-            kObstacleLabels[predicted_index(decide_class(pp, pa, e.heights[i], a.classifier))], pp, pa);
+            kObstacleLabels[predicted_index(decide_class(pp, pa, e.heights[i], a.classifier))], pp,
+            pa);
       }
     }
     nlohmann::json by_source;
-    std::string text = fmt::format(
-        "\nSingle-frame classification on {} (held out; scenes {}; {} images):\n\n{}", dir,
-        fmt::join(e.scenes, ", "), e.images.size(), all.table());
+    std::string text =
+        fmt::format("\nSingle-frame classification on {} (held out; scenes {}; {} images):\n\n{}",
+                    dir, fmt::join(e.scenes, ", "), e.images.size(), all.table());
     for (const char* src : {"dem", "window", "gt"}) {
       const Confusion c = evaluate(e, rows, *model, a.classifier, src);
       by_source[src] = c.to_json();
@@ -372,12 +376,13 @@ int run(Args& a) {
     << "Reproduce with `make models`, which runs:\n\n";
   for (const nlohmann::json& d : data) t << "    " << d.value("command", std::string()) << "\n";
   t << "    " << command << "\n\n"
-    << "Training scenes (" << train.scenes.size() << "): " << fmt::format("{}", fmt::join(train.scenes, ", "))
-    << " (the training range is " << kTrainSeedMin << "-" << kTrainSeedMax
+    << "Training scenes (" << train.scenes.size()
+    << "): " << fmt::format("{}", fmt::join(train.scenes, ", ")) << " (the training range is "
+    << kTrainSeedMin << "-" << kTrainSeedMax
     << "; the built-in scenarios and seeds 7, 13, 21, 42, 77, 500-509 are held out).\n"
-    << "Training images: " << train.images.size() << " (" << count[0] << " pedestrian, "
-    << count[1] << " agv, " << count[2] << " other)" << (a.flip ? ", each also mirrored" : "")
-    << "; " << n_descriptors << " descriptors for k-means.\n\n"
+    << "Training images: " << train.images.size() << " (" << count[0] << " pedestrian, " << count[1]
+    << " agv, " << count[2] << " other)" << (a.flip ? ", each also mirrored" : "") << "; "
+    << n_descriptors << " descriptors for k-means.\n\n"
     << "Training: " << pool.size() << " threads, " << fmt::format("{:.1f}", total_s)
     << " s wall in all (codebook " << fmt::format("{:.1f}", codebook_s) << " s, features "
     << fmt::format("{:.1f}", features_s) << " s, pedestrian model "
@@ -396,7 +401,8 @@ const RegisterCommand kTrainClassifier(
     "image datasets; --eval reports single-frame figures on held-out ones",
     [](CLI::App& app) -> std::function<int()> {
       auto a = std::make_shared<Args>();
-      app.add_option("--data", a->data, "Training dataset folder (omnistereo dataset obstacles), repeatable");
+      app.add_option("--data", a->data,
+                     "Training dataset folder (omnistereo dataset obstacles), repeatable");
       app.add_option("--out", a->out, "Model file to write (e.g. models/obstacle-classifier.json)");
       app.add_option("--eval", a->eval, "Held-out dataset folder to report on, repeatable");
       app.add_option("--evaluate-only", a->evaluate_model, "Only evaluate this model on --eval");
@@ -409,12 +415,14 @@ const RegisterCommand kTrainClassifier(
       app.add_option("--descriptors", a->descriptors, "Descriptors sampled for k-means")
           ->check(CLI::Range(std::size_t(100), std::size_t(20000000)))
           ->capture_default_str();
-      app.add_option("--cell", a->descriptor.cell_px, "Descriptor cell side, px")->capture_default_str();
+      app.add_option("--cell", a->descriptor.cell_px, "Descriptor cell side, px")
+          ->capture_default_str();
       app.add_option("--stride", a->descriptor.stride_px, "Descriptor grid step, px")
           ->capture_default_str();
       app.add_option("--norm-eps", a->descriptor.norm_eps, "Descriptor normalisation floor")
           ->capture_default_str();
-      app.add_option("--trees", a->boost.num_trees, "Boosting rounds a classifier")->capture_default_str();
+      app.add_option("--trees", a->boost.num_trees, "Boosting rounds a classifier")
+          ->capture_default_str();
       app.add_option("--depth", a->boost.depth, "Tree depth")->capture_default_str();
       app.add_option("--feature-fraction", a->boost.feature_fraction,
                      "Fraction of the features each tree may split on")
@@ -427,7 +435,8 @@ const RegisterCommand kTrainClassifier(
                      "At most this many 'other' images a dataset (a seeded pick; 0 = all)")
           ->capture_default_str();
       app.add_flag("--force", a->force, "Overwrite --out and the training record beside it");
-      app.add_flag("--flip,!--no-flip", a->flip, "Also train on mirror images")->capture_default_str();
+      app.add_flag("--flip,!--no-flip", a->flip, "Also train on mirror images")
+          ->capture_default_str();
       app.add_option("--seed", a->boost.seed, "Seed (descriptor sampling, k-means, boosting)")
           ->capture_default_str();
       app.add_option("--pedestrian-threshold", a->classifier.pedestrian_threshold,

@@ -37,12 +37,12 @@ ObstacleDataset read_obstacle_dataset(const fs::path& dir) {
   try {
     d.meta = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    throw Error(meta.string(), "", "a JSON document", "a parse error at byte " + std::to_string(e.byte));
+    throw Error(meta.string(), "", "a JSON document",
+                "a parse error at byte " + std::to_string(e.byte));
   }
   if (!d.meta.is_object() || d.meta.value("format", "") != "omnistereo-obstacle-dataset")
     throw Error(meta.string(), "format", "\"omnistereo-obstacle-dataset\"");
-  if (d.meta.value("format_version", 0) != 1)
-    throw Error(meta.string(), "format_version", "1");
+  if (d.meta.value("format_version", 0) != 1) throw Error(meta.string(), "format_version", "1");
   const fs::path csv = dir / "obstacles.csv";
   LineReader lines(csv, "an obstacle dataset's obstacles.csv");
   std::string line;
@@ -55,7 +55,8 @@ ObstacleDataset read_obstacle_dataset(const fs::path& dir) {
     std::stringstream ss(line);
     for (std::string part; std::getline(ss, part, ',');) f.push_back(part);
     if (line.back() == ',') f.emplace_back();
-    if (f.size() != 12) throw Error(where, "", "12 comma-separated fields", std::to_string(f.size()));
+    if (f.size() != 12)
+      throw Error(where, "", "12 comma-separated fields", std::to_string(f.size()));
     ObstacleSample s;
     try {
       s.file = f[0];

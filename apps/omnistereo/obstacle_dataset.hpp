@@ -13,17 +13,17 @@ namespace omni::cli {
 // One obstacle image: a hypothesis of the pipeline (source "dem" or "window") or a ground-truth
 // cuboid ("gt"), cut as the classifier cuts it, labelled from the ground truth.
 struct ObstacleSample {
-  std::string file;   // PNG, relative to the dataset folder
-  std::string label;  // "pedestrian", "agv" or "other"
+  std::string file;    // PNG, relative to the dataset folder
+  std::string label;   // "pedestrian", "agv" or "other"
   std::string source;  // "dem", "window" or "gt"
   std::string scene;   // "random-<seed>" or a built-in scenario's name
   std::int64_t seed = 0, frame = 0;
-  std::int64_t gt_id = -1;    // the GT object it was labelled from (-1: none, label "other")
-  std::string gt_class;       // that object's class ("" when none)
-  double gt_visible = 0;      // its visible fraction in the left camera
-  double overlap = 0;         // footprint intersection / the hypothesis footprint's area
-  double height_m = 0;        // the cuboid's height
-  double distance_m = 0;      // its centre's ground distance from the vehicle
+  std::int64_t gt_id = -1;  // the GT object it was labelled from (-1: none, label "other")
+  std::string gt_class;     // that object's class ("" when none)
+  double gt_visible = 0;    // its visible fraction in the left camera
+  double overlap = 0;       // footprint intersection / the hypothesis footprint's area
+  double height_m = 0;      // the cuboid's height
+  double distance_m = 0;    // its centre's ground distance from the vehicle
 };
 
 struct ObstacleDataset {

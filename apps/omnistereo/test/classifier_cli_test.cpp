@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 TEST(ClassifierCli, DatasetTrainEvaluate) {
   const fs::path dir = fresh_dir("classifier");
   const std::string tiny = " --frames-per-seed 1 --render-size 256 --out ";
-  const CommandResult d = omnistereo("-q dataset obstacles --seeds 1000:1004" + tiny + (dir / "train").string());
+  const CommandResult d =
+      omnistereo("-q dataset obstacles --seeds 1000:1004" + tiny + (dir / "train").string());
   ASSERT_EQ(d.exit_code, 0) << d.output;
   std::ifstream in(dir / "train" / "dataset.json");
   const nlohmann::json meta = nlohmann::json::parse(in);
@@ -40,15 +41,19 @@ TEST(ClassifierCli, DatasetTrainEvaluate) {
   EXPECT_TRUE(pedestrian);
 
   // Held-out scenes are refused without --allow-held-out.
-  const CommandResult held = omnistereo("dataset obstacles --seeds 13" + tiny + (dir / "x").string());
+  const CommandResult held =
+      omnistereo("dataset obstacles --seeds 13" + tiny + (dir / "x").string());
   EXPECT_NE(held.exit_code, 0);
   EXPECT_NE(held.output.find("--allow-held-out"), std::string::npos) << held.output;
-  ASSERT_EQ(omnistereo("-q dataset obstacles --seeds 500 --allow-held-out" + tiny + (dir / "held").string()).exit_code, 0);
+  ASSERT_EQ(omnistereo("-q dataset obstacles --seeds 500 --allow-held-out" + tiny +
+                       (dir / "held").string())
+                .exit_code,
+            0);
 
   const std::string model = (dir / "m" / "cls.json").string();
-  const CommandResult t = omnistereo("-q train classifier --data " + (dir / "train").string() +
-                                     " --out " + model + " --trees 4 --words 8 --descriptors 2000 --eval " +
-                                     (dir / "held").string());
+  const CommandResult t =
+      omnistereo("-q train classifier --data " + (dir / "train").string() + " --out " + model +
+                 " --trees 4 --words 8 --descriptors 2000 --eval " + (dir / "held").string());
   ASSERT_EQ(t.exit_code, 0) << t.output;
   EXPECT_NE(t.output.find("confusion"), std::string::npos) << t.output;
   std::ifstream mi(model);
@@ -58,12 +63,14 @@ TEST(ClassifierCli, DatasetTrainEvaluate) {
   EXPECT_EQ(m["pedestrian"]["num_trees"], 4);
   EXPECT_TRUE(fs::exists(dir / "m" / "cls.txt"));
   // An evaluation set sharing a scene with the training set is refused.
-  EXPECT_EQ(omnistereo("-q train classifier --data " + (dir / "train").string() + " --out " + model +
-                       " --trees 2 --words 8 --descriptors 2000 --force --eval " + (dir / "train").string())
+  EXPECT_EQ(omnistereo("-q train classifier --data " + (dir / "train").string() + " --out " +
+                       model + " --trees 2 --words 8 --descriptors 2000 --force --eval " +
+                       (dir / "train").string())
                 .exit_code,
             1);
   // The model evaluates alone.
-  const CommandResult e = omnistereo("-q train classifier --evaluate-only " + model + " --eval " + (dir / "held").string());
+  const CommandResult e = omnistereo("-q train classifier --evaluate-only " + model + " --eval " +
+                                     (dir / "held").string());
   EXPECT_EQ(e.exit_code, 0) << e.output;
 }
 

@@ -24,7 +24,8 @@ T number(const nlohmann::json& layout, const char* key, const std::string& file,
   const std::string field = std::string("layout.") + key;
   const auto it = layout.find(key);
   if (it == layout.end() || !it->is_number())
-    throw Error(file, field, "a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw Error(file, field,
+                "a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   const double v = it->get<double>();
   if (!(v >= lo && v <= hi))
     throw Error(file, field, "a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
@@ -69,7 +70,8 @@ ClassifierModel ClassifierModel::from_json(const nlohmann::json& doc, const std:
   const nlohmann::json& layout = member(doc, "layout", file, "the feature layout (an object)");
   if (!layout.is_object()) throw Error(file, "layout", "an object", layout.dump());
   if (layout.value("kind", std::string()) != "bow-hog")
-    throw Error(file, "layout.kind", "\"bow-hog\"", layout.contains("kind") ? layout["kind"].dump() : "nothing");
+    throw Error(file, "layout.kind", "\"bow-hog\"",
+                layout.contains("kind") ? layout["kind"].dump() : "nothing");
   ClassifierModel m;
   m.image.size_px = number<int>(layout, "image_px", file, 16, 256);
   m.image.margin = number<double>(layout, "image_margin", file, 0, 1);
@@ -88,8 +90,8 @@ ClassifierModel ClassifierModel::from_json(const nlohmann::json& doc, const std:
     throw Error(file, "layout", "the layout this build computes, " + expected.dump(),
                 layout.dump());
   for (const char* name : {"pedestrian", "agv"}) {
-    BoostModel b = BoostModel::from_json(member(doc, name, file, "a boosted model"),
-                                         file + " (" + name + ")");
+    BoostModel b =
+        BoostModel::from_json(member(doc, name, file, "a boosted model"), file + " (" + name + ")");
     if (b.layout() != expected)
       throw Error(file, std::string(name) + ".layout", "the file's layout " + expected.dump(),
                   b.layout().dump());

@@ -21,9 +21,7 @@ struct ClassifierModel {
   BoostModel pedestrian, agv;  // scores: half log-odds of the class against the rest
   nlohmann::json info = nlohmann::json::object();  // provenance (free-form)
 
-  nlohmann::json layout() const {
-    return bow_feature_layout(image, descriptor, codebook.words());
-  }
+  nlohmann::json layout() const { return bow_feature_layout(image, descriptor, codebook.words()); }
   int num_features() const { return kWordRegions * codebook.words(); }
 
   // Writes the file; throws omni::Error naming it when it cannot be written.

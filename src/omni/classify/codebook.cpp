@@ -95,9 +95,11 @@ void Codebook::assign(const float* descriptors, std::size_t n, std::uint16_t* wo
     for (int p = 0; p < D / 2; ++p)
       for (int j = 0; j < 4; ++j) xb[p][j] = _mm_set1_epi32(xp[j][p]);
     __m128i best[4], best_k[4];
-    for (int j = 0; j < 4; ++j) best[j] = _mm_set1_epi32(0x7fffffff), best_k[j] = _mm_setzero_si128();
+    for (int j = 0; j < 4; ++j)
+      best[j] = _mm_set1_epi32(0x7fffffff), best_k[j] = _mm_setzero_si128();
     for (int kb = 0; kb < P; kb += 8) {
-      const __m128i* cq = reinterpret_cast<const __m128i*>(cq_.data()) + std::size_t(kb / 4) * (D / 2);
+      const __m128i* cq =
+          reinterpret_cast<const __m128i*>(cq_.data()) + std::size_t(kb / 4) * (D / 2);
       __m128i a[4][2];
       for (int j = 0; j < 4; ++j) a[j][0] = a[j][1] = _mm_setzero_si128();
       for (int p = 0; p < D / 2; ++p) {
@@ -149,8 +151,7 @@ void Codebook::assign(const float* descriptors, std::size_t n, std::uint16_t* wo
 
 nlohmann::json Codebook::to_json() const {
   nlohmann::json out = nlohmann::json::array();
-  for (int k = 0; k < words_; ++k)
-    out.push_back(std::vector<float>(center(k), center(k) + kDims));
+  for (int k = 0; k < words_; ++k) out.push_back(std::vector<float>(center(k), center(k) + kDims));
   return out;
 }
 
@@ -165,8 +166,7 @@ Codebook Codebook::from_json(const nlohmann::json& j, const std::string& file,
     if (!j[k].is_array() || j[k].size() != std::size_t(kDims))
       throw Error(file, f, "a list of " + std::to_string(kDims) + " numbers");
     for (const auto& v : j[k]) {
-      if (!v.is_number() || !std::isfinite(v.get<double>()))
-        throw Error(file, f, "finite numbers");
+      if (!v.is_number() || !std::isfinite(v.get<double>())) throw Error(file, f, "finite numbers");
       centers.push_back(v.get<float>());
     }
   }
@@ -177,8 +177,8 @@ Codebook train_codebook(const float* descriptors, std::size_t n,
                         const CodebookTrainOptions& options) {
   options.check();
   if (n < std::size_t(options.words))
-    throw Error("", "descriptors", "at least as many descriptors as words (" +
-                                       std::to_string(options.words) + ")",
+    throw Error("", "descriptors",
+                "at least as many descriptors as words (" + std::to_string(options.words) + ")",
                 std::to_string(n));
   const cv::Mat samples(int(n), Codebook::kDims, CV_32F, const_cast<float*>(descriptors));
   cv::Mat labels, centers;

@@ -15,11 +15,11 @@ namespace omni {
 class ThreadPool;
 
 struct CodebookTrainOptions {
-  int words = 100;           // K, [2, 1024] (the paper: 100)
-  int iterations = 20;       // k-means iterations at most, [1, 1000]
-  double epsilon = 1e-4;     // stop when no centre moves more than this, descriptor units
-  int attempts = 1;          // k-means restarts (the best compactness wins), [1, 10]
-  std::uint64_t seed = 1;    // k-means++ initialisation
+  int words = 100;         // K, [2, 1024] (the paper: 100)
+  int iterations = 20;     // k-means iterations at most, [1, 1000]
+  double epsilon = 1e-4;   // stop when no centre moves more than this, descriptor units
+  int attempts = 1;        // k-means restarts (the best compactness wins), [1, 10]
+  std::uint64_t seed = 1;  // k-means++ initialisation
 
   template <class V>
   void visit(V& v) {

@@ -89,10 +89,11 @@ TEST(Codebook, JsonRoundTripAndErrors) {
 }
 
 // The 25 regions counted directly, one region at a time.
-std::vector<float> reference_histograms(const std::vector<std::uint16_t>& words, int cols,
-                                        int rows, int K) {
+std::vector<float> reference_histograms(const std::vector<std::uint16_t>& words, int cols, int rows,
+                                        int K) {
   std::vector<float> out;
-  for (const auto& [pr, pc] : std::vector<std::pair<int, int>>{{1, 1}, {1, 2}, {2, 1}, {2, 2}, {4, 4}})
+  for (const auto& [pr, pc] :
+       std::vector<std::pair<int, int>>{{1, 1}, {1, 2}, {2, 1}, {2, 2}, {4, 4}})
     for (int r = 0; r < pr; ++r)
       for (int c = 0; c < pc; ++c) {
         std::vector<float> h(std::size_t(K), 0.0F);
@@ -113,7 +114,8 @@ std::vector<float> reference_histograms(const std::vector<std::uint16_t>& words,
 
 TEST(WordHistograms, MatchTheDirectCount) {
   SplitMix64 rng{5};
-  for (const auto& [cols, rows] : std::vector<std::pair<int, int>>{{50, 35}, {7, 3}, {1, 1}, {2, 9}}) {
+  for (const auto& [cols, rows] :
+       std::vector<std::pair<int, int>>{{50, 35}, {7, 3}, {1, 1}, {2, 9}}) {
     const int K = 11;
     std::vector<std::uint16_t> words(std::size_t(cols * rows));
     for (auto& w : words) w = std::uint16_t(rng.below(K));

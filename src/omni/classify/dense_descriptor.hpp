@@ -53,8 +53,8 @@ struct DescriptorGrid {
   std::vector<float> data;
   std::size_t size() const { return std::size_t(cols) * std::size_t(rows); }
   const float* at(int i, int j) const {
-    return data.data() + (std::size_t(j) * std::size_t(cols) + std::size_t(i)) *
-                             DescriptorOptions::kDims;
+    return data.data() +
+           (std::size_t(j) * std::size_t(cols) + std::size_t(i)) * DescriptorOptions::kDims;
   }
 };
 
@@ -73,7 +73,7 @@ class DenseDescriptor {
 
  private:
   DescriptorOptions options_;
-  cv::Mat padded_, gx_, gy_, mag_, angle_;  // buffers; compute() works on views of them
+  cv::Mat padded_, gx_, gy_, mag_, angle_;       // buffers; compute() works on views of them
   std::vector<float> trow_, bins_, hsum_, box_;  // 6 bin planes; vertical sums; 6 cell-sum planes
 };
 

@@ -64,8 +64,8 @@ cv::Mat noise(int w, int h, std::uint64_t seed) {
 }
 
 TEST(DenseDescriptor, MatchesThePlainReference) {
-  for (const auto& [cell, stride, w, h] :
-       std::vector<std::array<int, 4>>{{8, 1, 23, 17}, {8, 2, 37, 29}, {4, 3, 30, 41}, {8, 2, 5, 3}}) {
+  for (const auto& [cell, stride, w, h] : std::vector<std::array<int, 4>>{
+           {8, 1, 23, 17}, {8, 2, 37, 29}, {4, 3, 30, 41}, {8, 2, 5, 3}}) {
     DescriptorOptions o;
     o.cell_px = cell;
     o.stride_px = stride;
@@ -99,7 +99,7 @@ TEST(DenseDescriptor, EdgeOrientationsLightTheirBins) {
   // descriptor's weight into the bins around the gradient's orientation.
   DescriptorOptions o;
   o.stride_px = 1;
-  for (int deg : {10, 40, 75, 100, 130, 170}) {  // gradients in bins 3, 4, 5, 0, 1, 2
+  for (int deg : {10, 40, 75, 100, 130, 170}) {            // gradients in bins 3, 4, 5, 0, 1, 2
     const double g = (deg + 90) * std::numbers::pi / 180;  // gradient direction
     cv::Mat img(33, 33, CV_8UC1);
     for (int y = 0; y < 33; ++y)
@@ -116,7 +116,9 @@ TEST(DenseDescriptor, EdgeOrientationsLightTheirBins) {
     double ga = std::fmod(deg + 90.0, 180.0);  // gradient orientation in [0, 180)
     const int nearest = int(std::floor(ga / 30.0)) % 6;
     const int strongest = int(std::max_element(per_bin, per_bin + 6) - per_bin);
-    EXPECT_EQ(strongest, nearest) << deg << ": " << per_bin[0] << " " << per_bin[1] << " " << per_bin[2] << " " << per_bin[3] << " " << per_bin[4] << " " << per_bin[5];
+    EXPECT_EQ(strongest, nearest) << deg << ": " << per_bin[0] << " " << per_bin[1] << " "
+                                  << per_bin[2] << " " << per_bin[3] << " " << per_bin[4] << " "
+                                  << per_bin[5];
   }
 }
 

@@ -89,8 +89,7 @@ bool ObstacleClassifier::features(const cv::Mat& left, const Cuboid& cuboid, cv:
   return true;
 }
 
-Classification ObstacleClassifier::classify_features(const float* features,
-                                                     double height_m) const {
+Classification ObstacleClassifier::classify_features(const float* features, double height_m) const {
   Classification c;
   if (model_) {
     c.p_pedestrian = BoostModel::probability(model_->pedestrian.score(features));
@@ -107,9 +106,8 @@ void ObstacleClassifier::classify(const cv::Mat& left, const std::vector<Obstacl
     if (left.type() != CV_8UC1 || left.cols != camera_.model.width() ||
         left.rows != camera_.model.height())
       throw Error("", "left image",
-                  "an 8-bit gray image of the rig's size " +
-                      std::to_string(camera_.model.width()) + " x " +
-                      std::to_string(camera_.model.height()),
+                  "an 8-bit gray image of the rig's size " + std::to_string(camera_.model.width()) +
+                      " x " + std::to_string(camera_.model.height()),
                   std::to_string(left.cols) + " x " + std::to_string(left.rows) + ", type " +
                       std::to_string(left.type()));
   }

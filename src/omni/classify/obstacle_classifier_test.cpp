@@ -14,8 +14,8 @@ namespace {
 
 // A boosted model of one tree that gives every sample the score `s` (no split, equal leaves),
 // or, with feature >= 0, s when x[feature] >= thr and -s otherwise.
-BoostModel constant_model(const nlohmann::json& layout, int num_features, float s,
-                          int feature = -1, float thr = 0) {
+BoostModel constant_model(const nlohmann::json& layout, int num_features, float s, int feature = -1,
+                          float thr = 0) {
   BoostModel m(BoostVariant::kReal, 2, num_features, layout);
   const float inf = std::numeric_limits<float>::infinity();
   if (feature < 0) {
@@ -136,7 +136,7 @@ TEST(ObstacleClassifier, DegenerateCuboidsDoNotBreakIt) {
   std::vector<Obstacle> obs(4);
   obs[0].cuboid.center = Eigen::Vector3d(std::nan(""), 1, 1);  // NaN
   obs[0].cuboid.size = Eigen::Vector3d(1, 1, 1);
-  obs[1].cuboid.center = Eigen::Vector3d(3, 0, 0);  // zero size
+  obs[1].cuboid.center = Eigen::Vector3d(3, 0, 0);    // zero size
   obs[2].cuboid.center = Eigen::Vector3d(0, 0, 0.1);  // huge, around the rig
   obs[2].cuboid.size = Eigen::Vector3d(1e6, 1e6, 0.2);
   obs[3] = obstacle(2, -2, 1.0);

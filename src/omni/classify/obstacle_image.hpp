@@ -32,13 +32,13 @@ struct ObstacleImageOptions {
 // Where an obstacle image comes from: output pixel (x, y) samples the source image at
 // source_from_output * (x, y, 1) (pixel centres at integers in both).
 struct ObstacleImageGeometry {
-  bool valid = false;      // every corner projects into the lens's field of view
-  cv::Size size;           // the obstacle image's size, px (longer side size_px)
+  bool valid = false;  // every corner projects into the lens's field of view
+  cv::Size size;       // the obstacle image's size, px (longer side size_px)
   cv::Matx23d source_from_output;
-  double up_angle_rad = 0;   // the obstacle's image "up" direction, atan2(dx, -dy): 0 = image top,
-                             // positive clockwise (to the right)
-  double scale = 1;          // output px per source px
-  cv::Rect2d source_box;     // the source pixels the image samples (axis-aligned bound)
+  double up_angle_rad = 0;  // the obstacle's image "up" direction, atan2(dx, -dy): 0 = image top,
+                            // positive clockwise (to the right)
+  double scale = 1;         // output px per source px
+  cv::Rect2d source_box;    // the source pixels the image samples (axis-aligned bound)
 };
 
 // The geometry of an obstacle's image in `camera`'s image (cuboid in the vehicle frame).

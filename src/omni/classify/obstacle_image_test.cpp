@@ -33,9 +33,7 @@ cv::Mat top_bright_image(const RigCamera& cam, const Cuboid& c) {
   return img;
 }
 
-double mean_rows(const cv::Mat& img, int r0, int r1) {
-  return cv::mean(img.rowRange(r0, r1))[0];
-}
+double mean_rows(const cv::Mat& img, int r0, int r1) { return cv::mean(img.rowRange(r0, r1))[0]; }
 
 TEST(ObstacleImage, StandsUprightAtEveryBearing) {
   DefaultRigOptions ro;
