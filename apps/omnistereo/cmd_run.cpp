@@ -8,6 +8,7 @@
 #include <regex>
 
 #include "command.hpp"
+#include "frame_selection.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
 #include "omni/core/progress.hpp"
@@ -88,33 +89,6 @@ FrameInputs load_inputs(const SequenceReader& seq, const Args& a, std::size_t i)
   return in;
 }
 
-// "A:B" (B exclusive), "A:" or "N": the frame indices (of frames.csv) to run.
-std::pair<std::int64_t, std::int64_t> parse_range(const std::string& s) {
-  if (s.empty()) return {0, INT64_MAX};
-  // A frame index: digits that fit in int64 (std::from_chars reports overflow, std::stoll throws
-  // a bare out_of_range).
-  auto index = [&](const std::string& digits) {
-    std::int64_t v = 0;
-    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-    if (ec != std::errc() || end != digits.data() + digits.size() || v == INT64_MAX)
-      throw Error("", "--frames", "frame indices below 2^63 - 1 (A:B, A: or N)", "'" + s + "'");
-    return v;
-  };
-  std::smatch m;
-  static const std::regex re(R"((\d*):(\d*))");
-  if (std::regex_match(s, m, re)) {
-    const std::int64_t a = m[1].length() ? index(m[1]) : 0;
-    const std::int64_t b = m[2].length() ? index(m[2]) : INT64_MAX;
-    if (b <= a) throw Error("", "--frames", "A:B with A < B", "'" + s + "'");
-    return {a, b};
-  }
-  if (std::regex_match(s, std::regex(R"(\d+)"))) {
-    const std::int64_t n = index(s);
-    return {n, n + 1};
-  }
-  throw Error("", "--frames", "A:B (B exclusive), A: or N", "'" + s + "'");
-}
-
 int run(const Args& a) {
   PipelineOptions options;
   if (!a.config.empty()) load_options_file(a.config, options);
@@ -124,6 +98,7 @@ int run(const Args& a) {
   }
   if (a.input.empty() || a.out.empty())
     throw UsageError("", a.input.empty() ? "--input" : "--out", "both --input SEQ and --out DIR");
+  const FrameSelection frames = parse_frame_selection(a.frames);
   SequenceReader seq(a.input);
   for (const auto& bad : seq.bad_lines()) log::warn("{}: {} (line skipped)", a.input, bad);
 
@@ -138,16 +113,7 @@ int run(const Args& a) {
   }
 
   Pipeline pipeline(seq.rig(), options);
-  std::pair<std::int64_t, std::int64_t> range;
-  try {
-    range = parse_range(a.frames);
-  } catch (const Error& e) {
-    throw UsageError(e);  // a bad --frames value is bad usage
-  }
-  const auto [first, last] = range;
-  std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < seq.frames().size(); ++i)
-    if (seq.frames()[i].index >= first && seq.frames()[i].index < last) todo.push_back(i);
+  const std::vector<std::size_t> todo = select_frames(frames, seq.frames());
   if (todo.empty()) throw Error(a.input, "--frames", "a range containing frames of the sequence", "'" + a.frames + "'");
 
   // Locked for the run: a second run on the same folder fails at once instead of mixing lines.
@@ -276,7 +242,8 @@ const RegisterCommand kRun(
       app.add_option("--input", a->input, "Sequence folder (rig.yaml, frames.csv, left/, right/)");
       app.add_option("--out", a->out, "Output folder");
       app.add_option("--config", a->config, "Pipeline options YAML (see --dump-config)");
-      app.add_option("--frames", a->frames, "Frame indices A:B (B exclusive), A: or N");
+      app.add_option("--frames", a->frames,
+                     "The first N frames, or frame indices A:B (B exclusive) or A: (default: all)");
       app.add_flag("--viz", a->viz, "Write overlay pictures (viz/) and overlay.mp4");
       app.add_flag("--oracle-depth", a->oracle_depth,
                    "Take the cloud from the sequence's GT depth (gt/depth_left) instead of stereo: "

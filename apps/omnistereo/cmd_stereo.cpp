@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "command.hpp"
+#include "frame_selection.hpp"
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
@@ -45,7 +46,7 @@ Rig t265_rig(const std::string& which) {
 
 struct StereoArgs {
   std::string input, out, left, right, rig, t265, mask, config, write_rig;
-  int frames = 0;
+  std::string frames;
   bool no_ply = false, dump = false, force = false;
 };
 
@@ -102,8 +103,8 @@ const RegisterCommand kStereo(
           ->check(kExistingPath);
       app.add_option("--write-rig", a->write_rig, "Also write the rig used as rig.yaml here");
       app.add_option("--out", a->out, "Output folder");
-      app.add_option("--frames", a->frames, "At most this many frames (0 = all)")
-          ->check(CLI::NonNegativeNumber);
+      app.add_option("--frames", a->frames,
+                     "The first N frames, or frame indices A:B (B exclusive) or A: (default: all)");
       app.add_option("--config", a->config, "StereoFrontendOptions (YAML; see --dump-config)");
       app.add_flag("--no-ply", a->no_ply, "Do not write the PLY clouds");
       app.add_flag("--dump-config", a->dump, "Print the effective options and exit");
@@ -116,6 +117,7 @@ const RegisterCommand kStereo(
           return 0;
         }
         if (a->out.empty()) throw UsageError("", "--out", "an output folder");
+        const FrameSelection frames = parse_frame_selection(a->frames);
         const bool pair = !a->left.empty() || !a->right.empty();
         if (pair && (a->left.empty() || a->right.empty()))
           throw UsageError("", a->left.empty() ? "--left" : "--right", "both fisheye images");
@@ -162,9 +164,7 @@ const RegisterCommand kStereo(
           save_rig(seq.rig());
           StereoFrontend fe(seq.rig(), o);
           PointCloud cloud;
-          std::size_t n = seq.frames().size();
-          if (a->frames > 0) n = std::min<std::size_t>(n, std::size_t(a->frames));
-          for (std::size_t i = 0; i < n; ++i) {
+          for (const std::size_t i : select_frames(frames, seq.frames())) {
             const StereoImages im = seq.load(i);
             StereoFrontendTiming t;
             fe.process(masked(im.left), masked(im.right), cloud, &t);

@@ -31,6 +31,32 @@ const fs::path& sequence() {
   return seq;
 }
 
+// --frames means the same for run and stereo: N is a count, A:B an index range (issue 19, trap 1).
+TEST(RunCli, FramesIsACountOrARange) {
+  const fs::path dir = fresh_dir("run_frames");
+  const auto frames_of = [&](const fs::path& out) {
+    std::vector<int> idx;
+    for (const std::string& l : lines(out / "obstacles.jsonl")) idx.push_back(nlohmann::json::parse(l)["frame"]);
+    return idx;
+  };
+  const std::string in = " --input " + sequence().string();
+  ASSERT_EQ(omnistereo("--quiet run" + in + " --frames 2 --out " + (dir / "n").string()).exit_code, 0);
+  EXPECT_EQ(frames_of(dir / "n"), (std::vector<int>{0, 1}));
+  ASSERT_EQ(omnistereo("--quiet run" + in + " --frames 1:3 --out " + (dir / "r").string()).exit_code, 0);
+  EXPECT_EQ(frames_of(dir / "r"), (std::vector<int>{1, 2}));
+  ASSERT_EQ(omnistereo("--quiet run" + in + " --frames 3: --out " + (dir / "f").string()).exit_code, 0);
+  EXPECT_EQ(frames_of(dir / "f"), (std::vector<int>{3}));
+  ASSERT_EQ(omnistereo("--quiet stereo" + in + " --frames 1 --no-ply --out " + (dir / "s").string()).exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir / "s" / "000000"));
+  EXPECT_FALSE(fs::exists(dir / "s" / "000001"));
+  for (const char* bad : {"x", "3:1", "-2", "1:2:3"}) {
+    const CommandResult r = omnistereo("run" + in + " --frames " + bad + " --out " + (dir / "bad").string());
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.output.find("--frames"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "bad")) << bad;  // nothing written
+  }
+}
+
 TEST(RunCli, SimulateRunEvaluate) {
   const fs::path out = fresh_dir("run_out") / "out";
   const CommandResult r = omnistereo("--quiet run --input " + sequence().string() + " --out " + out.string() + " --viz");
