@@ -21,8 +21,12 @@ struct WindowBox {
 
 struct Obstacle {
   std::int64_t id = -1;                               // per frame until tracking, then track id
+  // The class: a hypothesis's own (single-frame) class; in the final list the track's voted class
+  // (track/class_vote.hpp), the single-frame one then in frame_class.
   ObjectClass cls = ObjectClass::kLargeObstacle;
-  std::map<std::string, double> scores;               // class name -> score/probability
+  // class name -> score/probability: with a classifier "pedestrian" and "agv", probabilities in
+  // [0, 1] of this frame's classification (classify/obstacle_classifier.hpp).
+  std::map<std::string, double> scores;
   std::string source = "dem";                         // "dem", "window" or "both"
   Cuboid cuboid;                                      // vehicle frame
   std::vector<Eigen::Vector2d> polygon;               // free-form contour on the ground, m
@@ -41,6 +45,13 @@ struct Obstacle {
   double heading = 0.0;       // rad, atan2(vy, vx) in the vehicle frame (NaN without an estimate)
   std::string track_state;    // "", "tentative", "confirmed" or "coasting"
   std::string motion_source;  // this frame's motion measurement: "icp", "centroid" or "none"
+  // Class vote (final list only): this frame's single-frame class (unset on hypotheses, whose cls
+  // is the single-frame class) and the last single-frame classes of the track, oldest first.
+  std::optional<ObjectClass> frame_class;
+  std::vector<ObjectClass> class_history;
 };
+
+// The single-frame class: frame_class where the vote set it, else cls.
+inline ObjectClass single_frame_class(const Obstacle& o) { return o.frame_class.value_or(o.cls); }
 
 }  // namespace omni

@@ -148,6 +148,13 @@ json to_json(const Obstacle& o) {
     j["track_state"] = o.track_state;
     j["motion"] = o.motion_source;
   }
+  // Class vote fields, only where the vote ran (the final list).
+  if (o.frame_class) {
+    j["frame_class"] = std::string(class_name(*o.frame_class));
+    json hist = json::array();
+    for (ObjectClass c : o.class_history) hist.push_back(std::string(class_name(c)));
+    j["class_history"] = std::move(hist);
+  }
   return j;
 }
 
@@ -225,6 +232,21 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
     const json& s = j[key];
     if (!s.is_string()) throw Error(where, p + key, "a string", brief(s));
     *out = s.get<std::string>();
+  }
+  const auto read_class = [&](const json& v, const std::string& f) {
+    const auto got = v.is_string() ? class_from_name(v.get<std::string>()) : std::nullopt;
+    if (!got)
+      throw Error(where, f, "pedestrian, agv, large_obstacle, small_obstacle or structure",
+                  brief(v));
+    return *got;
+  };
+  if (j.contains("frame_class")) o.frame_class = read_class(j["frame_class"], p + "frame_class");
+  if (j.contains("class_history")) {
+    const json& h = j["class_history"];
+    if (!h.is_array()) throw Error(where, p + "class_history", "a list of class names", brief(h));
+    for (std::size_t i = 0; i < h.size(); ++i)
+      o.class_history.push_back(
+          read_class(h[i], p + "class_history[" + std::to_string(i) + "]"));
   }
   return o;
 }

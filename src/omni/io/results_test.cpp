@@ -228,6 +228,34 @@ TEST(Results, TrackingFieldsRoundTrip) {
   }
 }
 
+TEST(Results, ClassVoteFieldsRoundTripAndAreOptional) {
+  Obstacle o = make_obstacle(7, ObjectClass::kPedestrian, "both");
+  o.track_state = "confirmed";
+  o.frame_class = ObjectClass::kAgv;
+  o.class_history = {ObjectClass::kPedestrian, ObjectClass::kAgv, ObjectClass::kSmallObstacle};
+  const nlohmann::json j = nlohmann::json::parse(to_json(o).dump());
+  EXPECT_EQ(j.at("class"), "pedestrian");
+  EXPECT_EQ(j.at("frame_class"), "agv");
+  EXPECT_EQ(j.at("class_history"), nlohmann::json({"pedestrian", "agv", "small_obstacle"}));
+  const Obstacle back = obstacle_from_json(j, "f:1", "obstacles[0]");
+  EXPECT_EQ(back.frame_class, o.frame_class);
+  EXPECT_EQ(back.class_history, o.class_history);
+  EXPECT_EQ(single_frame_class(back), ObjectClass::kAgv);
+  // A hypothesis has neither: its class is its single-frame class.
+  const nlohmann::json h = to_json(make_obstacle(2, ObjectClass::kAgv, "dem"));
+  EXPECT_FALSE(h.contains("frame_class") || h.contains("class_history"));
+  EXPECT_EQ(single_frame_class(obstacle_from_json(h, "f:1", "x")), ObjectClass::kAgv);
+  nlohmann::json bad = j;
+  bad["class_history"][1] = "forklift";
+  try {
+    obstacle_from_json(bad, "f:3", "obstacles[1]");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacles[1].class_history[1]"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Results, PolygonVisibleMustMatchPolygon) {
   Obstacle o = make_obstacle(1, ObjectClass::kAgv, "dem");
   nlohmann::json j = to_json(o);

@@ -24,6 +24,7 @@
 #include "omni/core/rigid3.hpp"
 #include "omni/detect/obstacle.hpp"
 #include "omni/track/association.hpp"
+#include "omni/track/class_vote.hpp"
 #include "omni/track/icp.hpp"
 #include "omni/track/kalman.hpp"
 
@@ -67,6 +68,8 @@ struct TrackerOptions {
   double max_pose_jump_deg = 45.0;  // deg, > 0: the same for the ego's yaw
   double max_frame_gap_s = 1.0;     // s, > 0: a larger gap between frames (or none) resets tracks
   int history_length = 100;         // [1, 10000]: frames of trail and class history per track
+  // The class vote over each track's history (class_vote.hpp): apply_class_vote after update.
+  ClassVoteOptions vote;
   template <class V>
   void visit(V& v) {
     v("association", association);
@@ -87,6 +90,7 @@ struct TrackerOptions {
     v("max_pose_jump_deg", max_pose_jump_deg, "deg, > 0, ego rotation in one frame that resets");
     v("max_frame_gap_s", max_frame_gap_s, "s, > 0, time gap between frames that resets");
     v("history_length", history_length, "[1, 10000], frames of trail and class history kept");
+    v("vote", vote);
   }
   void check() const;
 };

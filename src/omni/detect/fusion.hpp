@@ -1,0 +1,111 @@
+#pragma once
+// Detection fusion (the paper, section V.C): the DEM's and the window detector's classified
+// hypotheses become one list, one entry per object. Three named steps, each with its options
+// (docs/fusion.md has what each one measured):
+//
+//   1. agv_pieces: a DEM hypothesis classified AGV absorbs the other DEM pieces whose footprints
+//      come within agv_pieces.margin_m of its own (an AGV's load, mast and body seen as separate
+//      clusters): one vehicle, one obstacle.
+//   2. track_pieces: a track's footprint predicted to this frame (from the tracker, in the vehicle
+//      frame) that is at least track_pieces.min_length_m long owns the DEM pieces whose centres lie
+//      inside it (grown by margin_m): two or more of them become one obstacle. People never own
+//      pieces (two people side by side stay two).
+//   3. iou: a DEM and a window hypothesis whose cuboids overlap by 3D IoU > iou.min_iou are one
+//      obstacle; the one with the higher classification probability is kept, source "both".
+//
+// Pieces classified pedestrian are never absorbed by steps 1 and 2. A merged obstacle's cuboid is
+// the minimum-area rectangle (OpenCV minAreaRect) around the pieces' footprints and contours, from
+// the floor to the highest top; its contour is their convex hull (OpenCV convexHull); its class
+// and scores are those of its most probable piece (the owner's in step 1).
+#include <vector>
+
+#include "omni/core/options.hpp"
+#include "omni/detect/obstacle.hpp"
+
+namespace omni {
+
+struct FusionOptions {
+  struct AgvPieces {
+    bool enabled = true;
+    double margin_m = 0.3;  // m, [0, 2]: footprint gap across which a piece joins the AGV
+    double max_length_m = 4.0;  // m, > 0: a merge that would make the AGV longer is not made
+    template <class V>
+    void visit(V& v) {
+      v("enabled", enabled, "merge the DEM pieces a classified AGV owns");
+      v("margin_m", margin_m, "m, [0, 2], footprint gap across which a piece joins the AGV");
+      v("max_length_m", max_length_m, "m, > 0, longest merged AGV");
+    }
+    void check() const;
+  } agv_pieces;
+  struct TrackPieces {
+    bool enabled = true;
+    double margin_m = 0.2;      // m, [0, 2]: the track footprint grown by this
+    double min_length_m = 1.0;  // m, >= 0: shorter track footprints own no pieces
+    template <class V>
+    void visit(V& v) {
+      v("enabled", enabled, "merge the DEM pieces one track's predicted footprint owns");
+      v("margin_m", margin_m, "m, [0, 2], the predicted footprint grown by this");
+      v("min_length_m", min_length_m, "m, >= 0, shorter track footprints own no pieces");
+    }
+    void check() const;
+  } track_pieces;
+  struct Iou {
+    bool enabled = true;
+    double min_iou = 0.5;  // (0, 1): cuboids overlapping more are one obstacle (the paper: 0.5)
+    template <class V>
+    void visit(V& v) {
+      v("enabled", enabled, "fuse DEM and window hypotheses that overlap");
+      v("min_iou", min_iou, "(0, 1), 3D IoU above which two hypotheses are one obstacle");
+    }
+    void check() const;
+  } iou;
+  template <class V>
+  void visit(V& v) {
+    v("agv_pieces", agv_pieces);
+    v("track_pieces", track_pieces);
+    v("iou", iou);
+  }
+  void check() const {}
+};
+
+// A track's footprint predicted to the current frame (vehicle frame) and its class, for step 2.
+struct TrackFootprint {
+  Cuboid cuboid;
+  ObjectClass cls = ObjectClass::kLargeObstacle;
+};
+
+// The probability of an obstacle's own class: scores[pedestrian] or scores[agv] for those classes,
+// 1 - max(both) for the others; without scores 0 (a window hypothesis without a classifier has
+// its model's pedestrian probability, a DEM one none).
+double class_probability(const Obstacle& o);
+
+// What the steps did this frame (counts), for the logs and the measurements.
+struct FusionStats {
+  int agv_absorbed = 0;    // DEM pieces absorbed by a classified AGV
+  int track_absorbed = 0;  // DEM pieces absorbed into another under one track
+  int iou_fused = 0;       // DEM-window pairs fused into one obstacle
+};
+
+// Holds the per-frame buffers; one per pipeline.
+class Fusion {
+ public:
+  explicit Fusion(const FusionOptions& options = {});
+  // dem, window: the classified hypotheses; tracks: the predicted footprints (may be empty).
+  // out: the fused list, ids 0..n-1; the DEM's obstacles (merged) first, then the window
+  // hypotheses no DEM obstacle took. Reuses out's capacity.
+  FusionStats fuse(const std::vector<Obstacle>& dem, const std::vector<Obstacle>& window,
+                   const std::vector<TrackFootprint>& tracks, std::vector<Obstacle>& out);
+  const FusionOptions& options() const { return options_; }
+
+ private:
+  void merge_group(const std::vector<int>& members, int owner, Obstacle& out) const;
+
+  FusionOptions options_;
+  std::vector<Obstacle> pieces_;
+  std::vector<int> group_;      // per DEM piece: the index of the piece that absorbed it, or -1
+  std::vector<int> members_;
+  std::vector<int> order_;
+  std::vector<int> window_taken_;
+};
+
+}  // namespace omni
