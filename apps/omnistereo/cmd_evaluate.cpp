@@ -1,5 +1,6 @@
 // `omnistereo evaluate --gt SEQ --pred OUT/obstacles.jsonl [--report FILE]`: detection recall and
-// precision per source (the paper's Table II) and DEM cell accuracy (docs/evaluation.md).
+// precision per source (the paper's Table II), classification (Table I), tracking and DEM cell
+// accuracy (docs/evaluation.md).
 // `omnistereo evaluate NAME ...` runs another evaluation registered with RegisterEvaluator.
 #include <algorithm>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
 #include "omni/core/options.hpp"
+#include "omni/eval/classification.hpp"
 #include "omni/eval/detection.hpp"
 #include "omni/eval/tracking.hpp"
 
@@ -58,6 +60,9 @@ int run_detection(const EvaluateArgs& a) {
   }
   const EvalReport report = evaluate_inputs(files, options, !a.details.empty());
   std::cout << format_report(report);
+  // Classification (Table I) of the final list's true positives, before and after the vote.
+  const ClassificationReport classification = evaluate_classification(files.gt, files.pred, options);
+  std::cout << format_classification(classification);
   // Tracking (docs/evaluation.md, Tracking) on the same lists.
   const TrackingReport tracking = evaluate_tracking(files.gt, files.pred, options);
   std::cout << format_tracking(tracking);
@@ -66,6 +71,7 @@ int run_detection(const EvaluateArgs& a) {
   // it truncated nor loses the previous one.
   nlohmann::json report_json = to_json(report);
   report_json["tracking"] = to_json(tracking);
+  report_json["classification"] = to_json(classification);
   write_json_atomic(report_path, report_json);
   log::info("report written to {}", report_path);
   if (!a.details.empty()) {

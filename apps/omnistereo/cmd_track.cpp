@@ -50,6 +50,7 @@ int run_track(const TrackArgs& a) {
     const PoseEvent e = tracker.update(f.timestamp_ns, pose ? &p->second->world_from_vehicle : nullptr, f.obstacles);
     if (e == PoseEvent::kPoseJump || e == PoseEvent::kTimeGap || e == PoseEvent::kPoseLost)
       log::warn("frame {}: tracks reset", f.frame);
+    apply_class_vote(tracker, options.vote, f.obstacles);
     writer.write(f);
   }
   std::printf("%zu frames tracked (%lld without a pose, %lld resets) -> %s\n", frames.size(),

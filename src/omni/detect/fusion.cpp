@@ -16,9 +16,16 @@ void FusionOptions::AgvPieces::check() const {
 void FusionOptions::TrackPieces::check() const {
   require(margin_m >= 0 && margin_m <= 2, "margin_m", "a distance in [0, 2] m");
   require(min_length_m >= 0, "min_length_m", "a length >= 0 (m)");
+  require(max_length_m > 0, "max_length_m", "a positive length (m)");
+  for (const std::string& c : classes) {
+    const auto k = class_from_name(c);
+    require(k && *k != ObjectClass::kPedestrian && *k != ObjectClass::kStructure, "classes",
+            "agv, large_obstacle or small_obstacle, got '" + c + "'");
+  }
 }
 void FusionOptions::Iou::check() const {
   require(min_iou > 0 && min_iou < 1, "min_iou", "a ratio in (0, 1)");
+  require(max_centre_m >= 0, "max_centre_m", "a distance >= 0 (m)");
 }
 
 double class_probability(const Obstacle& o) {
@@ -81,7 +88,11 @@ bool is_pedestrian(const Obstacle& o) { return o.cls == ObjectClass::kPedestrian
 
 }  // namespace
 
-Fusion::Fusion(const FusionOptions& options) : options_(options) { check_options(options_); }
+Fusion::Fusion(const FusionOptions& options) : options_(options) {
+  check_options(options_);
+  for (const std::string& c : options_.track_pieces.classes)
+    owner_classes_.push_back(*class_from_name(c));
+}
 
 void Fusion::merge_group(const std::vector<int>& members, int owner, Obstacle& out) const {
   std::vector<cv::Point2f> pts;
@@ -165,7 +176,8 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
   if (options_.track_pieces.enabled) {
     for (const TrackFootprint& t : tracks) {
       if (t.cls == ObjectClass::kPedestrian ||
-          t.cuboid.size.x() < options_.track_pieces.min_length_m)
+          t.cuboid.size.x() < options_.track_pieces.min_length_m ||
+          std::find(owner_classes_.begin(), owner_classes_.end(), t.cls) == owner_classes_.end())
         continue;
       members_.clear();
       for (int i = 0; i < n; ++i)
@@ -183,6 +195,7 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
       });
       Obstacle merged;
       merge_group(members_, owner, merged);
+      if (merged.cuboid.size.x() > options_.track_pieces.max_length_m) continue;
       for (int m : members_)
         if (m != owner) group_[m] = owner;
       stats.track_absorbed += int(members_.size()) - 1;
@@ -200,17 +213,21 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
   window_taken_.assign(window.size(), 0);
   if (options_.iou.enabled && !window.empty() && num_dem > 0) {
     struct Pair {
-      double iou;
+      double iou, dist;
       int d, w;
     };
     std::vector<Pair> pairs;
     for (int d = 0; d < num_dem; ++d)
       for (int w = 0; w < int(window.size()); ++w) {
         const double v = iou_3d(out[d].cuboid, window[w].cuboid);
-        if (v > options_.iou.min_iou) pairs.push_back({v, d, w});
+        const double dist =
+            (out[d].cuboid.center.head<2>() - window[w].cuboid.center.head<2>()).norm();
+        if (v > options_.iou.min_iou || dist <= options_.iou.max_centre_m)
+          pairs.push_back({v > options_.iou.min_iou ? v : 0.0, dist, d, w});
       }
-    std::stable_sort(pairs.begin(), pairs.end(),
-                     [](const Pair& a, const Pair& b) { return a.iou > b.iou; });
+    std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+      return a.iou != b.iou ? a.iou > b.iou : a.dist < b.dist;
+    });
     std::vector<char> dem_taken(num_dem, 0);
     for (const Pair& p : pairs) {
       if (dem_taken[p.d] || window_taken_[p.w]) continue;

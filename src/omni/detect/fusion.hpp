@@ -7,16 +7,20 @@
 //      come within agv_pieces.margin_m of its own (an AGV's load, mast and body seen as separate
 //      clusters): one vehicle, one obstacle.
 //   2. track_pieces: a track's footprint predicted to this frame (from the tracker, in the vehicle
-//      frame) that is at least track_pieces.min_length_m long owns the DEM pieces whose centres lie
-//      inside it (grown by margin_m): two or more of them become one obstacle. People never own
-//      pieces (two people side by side stay two).
-//   3. iou: a DEM and a window hypothesis whose cuboids overlap by 3D IoU > iou.min_iou are one
-//      obstacle; the one with the higher classification probability is kept, source "both".
+//      frame), at least track_pieces.min_length_m long and of a voted class in
+//      track_pieces.classes (AGV), owns the DEM pieces whose centres lie inside it (grown by
+//      margin_m): two or more of them become one obstacle. People never own pieces (two people
+//      side by side stay two).
+//   3. iou: a DEM and a window hypothesis whose cuboids overlap by 3D IoU > iou.min_iou (or whose
+//      ground-plane centres lie within iou.max_centre_m) are one obstacle; the one with the higher
+//      classification probability is kept, source "both". Pairs are taken by decreasing IoU, then
+//      increasing centre distance, one to one.
 //
 // Pieces classified pedestrian are never absorbed by steps 1 and 2. A merged obstacle's cuboid is
 // the minimum-area rectangle (OpenCV minAreaRect) around the pieces' footprints and contours, from
 // the floor to the highest top; its contour is their convex hull (OpenCV convexHull); its class
 // and scores are those of its most probable piece (the owner's in step 1).
+#include <string>
 #include <vector>
 
 #include "omni/core/options.hpp"
@@ -41,21 +45,34 @@ struct FusionOptions {
     bool enabled = true;
     double margin_m = 0.2;      // m, [0, 2]: the track footprint grown by this
     double min_length_m = 1.0;  // m, >= 0: shorter track footprints own no pieces
+    double max_length_m = 4.0;  // m, > 0: a merge that would be longer is not made
+    // The voted track classes that own pieces (class names; pedestrian is never one). Without a
+    // classifier no track is an AGV, and a long "large obstacle" track (rack smear) would swallow
+    // the people beside it.
+    std::vector<std::string> classes = {"agv"};
     template <class V>
     void visit(V& v) {
       v("enabled", enabled, "merge the DEM pieces one track's predicted footprint owns");
       v("margin_m", margin_m, "m, [0, 2], the predicted footprint grown by this");
       v("min_length_m", min_length_m, "m, >= 0, shorter track footprints own no pieces");
+      v("max_length_m", max_length_m, "m, > 0, longest merged obstacle");
+      v("classes", classes, "voted track classes that own pieces: agv, large_obstacle, small_obstacle");
     }
     void check() const;
   } track_pieces;
   struct Iou {
     bool enabled = true;
     double min_iou = 0.5;  // (0, 1): cuboids overlapping more are one obstacle (the paper: 0.5)
+    // m, >= 0 (0 = off): so are a DEM and a window hypothesis whose ground-plane centres lie
+    // this close. The window's cuboid is a fixed 0.5 x 0.5 x 2 m box at the median of its
+    // points; a person's DEM cluster is smaller and its centre 0.1-0.3 m away, where the IoU is
+    // already below 0.3 (docs/fusion.md).
+    double max_centre_m = 0.5;
     template <class V>
     void visit(V& v) {
       v("enabled", enabled, "fuse DEM and window hypotheses that overlap");
       v("min_iou", min_iou, "(0, 1), 3D IoU above which two hypotheses are one obstacle");
+      v("max_centre_m", max_centre_m, "m, >= 0, or centres this close on the ground, 0 = off");
     }
     void check() const;
   } iou;
@@ -106,6 +123,7 @@ class Fusion {
   std::vector<int> members_;
   std::vector<int> order_;
   std::vector<int> window_taken_;
+  std::vector<ObjectClass> owner_classes_;  // track_pieces.classes
 };
 
 }  // namespace omni

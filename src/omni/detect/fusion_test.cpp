@@ -59,9 +59,14 @@ TEST(Fusion, OverlappingDemAndWindowKeepTheMoreProbable) {
   f.fuse(dem, window, {}, out);
   EXPECT_DOUBLE_EQ(out[0].cuboid.center.x(), 3.0);
   EXPECT_EQ(out[0].source, "both");
-  // IoU below the threshold: two obstacles. Shift 0.3 m: 0.2*0.5*1.7 / (0.425+0.5-0.17) = 0.225.
-  window[0].cuboid.center.x() = 3.3;
-  f.fuse(dem, window, {}, out);
+  // Shift 0.25 m: IoU 0.25*0.5*1.7 / (0.425+0.5-0.2125) = 0.298, but the centres lie within
+  // max_centre_m (0.5 m): one obstacle. Without the centre rule, two.
+  window[0].cuboid.center.x() = 3.25;
+  EXPECT_EQ(f.fuse(dem, window, {}, out).iou_fused, 1);
+  EXPECT_EQ(out.size(), 3u);
+  o.iou.max_centre_m = 0;
+  Fusion paper_only(o);
+  EXPECT_EQ(paper_only.fuse(dem, window, {}, out).iou_fused, 0);
   EXPECT_EQ(out.size(), 4u);
 }
 
@@ -125,6 +130,13 @@ TEST(Fusion, LongTrackFootprintOwnsItsPieces) {
   TrackFootprint person = agv;
   person.cls = kPed;
   EXPECT_EQ(f.fuse(dem, {}, {person}, out).track_absorbed, 0);
+  // Nor does a track of a class not listed (by default only AGV tracks own pieces).
+  TrackFootprint rack = agv;
+  rack.cls = kLarge;
+  EXPECT_EQ(f.fuse(dem, {}, {rack}, out).track_absorbed, 0);
+  o.track_pieces.classes = {"agv", "large_obstacle"};
+  Fusion g(o);
+  EXPECT_EQ(g.fuse(dem, {}, {rack}, out).track_absorbed, 1);
   TrackFootprint small = agv;
   small.cuboid.size.x() = 0.8;
   small.cuboid.center.x() = 1.2;
@@ -136,6 +148,9 @@ TEST(Fusion, OptionsRanges) {
   FusionOptions o;
   EXPECT_NO_THROW(check_options(o));
   o.iou.min_iou = 1.0;
+  EXPECT_THROW(check_options(o), Error);
+  o = {};
+  o.track_pieces.classes = {"pedestrian"};
   EXPECT_THROW(check_options(o), Error);
 }
 

@@ -28,7 +28,8 @@ std::string resolve_window_model(const std::string& option) {
 }
 
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
-    : rig_(rig), options_(options), stereo_(rig, options.stereo), tracker_(options.track) {
+    : rig_(rig), options_(options), stereo_(rig, options.stereo), fusion_(options.fusion),
+      tracker_(options.track) {
   options_.dem = dem_options_for_rig(rig, options.dem);
   check_options(options_);
   window_model_path_ = resolve_window_model(options_.detector.model);
@@ -99,13 +100,23 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
 
   out.result.frame = frame.index;
   out.result.timestamp_ns = frame.timestamp_ns;
-  // Until fusion and classification exist, the final list is the DEM's hypotheses.
-  out.result.obstacles = dem_hyps;
+  const Rigid3* pose = frame.has_pose ? &frame.world_from_vehicle : nullptr;
+  // Fusion into the final list, with the tracks' footprints predicted to this frame.
+  sw.restart();
+  static const std::vector<Obstacle> kNone;
+  const auto window_it = out.result.hypotheses.find("window");
+  tracker_.predicted_footprints(frame.timestamp_ns, pose, track_footprints_);
+  fusion_stats_ = fusion_.fuse(dem_hyps,
+                               window_it == out.result.hypotheses.end() ? kNone : window_it->second,
+                               track_footprints_, out.result.obstacles);
+  const double fuse_ms = sw.ms();
   // Tracking, on the final list only: the hypotheses keep their per-frame ids.
   sw.restart();
-  pose_event_ = tracker_.update(frame.timestamp_ns, frame.has_pose ? &frame.world_from_vehicle : nullptr,
-                                out.result.obstacles);
+  pose_event_ = tracker_.update(frame.timestamp_ns, pose, out.result.obstacles);
   const double track_ms = sw.ms();
+  sw.restart();
+  apply_class_vote(tracker_, options_.track.vote, out.result.obstacles);
+  const double vote_ms = sw.ms();
   out.scan.frame = frame.index;
   out.scan.timestamp_ns = frame.timestamp_ns;
   out.scan.bearing_step_deg = scan_.bearing_step_rad * 180.0 / std::numbers::pi;
@@ -126,7 +137,9 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
       timer->add("window", window_ms);
       timer->add("window_3d", window_3d_ms);
     }
+    timer->add("fuse", fuse_ms);
     timer->add("track", track_ms);
+    timer->add("vote", vote_ms);
   }
 }
 

@@ -4,12 +4,14 @@
 //                -> virtual laser scan,
 //                -> (with a model) the sliding-window pedestrian detector on the left image, its
 //                   windows lifted to 3D cuboids with the stereo cloud,
-// each stage timed, then tracking of the final obstacle list (persistent ids, ground velocities).
-// Later stages (fusion, classification) plug in after detection.
+// each stage timed, then fusion of the hypotheses into the final list (detect/fusion.hpp),
+// tracking of it (persistent ids, ground velocities) and the class vote over each track's
+// history (track/class_vote.hpp).
 #include <opencv2/core.hpp>
 
 #include "omni/dem/dem.hpp"
 #include "omni/detect/dem_obstacles.hpp"
+#include "omni/detect/fusion.hpp"
 #include "omni/detect/virtual_scan.hpp"
 #include "omni/detect/window_detector.hpp"
 #include "omni/detect/window_to_3d.hpp"
@@ -55,7 +57,9 @@ struct PipelineOptions {
   // image; its detections are lifted to 3D after stereo), instead of after stereo on the core
   // pool. Same results either way.
   bool window_beside_stereo = true;
-  TrackerOptions track;  // tracking of the final list (docs/tracking.md)
+  // The hypotheses' fusion into the final list (docs/fusion.md).
+  FusionOptions fusion;
+  TrackerOptions track;  // tracking of the final list and the class vote (docs/tracking.md)
 
   template <class V>
   void visit(V& v) {
@@ -68,6 +72,7 @@ struct PipelineOptions {
     v("detector", detector);
     v("window_beside_stereo", window_beside_stereo,
       "run the window detector on its own thread beside stereo");
+    v("fusion", fusion);
     v("track", track);
   }
   void check() const {
@@ -102,6 +107,8 @@ class Pipeline {
   const WindowDetector& window_detector() const { return window_; }
   const std::string& window_model_path() const { return window_model_path_; }
   const Tracker& tracker() const { return tracker_; }
+  // What fusion did with the last frame.
+  const FusionStats& last_fusion() const { return fusion_stats_; }
   // What the tracking stage did with the last frame's pose (kNoPose, kPoseJump: tracks reset).
   PoseEvent last_pose_event() const { return pose_event_; }
 
@@ -119,6 +126,9 @@ class Pipeline {
   std::string window_model_path_;
   std::vector<ScoredBox> window_boxes_;
   std::vector<WindowHit> window_hits_;
+  Fusion fusion_;
+  FusionStats fusion_stats_;
+  std::vector<TrackFootprint> track_footprints_;
   Tracker tracker_;
   PoseEvent pose_event_ = PoseEvent::kOk;
 };

@@ -291,6 +291,28 @@ void Tracker::demote_duplicates() {
   }
 }
 
+void Tracker::predicted_footprints(std::int64_t timestamp_ns, const Rigid3* pose,
+                                   std::vector<TrackFootprint>& out) const {
+  out.clear();
+  const double dt = (timestamp_ns - last_ns_) * 1e-9;
+  if (!started_ || (pose != nullptr) != had_pose_ || !(dt >= 0) || dt > options_.max_frame_gap_s)
+    return;
+  const Rigid3 world_from_vehicle = pose ? *pose : Rigid3::identity();
+  const Rigid3 vehicle_from_world = world_from_vehicle.inverse();
+  const double ego_yaw = yaw_of(world_from_vehicle);
+  for (const Track& t : tracks_) {
+    if (t.state == TrackState::kTentative || t.class_history.empty()) continue;
+    Eigen::Vector2d world = t.filter.position();
+    if (t.has_velocity) world += t.filter.velocity() * dt;
+    TrackFootprint f;
+    f.cuboid = t.last.cuboid;
+    f.cuboid.center.head<2>() = apply(vehicle_from_world, world);
+    f.cuboid.yaw = wrap_angle(t.last_yaw - ego_yaw);
+    f.cls = voted_class(t.class_history, t.age + 1, options_.vote);
+    out.push_back(f);
+  }
+}
+
 void Tracker::fill_output(const Track& t, Obstacle& o) const {
   o.id = t.id;
   o.track_age = t.age;

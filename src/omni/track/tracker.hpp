@@ -22,6 +22,7 @@
 
 #include "omni/core/options.hpp"
 #include "omni/core/rigid3.hpp"
+#include "omni/detect/fusion.hpp"
 #include "omni/detect/obstacle.hpp"
 #include "omni/track/association.hpp"
 #include "omni/track/class_vote.hpp"
@@ -142,6 +143,13 @@ class Tracker {
                    std::vector<Obstacle>& obstacles);
   // Drops all tracks (ids keep counting up, so an id is never reused).
   void reset();
+  // Before update() of the next frame: each reported (confirmed or coasting) track's last
+  // footprint moved to its constant-velocity prediction at timestamp_ns, in the vehicle frame of
+  // world_from_vehicle (nullptr: no pose, world = vehicle frame), with its voted class; for
+  // fusion (detect/fusion.hpp, track_pieces). Empty when update() would reset the tracks (a pose
+  // that appears or vanishes, a time gap). Never throws; reuses out's capacity.
+  void predicted_footprints(std::int64_t timestamp_ns, const Rigid3* world_from_vehicle,
+                            std::vector<TrackFootprint>& out) const;
 
   const TrackerOptions& options() const { return options_; }
   const std::vector<Track>& tracks() const { return tracks_; }

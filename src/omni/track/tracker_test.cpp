@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 namespace omni {
 namespace {
@@ -199,6 +200,42 @@ TEST(Tracker, OptionsAreChecked) {
   o = {};
   o.icp.min_points = 2;
   EXPECT_THROW(Tracker{o}, Error);
+}
+
+}  // namespace
+}  // namespace omni
+
+namespace omni {
+namespace {
+
+TEST(Tracker, PredictedFootprintsOfReportedTracksInTheNewVehicleFrame) {
+  TrackerOptions o;
+  o.confirm_hits = 2;
+  Tracker t(o);
+  std::vector<TrackFootprint> f;
+  t.predicted_footprints(0, nullptr, f);
+  EXPECT_TRUE(f.empty());  // nothing tracked yet
+  const Rigid3 p0 = pose(0, 0, 0);
+  std::vector<Obstacle> list;
+  for (int k = 0; k < 2; ++k) {
+    list = {person(3, 1), person(-2, 0)};
+    list[1].cuboid.size.x() = 2.0;
+    list[1].cls = ObjectClass::kAgv;
+    t.update(k * kDt, &p0, list);
+  }
+  // The ego drives 1 m forward and turns 90 deg left: a standing object at (3, 1) is now at
+  // (1, -2) of the vehicle frame, its yaw -90 deg.
+  const Rigid3 p1 = pose(1, 0, std::numbers::pi / 2);
+  t.predicted_footprints(2 * kDt, &p1, f);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_NEAR(f[0].cuboid.center.x(), 1.0, 0.05);
+  EXPECT_NEAR(f[0].cuboid.center.y(), -2.0, 0.05);
+  EXPECT_NEAR(std::abs(f[0].cuboid.yaw), std::numbers::pi / 2, 1e-6);
+  EXPECT_EQ(f[1].cls, ObjectClass::kAgv);
+  EXPECT_DOUBLE_EQ(f[1].cuboid.size.x(), 2.0);
+  // A frame without a pose would reset the tracks: no prediction.
+  t.predicted_footprints(2 * kDt, nullptr, f);
+  EXPECT_TRUE(f.empty());
 }
 
 }  // namespace
