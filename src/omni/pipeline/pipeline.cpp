@@ -32,6 +32,13 @@ Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
       tracker_(options.track) {
   options_.dem = dem_options_for_rig(rig, options.dem);
   check_options(options_);
+  classifier_ = ObstacleClassifier(rig, options_.classifier);
+  if (classifier_.empty()) {
+    if (options_.classifier.model == "auto")
+      log::info("obstacle classifier off: no shipped model (models/obstacle-classifier.json)");
+  } else {
+    log::info("obstacle classifier: {}", classifier_.model_path());
+  }
   window_model_path_ = resolve_window_model(options_.detector.model);
   if (window_model_path_.empty()) {
     if (options_.detector.model == "auto")
@@ -98,6 +105,22 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     window_3d_ms = sw.ms();
   }
 
+  // Every hypothesis classified on its own (its single-frame class and probabilities).
+  double classify_ms = 0;
+  if (!classifier_.empty()) {
+    sw.restart();
+    for (auto& [name, hyps] : out.result.hypotheses) {
+      classifier_.classify(images.left, hyps, classifications_, &ThreadPool::shared());
+      for (std::size_t i = 0; i < hyps.size(); ++i) {
+        const Classification& c = classifications_[i];
+        hyps[i].cls = c.cls;
+        hyps[i].scores["pedestrian"] = c.p_pedestrian;
+        hyps[i].scores["agv"] = c.p_agv;
+      }
+    }
+    classify_ms = sw.ms();
+  }
+
   out.result.frame = frame.index;
   out.result.timestamp_ns = frame.timestamp_ns;
   const Rigid3* pose = frame.has_pose ? &frame.world_from_vehicle : nullptr;
@@ -137,6 +160,7 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
       timer->add("window", window_ms);
       timer->add("window_3d", window_3d_ms);
     }
+    if (!classifier_.empty()) timer->add("classify", classify_ms);
     timer->add("fuse", fuse_ms);
     timer->add("track", track_ms);
     timer->add("vote", vote_ms);

@@ -4,11 +4,14 @@
 //                -> virtual laser scan,
 //                -> (with a model) the sliding-window pedestrian detector on the left image, its
 //                   windows lifted to 3D cuboids with the stereo cloud,
-// each stage timed, then fusion of the hypotheses into the final list (detect/fusion.hpp),
+// each stage timed, then (with a model) the classification of every hypothesis
+// (classify/obstacle_classifier.hpp), fusion of the hypotheses into the final list
+// (detect/fusion.hpp),
 // tracking of it (persistent ids, ground velocities) and the class vote over each track's
 // history (track/class_vote.hpp).
 #include <opencv2/core.hpp>
 
+#include "omni/classify/obstacle_classifier.hpp"
 #include "omni/dem/dem.hpp"
 #include "omni/detect/dem_obstacles.hpp"
 #include "omni/detect/fusion.hpp"
@@ -57,6 +60,10 @@ struct PipelineOptions {
   // image; its detections are lifted to 3D after stereo), instead of after stereo on the core
   // pool. Same results either way.
   bool window_beside_stereo = true;
+  // The obstacle classifier (classify/obstacle_classifier.hpp): on when classifier.model names a
+  // model file, or is "auto" and the shipped models/obstacle-classifier.json exists. Off, each
+  // hypothesis keeps its detector's class (DEM: large/small by height; window: pedestrian).
+  ClassifierOptions classifier;
   // The hypotheses' fusion into the final list (docs/fusion.md).
   FusionOptions fusion;
   TrackerOptions track;  // tracking of the final list and the class vote (docs/tracking.md)
@@ -72,6 +79,7 @@ struct PipelineOptions {
     v("detector", detector);
     v("window_beside_stereo", window_beside_stereo,
       "run the window detector on its own thread beside stereo");
+    v("classifier", classifier);
     v("fusion", fusion);
     v("track", track);
   }
@@ -106,6 +114,8 @@ class Pipeline {
   // The window detector (empty() when off) and the model file it uses ("" when off).
   const WindowDetector& window_detector() const { return window_; }
   const std::string& window_model_path() const { return window_model_path_; }
+  // The obstacle classifier (empty() when off).
+  const ObstacleClassifier& classifier() const { return classifier_; }
   const Tracker& tracker() const { return tracker_; }
   // What fusion did with the last frame.
   const FusionStats& last_fusion() const { return fusion_stats_; }
@@ -126,6 +136,8 @@ class Pipeline {
   std::string window_model_path_;
   std::vector<ScoredBox> window_boxes_;
   std::vector<WindowHit> window_hits_;
+  ObstacleClassifier classifier_;
+  std::vector<Classification> classifications_;
   Fusion fusion_;
   FusionStats fusion_stats_;
   std::vector<TrackFootprint> track_footprints_;

@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <random>
 
 #include "omni/boost/train.hpp"
+#include "omni/core/random.hpp"
 #include "omni/core/testing.hpp"
 #include "omni/eval/detection.hpp"
 #include "omni/sim/simulator.hpp"
@@ -53,27 +56,43 @@ TEST(Pipeline, EveryStageProducesItsOutput) {
   for (std::size_t i = 0; i < c.results.size(); ++i) {
     EXPECT_EQ(c.results[i].frame, c.gt[i].frame);
     EXPECT_FALSE(c.results[i].obstacles.empty());
-    // The final list: the DEM's hypotheses, tracked, then any coasting tracks.
+    // The final list: the fused hypotheses, tracked, then any coasting tracks. Without a
+    // classifier nothing is an AGV, so no DEM pieces merge: each obstacle is one hypothesis
+    // (a DEM-window pair counted once, source "both").
     const std::vector<Obstacle>& dem = c.results[i].hypotheses.at("dem");
-    ASSERT_GE(c.results[i].obstacles.size(), dem.size());
+    static const std::vector<Obstacle> kNone;
+    const auto w = c.results[i].hypotheses.find("window");
+    const std::vector<Obstacle>& window = w == c.results[i].hypotheses.end() ? kNone : w->second;
+    const auto is_one_of = [](const Obstacle& o, const std::vector<Obstacle>& list) {
+      return std::any_of(list.begin(), list.end(),
+                         [&](const Obstacle& h) { return h.cuboid.center == o.cuboid.center; });
+    };
     int kept = 0;  // obstacles whose track goes back to the first frame
-    for (std::size_t k = 0; k < c.results[i].obstacles.size(); ++k) {
-      const Obstacle& o = c.results[i].obstacles[k];
+    std::size_t from_dem = 0, from_window = 0;
+    for (const Obstacle& o : c.results[i].obstacles) {
       EXPECT_EQ(o.track_state.empty(), false);
-      if (k < dem.size()) EXPECT_EQ(o.cuboid.center, dem[k].cuboid.center);
-      else EXPECT_EQ(o.track_state, "coasting");
+      ASSERT_TRUE(o.frame_class.has_value());  // the vote ran
       kept += o.track_age == int(i) + 1;
+      if (o.track_state == "coasting") continue;
+      from_dem += o.source != "window";
+      from_window += o.source != "dem";
+      if (o.source == "dem") EXPECT_TRUE(is_one_of(o, dem));
+      else if (o.source == "window") EXPECT_TRUE(is_one_of(o, window));
+      else EXPECT_TRUE(is_one_of(o, dem) || is_one_of(o, window));
     }
+    EXPECT_EQ(from_dem, dem.size());
+    EXPECT_LE(from_window, window.size());
     EXPECT_GT(kept, 0) << "frame " << i;
     EXPECT_EQ(c.scans[i].ranges.size(), 360u);
     EXPECT_GT(cv::countNonZero(c.cells[i].states == int(DemCellState::kGround)), 1000);
     for (const Obstacle& o : c.results[i].obstacles) {
-      EXPECT_EQ(o.source, "dem");
+      EXPECT_TRUE(o.source == "dem" || o.source == "window" || o.source == "both") << o.source;
       EXPECT_GT(o.cuboid.size.z(), 0.0);
       EXPECT_GE(o.polygon.size(), 1u);
     }
   }
-  for (const char* stage : {"rectify", "match", "cloud", "dem", "detect", "scan", "track"})
+  for (const char* stage :
+       {"rectify", "match", "cloud", "dem", "detect", "scan", "fuse", "track", "vote"})
     EXPECT_EQ(c.timing.stages.count(stage), 1u) << stage;
 }
 
@@ -202,6 +221,53 @@ TEST(Pipeline, WindowDetectorStageLiftsItsWindows) {
   // "none": no window detector (and no window hypotheses).
   options.detector.model = "none";
   EXPECT_TRUE(Pipeline(simulator.rig(), options).window_detector().empty());
+}
+
+TEST(Pipeline, ClassifierStageClassifiesEveryHypothesisAndTheVoteFollows) {
+  // A model file whose pedestrian classifier gives every obstacle the score 1 (p = 0.881) and
+  // whose AGV one gives -1 (p = 0.119): the stage's wiring, not the classifier's skill.
+  ClassifierModel m;
+  SplitMix64 rng{5};
+  std::vector<float> centers(std::size_t(4) * Codebook::kDims);
+  for (float& v : centers) v = float(rng.uniform() * 0.3);
+  m.codebook = Codebook(centers);
+  const auto constant = [&](float s) {
+    BoostModel b(BoostVariant::kReal, 2, m.num_features(), m.layout());
+    const std::int32_t f[3] = {0, 0, 0};
+    const float inf = std::numeric_limits<float>::infinity();
+    const float t[3] = {inf, inf, inf}, l[4] = {s, s, s, s};
+    b.add_tree(f, t, l);
+    return b;
+  };
+  m.pedestrian = constant(1.0f);
+  m.agv = constant(-1.0f);
+  const auto path = testing::fresh_temp_dir("pipeline_classifier") / "classifier.json";
+  m.save(path.string());
+  PipelineOptions options;
+  options.classifier.model = path.string();
+  options.detector.model = "none";
+  sim::Simulator simulator(sim::load_scenario("warehouse-basic"));
+  Pipeline pipeline(simulator.rig(), options);
+  ASSERT_FALSE(pipeline.classifier().empty());
+  sim::SimFrame frame;
+  FrameOutput fo;
+  StageTimer timer;
+  simulator.render(15, frame);
+  pipeline.process(frame.record, frame.images, fo, &timer);
+  EXPECT_EQ(timer.summary().stages.count("classify"), 1u);
+  const std::vector<Obstacle>& dem = fo.result.hypotheses.at("dem");
+  ASSERT_FALSE(dem.empty());
+  const double p = 1 / (1 + std::exp(-2.0));
+  for (const Obstacle& o : dem) {
+    EXPECT_EQ(o.cls, ObjectClass::kPedestrian);
+    EXPECT_NEAR(o.scores.at("pedestrian"), p, 1e-3);
+    EXPECT_NEAR(o.scores.at("agv"), 1 - p, 1e-3);
+  }
+  ASSERT_EQ(fo.result.obstacles.size(), dem.size());
+  for (const Obstacle& o : fo.result.obstacles) {
+    EXPECT_EQ(o.cls, ObjectClass::kPedestrian);
+    EXPECT_EQ(o.frame_class, ObjectClass::kPedestrian);
+  }
 }
 
 }  // namespace
