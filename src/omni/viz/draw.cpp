@@ -91,6 +91,14 @@ void draw_legend(cv::Mat& bgr, const std::vector<std::pair<std::string, cv::Scal
   }
 }
 
+std::vector<std::pair<std::string, cv::Scalar>> class_legend() {
+  std::vector<std::pair<std::string, cv::Scalar>> out;
+  for (ObjectClass c : {ObjectClass::kPedestrian, ObjectClass::kAgv, ObjectClass::kLargeObstacle,
+                        ObjectClass::kSmallObstacle})
+    out.emplace_back(std::string(class_name(c)), class_color(c));
+  return out;
+}
+
 cv::Mat draw_fisheye_overlay(const cv::Mat& gray, const Rig& rig, Side side,
                              const std::vector<Obstacle>& obstacles,
                              const std::vector<GtObject>* ground_truth,
@@ -121,11 +129,10 @@ cv::Mat draw_fisheye_overlay(const cv::Mat& gray, const Rig& rig, Side side,
     draw_window_boxes(out, boxes);
     legend.emplace_back("window detection (score)", window_color());
   }
-  std::set<ObjectClass> classes;
-  for (const Obstacle& o : obstacles) classes.insert(o.cls);
-  for (ObjectClass c : classes) legend.emplace_back(std::string(class_name(c)), class_color(c));
+  // Every class, present or not, so that the legend stays the same from frame to frame.
+  for (auto& e : class_legend()) legend.push_back(std::move(e));
   if (ground_truth) legend.emplace_back("ground truth", cv::Scalar(255, 255, 255));
-  if (windows) draw_legend(out, legend);
+  draw_legend(out, legend);
   return out;
 }
 
@@ -189,6 +196,17 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
                  {0, 230, 255}, cv::FILLED, cv::LINE_AA);
     }
   }
+  // Each footprint filled half-transparent in its class colour (the DEM cells show through).
+  if (!obstacles.empty()) {
+    cv::Mat layer = img.clone();
+    for (const Obstacle& ob : obstacles) {
+      if (!ob.cuboid.center.allFinite() || ob.cuboid.center.cwiseAbs().maxCoeff() > 1e4) continue;
+      std::vector<cv::Point> fp;
+      for (const auto& c : ob.cuboid.footprint()) fp.push_back(ipx(c));
+      cv::fillConvexPoly(layer, fp, class_color(ob.cls), cv::LINE_AA, 4);
+    }
+    cv::addWeighted(layer, 0.5, img, 0.5, 0, img);
+  }
   for (const Obstacle& ob : obstacles) {
     const cv::Scalar color = class_color(ob.cls);
     std::vector<cv::Point> fp;
@@ -205,6 +223,9 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
       cv::arrowedLine(img, ipx(c), ipx(c + ob.velocity), color, 1, cv::LINE_AA, 4);
     }
   }
+  std::vector<std::pair<std::string, cv::Scalar>> legend = class_legend();
+  if (ground_truth) legend.emplace_back("ground truth", cv::Scalar(255, 255, 255));
+  draw_legend(img, legend);
   return img;
 }
 
@@ -261,19 +282,25 @@ void draw_tracks_fisheye(cv::Mat& img, const Rig& rig, Side side,
   for (const Obstacle& o : obstacles) {
     if (o.track_state.empty() || !o.cuboid.center.allFinite()) continue;
     const cv::Scalar color = id_color(o.id);
-    const auto k = o.cuboid.footprint();
-    std::vector<cv::Point> line;
-    for (int e = 0; e <= 4 * 8; ++e) {  // the footprint's 4 edges, 8 steps each, bent by the lens
-      const Eigen::Vector2d a = k[(e / 8) % 4], b = k[(e / 8 + 1) % 4];
-      const Eigen::Vector2d p = a + (b - a) * ((e % 8) / 8.0);
-      const Projection pr = cam.model.project(camera_from_vehicle * Eigen::Vector3d(p.x(), p.y(), 0));
-      if (pr.valid) line.emplace_back(int(std::lround(pr.pixel.x() * 16)), int(std::lround(pr.pixel.y() * 16)));
+    // The cuboid is outlined in its class colour (draw_fisheye_overlay); the track shows as a
+    // disc in its id's colour where the obstacle stands, with "#id" on a dark plate beside it.
+    const Projection pr = cam.model.project(camera_from_vehicle * Eigen::Vector3d(
+                                                o.cuboid.center.x(), o.cuboid.center.y(), 0));
+    if (!pr.valid) continue;
+    const cv::Point at(int(std::lround(pr.pixel.x())), int(std::lround(pr.pixel.y())));
+    cv::circle(img, at, o.track_state == "coasting" ? 3 : 5, color, cv::FILLED, cv::LINE_AA);
+    std::string text = std::to_string(o.id);
+    text.insert(text.begin(), '#');
+    int base = 0;
+    const cv::Size ts = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base);
+    const cv::Rect plate(at.x + 7, at.y - ts.height / 2 - 3, ts.width + 4, ts.height + 6);
+    const cv::Rect inside = plate & cv::Rect(0, 0, img.cols, img.rows);
+    if (inside.area() > 0) {
+      cv::Mat roi = img(inside);
+      roi *= 0.3;
     }
-    if (line.size() >= 2) cv::polylines(img, line, true, color, 2, cv::LINE_AA, 4);
-    const Projection pr = cam.model.project(camera_from_vehicle * o.cuboid.center);
-    if (pr.valid)
-      cv::putText(img, "#" + std::to_string(o.id), {int(pr.pixel.x()) - 8, int(pr.pixel.y()) + 14},
-                  cv::FONT_HERSHEY_SIMPLEX, 0.45, color, 1, cv::LINE_AA);
+    cv::putText(img, text, {plate.x + 2, plate.y + ts.height + 2}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                color, 1, cv::LINE_AA);
   }
 }
 

@@ -20,8 +20,8 @@ cv::Scalar class_color(ObjectClass c);
 // class into a BGR copy of the gray fisheye image of `side`. GT cuboids, when given, are drawn thin
 // in white underneath.
 // Window detections (windows: obstacles with a window, e.g. hypotheses["window"]) are drawn as
-// their 2D boxes with the score, in window_color(); a legend in the top-left corner names the
-// colours of what is drawn.
+// their 2D boxes with the score, in window_color(). A legend in the top-left corner names the
+// colours: the window boxes (when given), the four classes (always) and the GT.
 cv::Mat draw_fisheye_overlay(const cv::Mat& gray, const Rig& rig, Side side,
                              const std::vector<Obstacle>& obstacles,
                              const std::vector<GtObject>* ground_truth = nullptr,
@@ -44,7 +44,8 @@ struct TopViewOptions {
 
 // Top view (x up, y left, as seen from above with the driving direction up): DEM cells coloured by
 // state, obstacle footprints (cuboid) and free-form polygons (visible sides thick), the virtual
-// scan's end points, GT footprints in white, the ego vehicle's body.
+// scan's end points, GT footprints in white, the ego vehicle's body. Each obstacle's footprint is
+// filled half-transparent in its class colour; a legend in the top-left corner names the classes.
 cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstacles,
                       const ScanFrame* scan, const std::vector<GtObject>* ground_truth,
                       const Rig& rig, const TopViewOptions& options = {});
@@ -59,13 +60,15 @@ struct TrackTrail {
 };
 
 // Tracking on a top view made by draw_top_view with the same options (the paper's Fig. 6 b): each
-// tracked obstacle's footprint and id in its id's colour, its velocity as an arrow (the distance
+// tracked obstacle's footprint outlined and its id written in its id's colour (the fill keeps the
+// class colour), its velocity as an arrow (the distance
 // covered in 1 s) and each trail as a line in its id's colour. Untracked obstacles are skipped.
 void draw_tracks_top_view(cv::Mat& top, const std::vector<Obstacle>& obstacles,
                           const std::vector<TrackTrail>& trails, const TopViewOptions& options = {});
 
 // Tracking in a fisheye overlay made by draw_fisheye_overlay (the paper's Fig. 6 a): each tracked
-// obstacle's ground footprint outlined in its id's colour and labelled with the id.
+// obstacle (whose cuboid the overlay drew in its class colour) gets a disc in its id's colour
+// where it stands on the ground (small while coasting) and its "#id" beside it.
 void draw_tracks_fisheye(cv::Mat& overlay, const Rig& rig, Side side,
                          const std::vector<Obstacle>& obstacles);
 

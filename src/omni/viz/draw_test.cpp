@@ -53,9 +53,45 @@ TEST(Viz, WindowDetectionsInTheirOwnColourWithALegend) {
     for (int x = 4; x < 30; ++x) swatch += is_window(img.at<cv::Vec3b>(y, x));
   EXPECT_GT(swatch, 50);
   EXPECT_LT(img.at<cv::Vec3b>(8, 60)[1], 60);
-  // Without windows, no legend (the overlay stays as before).
+  // Without windows the legend names the classes: its first swatch is the pedestrian's colour.
   const cv::Mat plain = draw_fisheye_overlay(gray, rig, Side::kLeft, {});
-  EXPECT_EQ(plain.at<cv::Vec3b>(8, 60)[1], 90);
+  const cv::Scalar ped = class_color(ObjectClass::kPedestrian);
+  const cv::Vec3b s = plain.at<cv::Vec3b>(4 + 6 + 8, 4 + 6 + 6);
+  EXPECT_LT(std::abs(s[0] - ped[0]) + std::abs(s[1] - ped[1]) + std::abs(s[2] - ped[2]), 10);
+  EXPECT_LT(plain.at<cv::Vec3b>(8, 60)[1], 60);
+}
+
+TEST(Viz, TopViewFillsFootprintsInTheClassColourWithALegend) {
+  Obstacle agv;
+  agv.cls = ObjectClass::kAgv;
+  agv.cuboid = {{2.0, 1.0, 0.75}, {2.0, 1.0, 1.5}, 0.0};
+  const cv::Mat top = draw_top_view(nullptr, {agv}, nullptr, nullptr, default_forklift_rig());
+  // The footprint's centre, (2, 1) m: 30 px/m, x up, y left from the centre; half AGV red.
+  const cv::Vec3b c = top.at<cv::Vec3b>(top.rows / 2 - 60, top.cols / 2 - 30);
+  EXPECT_GT(c[2], 100);
+  EXPECT_LT(c[1], 60);
+  // The legend's AGV swatch, the second line.
+  const cv::Scalar red = class_color(ObjectClass::kAgv);
+  const cv::Vec3b s = top.at<cv::Vec3b>(4 + 6 + 18 + 8, 4 + 6 + 6);
+  EXPECT_LT(std::abs(s[0] - red[0]) + std::abs(s[1] - red[1]) + std::abs(s[2] - red[2]), 10);
+}
+
+TEST(Viz, FisheyeTracksShowTheIdBesideTheClassColouredCuboid) {
+  const Rig rig = default_forklift_rig();
+  cv::Mat gray(1024, 1024, CV_8U, cv::Scalar(0));
+  Obstacle o;
+  o.id = 5;
+  o.cls = ObjectClass::kPedestrian;
+  o.track_state = "confirmed";
+  o.cuboid = {{4.0, 0.15, 0.9}, {0.5, 0.5, 1.8}, 0.0};
+  cv::Mat img = draw_fisheye_overlay(gray, rig, Side::kLeft, {o});
+  draw_tracks_fisheye(img, rig, Side::kLeft, {o});
+  const Eigen::Vector2d p =
+      rig.left().model.project(rig.left().vehicle_from_camera.inverse() * Eigen::Vector3d(4.0, 0.15, 0))
+          .pixel;
+  const cv::Scalar c = id_color(5);
+  const cv::Vec3b at = img.at<cv::Vec3b>(int(std::lround(p.y())), int(std::lround(p.x())));
+  EXPECT_LT(std::abs(at[0] - c[0]) + std::abs(at[1] - c[1]) + std::abs(at[2] - c[2]), 30);
 }
 
 TEST(Viz, TopViewShowsCellsAndWritesVideo) {
