@@ -22,11 +22,11 @@ echo "== 2/4 Simulate $frames frames of the warehouse-basic scenario (1024x1024 
 "$bin" simulate --scenario warehouse-basic --frames "$frames" --out "$out/sequence"
 
 echo
-echo "== 3/4 Run the pipeline: rectify -> SGM -> DEM -> obstacles -> virtual scan"
+echo "== 3/4 Run the pipeline: rectify -> SGM -> DEM -> obstacles (DEM, sliding window) -> classify -> fuse -> track -> vote"
 "$bin" run --input "$out/sequence" --out "$out/run" --viz
 
 echo
-echo "== 4/4 Evaluate against the ground truth"
+echo "== 4/4 Evaluate against the ground truth (Table II: detection; Table I: classification)"
 "$bin" evaluate --gt "$out/sequence" --pred "$out/run/obstacles.jsonl" --report "$out/run/report.json"
 
 echo

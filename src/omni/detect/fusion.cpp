@@ -86,6 +86,12 @@ double top_of(const Cuboid& c) { return c.center.z() + 0.5 * c.size.z(); }
 
 bool is_pedestrian(const Obstacle& o) { return o.cls == ObjectClass::kPedestrian; }
 
+// A cuboid the geometry can take (a NaN or absurd one from a broken input merges with nothing).
+bool usable(const Cuboid& c) {
+  return c.center.allFinite() && c.size.allFinite() && std::isfinite(c.yaw) &&
+         c.center.cwiseAbs().maxCoeff() < 1e4 && c.size.maxCoeff() < 1e3 && c.size.minCoeff() >= 0;
+}
+
 }  // namespace
 
 Fusion::Fusion(const FusionOptions& options) : options_(options) {
@@ -138,7 +144,7 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
   if (options_.agv_pieces.enabled) {
     order_.clear();
     for (int i = 0; i < n; ++i)
-      if (pieces_[i].cls == ObjectClass::kAgv) order_.push_back(i);
+      if (pieces_[i].cls == ObjectClass::kAgv && usable(pieces_[i].cuboid)) order_.push_back(i);
     std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
       return class_probability(pieces_[a]) > class_probability(pieces_[b]);
     });
@@ -149,7 +155,7 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
       for (bool grew = true; grew;) {
         grew = false;
         for (int b = 0; b < n; ++b) {
-          if (b == a || group_[b] >= 0 || is_pedestrian(pieces_[b]) ||
+          if (b == a || group_[b] >= 0 || is_pedestrian(pieces_[b]) || !usable(pieces_[b].cuboid) ||
               std::find(members_.begin(), members_.end(), b) != members_.end())
             continue;
           if (footprint_gap(merged.cuboid, pieces_[b].cuboid) > options_.agv_pieces.margin_m)
@@ -176,12 +182,12 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
   if (options_.track_pieces.enabled) {
     for (const TrackFootprint& t : tracks) {
       if (t.cls == ObjectClass::kPedestrian ||
-          t.cuboid.size.x() < options_.track_pieces.min_length_m ||
+          t.cuboid.size.x() < options_.track_pieces.min_length_m || !usable(t.cuboid) ||
           std::find(owner_classes_.begin(), owner_classes_.end(), t.cls) == owner_classes_.end())
         continue;
       members_.clear();
       for (int i = 0; i < n; ++i)
-        if (group_[i] < 0 && !is_pedestrian(pieces_[i]) &&
+        if (group_[i] < 0 && !is_pedestrian(pieces_[i]) && usable(pieces_[i].cuboid) &&
             t.cuboid.footprint_distance(pieces_[i].cuboid.center.head<2>()) <=
                 options_.track_pieces.margin_m)
           members_.push_back(i);
@@ -219,6 +225,7 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
     std::vector<Pair> pairs;
     for (int d = 0; d < num_dem; ++d)
       for (int w = 0; w < int(window.size()); ++w) {
+        if (!usable(out[d].cuboid) || !usable(window[w].cuboid)) continue;
         const double v = iou_3d(out[d].cuboid, window[w].cuboid);
         const double dist =
             (out[d].cuboid.center.head<2>() - window[w].cuboid.center.head<2>()).norm();

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace omni {
 namespace {
 
@@ -141,6 +143,22 @@ TEST(Fusion, LongTrackFootprintOwnsItsPieces) {
   small.cuboid.size.x() = 0.8;
   small.cuboid.center.x() = 1.2;
   EXPECT_EQ(f.fuse(dem, {}, {small}, out).track_absorbed, 0);
+  EXPECT_EQ(out.size(), 3u);
+}
+
+TEST(Fusion, BrokenCuboidsMergeWithNothing) {
+  Fusion f;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Obstacle> dem = {scored(box(0.6, 2, 1.2, 1.0, 1.5, kAgv), 0.05, 0.9),
+                               scored(box(1.5, 2, 0.3, 0.8, 2.0, kLarge), 0.1, 0.3)};
+  dem[1].cuboid.center.x() = nan;
+  std::vector<Obstacle> window = {box(nan, 2, 0.5, 0.5, 2.0, kPed, "window")};
+  TrackFootprint t;
+  t.cuboid = box(nan, 2, 2.4, 1.0, 1.5, kLarge).cuboid;
+  t.cls = kAgv;
+  std::vector<Obstacle> out;
+  const FusionStats s = f.fuse(dem, window, {t}, out);
+  EXPECT_EQ(s.agv_absorbed + s.track_absorbed + s.iou_fused, 0);
   EXPECT_EQ(out.size(), 3u);
 }
 
