@@ -171,6 +171,7 @@ int run(const Args& a) {
   }
 
   StageTimer timer;
+  FusionStats fusion_total;  // what fusion's steps did over the run
   FrameOutput fo;
   int done = 0, skipped = 0;
   std::int64_t last_written = -1;  // index of the last frame with all its lines written
@@ -195,6 +196,9 @@ int run(const Args& a) {
       pipeline.process(f, images, fo, &timer, a.oracle_depth ? &inputs.depth : nullptr);
       timer.add("load", load_ms);
       timer.add_frame(sw.ms());
+      fusion_total.agv_absorbed += pipeline.last_fusion().agv_absorbed;
+      fusion_total.track_absorbed += pipeline.last_fusion().track_absorbed;
+      fusion_total.iou_fused += pipeline.last_fusion().iou_fused;
       // Tracking resets are worth a warning each (the first few); frames without a pose once.
       const PoseEvent pe = pipeline.last_pose_event();
       if (pe == PoseEvent::kNoPose && pipeline.tracker().frames_without_pose() == 1)
@@ -258,6 +262,12 @@ int run(const Args& a) {
   for (const auto& [stage, s] : t.stages)
     std::printf("%-10s %9.2f %9.2f %9.2f\n", stage.c_str(), s.median_ms, s.p95_ms, s.max_ms);
   std::printf("%.1f frames/s (including waiting for image loading)\n", t.fps);
+  std::printf("classifier: %s\n", pipeline.classifier().empty()
+                                       ? "off (classes from the detectors)"
+                                       : pipeline.classifier().model_path().c_str());
+  std::printf("fusion: %d DEM-window pairs fused, %d DEM pieces merged into classified AGVs, %d "
+              "into AGV tracks\n",
+              fusion_total.iou_fused, fusion_total.agv_absorbed, fusion_total.track_absorbed);
   const Tracker& tracker = pipeline.tracker();
   if (tracker.frames_without_pose() > 0)
     std::printf("tracking: %lld frames without an ego pose (vehicle taken as standing still)\n",

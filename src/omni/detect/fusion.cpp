@@ -247,7 +247,9 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
     }
   }
   for (std::size_t w = 0; w < window.size(); ++w)
-    if (!window_taken_[w]) out.push_back(window[w]);
+    if (!window_taken_[w] && (!options_.iou.unpaired_window_pedestrians_only ||
+                              window[w].cls == ObjectClass::kPedestrian))
+      out.push_back(window[w]);
   for (std::size_t i = 0; i < out.size(); ++i) out[i].id = std::int64_t(i);
   return stats;
 }

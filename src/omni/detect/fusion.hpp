@@ -14,7 +14,8 @@
 //   3. iou: a DEM and a window hypothesis whose cuboids overlap by 3D IoU > iou.min_iou (or whose
 //      ground-plane centres lie within iou.max_centre_m) are one obstacle; the one with the higher
 //      classification probability is kept, source "both". Pairs are taken by decreasing IoU, then
-//      increasing centre distance, one to one.
+//      increasing centre distance, one to one. A window hypothesis left unpaired joins the list
+//      when it is classified pedestrian (iou.unpaired_window_pedestrians_only).
 //
 // Pieces classified pedestrian are never absorbed by steps 1 and 2. A merged obstacle's cuboid is
 // the minimum-area rectangle (OpenCV minAreaRect) around the pieces' footprints and contours, from
@@ -68,9 +69,15 @@ struct FusionOptions {
     // points; a person's DEM cluster is smaller and its centre 0.1-0.3 m away, where the IoU is
     // already below 0.3 (docs/fusion.md).
     double max_centre_m = 0.5;
+    // A window hypothesis no DEM hypothesis took joins the list only when it is classified
+    // pedestrian: the window detector proposes people, and what the classifier calls something
+    // else is its false positive (the DEM proposes every other object). Off: every one joins.
+    bool unpaired_window_pedestrians_only = true;
     template <class V>
     void visit(V& v) {
       v("enabled", enabled, "fuse DEM and window hypotheses that overlap");
+      v("unpaired_window_pedestrians_only", unpaired_window_pedestrians_only,
+        "a window hypothesis without a DEM partner joins only when classified pedestrian");
       v("min_iou", min_iou, "(0, 1), 3D IoU above which two hypotheses are one obstacle");
       v("max_centre_m", max_centre_m, "m, >= 0, or centres this close on the ground, 0 = off");
     }

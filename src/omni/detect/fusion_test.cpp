@@ -56,6 +56,16 @@ TEST(Fusion, OverlappingDemAndWindowKeepTheMoreProbable) {
   EXPECT_EQ(out[1].source, "dem");
   EXPECT_EQ(out[2].source, "window");
   for (std::size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].id, std::int64_t(i));
+  // An unpaired window hypothesis the classifier calls something else is left out.
+  window[1].cls = kLarge;
+  f.fuse(dem, window, {}, out);
+  EXPECT_EQ(out.size(), 2u);
+  FusionOptions all = o;
+  all.iou.unpaired_window_pedestrians_only = false;
+  Fusion keep_all(all);
+  keep_all.fuse(dem, window, {}, out);
+  EXPECT_EQ(out.size(), 3u);
+  window[1].cls = kPed;
   // The DEM's is kept when it is the more probable.
   window[0].scores["pedestrian"] = 0.5;
   f.fuse(dem, window, {}, out);
