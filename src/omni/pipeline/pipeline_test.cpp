@@ -31,7 +31,10 @@ const Clip& clip() {
   static const Clip c = [] {
     Clip out;
     sim::Simulator simulator(sim::load_scenario("warehouse-basic"));
-    const PipelineOptions options;
+    PipelineOptions options;
+    // The classes from the detectors (the classifier stage has a test of its own): the final
+    // list's entries are then whole hypotheses.
+    options.classifier.model = "none";
     Pipeline pipeline(simulator.rig(), options);
     StageTimer timer;
     sim::SimFrame frame;
@@ -164,6 +167,7 @@ TEST(Pipeline, WindowDetectorStageLiftsItsWindows) {
   const auto path = testing::fresh_temp_dir("pipeline_window") / "model.json";
   model.save(path.string());
   options.detector.model = path.string();
+  options.classifier.model = "none";  // the detector's own class on its hypotheses
 
   sim::Simulator simulator(sim::load_scenario("warehouse-basic"));
   Pipeline pipeline(simulator.rig(), options);
