@@ -3,9 +3,9 @@
 // hypotheses become one list, one entry per object. Three named steps, each with its options
 // (docs/fusion.md has what each one measured):
 //
-//   1. agv_pieces: a DEM hypothesis classified AGV absorbs the other DEM pieces whose footprints
-//      come within agv_pieces.margin_m of its own (an AGV's load, mast and body seen as separate
-//      clusters): one vehicle, one obstacle.
+//   1. agv_pieces (off by default): a DEM hypothesis classified AGV absorbs the other DEM pieces
+//      whose footprints come within agv_pieces.margin_m of its own (an AGV's load, mast and body
+//      seen as separate clusters): one vehicle, one obstacle.
 //   2. track_pieces: a track's footprint predicted to this frame (from the tracker, in the vehicle
 //      frame), at least track_pieces.min_length_m long and of a voted class in
 //      track_pieces.classes (AGV), owns the DEM pieces whose centres lie inside it (grown by
@@ -31,7 +31,11 @@ namespace omni {
 
 struct FusionOptions {
   struct AgvPieces {
-    bool enabled = true;
+    // Off by default: with today's classifier, which takes rack faces for AGVs on the built-in
+    // scenes, a false AGV swallows the objects beside it (occlusion: final-list all-obstacle
+    // recall 91.2 -> 82.0 %, below the DEM's 86.2 %; docs/fusion.md). track_pieces, on the
+    // voted AGV tracks, holds real vehicles together instead.
+    bool enabled = false;
     double margin_m = 0.3;  // m, [0, 2]: footprint gap across which a piece joins the AGV
     double max_length_m = 4.0;  // m, > 0: a merge that would make the AGV longer is not made
     template <class V>

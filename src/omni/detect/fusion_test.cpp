@@ -84,6 +84,7 @@ TEST(Fusion, OverlappingDemAndWindowKeepTheMoreProbable) {
 
 TEST(Fusion, ClassifiedAgvAbsorbsItsPiecesButNoPedestrian) {
   FusionOptions o;
+  o.agv_pieces.enabled = true;
   o.track_pieces.enabled = false;
   Fusion f(o);
   // An AGV seen as three pieces along x (body 1.2 m, mast 0.3 m after a 0.2 m gap, fork 0.5 m
@@ -157,7 +158,9 @@ TEST(Fusion, LongTrackFootprintOwnsItsPieces) {
 }
 
 TEST(Fusion, BrokenCuboidsMergeWithNothing) {
-  Fusion f;
+  FusionOptions o;
+  o.agv_pieces.enabled = true;
+  Fusion f(o);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<Obstacle> dem = {scored(box(0.6, 2, 1.2, 1.0, 1.5, kAgv), 0.05, 0.9),
                                scored(box(1.5, 2, 0.3, 0.8, 2.0, kLarge), 0.1, 0.3)};
