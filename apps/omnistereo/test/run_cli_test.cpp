@@ -44,6 +44,7 @@ TEST(RunCli, SimulateRunEvaluate) {
   const auto timing = nlohmann::json::parse(t);
   EXPECT_GT(timing["fps"].get<double>(), 0.0);
   EXPECT_TRUE(timing["stages"].contains("match"));
+  for (const char* stage : {"fuse", "track", "vote"}) EXPECT_TRUE(timing["stages"].contains(stage)) << stage;
 
   const CommandResult e = omnistereo("evaluate --gt " + sequence().string() + " --pred " +
                                      (out / "obstacles.jsonl").string() + " --report " + (out / "report.json").string());
@@ -54,6 +55,10 @@ TEST(RunCli, SimulateRunEvaluate) {
   EXPECT_EQ(report["frames"], 4);
   EXPECT_GT(report["detection"]["dem"]["all"]["tp"].get<int>(), 0);
   EXPECT_TRUE(report.contains("dem_cells"));
+  // Table I: the final list's true positives, single frame and after the vote.
+  EXPECT_NE(e.output.find("Table I)"), std::string::npos) << e.output;
+  EXPECT_EQ(report["classification"]["single_frame"]["confusion"].size(), 3u);
+  EXPECT_EQ(report["classification"]["matched"], report["detection"]["fused"]["all"]["tp"]);
 
   // The output folder is never overwritten without --force.
   EXPECT_EQ(omnistereo("--quiet run --input " + sequence().string() + " --out " + out.string()).exit_code, 1);
