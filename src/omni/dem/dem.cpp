@@ -356,6 +356,10 @@ void DemOptions::check() const {
   require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
   require(mean_sigmas >= 0, "mean_sigmas", "a non-negative number");
+  require(pool_radius_cells >= 0 && pool_radius_cells <= 5, "pool_radius_cells",
+          "a whole number of cells in [0, 5]");
+  require(pool_height_m > 0, "pool_height_m", "a positive number of metres");
+  require(pool_sigmas >= 0, "pool_sigmas", "a non-negative number");
   require(open_min_sigma_m >= 0, "open_min_sigma_m", "a non-negative number of metres");
   require(occlusion_margin_m >= 0, "occlusion_margin_m", "a non-negative number of metres");
   require(occlusion_step_deg >= 0.05 && occlusion_step_deg <= 5, "occlusion_step_deg",
@@ -375,10 +379,6 @@ void DemOptions::check() const {
           "an integer in [0, 8]");
   require(ground_fill_min_neighbors >= 0 && ground_fill_min_neighbors <= 8,
           "ground_fill_min_neighbors", "an integer in [0, 8]");
-  require(ray_tail_fraction >= 0 && ray_tail_fraction <= 1, "ray_tail_fraction",
-          "a fraction in [0, 1]");
-  require(ray_tail_face_height_m >= 0, "ray_tail_face_height_m", "a non-negative height (m)");
-  require(ray_tail_passes >= 1 && ray_tail_passes <= 4, "ray_tail_passes", "an integer in [1, 4]");
 }
 
 double DemOptions::sigma_at(double range_m) const {
@@ -504,8 +504,6 @@ void Dem::reset(const DemOptions& o) {
     state_.assign(n, CellState::kUnknown);
     stats_.assign(n + 1, CellStats{});  // the last: points off the grid, never read
     above_.assign(n + 1, 0);
-    ray_inner_.assign(n, 0);
-    ray_outer_.assign(n, 0);
     const double rx = o.aoi_radii_m[0], ry = o.aoi_radii_m[1];
     const bool has_ego = o.ego_box_m[1] > o.ego_box_m[0] && o.ego_box_m[3] > o.ego_box_m[2];
     for (int r = 0; r < rows_; ++r) {
@@ -527,14 +525,6 @@ void Dem::reset(const DemOptions& o) {
         ring_[i] = static_cast<std::int32_t>((range - o.camera_height_m) / o.noise_ring_m);
         min_points_[i] = static_cast<float>(o.min_points_at(range));
         obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
-        const double d = std::hypot(x, y);
-        const double ux = d > 0 ? x / d * cs : 0.0, uy = d > 0 ? y / d * cs : 0.0;
-        auto cell_at = [&](double px, double py) {  // the cell itself off the grid
-          int col, row;
-          return cell_of(px, py, col, row) ? index(col, row) : i;
-        };
-        ray_inner_[i] = cell_at(x - ux, y - uy);
-        ray_outer_[i] = cell_at(x + ux, y + uy);
       }
     }
     // The angular bins each classified cell covers, seen from the cameras' ground point (0, 0).
@@ -872,6 +862,54 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
   }
 }
 
+void Dem::pooled_low_obstacles() {
+  const DemOptions& o = options_;
+  const int w = cols_ + 1, r = o.pool_radius_cells;
+  const std::size_t size = std::size_t(w) * std::size_t(rows_ + 1);
+  pool_h_.assign(size, 0.0);
+  pool_n_.assign(size, 0.0);
+  // Integral images over the observed cells that are not obstacles yet: the sum of their points'
+  // heights above the ground without each cell's highest point, and the number of those points.
+  for (int row = 0; row < rows_; ++row) {
+    double h_run = 0, n_run = 0;
+    for (int col = 0; col < cols_; ++col) {
+      const int i = index(col, row);
+      const CellStats& s = stats_[i];
+      if (classified_[i] && state_[i] != CellState::kObstacle && s.count >= 3) {
+        h_run += double(s.sum_z - s.max_z) - double(s.count - 1) * ground_z_[i];
+        n_run += double(s.count - 1);
+      }
+      const std::size_t at = std::size_t(row + 1) * w + std::size_t(col + 1);
+      pool_h_[at] = pool_h_[at - w] + h_run;
+      pool_n_[at] = pool_n_[at - w] + n_run;
+    }
+  }
+  revert_.clear();
+  for (int row = 0; row < rows_; ++row) {
+    const int r0 = std::max(0, row - r), r1 = std::min(rows_, row + r + 1);
+    for (int col = 0; col < cols_; ++col) {
+      const int i = index(col, row);
+      const CellStats& s = stats_[i];
+      if (!classified_[i] || state_[i] == CellState::kObstacle || s.count < 3 ||
+          s.count < min_points_[i])
+        continue;
+      const double own = (double(s.sum_z - s.max_z) - double(s.count - 1) * ground_z_[i]) /
+                         double(s.count - 1);
+      if (own <= o.pool_height_m) continue;
+      const int c0 = std::max(0, col - r), c1 = std::min(cols_, col + r + 1);
+      const auto box = [&](const std::vector<double>& t) {
+        return t[std::size_t(r1) * w + c1] - t[std::size_t(r0) * w + c1] -
+               t[std::size_t(r1) * w + c0] + t[std::size_t(r0) * w + c0];
+      };
+      const double n = box(pool_n_);
+      if (n < 3) continue;
+      if (box(pool_h_) / n > o.pool_height_m + o.pool_sigmas * frame_sigma_[i] / std::sqrt(n))
+        revert_.push_back(i);
+    }
+  }
+  for (const int i : revert_) state_[i] = CellState::kObstacle;
+}
+
 [[gnu::always_inline]] inline void Dem::classify() {
   const DemOptions& o = options_;
   for (int i = 0; i < num_cells(); ++i) {
@@ -894,30 +932,11 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
       state_[i] = CellState::kGround;
     }
   }
+  if (o.pool_radius_cells > 0) pooled_low_obstacles();
   const int n = num_cells();
   const std::uint8_t kObstacleByte = static_cast<std::uint8_t>(CellState::kObstacle);
   const std::uint8_t kUnknownByte = static_cast<std::uint8_t>(CellState::kUnknown);
   auto obstacles_at = [&](int i) { return bytes_equal(load8(state_.data() + i), kObstacleByte); };
-  // Ray tails in front of tall faces; each pass decides all its cells first.
-  if (o.ray_tail_fraction > 0) {
-    const float fraction = static_cast<float>(o.ray_tail_fraction);
-    const float face_height = static_cast<float>(o.ray_tail_face_height_m);
-    for (int pass = 0; pass < o.ray_tail_passes; ++pass) {
-      revert_.clear();
-      for_each_flagged(0, n, obstacles_at, [&](int i) {
-        const int inner = ray_inner_[i], outer = ray_outer_[i];
-        if (state_[i] != CellState::kObstacle || inner == i || outer == i ||
-            state_[inner] == CellState::kObstacle || state_[outer] != CellState::kObstacle ||
-            height_[outer] < face_height)
-          return;
-        if (static_cast<float>(stats_[i].above) < fraction * static_cast<float>(stats_[outer].above))
-          revert_.push_back(i);
-      });
-      if (revert_.empty()) break;
-      for (const int i : revert_)
-        state_[i] = stats_[i].count >= min_points_[i] ? CellState::kGround : CellState::kUnknown;
-    }
-  }
   // Isolated obstacle cells are stereo noise; decide all first so the order does not matter.
   if (o.min_obstacle_neighbors > 0) {
     count_neighbors(CellState::kObstacle, obstacle_count_);

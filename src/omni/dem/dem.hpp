@@ -95,6 +95,15 @@ struct DemOptions {
   // lies more than obstacle_height_m + mean_sigmas * sigma(R) / sqrt(n - 1) above the ground,
   // with n >= max(3, min_points(R)), is an obstacle too (0 disables).
   double mean_sigmas = 3.0;           // >= 0
+  // A third test for objects lower than one point's noise (a pallet on the floor is 0.14 m): a
+  // cell whose own mean height without its highest point lies more than pool_height_m above the
+  // ground is an obstacle when the points of the observed non-obstacle cells within
+  // pool_radius_cells of it (a square), pooled, do too by pool_sigmas * sigma(R) / sqrt(N), N
+  // their number. The pool averages the noise down over the object's top; floor cells beside it
+  // dilute it, so an object's edge cells may fail while its middle passes (radius 0 = off).
+  int pool_radius_cells = 2;    // cells, [0, 5]
+  double pool_height_m = 0.10;  // m, > 0
+  double pool_sigmas = 4.0;     // >= 0
   // A cell is observed (ground unless obstacle) with at least
   // max(min_points_floor, min_points_ref * (ref_range_m / R)^density_exponent) points.
   double min_points_ref = 6.0;        // points, > 0
@@ -122,16 +131,6 @@ struct DemOptions {
   // ... applied only where one point's noise (Dem::sigma) exceeds this: near the rig, where the
   // cloud is clean, small objects (a few cells, no core) are kept.
   double open_min_sigma_m = 0.1;      // m, >= 0
-  // Ray tails: range noise spreads a surface's points along their rays, and a tall face (a rack,
-  // a forklift's mast) is smeared a cell or two towards the cameras, its top most (there the rays
-  // are nearly level). An obstacle cell whose nearer neighbour along the ray from the cameras'
-  // ground point is no obstacle, whose farther one is and stands at least ray_tail_face_height_m
-  // high, and that holds fewer than ray_tail_fraction times that one's obstacle points is such a
-  // tail and reverts; ray_tail_passes peel that many cells. People are lower than the face
-  // height, so their front cells stay (0 = off).
-  double ray_tail_fraction = 0.5;       // [0, 1]
-  double ray_tail_face_height_m = 2.0;  // m, >= 0
-  int ray_tail_passes = 2;              // [1, 4]
   // Visibility: every point was seen along a clear line from the cameras, so an obstacle cell
   // whose top lies below the line of sight over a nearer obstacle cell (seen from the cameras'
   // ground point at camera_height_m, in angular bins of occlusion_step_deg) by more than
@@ -163,6 +162,9 @@ struct DemOptions {
     v("obstacle_height_m", obstacle_height_m, "m, > 0");
     v("obstacle_sigmas", obstacle_sigmas, ">= 0, threshold max(height, sigmas * sigma(R))");
     v("mean_sigmas", mean_sigmas, ">= 0, cell-mean test (0 disables)");
+    v("pool_radius_cells", pool_radius_cells, "cells, [0, 5], pooled low-obstacle test, 0 = off");
+    v("pool_height_m", pool_height_m, "m, > 0, least height of the pooled test");
+    v("pool_sigmas", pool_sigmas, ">= 0, noise margin of the pooled mean");
     v("min_points_ref", min_points_ref, "points at ref_range_m, > 0");
     v("ref_range_m", ref_range_m, "m, > 0");
     v("density_exponent", density_exponent, "[0, 4]");
@@ -174,10 +176,6 @@ struct DemOptions {
     v("ground_fill_min_neighbors", ground_fill_min_neighbors, "[0, 8], 0 disables");
     v("open_min_neighbors", open_min_neighbors, "[0, 8], 0 disables the opening");
     v("open_min_sigma_m", open_min_sigma_m, "m, >= 0, open only where sigma(R) is larger");
-    v("ray_tail_fraction", ray_tail_fraction,
-      "[0, 1], a cell before a tall face with fewer obstacle points reverts, 0 = off");
-    v("ray_tail_face_height_m", ray_tail_face_height_m, "m, >= 0, the face's least height");
-    v("ray_tail_passes", ray_tail_passes, "[1, 4], cells peeled per ray");
     v("occlusion_check", occlusion_check, "obstacle cells hidden behind nearer ones become unknown");
     v("occlusion_margin_m", occlusion_margin_m, "m, >= 0, how far below the line of sight");
     v("occlusion_step_deg", occlusion_step_deg, "deg, [0.05, 5], angular bins of the check");
@@ -338,6 +336,7 @@ class Dem {
   void ground_heights();  // ground_z_ from ground_
   void measure_noise();
   void classify();
+  void pooled_low_obstacles();
   void remove_occluded();
   // counts[i]: how many of cell i's 8 neighbours on the grid have mask 1 (mask: 0 or 1 a cell),
   // or have the state.
@@ -373,7 +372,6 @@ class Dem {
   std::vector<std::int32_t> revert_;
   // Per cell: its neighbours one cell nearer and farther along the ray from the cameras' ground
   // point (the ray tails), the cell itself where that falls off the grid.
-  std::vector<std::int32_t> ray_inner_, ray_outer_;
   std::vector<std::uint8_t> core_, mask_, row_sums_, obstacle_count_, ground_count_, core_count_;
   // Occlusion check: classified cells by distance from the cameras' ground point, each with its
   // first angular bin and bin count (bins may run past the end: index modulo bins), the horizon.
@@ -383,6 +381,7 @@ class Dem {
   std::vector<PolarCell> polar_;
   std::vector<float> horizon_;
   std::vector<float> slack_;  // occlusion_slack per cell
+  std::vector<double> pool_h_, pool_n_;  // pooled test: integral images of heights and counts
 };
 
 // The instruction set of the binning's point loops and of the ground fit's scoring: the widest
