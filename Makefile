@@ -52,7 +52,7 @@ models: build
 
 # Reproduces the shipped obstacle classifier (docs/classification.md,
 # models/obstacle-classifier.txt): the pipeline's obstacle images on the training scenes (random
-# seeds 1000-1199) and on the held-out seeds and built-in scenarios, then the trainer.
+# seeds 1000-1199, generator 2) and on the held-out seeds and built-in scenarios, then the trainer.
 classifier-model: build
 	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles \
 	  --seeds 1000:1200 --frames-per-seed 4 --force
@@ -62,8 +62,9 @@ classifier-model: build
 	  --seeds none --scenario warehouse-busy --scenario occlusion --scenario warehouse-basic \
 	  --frames-per-seed 8 --allow-held-out --force
 	$(BUILD_DIR)/bin/omnistereo -q train classifier --data $(DATASETS)/obstacles \
-	  --out models/obstacle-classifier.json --eval $(DATASETS)/obstacles-heldout-seeds \
-	  --eval $(DATASETS)/obstacles-heldout-scenarios --force
+	  --max-other 10000 --out models/obstacle-classifier.json \
+	  --eval $(DATASETS)/obstacles-heldout-seeds --eval $(DATASETS)/obstacles-heldout-scenarios \
+	  --force
 
 format:
 	find src apps bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
