@@ -113,7 +113,10 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
       classifier_.classify(images.left, hyps, classifications_, &ThreadPool::shared());
       for (std::size_t i = 0; i < hyps.size(); ++i) {
         const Classification& c = classifications_[i];
+        // The classifier's probabilities replace the detector's scores (the window model's
+        // own score stays in window.score).
         hyps[i].cls = c.cls;
+        hyps[i].scores.clear();
         hyps[i].scores["pedestrian"] = c.p_pedestrian;
         hyps[i].scores["agv"] = c.p_agv;
       }

@@ -266,6 +266,7 @@ TEST(Pipeline, ClassifierStageClassifiesEveryHypothesisAndTheVoteFollows) {
     EXPECT_EQ(o.cls, ObjectClass::kPedestrian);
     EXPECT_NEAR(o.scores.at("pedestrian"), p, 1e-3);
     EXPECT_NEAR(o.scores.at("agv"), 1 - p, 1e-3);
+    EXPECT_EQ(o.scores.size(), 2u);  // the classifier's two, the detector's score replaced
   }
   ASSERT_EQ(fo.result.obstacles.size(), dem.size());
   for (const Obstacle& o : fo.result.obstacles) {
