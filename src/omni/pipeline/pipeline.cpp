@@ -28,9 +28,17 @@ std::string resolve_window_model(const std::string& option) {
 }
 
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
-    : rig_(rig), options_(options), stereo_(rig, options.stereo), tracker_(options.track) {
+    : rig_(rig), options_(options), stereo_(rig, options.stereo), fusion_(options.fusion),
+      tracker_(options.track) {
   options_.dem = dem_options_for_rig(rig, options.dem);
   check_options(options_);
+  classifier_ = ObstacleClassifier(rig, options_.classifier);
+  if (classifier_.empty()) {
+    if (options_.classifier.model == "auto")
+      log::info("obstacle classifier off: no shipped model (models/obstacle-classifier.json)");
+  } else {
+    log::info("obstacle classifier: {}", classifier_.model_path());
+  }
   window_model_path_ = resolve_window_model(options_.detector.model);
   if (window_model_path_.empty()) {
     if (options_.detector.model == "auto")
@@ -97,15 +105,44 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     window_3d_ms = sw.ms();
   }
 
+  // Every hypothesis classified on its own (its single-frame class and probabilities).
+  double classify_ms = 0;
+  if (!classifier_.empty()) {
+    sw.restart();
+    for (auto& [name, hyps] : out.result.hypotheses) {
+      classifier_.classify(images.left, hyps, classifications_, &ThreadPool::shared());
+      for (std::size_t i = 0; i < hyps.size(); ++i) {
+        const Classification& c = classifications_[i];
+        // The classifier's probabilities replace the detector's scores (the window model's
+        // own score stays in window.score).
+        hyps[i].cls = c.cls;
+        hyps[i].scores.clear();
+        hyps[i].scores["pedestrian"] = c.p_pedestrian;
+        hyps[i].scores["agv"] = c.p_agv;
+      }
+    }
+    classify_ms = sw.ms();
+  }
+
   out.result.frame = frame.index;
   out.result.timestamp_ns = frame.timestamp_ns;
-  // Until fusion and classification exist, the final list is the DEM's hypotheses.
-  out.result.obstacles = dem_hyps;
+  const Rigid3* pose = frame.has_pose ? &frame.world_from_vehicle : nullptr;
+  // Fusion into the final list, with the tracks' footprints predicted to this frame.
+  sw.restart();
+  static const std::vector<Obstacle> kNone;
+  const auto window_it = out.result.hypotheses.find("window");
+  tracker_.predicted_footprints(frame.timestamp_ns, pose, track_footprints_);
+  fusion_stats_ = fusion_.fuse(dem_hyps,
+                               window_it == out.result.hypotheses.end() ? kNone : window_it->second,
+                               track_footprints_, out.result.obstacles);
+  const double fuse_ms = sw.ms();
   // Tracking, on the final list only: the hypotheses keep their per-frame ids.
   sw.restart();
-  pose_event_ = tracker_.update(frame.timestamp_ns, frame.has_pose ? &frame.world_from_vehicle : nullptr,
-                                out.result.obstacles);
+  pose_event_ = tracker_.update(frame.timestamp_ns, pose, out.result.obstacles);
   const double track_ms = sw.ms();
+  sw.restart();
+  apply_class_vote(tracker_, options_.track.vote, out.result.obstacles);
+  const double vote_ms = sw.ms();
   out.scan.frame = frame.index;
   out.scan.timestamp_ns = frame.timestamp_ns;
   out.scan.bearing_step_deg = scan_.bearing_step_rad * 180.0 / std::numbers::pi;
@@ -126,7 +163,10 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
       timer->add("window", window_ms);
       timer->add("window_3d", window_3d_ms);
     }
+    if (!classifier_.empty()) timer->add("classify", classify_ms);
+    timer->add("fuse", fuse_ms);
     timer->add("track", track_ms);
+    timer->add("vote", vote_ms);
   }
 }
 

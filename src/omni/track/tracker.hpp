@@ -22,8 +22,10 @@
 
 #include "omni/core/options.hpp"
 #include "omni/core/rigid3.hpp"
+#include "omni/detect/fusion.hpp"
 #include "omni/detect/obstacle.hpp"
 #include "omni/track/association.hpp"
+#include "omni/track/class_vote.hpp"
 #include "omni/track/icp.hpp"
 #include "omni/track/kalman.hpp"
 
@@ -67,6 +69,8 @@ struct TrackerOptions {
   double max_pose_jump_deg = 45.0;  // deg, > 0: the same for the ego's yaw
   double max_frame_gap_s = 1.0;     // s, > 0: a larger gap between frames (or none) resets tracks
   int history_length = 100;         // [1, 10000]: frames of trail and class history per track
+  // The class vote over each track's history (class_vote.hpp): apply_class_vote after update.
+  ClassVoteOptions vote;
   template <class V>
   void visit(V& v) {
     v("association", association);
@@ -87,6 +91,7 @@ struct TrackerOptions {
     v("max_pose_jump_deg", max_pose_jump_deg, "deg, > 0, ego rotation in one frame that resets");
     v("max_frame_gap_s", max_frame_gap_s, "s, > 0, time gap between frames that resets");
     v("history_length", history_length, "[1, 10000], frames of trail and class history kept");
+    v("vote", vote);
   }
   void check() const;
 };
@@ -138,6 +143,13 @@ class Tracker {
                    std::vector<Obstacle>& obstacles);
   // Drops all tracks (ids keep counting up, so an id is never reused).
   void reset();
+  // Before update() of the next frame: each reported (confirmed or coasting) track's last
+  // footprint moved to its constant-velocity prediction at timestamp_ns, in the vehicle frame of
+  // world_from_vehicle (nullptr: no pose, world = vehicle frame), with its voted class; for
+  // fusion (detect/fusion.hpp, track_pieces). Empty when update() would reset the tracks (a pose
+  // that appears or vanishes, a time gap). Never throws; reuses out's capacity.
+  void predicted_footprints(std::int64_t timestamp_ns, const Rigid3* world_from_vehicle,
+                            std::vector<TrackFootprint>& out) const;
 
   const TrackerOptions& options() const { return options_; }
   const std::vector<Track>& tracks() const { return tracks_; }
