@@ -48,9 +48,11 @@ void DenseDescriptor::compute(const cv::Mat& gray, DescriptorGrid& out) {
   cv::Mat padded = image_view(padded_, size, CV_8UC1), gx = image_view(gx_, size, CV_32F),
           gy = image_view(gy_, size, CV_32F), mag = image_view(mag_, size, CV_32F),
           angle = image_view(angle_, size, CV_32F);
-  cv::copyMakeBorder(gray, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
-  cv::Sobel(padded, gx, CV_32F, 1, 0, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
-  cv::Sobel(padded, gy, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE);
+  // BORDER_ISOLATED: padded and gray may be views of larger buffers, whose other pixels (left
+  // from earlier images) must not be read as the border.
+  cv::copyMakeBorder(gray, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
+  cv::Sobel(padded, gx, CV_32F, 1, 0, 1, 1.0, 0.0, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
+  cv::Sobel(padded, gy, CV_32F, 0, 1, 1, 1.0, 0.0, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
   cv::cartToPolar(gx, gy, mag, angle);
 
   // Orientation bins, one plane per bin: the soft weights of all 6 bins computed branch-free
