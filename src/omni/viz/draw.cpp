@@ -261,15 +261,15 @@ void draw_tracks_top_view(cv::Mat& img, const std::vector<Obstacle>& obstacles,
   }
   for (const Obstacle& ob : obstacles) {
     if (ob.track_state.empty() || !finite(ob.cuboid.center.head<2>())) continue;
+    // The footprint keeps its class colour (draw_top_view); the track shows as a disc in its id's
+    // colour at the centre (hollow while coasting: no detection this frame), with its velocity
+    // arrow and its id beside it.
     const cv::Scalar color = id_color(ob.id);
-    std::vector<cv::Point> fp;
-    for (const auto& c : ob.cuboid.footprint()) fp.push_back(ipx(c));
-    // Coasting tracks (no detection this frame) thin, detected ones thick.
-    cv::polylines(img, fp, true, color, ob.track_state == "coasting" ? 1 : 2, cv::LINE_AA, 4);
     const Eigen::Vector2d c = ob.cuboid.center.head<2>();
     if (finite(ob.velocity) && ob.speed > 0.2)
       cv::arrowedLine(img, ipx(c), ipx(c + ob.velocity), color, 2, cv::LINE_AA, 4, 0.2);
     const cv::Point at = ipx(c);
+    cv::circle(img, at, 4 * 16, color, ob.track_state == "coasting" ? 1 : cv::FILLED, cv::LINE_AA, 4);
     cv::putText(img, std::to_string(ob.id), {at.x / 16 + 6, at.y / 16 - 6}, cv::FONT_HERSHEY_SIMPLEX,
                 0.4, color, 1, cv::LINE_AA);
   }

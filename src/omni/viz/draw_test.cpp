@@ -138,8 +138,11 @@ TEST(Viz, TracksTopViewDrawsTrailsAndArrowsInTheIdColour) {
   };
   // The trail at x = -2 m (row 180 + 60), y from 2 to 4 m (cols 360 - 60 .. 360 - 120).
   EXPECT_TRUE(near_colour(240, 360 - 90));
-  // The arrow from (2, 1) to (3.5, 1): column 330, rows 120 down to 75.
+  // The arrow from (2, 1) to (3.5, 1): column 330, rows 120 down to 75; the disc at (2, 1).
   EXPECT_TRUE(near_colour(100, 330));
+  EXPECT_TRUE(near_colour(120, 330));
+  // The footprint's edge (x = 2.25 m, row 112) is left to the class colour of draw_top_view.
+  EXPECT_FALSE(near_colour(112, 330 - 6));
   // Nothing drawn for the untracked obstacle at (-3, -3).
   EXPECT_EQ(top.at<cv::Vec3b>(180 + 90, 360 + 90), cv::Vec3b(0, 0, 0));
 }
