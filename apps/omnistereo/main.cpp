@@ -38,8 +38,27 @@ int main(int argc, char** argv) {
     runs.emplace_back(sub, c.setup(*sub));
   }
 
+  // `omnistereo help [CMD [SUB]]` is `omnistereo [CMD [SUB]] --help`.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--threads") {
+      ++i;  // its value
+      continue;
+    }
+    if (!args[i].empty() && args[i][0] == '-') continue;
+    const bool known = i + 1 == args.size() ||
+                       std::any_of(cmds.begin(), cmds.end(),
+                                   [&](const auto& c) { return c.name == args[i + 1]; });
+    if (args[i] == "help" && known) {  // an unknown command stays an error
+      args.erase(args.begin() + std::ptrdiff_t(i));
+      args.push_back("--help");
+    }
+    break;
+  }
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments last first
+
   try {
-    app.parse(argc, argv);
+    app.parse(args);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

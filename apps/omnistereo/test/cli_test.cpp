@@ -32,6 +32,19 @@ TEST(Cli, HelpListsSubcommandsAndEachHasHelp) {
   EXPECT_NE(help.output.find("calibrate"), std::string::npos);
 }
 
+// `omnistereo help CMD` is `omnistereo CMD --help` (issue 19, trap 8).
+TEST(Cli, HelpCommandShowsTheCommandsHelp) {
+  for (const std::string cmd : {"run", "bench scenes", "calibrate"}) {
+    const CommandResult a = omnistereo("help " + cmd), b = omnistereo(cmd + " --help");
+    EXPECT_EQ(a.exit_code, 0) << a.output;
+    EXPECT_EQ(a.output, b.output) << cmd;
+    EXPECT_NE(a.output.find("Usage: " + cmd), std::string::npos) << a.output;
+  }
+  EXPECT_EQ(omnistereo("help").output, omnistereo("--help").output);
+  EXPECT_EQ(omnistereo("-q help run").output, omnistereo("run --help").output);
+  EXPECT_EQ(omnistereo("help nosuchcommand").exit_code, 2);
+}
+
 TEST(Cli, VersionAndExitCodes) {
   const CommandResult v = omnistereo("--version");
   EXPECT_EQ(v.exit_code, 0);
