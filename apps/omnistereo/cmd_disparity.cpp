@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <fmt/format.h>
+
 #include "command.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
@@ -67,6 +69,9 @@ const RegisterCommand kDisparity(
         if (!a->png.empty()) check_output_file(a->png, a->force, "--png");
         const cv::Mat left = load_gray(a->left, "--left");
         const cv::Mat right = load_gray(a->right, "--right");
+        if (right.size() != left.size())
+          throw Error(a->right, "--right", fmt::format("the size of --left ({}x{})", left.cols, left.rows),
+                      fmt::format("{}x{}", right.cols, right.rows));
         auto matcher = make_matcher(o);
         cv::Mat disp;
         const auto t0 = std::chrono::steady_clock::now();

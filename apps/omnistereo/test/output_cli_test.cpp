@@ -169,6 +169,16 @@ TEST(OutputCli, ExistingOutputsAreReplacedOnlyWithForce) {
                 .exit_code,
             2);
 
+  // A right image of another size names its file and the flag (issue 19, trap 8).
+  cv::imwrite((dir / "small.png").string(), cv::Mat(24, 32, CV_8UC1, cv::Scalar(90)));
+  const CommandResult sz = omnistereo("disparity --left " + (dir / "l.png").string() + " --right " +
+                                      (dir / "small.png").string() + " --max-disp 16 --out " +
+                                      (dir / "sz.pfm").string());
+  EXPECT_EQ(sz.exit_code, 1) << sz.output;
+  EXPECT_TRUE(contains(sz.output, "small.png: '--right'")) << sz.output;
+  EXPECT_TRUE(contains(sz.output, "64x48")) << sz.output;
+  EXPECT_FALSE(fs::exists(dir / "sz.pfm"));
+
   // stereo --out: a non-empty folder is refused before any work.
   fs::create_directories(dir / "st");
   std::ofstream(dir / "st" / "summary.json") << "old";
