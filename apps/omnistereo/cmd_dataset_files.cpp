@@ -54,6 +54,39 @@ bool is_training_seed(std::int64_t seed) {
   return seed >= kTrainSeedMin && seed <= kTrainSeedMax;
 }
 
+std::vector<std::int64_t> checked_dataset_seeds(const std::string& seeds_text,
+                                                const std::vector<std::string>& scenarios,
+                                                bool allow_held_out) {
+  std::vector<std::int64_t> seeds = parse_seed_list(seeds_text);
+  if (seeds.empty() && scenarios.empty())
+    throw Error("", "--seeds", "at least one seed or --scenario");
+  if (!allow_held_out) {
+    for (std::int64_t s : seeds)
+      if (!is_training_seed(s))
+        throw Error("", "--seeds",
+                    fmt::format("training seeds in [{}, {}] (or --allow-held-out)", kTrainSeedMin,
+                                kTrainSeedMax),
+                    std::to_string(s));
+    if (!scenarios.empty())
+      throw Error("", "--scenario", "no built-in scenario in a training set (or --allow-held-out)",
+                  scenarios.front());
+  }
+  return seeds;
+}
+
+std::vector<sim::Scenario> dataset_scenes(const std::vector<std::int64_t>& seeds,
+                                          const std::vector<std::string>& scenarios,
+                                          int generator, int render_size) {
+  std::vector<sim::Scenario> scenes;
+  for (std::int64_t s : seeds) scenes.push_back(sim::random_scenario(s, generator));
+  for (const std::string& n : scenarios) scenes.push_back(sim::load_scenario(n));
+  for (sim::Scenario& s : scenes) {
+    if (render_size > 0) s.rig.image_size = render_size;
+    s.ground_truth.depth = false;
+  }
+  return scenes;
+}
+
 double window_iou(double au, double av, double bu, double bv, double side) {
   const double ox = std::max(0.0, side - std::fabs(au - bu));
   const double oy = std::max(0.0, side - std::fabs(av - bv));

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "omni/sim/scenario.hpp"
+
 namespace omni::cli {
 
 // Training scenes are `--random` seeds in [kTrainSeedMin, kTrainSeedMax]; the built-in scenarios
@@ -19,6 +21,17 @@ bool is_training_seed(std::int64_t seed);
 // A --seeds value: "1000:1040" (1040 excluded), "7,13,21", a mix "1000:1010,1500", or "none".
 // Throws omni::Error(field "--seeds") on anything else.
 std::vector<std::int64_t> parse_seed_list(const std::string& text);
+// A dataset command's scene selection, checked: the --seeds list (parse_seed_list), with at
+// least one seed or --scenario, and unless allow_held_out only training seeds and no built-in
+// scenario. Throws omni::Error naming --seeds or --scenario.
+std::vector<std::int64_t> checked_dataset_seeds(const std::string& seeds,
+                                                const std::vector<std::string>& scenarios,
+                                                bool allow_held_out);
+// The scenes to render: the random scenes of `seeds` (generator version `generator`), then the
+// scenarios by name or file; at render_size px when > 0, without GT depth images.
+std::vector<sim::Scenario> dataset_scenes(const std::vector<std::int64_t>& seeds,
+                                          const std::vector<std::string>& scenarios,
+                                          int generator, int render_size);
 
 // One window sample: a crop_px x crop_px gray PNG whose central window_px x window_px square is
 // the window; (u, v) its centre in the image_px x image_px frame (pixel centres at integers).

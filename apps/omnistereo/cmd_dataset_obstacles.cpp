@@ -95,20 +95,11 @@ int run(const Args& a) {
   if (!a.config.empty()) argv_text += " --config " + a.config;
   if (a.render_size > 0) argv_text += fmt::format(" --render-size {}", a.render_size);
   if (a.allow_held_out) argv_text += " --allow-held-out";
-  const std::vector<std::int64_t> seeds = parse_seed_list(a.seeds);
-  if (seeds.empty() && a.scenarios.empty())
-    throw UsageError("", "--seeds", "at least one seed or --scenario");
-  if (!a.allow_held_out) {
-    for (std::int64_t s : seeds)
-      if (!is_training_seed(s))
-        throw UsageError("", "--seeds",
-                         fmt::format("training seeds in [{}, {}] (or --allow-held-out)",
-                                     kTrainSeedMin, kTrainSeedMax),
-                         std::to_string(s));
-    if (!a.scenarios.empty())
-      throw UsageError("", "--scenario",
-                       "no built-in scenario in a training set (or --allow-held-out)",
-                       a.scenarios.front());
+  std::vector<std::int64_t> seeds;
+  try {
+    seeds = checked_dataset_seeds(a.seeds, a.scenarios, a.allow_held_out);
+  } catch (const Error& e) {
+    throw UsageError(e);  // a scene selection the flags cannot give is bad usage
   }
   PipelineOptions options;
   if (!a.config.empty()) load_options_file(a.config, options);
@@ -117,13 +108,8 @@ int run(const Args& a) {
   if (fs::exists(out) && !fs::is_empty(out) && !a.force)
     throw Error(a.out, "--out", "an empty or new folder (use --force to overwrite)",
                 "a non-empty folder");
-  std::vector<sim::Scenario> scenes;
-  for (std::int64_t s : seeds) scenes.push_back(sim::random_scenario(s, a.generator));
-  for (const std::string& n : a.scenarios) scenes.push_back(sim::load_scenario(n));
-  for (sim::Scenario& s : scenes) {
-    if (a.render_size > 0) s.rig.image_size = a.render_size;
-    s.ground_truth.depth = false;
-  }
+  const std::vector<sim::Scenario> scenes =
+      dataset_scenes(seeds, a.scenarios, a.generator, a.render_size);
   fs::remove_all(out / "img");
   fs::create_directories(out / "img");
   std::ofstream csv(out / "obstacles.csv");

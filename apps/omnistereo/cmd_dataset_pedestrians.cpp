@@ -131,21 +131,8 @@ const RegisterCommand kDatasetPedestrians(
         for (const std::string& n : a->scenarios) argv_text += " --scenario " + n;
         if (a->render_size > 0) argv_text += fmt::format(" --render-size {}", a->render_size);
         if (a->allow_held_out) argv_text += " --allow-held-out";
-        const std::vector<std::int64_t> seeds = parse_seed_list(a->seeds);
-        if (seeds.empty() && a->scenarios.empty())
-          throw Error("", "--seeds", "at least one seed or --scenario");
-        if (!a->allow_held_out) {
-          for (std::int64_t s : seeds)
-            if (!is_training_seed(s))
-              throw Error("", "--seeds",
-                          fmt::format("training seeds in [{}, {}] (or --allow-held-out)",
-                                      kTrainSeedMin, kTrainSeedMax),
-                          std::to_string(s));
-          if (!a->scenarios.empty())
-            throw Error("", "--scenario",
-                        "no built-in scenario in a training set (or --allow-held-out)",
-                        a->scenarios.front());
-        }
+        const std::vector<std::int64_t> seeds =
+            checked_dataset_seeds(a->seeds, a->scenarios, a->allow_held_out);
         if (a->crop_px < a->window_px || a->window_px > a->image_px)
           throw Error("", "--crop", "--window <= --crop and --window <= --image-size");
         const fs::path out = a->out;
@@ -155,13 +142,8 @@ const RegisterCommand kDatasetPedestrians(
           throw Error(a->out, "--out", "an empty or new folder (use --force to overwrite)",
                       "a non-empty folder");
         // Every scene is built (and checked) before anything is written.
-        std::vector<sim::Scenario> scenes;
-        for (std::int64_t s : seeds) scenes.push_back(sim::random_scenario(s, a->generator));
-        for (const std::string& n : a->scenarios) scenes.push_back(sim::load_scenario(n));
-        for (sim::Scenario& s : scenes) {
-          if (a->render_size > 0) s.rig.image_size = a->render_size;
-          s.ground_truth.depth = false;
-        }
+        const std::vector<sim::Scenario> scenes =
+            dataset_scenes(seeds, a->scenarios, a->generator, a->render_size);
         fs::remove_all(out / "pos");
         fs::remove_all(out / "neg");
         fs::remove_all(out / "frames");
