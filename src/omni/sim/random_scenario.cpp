@@ -309,7 +309,6 @@ class Generator2 {
       y -= block + aisle;
     }
     open_y1_ = y + block + aisle;  // the open area lies below the lowest rack block
-    aisle_width_ = aisle;
     const double pillar_step = std::round(rng_.uniform(8, 14));
     for (double x = -hx_ + pillar_step / 2; x < hx_; x += pillar_step) {
       for (double py : {-hy_ + 0.6, hy_ - 0.6}) {
@@ -372,9 +371,9 @@ class Generator2 {
         }
       }
     }
-    path_ = Path(e.waypoints, e.speed, 0, e.loop, e.yaw_deg, true);
+    const Path path(e.waypoints, e.speed, 0, e.loop, e.yaw_deg, true);
     for (double t = 0; t <= kLayoutS + 1e-9; t += 0.25) {
-      const Path::State st = path_.at(t);
+      const Path::State st = path.at(t);
       ego_.push_back({st.position, {std::cos(st.heading), std::sin(st.heading)}});
     }
   }
@@ -653,11 +652,10 @@ class Generator2 {
   std::int64_t seed_;
   Random rng_;
   Scenario s_;
-  double hx_ = 0, hy_ = 0, open_y1_ = 0, aisle_width_ = 0;
+  double hx_ = 0, hy_ = 0, open_y1_ = 0;
   std::vector<Rect> taken_;  // static footprints: racks, pillars, obstacles, parked, standing
   std::vector<RackFace> faces_;
   std::vector<double> aisle_y_;  // the aisles' centre lines (y, m)
-  Path path_;
   std::vector<EgoAt> ego_;  // the ego every 0.25 s of the clip
 };
 
