@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "command.hpp"
+#include "image_mask.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
 #include "omni/stereo/disparity_io.hpp"
@@ -14,12 +15,6 @@
 
 namespace omni::cli {
 namespace {
-
-cv::Mat load_gray(const std::string& path, const char* field) {
-  cv::Mat im = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (im.empty()) throw Error(path, field, "a readable image file");
-  return im;
-}
 
 struct DisparityArgs {
   std::string left, right, out, png, config;

@@ -1,6 +1,7 @@
 // `omnistereo run`: the per-frame pipeline over a sequence, writing obstacles, the virtual scan,
 // DEM cells, timings and (with --viz) overlay pictures and a video.
 #include <charconv>
+#include <fmt/format.h>
 #include <filesystem>
 #include <future>
 #include <iostream>
@@ -9,6 +10,8 @@
 
 #include "command.hpp"
 #include "frame_selection.hpp"
+#include "image_mask.hpp"
+#include "omni/camera/rig.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
 #include "omni/core/progress.hpp"
@@ -23,7 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Args {
-  std::string input, out, config, frames;
+  std::string input, out, config, frames, mask, mask_left, mask_right;
   bool viz = false, force = false, dump_config = false, oracle_depth = false, tracks = false;
 };
 
@@ -76,9 +79,12 @@ struct FrameInputs {
   cv::Mat depth;  // GT depth, with --oracle-depth only
 };
 
-FrameInputs load_inputs(const SequenceReader& seq, const Args& a, std::size_t i) {
+FrameInputs load_inputs(const SequenceReader& seq, const Args& a, const ImageMasks& masks,
+                        std::size_t i) {
   FrameInputs in;
   in.images = seq.load(i);
+  masks.apply(0, in.images.left);
+  masks.apply(1, in.images.right);
   if (a.oracle_depth) {
     const fs::path p = fs::path(a.input) / gt_depth_path(Side::kLeft, seq.frames()[i].index);
     std::error_code ec;  // a link loop is this frame's fault, not the run's
@@ -89,17 +95,39 @@ FrameInputs load_inputs(const SequenceReader& seq, const Args& a, std::size_t i)
   return in;
 }
 
+// What the rig, not the options, sets (dem_options_for_rig), as YAML comments so that a dump
+// still loads as a --config: the cameras' height and the ego body's box and shadow.
+void print_rig_derived(const std::string& input) {
+  const bool own = !input.empty();
+  const Rig rig = own ? SequenceReader(input).rig() : default_forklift_rig();
+  const DemOptions d = dem_options_for_rig(rig);
+  const auto box = [](const std::array<double, 4>& b) {
+    return fmt::format("[{:.3g}, {:.3g}, {:.3g}, {:.3g}]", b[0], b[1], b[2], b[3]);
+  };
+  std::cout << "# Set by the rig (" << (own ? (fs::path(input) / "rig.yaml").string() : "the built-in forklift rig")
+            << "), not by options:\n#   edit its vehicle_from_camera and ego_body to change them.\n"
+            << fmt::format("#   camera height: {:.3f} m (mean of the two cameras)\n", d.camera_height_m)
+            << "#   ego box: " << box(d.ego_box_m) << " m (x_min, x_max, y_min, y_max)\n"
+            << "#   ego shadow: " << box(d.ego_shadow_m) << " m (the floor the body hides)\n";
+}
+
 int run(const Args& a) {
   PipelineOptions options;
   if (!a.config.empty()) load_options_file(a.config, options);
   if (a.dump_config) {
     std::cout << dump_options(options) << "\n";
+    print_rig_derived(a.input);
     return 0;
   }
   if (a.input.empty() || a.out.empty())
     throw UsageError("", a.input.empty() ? "--input" : "--out", "both --input SEQ and --out DIR");
   const FrameSelection frames = parse_frame_selection(a.frames);
   SequenceReader seq(a.input);
+  const ImageMasks masks(a.mask, a.mask_left, a.mask_right);
+  for (const Side side : {Side::kLeft, Side::kRight}) {
+    const Fisheye& cam = seq.rig().camera(side).model;
+    masks.check_size(static_cast<int>(side), cv::Size(cam.width(), cam.height()));
+  }
   for (const auto& bad : seq.bad_lines()) log::warn("{}: {} (line skipped)", a.input, bad);
 
   // Ground truth, when the sequence has it, is only drawn (thin white) in the pictures.
@@ -146,7 +174,7 @@ int run(const Args& a) {
   // camera driver would deliver it; "load" is the time spent waiting for it.
   const auto read_async = [&](std::size_t k) {
     return std::async(std::launch::async,
-                      [&seq, &a, i = todo[k]] { return load_inputs(seq, a, i); });
+                      [&seq, &a, &masks, i = todo[k]] { return load_inputs(seq, a, masks, i); });
   };
   std::future<FrameInputs> next = read_async(0);
   for (std::size_t k = 0; k < todo.size(); ++k) {
@@ -254,6 +282,14 @@ const RegisterCommand kRun(
       app.add_option("--config", a->config, "Pipeline options YAML (see --dump-config)");
       app.add_option("--frames", a->frames,
                      "The first N frames, or frame indices A:B (B exclusive) or A: (default: all)");
+      app.add_option("--mask", a->mask,
+                     "Valid-pixel mask image (non-zero = usable) for both cameras, on top of the "
+                     "rig's image circle and ego body")
+          ->check(kExistingPath);
+      app.add_option("--mask-left", a->mask_left, "The left camera's own mask (instead of --mask)")
+          ->check(kExistingPath);
+      app.add_option("--mask-right", a->mask_right, "The right camera's own mask (instead of --mask)")
+          ->check(kExistingPath);
       app.add_flag("--viz", a->viz, "Write overlay pictures (viz/) and overlay.mp4");
       app.add_flag("--oracle-depth", a->oracle_depth,
                    "Take the cloud from the sequence's GT depth (gt/depth_left) instead of stereo: "
@@ -262,7 +298,8 @@ const RegisterCommand kRun(
                    "Write every frame's live tracks (trajectories, world and vehicle frame) to "
                    "tracks.jsonl");
       app.add_flag("--force", a->force, "Write into a non-empty output folder");
-      app.add_flag("--dump-config", a->dump_config, "Print the effective options as YAML and exit");
+      app.add_flag("--dump-config", a->dump_config, "Print the effective options as YAML and exit; with --input, also what that "
+                   "sequence's rig sets (camera height, ego box)");
       return [a] { return run(*a); };
     });
 

@@ -7,6 +7,7 @@
 
 #include "command.hpp"
 #include "frame_selection.hpp"
+#include "image_mask.hpp"
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
@@ -45,16 +46,10 @@ Rig t265_rig(const std::string& which) {
 }
 
 struct StereoArgs {
-  std::string input, out, left, right, rig, t265, mask, config, write_rig;
+  std::string input, out, left, right, rig, t265, mask, mask_left, mask_right, config, write_rig;
   std::string frames;
   bool no_ply = false, dump = false, force = false;
 };
-
-cv::Mat load_gray(const std::string& path, const char* field) {
-  cv::Mat im = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (im.empty()) throw Error(path, field, "a readable image file");
-  return im;
-}
 
 // Writes one frame's channel images, disparities and cloud; returns its summary.
 nlohmann::json write_frame(const StereoFrontend& fe, const PointCloud& cloud,
@@ -101,6 +96,10 @@ const RegisterCommand kStereo(
       app.add_option("--mask", a->mask,
                      "Valid-pixel mask (non-zero = valid) applied to both images")
           ->check(kExistingPath);
+      app.add_option("--mask-left", a->mask_left, "The left camera's own mask (instead of --mask)")
+          ->check(kExistingPath);
+      app.add_option("--mask-right", a->mask_right, "The right camera's own mask (instead of --mask)")
+          ->check(kExistingPath);
       app.add_option("--write-rig", a->write_rig, "Also write the rig used as rig.yaml here");
       app.add_option("--out", a->out, "Output folder");
       app.add_option("--frames", a->frames,
@@ -131,15 +130,9 @@ const RegisterCommand kStereo(
                                 {a->input.empty() ? "" : (fs::path(a->input) / "rig.yaml").string(), "--input's rig.yaml"}});
         if (!a->write_rig.empty()) check_output_file(a->write_rig, a->force, "--write-rig");
         const OutputDir out_dir(a->out, a->force);
-        cv::Mat mask;
-        if (!a->mask.empty()) mask = load_gray(a->mask, "--mask");
-        const auto masked = [&](cv::Mat im) {
-          if (!mask.empty()) {
-            if (mask.size() != im.size())
-              throw Error(a->mask, "--mask", "the images' size",
-                          std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
-            im.setTo(0, mask == 0);
-          }
+        const ImageMasks masks(a->mask, a->mask_left, a->mask_right);
+        const auto masked = [&](cv::Mat im, int side) {
+          masks.apply(side, im);
           return im;
         };
         nlohmann::json summary{{"frames", nlohmann::json::array()}};
@@ -154,8 +147,8 @@ const RegisterCommand kStereo(
           StereoFrontend fe(rig, o);
           PointCloud cloud;
           StereoFrontendTiming t;
-          const cv::Mat l = masked(load_gray(a->left, "--left"));
-          const cv::Mat r = masked(load_gray(a->right, "--right"));
+          const cv::Mat l = masked(load_gray(a->left, "--left"), 0);
+          const cv::Mat r = masked(load_gray(a->right, "--right"), 1);
           fe.process(l, r, cloud);  // first call: buffers; time the second
           fe.process(l, r, cloud, &t);
           summary["frames"].push_back(write_frame(fe, cloud, t, a->out, !a->no_ply));
@@ -167,7 +160,7 @@ const RegisterCommand kStereo(
           for (const std::size_t i : select_frames(frames, seq.frames())) {
             const StereoImages im = seq.load(i);
             StereoFrontendTiming t;
-            fe.process(masked(im.left), masked(im.right), cloud, &t);
+            fe.process(masked(im.left, 0), masked(im.right, 1), cloud, &t);
             auto f = write_frame(
                 fe, cloud, t,
                 fs::path(a->out) / frame_file_name(seq.frames()[i].index).substr(0, 6), !a->no_ply);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli_support.hpp"
 
@@ -153,6 +154,65 @@ TEST(RunCli, BadRigAndConfigAreNamed) {
   const CommandResult r = omnistereo("run --input " + seq.string() + " --out " + (dir / "o2").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("800x800"), std::string::npos) << r.output;
+}
+
+// What the rig sets (camera height, ego box) is not an option: --dump-config prints the
+// sequence's values, and a config file that sets them is refused instead of ignored (issue 19,
+// trap 3).
+TEST(RunCli, DumpConfigShowsWhatTheRigSets) {
+  const fs::path dir = fresh_dir("run_rig_derived");
+  const fs::path seq = dir / "seq";
+  fs::copy(sequence(), seq, fs::copy_options::recursive);
+  std::ifstream in(seq / "rig.yaml");
+  std::string rig((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  const std::string at_45 = "4.5000000000000000e+00", at_30 = "3.0000000000000000e+00";
+  int moved = 0;
+  for (std::size_t p = rig.find(at_45); p != std::string::npos; p = rig.find(at_45), ++moved)
+    rig.replace(p, at_45.size(), at_30);
+  ASSERT_EQ(moved, 2) << rig;  // both cameras now 3 m over the floor
+  std::ofstream(seq / "rig.yaml") << rig;
+
+  const CommandResult d = omnistereo("run --dump-config --input " + seq.string());
+  ASSERT_EQ(d.exit_code, 0) << d.output;
+  EXPECT_NE(d.output.find("camera height: 3.000 m"), std::string::npos) << d.output;
+  EXPECT_EQ(d.output.find("camera_height_m"), std::string::npos) << d.output;
+  EXPECT_NE(omnistereo("run --dump-config").output.find("camera height: 4.500 m"), std::string::npos);
+
+  // The dump loads back as a config; a key the rig sets does not.
+  std::ofstream(dir / "dump.yaml") << d.output;
+  EXPECT_EQ(omnistereo("run --dump-config --config " + (dir / "dump.yaml").string()).exit_code, 0);
+  std::ofstream(dir / "height.yaml") << "dem:\n  camera_height_m: 3.0\n";
+  const CommandResult h = omnistereo("run --dump-config --config " + (dir / "height.yaml").string());
+  EXPECT_EQ(h.exit_code, 1);
+  EXPECT_NE(h.output.find("dem.camera_height_m"), std::string::npos) << h.output;
+}
+
+// run --mask: masked pixels give no evidence, a mask of the wrong size names its file and flag
+// before anything is written.
+TEST(RunCli, MasksHideImageRegions) {
+  const fs::path dir = fresh_dir("run_mask");
+  const std::string in = " --input " + sequence().string() + " --frames 2";
+  const cv::Mat none(1024, 1024, CV_8U, cv::Scalar(0)), small(512, 512, CV_8U, cv::Scalar(255));
+  cv::imwrite((dir / "none.png").string(), none);
+  cv::imwrite((dir / "small.png").string(), small);
+  const auto obstacles_of = [&](const fs::path& out) {
+    std::size_t n = 0;
+    for (const std::string& l : lines(out / "obstacles.jsonl")) n += nlohmann::json::parse(l)["obstacles"].size();
+    return n;
+  };
+  ASSERT_EQ(omnistereo("--quiet run" + in + " --out " + (dir / "open").string()).exit_code, 0);
+  EXPECT_GT(obstacles_of(dir / "open"), 0u);
+  const CommandResult m = omnistereo("--quiet run" + in + " --mask " + (dir / "none.png").string() +
+                                     " --out " + (dir / "masked").string());
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  EXPECT_EQ(obstacles_of(dir / "masked"), 0u);  // nothing left to see
+  const CommandResult r = omnistereo("run" + in + " --mask-right " + (dir / "small.png").string() +
+                                     " --out " + (dir / "bad").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("small.png"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--mask-right"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
 }  // namespace

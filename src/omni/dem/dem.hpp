@@ -72,6 +72,7 @@ struct DemOptions {
   // The floor the body hides from the cameras (same form): its cells stay in the area (a person
   // standing there is seen) but are expected to be unknown; the virtual scan does not count them
   // as unknown. All zero: none. dem_options_for_rig sets both boxes from the rig.
+  // These two boxes and camera_height_m are set from the rig, not visited as options.
   std::array<double, 4> ego_shadow_m{0.0, 0.0, 0.0, 0.0};
   double camera_height_m = 4.5;   // m, > 0: cameras above the ground at (0, 0): the range model
   double min_z_m = -1.0;          // m: points lower than this above the seed plane are ignored
@@ -152,9 +153,9 @@ struct DemOptions {
     v("cell_size_m", cell_size_m, "m, [0.02, 1]");
     v("aoi_radii_m", aoi_radii_m, "m, > 0, area-of-interest ellipse semi-axes along x and y");
     v("context_margin_m", context_margin_m, "m, [0, 5], classified band outside the area");
-    v("ego_box_m", ego_box_m, "m, x_min, x_max, y_min, y_max of the own body; all 0 = none");
-    v("ego_shadow_m", ego_shadow_m, "m, the floor the body hides, same form; all 0 = none");
-    v("camera_height_m", camera_height_m, "m, > 0");
+    // ego_box_m, ego_shadow_m and camera_height_m are not options: they describe the rig, so
+    // rig.yaml (the cameras' vehicle_from_camera, the ego body) sets them, through
+    // dem_options_for_rig. A key in a config file would be silently overridden.
     v("min_z_m", min_z_m, "m, above the seed plane");
     v("max_z_m", max_z_m, "m, > min_z_m");
     v("noise_base_m", noise_base_m, "m, >= 0, range noise base + quad R^2 along the ray");
