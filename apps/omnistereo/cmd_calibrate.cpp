@@ -1,13 +1,16 @@
 // `omnistereo calibrate`: fisheye stereo calibration from chessboard images or corner files, and
 // Kalibr camchain import; writes rig.yaml and a JSON report.
+#include <array>
 #include <filesystem>
 #include <iostream>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 
 #include "command.hpp"
 #include "omni/camera/calibration.hpp"
+#include "omni/camera/image_circle.hpp"
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
@@ -88,10 +91,32 @@ int run(const Args& a) {
   const Rig mounting = a.mounting.empty() ? default_forklift_rig() : read_rig(a.mounting);
 
   if (!a.kalibr.empty()) {
+    // Kalibr records neither the field of view nor the mounting: say what stands in for them.
+    std::array<ImageCircle, 2> circles;
+    const std::string* globs[2] = {&a.left_images, &a.right_images};
+    const char* flags[2] = {"--left-images", "--right-images"};
+    for (int side = 0; side < 2; ++side) {
+      if (globs[side]->empty() || a.fov_deg > 0) continue;
+      ImageCircleFinder finder;
+      for (const std::string& p : expand_glob(*globs[side], flags[side])) {
+        const cv::Mat im = cv::imread(p, cv::IMREAD_GRAYSCALE);
+        if (im.empty()) throw Error(p, flags[side], "a readable image file");
+        finder.add(im);
+      }
+      circles[side] = finder.find();
+      if (!circles[side].found) log::warn("{}: no image circle found in those images", flags[side]);
+    }
     std::vector<std::string> choices;
     const Rig rig = import_kalibr_camchain(a.kalibr, mounting.left().vehicle_from_camera, a.fov_deg,
-                                           mounting.body(), &choices);
-    for (const auto& c : choices) std::cout << c << " (Kalibr records none; --fov-deg sets it)\n";
+                                           mounting.body(), &choices, circles);
+    for (const auto& c : choices)
+      std::cout << c << " (Kalibr records none; --fov-deg sets it, or --left-images/--right-images "
+                        "find the image circle)\n";
+    const Eigen::Vector3d at = rig.left().vehicle_from_camera.translation();
+    std::cout << fmt::format("mounting (Kalibr records none): the left camera at x {:.2f}, y {:.2f}, "
+                             "z {:.2f} m in the vehicle frame, from {}; --mounting RIG sets it\n",
+                             at.x(), at.y(), at.z(),
+                             a.mounting.empty() ? std::string("the built-in forklift rig") : a.mounting);
     replace_link(a.out);
     write_rig(rig, a.out);
     std::cout << "imported " << a.kalibr << " -> " << a.out << " (baseline " << rig.baseline() << " m)\n";
@@ -192,7 +217,9 @@ const RegisterCommand kCalibrate(
       app.add_option("--right-corners", a->right_corners, "FileStorage file of right-image corners")->group("From corner files");
       app.add_option("--object-points", a->object_points, "FileStorage file of 3D board points")->group("From corner files");
       app.add_option("--image-size", a->image_size, "WxH of the images the corners come from")->group("From corner files");
-      app.add_option("--from-kalibr", a->kalibr, "Import a Kalibr camchain.yaml (pinhole + equidistant) instead");
+      app.add_option("--from-kalibr", a->kalibr, "Import a Kalibr camchain.yaml (pinhole + equidistant) instead; with "
+                     "--left-images/--right-images (any pictures of the cameras) the field of view "
+                     "is the image circle's");
       app.add_option("--out", a->out, "rig.yaml to write");
       app.add_option("--report", a->report, "JSON report to write");
       app.add_option("--mounting", a->mounting, "rig.yaml whose left-camera mounting and ego body the result keeps (default: the built-in forklift rig)");

@@ -211,15 +211,17 @@ void write_rig(const Rig& rig, const std::string& path) {
 }
 
 Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left, double fov_deg,
-                           const EgoBody& body, std::vector<std::string>* choices) {
+                           const EgoBody& body, std::vector<std::string>* choices,
+                           const std::array<ImageCircle, 2>& circles) {
   return parse_kalibr_camchain(
       read_text_file(path, "a Kalibr camchain.yaml", limits::kMaxConfigBytes), path,
-      vehicle_from_left, fov_deg, body, choices);
+      vehicle_from_left, fov_deg, body, choices, circles);
 }
 
 Rig parse_kalibr_camchain(const std::string& text, const std::string& path,
                           const Rigid3& vehicle_from_left, double fov_deg, const EgoBody& body,
-                          std::vector<std::string>* choices) {
+                          std::vector<std::string>* choices,
+                          const std::array<ImageCircle, 2>& circles) {
   const YAML::Node root = parse_yaml(text, path);
   if (!root.IsMap()) throw Error(path, "", "a Kalibr camchain.yaml (a mapping cam0, cam1)");
   auto seq = [&](const YAML::Node& n, const std::string& field, std::size_t count) {
@@ -255,9 +257,10 @@ Rig parse_kalibr_camchain(const std::string& text, const std::string& path,
     const bool finite = std::all_of(in.begin(), in.end(), [](double v) { return std::isfinite(v); }) &&
                         std::all_of(d.begin(), d.end(), [](double v) { return std::isfinite(v); });
     if (fov <= 0 && finite) {
-      // Kalibr records no field of view: the largest the frame and the polynomial allow.
+      // Kalibr records no field of view: what the image circle (or the frame) and the polynomial allow.
       const FieldOfViewChoice choice = choose_field_of_view(
-          in[0], in[1], in[2], in[3], {d[0], d[1], d[2], d[3]}, cv::Size(int(res[0]), int(res[1])), ImageCircle{});
+          in[0], in[1], in[2], in[3], {d[0], d[1], d[2], d[3]}, cv::Size(int(res[0]), int(res[1])),
+          circles[key == "cam0" ? 0 : 1]);
       fov = choice.fov_deg;
       if (choices) choices->push_back(key + ": " + choice.explain());
     } else if (fov <= 0) {
