@@ -62,13 +62,14 @@ int write_synthetic(const Args& a) {
   const CornerViews views = synthesize_board_views(truth, board, square, a.views, a.noise_px, a.seed);
   fs::create_directories(a.synthesize);
   const fs::path d(a.synthesize);
-  for (const char* f : {"left_corners.yaml", "right_corners.yaml", "object_points.yaml", "truth_rig.yaml"})
-    refuse_overwrite((d / f).string(), a.force, "--synthesize");
-  for (const char* f : {"left_corners.yaml", "right_corners.yaml", "object_points.yaml", "truth_rig.yaml"})
-    replace_link((d / f).string());
+  const char* files[] = {"left_corners.yaml", "right_corners.yaml", "object_points.yaml",
+                         "truth_rig.yaml", "camchain.yaml"};
+  for (const char* f : files) refuse_overwrite((d / f).string(), a.force, "--synthesize");
+  for (const char* f : files) replace_link((d / f).string());
   write_corner_files(views, (d / "left_corners.yaml").string(), (d / "right_corners.yaml").string(),
                      (d / "object_points.yaml").string());
   write_rig(truth, (d / "truth_rig.yaml").string());
+  write_kalibr_camchain(truth, (d / "camchain.yaml").string());  // to try --from-kalibr
   std::cout << "wrote " << views.size() << " synthetic views (" << board.width << "x" << board.height
             << " board, " << square << " m squares, " << a.noise_px << " px noise) to " << d.string()
             << "\n  image size " << views.image_size.width << "x" << views.image_size.height

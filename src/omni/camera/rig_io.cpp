@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/core/eigen.hpp>
 
 #include "omni/camera/field_of_view.hpp"
@@ -208,6 +209,40 @@ void write_rig(const Rig& rig, const std::string& path) {
   const EgoBody& b = rig.body();
   fs << "ego_body" << "{" << "center" << "[:" << b.center.x() << b.center.y() << b.center.z() << "]"
      << "size" << "[:" << b.size.x() << b.size.y() << b.size.z() << "]" << "}";
+}
+
+void write_kalibr_camchain(const Rig& rig, const std::string& path) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  const auto row = [&](const auto& values) {
+    e << YAML::Flow << YAML::BeginSeq;
+    for (double v : values) e << v;
+    e << YAML::EndSeq;
+  };
+  e << YAML::BeginMap;
+  const Rigid3 right_from_left = rig.right_from_left();
+  for (int i = 0; i < 2; ++i) {
+    const Fisheye& m = (i == 0 ? rig.left() : rig.right()).model;
+    e << YAML::Key << (i == 0 ? "cam0" : "cam1") << YAML::Value << YAML::BeginMap;
+    if (i == 1) {
+      e << YAML::Key << "T_cn_cnm1" << YAML::Value << YAML::BeginSeq;
+      const Eigen::Matrix4d t = right_from_left.matrix();
+      for (int r = 0; r < 4; ++r) row(std::array<double, 4>{t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
+      e << YAML::EndSeq;
+    }
+    e << YAML::Key << "camera_model" << YAML::Value << "pinhole";
+    e << YAML::Key << "intrinsics" << YAML::Value;
+    row(std::array<double, 4>{m.fx(), m.fy(), m.cx(), m.cy()});
+    e << YAML::Key << "distortion_model" << YAML::Value << "equidistant";
+    e << YAML::Key << "distortion_coeffs" << YAML::Value;
+    row(m.k());
+    e << YAML::Key << "resolution" << YAML::Value << YAML::Flow << YAML::BeginSeq << m.width()
+      << m.height() << YAML::EndSeq;
+    e << YAML::EndMap;
+  }
+  e << YAML::EndMap;
+  std::ofstream out(path);
+  if (!(out << e.c_str() << "\n")) throw Error(path, "", "a writable path");
 }
 
 Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left, double fov_deg,

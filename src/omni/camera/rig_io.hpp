@@ -29,6 +29,9 @@ Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_l
                            double fov_deg = 0, const EgoBody& body = {},
                            std::vector<std::string>* choices = nullptr,
                            const std::array<ImageCircle, 2>& circles = {});
+// The rig's cameras as a Kalibr camchain.yaml (what import_kalibr_camchain reads; the mounting,
+// the field of view and the ego body, which Kalibr does not record, are left out).
+void write_kalibr_camchain(const Rig& rig, const std::string& path);
 // import_kalibr_camchain on text already read; path names it in errors.
 Rig parse_kalibr_camchain(const std::string& text, const std::string& path,
                           const Rigid3& vehicle_from_left, double fov_deg = 0,

@@ -66,6 +66,26 @@ TEST(RigIo, MissingFieldsAndWrongTypesNameTheField) {
   EXPECT_THROW(read_rig(temp("does-not-exist.yaml")), Error);
 }
 
+// write_kalibr_camchain writes what import_kalibr_camchain reads: the same intrinsics and the
+// same relative pose; the mounting comes from the caller again.
+TEST(RigIo, KalibrCamchainRoundTrips) {
+  DefaultRigOptions o;
+  o.k = {0.02, -0.004, 0.001, -0.0002};
+  const Rig rig = default_forklift_rig(o);
+  const std::string path = temp("written_camchain.yaml");
+  write_kalibr_camchain(rig, path);
+  const Rig back = import_kalibr_camchain(path, rig.left().vehicle_from_camera, rig.left().model.fov_deg(),
+                                          rig.body());
+  for (const Side s : {Side::kLeft, Side::kRight}) {
+    const Fisheye &a = rig.camera(s).model, &b = back.camera(s).model;
+    EXPECT_DOUBLE_EQ(a.fx(), b.fx());
+    EXPECT_DOUBLE_EQ(a.cy(), b.cy());
+    EXPECT_EQ(a.width(), b.width());
+    for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(a.k()[i], b.k()[i]);
+    EXPECT_TRUE(back.camera(s).vehicle_from_camera.is_approx(rig.camera(s).vehicle_from_camera, 1e-12));
+  }
+}
+
 TEST(RigIo, ImportsKalibrCamchain) {
   const std::string path = temp("camchain.yaml");
   std::ofstream(path) << R"(cam0:
