@@ -17,4 +17,9 @@ if(OMNI_BUILD_TESTS)
   add_dependencies(omni_cli_test omnistereo)
   gtest_discover_tests(omni_cli_test TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "OMNI_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
+  # The README's examples, in order, from an empty folder, on a short clip (issue 19).
+  add_test(NAME readme.examples
+           COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-readme.sh $<TARGET_FILE_DIR:omnistereo>
+                   ${CMAKE_SOURCE_DIR}/README.md)
+  set_tests_properties(readme.examples PROPERTIES TIMEOUT 600)
 endif()
