@@ -149,7 +149,8 @@ StereoImages SequenceReader::load(std::size_t i) const {
   return out;
 }
 
-SequenceWriter::SequenceWriter(fs::path dir, const Rig& rig, bool overwrite) : dir_(std::move(dir)) {
+SequenceWriter::SequenceWriter(fs::path dir, const Rig& rig, bool overwrite, bool with_poses)
+    : dir_(std::move(dir)), with_poses_(with_poses) {
   if (fs::exists(dir_) && !fs::is_empty(dir_) && !overwrite)
     throw Error(dir_.string(), "", "an empty or new folder (use --force to overwrite)",
                 "a non-empty folder");
@@ -159,7 +160,7 @@ SequenceWriter::SequenceWriter(fs::path dir, const Rig& rig, bool overwrite) : d
   write_rig(rig, (dir_ / "rig.yaml").string());
   csv_ = ::fdopen(open_output_fd(dir_ / "frames.csv", false), "w");
   if (!csv_) throw WriteError((dir_ / "frames.csv").string(), "", "a writable file", std::strerror(errno));
-  std::fprintf(csv_, "%s\n", kCsvHeader);
+  std::fprintf(csv_, "%s\n", with_poses_ ? kCsvHeader : kCsvHeaderNoPose);
 }
 
 SequenceWriter::~SequenceWriter() {
@@ -174,10 +175,13 @@ void SequenceWriter::write(const FrameRecord& f, const StereoImages& images) {
   }
   const Eigen::Quaterniond q = f.world_from_vehicle.quaternion();
   const Eigen::Vector3d& t = f.world_from_vehicle.translation();
-  if (std::fprintf(csv_, "%lld,%lld,%.9g,%.9g,%.9g,%.12g,%.12g,%.12g,%.12g\n",
-                   static_cast<long long>(f.index), static_cast<long long>(f.timestamp_ns), t.x(),
-                   t.y(), t.z(), q.w(), q.x(), q.y(), q.z()) < 0 ||
-      std::fflush(csv_) != 0)
+  const int written =
+      with_poses_ ? std::fprintf(csv_, "%lld,%lld,%.9g,%.9g,%.9g,%.12g,%.12g,%.12g,%.12g\n",
+                                 static_cast<long long>(f.index), static_cast<long long>(f.timestamp_ns),
+                                 t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z())
+                  : std::fprintf(csv_, "%lld,%lld\n", static_cast<long long>(f.index),
+                                 static_cast<long long>(f.timestamp_ns));
+  if (written < 0 || std::fflush(csv_) != 0)
     throw WriteError((dir_ / "frames.csv").string(), "", "room to write a line", std::strerror(errno));
 }
 

@@ -65,8 +65,10 @@ class SequenceReader {
 class SequenceWriter {
  public:
   // Creates dir (and left/, right/). Refuses a non-empty dir unless overwrite is set (then only
-  // the files it writes are replaced).
-  SequenceWriter(std::filesystem::path dir, const Rig& rig, bool overwrite = false);
+  // the files it writes are replaced). Without poses, frames.csv is `index,timestamp_ns` alone
+  // (a recording without odometry) and the frames' world_from_vehicle is not written.
+  SequenceWriter(std::filesystem::path dir, const Rig& rig, bool overwrite = false,
+                 bool with_poses = true);
   ~SequenceWriter();
   SequenceWriter(const SequenceWriter&) = delete;
   SequenceWriter& operator=(const SequenceWriter&) = delete;
@@ -79,6 +81,7 @@ class SequenceWriter {
  private:
   std::filesystem::path dir_;
   std::FILE* csv_ = nullptr;
+  bool with_poses_ = true;
 };
 
 }  // namespace omni
