@@ -101,24 +101,24 @@ std::vector<Scene> scenes_of(const Args& a) {
     if (std::regex_match(a.seeds, m, range)) {
       const long lo = std::stol(m[1]), hi = std::stol(m[2]);
       if (hi <= lo || hi - lo > 1000)
-        throw Error("", "--seeds", "A:B with A < B and at most 1000 seeds", quote(a.seeds));
+        throw UsageError("", "--seeds", "A:B with A < B and at most 1000 seeds", quote(a.seeds));
       for (long s = lo; s < hi; ++s) out.push_back({"seed-" + std::to_string(s), fmt::format("--random --generator {} --seed {}", a.generator, s)});
     } else if (std::regex_match(a.seeds, list)) {
       std::stringstream ss(a.seeds);
       for (std::string s; std::getline(ss, s, ',');) out.push_back({"seed-" + s, fmt::format("--random --generator {} --seed {}", a.generator, s)});
     } else {
-      throw Error("", "--seeds", "A:B (B exclusive) or a comma-separated list of seeds", quote(a.seeds));
+      throw UsageError("", "--seeds", "A:B (B exclusive) or a comma-separated list of seeds", quote(a.seeds));
     }
   }
   if (!a.scenarios.empty()) {
     std::stringstream ss(a.scenarios);
     static const std::regex name(R"([A-Za-z0-9_.-]+)");
     for (std::string s; std::getline(ss, s, ',');) {
-      if (!std::regex_match(s, name)) throw Error("", "--scenarios", "comma-separated scenario names", quote(s));
+      if (!std::regex_match(s, name)) throw UsageError("", "--scenarios", "comma-separated scenario names", quote(s));
       out.push_back({s, "--scenario " + s});
     }
   }
-  if (out.empty()) throw Error("", "--seeds/--scenarios", "at least one scene");
+  if (out.empty()) throw UsageError("", "--seeds/--scenarios", "at least one scene");
   return out;
 }
 
@@ -253,8 +253,8 @@ std::vector<Column> columns(const std::vector<SceneResult>& results) {
 }
 
 int run(const Args& a) {
-  if (a.out.empty()) throw Error("", "--out", "a folder for the runs, bench.json and bench.png");
-  if (a.frames < 1 || a.frames > 100000) throw Error("", "--frames", "a frame count in [1, 100000]");
+  if (a.out.empty()) throw UsageError("", "--out", "a folder for the runs, bench.json and bench.png");
+  if (a.frames < 1 || a.frames > 100000) throw UsageError("", "--frames", "a frame count in [1, 100000]");
   const std::vector<Scene> scenes = scenes_of(a);
   const fs::path cache = a.cache.empty() ? default_cache() : fs::path(a.cache);
   fs::create_directories(a.out);

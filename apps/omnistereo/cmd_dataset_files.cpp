@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "command.hpp"
 #include "omni/core/error.hpp"
 
 namespace omni::cli {
@@ -43,7 +44,7 @@ std::vector<std::int64_t> parse_seed_list(const std::string& text) {
         for (std::int64_t s = a; s < b; ++s) out.push_back(s);
       }
     } catch (const std::logic_error&) {
-      throw Error("", "--seeds", "seeds and ranges A:B (B excluded), comma-separated",
+      throw UsageError("", "--seeds", "seeds and ranges A:B (B excluded), comma-separated",
                   "'" + part + "'");
     }
   }
@@ -59,16 +60,16 @@ std::vector<std::int64_t> checked_dataset_seeds(const std::string& seeds_text,
                                                 bool allow_held_out) {
   std::vector<std::int64_t> seeds = parse_seed_list(seeds_text);
   if (seeds.empty() && scenarios.empty())
-    throw Error("", "--seeds", "at least one seed or --scenario");
+    throw UsageError("", "--seeds", "at least one seed or --scenario");
   if (!allow_held_out) {
     for (std::int64_t s : seeds)
       if (!is_training_seed(s))
-        throw Error("", "--seeds",
+        throw UsageError("", "--seeds",
                     fmt::format("training seeds in [{}, {}] (or --allow-held-out)", kTrainSeedMin,
                                 kTrainSeedMax),
                     std::to_string(s));
     if (!scenarios.empty())
-      throw Error("", "--scenario", "no built-in scenario in a training set (or --allow-held-out)",
+      throw UsageError("", "--scenario", "no built-in scenario in a training set (or --allow-held-out)",
                   scenarios.front());
   }
   return seeds;

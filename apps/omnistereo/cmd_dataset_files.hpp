@@ -19,11 +19,11 @@ inline constexpr std::int64_t kTrainSeedMin = 1000, kTrainSeedMax = 1999;
 const std::vector<std::int64_t>& held_out_seeds();  // 7, 13, 21, 42, 77, 500..509
 bool is_training_seed(std::int64_t seed);
 // A --seeds value: "1000:1040" (1040 excluded), "7,13,21", a mix "1000:1010,1500", or "none".
-// Throws omni::Error(field "--seeds") on anything else.
+// Throws UsageError(field "--seeds") on anything else: the text is a flag's.
 std::vector<std::int64_t> parse_seed_list(const std::string& text);
 // A dataset command's scene selection, checked: the --seeds list (parse_seed_list), with at
 // least one seed or --scenario, and unless allow_held_out only training seeds and no built-in
-// scenario. Throws omni::Error naming --seeds or --scenario.
+// scenario. Throws UsageError naming --seeds or --scenario (bad usage, exit 2).
 std::vector<std::int64_t> checked_dataset_seeds(const std::string& seeds,
                                                 const std::vector<std::string>& scenarios,
                                                 bool allow_held_out);

@@ -95,12 +95,7 @@ int run(const Args& a) {
   if (!a.config.empty()) argv_text += " --config " + a.config;
   if (a.render_size > 0) argv_text += fmt::format(" --render-size {}", a.render_size);
   if (a.allow_held_out) argv_text += " --allow-held-out";
-  std::vector<std::int64_t> seeds;
-  try {
-    seeds = checked_dataset_seeds(a.seeds, a.scenarios, a.allow_held_out);
-  } catch (const Error& e) {
-    throw UsageError(e);  // a scene selection the flags cannot give is bad usage
-  }
+  const std::vector<std::int64_t> seeds = checked_dataset_seeds(a.seeds, a.scenarios, a.allow_held_out);
   PipelineOptions options;
   if (!a.config.empty()) load_options_file(a.config, options);
   const fs::path out = a.out;

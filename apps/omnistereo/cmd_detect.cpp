@@ -36,7 +36,7 @@ int run_detect(const DetectArgs& a) {
     std::cout << dump_options(o) << "\n";
     return 0;
   }
-  if (a.image.empty()) throw Error("", "--image", "a fisheye image");
+  if (a.image.empty()) throw UsageError("", "--image", "a fisheye image");
   const cv::Mat image = cv::imread(a.image, cv::IMREAD_COLOR);
   if (image.empty()) throw Error(a.image, "--image", "a readable image file");
   const std::string model_path = resolve_window_model(o.model);

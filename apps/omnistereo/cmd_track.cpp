@@ -30,7 +30,7 @@ int run_track(const TrackArgs& a) {
     return 0;
   }
   if (a.input.empty() || a.results.empty() || a.out.empty())
-    throw Error("", "--input/--results/--out", "a sequence, a run's obstacles.jsonl and an output folder");
+    throw UsageError("", "--input/--results/--out", "a sequence, a run's obstacles.jsonl and an output folder");
   if (fs::exists(a.out) && !fs::is_empty(a.out) && !a.force)
     throw Error(a.out, "--out", "an empty or new folder (or --force)", "a non-empty folder");
   const SequenceReader seq(a.input);

@@ -247,10 +247,10 @@ const RegisterCommand kTrainDetector(
           ->capture_default_str();
       return [a]() -> int {
         const auto t_start = Clock::now();
-        if (a->rounds.empty()) throw Error("", "--rounds", "at least one round");
+        if (a->rounds.empty()) throw UsageError("", "--rounds", "at least one round");
         const fs::path out = a->out;
         if (a->evaluate_model.empty() && a->out.empty())
-          throw Error("", "--out", "the model file to write");
+          throw UsageError("", "--out", "the model file to write");
         if (a->evaluate_model.empty() && fs::exists(out) && !a->force)
           throw Error(a->out, "--out", "a new file (use --force to overwrite)", "an existing file");
         WindowDetectorOptions det;

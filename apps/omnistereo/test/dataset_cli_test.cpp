@@ -91,12 +91,12 @@ TEST(DatasetCli, WritesWindowsFramesAndManifest) {
 
   // Evaluation scenes are refused without --allow-held-out; an existing folder without --force.
   const CommandResult held = omnistereo("dataset pedestrians --seeds 13 --out " + (dir / "c").string());
-  EXPECT_EQ(held.exit_code, 1);
+  EXPECT_EQ(held.exit_code, 2);  // a flag that asks for what is refused: bad usage
   EXPECT_NE(held.output.find("--allow-held-out"), std::string::npos) << held.output;
   const CommandResult builtin = omnistereo("dataset pedestrians --scenario warehouse-basic --out " + (dir / "c").string());
-  EXPECT_EQ(builtin.exit_code, 1);
+  EXPECT_EQ(builtin.exit_code, 2);
   EXPECT_EQ(omnistereo(common + (dir / "a").string()).exit_code, 1);
-  EXPECT_EQ(omnistereo("dataset pedestrians --seeds 5:x --out " + (dir / "c").string()).exit_code, 1);
+  EXPECT_EQ(omnistereo("dataset pedestrians --seeds 5:x --out " + (dir / "c").string()).exit_code, 2);
 }
 
 TEST(TrainDetectorCli, TrainsMinesAndRecordsProvenance) {

@@ -253,7 +253,7 @@ TEST(BenchScenesCli, TablePerSceneWithMeanAndWorstAndACache) {
     b.erase("fps");
     EXPECT_EQ(a, b) << "same sequences, same results";
   }
-  EXPECT_EQ(omnistereo("bench scenes --seeds 5:3 --out " + d + "/bad").exit_code, 1);
+  EXPECT_EQ(omnistereo("bench scenes --seeds 5:3 --out " + d + "/bad").exit_code, 2);
 }
 
 // Tracking on bad poses: frames.csv without poses, then with a 10 m jump between two frames. The
