@@ -65,7 +65,7 @@ int run_detection(const EvaluateArgs& a) {
   std::cout << format_classification(classification);
   // Tracking (docs/evaluation.md, Tracking) on the same lists.
   const TrackingReport tracking = evaluate_tracking(files.gt, files.pred, options);
-  std::cout << format_tracking(tracking);
+  std::cout << format_tracking(tracking) << std::flush;  // the tables before any log line
 
   // Each file whole or not at all (written beside itself, then renamed): a failure never leaves
   // it truncated nor loses the previous one.

@@ -31,6 +31,11 @@ struct VirtualScan {
   // m, per bearing (0 = +x, counter-clockwise about +z): finite = nearest obstacle,
   // +inf = free up to the area's boundary, NaN = unknown.
   std::vector<float> range_m;
+  // m, per bearing: how far the floor is known free along it. An obstacle's range for a finite
+  // range_m; for +inf, where the ray leaves the area of interest (the ellipse: 11 m ahead, 4 m
+  // sideways by default), so +inf never means free beyond it; for NaN, where the first unknown
+  // cell of the run that made it unknown begins (0 when the ray never entered the area).
+  std::vector<float> free_m;
   double bearing_step_rad = 0.0;
   double bearing_rad(int k) const { return k * bearing_step_rad; }
 };

@@ -82,6 +82,20 @@ TEST(VirtualScan, RangesAreTheAnalyticDistancesToTheNearestFace) {
   EXPECT_TRUE(std::isinf(s.range_m[180]));   // through the ego body, then free
   EXPECT_TRUE(std::isinf(s.range_m[270]));
   for (int k = 150; k <= 170; ++k) EXPECT_TRUE(std::isnan(s.range_m[k])) << k;
+
+  // How far each bearing is known free: the obstacle's range; the area's edge (the 11 m x 4 m
+  // ellipse, to within a cell) for +inf; the start of the unknown floor for NaN.
+  ASSERT_EQ(s.free_m.size(), 360u);
+  EXPECT_FLOAT_EQ(s.free_m[0], s.range_m[0]);
+  EXPECT_NEAR(s.free_m[20], 1.0 / std::hypot(std::cos(20 * kDeg) / 11.0, std::sin(20 * kDeg) / 4.0), 0.15);
+  EXPECT_NEAR(s.free_m[90], 4.0, 0.15);
+  EXPECT_NEAR(s.free_m[270], 4.0, 0.15);
+  for (int k = 150; k <= 170; ++k) {
+    EXPECT_GT(s.free_m[k], 0.0f) << k;
+    // The unknown floor begins where the ray reaches both x < -2 and y > 0.5.
+    const double start = std::max(2.0 / -std::cos(k * kDeg), 0.5 / std::sin(k * kDeg));
+    EXPECT_NEAR(s.free_m[k], start, 0.15) << k;
+  }
 }
 
 TEST(VirtualScan, ShortUnknownRunsAreToleratedLongOnesAreNot) {

@@ -279,11 +279,17 @@ ResultFrame result_frame_from_json(const json& j, const std::string& where) {
 json to_json(const ScanFrame& s) {
   json ranges = json::array();
   for (float r : s.ranges) ranges.push_back(range_json(r));
-  return {{"frame", s.frame},
-          {"timestamp_ns", s.timestamp_ns},
-          {"bearing_step_deg", s.bearing_step_deg},
-          {"origin", vec2_json(s.origin)},
-          {"ranges", std::move(ranges)}};
+  json j = {{"frame", s.frame},
+            {"timestamp_ns", s.timestamp_ns},
+            {"bearing_step_deg", s.bearing_step_deg},
+            {"origin", vec2_json(s.origin)},
+            {"ranges", std::move(ranges)}};
+  if (!s.free_m.empty()) {
+    json free = json::array();
+    for (float f : s.free_m) free.push_back(f);
+    j["free_m"] = std::move(free);
+  }
+  return j;
 }
 
 ScanFrame scan_frame_from_json(const json& j, const std::string& where) {
@@ -300,6 +306,18 @@ ScanFrame scan_frame_from_json(const json& j, const std::string& where) {
   s.ranges.reserve(r.size());
   for (std::size_t i = 0; i < r.size(); ++i)
     s.ranges.push_back(range_from_json(r[i], where, "ranges[" + std::to_string(i) + "]"));
+  if (j.contains("free_m")) {
+    const json& f = j["free_m"];
+    if (!f.is_array() || f.size() != r.size())
+      throw Error(where, "free_m", "a list of " + std::to_string(r.size()) + " ranges (one a bearing)", brief(f));
+    s.free_m.reserve(f.size());
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const double v = number(f[i], where, "free_m[" + std::to_string(i) + "]");
+      if (!(v >= 0) || !std::isfinite(v))
+        throw Error(where, "free_m[" + std::to_string(i) + "]", "a finite range >= 0 (m)", brief(f[i]));
+      s.free_m.push_back(static_cast<float>(v));
+    }
+  }
   return s;
 }
 

@@ -37,6 +37,9 @@ struct ScanFrame {
   double bearing_step_deg = 1.0;
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // m, vehicle frame
   std::vector<float> ranges;
+  // m, per bearing: how far the floor is known free (VirtualScan::free_m); empty in files
+  // written before it existed.
+  std::vector<float> free_m;
 };
 
 // timing.json: per pipeline stage, milliseconds over the frames of a run.

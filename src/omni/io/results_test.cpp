@@ -277,6 +277,7 @@ TEST(Results, ScanRoundTripsInfAndNaN) {
   s.origin = {0.25, 0};
   s.ranges = {1.5f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
               0.1f};
+  s.free_m = {1.5f, 4.05f, 2.25f, 0.1f};
   const std::string line = to_json(s).dump();
   EXPECT_NE(line.find("\"inf\""), std::string::npos) << line;
   EXPECT_NE(line.find("null"), std::string::npos) << line;
@@ -295,6 +296,7 @@ TEST(Results, ScanRoundTripsInfAndNaN) {
   EXPECT_TRUE(std::isinf(back[1].ranges[1]) && back[1].ranges[1] > 0);
   EXPECT_TRUE(std::isnan(back[1].ranges[2]));
   EXPECT_EQ(back[1].ranges[3], 0.1f);  // float -> JSON -> float is exact
+  EXPECT_EQ(back[1].free_m, s.free_m);
 }
 
 TEST(Results, ScanBadRangeNamesIndex) {
@@ -308,6 +310,23 @@ TEST(Results, ScanBadRangeNamesIndex) {
     EXPECT_EQ(e.file(), "scan.jsonl:4");
     EXPECT_EQ(e.field(), "ranges[1]");
   }
+}
+
+TEST(Results, ScanFreeRangesMatchTheBearings) {
+  const auto field_of = [](const char* text) {
+    try {
+      scan_frame_from_json(nlohmann::json::parse(text), "scan.jsonl:1");
+    } catch (const Error& e) {
+      return e.field();
+    }
+    return std::string("no error");
+  };
+  const char* ok = R"({"frame": 0, "timestamp_ns": 0, "bearing_step_deg": 180, "ranges": [1, "inf"]})";
+  EXPECT_EQ(field_of(ok), "no error");  // free_m is optional
+  EXPECT_EQ(field_of(R"({"frame": 0, "timestamp_ns": 0, "bearing_step_deg": 180, "ranges": [1, "inf"],
+                         "free_m": [1]})"), "free_m");
+  EXPECT_EQ(field_of(R"({"frame": 0, "timestamp_ns": 0, "bearing_step_deg": 180, "ranges": [1, "inf"],
+                         "free_m": [1, -4]})"), "free_m[1]");
 }
 
 TEST(Results, TimingRoundTrips) {

@@ -148,6 +148,7 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
   out.scan.bearing_step_deg = scan_.bearing_step_rad * 180.0 / std::numbers::pi;
   out.scan.origin = {options_.scan.origin_m[0], options_.scan.origin_m[1]};
   out.scan.ranges = scan_.range_m;
+  out.scan.free_m = scan_.free_m;
   dem_to_cells(dem_, out.cells);
 
   if (timer) {
