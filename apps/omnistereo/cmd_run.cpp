@@ -1,10 +1,16 @@
 // `omnistereo run`: the per-frame pipeline over a sequence, writing obstacles, the virtual scan,
 // DEM cells, timings and (with --viz) overlay pictures and a video.
-#include <charconv>
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <future>
 #include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
 
@@ -28,6 +34,7 @@ namespace fs = std::filesystem;
 struct Args {
   std::string input, out, config, frames, mask, mask_left, mask_right;
   bool viz = false, force = false, dump_config = false, oracle_depth = false, tracks = false;
+  bool world = false;
 };
 
 // One tracks.jsonl line (docs/formats.md): every live track after this frame, in the world frame
@@ -71,6 +78,30 @@ std::vector<TrackTrail> track_trails(const Tracker& tracker) {
     out.push_back(std::move(trail));
   }
   return out;
+}
+
+// The final list's obstacles in the world frame of the frame's ego pose (world_from_vehicle):
+// each gets "world": {"center" [x, y, z] m, "yaw" rad, "velocity" [vx, vy] m/s, "heading" rad}.
+// The vehicle-frame fields stay as they are.
+void add_world_placement(nlohmann::json& line, const FrameRecord& f) {
+  const Eigen::Matrix3d& r = f.world_from_vehicle.rotation();
+  const double ego_yaw = std::atan2(r(1, 0), r(0, 0));
+  // NaN (no estimate yet) stays NaN, written as null.
+  const auto num = [](const nlohmann::json& v) {
+    return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+  };
+  for (nlohmann::json& o : line["obstacles"]) {
+    const auto& c = o["cuboid"];
+    const Eigen::Vector3d centre(num(c["center"][0]), num(c["center"][1]), num(c["center"][2]));
+    const Eigen::Vector3d w = f.world_from_vehicle * centre;
+    const Eigen::Vector3d v = r * Eigen::Vector3d(num(o["velocity"][0]), num(o["velocity"][1]), 0);
+    nlohmann::json world = {{"center", {w.x(), w.y(), w.z()}},
+                            {"yaw", std::remainder(num(c["yaw"]) + ego_yaw, 2 * std::numbers::pi)},
+                            {"velocity", {v.x(), v.y()}}};
+    if (o.contains("heading") && o["heading"].is_number())
+      world["heading"] = std::remainder(o["heading"].get<double>() + ego_yaw, 2 * std::numbers::pi);
+    o["world"] = std::move(world);
+  }
 }
 
 // One frame's inputs, read from disk.
@@ -143,6 +174,8 @@ int run(const Args& a) {
   Pipeline pipeline(seq.rig(), options);
   const std::vector<std::size_t> todo = select_frames(frames, seq.frames());
   if (todo.empty()) throw Error(a.input, "--frames", "a range containing frames of the sequence", "'" + a.frames + "'");
+  if (a.world && std::none_of(seq.frames().begin(), seq.frames().end(), [](const FrameRecord& f) { return f.has_pose; }))
+    throw Error((fs::path(a.input) / "frames.csv").string(), "--world", "ego poses (frames.csv without them has no world frame)");
 
   // Locked for the run: a second run on the same folder fails at once instead of mixing lines.
   const OutputDir out_dir(a.out, a.force);
@@ -207,7 +240,13 @@ int run(const Args& a) {
       if (tracks_out) tracks_out->write(tracks_json(f, pipeline.tracker()));
       cells_out.write(f.index, fo.cells);
       scan_out.write(to_json(fo.scan));
-      obstacles_out.write(to_json(fo.result));
+      if (a.world && f.has_pose) {
+        nlohmann::json line = to_json(fo.result);
+        add_world_placement(line, f);
+        obstacles_out.write(line);
+      } else {
+        obstacles_out.write(to_json(fo.result));
+      }
       last_written = f.index;
       if (a.viz) {
         const auto g = gt.find(f.index);
@@ -297,6 +336,9 @@ const RegisterCommand kRun(
       app.add_flag("--tracks", a->tracks,
                    "Write every frame's live tracks (trajectories, world and vehicle frame) to "
                    "tracks.jsonl");
+      app.add_flag("--world", a->world,
+                   "Also give each final obstacle's place and velocity in the world frame of the "
+                   "ego poses (obstacles.jsonl \"world\"; needs poses in frames.csv)");
       app.add_flag("--force", a->force, "Write into a non-empty output folder");
       app.add_flag("--dump-config", a->dump_config, "Print the effective options as YAML and exit; with --input, also what that "
                    "sequence's rig sets (camera height, ego box)");

@@ -188,6 +188,40 @@ TEST(RunCli, DumpConfigShowsWhatTheRigSets) {
   EXPECT_NE(h.output.find("dem.camera_height_m"), std::string::npos) << h.output;
 }
 
+// run --world: the final obstacles' places in the world frame of frames.csv's poses, beside the
+// vehicle-frame ones; a sequence without poses has no world frame (issue 19).
+TEST(RunCli, WorldFrameObstaclesFollowTheEgoPose) {
+  const fs::path dir = fresh_dir("run_world");
+  ASSERT_EQ(omnistereo("--quiet run --input " + sequence().string() + " --frames 2 --world --out " +
+                       (dir / "w").string()).exit_code, 0);
+  const std::vector<std::string> csv = lines(sequence() / "frames.csv");
+  const std::vector<std::string> out = lines(dir / "w" / "obstacles.jsonl");
+  ASSERT_EQ(out.size(), 2u);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    // frames.csv: index,timestamp_ns,x,y,z,qw,qx,qy,qz; warehouse-basic's ego faces +x.
+    std::stringstream row(csv[i + 1]);
+    std::vector<double> v;
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_NEAR(v[5], 1.0, 1e-9);
+    const auto line = nlohmann::json::parse(out[i]);
+    ASSERT_FALSE(line["obstacles"].empty());
+    for (const auto& o : line["obstacles"]) {
+      ASSERT_TRUE(o.contains("world")) << o.dump();
+      EXPECT_NEAR(o["world"]["center"][0].get<double>(), o["cuboid"]["center"][0].get<double>() + v[2], 1e-9);
+      EXPECT_NEAR(o["world"]["center"][1].get<double>(), o["cuboid"]["center"][1].get<double>() + v[3], 1e-9);
+    }
+    for (const auto& o : line["hypotheses"]["dem"]) EXPECT_FALSE(o.contains("world"));
+  }
+  // Without poses: refused before anything is written.
+  const fs::path seq = dir / "nopose";
+  fs::copy(sequence(), seq, fs::copy_options::recursive);
+  std::ofstream(seq / "frames.csv") << "index,timestamp_ns\n0,0\n1,100000000\n";
+  const CommandResult r = omnistereo("run --input " + seq.string() + " --world --out " + (dir / "x").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--world"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
 // run --mask: masked pixels give no evidence, a mask of the wrong size names its file and flag
 // before anything is written.
 TEST(RunCli, MasksHideImageRegions) {
