@@ -23,7 +23,9 @@
 #include "omni/core/progress.hpp"
 #include "omni/io/ground_truth.hpp"
 #include "omni/io/gt_images.hpp"
+#include "omni/io/output_file.hpp"
 #include "omni/pipeline/pipeline.hpp"
+#include "omni/viz/dem_picture.hpp"
 #include "omni/viz/draw.hpp"
 
 namespace omni::cli {
@@ -239,6 +241,8 @@ int run(const Args& a) {
       // obstacles.jsonl last: a frame whose line is there has its tracks, scan line and DEM cells.
       if (tracks_out) tracks_out->write(tracks_json(f, pipeline.tracker()));
       cells_out.write(f.index, fo.cells);
+      if (a.viz)  // a picture beside the raw states (dem/raw/)
+        write_image_atomic(out / "dem" / frame_file_name(f.index), draw_dem_picture(fo.cells, f.index, f.timestamp_ns));
       scan_out.write(to_json(fo.scan));
       if (a.world && f.has_pose) {
         nlohmann::json line = to_json(fo.result);

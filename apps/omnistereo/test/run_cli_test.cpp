@@ -65,6 +65,8 @@ TEST(RunCli, SimulateRunEvaluate) {
   EXPECT_EQ(lines(out / "obstacles.jsonl").size(), 4u);
   EXPECT_EQ(lines(out / "scan.jsonl").size(), 4u);
   EXPECT_TRUE(fs::exists(out / "dem" / "grid.json"));
+  EXPECT_EQ(cv::imread((out / "dem" / "raw" / "000003.png").string(), cv::IMREAD_UNCHANGED).type(), CV_8UC1);
+  EXPECT_EQ(cv::imread((out / "dem" / "000003.png").string(), cv::IMREAD_UNCHANGED).type(), CV_8UC3);  // the picture
   EXPECT_TRUE(fs::exists(out / "viz" / "000003.png"));
   EXPECT_TRUE(fs::exists(out / "overlay.mp4"));
   std::ifstream t(out / "timing.json");

@@ -41,6 +41,7 @@ int grid_int(const json& j, const char* key, const std::string& file) {
 
 DemCellsWriter::DemCellsWriter(fs::path dem_dir) : dir_(std::move(dem_dir)) {
   make_output_subdir(dir_);
+  make_output_subdir(dir_ / "raw");
 }
 
 void DemCellsWriter::write(std::int64_t frame, const DemCells& cells) {
@@ -53,7 +54,7 @@ void DemCellsWriter::write(std::int64_t frame, const DemCells& cells) {
   }
   OMNI_CHECK(*grid_ == grid) << "the DEM grid changed within a run";
   // Written under a temporary name and renamed, so a crash never leaves a half-written image.
-  write_image_atomic(dir_ / frame_file_name(frame), cells.states);
+  write_image_atomic(dir_ / "raw" / frame_file_name(frame), cells.states);
 }
 
 void write_dem_grid(const fs::path& dem_dir, const DemGrid& grid) {
@@ -86,8 +87,11 @@ DemGrid parse_dem_grid(std::string_view text, const std::string& file) {
 
 std::optional<DemCells> read_dem_cells(const fs::path& dem_dir, const DemGrid& grid,
                                        std::int64_t frame) {
-  const fs::path path = dem_dir / frame_file_name(frame);
+  // The states are in raw/NNNNNN.png; a run written before dem/NNNNNN.png became a picture (no
+  // raw/ folder) had them there.
   std::error_code ec;
+  const bool has_raw = fs::exists(fs::symlink_status(dem_dir / "raw", ec));
+  const fs::path path = (has_raw ? dem_dir / "raw" : dem_dir) / frame_file_name(frame);
   if (!fs::exists(fs::symlink_status(path, ec))) return std::nullopt;
   check_readable_file(path, "an 8-bit PNG of DEM cell states", limits::kMaxImageBytes);
   check_png_size(path, grid.cols, grid.rows, "the size of grid.json");

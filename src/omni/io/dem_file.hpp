@@ -1,6 +1,6 @@
 #pragma once
 // Per-frame DEM cell states as the pipeline writes them for evaluation (docs/formats.md, section
-// Results): OUT/dem/NNNNNN.png, 8-bit, one pixel a cell (row = iy, column = ix), values
+// Results): OUT/dem/raw/NNNNNN.png, 8-bit, one pixel a cell (row = iy, column = ix), values
 // DemCellState; and OUT/dem/grid.json {"x_min", "y_min", "cell_m", "cols", "rows"}, written once a
 // run. Cell (ix, iy) has its centre at (x_min + (ix + 0.5) cell_m, y_min + (iy + 0.5) cell_m) in
 // the vehicle frame.
@@ -48,7 +48,8 @@ class DemCellsWriter {
  public:
   explicit DemCellsWriter(std::filesystem::path dem_dir);
   const std::filesystem::path& dir() const { return dir_; }
-  // Writes dem_dir/NNNNNN.png (and grid.json the first time). Every frame of a run must have the
+  // Writes dem_dir/raw/NNNNNN.png (and grid.json the first time; dem_dir/NNNNNN.png is left for
+  // a picture, viz/draw.hpp draw_dem_picture). Every frame of a run must have the
   // same grid (a broken invariant otherwise). Throws WriteError naming the file on failure.
   void write(std::int64_t frame, const DemCells& cells);
 
@@ -62,7 +63,8 @@ void write_dem_grid(const std::filesystem::path& dem_dir, const DemGrid& grid);
 DemGrid read_dem_grid(const std::filesystem::path& dem_dir);
 // read_dem_grid on the text of a grid.json; file names it in errors.
 DemGrid parse_dem_grid(std::string_view text, const std::string& file);
-// Reads dem_dir/NNNNNN.png; nullopt when the frame has no image. Throws omni::Error naming the file
+// Reads dem_dir/raw/NNNNNN.png (dem_dir/NNNNNN.png in a run without raw/, written before the
+// pictures); nullopt when the frame has no image. Throws omni::Error naming the file
 // when it is unreadable, not 8-bit single channel or not of the grid's size.
 std::optional<DemCells> read_dem_cells(const std::filesystem::path& dem_dir, const DemGrid& grid,
                                        std::int64_t frame);

@@ -40,8 +40,8 @@ TEST(DemFile, RoundTripsCellsAndGrid) {
     w.write(3, cells);
     w.write(4, cells);
   }
-  EXPECT_TRUE(fs::exists(dir / "000003.png"));
-  EXPECT_FALSE(fs::exists(dir / "000003.png.tmp.png"));
+  EXPECT_TRUE(fs::exists(dir / "raw" / "000003.png"));
+  EXPECT_FALSE(fs::exists(dir / "raw" / "000003.png.tmp.png"));
   const DemGrid grid = read_dem_grid(dir);
   EXPECT_EQ(grid, cells.grid());
   EXPECT_EQ(grid.cols, 220);
@@ -55,6 +55,15 @@ TEST(DemFile, RoundTripsCellsAndGrid) {
   EXPECT_NEAR(back->cell_center(7, 3).x(), -11 + 0.75, 1e-12);
   EXPECT_NEAR(back->cell_center(7, 3).y(), -4 + 0.35, 1e-12);
   EXPECT_FALSE(read_dem_cells(dir, grid, 5).has_value());  // no image: nothing, not an error
+
+  // A run written before raw/ existed kept the states in dem/NNNNNN.png.
+  const fs::path old = temp_dir("roundtrip_old") / "dem";
+  fs::create_directories(old);
+  write_dem_grid(old, grid);
+  cv::imwrite((old / "000004.png").string(), cells.states);
+  const auto old_back = read_dem_cells(old, grid, 4);
+  ASSERT_TRUE(old_back.has_value());
+  EXPECT_EQ(cv::countNonZero(old_back->states != cells.states), 0);
 }
 
 TEST(DemFile, ErrorsNameTheFile) {

@@ -9,6 +9,7 @@
 
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
+#include "omni/viz/dem_picture.hpp"
 
 namespace omni {
 
@@ -153,13 +154,9 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
   if (cells && !cells->states.empty()) {
     for (int iy = 0; iy < cells->states.rows; ++iy) {
       for (int ix = 0; ix < cells->states.cols; ++ix) {
-        cv::Scalar color;
-        switch (cells->at(ix, iy)) {
-          case DemCellState::kGround: color = {90, 60, 40}; break;      // dark blue: ground
-          case DemCellState::kObstacle: color = {40, 40, 200}; break;   // red: obstacle
-          case DemCellState::kUnknown: color = {55, 55, 55}; break;
-          case DemCellState::kOutside: continue;
-        }
+        const DemCellState state = cells->at(ix, iy);
+        if (state == DemCellState::kOutside) continue;
+        const cv::Scalar color = dem_state_color(state);  // the DEM picture's colours
         const double x0 = cells->x_min + ix * cells->cell_m, y0 = cells->y_min + iy * cells->cell_m;
         const cv::Point2d a = px(x0, y0), b = px(x0 + cells->cell_m, y0 + cells->cell_m);
         cv::rectangle(img, cv::Point(int(std::lround(a.x)), int(std::lround(a.y))),

@@ -1,4 +1,5 @@
 #include "omni/viz/draw.hpp"
+#include "omni/viz/dem_picture.hpp"
 
 #include <gtest/gtest.h>
 
@@ -145,6 +146,28 @@ TEST(Viz, TracksTopViewDrawsTrailsAndArrowsInTheIdColour) {
   EXPECT_FALSE(near_colour(112, 330 - 6));
   // Nothing drawn for the untracked obstacle at (-3, -3).
   EXPECT_EQ(top.at<cv::Vec3b>(180 + 90, 360 + 90), cv::Vec3b(0, 0, 0));
+}
+
+// The DEM picture is oriented as the top view: +x (ahead) up, +y (left) to the left.
+TEST(DemPicture, OrientedAsTheTopView) {
+  DemCells cells;
+  cells.states = cv::Mat(40, 100, CV_8U, cv::Scalar(int(DemCellState::kGround)));  // rows = y, cols = x
+  cells.x_min = -5;
+  cells.y_min = -2;
+  cells.cell_m = 0.1;
+  // An obstacle cell ahead and to the left: x = 4 m (ix 90), y = 1.5 m (iy 35).
+  cells.states.at<std::uint8_t>(35, 90) = std::uint8_t(DemCellState::kObstacle);
+  const cv::Mat img = draw_dem_picture(cells, 7, 700'000'000, 3);
+  ASSERT_EQ(img.type(), CV_8UC3);
+  EXPECT_EQ(img.cols, 40 * 3);
+  EXPECT_GT(img.rows, 100 * 3);  // the caption strip below
+  const cv::Scalar red = dem_state_color(DemCellState::kObstacle);
+  const cv::Vec3b at = img.at<cv::Vec3b>((99 - 90) * 3 + 1, (39 - 35) * 3 + 1);
+  EXPECT_EQ(at, cv::Vec3b(red[0], red[1], red[2]));
+  // Nowhere else on the grid is red (the legend's swatch lies below it).
+  cv::Mat is_red;
+  cv::inRange(img(cv::Rect(0, 0, img.cols, 100 * 3)), red, red, is_red);
+  EXPECT_EQ(cv::countNonZero(is_red), 9);
 }
 
 }  // namespace
