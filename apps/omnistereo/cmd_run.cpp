@@ -264,11 +264,15 @@ int run(const Args& a) {
         const std::vector<TrackTrail> trails = track_trails(pipeline.tracker());
         cv::Mat top = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig());
         draw_tracks_top_view(top, fo.result.obstacles, trails);
+        const std::string caption = fmt::format("frame {}  t {:.2f} s", f.index, f.timestamp_ns * 1e-9);
+        draw_caption(overlay, caption);
+        draw_caption(top, caption);
         const cv::Mat both = hstack({overlay, top}, 720);
         write_image_atomic(out / "viz" / frame_file_name(f.index), both);
         // The top view at full scale (10 cm cells as 6 px), to read single cells.
         cv::Mat top_full = draw_top_view(&fo.cells, fo.result.obstacles, &fo.scan, gto, seq.rig(), {.pixels_per_m = 60.0});
         draw_tracks_top_view(top_full, fo.result.obstacles, trails, {.pixels_per_m = 60.0});
+        draw_caption(top_full, caption);
         write_image_atomic(out / "viz" / "top" / frame_file_name(f.index), top_full);
         video->write(both);
       }

@@ -13,7 +13,7 @@ namespace omni {
 cv::Scalar dem_state_color(DemCellState s) {
   switch (s) {
     case DemCellState::kGround: return {90, 60, 40};     // dark blue
-    case DemCellState::kObstacle: return {40, 40, 200};  // red
+    case DemCellState::kObstacle: return {50, 95, 160};  // brown: apart from every class colour
     case DemCellState::kUnknown: return {55, 55, 55};    // grey
     case DemCellState::kOutside: return {25, 25, 25};    // the top view's background
   }

@@ -24,6 +24,20 @@ cv::Scalar class_color(ObjectClass c) {
   return {255, 255, 255};
 }
 
+cv::Scalar scan_point_color() { return {0, 230, 255}; }     // yellow dots
+cv::Scalar polygon_edge_color() { return {0, 140, 255}; }   // orange lines
+
+void draw_caption(cv::Mat& bgr, const std::string& text) {
+  int base = 0;
+  const cv::Size t = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base);
+  const cv::Rect box(4, std::max(0, bgr.rows - t.height - 14), std::min(bgr.cols - 4, t.width + 12),
+                     std::min(bgr.rows, t.height + 10));
+  cv::Mat roi = bgr(box);
+  roi *= 0.35;
+  cv::putText(bgr, text, {box.x + 6, box.y + t.height + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              {255, 255, 255}, 1, cv::LINE_AA);
+}
+
 namespace {
 
 void draw_cuboid_fisheye(cv::Mat& img, const Fisheye& model, const Rigid3& camera_from_vehicle,
@@ -165,8 +179,14 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
     }
   }
   // Range rings every 2 m and the axes, for scale.
-  for (int r = 2; r <= 12; r += 2)
+  for (int r = 2; r <= 12; r += 2) {
     cv::circle(img, px(0, 0), int(r * o.pixels_per_m), {70, 70, 70}, 1, cv::LINE_AA);
+    // Labelled where the ring crosses the -y axis (the right-hand side), inside the picture.
+    const cv::Point2d at = px(0, -r);
+    if (at.x + 4 < w - 24)
+      cv::putText(img, std::to_string(r) + " m", {int(at.x) + 3, int(at.y) - 3}, cv::FONT_HERSHEY_SIMPLEX,
+                  0.35, {130, 130, 130}, 1, cv::LINE_AA);
+  }
   const EgoBody& body = rig.body();
   if (body.size.minCoeff() > 0) {
     Cuboid b{body.center, body.size, 0.0};
@@ -190,7 +210,7 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
       if (!std::isfinite(r)) continue;
       const double a = i * step;
       cv::circle(img, px(scan->origin.x() + r * std::cos(a), scan->origin.y() + r * std::sin(a)), 2,
-                 {0, 230, 255}, cv::FILLED, cv::LINE_AA);
+                 scan_point_color(), cv::FILLED, cv::LINE_AA);
     }
   }
   // Each footprint filled half-transparent in its class colour (the DEM cells show through).
@@ -212,7 +232,7 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
     for (std::size_t i = 0; i + 1 < ob.polygon.size(); ++i) {
       const bool visible = i < ob.polygon_visible.size() && ob.polygon_visible[i] &&
                            i + 1 < ob.polygon_visible.size() && ob.polygon_visible[i + 1];
-      cv::line(img, ipx(ob.polygon[i]), ipx(ob.polygon[i + 1]), visible ? cv::Scalar(0, 255, 255) : color,
+      cv::line(img, ipx(ob.polygon[i]), ipx(ob.polygon[i + 1]), visible ? polygon_edge_color() : color,
                visible ? 2 : 1, cv::LINE_AA, 4);
     }
     if (ob.velocity.norm() > 0.05) {
@@ -221,6 +241,9 @@ cv::Mat draw_top_view(const DemCells* cells, const std::vector<Obstacle>& obstac
     }
   }
   std::vector<std::pair<std::string, cv::Scalar>> legend = class_legend();
+  legend.emplace_back("polygon, visible side", polygon_edge_color());
+  if (scan) legend.emplace_back("scan: nearest obstacle", scan_point_color());
+  if (cells) legend.emplace_back("DEM obstacle cell", dem_state_color(DemCellState::kObstacle));
   if (ground_truth) legend.emplace_back("ground truth", cv::Scalar(255, 255, 255));
   draw_legend(img, legend);
   return img;

@@ -33,6 +33,13 @@ cv::Scalar window_color();
 // Draws scored 2D boxes (px of img) in window_color() with their scores: `omnistereo detect`.
 void draw_window_boxes(cv::Mat& bgr, const std::vector<WindowBox>& boxes);
 
+// The top view's virtual-scan points and the visible sides of obstacle polygons (BGR).
+cv::Scalar scan_point_color();
+cv::Scalar polygon_edge_color();
+
+// A caption in the bottom-left corner on a darkened box (the frame number and time).
+void draw_caption(cv::Mat& bgr, const std::string& text);
+
 // A legend box in the top-left corner: one coloured swatch and name a line.
 void draw_legend(cv::Mat& bgr, const std::vector<std::pair<std::string, cv::Scalar>>& entries);
 
