@@ -1,0 +1,464 @@
+#include "omni/camera/mounting.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+#include <numbers>
+#include <opencv2/calib3d.hpp>
+#include <random>
+
+#include "omni/core/error.hpp"
+
+namespace omni {
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
+Eigen::Matrix3d rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+
+double wrap_deg(double a) {
+  a = std::fmod(a + 180.0, 360.0);
+  return (a < 0 ? a + 360.0 : a) - 180.0;
+}
+
+// The corners of one board in the vehicle frame and where the camera saw them.
+struct BoardPoints {
+  std::vector<Eigen::Vector3d> vehicle;  // m
+  std::vector<Eigen::Vector2d> pixel;    // px
+};
+
+// A camera pose as 6 parameters around a reference rotation: vehicle_from_camera =
+// (exp(omega) * rotation0, t), omega = p[0..2] (rad, vehicle frame), t = p[3..5] (m).
+struct PoseParams {
+  Eigen::Matrix3d rotation0 = Eigen::Matrix3d::Identity();
+
+  Rigid3 pose(const double* p) const {
+    const Eigen::Vector3d w(p[0], p[1], p[2]);
+    const double a = w.norm();
+    const Eigen::Matrix3d r =
+        a > 0 ? Eigen::AngleAxisd(a, w / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    return Rigid3(r * rotation0, Eigen::Vector3d(p[3], p[4], p[5]));
+  }
+};
+
+// Reprojection residuals (px, u then v per corner) of boards seen by a camera of `model`.
+class Residuals : public cv::LMSolver::Callback {
+ public:
+  Residuals(const Fisheye& model, std::vector<const BoardPoints*> boards, PoseParams params)
+      : model_(model), boards_(std::move(boards)), params_(params) {
+    for (const auto* b : boards_) count_ += b->pixel.size();
+  }
+
+  std::size_t count() const { return count_; }
+  const PoseParams& params() const { return params_; }
+
+  void evaluate(const double* p, double* out) const {
+    const Rigid3 camera_from_vehicle = params_.pose(p).inverse();
+    std::size_t k = 0;
+    for (const auto* b : boards_) {
+      for (std::size_t i = 0; i < b->pixel.size(); ++i, k += 2) {
+        const Projection pr = model_.project(camera_from_vehicle * b->vehicle[i]);
+        out[k] = pr.pixel.x() - b->pixel[i].x();
+        out[k + 1] = pr.pixel.y() - b->pixel[i].y();
+      }
+    }
+  }
+
+  // Central differences: the model's own projection is the reference, six parameters are cheap.
+  void jacobian(const double* p, cv::Mat& J) const {
+    J.create(int(2 * count_), 6, CV_64F);
+    std::vector<double> plus(2 * count_), minus(2 * count_);
+    for (int j = 0; j < 6; ++j) {
+      double q[6];
+      std::copy(p, p + 6, q);
+      const double h = 1e-7;
+      q[j] = p[j] + h;
+      evaluate(q, plus.data());
+      q[j] = p[j] - h;
+      evaluate(q, minus.data());
+      for (std::size_t i = 0; i < 2 * count_; ++i) J.at<double>(int(i), j) = (plus[i] - minus[i]) / (2 * h);
+    }
+  }
+
+  bool compute(cv::InputArray param, cv::OutputArray err, cv::OutputArray J) const override {
+    const cv::Mat pm = param.getMat();
+    const double* p = pm.ptr<double>();
+    err.create(int(2 * count_), 1, CV_64F);
+    cv::Mat e = err.getMat();
+    evaluate(p, e.ptr<double>());
+    if (J.needed()) {
+      J.create(int(2 * count_), 6, CV_64F);
+      cv::Mat jm = J.getMat();
+      jacobian(p, jm);
+    }
+    return true;
+  }
+
+ private:
+  const Fisheye& model_;
+  std::vector<const BoardPoints*> boards_;
+  PoseParams params_;
+  std::size_t count_ = 0;
+};
+
+struct Fit {
+  Rigid3 vehicle_from_camera;
+  double sse = 0;  // px^2
+  int iterations = 0;
+  cv::Mat params;  // the solution's 6 parameters (around rotation0)
+  PoseParams pose_params;
+};
+
+// Levenberg-Marquardt from `start` over the given boards.
+Fit refine(const Fisheye& model, const std::vector<const BoardPoints*>& boards, const Rigid3& start,
+           int max_iterations) {
+  PoseParams pp{start.rotation()};
+  auto cb = cv::makePtr<Residuals>(model, boards, pp);
+  cv::Mat p = (cv::Mat_<double>(6, 1) << 0, 0, 0, start.translation().x(), start.translation().y(),
+               start.translation().z());
+  Fit f;
+  f.iterations = cv::LMSolver::create(cb, max_iterations, 1e-12)->run(p);
+  f.vehicle_from_camera = pp.pose(p.ptr<double>());
+  std::vector<double> r(2 * cb->count());
+  cb->evaluate(p.ptr<double>(), r.data());
+  for (double v : r) f.sse += v * v;
+  f.params = p;
+  f.pose_params = pp;
+  return f;
+}
+
+std::string point_text(const cv::Point2d& p) { return fmt::format("({:.2f}, {:.2f}) px", p.x, p.y); }
+
+// Rays of a board's corners, after checking each corner; throws naming the board and corner.
+std::vector<Eigen::Vector3d> corner_rays(const Fisheye& model, const FloorBoard& b,
+                                         const MountingOptions& o) {
+  const int expected = b.board_size.width * b.board_size.height;
+  if (b.board_size.width < 2 || b.board_size.height < 2)
+    throw Error("", b.name, "a board of at least 2x2 inner corners",
+                fmt::format("{}x{}", b.board_size.width, b.board_size.height));
+  if (!(b.square_m > 0 && std::isfinite(b.square_m)))
+    throw Error("", b.name, "a positive square size in metres", fmt::format("{}", b.square_m));
+  if (!std::isfinite(b.x_m) || !std::isfinite(b.y_m) || !std::isfinite(b.yaw_deg))
+    throw Error("", b.name, "a finite placement (x, y, yaw)");
+  if (int(b.corners.size()) < o.min_corners)
+    throw Error("", b.name, fmt::format("at least {} corners", o.min_corners),
+                std::to_string(b.corners.size()));
+  if (int(b.corners.size()) != expected)
+    throw Error("", b.name,
+                fmt::format("{} corners ({}x{} board)", expected, b.board_size.width, b.board_size.height),
+                std::to_string(b.corners.size()));
+  std::vector<Eigen::Vector3d> rays;
+  for (std::size_t i = 0; i < b.corners.size(); ++i) {
+    const cv::Point2d& c = b.corners[i];
+    const std::string field = b.name + " corner " + std::to_string(i);
+    if (!std::isfinite(c.x) || !std::isfinite(c.y)) throw Error("", field, "a finite pixel position");
+    if (!model.in_image({c.x, c.y}))
+      throw Error("", field, fmt::format("a corner inside the {}x{} image", model.width(), model.height()),
+                  point_text(c));
+    const Unprojection u = model.unproject({c.x, c.y});
+    if (!u.valid)
+      throw Error("", field, fmt::format("a corner within the lens's {:.1f}-degree field of view", model.fov_deg()),
+                  point_text(c));
+    rays.push_back(u.ray);
+  }
+  return rays;
+}
+
+// The poses of the camera that planar PnP finds for one board (both IPPE solutions), in a virtual
+// pinhole camera looking along the corners' mean ray so that rays past 90 degrees work too.
+std::vector<Rigid3> pnp_camera_poses(const std::vector<Eigen::Vector3d>& rays,
+                                     const std::vector<cv::Point3d>& object, const Rigid3& vehicle_from_board) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& r : rays) mean += r;
+  const Eigen::Matrix3d virtual_from_camera =
+      Eigen::Quaterniond::FromTwoVectors(mean.normalized(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<cv::Point2d> normalized;
+  for (const auto& r : rays) {
+    const Eigen::Vector3d v = virtual_from_camera * r;
+    if (v.z() < 1e-3) return {};  // a board spread over more than 180 degrees: no initial pose
+    normalized.emplace_back(v.x() / v.z(), v.y() / v.z());
+  }
+  std::vector<cv::Mat> rvecs, tvecs;
+  try {
+    cv::solvePnPGeneric(object, normalized, cv::Matx33d::eye(), cv::noArray(), rvecs, tvecs, false,
+                        cv::SOLVEPNP_IPPE);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+  std::vector<Rigid3> out;
+  const Rigid3 camera_from_virtual(virtual_from_camera.transpose(), Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < rvecs.size(); ++i) {
+    const Rigid3 virtual_from_board = Rigid3::from_cv(rvecs[i], tvecs[i]);
+    if (!virtual_from_board.translation().allFinite()) continue;
+    out.push_back(vehicle_from_board * (camera_from_virtual * virtual_from_board).inverse());
+  }
+  return out;
+}
+
+// How far apart two camera poses are: metres, a rotation counting as the displacement it causes
+// on the floor `height_m` below.
+double pose_distance(const Rigid3& a, const Rigid3& b, double height_m) {
+  const double angle = Eigen::AngleAxisd(a.rotation().transpose() * b.rotation()).angle();
+  return (a.translation() - b.translation()).norm() + std::max(1.0, height_m) * angle;
+}
+
+}  // namespace
+
+void MountingOptions::check() const {
+  require(min_corners >= 4 && min_corners <= 10000, "min_corners", "an integer in [4, 10000]");
+  require(max_iterations >= 1 && max_iterations <= 10000, "max_iterations", "an integer in [1, 10000]");
+  require(max_rms_px > 0 && max_rms_px <= 1000, "max_rms_px", "a number in (0, 1000]");
+}
+
+Rigid3 floor_board_pose(double x_m, double y_m, double yaw_deg) {
+  const double a = yaw_deg / kDeg;
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d(std::cos(a), std::sin(a), 0);   // along the first row
+  r.col(1) = Eigen::Vector3d(std::sin(a), -std::cos(a), 0);  // to its right, seen from above
+  r.col(2) = Eigen::Vector3d(0, 0, -1);                      // into the floor
+  return Rigid3(r, Eigen::Vector3d(x_m, y_m, 0));
+}
+
+std::vector<cv::Point3d> board_corner_points(cv::Size board_size, double square_m) {
+  std::vector<cv::Point3d> out;
+  for (int r = 0; r < board_size.height; ++r)
+    for (int c = 0; c < board_size.width; ++c) out.emplace_back(c * square_m, r * square_m, 0.0);
+  return out;
+}
+
+MountingAngles mounting_angles(const Rigid3& vehicle_from_camera) {
+  const Eigen::Matrix3d& r = vehicle_from_camera.rotation();
+  const Eigen::Matrix3d rel = r * vehicle_from_downward_camera_rotation().transpose();
+  MountingAngles m;
+  m.x_m = vehicle_from_camera.translation().x();
+  m.y_m = vehicle_from_camera.translation().y();
+  m.height_m = vehicle_from_camera.translation().z();
+  const Eigen::Vector3d axis = r.col(2);
+  m.tilt_deg = std::acos(std::clamp(-axis.z(), -1.0, 1.0)) * kDeg;
+  m.tilt_heading_deg = axis.head<2>().norm() > 1e-12 ? std::atan2(axis.y(), axis.x()) * kDeg : 0.0;
+  m.yaw_deg = std::atan2(rel(1, 0), rel(0, 0)) * kDeg;
+  m.pitch_deg = std::asin(std::clamp(-rel(2, 0), -1.0, 1.0)) * kDeg;
+  m.roll_deg = std::atan2(rel(2, 1), rel(2, 2)) * kDeg;
+  return m;
+}
+
+Rigid3 mounting_pose(double x_m, double y_m, double height_m, double yaw_deg, double pitch_deg,
+                     double roll_deg) {
+  const Eigen::Matrix3d rel = rz(yaw_deg / kDeg) * ry(pitch_deg / kDeg) * rx(roll_deg / kDeg);
+  return Rigid3(rel * vehicle_from_downward_camera_rotation(), Eigen::Vector3d(x_m, y_m, height_m));
+}
+
+MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<FloorBoard>& boards,
+                                  const MountingOptions& o) {
+  o.check();
+  if (boards.empty()) throw Error("", "boards", "at least one board on the floor");
+  const RigCamera& cam = rig.camera(side);
+  const Fisheye& model = cam.model;
+  const Rigid3 prior = cam.vehicle_from_camera;
+  const double prior_height = std::abs(prior.translation().z());
+
+  MountingResult res;
+  res.side = side;
+  std::vector<BoardPoints> points(boards.size());
+  std::vector<Fit> alone(boards.size());
+  res.boards.resize(boards.size());
+  for (std::size_t b = 0; b < boards.size(); ++b) {
+    const FloorBoard& fb = boards[b];
+    const std::vector<Eigen::Vector3d> rays = corner_rays(model, fb, o);
+    const std::vector<cv::Point3d> object = board_corner_points(fb.board_size, fb.square_m);
+    const Rigid3 vehicle_from_board = floor_board_pose(fb.x_m, fb.y_m, fb.yaw_deg);
+    // Each corner order, each PnP solution refined on this board alone: the best fit per order,
+    // then the order whose pose lies nearer the rig's present mounting.
+    bool found = false, below = false;
+    double best_score = 0, below_height = 0;
+    for (int order = 0; order < (o.either_order ? 2 : 1); ++order) {
+      BoardPoints bp;
+      std::vector<Eigen::Vector3d> ordered_rays = rays;
+      for (std::size_t i = 0; i < object.size(); ++i) {
+        const std::size_t j = order == 0 ? i : object.size() - 1 - i;
+        bp.vehicle.push_back(vehicle_from_board * Eigen::Vector3d(object[i].x, object[i].y, object[i].z));
+        bp.pixel.emplace_back(fb.corners[j].x, fb.corners[j].y);
+        ordered_rays[i] = rays[j];
+      }
+      bool have = false;
+      Fit best;
+      for (const Rigid3& start : pnp_camera_poses(ordered_rays, object, vehicle_from_board)) {
+        Fit f = refine(model, {&bp}, start, o.max_iterations);
+        if (!have || f.sse < best.sse) best = f, have = true;
+      }
+      if (!have) continue;
+      if (best.vehicle_from_camera.translation().z() <= 0) {
+        below = true;
+        below_height = best.vehicle_from_camera.translation().z();
+        continue;
+      }
+      const double score = pose_distance(best.vehicle_from_camera, prior, prior_height);
+      if (!found || score < best_score) {
+        found = true;
+        best_score = score;
+        points[b] = std::move(bp);
+        alone[b] = best;
+        res.boards[b].reversed = order == 1;
+      }
+    }
+    if (!found) {
+      if (below)
+        throw Error("", fb.name,
+                    "corners that fit a camera above the floor (a board lying face up, its first row "
+                    "along the measured yaw and its columns to the right of that row)",
+                    fmt::format("a camera {:.3f} m below the floor", -below_height));
+      throw Error("", fb.name, "corners of one flat board (planar PnP found no pose)");
+    }
+    BoardFit& bf = res.boards[b];
+    bf.name = fb.name;
+    bf.corners = int(fb.corners.size());
+    bf.alone_rms_px = std::sqrt(alone[b].sse / double(fb.corners.size()));
+    bf.alone = mounting_angles(alone[b].vehicle_from_camera);
+  }
+
+  // One joint fit over every board, started from each board's own pose; the best one wins.
+  std::vector<const BoardPoints*> all;
+  for (const auto& p : points) all.push_back(&p);
+  Fit joint;
+  bool have = false;
+  for (const Fit& a : alone) {
+    Fit f = refine(model, all, a.vehicle_from_camera, o.max_iterations);
+    if (!have || f.sse < joint.sse) joint = f, have = true;
+  }
+  if (joint.vehicle_from_camera.translation().z() <= 0)
+    throw Error("", "boards", "boards that fit a camera above the floor",
+                fmt::format("a camera {:.3f} m below the floor", -joint.vehicle_from_camera.translation().z()));
+
+  // Per-corner errors, overall and per board.
+  const Residuals cb(model, all, joint.pose_params);
+  std::vector<double> r(2 * cb.count());
+  cb.evaluate(joint.params.ptr<double>(), r.data());
+  std::vector<double> err;
+  std::size_t k = 0;
+  double sse = 0;
+  for (std::size_t b = 0; b < points.size(); ++b) {
+    double s = 0, mx = 0;
+    for (std::size_t i = 0; i < points[b].pixel.size(); ++i, k += 2) {
+      const double e = std::hypot(r[k], r[k + 1]);
+      err.push_back(e);
+      s += e * e;
+      mx = std::max(mx, e);
+    }
+    sse += s;
+    res.boards[b].rms_px = std::sqrt(s / double(points[b].pixel.size()));
+    res.boards[b].max_px = mx;
+  }
+  res.corners = int(err.size());
+  res.rms_px = std::sqrt(sse / double(err.size()));
+  res.max_px = *std::max_element(err.begin(), err.end());
+  std::nth_element(err.begin(), err.begin() + std::ptrdiff_t(err.size() / 2), err.end());
+  res.median_px = err[err.size() / 2];
+  res.iterations = joint.iterations;
+  if (!(res.rms_px <= o.max_rms_px)) {
+    const auto worst = std::max_element(res.boards.begin(), res.boards.end(),
+                                        [](const auto& a, const auto& b) { return a.rms_px < b.rms_px; });
+    throw Error("", worst->name,
+                fmt::format("corners that fit the measured placements within {:.2f} px rms (is this "
+                            "board's place and yaw measured right?)",
+                            o.max_rms_px),
+                fmt::format("{:.2f} px rms over all boards, {:.2f} px on this one", res.rms_px, worst->rms_px));
+  }
+
+  res.vehicle_from_camera = joint.vehicle_from_camera;
+  res.angles = mounting_angles(joint.vehicle_from_camera);
+
+  // Uncertainties: covariance sigma^2 (J^T J)^-1 of the 6 parameters, pushed through the angles
+  // by central differences.
+  if (err.size() * 2 > 6) {
+    cv::Mat J;
+    cb.jacobian(joint.params.ptr<double>(), J);
+    Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int i = 0; i < J.rows; ++i) {
+      Eigen::Matrix<double, 6, 1> row;
+      for (int j = 0; j < 6; ++j) row(j) = J.at<double>(i, j);
+      jtj += row * row.transpose();
+    }
+    const double sigma2 = sse / double(2 * err.size() - 6);
+    Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(jtj);
+    if (lu.isInvertible()) {
+      const Eigen::Matrix<double, 6, 6> cov = sigma2 * lu.inverse();
+      Eigen::Matrix<double, 3, 6> g;  // d(yaw, pitch, roll) / d params, deg
+      for (int j = 0; j < 6; ++j) {
+        double q[6];
+        for (int i = 0; i < 6; ++i) q[i] = joint.params.at<double>(i);
+        const double h = 1e-6;
+        q[j] += h;
+        const MountingAngles a = mounting_angles(joint.pose_params.pose(q));
+        q[j] -= 2 * h;
+        const MountingAngles b = mounting_angles(joint.pose_params.pose(q));
+        g(0, j) = wrap_deg(a.yaw_deg - b.yaw_deg) / (2 * h);
+        g(1, j) = (a.pitch_deg - b.pitch_deg) / (2 * h);
+        g(2, j) = (a.roll_deg - b.roll_deg) / (2 * h);
+      }
+      const Eigen::Matrix3d ac = g * cov * g.transpose();
+      res.height_sigma_m = std::sqrt(std::max(0.0, cov(5, 5)));
+      res.yaw_sigma_deg = std::sqrt(std::max(0.0, ac(0, 0)));
+      // Tilt is the length of (pitch, roll) near the vertical: the larger principal deviation.
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(ac.bottomRightCorner<2, 2>());
+      res.tilt_sigma_deg = std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+    }
+  }
+
+  // Both cameras move together: the other keeps its pose relative to this one.
+  const Rigid3 correction = res.vehicle_from_camera * prior.inverse();
+  RigCamera left = rig.left(), right = rig.right();
+  left.vehicle_from_camera = correction * left.vehicle_from_camera;
+  right.vehicle_from_camera = correction * right.vehicle_from_camera;
+  (side == Side::kLeft ? left : right).vehicle_from_camera = res.vehicle_from_camera;
+  res.rig = Rig(left, right, rig.body());
+  return res;
+}
+
+std::vector<FloorBoard> synthesize_floor_boards(const Rig& rig, Side side, cv::Size board_size,
+                                                double square_m,
+                                                const std::vector<FloorPlacement>& placements,
+                                                double noise_px, unsigned seed) {
+  if (!(noise_px >= 0 && std::isfinite(noise_px))) throw Error("", "noise", "a noise of at least 0 px");
+  const RigCamera& cam = rig.camera(side);
+  const Rigid3 camera_from_vehicle = cam.vehicle_from_camera.inverse();
+  const cv::Mat body = rig.body_mask(side);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0, noise_px > 0 ? noise_px : 1.0);
+  const std::vector<cv::Point3d> object = board_corner_points(board_size, square_m);
+  std::vector<FloorBoard> out;
+  for (std::size_t n = 0; n < placements.size(); ++n) {
+    const FloorPlacement& pl = placements[n];
+    FloorBoard b{"board_" + std::to_string(n), board_size, square_m, {}, pl.x_m, pl.y_m, pl.yaw_deg};
+    const Rigid3 vehicle_from_board = floor_board_pose(pl.x_m, pl.y_m, pl.yaw_deg);
+    const std::string field = "placement " + std::to_string(n);
+    for (std::size_t i = 0; i < object.size(); ++i) {
+      const Eigen::Vector3d pv = vehicle_from_board * Eigen::Vector3d(object[i].x, object[i].y, 0);
+      const Eigen::Vector3d pc = camera_from_vehicle * pv;
+      const Projection p = cam.model.project(pc);
+      const std::string where = fmt::format("corner {} at ({:.2f}, {:.2f}) m on the floor", i, pv.x(), pv.y());
+      if (!p.valid)
+        throw Error("", field, fmt::format("a board within the {} camera's {:.1f}-degree field of view",
+                                           cam.name, cam.model.fov_deg()),
+                    fmt::format("{} {:.1f} degrees off its axis", where,
+                                std::atan2(pc.head<2>().norm(), pc.z()) * kDeg));
+      if (!cam.model.in_image(p.pixel))
+        throw Error("", field, fmt::format("a board inside the {} camera's image", cam.name),
+                    where + fmt::format(" at ({:.1f}, {:.1f}) px", p.pixel.x(), p.pixel.y()));
+      const int u = std::clamp(int(std::lround(p.pixel.x())), 0, body.cols - 1);
+      const int v = std::clamp(int(std::lround(p.pixel.y())), 0, body.rows - 1);
+      if (body.at<std::uint8_t>(v, u))
+        throw Error("", field, "a board clear of the ego body in the image", where + " hidden by the body");
+      const double du = noise_px > 0 ? noise(rng) : 0, dv = noise_px > 0 ? noise(rng) : 0;
+      b.corners.emplace_back(p.pixel.x() + du, p.pixel.y() + dv);
+    }
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+}  // namespace omni
