@@ -1,5 +1,7 @@
 // `omnistereo calibrate`: fisheye stereo calibration from chessboard images or corner files, and
-// Kalibr camchain import; writes rig.yaml and a JSON report.
+// Kalibr camchain import; writes rig.yaml and a JSON report. `calibrate mounting`
+// (cmd_calibrate_mounting.cpp) is its subcommand.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <fmt/format.h>
@@ -205,7 +207,20 @@ const RegisterCommand kCalibrate(
       app.add_option("--views", a->views, "Synthetic views")->group("Synthetic corners")->check(CLI::Range(1, 1000));
       app.add_option("--noise", a->noise_px, "Synthetic corner noise, px")->group("Synthetic corners")->check(CLI::Range(0.0, 10.0));
       app.add_option("--seed", a->seed, "Synthetic views seed")->group("Synthetic corners");
-      return [a] { return run(*a); };
+      // Calibrations other than the stereo one (`calibrate mounting`) are its subcommands.
+      auto& list = commands("calibrate");
+      std::sort(list.begin(), list.end(), [](auto& x, auto& y) { return x.name < y.name; });
+      app.require_subcommand(0, 1);
+      std::vector<std::pair<CLI::App*, std::function<int()>>> subs;
+      for (const auto& c : list) {
+        CLI::App* sub = app.add_subcommand(c.name, c.help);
+        subs.emplace_back(sub, c.setup(*sub));
+      }
+      return [a, subs] {
+        for (const auto& [sub, run_sub] : subs)
+          if (sub->parsed()) return run_sub();
+        return run(*a);
+      };
     });
 
 }  // namespace

@@ -176,6 +176,20 @@ void write_corner_files(const CornerViews& views, const std::string& left_path,
   });
 }
 
+std::vector<std::vector<cv::Point2d>> read_corner_file(const std::string& path) {
+  return read_views<cv::Point2d>(path);
+}
+
+void write_corner_file(const std::vector<std::vector<cv::Point2d>>& corners, const std::string& path) {
+  cv::FileStorage fs(path, cv::FileStorage::WRITE);
+  if (!fs.isOpened()) throw Error(path, "", "a writable path");
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    fs << ("image_" + std::to_string(i)) << "[:";
+    for (const auto& p : corners[i]) fs << p.x << p.y;
+    fs << "]";
+  }
+}
+
 std::vector<std::string> expand_glob(const std::string& pattern, const std::string& option) {
   glob_t g{};
   std::vector<std::string> out;

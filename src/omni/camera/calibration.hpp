@@ -40,6 +40,9 @@ CornerViews read_corner_files(const std::string& left_path, const std::string& r
                               const std::string& object_path, cv::Size image_size);
 void write_corner_files(const CornerViews& views, const std::string& left_path,
                         const std::string& right_path, const std::string& object_path);
+// One corner file of that format alone: its nodes image_0, image_1, ... in order (px).
+std::vector<std::vector<cv::Point2d>> read_corner_file(const std::string& path);
+void write_corner_file(const std::vector<std::vector<cv::Point2d>>& corners, const std::string& path);
 
 // Finds an inner-corner chessboard of board_size (cols x rows) with square_m squares in image
 // pairs (sorted globs); pairs where either image lacks the board are listed in rejected, and the

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "omni/core/error.hpp"
@@ -209,6 +210,78 @@ double pose_distance(const Rigid3& a, const Rigid3& b, double height_m) {
 
 }  // namespace
 
+const char* board_order_name(int order) {
+  switch (order) {
+    case 0: return "as given";
+    case 1: return "turned round";
+    case 2: return "rows mirrored";
+    case 3: return "columns mirrored";
+    default: return "?";
+  }
+}
+
+std::vector<cv::Point2d> find_floor_board(const cv::Mat& image, cv::Size board_size, const std::string& name) {
+  if (board_size.width == board_size.height)
+    throw Error(name, "--board", "a board whose column and row counts differ (a square one has no first row)",
+                fmt::format("{}x{}", board_size.width, board_size.height));
+  cv::Mat gray;
+  if (image.channels() == 1) gray = image;
+  else cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  if (gray.depth() != CV_8U) throw Error(name, "", "an 8-bit image");
+  std::vector<cv::Point2f> corners;
+  bool ok = false;
+  try {
+    ok = cv::findChessboardCornersSB(gray, board_size, corners,
+                                     cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY | cv::CALIB_CB_NORMALIZE_IMAGE);
+    if (!ok) {
+      ok = cv::findChessboardCorners(gray, board_size, corners,
+                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      if (ok) {
+        // A refinement window inside one square: half the smallest corner spacing.
+        double spacing = 1e9;
+        for (int r = 0; r < board_size.height; ++r)
+          for (int c = 0; c + 1 < board_size.width; ++c)
+            spacing = std::min(spacing, double(cv::norm(corners[std::size_t(r * board_size.width + c + 1)] -
+                                                        corners[std::size_t(r * board_size.width + c)])));
+        const int win = std::clamp(int(spacing / 2) - 1, 1, 5);
+        cv::cornerSubPix(gray, corners, {win, win}, {-1, -1},
+                         {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 0.01});
+      }
+    }
+  } catch (const cv::Exception& e) {
+    throw Error(name, "", "an image OpenCV's chessboard detector can read", e.err);
+  }
+  if (!ok)
+    throw Error(name, "", fmt::format("a {}x{} chessboard (inner corners) in view", board_size.width, board_size.height),
+                "no board found");
+  std::vector<cv::Point2d> out;
+  for (const auto& c : corners) out.emplace_back(c.x, c.y);
+  return out;
+}
+
+cv::Rect predicted_board_window(const RigCamera& camera, cv::Size board_size, double square_m,
+                                const FloorPlacement& place) {
+  const Fisheye& m = camera.model;
+  const cv::Rect all(0, 0, m.width(), m.height());
+  const Rigid3 camera_from_board = camera.vehicle_from_camera.inverse() * floor_board_pose(place.x_m, place.y_m, place.yaw_deg);
+  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+  // The board's outer edge: a square beyond the inner corners on every side.
+  for (int i = 0; i <= 8; ++i)
+    for (int j = 0; j <= 8; ++j) {
+      const Eigen::Vector3d q((board_size.width + 1) * square_m * i / 8.0 - square_m,
+                              (board_size.height + 1) * square_m * j / 8.0 - square_m, 0);
+      const Projection p = m.project(camera_from_board * q);
+      if (!p.valid || !p.pixel.allFinite()) return all;
+      u0 = std::min(u0, p.pixel.x()), u1 = std::max(u1, p.pixel.x());
+      v0 = std::min(v0, p.pixel.y()), v1 = std::max(v1, p.pixel.y());
+    }
+  const double grow = std::max({150.0, u1 - u0, v1 - v0});
+  const double left = std::clamp(u0 - grow, 0.0, double(m.width())), right = std::clamp(u1 + grow, 0.0, double(m.width()));
+  const double top = std::clamp(v0 - grow, 0.0, double(m.height())), bottom = std::clamp(v1 + grow, 0.0, double(m.height()));
+  const cv::Rect r(int(left), int(top), int(right - left), int(bottom - top));
+  return r.area() >= 64 * 64 ? r : all;
+}
+
 void MountingOptions::check() const {
   require(min_corners >= 4 && min_corners <= 10000, "min_corners", "an integer in [4, 10000]");
   require(max_iterations >= 1 && max_iterations <= 10000, "max_iterations", "an integer in [1, 10000]");
@@ -272,15 +345,21 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
     const std::vector<Eigen::Vector3d> rays = corner_rays(model, fb, o);
     const std::vector<cv::Point3d> object = board_corner_points(fb.board_size, fb.square_m);
     const Rigid3 vehicle_from_board = floor_board_pose(fb.x_m, fb.y_m, fb.yaw_deg);
-    // Each corner order, each PnP solution refined on this board alone: the best fit per order,
-    // then the order whose pose lies nearer the rig's present mounting.
+    // Each corner order (as given, turned round, rows or columns mirrored: a mirrored order fits
+    // only a camera below the floor unless the list itself was mirrored), each PnP solution
+    // refined on this board alone: the best fit per order, then the order whose pose lies nearer
+    // the rig's present mounting.
     bool found = false, below = false;
     double best_score = 0, below_height = 0;
-    for (int order = 0; order < (o.either_order ? 2 : 1); ++order) {
+    const int cols = fb.board_size.width, rows = fb.board_size.height;
+    for (int order = 0; order < (o.either_order ? 4 : 1); ++order) {
       BoardPoints bp;
       std::vector<Eigen::Vector3d> ordered_rays = rays;
       for (std::size_t i = 0; i < object.size(); ++i) {
-        const std::size_t j = order == 0 ? i : object.size() - 1 - i;
+        const int r = int(i) / cols, c = int(i) % cols;
+        const int rr = order == 1 || order == 3 ? rows - 1 - r : r;
+        const int cc = order == 1 || order == 2 ? cols - 1 - c : c;
+        const std::size_t j = std::size_t(rr * cols + cc);
         bp.vehicle.push_back(vehicle_from_board * Eigen::Vector3d(object[i].x, object[i].y, object[i].z));
         bp.pixel.emplace_back(fb.corners[j].x, fb.corners[j].y);
         ordered_rays[i] = rays[j];
@@ -303,7 +382,7 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
         best_score = score;
         points[b] = std::move(bp);
         alone[b] = best;
-        res.boards[b].reversed = order == 1;
+        res.boards[b].order = order;
       }
     }
     if (!found) {
@@ -360,13 +439,30 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
   res.median_px = err[err.size() / 2];
   res.iterations = joint.iterations;
   if (!(res.rms_px <= o.max_rms_px)) {
-    const auto worst = std::max_element(res.boards.begin(), res.boards.end(),
-                                        [](const auto& a, const auto& b) { return a.rms_px < b.rms_px; });
-    throw Error("", worst->name,
+    // The board to blame: with three or more, the one without which the others fit best (a
+    // mis-measured board pulls the joint fit, so its own residual need not be the largest).
+    std::size_t blame = std::size_t(std::max_element(res.boards.begin(), res.boards.end(),
+                                                     [](const auto& a, const auto& b) { return a.rms_px < b.rms_px; }) -
+                                    res.boards.begin());
+    double rest_rms = -1;
+    if (points.size() >= 3) {
+      for (std::size_t b = 0; b < points.size(); ++b) {
+        std::vector<const BoardPoints*> rest;
+        std::size_t n = 0;
+        for (std::size_t c = 0; c < points.size(); ++c)
+          if (c != b) rest.push_back(&points[c]), n += points[c].pixel.size();
+        const Fit f = refine(model, rest, alone[b == 0 ? 1 : 0].vehicle_from_camera, o.max_iterations);
+        const double rms = std::sqrt(f.sse / double(n));
+        if (rest_rms < 0 || rms < rest_rms) rest_rms = rms, blame = b;
+      }
+    }
+    const BoardFit& worst = res.boards[blame];
+    throw Error("", worst.name,
                 fmt::format("corners that fit the measured placements within {:.2f} px rms (is this "
                             "board's place and yaw measured right?)",
                             o.max_rms_px),
-                fmt::format("{:.2f} px rms over all boards, {:.2f} px on this one", res.rms_px, worst->rms_px));
+                fmt::format("{:.2f} px rms over all boards, {:.2f} px on this one", res.rms_px, worst.rms_px) +
+                    (rest_rms >= 0 ? fmt::format("; the others alone fit within {:.2f} px", rest_rms) : ""));
   }
 
   res.vehicle_from_camera = joint.vehicle_from_camera;

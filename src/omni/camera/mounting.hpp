@@ -60,9 +60,9 @@ struct MountingOptions {
   int min_corners = 6;        // corners a board needs, [4, 10000]
   int max_iterations = 200;   // Levenberg-Marquardt iterations, [1, 10000]
   double max_rms_px = 3.0;    // px, (0, 1000]: a worse fit is an error (a mis-measured placement)
-  // The detector may number a board's corners from either end (a 180-degree turn). true: each
-  // board takes the order whose camera pose lies nearer the input rig's mounting; false: the order
-  // as given.
+  // The detector may number a board's corners from any corner of the grid. true: each board
+  // takes, of the four orders (board_order_name) that fit a camera above the floor, the one whose
+  // camera pose lies nearer the input rig's mounting; false: the order as given.
   bool either_order = true;
   template <class V>
   void visit(V& v) {
@@ -74,10 +74,25 @@ struct MountingOptions {
   void check() const;
 };
 
+// "as given", "turned round" (last corner first), "rows mirrored", "columns mirrored".
+const char* board_order_name(int order);
+
+// The inner corners of a board_size chessboard in an image (cv::findChessboardCornersSB, then the
+// classic detector with cornerSubPix), row by row. Throws omni::Error naming `name` when none is
+// found, or for a square board (cols == rows: its corners could be numbered along either side).
+std::vector<cv::Point2d> find_floor_board(const cv::Mat& image, cv::Size board_size, const std::string& name);
+
+struct FloorPlacement;
+// Where in the image to look for a board lying at `place`, as camera's present mounting predicts
+// it: the board's box grown by its own size (at least 150 px) on every side; the whole image when
+// the board would leave the field of view.
+cv::Rect predicted_board_window(const RigCamera& camera, cv::Size board_size, double square_m,
+                                const FloorPlacement& place);
+
 struct BoardFit {
   std::string name;
   int corners = 0;
-  bool reversed = false;      // the corners were used last first (the detector's other end)
+  int order = 0;                  // the corner order used (board_order_name)
   double rms_px = 0, max_px = 0;  // reprojection error of this board in the joint fit
   double alone_rms_px = 0;        // of this board fitted alone
   MountingAngles alone;           // the mounting this board alone gives

@@ -126,14 +126,24 @@ TEST(Mounting, CornersNumberedFromTheOtherEndAreTurnedRound) {
   auto boards = synthesize_floor_boards(truth, Side::kLeft, kBoard, kSquare, kPlacements, 0.2, 5);
   std::reverse(boards[1].corners.begin(), boards[1].corners.end());
   const MountingResult r = calibrate_mounting(truth, Side::kLeft, boards);
-  EXPECT_TRUE(r.boards[1].reversed);
-  EXPECT_FALSE(r.boards[0].reversed);
+  EXPECT_EQ(r.boards[1].order, 1);
+  EXPECT_EQ(r.boards[0].order, 0);
   EXPECT_NEAR(r.angles.height_m, 4.5, 0.01);
   // Taken as given, the turned board contradicts the others.
   MountingOptions keep;
   keep.either_order = false;
   EXPECT_NE(error_text([&] { calibrate_mounting(truth, Side::kLeft, boards, keep); }).find("board_1"),
             std::string::npos);
+}
+
+TEST(Mounting, AMirroredCornerListIsReadTheRightWay) {
+  const Rig truth = default_forklift_rig();
+  auto boards = synthesize_floor_boards(truth, Side::kLeft, kBoard, kSquare, kPlacements, 0.2, 8);
+  for (int r = 0; r < kBoard.height; ++r)
+    std::reverse(boards[2].corners.begin() + r * kBoard.width, boards[2].corners.begin() + (r + 1) * kBoard.width);
+  const MountingResult m = calibrate_mounting(truth, Side::kLeft, boards);
+  EXPECT_EQ(m.boards[2].order, 2);
+  EXPECT_NEAR(m.angles.height_m, 4.5, 0.01);
 }
 
 TEST(Mounting, ACommonErrorOfThePlacementsLeavesHeightAndTilt) {
@@ -184,7 +194,9 @@ TEST(Mounting, BadInputIsNamed) {
   FloorBoard mirrored = good[0];
   for (int r = 0; r < kBoard.height; ++r)
     std::reverse(mirrored.corners.begin() + r * kBoard.width, mirrored.corners.begin() + (r + 1) * kBoard.width);
-  const std::string below = error_text([&] { calibrate_mounting(rig, Side::kLeft, {mirrored}); });
+  MountingOptions as_given;
+  as_given.either_order = false;
+  const std::string below = error_text([&] { calibrate_mounting(rig, Side::kLeft, {mirrored}, as_given); });
   EXPECT_NE(below.find("below the floor"), std::string::npos) << below;
   // One placement measured 40 cm off: the fit fails and names that board.
   auto wrong = good;
