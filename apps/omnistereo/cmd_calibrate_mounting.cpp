@@ -30,6 +30,7 @@ struct Args {
   std::vector<std::string> images, origins;
   std::vector<double> yaws;
   double square_m = 0, max_rms_px = MountingOptions{}.max_rms_px, noise_px = 0.3;
+  double place_sigma_m = MountingOptions{}.placement_sigma_m, place_sigma_deg = MountingOptions{}.placement_sigma_deg;
   unsigned seed = 1;
   bool force = false, keep_order = false, render = false;
 };
@@ -285,25 +286,32 @@ int run(const Args& a) {
   MountingOptions opts;
   opts.either_order = !a.keep_order;
   opts.max_rms_px = a.max_rms_px;
+  opts.placement_sigma_m = a.place_sigma_m;
+  opts.placement_sigma_deg = a.place_sigma_deg;
   const MountingResult r = calibrate_mounting(rig, side, boards, opts);
   remove_symlink(a.out);
   write_rig(r.rig, a.out);
 
   const MountingAngles& m = r.angles;
   const MountingAngles before = mounting_angles(rig.camera(side).vehicle_from_camera);
-  std::printf("%-28s %7s %-16s %7s %7s   %s\n", "board", "corners", "order", "rms px", "max px",
-              "alone: height m, tilt deg, yaw deg");
+  std::printf("%-28s %7s %-16s %7s %7s %9s %8s   %s\n", "board", "corners", "order", "rms px", "max px",
+              "moved m", "turn deg", "alone: height m, tilt deg, yaw deg");
   for (const auto& b : r.boards)
-    std::printf("%-28s %7d %-16s %7.3f %7.3f   %.4f %.3f %.3f\n", b.name.c_str(), b.corners,
-                board_order_name(b.order), b.rms_px, b.max_px, b.alone.height_m, b.alone.tilt_deg, b.alone.yaw_deg);
+    std::printf("%-28s %7d %-16s %7.3f %7.3f %9.4f %8.3f   %.4f %.3f %.3f\n", b.name.c_str(), b.corners,
+                board_order_name(b.order), b.rms_px, b.max_px, b.shift_m, b.turn_deg, b.alone.height_m,
+                b.alone.tilt_deg, b.alone.yaw_deg);
+  for (const auto& b : r.boards)
+    if (b.order >= 2)
+      std::printf("note: %s's corners fit only mirrored: the detector numbered them so, or its place was "
+                  "measured from a corner with the board on the left (then x, y are off)\n", b.name.c_str());
   std::printf("%s camera mounting (vehicle frame, x forward, y left, z up):\n", a.camera.c_str());
   std::printf("  height %.4f m (+- %.4f), at x %.4f m, y %.4f m\n", m.height_m, r.height_sigma_m, m.x_m, m.y_m);
   std::printf("  tilt   %.3f deg off vertical (+- %.3f), leaning towards heading %.1f deg\n", m.tilt_deg,
               r.tilt_sigma_deg, m.tilt_heading_deg);
   std::printf("  yaw    %.3f deg (+- %.3f), pitch %.3f deg, roll %.3f deg\n", m.yaw_deg, r.yaw_sigma_deg,
               m.pitch_deg, m.roll_deg);
-  std::printf("  fit    %d corners on %zu boards: rms %.3f px, median %.3f px, max %.3f px\n", r.corners,
-              r.boards.size(), r.rms_px, r.median_px, r.max_px);
+  std::printf("  fit    %d corners on %zu boards: rms %.3f px, median %.3f px, max %.3f px (corner noise %.3f px)\n",
+              r.corners, r.boards.size(), r.rms_px, r.median_px, r.max_px, r.corner_sigma_px);
   std::printf("  was    height %.4f m, tilt %.3f deg, yaw %.3f deg (%s)\n", before.height_m, before.tilt_deg,
               before.yaw_deg, a.rig.c_str());
   std::printf("wrote %s (both cameras moved together; their relative pose kept)\n", a.out.c_str());
@@ -314,6 +322,8 @@ int run(const Args& a) {
       const BoardFit& b = r.boards[i];
       per_board.push_back({{"name", b.name}, {"corners", b.corners}, {"order", board_order_name(b.order)},
                            {"placement", {{"x_m", boards[i].x_m}, {"y_m", boards[i].y_m}, {"yaw_deg", boards[i].yaw_deg}}},
+                           {"fitted", {{"x_m", b.fitted.x_m}, {"y_m", b.fitted.y_m}, {"yaw_deg", b.fitted.yaw_deg}}},
+                           {"moved_m", b.shift_m}, {"turned_deg", b.turn_deg},
                            {"rms_px", b.rms_px}, {"max_px", b.max_px}, {"alone_rms_px", b.alone_rms_px},
                            {"alone", angles_json(b.alone)}});
     }
@@ -325,7 +335,8 @@ int run(const Args& a) {
         {"vehicle_from_camera", matrix_json(r.vehicle_from_camera.matrix())},
         {"previous", angles_json(before)},
         {"fit", {{"corners", r.corners}, {"rms_px", r.rms_px}, {"median_px", r.median_px},
-                 {"max_px", r.max_px}, {"iterations", r.iterations}}},
+                 {"max_px", r.max_px}, {"corner_sigma_px", r.corner_sigma_px}, {"iterations", r.iterations},
+                 {"placement_sigma_m", a.place_sigma_m}, {"placement_sigma_deg", a.place_sigma_deg}}},
         {"boards", per_board},
         {"rig", a.out}};
     remove_symlink(a.report);
@@ -355,6 +366,8 @@ const RegisterCommand kMounting(
       app.add_flag("--force", a->force, "Replace existing output files");
       app.add_flag("--keep-order", a->keep_order, "Use each board's corners in the order given (default: the order that fits the rig's present mounting best)");
       app.add_option("--max-rms", a->max_rms_px, "A fit worse than this is an error, px")->check(CLI::Range(0.01, 1000.0));
+      app.add_option("--placement-sigma-m", a->place_sigma_m, "How well each board's place was measured, m, 1 sigma (default 0.01; 0 holds the places as measured)")->check(CLI::Range(0.0, 10.0));
+      app.add_option("--placement-sigma-deg", a->place_sigma_deg, "How well each board's yaw was measured, deg, 1 sigma (default 0.5; 0 holds the places as measured)")->check(CLI::Range(0.0, 90.0));
       app.add_option("--synthesize", a->synthesize, "Write a synthetic set to DIR (rig.yaml, truth_rig.yaml, floor_corners.yaml) and exit")->group("Synthetic boards");
       app.add_option("--true-mounting", a->true_mounting, "X,Y,HEIGHT,YAW,PITCH,ROLL of the simulated camera, m and deg (default: the --rig's)")->group("Synthetic boards");
       app.add_flag("--render", a->render, "Also render floor_N.png, one image per placement")->group("Synthetic boards");

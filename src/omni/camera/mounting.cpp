@@ -27,14 +27,23 @@ double wrap_deg(double a) {
   return (a < 0 ? a + 360.0 : a) - 180.0;
 }
 
-// The corners of one board in the vehicle frame and where the camera saw them.
+// One board: its corners in the board frame, where the camera saw them, and its measured place.
 struct BoardPoints {
-  std::vector<Eigen::Vector3d> vehicle;  // m
-  std::vector<Eigen::Vector2d> pixel;    // px
+  std::vector<Eigen::Vector3d> object;  // m, board frame
+  std::vector<Eigen::Vector2d> pixel;   // px
+  FloorPlacement place;
+};
+
+// How residuals are weighted: pixel residuals divided by px (the corner noise, px); each board's
+// place free to move with 1-sigma m (metres) and rad (radians), or held fixed when either is 0.
+struct Weights {
+  double px = 1, m = 0, rad = 0;
+  bool free_places() const { return m > 0 && rad > 0; }
 };
 
 // A camera pose as 6 parameters around a reference rotation: vehicle_from_camera =
-// (exp(omega) * rotation0, t), omega = p[0..2] (rad, vehicle frame), t = p[3..5] (m).
+// (exp(omega) * rotation0, t), omega = p[0..2] (rad, vehicle frame), t = p[3..5] (m); with free
+// places, p[6 + 3b ..] = board b's shift dx, dy (m) and turn (rad) from its measured place.
 struct PoseParams {
   Eigen::Matrix3d rotation0 = Eigen::Matrix3d::Identity();
 
@@ -47,53 +56,75 @@ struct PoseParams {
   }
 };
 
-// Reprojection residuals (px, u then v per corner) of boards seen by a camera of `model`.
+// Weighted reprojection residuals (u then v per corner) of boards seen by a camera of `model`,
+// then, with free places, each board's shift and turn over their sigmas.
 class Residuals : public cv::LMSolver::Callback {
  public:
-  Residuals(const Fisheye& model, std::vector<const BoardPoints*> boards, PoseParams params)
-      : model_(model), boards_(std::move(boards)), params_(params) {
-    for (const auto* b : boards_) count_ += b->pixel.size();
+  Residuals(const Fisheye& model, std::vector<const BoardPoints*> boards, PoseParams params, Weights w)
+      : model_(model), boards_(std::move(boards)), params_(params), w_(w) {
+    for (const auto* b : boards_) corners_ += b->pixel.size();
   }
 
-  std::size_t count() const { return count_; }
-  const PoseParams& params() const { return params_; }
+  std::size_t corners() const { return corners_; }
+  int params() const { return 6 + (w_.free_places() ? 3 * int(boards_.size()) : 0); }
+  std::size_t residuals() const { return 2 * corners_ + (w_.free_places() ? 3 * boards_.size() : 0); }
+  const Weights& weights() const { return w_; }
+
+  // The place board b is fitted at.
+  FloorPlacement place(const double* p, std::size_t b) const {
+    FloorPlacement pl = boards_[b]->place;
+    if (w_.free_places()) {
+      pl.x_m += p[6 + 3 * b], pl.y_m += p[7 + 3 * b];
+      pl.yaw_deg += p[8 + 3 * b] * kDeg;
+    }
+    return pl;
+  }
 
   void evaluate(const double* p, double* out) const {
     const Rigid3 camera_from_vehicle = params_.pose(p).inverse();
     std::size_t k = 0;
-    for (const auto* b : boards_) {
-      for (std::size_t i = 0; i < b->pixel.size(); ++i, k += 2) {
-        const Projection pr = model_.project(camera_from_vehicle * b->vehicle[i]);
-        out[k] = pr.pixel.x() - b->pixel[i].x();
-        out[k + 1] = pr.pixel.y() - b->pixel[i].y();
+    for (std::size_t b = 0; b < boards_.size(); ++b) {
+      const FloorPlacement pl = place(p, b);
+      const Rigid3 camera_from_board = camera_from_vehicle * floor_board_pose(pl.x_m, pl.y_m, pl.yaw_deg);
+      const BoardPoints& bp = *boards_[b];
+      for (std::size_t i = 0; i < bp.pixel.size(); ++i, k += 2) {
+        const Projection pr = model_.project(camera_from_board * bp.object[i]);
+        out[k] = (pr.pixel.x() - bp.pixel[i].x()) / w_.px;
+        out[k + 1] = (pr.pixel.y() - bp.pixel[i].y()) / w_.px;
       }
+    }
+    if (!w_.free_places()) return;
+    for (std::size_t b = 0; b < boards_.size(); ++b) {
+      out[k++] = p[6 + 3 * b] / w_.m;
+      out[k++] = p[7 + 3 * b] / w_.m;
+      out[k++] = p[8 + 3 * b] / w_.rad;
     }
   }
 
-  // Central differences: the model's own projection is the reference, six parameters are cheap.
+  // Central differences: the model's own projection is the reference, and the parameters are few.
   void jacobian(const double* p, cv::Mat& J) const {
-    J.create(int(2 * count_), 6, CV_64F);
-    std::vector<double> plus(2 * count_), minus(2 * count_);
-    for (int j = 0; j < 6; ++j) {
-      double q[6];
-      std::copy(p, p + 6, q);
+    const int n = params();
+    J.create(int(residuals()), n, CV_64F);
+    std::vector<double> plus(residuals()), minus(residuals()), q(p, p + n);
+    for (int j = 0; j < n; ++j) {
       const double h = 1e-7;
-      q[j] = p[j] + h;
-      evaluate(q, plus.data());
-      q[j] = p[j] - h;
-      evaluate(q, minus.data());
-      for (std::size_t i = 0; i < 2 * count_; ++i) J.at<double>(int(i), j) = (plus[i] - minus[i]) / (2 * h);
+      q[std::size_t(j)] = p[j] + h;
+      evaluate(q.data(), plus.data());
+      q[std::size_t(j)] = p[j] - h;
+      evaluate(q.data(), minus.data());
+      q[std::size_t(j)] = p[j];
+      for (std::size_t i = 0; i < plus.size(); ++i) J.at<double>(int(i), j) = (plus[i] - minus[i]) / (2 * h);
     }
   }
 
   bool compute(cv::InputArray param, cv::OutputArray err, cv::OutputArray J) const override {
     const cv::Mat pm = param.getMat();
     const double* p = pm.ptr<double>();
-    err.create(int(2 * count_), 1, CV_64F);
+    err.create(int(residuals()), 1, CV_64F);
     cv::Mat e = err.getMat();
     evaluate(p, e.ptr<double>());
     if (J.needed()) {
-      J.create(int(2 * count_), 6, CV_64F);
+      J.create(int(residuals()), params(), CV_64F);
       cv::Mat jm = J.getMat();
       jacobian(p, jm);
     }
@@ -104,30 +135,37 @@ class Residuals : public cv::LMSolver::Callback {
   const Fisheye& model_;
   std::vector<const BoardPoints*> boards_;
   PoseParams params_;
-  std::size_t count_ = 0;
+  Weights w_;
+  std::size_t corners_ = 0;
 };
 
 struct Fit {
   Rigid3 vehicle_from_camera;
-  double sse = 0;  // px^2
+  double sse = 0;   // px^2, the pixel residuals alone
+  double chi2 = 0;  // every weighted residual squared
   int iterations = 0;
-  cv::Mat params;  // the solution's 6 parameters (around rotation0)
+  cv::Mat params;   // the solution's parameters (around rotation0)
   PoseParams pose_params;
 };
 
 // Levenberg-Marquardt from `start` over the given boards.
 Fit refine(const Fisheye& model, const std::vector<const BoardPoints*>& boards, const Rigid3& start,
-           int max_iterations) {
+           int max_iterations, const Weights& w = {}) {
   PoseParams pp{start.rotation()};
-  auto cb = cv::makePtr<Residuals>(model, boards, pp);
-  cv::Mat p = (cv::Mat_<double>(6, 1) << 0, 0, 0, start.translation().x(), start.translation().y(),
-               start.translation().z());
+  auto cb = cv::makePtr<Residuals>(model, boards, pp, w);
+  cv::Mat p = cv::Mat::zeros(cb->params(), 1, CV_64F);
+  p.at<double>(3) = start.translation().x();
+  p.at<double>(4) = start.translation().y();
+  p.at<double>(5) = start.translation().z();
   Fit f;
   f.iterations = cv::LMSolver::create(cb, max_iterations, 1e-12)->run(p);
   f.vehicle_from_camera = pp.pose(p.ptr<double>());
-  std::vector<double> r(2 * cb->count());
+  std::vector<double> r(cb->residuals());
   cb->evaluate(p.ptr<double>(), r.data());
-  for (double v : r) f.sse += v * v;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    f.chi2 += r[i] * r[i];
+    if (i < 2 * cb->corners()) f.sse += r[i] * r[i] * w.px * w.px;
+  }
   f.params = p;
   f.pose_params = pp;
   return f;
@@ -286,6 +324,9 @@ void MountingOptions::check() const {
   require(min_corners >= 4 && min_corners <= 10000, "min_corners", "an integer in [4, 10000]");
   require(max_iterations >= 1 && max_iterations <= 10000, "max_iterations", "an integer in [1, 10000]");
   require(max_rms_px > 0 && max_rms_px <= 1000, "max_rms_px", "a number in (0, 1000]");
+  require(placement_sigma_m >= 0 && placement_sigma_m <= 10, "placement_sigma_m", "a number in [0, 10]");
+  require(placement_sigma_deg >= 0 && placement_sigma_deg <= 90, "placement_sigma_deg", "a number in [0, 90]");
+  require(max_placement_sigmas > 0 && max_placement_sigmas <= 1000, "max_placement_sigmas", "a number in (0, 1000]");
 }
 
 Rigid3 floor_board_pose(double x_m, double y_m, double yaw_deg) {
@@ -354,13 +395,14 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
     const int cols = fb.board_size.width, rows = fb.board_size.height;
     for (int order = 0; order < (o.either_order ? 4 : 1); ++order) {
       BoardPoints bp;
+      bp.place = {fb.x_m, fb.y_m, fb.yaw_deg};
       std::vector<Eigen::Vector3d> ordered_rays = rays;
       for (std::size_t i = 0; i < object.size(); ++i) {
         const int r = int(i) / cols, c = int(i) % cols;
         const int rr = order == 1 || order == 3 ? rows - 1 - r : r;
         const int cc = order == 1 || order == 2 ? cols - 1 - c : c;
         const std::size_t j = std::size_t(rr * cols + cc);
-        bp.vehicle.push_back(vehicle_from_board * Eigen::Vector3d(object[i].x, object[i].y, object[i].z));
+        bp.object.emplace_back(object[i].x, object[i].y, object[i].z);
         bp.pixel.emplace_back(fb.corners[j].x, fb.corners[j].y);
         ordered_rays[i] = rays[j];
       }
@@ -400,37 +442,53 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
     bf.alone = mounting_angles(alone[b].vehicle_from_camera);
   }
 
+  // The corner noise, pooled over the boards' own fits (6 parameters each): it weighs the pixels
+  // against the placements' sigmas.
+  double alone_sse = 0, alone_dof = 0;
+  for (std::size_t b = 0; b < points.size(); ++b)
+    alone_sse += alone[b].sse, alone_dof += double(2 * points[b].pixel.size()) - 6;
+  Weights w;
+  w.px = std::max(0.05, std::sqrt(alone_sse / std::max(1.0, alone_dof)));
+  w.m = o.placement_sigma_m;
+  w.rad = o.placement_sigma_deg / kDeg;
+  res.corner_sigma_px = w.px;
+
   // One joint fit over every board, started from each board's own pose; the best one wins.
   std::vector<const BoardPoints*> all;
   for (const auto& p : points) all.push_back(&p);
   Fit joint;
   bool have = false;
   for (const Fit& a : alone) {
-    Fit f = refine(model, all, a.vehicle_from_camera, o.max_iterations);
-    if (!have || f.sse < joint.sse) joint = f, have = true;
+    Fit f = refine(model, all, a.vehicle_from_camera, o.max_iterations, w);
+    if (!have || f.chi2 < joint.chi2) joint = f, have = true;
   }
   if (joint.vehicle_from_camera.translation().z() <= 0)
     throw Error("", "boards", "boards that fit a camera above the floor",
                 fmt::format("a camera {:.3f} m below the floor", -joint.vehicle_from_camera.translation().z()));
 
-  // Per-corner errors, overall and per board.
-  const Residuals cb(model, all, joint.pose_params);
-  std::vector<double> r(2 * cb.count());
-  cb.evaluate(joint.params.ptr<double>(), r.data());
+  // Per-corner errors, overall and per board, and where each board was fitted.
+  const Residuals cb(model, all, joint.pose_params, w);
+  std::vector<double> r(cb.residuals());
+  const double* jp = joint.params.ptr<double>();
+  cb.evaluate(jp, r.data());
   std::vector<double> err;
   std::size_t k = 0;
   double sse = 0;
   for (std::size_t b = 0; b < points.size(); ++b) {
     double s = 0, mx = 0;
     for (std::size_t i = 0; i < points[b].pixel.size(); ++i, k += 2) {
-      const double e = std::hypot(r[k], r[k + 1]);
+      const double e = std::hypot(r[k], r[k + 1]) * w.px;
       err.push_back(e);
       s += e * e;
       mx = std::max(mx, e);
     }
     sse += s;
-    res.boards[b].rms_px = std::sqrt(s / double(points[b].pixel.size()));
-    res.boards[b].max_px = mx;
+    BoardFit& bf = res.boards[b];
+    bf.rms_px = std::sqrt(s / double(points[b].pixel.size()));
+    bf.max_px = mx;
+    bf.fitted = cb.place(jp, b);
+    bf.shift_m = std::hypot(bf.fitted.x_m - boards[b].x_m, bf.fitted.y_m - boards[b].y_m);
+    bf.turn_deg = bf.fitted.yaw_deg - boards[b].yaw_deg;
   }
   res.corners = int(err.size());
   res.rms_px = std::sqrt(sse / double(err.size()));
@@ -451,7 +509,7 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
         std::size_t n = 0;
         for (std::size_t c = 0; c < points.size(); ++c)
           if (c != b) rest.push_back(&points[c]), n += points[c].pixel.size();
-        const Fit f = refine(model, rest, alone[b == 0 ? 1 : 0].vehicle_from_camera, o.max_iterations);
+        const Fit f = refine(model, rest, alone[b == 0 ? 1 : 0].vehicle_from_camera, o.max_iterations, w);
         const double rms = std::sqrt(f.sse / double(n));
         if (rest_rms < 0 || rms < rest_rms) rest_rms = rms, blame = b;
       }
@@ -464,29 +522,48 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
                 fmt::format("{:.2f} px rms over all boards, {:.2f} px on this one", res.rms_px, worst.rms_px) +
                     (rest_rms >= 0 ? fmt::format("; the others alone fit within {:.2f} px", rest_rms) : ""));
   }
+  // A board the fit had to move far from its measured place was measured wrong.
+  if (w.free_places()) {
+    std::size_t worst = 0;
+    double worst_sigmas = -1;
+    for (std::size_t b = 0; b < res.boards.size(); ++b) {
+      const double sig = std::max(res.boards[b].shift_m / w.m, std::abs(res.boards[b].turn_deg) / o.placement_sigma_deg);
+      if (sig > worst_sigmas) worst_sigmas = sig, worst = b;
+    }
+    if (worst_sigmas > o.max_placement_sigmas) {
+      const BoardFit& bf = res.boards[worst];
+      throw Error("", bf.name,
+                  fmt::format("a board within {} sigma ({:.3f} m, {:.2f} deg) of its measured place (is "
+                              "its place and yaw measured right?)",
+                              o.max_placement_sigmas, o.max_placement_sigmas * w.m,
+                              o.max_placement_sigmas * o.placement_sigma_deg),
+                  fmt::format("its corners put it {:.3f} m and {:.2f} deg from there, at ({:.3f}, {:.3f}) m, {:.2f} deg",
+                              bf.shift_m, bf.turn_deg, bf.fitted.x_m, bf.fitted.y_m, bf.fitted.yaw_deg));
+    }
+  }
 
   res.vehicle_from_camera = joint.vehicle_from_camera;
   res.angles = mounting_angles(joint.vehicle_from_camera);
 
-  // Uncertainties: covariance sigma^2 (J^T J)^-1 of the 6 parameters, pushed through the angles
-  // by central differences.
-  if (err.size() * 2 > 6) {
+  // Uncertainties: the covariance (J^T J)^-1 of the weighted fit, scaled up by its chi^2 per
+  // degree of freedom when that exceeds 1, pushed through the angles by central differences.
+  const int n = cb.params();
+  const double dof = double(cb.residuals()) - n;
+  if (dof > 0) {
     cv::Mat J;
-    cb.jacobian(joint.params.ptr<double>(), J);
-    Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
+    cb.jacobian(jp, J);
+    Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n, n);
     for (int i = 0; i < J.rows; ++i) {
-      Eigen::Matrix<double, 6, 1> row;
-      for (int j = 0; j < 6; ++j) row(j) = J.at<double>(i, j);
-      jtj += row * row.transpose();
+      const Eigen::Map<const Eigen::RowVectorXd> row(J.ptr<double>(i), n);
+      jtj += row.transpose() * row;
     }
-    const double sigma2 = sse / double(2 * err.size() - 6);
-    Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(jtj);
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(jtj);
     if (lu.isInvertible()) {
-      const Eigen::Matrix<double, 6, 6> cov = sigma2 * lu.inverse();
-      Eigen::Matrix<double, 3, 6> g;  // d(yaw, pitch, roll) / d params, deg
+      const Eigen::MatrixXd cov = std::max(1.0, joint.chi2 / dof) * lu.inverse();
+      Eigen::MatrixXd g = Eigen::MatrixXd::Zero(3, n);  // d(yaw, pitch, roll) / d params, deg
       for (int j = 0; j < 6; ++j) {
         double q[6];
-        for (int i = 0; i < 6; ++i) q[i] = joint.params.at<double>(i);
+        for (int i = 0; i < 6; ++i) q[i] = jp[i];
         const double h = 1e-6;
         q[j] += h;
         const MountingAngles a = mounting_angles(joint.pose_params.pose(q));

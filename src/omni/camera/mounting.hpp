@@ -64,8 +64,17 @@ struct MountingOptions {
   // takes, of the four orders (board_order_name) that fit a camera above the floor, the one whose
   // camera pose lies nearer the input rig's mounting; false: the order as given.
   bool either_order = true;
+  // How well the placements were measured (1 sigma): each board's place is fitted too, held to
+  // its measurement by these; either 0 holds the places as measured. A board fitted more than
+  // max_placement_sigmas from its measured place is an error (a mis-measured placement).
+  double placement_sigma_m = 0.01;   // m, [0, 10]
+  double placement_sigma_deg = 0.5;  // deg, [0, 90]
+  double max_placement_sigmas = 5;   // (0, 1000]
   template <class V>
   void visit(V& v) {
+    v("placement_sigma_m", placement_sigma_m, "m, 1 sigma of a measured board place, [0, 10]; 0 holds it");
+    v("placement_sigma_deg", placement_sigma_deg, "deg, 1 sigma of a measured board yaw, [0, 90]; 0 holds it");
+    v("max_placement_sigmas", max_placement_sigmas, "a board fitted further from its place is an error, (0, 1000]");
     v("min_corners", min_corners, "corners a board needs, [4, 10000]");
     v("max_iterations", max_iterations, "Levenberg-Marquardt iterations, [1, 10000]");
     v("max_rms_px", max_rms_px, "px, (0, 1000]: a worse fit is an error");
@@ -82,7 +91,11 @@ const char* board_order_name(int order);
 // found, or for a square board (cols == rows: its corners could be numbered along either side).
 std::vector<cv::Point2d> find_floor_board(const cv::Mat& image, cv::Size board_size, const std::string& name);
 
-struct FloorPlacement;
+// A measured placement of a board on the floor (FloorBoard's x_m, y_m, yaw_deg).
+struct FloorPlacement {
+  double x_m = 0, y_m = 0, yaw_deg = 0;
+};
+
 // Where in the image to look for a board lying at `place`, as camera's present mounting predicts
 // it: the board's box grown by its own size (at least 150 px) on every side; the whole image when
 // the board would leave the field of view.
@@ -94,8 +107,10 @@ struct BoardFit {
   int corners = 0;
   int order = 0;                  // the corner order used (board_order_name)
   double rms_px = 0, max_px = 0;  // reprojection error of this board in the joint fit
-  double alone_rms_px = 0;        // of this board fitted alone
+  double alone_rms_px = 0;        // of this board fitted alone at its measured place
   MountingAngles alone;           // the mounting this board alone gives
+  FloorPlacement fitted;          // where the joint fit puts the board
+  double shift_m = 0, turn_deg = 0;  // from its measured place
 };
 
 struct MountingResult {
@@ -105,9 +120,10 @@ struct MountingResult {
   Rig rig;  // the input rig, both cameras moved together (their relative pose kept)
   double rms_px = 0, max_px = 0, median_px = 0;  // per-corner reprojection error, joint fit
   int corners = 0, iterations = 0;
-  // 1-sigma uncertainties from the fit's covariance (corner noise only). An error common to
-  // every placement (the tape's origin or x axis off: a rigid motion of the floor) moves only x,
-  // y and yaw; errors that differ from board to board reach height and tilt too.
+  double corner_sigma_px = 0;  // the corner noise estimated from the boards' own fits, px
+  // 1-sigma uncertainties from the fit's covariance (corner noise and the placements' sigmas). An
+  // error common to every placement (the tape's origin or x axis off: a rigid motion of the
+  // floor) moves only x, y and yaw.
   double height_sigma_m = 0, tilt_sigma_deg = 0, yaw_sigma_deg = 0;
   std::vector<BoardFit> boards;
 };
@@ -119,11 +135,6 @@ struct MountingResult {
 // from below: face down, or its first row the other way), or a fit worse than max_rms_px.
 MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<FloorBoard>& boards,
                                   const MountingOptions& options = {});
-
-// A measured placement of a board on the floor (FloorBoard's x_m, y_m, yaw_deg).
-struct FloorPlacement {
-  double x_m = 0, y_m = 0, yaw_deg = 0;
-};
 
 // Synthetic boards: the corners of board_size boards (square_m) lying at each placement, seen by
 // the side camera of rig, with Gaussian pixel noise (seeded). Throws omni::Error naming the

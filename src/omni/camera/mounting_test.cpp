@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <random>
 #include <string>
 
 #include "omni/core/error.hpp"
@@ -165,6 +166,24 @@ TEST(Mounting, ACommonErrorOfThePlacementsLeavesHeightAndTilt) {
   EXPECT_NEAR(r.angles.height_m, 4.5, 0.01);
 }
 
+TEST(Mounting, PlacementsMeasuredWithinTheirSigmaLeaveHeightAndTilt) {
+  const Rig truth = default_forklift_rig();
+  const Rig start = with_mounting(truth, mounting_pose(0.1, 0.2, 4.3, 5, 3, 0));
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    auto boards = synthesize_floor_boards(truth, Side::kLeft, kBoard, kSquare, kPlacements, 0.3, seed);
+    // Each place measured independently, 1 cm and 0.5 degrees (1 sigma) off.
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> cm(0, 0.01), deg(0, 0.5);
+    for (auto& b : boards) b.x_m += cm(rng), b.y_m += cm(rng), b.yaw_deg += deg(rng);
+    const MountingResult r = calibrate_mounting(start, Side::kLeft, boards);
+    EXPECT_NEAR(r.angles.height_m, 4.5, 0.01) << "seed " << seed;
+    EXPECT_NEAR(r.angles.tilt_deg, 0.0, 0.2) << "seed " << seed;
+    EXPECT_NEAR(r.angles.yaw_deg, 0.0, 0.5) << "seed " << seed;
+    EXPECT_GT(r.corner_sigma_px, 0.2);
+    EXPECT_LT(r.corner_sigma_px, 0.4);
+  }
+}
+
 TEST(Mounting, BadInputIsNamed) {
   const Rig rig = default_forklift_rig();
   const auto good = synthesize_floor_boards(rig, Side::kLeft, kBoard, kSquare, kPlacements, 0.2, 7);
@@ -203,7 +222,13 @@ TEST(Mounting, BadInputIsNamed) {
   wrong[2].x_m += 0.4;
   const std::string misfit = error_text([&] { calibrate_mounting(rig, Side::kLeft, wrong); });
   EXPECT_NE(misfit.find("board_2"), std::string::npos) << misfit;
-  EXPECT_NE(misfit.find("px rms"), std::string::npos) << misfit;
+  EXPECT_NE(misfit.find("measured place"), std::string::npos) << misfit;
+  // With the places held as measured, the pixels do not fit, and the same board is named.
+  MountingOptions held;
+  held.placement_sigma_m = 0;
+  const std::string held_misfit = error_text([&] { calibrate_mounting(rig, Side::kLeft, wrong, held); });
+  EXPECT_NE(held_misfit.find("board_2"), std::string::npos) << held_misfit;
+  EXPECT_NE(held_misfit.find("px rms"), std::string::npos) << held_misfit;
 }
 
 TEST(Mounting, SynthesisRefusesBoardsTheCameraCannotSee) {
