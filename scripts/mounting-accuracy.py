@@ -6,8 +6,8 @@ usage: scripts/mounting-accuracy.py [--bin build/bin/omnistereo] [--seeds 10] [-
 
 Each case synthesizes a set (calibrate mounting --synthesize), solves it, and compares the written
 rig with truth_rig.yaml through the JSON report. Placement errors are added to the measured
-placements given to the solver (the synthesized corners use the true ones). Prints a Markdown table
-of the largest error over the seeds.
+placements given to the solver (the synthesized corners use the true ones), and the solver is
+given their sigma. Prints a Markdown table of the largest error over the seeds.
 """
 import argparse
 import json
@@ -17,7 +17,8 @@ import random
 import subprocess
 import tempfile
 
-PLACES = [(2.2, 1.0, 0.0), (-1.0, 2.8, 0.0), (0.0, -1.8, 0.0), (-4.2, 0.6, 90.0)]
+PLACES = [(2.2, 1.0, 0.0), (-1.0, 2.8, 0.0), (0.0, -1.8, 0.0), (-4.2, 0.6, 90.0), (2.4, -1.2, 0.0),
+          (-4.2, -1.6, 90.0)]
 TRUTH = "0.05,0.2,4.42,3,1.5,-1"
 
 
@@ -31,10 +32,10 @@ def run(cmd):
 def truth_angles(binary, d):
     # The truth's mounting: solve the noise-free corners of the true placements.
     run([binary, "--quiet", "calibrate", "mounting", "--synthesize", d + "/exact", "--true-mounting", TRUTH,
-         "--noise", "0"] + place_args(PLACES))
+         "--noise", "0"] + place_args(PLACES[:4]))
     run([binary, "--quiet", "calibrate", "mounting", "--rig", d + "/exact/rig.yaml", "--corners",
          d + "/exact/floor_corners.yaml", "--board", "9x6", "--square", "0.15", "--out", d + "/exact/out.yaml",
-         "--report", d + "/exact/report.json"] + place_args(PLACES))
+         "--report", d + "/exact/report.json"] + place_args(PLACES[:4]))
     return json.load(open(d + "/exact/report.json"))["mounting"]
 
 
@@ -48,7 +49,13 @@ def place_args(places):
 def case(binary, d, truth, boards, noise, pos_err_m, yaw_err_deg, seeds, images, held):
     worst = {"height": 0.0, "tilt": 0.0, "yaw": 0.0, "sigma_h": 0.0, "sigma_t": 0.0}
     places = PLACES[:boards]
-    extra = ["--placement-sigma-m", "0"] if held else []
+    # The solver is told how well the places were measured (its defaults when they were exact).
+    if held:
+        extra = ["--placement-sigma-m", "0"]
+    elif pos_err_m > 0:
+        extra = ["--placement-sigma-m", str(pos_err_m), "--placement-sigma-deg", str(yaw_err_deg)]
+    else:
+        extra = []
     for seed in range(1, seeds + 1):
         s = f"{d}/s{boards}_{noise}_{pos_err_m}_{images}_{held}_{seed}"
         run([binary, "--quiet", "calibrate", "mounting", "--synthesize", s, "--true-mounting", TRUTH,
@@ -85,13 +92,14 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         truth = truth_angles(binary, d)
         cases = [  # boards, corner noise px, placement error (1 sigma) m and deg, from images, held
-            (4, 0.3, 0.0, 0.0, False, False), (4, 0.3, 0.01, 0.5, False, False),
-            (4, 0.3, 0.02, 1.0, False, False), (4, 0.3, 0.01, 0.5, False, True),
-            (3, 0.3, 0.0, 0.0, False, False), (3, 0.3, 0.01, 0.5, False, False),
-            (2, 0.3, 0.0, 0.0, False, False), (1, 0.3, 0.0, 0.0, False, False),
-            (1, 0.1, 0.0, 0.0, False, False)]
+            (4, 0.3, 0.0, 0.0, False, True), (4, 0.3, 0.0, 0.0, False, False),
+            (4, 0.3, 0.01, 0.5, False, True), (4, 0.3, 0.01, 0.5, False, False),
+            (4, 0.3, 0.02, 1.0, False, False), (6, 0.3, 0.01, 0.5, False, False),
+            (3, 0.3, 0.01, 0.5, False, False), (2, 0.3, 0.0, 0.0, False, True),
+            (1, 0.3, 0.0, 0.0, False, False), (1, 0.1, 0.0, 0.0, False, False)]
         if a.images:
-            cases += [(4, 0.0, 0.0, 0.0, True, False), (4, 0.0, 0.01, 0.5, True, False)]
+            cases += [(4, 0.0, 0.0, 0.0, True, True), (4, 0.0, 0.0, 0.0, True, False),
+                      (4, 0.0, 0.01, 0.5, True, False)]
         print(f"True mounting {TRUTH} (x, y, height m, yaw, pitch, roll deg): height {truth['height_m']:.4f} m, "
               f"tilt {truth['tilt_deg']:.3f} deg; largest error over {a.seeds} seeds\n")
         print("| boards | input | corner noise | placement error (1 sigma) | places | height | tilt | yaw | reported 1-sigma height, tilt |")
