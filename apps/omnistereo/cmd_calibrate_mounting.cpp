@@ -219,6 +219,9 @@ int run(const Args& a) {
   if (a.board.empty() || !(a.square_m > 0))
     throw UsageError("", "--board", "--board COLSxROWS and --square M (the board's inner corners and square size)");
   const cv::Size board = parse_board(a.board);
+  if (!a.images.empty() && board.width == board.height)
+    throw UsageError("", "--board", "a board whose column and row counts differ (a square one has no first row)",
+                     "'" + a.board + "'");
   const Side side = parse_side(a.camera);
   std::vector<std::pair<std::string, std::string>> inputs = {{a.corners, "--corners"}};
   for (const auto& i : a.images) inputs.emplace_back(i, "--image");
@@ -358,7 +361,7 @@ const RegisterCommand kMounting(
       app.add_option("--image", a->images, "Image of one board placement (repeat, one per placement, in the order of --board-origin)")->group("Input");
       app.add_option("--corners", a->corners, "Corner file (nodes image_0, image_1, ...: one per placement) instead of images")->group("Input");
       app.add_option("--board", a->board, "Inner corners COLSxROWS, e.g. 9x6 (with --synthesize default 9x6)")->group("Input");
-      app.add_option("--square", a->square_m, "Chessboard square size, m (with --synthesize default 0.15)")->group("Input");
+      app.add_option("--square", a->square_m, "Chessboard square size, m (with --synthesize default 0.15)")->group("Input")->check(CLI::Range(1e-4, 10.0));
       app.add_option("--board-origin", a->origins, "X,Y of the board's first inner corner on the floor, m, vehicle frame (repeat, one per placement)")->group("Input");
       app.add_option("--board-yaw", a->yaws, "Direction of the board's first row, deg counter-clockwise from +x seen from above (repeat, one per placement)")->group("Input");
       app.add_option("--out", a->out, "rig.yaml to write (may be --rig itself, with --force)");

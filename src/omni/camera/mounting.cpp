@@ -17,6 +17,8 @@ namespace omni {
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr double kMaxSquareM = 10;   // a board square, m
+constexpr double kMaxPlaceM = 1000;  // a board's place from the vehicle origin, m
 
 Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 Eigen::Matrix3d ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
@@ -50,6 +52,9 @@ struct PoseParams {
   Rigid3 pose(const double* p) const {
     const Eigen::Vector3d w(p[0], p[1], p[2]);
     const double a = w.norm();
+    // A non-finite step (from non-finite residuals) gives a pose whose residuals are NaN, which
+    // the solver rejects.
+    if (!std::isfinite(a)) return Rigid3(rotation0, Eigen::Vector3d::Constant(NAN));
     const Eigen::Matrix3d r =
         a > 0 ? Eigen::AngleAxisd(a, w / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
     return Rigid3(r * rotation0, Eigen::Vector3d(p[3], p[4], p[5]));
@@ -160,6 +165,12 @@ Fit refine(const Fisheye& model, const std::vector<const BoardPoints*>& boards, 
   Fit f;
   f.iterations = cv::LMSolver::create(cb, max_iterations, 1e-12)->run(p);
   f.vehicle_from_camera = pp.pose(p.ptr<double>());
+  if (!cv::checkRange(p) || !f.vehicle_from_camera.translation().allFinite()) {
+    f.sse = f.chi2 = INFINITY;
+    f.params = p;
+    f.pose_params = pp;
+    return f;
+  }
   std::vector<double> r(cb->residuals());
   cb->evaluate(p.ptr<double>(), r.data());
   for (std::size_t i = 0; i < r.size(); ++i) {
@@ -180,10 +191,11 @@ std::vector<Eigen::Vector3d> corner_rays(const Fisheye& model, const FloorBoard&
   if (b.board_size.width < 2 || b.board_size.height < 2)
     throw Error("", b.name, "a board of at least 2x2 inner corners",
                 fmt::format("{}x{}", b.board_size.width, b.board_size.height));
-  if (!(b.square_m > 0 && std::isfinite(b.square_m)))
-    throw Error("", b.name, "a positive square size in metres", fmt::format("{}", b.square_m));
-  if (!std::isfinite(b.x_m) || !std::isfinite(b.y_m) || !std::isfinite(b.yaw_deg))
-    throw Error("", b.name, "a finite placement (x, y, yaw)");
+  if (!(b.square_m > 0 && b.square_m <= kMaxSquareM))
+    throw Error("", b.name, fmt::format("a square size in (0, {}] m", kMaxSquareM), fmt::format("{}", b.square_m));
+  if (!(std::abs(b.x_m) <= kMaxPlaceM && std::abs(b.y_m) <= kMaxPlaceM && std::abs(b.yaw_deg) <= 3600))
+    throw Error("", b.name, fmt::format("a placement within {} m of the vehicle origin, its yaw within 3600 deg", kMaxPlaceM),
+                fmt::format("({}, {}) m, {} deg", b.x_m, b.y_m, b.yaw_deg));
   if (int(b.corners.size()) < o.min_corners)
     throw Error("", b.name, fmt::format("at least {} corners", o.min_corners),
                 std::to_string(b.corners.size()));
@@ -232,6 +244,7 @@ std::vector<Rigid3> pnp_camera_poses(const std::vector<Eigen::Vector3d>& rays,
   std::vector<Rigid3> out;
   const Rigid3 camera_from_virtual(virtual_from_camera.transpose(), Eigen::Vector3d::Zero());
   for (std::size_t i = 0; i < rvecs.size(); ++i) {
+    if (!cv::checkRange(rvecs[i]) || !cv::checkRange(tvecs[i])) continue;
     const Rigid3 virtual_from_board = Rigid3::from_cv(rvecs[i], tvecs[i]);
     if (!virtual_from_board.translation().allFinite()) continue;
     out.push_back(vehicle_from_board * (camera_from_virtual * virtual_from_board).inverse());
@@ -410,6 +423,7 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
       Fit best;
       for (const Rigid3& start : pnp_camera_poses(ordered_rays, object, vehicle_from_board)) {
         Fit f = refine(model, {&bp}, start, o.max_iterations);
+        if (!std::isfinite(f.sse)) continue;
         if (!have || f.sse < best.sse) best = f, have = true;
       }
       if (!have) continue;
@@ -460,8 +474,10 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
   bool have = false;
   for (const Fit& a : alone) {
     Fit f = refine(model, all, a.vehicle_from_camera, o.max_iterations, w);
+    if (!std::isfinite(f.chi2)) continue;
     if (!have || f.chi2 < joint.chi2) joint = f, have = true;
   }
+  if (!have) throw Error("", "boards", "corners that one camera pose fits", "no finite fit");
   if (joint.vehicle_from_camera.translation().z() <= 0)
     throw Error("", "boards", "boards that fit a camera above the floor",
                 fmt::format("a camera {:.3f} m below the floor", -joint.vehicle_from_camera.translation().z()));

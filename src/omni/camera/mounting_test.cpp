@@ -200,6 +200,13 @@ TEST(Mounting, BadInputIsNamed) {
   odd.corners.pop_back();
   EXPECT_NE(error_text([&] { calibrate_mounting(rig, Side::kLeft, {odd}); }).find("54 corners"),
             std::string::npos);
+  // A square or place out of all reason.
+  FloorBoard huge = good[0];
+  huge.square_m = 1e300;
+  EXPECT_NE(error_text([&] { calibrate_mounting(rig, Side::kLeft, {huge}); }).find("square size"), std::string::npos);
+  FloorBoard far = good[0];
+  far.x_m = NAN;
+  EXPECT_NE(error_text([&] { calibrate_mounting(rig, Side::kLeft, {far}); }).find("placement within"), std::string::npos);
   // A corner outside the image, and one that is not a number.
   FloorBoard out = good[0];
   out.corners[3] = {1500, 20};
