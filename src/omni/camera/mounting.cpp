@@ -67,7 +67,7 @@ class Residuals : public cv::LMSolver::Callback {
  public:
   Residuals(const Fisheye& model, std::vector<const BoardPoints*> boards, PoseParams params, Weights w)
       : model_(model), boards_(std::move(boards)), params_(params), w_(w) {
-    for (const auto* b : boards_) corners_ += b->pixel.size();
+    for (const auto* b : boards_) first_.push_back(2 * corners_), corners_ += b->pixel.size();
   }
 
   std::size_t corners() const { return corners_; }
@@ -85,20 +85,24 @@ class Residuals : public cv::LMSolver::Callback {
     return pl;
   }
 
+  // Board b's pixel residuals, written from out[first_[b]].
+  void evaluate_board(const double* p, const Rigid3& camera_from_vehicle, std::size_t b, double* out) const {
+    const FloorPlacement pl = place(p, b);
+    const Rigid3 camera_from_board = camera_from_vehicle * floor_board_pose(pl.x_m, pl.y_m, pl.yaw_deg);
+    const BoardPoints& bp = *boards_[b];
+    std::size_t k = first_[b];
+    for (std::size_t i = 0; i < bp.pixel.size(); ++i, k += 2) {
+      const Projection pr = model_.project(camera_from_board * bp.object[i]);
+      out[k] = (pr.pixel.x() - bp.pixel[i].x()) / w_.px;
+      out[k + 1] = (pr.pixel.y() - bp.pixel[i].y()) / w_.px;
+    }
+  }
+
   void evaluate(const double* p, double* out) const {
     const Rigid3 camera_from_vehicle = params_.pose(p).inverse();
-    std::size_t k = 0;
-    for (std::size_t b = 0; b < boards_.size(); ++b) {
-      const FloorPlacement pl = place(p, b);
-      const Rigid3 camera_from_board = camera_from_vehicle * floor_board_pose(pl.x_m, pl.y_m, pl.yaw_deg);
-      const BoardPoints& bp = *boards_[b];
-      for (std::size_t i = 0; i < bp.pixel.size(); ++i, k += 2) {
-        const Projection pr = model_.project(camera_from_board * bp.object[i]);
-        out[k] = (pr.pixel.x() - bp.pixel[i].x()) / w_.px;
-        out[k + 1] = (pr.pixel.y() - bp.pixel[i].y()) / w_.px;
-      }
-    }
+    for (std::size_t b = 0; b < boards_.size(); ++b) evaluate_board(p, camera_from_vehicle, b, out);
     if (!w_.free_places()) return;
+    std::size_t k = 2 * corners_;
     for (std::size_t b = 0; b < boards_.size(); ++b) {
       out[k++] = p[6 + 3 * b] / w_.m;
       out[k++] = p[7 + 3 * b] / w_.m;
@@ -107,18 +111,34 @@ class Residuals : public cv::LMSolver::Callback {
   }
 
   // Central differences: the model's own projection is the reference, and the parameters are few.
+  // A board's place moves only that board's residuals.
   void jacobian(const double* p, cv::Mat& J) const {
     const int n = params();
     J.create(int(residuals()), n, CV_64F);
+    J.setTo(0);
     std::vector<double> plus(residuals()), minus(residuals()), q(p, p + n);
-    for (int j = 0; j < n; ++j) {
-      const double h = 1e-7;
+    const double h = 1e-7;
+    for (int j = 0; j < 6; ++j) {
       q[std::size_t(j)] = p[j] + h;
       evaluate(q.data(), plus.data());
       q[std::size_t(j)] = p[j] - h;
       evaluate(q.data(), minus.data());
       q[std::size_t(j)] = p[j];
       for (std::size_t i = 0; i < plus.size(); ++i) J.at<double>(int(i), j) = (plus[i] - minus[i]) / (2 * h);
+    }
+    if (n == 6) return;
+    const Rigid3 camera_from_vehicle = params_.pose(p).inverse();
+    for (int j = 6; j < n; ++j) {
+      const std::size_t b = std::size_t(j - 6) / 3;
+      q[std::size_t(j)] = p[j] + h;
+      evaluate_board(q.data(), camera_from_vehicle, b, plus.data());
+      q[std::size_t(j)] = p[j] - h;
+      evaluate_board(q.data(), camera_from_vehicle, b, minus.data());
+      q[std::size_t(j)] = p[j];
+      for (std::size_t i = first_[b]; i < first_[b] + 2 * boards_[b]->pixel.size(); ++i)
+        J.at<double>(int(i), j) = (plus[i] - minus[i]) / (2 * h);
+      const std::size_t prior_row = 2 * corners_ + std::size_t(j - 6);
+      J.at<double>(int(prior_row), j) = 1.0 / ((j - 6) % 3 == 2 ? w_.rad : w_.m);
     }
   }
 
@@ -142,6 +162,7 @@ class Residuals : public cv::LMSolver::Callback {
   PoseParams params_;
   Weights w_;
   std::size_t corners_ = 0;
+  std::vector<std::size_t> first_;  // each board's first residual
 };
 
 struct Fit {
@@ -391,9 +412,14 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
 
   MountingResult res;
   res.side = side;
-  std::vector<BoardPoints> points(boards.size());
-  std::vector<Fit> alone(boards.size());
-  res.boards.resize(boards.size());
+  // Per board, each corner order that fits a camera above the floor, fitted on that board alone.
+  struct Candidate {
+    int order = 0;
+    BoardPoints points;
+    Fit fit;
+  };
+  std::vector<std::vector<Candidate>> candidates(boards.size());
+  std::vector<std::size_t> nearest_prior(boards.size(), 0);
   for (std::size_t b = 0; b < boards.size(); ++b) {
     const FloorBoard& fb = boards[b];
     const std::vector<Eigen::Vector3d> rays = corner_rays(model, fb, o);
@@ -401,10 +427,9 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
     const Rigid3 vehicle_from_board = floor_board_pose(fb.x_m, fb.y_m, fb.yaw_deg);
     // Each corner order (as given, turned round, rows or columns mirrored: a mirrored order fits
     // only a camera below the floor unless the list itself was mirrored), each PnP solution
-    // refined on this board alone: the best fit per order, then the order whose pose lies nearer
-    // the rig's present mounting.
-    bool found = false, below = false;
-    double best_score = 0, below_height = 0;
+    // refined on this board alone: the best fit per order.
+    bool below = false;
+    double below_height = 0, best_score = 0;
     const int cols = fb.board_size.width, rows = fb.board_size.height;
     for (int order = 0; order < (o.either_order ? 4 : 1); ++order) {
       BoardPoints bp;
@@ -433,15 +458,10 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
         continue;
       }
       const double score = pose_distance(best.vehicle_from_camera, prior, prior_height);
-      if (!found || score < best_score) {
-        found = true;
-        best_score = score;
-        points[b] = std::move(bp);
-        alone[b] = best;
-        res.boards[b].order = order;
-      }
+      if (candidates[b].empty() || score < best_score) best_score = score, nearest_prior[b] = candidates[b].size();
+      candidates[b].push_back({order, std::move(bp), best});
     }
-    if (!found) {
+    if (candidates[b].empty()) {
       if (below)
         throw Error("", fb.name,
                     "corners that fit a camera above the floor (a board lying face up, its first row "
@@ -449,38 +469,88 @@ MountingResult calibrate_mounting(const Rig& rig, Side side, const std::vector<F
                     fmt::format("a camera {:.3f} m below the floor", -below_height));
       throw Error("", fb.name, "corners of one flat board (planar PnP found no pose)");
     }
-    BoardFit& bf = res.boards[b];
-    bf.name = fb.name;
-    bf.corners = int(fb.corners.size());
-    bf.alone_rms_px = std::sqrt(alone[b].sse / double(fb.corners.size()));
-    bf.alone = mounting_angles(alone[b].vehicle_from_camera);
   }
 
-  // The corner noise, pooled over the boards' own fits (6 parameters each): it weighs the pixels
-  // against the placements' sigmas.
+  // The corner noise, pooled over the boards' own fits (6 parameters each, the orders nearest the
+  // rig's present mounting): it weighs the pixels against the placements' sigmas.
   double alone_sse = 0, alone_dof = 0;
-  for (std::size_t b = 0; b < points.size(); ++b)
-    alone_sse += alone[b].sse, alone_dof += double(2 * points[b].pixel.size()) - 6;
+  for (std::size_t b = 0; b < boards.size(); ++b) {
+    const Candidate& c = candidates[b][nearest_prior[b]];
+    alone_sse += c.fit.sse, alone_dof += double(2 * c.points.pixel.size()) - 6;
+  }
   Weights w;
   w.px = std::max(0.05, std::sqrt(alone_sse / std::max(1.0, alone_dof)));
   w.m = o.placement_sigma_m;
   w.rad = o.placement_sigma_deg / kDeg;
   res.corner_sigma_px = w.px;
 
-  // One joint fit over every board, started from each board's own pose; the best one wins.
-  std::vector<const BoardPoints*> all;
-  for (const auto& p : points) all.push_back(&p);
+  // Which order each board takes: the assignment nearest the rig's present mounting, and for each
+  // board's own pose (any order) the assignment nearest that pose, so that a present mounting
+  // turned round does not turn every board. Each distinct assignment gets a joint fit over every
+  // board, started from the pose that first suggested it; the lowest chi^2 wins (a tie keeps the
+  // present mounting's: one board alone fits either way).
+  std::vector<std::pair<std::vector<std::size_t>, std::vector<Rigid3>>> assignments;
+  auto add_assignment = [&](const std::vector<std::size_t>& pick, const Rigid3& start) {
+    for (const auto& known : assignments)
+      if (known.first == pick) return;
+    assignments.push_back({pick, {start}});
+  };
+  {
+    // The present mounting's assignment starts from the board whose own fit is best.
+    std::size_t best = 0;
+    for (std::size_t b = 1; b < boards.size(); ++b)
+      if (candidates[b][nearest_prior[b]].fit.sse / double(boards[b].corners.size()) <
+          candidates[best][nearest_prior[best]].fit.sse / double(boards[best].corners.size()))
+        best = b;
+    add_assignment(nearest_prior, candidates[best][nearest_prior[best]].fit.vehicle_from_camera);
+  }
+  for (std::size_t b = 0; b < boards.size(); ++b) {
+    for (const Candidate& c : candidates[b]) {
+      const Rigid3& pose = c.fit.vehicle_from_camera;
+      std::vector<std::size_t> pick(boards.size());
+      for (std::size_t e = 0; e < boards.size(); ++e) {
+        double best = 0;
+        for (std::size_t k = 0; k < candidates[e].size(); ++k) {
+          const double d = pose_distance(candidates[e][k].fit.vehicle_from_camera, pose, pose.translation().z());
+          if (k == 0 || d < best) best = d, pick[e] = k;
+        }
+      }
+      add_assignment(pick, pose);
+    }
+  }
   Fit joint;
+  std::vector<std::size_t> chosen;
   bool have = false;
-  for (const Fit& a : alone) {
-    Fit f = refine(model, all, a.vehicle_from_camera, o.max_iterations, w);
-    if (!std::isfinite(f.chi2)) continue;
-    if (!have || f.chi2 < joint.chi2) joint = f, have = true;
+  for (const auto& [pick, starts] : assignments) {
+    std::vector<const BoardPoints*> pts;
+    for (std::size_t b = 0; b < boards.size(); ++b) pts.push_back(&candidates[b][pick[b]].points);
+    for (const Rigid3& start : starts) {
+      Fit f = refine(model, pts, start, o.max_iterations, w);
+      if (!std::isfinite(f.chi2)) continue;
+      if (!have || f.chi2 < joint.chi2 * (1 - 1e-6) - 1e-12) joint = f, chosen = pick, have = true;
+    }
   }
   if (!have) throw Error("", "boards", "corners that one camera pose fits", "no finite fit");
   if (joint.vehicle_from_camera.translation().z() <= 0)
     throw Error("", "boards", "boards that fit a camera above the floor",
                 fmt::format("a camera {:.3f} m below the floor", -joint.vehicle_from_camera.translation().z()));
+
+  std::vector<BoardPoints> points(boards.size());
+  std::vector<Fit> alone(boards.size());
+  res.boards.resize(boards.size());
+  for (std::size_t b = 0; b < boards.size(); ++b) {
+    const Candidate& c = candidates[b][chosen[b]];
+    points[b] = c.points;
+    alone[b] = c.fit;
+    BoardFit& bf = res.boards[b];
+    bf.name = boards[b].name;
+    bf.order = c.order;
+    bf.corners = int(boards[b].corners.size());
+    bf.alone_rms_px = std::sqrt(c.fit.sse / double(boards[b].corners.size()));
+    bf.alone = mounting_angles(c.fit.vehicle_from_camera);
+  }
+  std::vector<const BoardPoints*> all;
+  for (const auto& p : points) all.push_back(&p);
 
   // Per-corner errors, overall and per board, and where each board was fitted.
   const Residuals cb(model, all, joint.pose_params, w);

@@ -60,9 +60,10 @@ struct MountingOptions {
   int min_corners = 6;        // corners a board needs, [4, 10000]
   int max_iterations = 200;   // Levenberg-Marquardt iterations, [1, 10000]
   double max_rms_px = 3.0;    // px, (0, 1000]: a worse fit is an error (a mis-measured placement)
-  // The detector may number a board's corners from any corner of the grid. true: each board
-  // takes, of the four orders (board_order_name) that fit a camera above the floor, the one whose
-  // camera pose lies nearer the input rig's mounting; false: the order as given.
+  // The detector may number a board's corners from any corner of the grid. true: of the four
+  // orders (board_order_name) that fit a camera above the floor, the boards take those that fit
+  // them all together best (one board alone: the one nearer the input rig's mounting); false:
+  // the order as given.
   bool either_order = true;
   // How well the placements were measured (1 sigma): each board's place is fitted too, held to
   // its measurement by these; either 0 holds the places as measured. A board fitted more than

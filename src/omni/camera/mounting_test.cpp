@@ -137,6 +137,17 @@ TEST(Mounting, CornersNumberedFromTheOtherEndAreTurnedRound) {
             std::string::npos);
 }
 
+TEST(Mounting, APresentMountingTurnedRoundTurnsNoBoard) {
+  const Rig truth = default_forklift_rig();
+  // The rig says the image top points backwards: every board's nearer order is the wrong one.
+  const Rig start = with_mounting(truth, mounting_pose(0, 0.15, 4.5, 180, 0, 0));
+  const auto boards = synthesize_floor_boards(truth, Side::kLeft, kBoard, kSquare, kPlacements, 0.2, 9);
+  const MountingResult r = calibrate_mounting(start, Side::kLeft, boards);
+  EXPECT_NEAR(r.angles.yaw_deg, 0.0, 0.2);
+  EXPECT_NEAR(r.angles.height_m, 4.5, 0.01);
+  for (const auto& b : r.boards) EXPECT_EQ(b.order, 0) << b.name;
+}
+
 TEST(Mounting, AMirroredCornerListIsReadTheRightWay) {
   const Rig truth = default_forklift_rig();
   auto boards = synthesize_floor_boards(truth, Side::kLeft, kBoard, kSquare, kPlacements, 0.2, 8);
