@@ -7,7 +7,8 @@
 // than 180 degrees work), an initial board pose comes from OpenCV's planar PnP (SOLVEPNP_IPPE) in
 // a virtual pinhole camera looking along the board's mean ray, and one joint Levenberg-Marquardt
 // (cv::LMSolver) over every corner of every board minimises the reprojection error in pixels
-// through Fisheye::project.
+// through Fisheye::project, fitting each board's place too, held to its measurement by the
+// placement sigmas (docs/calibration.md, "Mounting").
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -19,10 +20,10 @@ namespace omni {
 
 // One chessboard lying face up on the floor, seen in one image of the calibrated camera.
 //
-// Its place, measured on the floor in the vehicle frame: the first inner corner (the one the
-// corner list starts with) at (x_m, y_m), the first row running from it at yaw_deg
-// (counter-clockwise from the vehicle's +x, seen from above). A face-up board's columns then run
-// to the right of its first row, seen from above.
+// Its place, measured on the floor in the vehicle frame: its first inner corner at (x_m, y_m),
+// its first row (cols corners) running from there at yaw_deg (counter-clockwise from the
+// vehicle's +x, seen from above), the board lying to the right of that row, seen from above. The
+// corner list may start at any corner of the grid (MountingOptions::either_order).
 struct FloorBoard {
   std::string name;                  // image file or corner-file node, for messages
   cv::Size board_size;               // inner corners, cols x rows (OpenCV patternSize)
