@@ -9,16 +9,19 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <random>
 #include <regex>
 
 #include "command.hpp"
 #include "omni/camera/calibration.hpp"
 #include "omni/camera/mounting.hpp"
+#include "omni/camera/mounting_floor.hpp"
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/input_limits.hpp"
 #include "omni/core/thread_pool.hpp"
+#include "omni/stereo/frontend.hpp"
 
 namespace omni::cli {
 namespace {
@@ -27,6 +30,8 @@ namespace fs = std::filesystem;
 
 struct Args {
   std::string rig, camera = "left", board, corners, out, report, synthesize, true_mounting;
+  std::string floor_left, floor_right;
+  std::optional<double> yaw_deg;
   std::vector<std::string> images, origins;
   std::vector<double> yaws;
   double square_m = 0, max_rms_px = MountingOptions{}.max_rms_px, noise_px = 0.3;
@@ -210,8 +215,89 @@ int synthesize(const Args& a) {
   return 0;
 }
 
+cv::Mat read_gray(const std::string& path, const Fisheye& m, const std::string& option) {
+  check_readable_file(path, "an image", limits::kMaxImageBytes);
+  const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (img.empty()) throw Error(path, "", "a readable image (PNG, JPEG, ...)");
+  if (img.cols != m.width() || img.rows != m.height())
+    throw Error(path, "image size", fmt::format("{}x{} as the rig's cameras ({})", m.width(), m.height(), option),
+                fmt::format("{}x{}", img.cols, img.rows));
+  return img;
+}
+
+// Height and tilt from the floor plane of one stereo pair (the project's stereo front end over
+// the whole disparity range, so that a wrong present mounting does not narrow the search).
+int run_floor(const Args& a) {
+  if (a.rig.empty()) throw UsageError("", "--rig", "the rig.yaml to update (intrinsics and the left-right pose)");
+  if (a.out.empty()) throw UsageError("", "--out", "the rig.yaml path to write");
+  if (a.floor_left.empty() || a.floor_right.empty())
+    throw UsageError("", a.floor_left.empty() ? "--floor-left" : "--floor-right",
+                     "--floor-left and --floor-right together (a stereo pair of the floor)");
+  if (!a.images.empty() || !a.corners.empty())
+    throw UsageError("", "--floor-left", "either a floor stereo pair or boards (--image/--corners), not both");
+  if (a.yaw_deg && !std::isfinite(*a.yaw_deg)) throw UsageError("", "--yaw", "a finite angle in degrees");
+  const std::vector<std::pair<std::string, std::string>> inputs = {{a.floor_left, "--floor-left"},
+                                                                   {a.floor_right, "--floor-right"}};
+  refuse_output_is_input(a.out, "--out", inputs);
+  refuse_output_is_input(a.report, "--report", inputs);
+  refuse_output_is_input(a.report, "--report", {{a.out, "--out"}, {a.rig, "--rig"}});
+  check_output_file(a.out, a.force, "--out");
+  if (!a.report.empty()) check_output_file(a.report, a.force, "--report");
+  const Rig rig = read_rig(a.rig);
+  const cv::Mat left = read_gray(a.floor_left, rig.left().model, "--floor-left");
+  const cv::Mat right = read_gray(a.floor_right, rig.right().model, "--floor-right");
+  StereoFrontendOptions so;
+  so.disparity_window.size_px = 0;
+  StereoFrontend frontend(rig, so);
+  PointCloud cloud;
+  frontend.process(left, right, cloud);
+  // The cloud is in the vehicle frame of the present mounting: back into the left camera's.
+  const Rigid3 camera_from_vehicle = rig.left().vehicle_from_camera.inverse();
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(cloud.size());
+  for (const auto& p : cloud.points) pts.push_back(camera_from_vehicle * p.p_vehicle.cast<double>());
+  FloorPlaneFit fit;
+  try {
+    fit = fit_floor_plane(pts, rig.left().vehicle_from_camera, {}, a.yaw_deg);
+  } catch (const Error& e) {
+    throw Error(a.floor_left, "floor plane", e.expected(), e.got());
+  }
+  const Rig out = moved_to(rig, Side::kLeft, fit.vehicle_from_camera);
+  remove_symlink(a.out);
+  write_rig(out, a.out);
+  const MountingAngles m = mounting_angles(fit.vehicle_from_camera);
+  const MountingAngles before = mounting_angles(rig.left().vehicle_from_camera);
+  std::printf("floor plane: %d of %d stereo points within 8 m on it, rms %.4f m\n", fit.inliers, fit.used, fit.rms_m);
+  std::printf("left camera mounting (vehicle frame, x forward, y left, z up):\n");
+  std::printf("  height %.4f m, tilt %.3f deg off vertical, leaning towards heading %.1f deg\n", m.height_m,
+              m.tilt_deg, m.tilt_heading_deg);
+  std::printf("  yaw    %.3f deg (%s), x %.4f m, y %.4f m (kept: a plane does not give them)\n", m.yaw_deg,
+              a.yaw_deg ? "--yaw" : "kept", m.x_m, m.y_m);
+  std::printf("  was    height %.4f m, tilt %.3f deg, yaw %.3f deg (%s)\n", before.height_m, before.tilt_deg,
+              before.yaw_deg, a.rig.c_str());
+  std::printf("wrote %s (both cameras moved together; their relative pose kept)\n", a.out.c_str());
+  if (!a.report.empty()) {
+    const nlohmann::json rep = {
+        {"camera", "left"},
+        {"source", "floor plane"},
+        {"mounting", angles_json(m)},
+        {"vehicle_from_camera", matrix_json(fit.vehicle_from_camera.matrix())},
+        {"previous", angles_json(before)},
+        {"floor_plane", {{"normal_camera", {fit.normal_camera.x(), fit.normal_camera.y(), fit.normal_camera.z()}},
+                         {"distance_m", fit.distance_m}, {"inliers", fit.inliers}, {"points", fit.used},
+                         {"rms_m", fit.rms_m}}},
+        {"yaw", a.yaw_deg ? "--yaw" : "kept"},
+        {"rig", a.out}};
+    remove_symlink(a.report);
+    write_json_atomic(a.report, rep);
+    std::printf("wrote %s\n", a.report.c_str());
+  }
+  return 0;
+}
+
 int run(const Args& a) {
   if (!a.synthesize.empty()) return synthesize(a);
+  if (!a.floor_left.empty() || !a.floor_right.empty()) return run_floor(a);
   if (a.rig.empty()) throw UsageError("", "--rig", "the rig.yaml to update (intrinsics and the left-right pose)");
   if (a.out.empty()) throw UsageError("", "--out", "the rig.yaml path to write");
   if (a.images.empty() == a.corners.empty())
@@ -371,6 +457,9 @@ const RegisterCommand kMounting(
       app.add_option("--max-rms", a->max_rms_px, "A fit worse than this is an error, px")->check(CLI::Range(0.01, 1000.0));
       app.add_option("--placement-sigma-m", a->place_sigma_m, "How well each board's place was measured, m, 1 sigma (default 0.01; 0 holds the places as measured)")->check(CLI::Range(0.0, 10.0));
       app.add_option("--placement-sigma-deg", a->place_sigma_deg, "How well each board's yaw was measured, deg, 1 sigma (default 0.5; 0 holds the places as measured)")->check(CLI::Range(0.0, 90.0));
+      app.add_option("--floor-left", a->floor_left, "Left image of a stereo pair of the floor: height and tilt from its plane (instead of boards)")->group("From the floor plane");
+      app.add_option("--floor-right", a->floor_right, "Right image of that pair")->group("From the floor plane");
+      app.add_option("--yaw", a->yaw_deg, "The left camera's yaw, deg, measured (default: kept from --rig)")->group("From the floor plane");
       app.add_option("--synthesize", a->synthesize, "Write a synthetic set to DIR (rig.yaml, truth_rig.yaml, floor_corners.yaml) and exit")->group("Synthetic boards");
       app.add_option("--true-mounting", a->true_mounting, "X,Y,HEIGHT,YAW,PITCH,ROLL of the simulated camera, m and deg (default: the --rig's)")->group("Synthetic boards");
       app.add_flag("--render", a->render, "Also render floor_N.png, one image per placement")->group("Synthetic boards");

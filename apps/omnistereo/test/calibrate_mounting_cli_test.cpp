@@ -82,6 +82,33 @@ TEST(CalibrateMountingCli, RecoversTheMountingFromRenderedFloorImages) {
   expect_same_mounting(read_rig(d + "/truth_rig.yaml"), read_rig(d + "/mounted.yaml"));
 }
 
+TEST(CalibrateMountingCli, RecoversHeightAndTiltFromTheSimulatedFloorPlane) {
+  const std::string d = fresh_dir("mounting_floor").string();
+  const CommandResult sim = omnistereo("--quiet simulate --scenario warehouse-basic --frames 1 --out " + d + "/seq");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  // The start: the simulated rig's mounting off by 15 cm, 2.5 degrees of tilt and 4 of yaw.
+  ASSERT_EQ(omnistereo("calibrate mounting --synthesize " + d + "/start --rig " + d +
+                       "/seq/rig.yaml --true-mounting 0.05,0.1,4.35,4,2,-1.5").exit_code, 0);
+  const std::string pair = " --floor-left " + d + "/seq/left/000000.png --floor-right " + d + "/seq/right/000000.png";
+  const CommandResult r = omnistereo("calibrate mounting --rig " + d + "/start/truth_rig.yaml" + pair +
+                                     " --yaw 0 --out " + d + "/rig.yaml --report " + d + "/report.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Rig truth = read_rig(d + "/seq/rig.yaml");
+  const MountingAngles want = mounting_angles(truth.left().vehicle_from_camera);
+  const MountingAngles got = mounting_angles(read_rig(d + "/rig.yaml").left().vehicle_from_camera);
+  EXPECT_NEAR(got.height_m, want.height_m, 0.01);
+  EXPECT_NEAR(got.tilt_deg, want.tilt_deg, 0.2);
+  EXPECT_NEAR(got.yaw_deg, 0.0, 1e-6);  // --yaw
+  EXPECT_NEAR(got.x_m, 0.05, 1e-9);     // kept
+  std::ifstream in(d + "/report.json");
+  const auto rep = nlohmann::json::parse(in);
+  EXPECT_EQ(rep["source"], "floor plane");
+  EXPECT_GT(rep["floor_plane"]["inliers"].get<int>(), 1000);
+  // Half a pair is bad usage.
+  EXPECT_EQ(omnistereo("calibrate mounting --rig " + d + "/seq/rig.yaml --floor-left " + d +
+                       "/seq/left/000000.png --out " + d + "/x.yaml").exit_code, 2);
+}
+
 TEST(CalibrateMountingCli, BadInputIsNamed) {
   const std::string d = fresh_dir("mounting_bad").string();
   ASSERT_EQ(omnistereo("calibrate mounting --synthesize " + d).exit_code, 0);
