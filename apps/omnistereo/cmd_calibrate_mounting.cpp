@@ -236,6 +236,9 @@ int run_floor(const Args& a) {
   if (!a.images.empty() || !a.corners.empty())
     throw UsageError("", "--floor-left", "either a floor stereo pair or boards (--image/--corners), not both");
   if (a.yaw_deg && !std::isfinite(*a.yaw_deg)) throw UsageError("", "--yaw", "a finite angle in degrees");
+  if (a.camera != "left")
+    throw UsageError("", "--camera", "left with --floor-left/--floor-right (the stereo cloud is the left camera's)",
+                     "'" + a.camera + "'");
   const std::vector<std::pair<std::string, std::string>> inputs = {{a.floor_left, "--floor-left"},
                                                                    {a.floor_right, "--floor-right"}};
   refuse_output_is_input(a.out, "--out", inputs);
