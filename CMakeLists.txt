@@ -19,6 +19,7 @@ option(OMNI_BUILD_BENCH "Build the Google Benchmark suite" ON)
 # libFuzzer harnesses (fuzz/), clang only, in a build folder of their own: `make fuzz`.
 option(OMNI_FUZZ "Build the libFuzzer harnesses with ASan and UBSan (clang)" OFF)
 
+include(GNUInstallDirs)
 include(cmake/OmniWarnings.cmake)
 include(cmake/OmniLayer.cmake)
 if(OMNI_FUZZ)
@@ -52,6 +53,8 @@ foreach(layer IN LISTS OMNI_LAYERS)
 endforeach()
 
 add_subdirectory(apps/omnistereo)
+# Install rules and the CMake package (find_package(omnistereo), docs/api.md).
+include(cmake/OmniInstall.cmake)
 if(OMNI_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -2,7 +2,7 @@
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps build test demo bench models classifier-model clean format fuzz
+.PHONY: all deps build test check-install demo bench models classifier-model clean format fuzz
 
 all: build
 
@@ -17,6 +17,12 @@ build: deps $(BUILD_DIR)/build.ninja
 
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS) --timeout 600
+
+# The installed package (docs/api.md): `cmake --install` into a temporary prefix, the installed
+# binary from an empty folder, examples/stream_obstacles built against the install only. CI runs
+# it after `make test` (.ci/run).
+check-install: build
+	bash scripts/check-install.sh $(BUILD_DIR)
 
 demo: build
 	bash scripts/demo.sh $(BUILD_DIR)

@@ -4,7 +4,6 @@ add_executable(omnistereo ${cli_sources})
 omni_existing_layers(cli_layers)
 target_link_libraries(omnistereo PRIVATE ${cli_layers} CLI11::CLI11 nlohmann_json::nlohmann_json
                                          omni_flags)
-target_compile_definitions(omnistereo PRIVATE OMNI_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 
 # End-to-end tests of the command line: they run the built binary.
 if(OMNI_BUILD_TESTS)

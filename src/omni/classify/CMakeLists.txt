@@ -2,5 +2,3 @@
 # fisheye image, dense HOG-type descriptors, a k-means visual codebook, 25-region word histograms
 # and two boosted classifiers (pedestrian, AGV).
 omni_layer(classify DEPS omni_camera omni_boost omni_detect)
-# classifier.model "auto" also looks for the shipped model in the source tree's models/.
-target_compile_definitions(omni_classify PRIVATE OMNI_MODELS_DIR="${CMAKE_SOURCE_DIR}/models")

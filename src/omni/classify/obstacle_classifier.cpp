@@ -6,6 +6,7 @@
 #include "omni/classify/image_buffer.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/options.hpp"
+#include "omni/core/shipped_files.hpp"
 
 namespace omni {
 
@@ -54,12 +55,11 @@ std::string resolve_classifier_model(const std::string& option) {
   if (option.empty() || option == "none") return "";
   if (option != "auto") return option;
   namespace fs = std::filesystem;
-  for (const fs::path& dir : {fs::path("models"), fs::path(OMNI_MODELS_DIR)}) {
-    const fs::path p = dir / "obstacle-classifier.json";
-    std::error_code ec;
-    if (fs::is_regular_file(p, ec)) return p.string();
-  }
-  return "";
+  const fs::path local = fs::path("models") / "obstacle-classifier.json";
+  std::error_code ec;
+  if (fs::is_regular_file(local, ec)) return local.string();
+  const fs::path shipped = find_shipped(local);
+  return fs::is_regular_file(shipped, ec) ? shipped.string() : "";
 }
 
 ObstacleClassifier::ObstacleClassifier(const Rig& rig, const ClassifierOptions& options)

@@ -88,8 +88,8 @@ class ObstacleClassifier {
 };
 
 // The model file a classifier.model option names: the path itself; for "auto" the shipped
-// models/obstacle-classifier.json (under the working directory, then the source tree's models/)
-// or "" when there is none; "" for "" or "none".
+// models/obstacle-classifier.json (under the working directory, then in the shipped files' roots,
+// core/shipped_files.hpp: an install's share/omnistereo, the source tree) or "" when there is none; "" for "" or "none".
 std::string resolve_classifier_model(const std::string& option);
 
 }  // namespace omni

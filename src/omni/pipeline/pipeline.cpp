@@ -4,14 +4,14 @@
 #include <future>
 #include <numbers>
 
+#include <fmt/format.h>
+
+#include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
+#include "omni/core/shipped_files.hpp"
 #include "omni/core/thread_pool.hpp"
 #include "omni/dem/ground_evidence.hpp"
 #include "omni/stereo/depth_cloud.hpp"
-
-#ifndef OMNI_MODELS_DIR
-#define OMNI_MODELS_DIR "models"
-#endif
 
 namespace omni {
 
@@ -19,12 +19,11 @@ std::string resolve_window_model(const std::string& option) {
   if (option.empty() || option == "none") return "";
   if (option != "auto") return option;
   namespace fs = std::filesystem;
-  for (const fs::path& dir : {fs::path("models"), fs::path(OMNI_MODELS_DIR)}) {
-    const fs::path p = dir / "pedestrian-acf.json";
-    std::error_code ec;
-    if (fs::is_regular_file(p, ec)) return p.string();
-  }
-  return "";
+  const fs::path local = fs::path("models") / "pedestrian-acf.json";
+  std::error_code ec;
+  if (fs::is_regular_file(local, ec)) return local.string();
+  const fs::path shipped = find_shipped(local);
+  return fs::is_regular_file(shipped, ec) ? shipped.string() : "";
 }
 
 Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
@@ -49,6 +48,23 @@ Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
                            options_.detector, rig.valid_mask(Side::kLeft));
   window_3d_ = WindowTo3d(rig.left(), options_.detector.cuboid);
   log::info("window detector: {} ({} trees)", window_model_path_, window_.model().num_trees());
+}
+
+FrameOutput Pipeline::process(const FrameRecord& frame, const StereoImages& images) {
+  for (const Side side : {Side::kLeft, Side::kRight}) {
+    const Fisheye& cam = rig_.camera(side).model;
+    const cv::Mat& im = side == Side::kLeft ? images.left : images.right;
+    if (im.type() != CV_8UC1 || im.cols != cam.width() || im.rows != cam.height())
+      throw Error("", side == Side::kLeft ? "images.left" : "images.right",
+                  fmt::format("an 8-bit gray image of {}x{} px (the rig's camera)", cam.width(),
+                              cam.height()),
+                  im.empty() ? "an empty image"
+                             : fmt::format("{}x{} px, {} channel(s), depth {}", im.cols, im.rows,
+                                           im.channels(), im.depth()));
+  }
+  FrameOutput out;
+  process(frame, images, out);
+  return out;
 }
 
 void Pipeline::process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,

@@ -96,9 +96,29 @@ struct FrameOutput {
   DemCells cells;
 };
 
+// Use as a library (docs/api.md): construct once, then one call per stereo pair, oldest first:
+//   omni::Pipeline pipeline(omni::read_rig("rig.yaml"));  // or omni::default_forklift_rig()
+//   for (each pair) {
+//     const omni::FrameOutput out = pipeline.process({.index = k, .timestamp_ns = t,
+//                                                     .has_pose = false}, {left, right});
+//     for (const omni::Obstacle& o : out.result.obstacles) ...  // tracked, vehicle frame
+//   }
+// The pipeline keeps state between frames (the tracks): one pipeline per camera pair, frames in
+// time order, one call at a time (process is not reentrant; it uses the core thread pool).
 class Pipeline {
  public:
-  Pipeline(const Rig& rig, const PipelineOptions& options);
+  // Builds every stage for the rig. The options' defaults are the paper's; "auto" models are
+  // the shipped ones (resolve_window_model, resolve_classifier_model). Throws omni::Error on bad
+  // options or a bad model file.
+  explicit Pipeline(const Rig& rig, const PipelineOptions& options = {});
+
+  // The streaming form: one stereo pair in, its result out. frame.index and frame.timestamp_ns
+  // stamp the result; tracking needs increasing timestamps and, on a moving vehicle, the ego pose
+  // (frame.world_from_vehicle with has_pose; without it the vehicle is taken as standing still).
+  // The images are 8-bit gray (CV_8UC1) of the rig's image sizes, else omni::Error
+  // ("images.left" / "images.right"). Same result as the form below into a fresh FrameOutput;
+  // the form below reuses its output's buffers from frame to frame.
+  FrameOutput process(const FrameRecord& frame, const StereoImages& images);
 
   // Runs every stage on one frame; stage times (ms) go to timer when given. With oracle_depth
   // (the left camera's GT depth, metres along the rays) the cloud comes from it instead of
@@ -146,8 +166,9 @@ class Pipeline {
 };
 
 // The model file a detector.model option names: the path itself; for "auto" the shipped
-// models/pedestrian-acf.json (looked for under the working directory, then the source tree's
-// models/) or "" when there is none; "" for "" or "none".
+// models/pedestrian-acf.json (looked for under the working directory, then in the shipped files'
+// roots, core/shipped_files.hpp: an install's share/omnistereo, the source tree) or "" when there
+// is none; "" for "" or "none".
 std::string resolve_window_model(const std::string& option);
 
 // The DEM's cell states in the file form evaluation reads (outside the area of interest: kOutside).

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "omni/boost/train.hpp"
@@ -272,6 +273,49 @@ TEST(Pipeline, ClassifierStageClassifiesEveryHypothesisAndTheVoteFollows) {
   for (const Obstacle& o : fo.result.obstacles) {
     EXPECT_EQ(o.cls, ObjectClass::kPedestrian);
     EXPECT_EQ(o.frame_class, ObjectClass::kPedestrian);
+  }
+}
+
+// The streaming form (construct once, process(frame) -> result) returns what the out form fills,
+// frame after frame (the tracks carry over), and rejects images that do not fit the rig.
+TEST(Pipeline, StreamingProcessReturnsWhatTheOutFormFills) {
+  sim::Scenario scenario = sim::load_scenario("warehouse-basic");
+  scenario.rig.image_size = 384;  // small: the test is about the interface, not the figures
+  sim::Simulator simulator(scenario);
+  PipelineOptions options;
+  options.classifier.model = "none";
+  options.detector.model = "none";
+  Pipeline streaming(simulator.rig(), options), filled(simulator.rig(), options);
+  sim::SimFrame frame;
+  FrameOutput fo;
+  std::size_t obstacles = 0;
+  for (std::int64_t index : {5, 6}) {
+    simulator.render(index, frame);
+    const FrameOutput out = streaming.process(frame.record, frame.images);
+    filled.process(frame.record, frame.images, fo);
+    EXPECT_EQ(out.result.frame, index);
+    EXPECT_EQ(out.result.timestamp_ns, frame.record.timestamp_ns);
+    EXPECT_EQ(to_json(out.result).dump(), to_json(fo.result).dump());
+    EXPECT_EQ(to_json(out.scan).dump(), to_json(fo.scan).dump());
+    EXPECT_EQ(cv::countNonZero(out.cells.states != fo.cells.states), 0);
+    obstacles += out.result.obstacles.size();
+  }
+  EXPECT_GT(obstacles, 0u);
+
+  const cv::Mat& left = frame.images.left;
+  const cv::Mat small(left.rows / 2, left.cols / 2, CV_8UC1, cv::Scalar(0));
+  cv::Mat color;
+  cv::cvtColor(left, color, cv::COLOR_GRAY2BGR);
+  for (const StereoImages& bad : {StereoImages{cv::Mat(), frame.images.right},
+                                  StereoImages{left, small}, StereoImages{color, left}}) {
+    try {
+      streaming.process(frame.record, bad);
+      ADD_FAILURE() << "accepted a bad image";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.field(), bad.left.size() == left.size() && bad.left.type() == CV_8UC1
+                               ? "images.right"
+                               : "images.left");
+    }
   }
 }
 

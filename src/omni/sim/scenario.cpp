@@ -11,6 +11,7 @@
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/input_limits.hpp"
+#include "omni/core/shipped_files.hpp"
 #include "omni/core/yaml_input.hpp"
 #include "omni/sim/random.hpp"
 
@@ -314,11 +315,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file) {
 
 std::string scenario_dir() {
   if (const char* env = std::getenv("OMNI_SCENARIO_DIR"); env && *env) return env;
-#ifdef OMNI_SCENARIO_DIR
-  return OMNI_SCENARIO_DIR;
-#else
-  return "scenarios";
-#endif
+  const fs::path shipped = find_shipped("scenarios");
+  return shipped.empty() ? "scenarios" : shipped.string();
 }
 
 std::vector<std::string> builtin_scenarios() {

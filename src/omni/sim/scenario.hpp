@@ -337,7 +337,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& file);
 Scenario load_scenario(const std::string& name_or_file);
 // The names of the built-in scenarios.
 std::vector<std::string> builtin_scenarios();
-// The folder holding the built-in scenarios: $OMNI_SCENARIO_DIR, else the source tree's.
+// The folder holding the built-in scenarios: $OMNI_SCENARIO_DIR, else the shipped scenarios/
+// (core/shipped_files.hpp: an install's share/omnistereo, the source tree).
 std::string scenario_dir();
 // The versions of the random scene generator (docs/scenarios.md, "Random scenes"). A seed and a
 // generator version name one scene for good: a new generator gets a new version, the old ones
