@@ -22,6 +22,7 @@
 
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
+#include "omni/core/log.hpp"
 #include "omni/pipeline/pipeline.hpp"
 
 namespace fs = std::filesystem;
@@ -67,6 +68,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // The library's log on stderr, warnings and errors only: stdout is this program's own.
+  omni::log::init(omni::log::Level::kWarn);
   try {
     const fs::path seq = argv[1];
     // Construct once: the rig, and the default options (the paper's parameters) with the shipped
@@ -89,6 +92,7 @@ int main(int argc, char** argv) {
                                       read_gray(seq / "right" / lefts[k].filename())};
       const omni::FrameRecord frame{.index = std::int64_t(k),
                                     .timestamp_ns = std::llround(double(k) * 1e9 / fps),
+                                    .world_from_vehicle = {},  // no odometry here
                                     .has_pose = false};
       // One pair in, its result out: the fused, classified and tracked obstacles.
       const omni::FrameOutput out = pipeline.process(frame, images);

@@ -99,8 +99,9 @@ struct FrameOutput {
 // Use as a library (docs/api.md): construct once, then one call per stereo pair, oldest first:
 //   omni::Pipeline pipeline(omni::read_rig("rig.yaml"));  // or omni::default_forklift_rig()
 //   for (each pair) {
-//     const omni::FrameOutput out = pipeline.process({.index = k, .timestamp_ns = t,
-//                                                     .has_pose = false}, {left, right});
+//     const omni::FrameOutput out = pipeline.process(
+//         {.index = k, .timestamp_ns = t, .world_from_vehicle = pose, .has_pose = true},
+//         {left, right});
 //     for (const omni::Obstacle& o : out.result.obstacles) ...  // tracked, vehicle frame
 //   }
 // The pipeline keeps state between frames (the tracks): one pipeline per camera pair, frames in
