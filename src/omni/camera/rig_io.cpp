@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/core/eigen.hpp>
 
 #include "omni/camera/field_of_view.hpp"
@@ -210,16 +211,52 @@ void write_rig(const Rig& rig, const std::string& path) {
      << "size" << "[:" << b.size.x() << b.size.y() << b.size.z() << "]" << "}";
 }
 
+void write_kalibr_camchain(const Rig& rig, const std::string& path) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  const auto row = [&](const auto& values) {
+    e << YAML::Flow << YAML::BeginSeq;
+    for (double v : values) e << v;
+    e << YAML::EndSeq;
+  };
+  e << YAML::BeginMap;
+  const Rigid3 right_from_left = rig.right_from_left();
+  for (int i = 0; i < 2; ++i) {
+    const Fisheye& m = (i == 0 ? rig.left() : rig.right()).model;
+    e << YAML::Key << (i == 0 ? "cam0" : "cam1") << YAML::Value << YAML::BeginMap;
+    if (i == 1) {
+      e << YAML::Key << "T_cn_cnm1" << YAML::Value << YAML::BeginSeq;
+      const Eigen::Matrix4d t = right_from_left.matrix();
+      for (int r = 0; r < 4; ++r) row(std::array<double, 4>{t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
+      e << YAML::EndSeq;
+    }
+    e << YAML::Key << "camera_model" << YAML::Value << "pinhole";
+    e << YAML::Key << "intrinsics" << YAML::Value;
+    row(std::array<double, 4>{m.fx(), m.fy(), m.cx(), m.cy()});
+    e << YAML::Key << "distortion_model" << YAML::Value << "equidistant";
+    e << YAML::Key << "distortion_coeffs" << YAML::Value;
+    row(m.k());
+    e << YAML::Key << "resolution" << YAML::Value << YAML::Flow << YAML::BeginSeq << m.width()
+      << m.height() << YAML::EndSeq;
+    e << YAML::EndMap;
+  }
+  e << YAML::EndMap;
+  std::ofstream out(path);
+  if (!(out << e.c_str() << "\n")) throw Error(path, "", "a writable path");
+}
+
 Rig import_kalibr_camchain(const std::string& path, const Rigid3& vehicle_from_left, double fov_deg,
-                           const EgoBody& body, std::vector<std::string>* choices) {
+                           const EgoBody& body, std::vector<std::string>* choices,
+                           const std::array<ImageCircle, 2>& circles) {
   return parse_kalibr_camchain(
       read_text_file(path, "a Kalibr camchain.yaml", limits::kMaxConfigBytes), path,
-      vehicle_from_left, fov_deg, body, choices);
+      vehicle_from_left, fov_deg, body, choices, circles);
 }
 
 Rig parse_kalibr_camchain(const std::string& text, const std::string& path,
                           const Rigid3& vehicle_from_left, double fov_deg, const EgoBody& body,
-                          std::vector<std::string>* choices) {
+                          std::vector<std::string>* choices,
+                          const std::array<ImageCircle, 2>& circles) {
   const YAML::Node root = parse_yaml(text, path);
   if (!root.IsMap()) throw Error(path, "", "a Kalibr camchain.yaml (a mapping cam0, cam1)");
   auto seq = [&](const YAML::Node& n, const std::string& field, std::size_t count) {
@@ -255,9 +292,10 @@ Rig parse_kalibr_camchain(const std::string& text, const std::string& path,
     const bool finite = std::all_of(in.begin(), in.end(), [](double v) { return std::isfinite(v); }) &&
                         std::all_of(d.begin(), d.end(), [](double v) { return std::isfinite(v); });
     if (fov <= 0 && finite) {
-      // Kalibr records no field of view: the largest the frame and the polynomial allow.
+      // Kalibr records no field of view: what the image circle (or the frame) and the polynomial allow.
       const FieldOfViewChoice choice = choose_field_of_view(
-          in[0], in[1], in[2], in[3], {d[0], d[1], d[2], d[3]}, cv::Size(int(res[0]), int(res[1])), ImageCircle{});
+          in[0], in[1], in[2], in[3], {d[0], d[1], d[2], d[3]}, cv::Size(int(res[0]), int(res[1])),
+          circles[key == "cam0" ? 0 : 1]);
       fov = choice.fov_deg;
       if (choices) choices->push_back(key + ": " + choice.explain());
     } else if (fov <= 0) {
