@@ -19,8 +19,8 @@ test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS) --timeout 600
 
 # The installed package (docs/api.md): `cmake --install` into a temporary prefix, the installed
-# binary from an empty folder, examples/stream_obstacles built against the install only. CI runs
-# it after `make test` (.ci/run).
+# binary from an empty folder, examples/stream_obstacles built against the install only. Also in
+# the suite, so `make test` and CI run it (ctest install.package).
 check-install: build
 	bash scripts/check-install.sh $(BUILD_DIR)
 

@@ -34,3 +34,14 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/omnistereoConfigVersion.cma
 install(FILES ${CMAKE_BINARY_DIR}/omnistereoConfig.cmake
               ${CMAKE_BINARY_DIR}/omnistereoConfigVersion.cmake
         DESTINATION ${OMNI_INSTALL_CMAKEDIR})
+
+# The package from a user's side, in the suite (`make test`, so CI): install into a temporary
+# prefix, the installed binary from an empty folder, examples/stream_obstacles built against the
+# install only (scripts/check-install.sh). It installs the whole build: run after building all.
+# Not in sanitizer builds: their libraries need the sanitizer runtime, which omni_flags links and
+# the package does not pass on.
+if(OMNI_BUILD_TESTS AND NOT OMNI_ASAN AND NOT OMNI_UBSAN AND NOT OMNI_FUZZ)
+  add_test(NAME install.package
+           COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-install.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(install.package PROPERTIES TIMEOUT 300)
+endif()

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `make check-install` (and CI, .ci/run): installs a built tree into a temporary prefix and proves
+# `make check-install`, and the suite's test install.package (so `make test` and CI): installs a built tree into a temporary prefix and proves
 # the package works for someone who has only the install (docs/api.md):
 #   1. `cmake --install BUILD --prefix P`, and the files a user needs are there;
 #   2. the installed binary, run from an empty folder, renders a tiny clip (the installed
