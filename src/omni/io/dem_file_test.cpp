@@ -100,13 +100,13 @@ TEST(DemFile, WriterNeverWritesThroughASymlink) {
   EXPECT_THROW(DemCellsWriter(dir / "out" / "dem"), WriteError);
   fs::remove(dir / "out" / "dem");
   std::ofstream(dir / "outside" / "precious.png") << "keep";
-  fs::create_directories(dir / "out" / "dem");
-  fs::create_symlink(dir / "outside" / "precious.png", dir / "out" / "dem" / "000003.png");
+  fs::create_directories(dir / "out" / "dem" / "raw");
+  fs::create_symlink(dir / "outside" / "precious.png", dir / "out" / "dem" / "raw" / "000003.png");
   DemCellsWriter w(dir / "out" / "dem");
   DemCells cells;
   cells.states = cv::Mat(2, 3, CV_8U, cv::Scalar(1));
   w.write(3, cells);
-  EXPECT_FALSE(fs::is_symlink(dir / "out" / "dem" / "000003.png"));
+  EXPECT_FALSE(fs::is_symlink(dir / "out" / "dem" / "raw" / "000003.png"));
   EXPECT_EQ(fs::file_size(dir / "outside" / "precious.png"), 4u);
   EXPECT_TRUE(read_dem_cells(dir / "out" / "dem", read_dem_grid(dir / "out" / "dem"), 3).has_value());
 }
