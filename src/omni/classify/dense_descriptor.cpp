@@ -90,16 +90,16 @@ void DenseDescriptor::compute(const cv::Mat& gray, DescriptorGrid& out) {
       for (; x + 4 <= wp; x += 4) {
         const __m128 d0 = _mm_and_ps(_mm_sub_ps(_mm_loadu_ps(t + x), kv), abs_mask);
         const __m128 d = _mm_min_ps(d0, _mm_sub_ps(nb, d0));
-        const __m128 w = _mm_max_ps(_mm_sub_ps(one, d), _mm_setzero_ps());
-        _mm_storeu_ps(bk + x, _mm_mul_ps(_mm_loadu_ps(m + x), w));
+        const __m128 weight = _mm_max_ps(_mm_sub_ps(one, d), _mm_setzero_ps());
+        _mm_storeu_ps(bk + x, _mm_mul_ps(_mm_loadu_ps(m + x), weight));
       }
 #endif
       for (; x < wp; ++x) {
         const float d0 = std::fabs(t[x] - fk);
         const float d1 = float(B) - d0;
         const float d = d0 < d1 ? d0 : d1;
-        const float w = 1.0F - d;
-        bk[x] = w > 0.0F ? m[x] * w : 0.0F;
+        const float weight = 1.0F - d;
+        bk[x] = weight > 0.0F ? m[x] * weight : 0.0F;
       }
     }
   }
