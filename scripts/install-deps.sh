@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian package omnistereo's build, tests and demo need.
 # Idempotent; runs as root (no sudo), or with sudo when run by a normal user.
-# `install-deps.sh fuzz` adds clang and libFuzzer for `make fuzz` (docs/reliability.md); `make
-# test` does not need them.
+# `install-deps.sh fuzz` adds clang and libFuzzer for `make fuzz` (docs/reliability.md);
+# `install-deps.sh browser` adds Chromium, which the HTML report's test opens the page in (CI
+# installs it; without it that one test is skipped). `make test` needs neither.
 set -euo pipefail
 
 packages=(
@@ -12,6 +13,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 if [[ ${1:-} == fuzz ]]; then packages+=(clang libclang-rt-dev); fi
+# A browser engine for the HTML report's test (scripts/check-report.sh; skipped without it).
+if [[ ${1:-} == browser ]]; then packages+=(chromium); fi
 
 missing=()
 for p in "${packages[@]}"; do

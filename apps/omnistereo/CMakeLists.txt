@@ -25,4 +25,8 @@ if(OMNI_BUILD_TESTS)
                      ${CMAKE_SOURCE_DIR}/${doc})
     set_tests_properties(examples.${doc_name} PROPERTIES TIMEOUT 600)
   endforeach()
+  # The HTML report in a real browser engine (headless Chromium; skipped without one).
+  add_test(NAME report.browser
+           COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-report.sh $<TARGET_FILE_DIR:omnistereo>)
+  set_tests_properties(report.browser PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()

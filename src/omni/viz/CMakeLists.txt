@@ -1,1 +1,1 @@
-omni_layer(viz DEPS omni_io)
+omni_layer(viz DEPS omni_io omni_eval)
