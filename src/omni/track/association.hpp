@@ -26,10 +26,24 @@ struct AssociationOptions {
   // m, >= 0: so may one whose footprint (cuboid) lies within this of the predicted position, for
   // long objects whose visible part's centre moves as the view changes.
   double footprint_gate_m = 0.2;
+  // m/s, >= 0: a track that missed detections widens both gates by this much per second missed
+  // (the time since its last detection less one frame), up to max_gate_m: its prediction's error
+  // grows with the velocity error while it coasts, and a person who reappears after an occlusion
+  // or a merge with a neighbour's cluster should take back the track's id, not start a new one.
+  double coast_gate_growth_mps = 1.0;
+  double max_gate_m = 1.5;  // m, >= gate_m: the widest centre gate of a coasting track
+  // Through the widened part of its gates a track takes only a detection of its own (voted) class:
+  // a hidden person's track would otherwise grab the rack or AGV piece beside them and follow it.
+  bool coast_gate_same_class = true;
   template <class V>
   void visit(V& v) {
     v("gate_m", gate_m, "m, > 0, centre distance gate from the predicted position");
     v("footprint_gate_m", footprint_gate_m, "m, >= 0, or footprint within this of the prediction");
+    v("coast_gate_growth_mps", coast_gate_growth_mps,
+      "m/s, >= 0, gate widening per second since a track's last detection (less one frame)");
+    v("max_gate_m", max_gate_m, "m, >= gate_m, widest centre gate of a coasting track");
+    v("coast_gate_same_class", coast_gate_same_class,
+      "the widened gates take only a detection of the track's class");
   }
   void check() const;
 };
@@ -42,10 +56,14 @@ struct AssociationScratch {
 
 // predicted: each track's predicted ground position; detections: each detection's footprint, all
 // in one frame (m). The cost of a pair is the distance between the predicted position and the
-// footprint's centre; a pair outside both gates may not be assigned. Sets track_to_det (per track,
-// the detection index or -1).
+// footprint's centre; a pair outside both gates may not be assigned. missed_s: per track, the time
+// (s) it has gone undetected beyond one frame, which widens its gates (coast_gate_growth_mps);
+// empty: all 0. track_classes and detection_classes (both or neither): for
+// coast_gate_same_class. Sets track_to_det (per track, the detection index or -1).
 void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<Cuboid>& detections,
                const AssociationOptions& options, std::vector<int>& track_to_det,
-               AssociationScratch& scratch);
+               AssociationScratch& scratch, const std::vector<double>& missed_s = {},
+               const std::vector<ObjectClass>& track_classes = {},
+               const std::vector<ObjectClass>& detection_classes = {});
 
 }  // namespace omni

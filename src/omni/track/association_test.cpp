@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "omni/core/error.hpp"
+
 namespace omni {
 namespace {
 
@@ -27,6 +29,7 @@ TEST(Association, OneToOneMinimumTotalDistanceNotGreedy) {
 
 TEST(Association, GateKeepsFarDetectionsOutUnlessTheFootprintIsNear) {
   AssociationOptions o;  // gate 0.5 m, footprint 0.2 m
+  o.coast_gate_growth_mps = 0;
   AssociationScratch s;
   std::vector<int> t2d;
   associate({{0, 0}}, {box(2.0, 0)}, o, t2d, s);
@@ -38,6 +41,42 @@ TEST(Association, GateKeepsFarDetectionsOutUnlessTheFootprintIsNear) {
   EXPECT_TRUE(t2d.empty());
   associate({{0, 0}, {1, 1}}, {}, o, t2d, s);
   EXPECT_EQ(t2d, (std::vector<int>{-1, -1}));
+}
+
+TEST(Association, ATrackThatMissedFramesWidensItsGateUpToTheCap) {
+  AssociationOptions o;
+  o.gate_m = 0.5;
+  o.footprint_gate_m = 0.2;
+  o.coast_gate_growth_mps = 1.0;
+  o.max_gate_m = 1.2;
+  AssociationScratch s;
+  std::vector<int> t2d;
+  const std::vector<Cuboid> det = {box(0.9, 0, 0.1, 0.1)};  // 0.9 m from the prediction
+  associate({{0, 0}}, det, o, t2d, s);  // detected last frame: the plain gate
+  EXPECT_EQ(t2d, (std::vector<int>{-1}));
+  associate({{0, 0}}, det, o, t2d, s, {0.3});  // 0.3 s missed: 0.8 m
+  EXPECT_EQ(t2d, (std::vector<int>{-1}));
+  associate({{0, 0}}, det, o, t2d, s, {0.5});  // 0.5 s missed: 1.0 m
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+  // Capped at max_gate_m (1.2 m) however long the track was missed.
+  associate({{0, 0}}, {box(1.3, 0, 0.1, 0.1)}, o, t2d, s, {5.0});
+  EXPECT_EQ(t2d, (std::vector<int>{-1}));
+  // Only the track that missed frames widens its gate.
+  associate({{0, 0}, {0, 5}}, {box(0.9, 0, 0.1, 0.1), box(0.9, 5, 0.1, 0.1)}, o, t2d, s, {0.5, 0});
+  EXPECT_EQ(t2d, (std::vector<int>{0, -1}));
+  // With classes: through the widened gate only a detection of the track's class.
+  const std::vector<ObjectClass> ped = {ObjectClass::kPedestrian};
+  associate({{0, 0}}, det, o, t2d, s, {0.5}, ped, {ObjectClass::kAgv});
+  EXPECT_EQ(t2d, (std::vector<int>{-1}));
+  associate({{0, 0}}, det, o, t2d, s, {0.5}, ped, ped);
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+  associate({{0, 0}}, {box(0.3, 0, 0.1, 0.1)}, o, t2d, s, {0.5}, ped, {ObjectClass::kAgv});
+  EXPECT_EQ(t2d, (std::vector<int>{0}));  // within the plain gate: any class
+  o.coast_gate_same_class = false;
+  associate({{0, 0}}, det, o, t2d, s, {0.5}, ped, {ObjectClass::kAgv});
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+  o.max_gate_m = 0.4;  // below gate_m
+  EXPECT_THROW(check_options(o), Error);
 }
 
 }  // namespace

@@ -63,6 +63,8 @@ void TrackerOptions::check() const {
   require(icp_max_disagreement_m > 0, "icp_max_disagreement_m", "a positive distance (m)");
   require(max_speed_mps > 0, "max_speed_mps", "a positive speed (m/s)");
   require(duplicate_distance_m >= 0, "duplicate_distance_m", "a distance >= 0 (m)");
+  require(duplicate_max_velocity_difference_mps > 0, "duplicate_max_velocity_difference_mps",
+          "a positive speed (m/s)");
   require(max_pose_jump_m > 0, "max_pose_jump_m", "a positive distance (m)");
   require(max_pose_jump_deg > 0, "max_pose_jump_deg", "a positive angle (deg)");
   require(max_frame_gap_s > 0, "max_frame_gap_s", "a positive time (s)");
@@ -149,19 +151,29 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     // Round 0: reported tracks; 1: tentative ones; 2 (without the cascade): all at once.
     round_tracks_.clear();
     round_predicted_.clear();
+    round_missed_.clear();
+    round_track_classes_.clear();
     for (std::size_t t = 0; t < tracks_.size(); ++t)
       if (round == 2 || (tracks_[t].state == TrackState::kTentative) == (round == 1)) {
         round_tracks_.push_back(int(t));
         round_predicted_.push_back(predicted_[t]);
+        // Time undetected beyond this frame's step, which widens the track's gates.
+        round_missed_.push_back(std::max(0.0, (timestamp_ns - tracks_[t].last_hit_ns) * 1e-9 - dt));
+        round_track_classes_.push_back(tracks_[t].class_history.empty()
+                                           ? tracks_[t].last.cls
+                                           : voted_class(tracks_[t].class_history, tracks_[t].age, o.vote));
       }
     round_dets_.clear();
     round_cuboids_.clear();
+    round_det_classes_.clear();
     for (std::size_t i = 0; i < n; ++i)
       if (det_to_track_[i] < 0) {
         round_dets_.push_back(int(i));
         round_cuboids_.push_back(world_cuboids_[i]);
+        round_det_classes_.push_back(obstacles[i].cls);
       }
-    associate(round_predicted_, round_cuboids_, o.association, round_match_, association_);
+    associate(round_predicted_, round_cuboids_, o.association, round_match_, association_,
+              round_missed_, round_track_classes_, round_det_classes_);
     for (std::size_t r = 0; r < round_tracks_.size(); ++r)
       if (round_match_[r] >= 0) {
         track_to_det_[round_tracks_[r]] = round_dets_[round_match_[r]];
@@ -264,13 +276,18 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
   return event;
 }
 
-bool Tracker::near_reported(const Track& t) const {
+bool Tracker::duplicates(const Track& a, const Track& b) const {
   const double d = options_.duplicate_distance_m;
-  if (d <= 0) return false;
+  if ((a.filter.position() - b.filter.position()).squaredNorm() >= d * d) return false;
+  if (!a.has_velocity || !b.has_velocity) return true;
+  const double dv = options_.duplicate_max_velocity_difference_mps;
+  return (a.filter.velocity() - b.filter.velocity()).squaredNorm() <= dv * dv;
+}
+
+bool Tracker::near_reported(const Track& t) const {
+  if (options_.duplicate_distance_m <= 0) return false;
   for (const Track& u : tracks_)
-    if (&u != &t && u.state != TrackState::kTentative &&
-        (u.filter.position() - t.filter.position()).squaredNorm() < d * d)
-      return true;
+    if (&u != &t && u.state != TrackState::kTentative && duplicates(u, t)) return true;
   return false;
 }
 
@@ -283,7 +300,7 @@ void Tracker::demote_duplicates() {
     for (const Track& b : tracks_) {
       if (&a == &b || b.state == TrackState::kTentative) continue;
       const bool b_wins = b.hits > a.hits || (b.hits == a.hits && b.id < a.id);
-      if (b_wins && (a.filter.position() - b.filter.position()).squaredNorm() < d * d) {
+      if (b_wins && duplicates(a, b)) {
         a.state = TrackState::kTentative;
         break;
       }

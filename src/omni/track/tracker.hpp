@@ -48,7 +48,10 @@ struct TrackerOptions {
   KalmanOptions kalman;
   int confirm_hits = 3;          // [1, 100]: hits (frames with a detection) to confirm a track
   int tentative_max_misses = 0;  // [0, 100]: a tentative track dies after more misses than this
-  int max_misses = 5;            // [0, 1000]: a confirmed track coasts through this many misses
+  // [0, 1000]: a confirmed track coasts through this many misses (2 s at 10 Hz) before it is
+  // deleted: a person hidden behind another, an AGV or the ego's body takes back their track
+  // (with the widened gate, association.coast_gate_growth_mps) instead of starting a new one.
+  int max_misses = 20;
   // [0, max_misses]: coasting tracks are reported (in the output list) through this many misses.
   // A coasting track bridges a one-frame miss; one reported longer is mostly a false positive
   // (an object that left or a piece that merged back): 1 beat 2 and 3 on the training seeds.
@@ -65,6 +68,10 @@ struct TrackerOptions {
   // to tentative, and a tentative track is confirmed only this far from every reported track.
   // It keeps its id and stays in the output, as tentative.
   double duplicate_distance_m = 0.5;
+  // m/s, > 0: ... and only when their velocities differ by at most this (or one has none yet): the
+  // two pieces of one object move together, while two people who pass each other within
+  // duplicate_distance_m walk different ways and keep both their tracks.
+  double duplicate_max_velocity_difference_mps = 1.0;
   double max_pose_jump_m = 2.0;     // m, > 0: a larger ego translation in one frame resets tracks
   double max_pose_jump_deg = 45.0;  // deg, > 0: the same for the ego's yaw
   double max_frame_gap_s = 1.0;     // s, > 0: a larger gap between frames (or none) resets tracks
@@ -87,6 +94,8 @@ struct TrackerOptions {
     v("max_speed_mps", max_speed_mps, "m/s, > 0, faster motion measurements are outliers");
     v("duplicate_distance_m", duplicate_distance_m,
       "m, >= 0, a reported track this close to one with more hits is a duplicate, 0 = off");
+    v("duplicate_max_velocity_difference_mps", duplicate_max_velocity_difference_mps,
+      "m/s, > 0, and with a velocity at most this different");
     v("max_pose_jump_m", max_pose_jump_m, "m, > 0, ego translation in one frame that resets");
     v("max_pose_jump_deg", max_pose_jump_deg, "deg, > 0, ego rotation in one frame that resets");
     v("max_frame_gap_s", max_frame_gap_s, "s, > 0, time gap between frames that resets");
@@ -162,7 +171,8 @@ class Tracker {
  private:
   PoseEvent check_pose(std::int64_t timestamp_ns, const Rigid3* pose);
   void fill_output(const Track& t, Obstacle& o) const;
-  bool near_reported(const Track& t) const;  // within duplicate_distance_m of a reported track
+  bool near_reported(const Track& t) const;  // a reported track's duplicate (duplicate_distance_m)
+  bool duplicates(const Track& a, const Track& b) const;
   void demote_duplicates();
 
   TrackerOptions options_;
@@ -179,6 +189,8 @@ class Tracker {
   std::vector<int> track_to_det_, det_to_track_;
   std::vector<int> round_tracks_, round_dets_, round_match_;
   std::vector<Eigen::Vector2d> round_predicted_;
+  std::vector<double> round_missed_;
+  std::vector<ObjectClass> round_track_classes_, round_det_classes_;
   std::vector<Cuboid> round_cuboids_;
   AssociationScratch association_;
   IcpScratch icp_;

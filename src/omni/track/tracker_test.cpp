@@ -118,6 +118,83 @@ TEST(Tracker, TwoPeopleCrossingKeepTheirIds) {
   EXPECT_NEAR(list[1].velocity.x(), -1.3, 0.1);
 }
 
+TEST(Tracker, APersonOccludedForAsecondTakesBackTheSameId) {
+  // A person walks along x at 1.2 m/s, is hidden for 12 frames (1.2 s) and slows to 0.6 m/s
+  // meanwhile: when they reappear they are 0.72 m behind the constant-velocity prediction. The
+  // track, kept through the misses (max_misses) with a gate that widens while it is missed
+  // (coast_gate_growth_mps), takes them back; with neither a new track starts.
+  for (const bool lost_memory : {true, false}) {
+    TrackerOptions o;
+    o.max_misses = lost_memory ? 20 : 5;
+    o.association.coast_gate_growth_mps = lost_memory ? 1.0 : 0.0;
+    o.association.max_gate_m = 1.5;
+    Tracker t(o);
+    const Rigid3 p = Rigid3::identity();
+    std::vector<Obstacle> list;
+    double x = 1.0;
+    for (int k = 0; k < 40; ++k) {
+      const bool hidden = k >= 15 && k < 27;
+      x += (k >= 15 ? 0.06 : 0.12);
+      list.clear();
+      if (!hidden) list.push_back(person(x, 2.0));
+      t.update(k * kDt, &p, list);
+      if (k == 14) ASSERT_EQ(list[0].id, 0);
+      if (k >= 15 && k < 27) {
+        // Reported for report_coast_frames (1) miss, then kept but not reported.
+        EXPECT_EQ(list.size(), k == 15 ? 1u : 0u) << k;
+      }
+    }
+    ASSERT_EQ(list.size(), 1u);
+    EXPECT_EQ(list[0].id == 0, lost_memory) << lost_memory;
+    if (lost_memory) {
+      EXPECT_EQ(list[0].track_state, "confirmed");
+      EXPECT_NEAR(list[0].velocity.x(), 0.6, 0.25);
+    }
+  }
+}
+
+TEST(Tracker, PeoplePassingCloseStayConfirmedWhileTwoPiecesOfOneObjectDoNot) {
+  // Two people walk towards each other along y = 0 and y = 0.3 at 1.3 m/s and pass closer than
+  // duplicate_distance_m (0.5 m): their velocities differ by 2.6 m/s, so neither is taken for
+  // the other's duplicate. Without the velocity condition the younger is demoted to tentative.
+  for (const double max_dv : {1.0, 1e9}) {
+    TrackerOptions o;
+    o.duplicate_max_velocity_difference_mps = max_dv;
+    Tracker t(o);
+    const Rigid3 p = Rigid3::identity();
+    std::vector<Obstacle> list;
+    bool demoted = false;
+    for (int k = 0; k < 40; ++k) {
+      const double s = k * 0.1;
+      // The second person appears one frame later (fewer hits: the one demoted).
+      list = {person(1.0 + 1.3 * s, 0.0)};
+      if (k > 0) list.push_back(person(6.2 - 1.3 * s, 0.3));
+      t.update(k * kDt, &p, list);
+      if (k > 5) {
+        ASSERT_EQ(list.size(), 2u);
+        EXPECT_EQ(list[0].id, 0);
+        EXPECT_EQ(list[1].id, 1);
+        EXPECT_EQ(list[0].track_state, "confirmed") << k;
+        demoted = demoted || list[1].track_state != "confirmed";
+      }
+    }
+    EXPECT_EQ(demoted, max_dv > 100) << max_dv;
+  }
+  // Two pieces of one object 0.3 m apart that move together: the younger is a duplicate.
+  Tracker t;
+  const Rigid3 p = Rigid3::identity();
+  std::vector<Obstacle> list;
+  for (int k = 0; k < 10; ++k) {
+    const double x = 2.0 + 0.1 * k;
+    list = {person(x, 0.0)};
+    if (k > 0) list.push_back(person(x, 0.3));
+    t.update(k * kDt, &p, list);
+  }
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0].track_state, "confirmed");
+  EXPECT_EQ(list[1].track_state, "tentative");
+}
+
 TEST(Tracker, ReportedTracksAreAssociatedBeforeTentativeOnes) {
   // A person confirmed at (3, 0); a clutter blob at (3.4, 0) starts a tentative track; then one
   // detection at (3.3, 0): nearer the tentative track, but the confirmed one takes it first (the
