@@ -84,7 +84,7 @@ Eigen::Vector2d centroid(const std::vector<Eigen::Vector2d>& pts) {
 }  // namespace
 
 IcpResult icp_2d(const std::vector<Eigen::Vector2d>& model, const std::vector<Eigen::Vector2d>& data,
-                 const IcpOptions& o, IcpScratch& s) {
+                 const IcpOptions& o, IcpScratch& s, const Eigen::Vector2d* initial_translation) {
   IcpResult r;
   resample_contour(model, o.sample_step_m, o.max_points, s.model);
   // The data side three times denser: a model sample then finds a data sample within a sixth of
@@ -92,7 +92,7 @@ IcpResult icp_2d(const std::vector<Eigen::Vector2d>& model, const std::vector<Ei
   // samples' placement small.
   resample_contour(data, o.sample_step_m / 3, 3 * o.max_points, s.data);
   if (int(s.model.size()) < o.min_points || int(s.data.size()) < 3 * o.min_points) return r;
-  r.translation = centroid(s.data) - centroid(s.model);
+  r.translation = initial_translation ? *initial_translation : centroid(s.data) - centroid(s.model);
   s.moved.resize(s.model.size());
   s.pair.resize(s.model.size());
   const double max_pair2 = o.max_pair_m * o.max_pair_m;

@@ -63,8 +63,10 @@ void resample_contour(const std::vector<Eigen::Vector2d>& polygon, double step, 
                       std::vector<Eigen::Vector2d>& out);
 
 // ICP of model (previous contour) onto data (current contour), both closed polygons in the same
-// frame (m). Starts from the centroid offset. Never throws.
+// frame (m). Starts from initial_translation (m, no rotation) when given, else from the centroid
+// offset. Never throws.
 IcpResult icp_2d(const std::vector<Eigen::Vector2d>& model, const std::vector<Eigen::Vector2d>& data,
-                 const IcpOptions& options, IcpScratch& scratch);
+                 const IcpOptions& options, IcpScratch& scratch,
+                 const Eigen::Vector2d* initial_translation = nullptr);
 
 }  // namespace omni

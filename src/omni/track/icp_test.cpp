@@ -81,5 +81,25 @@ TEST(Icp, ResampleSpacesPointsAlongThePerimeter) {
   EXPECT_NEAR((out[1] - out[0]).norm(), 0.5, 1e-12);
 }
 
+TEST(Icp, AGrowingContourAlignsFromThePredictionNotTheCentroids) {
+  // A vehicle driving along -x comes into view: last frame 2 m of it (x in [0, 2]), now 2.5 m
+  // (x in [-0.16, 2.34]): the front moved by -0.16 m while the centroid moved by +0.09 m. From the
+  // centroid offset neither end pairs up (0.25 m, beyond max_pair_m) and the sides leave the
+  // motion along x where it started; from a predicted motion of -0.1 m the front ends pair (the
+  // back end, a view boundary, stays beyond max_pair_m) and give the -0.16 m.
+  const std::vector<Eigen::Vector2d> model = {{0, -0.5}, {2, -0.5}, {2, 0.5}, {0, 0.5}};
+  const std::vector<Eigen::Vector2d> data = {{-0.16, -0.5}, {2.34, -0.5}, {2.34, 0.5}, {-0.16, 0.5}};
+  IcpOptions o;
+  o.max_pair_m = 0.15;
+  IcpScratch s;
+  const Eigen::Vector2d predicted(-0.1, 0);
+  const IcpResult from_prediction = icp_2d(model, data, o, s, &predicted);
+  ASSERT_TRUE(from_prediction.converged);
+  EXPECT_NEAR(from_prediction.translation.x(), -0.16, 0.03);
+  EXPECT_NEAR(from_prediction.translation.y(), 0, 0.03);
+  const IcpResult from_centroids = icp_2d(model, data, o, s);
+  EXPECT_FALSE(from_centroids.converged && std::abs(from_centroids.translation.x() + 0.16) < 0.03);
+}
+
 }  // namespace
 }  // namespace omni

@@ -198,7 +198,9 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     const Eigen::Vector2d centroid_motion = centre - tr.last_centre;
     Eigen::Vector2d motion = centroid_motion;
     tr.motion = MotionSource::kCentroid;
-    const IcpResult icp = icp_2d(tr.contour, world_contours_[d], o.icp, icp_);
+    const Eigen::Vector2d predicted_motion = predicted_[t] - tr.last_centre;
+    const IcpResult icp = icp_2d(tr.contour, world_contours_[d], o.icp, icp_,
+                                 o.icp_from_prediction && tr.has_velocity ? &predicted_motion : nullptr);
     if (icp.converged) {
       const Eigen::Vector2d icp_motion = icp.rotation * tr.last_centre + icp.translation - tr.last_centre;
       if ((icp_motion - centroid_motion).norm() <= o.icp_max_disagreement_m) {

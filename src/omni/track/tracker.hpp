@@ -59,6 +59,10 @@ struct TrackerOptions {
   // m, > 0: an ICP motion farther than this from the centroid motion is not trusted (centroid
   // used instead): ICP locked onto a wrong alignment.
   double icp_max_disagreement_m = 0.3;
+  // ICP starts from the track's predicted motion (constant velocity since its last detection)
+  // instead of the centroid offset, which is biased when the visible part of an object grows or
+  // shrinks (an AGV coming into view: its centroid stands still while it drives).
+  bool icp_from_prediction = true;
   // m/s, > 0: a motion measurement implying a faster object is an outlier (an association or a
   // cluster that split or merged, not motion): only the position updates the filter, motion
   // "none". Nothing in a warehouse moves faster than a forklift's ~4 m/s.
@@ -91,6 +95,8 @@ struct TrackerOptions {
       "[0, max_misses], misses through which a coasting track is still reported");
     v("icp_max_disagreement_m", icp_max_disagreement_m,
       "m, > 0, ICP motion this far from the centroid motion is rejected");
+    v("icp_from_prediction", icp_from_prediction,
+      "ICP starts from the predicted motion, not the centroid offset");
     v("max_speed_mps", max_speed_mps, "m/s, > 0, faster motion measurements are outliers");
     v("duplicate_distance_m", duplicate_distance_m,
       "m, >= 0, a reported track this close to one with more hits is a duplicate, 0 = off");
