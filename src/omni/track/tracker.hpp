@@ -61,8 +61,10 @@ struct TrackerOptions {
   double icp_max_disagreement_m = 0.3;
   // ICP starts from the track's predicted motion (constant velocity since its last detection)
   // instead of the centroid offset, which is biased when the visible part of an object grows or
-  // shrinks (an AGV coming into view: its centroid stands still while it drives).
-  bool icp_from_prediction = true;
+  // shrinks (an AGV coming into view: its centroid stands still while it drives). Off by default:
+  // it helps warehouse-busy's AGVs but worsens velocities on occlusion and the held-out seeds
+  // (docs/tracking.md, Current figures).
+  bool icp_from_prediction = false;
   // m/s, > 0: a motion measurement implying a faster object is an outlier (an association or a
   // cluster that split or merged, not motion): only the position updates the filter, motion
   // "none". Nothing in a warehouse moves faster than a forklift's ~4 m/s.
