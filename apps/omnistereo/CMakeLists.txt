@@ -17,8 +17,9 @@ if(OMNI_BUILD_TESTS)
   gtest_discover_tests(omni_cli_test TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "OMNI_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp")
   # The examples of the README and the user docs, each file in order from an empty folder, on a
-  # short clip (issue 19). docs/api.md's need a build tree and are checked by install.package.
-  foreach(doc README.md docs/calibration.md docs/own-rig.md)
+  # short clip (issue 19): every sh block of them. docs/api.md's need a build tree and are checked
+  # by install.package.
+  foreach(doc README.md docs/calibration.md docs/own-rig.md docs/evaluation.md)
     string(REGEX REPLACE "^docs/|\\.md$" "" doc_name "${doc}")
     add_test(NAME examples.${doc_name}
              COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-readme.sh $<TARGET_FILE_DIR:omnistereo>
