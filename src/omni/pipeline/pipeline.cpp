@@ -50,7 +50,7 @@ Pipeline::Pipeline(const Rig& rig, const PipelineOptions& options)
   log::info("window detector: {} ({} trees)", window_model_path_, window_.model().num_trees());
 }
 
-FrameOutput Pipeline::process(const FrameRecord& frame, const StereoImages& images) {
+void Pipeline::check_images(const StereoImages& images) const {
   for (const Side side : {Side::kLeft, Side::kRight}) {
     const Fisheye& cam = rig_.camera(side).model;
     const cv::Mat& im = side == Side::kLeft ? images.left : images.right;
@@ -62,6 +62,9 @@ FrameOutput Pipeline::process(const FrameRecord& frame, const StereoImages& imag
                              : fmt::format("{}x{} px, {} channel(s), depth {}", im.cols, im.rows,
                                            im.channels(), im.depth()));
   }
+}
+
+FrameOutput Pipeline::process(const FrameRecord& frame, const StereoImages& images) {
   FrameOutput out;
   process(frame, images, out);
   return out;
@@ -69,6 +72,7 @@ FrameOutput Pipeline::process(const FrameRecord& frame, const StereoImages& imag
 
 void Pipeline::process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,
                        StageTimer* timer, const cv::Mat* oracle_depth) {
+  check_images(images);  // before any stage touches them: a wrong size is an Error, not a crash
   StereoFrontendTiming st;
   // The window detector needs only the left image: beside stereo it runs on a thread of its own
   // (single-threaded, filling the cores stereo leaves idle), else after it on the core pool.

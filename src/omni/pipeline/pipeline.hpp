@@ -123,7 +123,8 @@ class Pipeline {
 
   // Runs every stage on one frame; stage times (ms) go to timer when given. With oracle_depth
   // (the left camera's GT depth, metres along the rays) the cloud comes from it instead of
-  // stereo (cloud_from_depth): the stages after stereo on exact depth.
+  // stereo (cloud_from_depth): the stages after stereo on exact depth. The images are checked
+  // as above.
   void process(const FrameRecord& frame, const StereoImages& images, FrameOutput& out,
                StageTimer* timer = nullptr, const cv::Mat* oracle_depth = nullptr);
 
@@ -144,6 +145,10 @@ class Pipeline {
   PoseEvent last_pose_event() const { return pose_event_; }
 
  private:
+  // Throws omni::Error naming images.left or images.right unless each is 8-bit gray of its
+  // camera's size.
+  void check_images(const StereoImages& images) const;
+
   Rig rig_;
   PipelineOptions options_;
   StereoFrontend stereo_;

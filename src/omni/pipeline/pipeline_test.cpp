@@ -316,6 +316,8 @@ TEST(Pipeline, StreamingProcessReturnsWhatTheOutFormFills) {
                                ? "images.right"
                                : "images.left");
     }
+    FrameOutput reused;  // the buffer-reusing form checks the same
+    EXPECT_THROW(streaming.process(frame.record, bad, reused), Error);
   }
 }
 
