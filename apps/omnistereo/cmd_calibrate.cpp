@@ -7,10 +7,10 @@
 #include <iostream>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <regex>
 
 #include "command.hpp"
+#include "image_mask.hpp"
 #include "omni/camera/calibration.hpp"
 #include "omni/camera/image_circle.hpp"
 #include "omni/camera/rig_io.hpp"
@@ -101,11 +101,7 @@ int run(const Args& a) {
     for (int side = 0; side < 2; ++side) {
       if (globs[side]->empty() || a.fov_deg > 0) continue;
       ImageCircleFinder finder;
-      for (const std::string& p : expand_glob(*globs[side], flags[side])) {
-        const cv::Mat im = cv::imread(p, cv::IMREAD_GRAYSCALE);
-        if (im.empty()) throw Error(p, flags[side], "a readable image file");
-        finder.add(im);
-      }
+      for (const std::string& p : expand_glob(*globs[side], flags[side])) finder.add(load_gray(p, flags[side]));
       circles[side] = finder.find();
       if (!circles[side].found) log::warn("{}: no image circle found in those images", flags[side]);
     }

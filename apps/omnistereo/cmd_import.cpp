@@ -6,9 +6,9 @@
 #include <fmt/format.h>
 #include <iostream>
 #include <optional>
-#include <opencv2/imgcodecs.hpp>
 
 #include "command.hpp"
+#include "image_mask.hpp"
 #include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
@@ -34,12 +34,6 @@ void check_frame(const cv::Mat& gray, const Fisheye& cam, const std::string& fil
   if (gray.cols != cam.width() || gray.rows != cam.height())
     throw Error(file, field, fmt::format("the rig's image size {}x{}", cam.width(), cam.height()),
                 fmt::format("{}x{}", gray.cols, gray.rows));
-}
-
-cv::Mat read_gray(const fs::path& p, const char* field) {
-  cv::Mat im = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
-  if (im.empty()) throw Error(p.string(), field, "a readable image file");
-  return im;
 }
 
 int run_import(const ImportArgs& a) {
@@ -97,8 +91,8 @@ int run_import(const ImportArgs& a) {
   if (folders) {
     for (const auto& [li, ri] : pairing.pairs) {
       if (written >= limit) break;
-      images.left = read_gray(left_files[li].path, "--left");
-      images.right = read_gray(right_files[ri].path, "--right");
+      images.left = load_gray(left_files[li].path.string(), "--left");
+      images.right = load_gray(right_files[ri].path.string(), "--right");
       check_frame(images.left, rig.left().model, left_files[li].path.string(), "--left");
       check_frame(images.right, rig.right().model, right_files[ri].path.string(), "--right");
       write(left_files[li].timestamp_ns, images);

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <future>
 #include <iostream>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +17,7 @@
 #include "frame_selection.hpp"
 #include "image_mask.hpp"
 #include "omni/camera/rig.hpp"
+#include "omni/camera/rig_io.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
 #include "omni/core/progress.hpp"
@@ -83,26 +83,22 @@ std::vector<TrackTrail> track_trails(const Tracker& tracker) {
 }
 
 // The final list's obstacles in the world frame of the frame's ego pose (world_from_vehicle):
-// each gets "world": {"center" [x, y, z] m, "yaw" rad, "velocity" [vx, vy] m/s, "heading" rad}.
-// The vehicle-frame fields stay as they are.
-void add_world_placement(nlohmann::json& line, const FrameRecord& f) {
+// each line obstacle i (to_json of obstacles[i]) gets "world": {"center" [x, y, z] m, "yaw" rad,
+// "velocity" [vx, vy] m/s, "heading" rad}. The vehicle-frame fields stay as they are.
+void add_world_placement(nlohmann::json& line, const std::vector<Obstacle>& obstacles, const FrameRecord& f) {
   const Eigen::Matrix3d& r = f.world_from_vehicle.rotation();
   const double ego_yaw = std::atan2(r(1, 0), r(0, 0));
-  // NaN (no estimate yet) stays NaN, written as null.
-  const auto num = [](const nlohmann::json& v) {
-    return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
-  };
-  for (nlohmann::json& o : line["obstacles"]) {
-    const auto& c = o["cuboid"];
-    const Eigen::Vector3d centre(num(c["center"][0]), num(c["center"][1]), num(c["center"][2]));
-    const Eigen::Vector3d w = f.world_from_vehicle * centre;
-    const Eigen::Vector3d v = r * Eigen::Vector3d(num(o["velocity"][0]), num(o["velocity"][1]), 0);
+  nlohmann::json& out = line["obstacles"];
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const Obstacle& o = obstacles[i];
+    const Eigen::Vector3d w = f.world_from_vehicle * o.cuboid.center;
+    const Eigen::Vector3d v = r * Eigen::Vector3d(o.velocity.x(), o.velocity.y(), 0);  // NaN stays NaN
     nlohmann::json world = {{"center", {w.x(), w.y(), w.z()}},
-                            {"yaw", std::remainder(num(c["yaw"]) + ego_yaw, 2 * std::numbers::pi)},
+                            {"yaw", std::remainder(o.cuboid.yaw + ego_yaw, 2 * std::numbers::pi)},
                             {"velocity", {v.x(), v.y()}}};
-    if (o.contains("heading") && o["heading"].is_number())
-      world["heading"] = std::remainder(o["heading"].get<double>() + ego_yaw, 2 * std::numbers::pi);
-    o["world"] = std::move(world);
+    if (!o.track_state.empty() && std::isfinite(o.heading))
+      world["heading"] = std::remainder(o.heading + ego_yaw, 2 * std::numbers::pi);
+    out[i]["world"] = std::move(world);
   }
 }
 
@@ -132,7 +128,7 @@ FrameInputs load_inputs(const SequenceReader& seq, const Args& a, const ImageMas
 // still loads as a --config: the cameras' height and the ego body's box and shadow.
 void print_rig_derived(const std::string& input) {
   const bool own = !input.empty();
-  const Rig rig = own ? SequenceReader(input).rig() : default_forklift_rig();
+  const Rig rig = own ? read_rig((fs::path(input) / "rig.yaml").string()) : default_forklift_rig();
   const DemOptions d = dem_options_for_rig(rig);
   const auto box = [](const std::array<double, 4>& b) {
     return fmt::format("[{:.3g}, {:.3g}, {:.3g}, {:.3g}]", b[0], b[1], b[2], b[3]);
@@ -246,7 +242,7 @@ int run(const Args& a) {
       scan_out.write(to_json(fo.scan));
       if (a.world && f.has_pose) {
         nlohmann::json line = to_json(fo.result);
-        add_world_placement(line, f);
+        add_world_placement(line, fo.result.obstacles, f);
         obstacles_out.write(line);
       } else {
         obstacles_out.write(to_json(fo.result));
@@ -329,14 +325,7 @@ const RegisterCommand kRun(
       app.add_option("--config", a->config, "Pipeline options YAML (see --dump-config)");
       app.add_option("--frames", a->frames,
                      "The first N frames, or frame indices A:B (B exclusive) or A: (default: all)");
-      app.add_option("--mask", a->mask,
-                     "Valid-pixel mask image (non-zero = usable) for both cameras, on top of the "
-                     "rig's image circle and ego body")
-          ->check(kExistingPath);
-      app.add_option("--mask-left", a->mask_left, "The left camera's own mask (instead of --mask)")
-          ->check(kExistingPath);
-      app.add_option("--mask-right", a->mask_right, "The right camera's own mask (instead of --mask)")
-          ->check(kExistingPath);
+      add_mask_options(app, a->mask, a->mask_left, a->mask_right);
       app.add_flag("--viz", a->viz, "Write overlay pictures (viz/) and overlay.mp4");
       app.add_flag("--oracle-depth", a->oracle_depth,
                    "Take the cloud from the sequence's GT depth (gt/depth_left) instead of stereo: "

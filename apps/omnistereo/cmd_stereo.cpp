@@ -93,13 +93,7 @@ const RegisterCommand kStereo(
       app.add_option("--t265", a->t265,
                      "Built-in rig of the T265 pairs in data/t265-fisheye: fs, robot, "
                      "wang");
-      app.add_option("--mask", a->mask,
-                     "Valid-pixel mask (non-zero = valid) applied to both images")
-          ->check(kExistingPath);
-      app.add_option("--mask-left", a->mask_left, "The left camera's own mask (instead of --mask)")
-          ->check(kExistingPath);
-      app.add_option("--mask-right", a->mask_right, "The right camera's own mask (instead of --mask)")
-          ->check(kExistingPath);
+      add_mask_options(app, a->mask, a->mask_left, a->mask_right);
       app.add_option("--write-rig", a->write_rig, "Also write the rig used as rig.yaml here");
       app.add_option("--out", a->out, "Output folder");
       app.add_option("--frames", a->frames,

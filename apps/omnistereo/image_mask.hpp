@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "command.hpp"
 #include "omni/core/error.hpp"
 
 namespace omni::cli {
@@ -59,5 +60,15 @@ class ImageMasks {
   cv::Mat masks_[2];
   std::string paths_[2], flags_[2];
 };
+
+// --mask, --mask-left and --mask-right, as run and stereo take them (ImageMasks' arguments).
+inline void add_mask_options(CLI::App& app, std::string& both, std::string& left, std::string& right) {
+  app.add_option("--mask", both,
+                 "Valid-pixel mask image (non-zero = usable) for both cameras, on top of the rig's "
+                 "image circle and ego body")
+      ->check(kExistingPath);
+  app.add_option("--mask-left", left, "The left camera's own mask (instead of --mask)")->check(kExistingPath);
+  app.add_option("--mask-right", right, "The right camera's own mask (instead of --mask)")->check(kExistingPath);
+}
 
 }  // namespace omni::cli
