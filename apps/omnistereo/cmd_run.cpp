@@ -224,6 +224,7 @@ int run(const Args& a) {
       fusion_total.agv_absorbed += pipeline.last_fusion().agv_absorbed;
       fusion_total.track_absorbed += pipeline.last_fusion().track_absorbed;
       fusion_total.iou_fused += pipeline.last_fusion().iou_fused;
+      fusion_total.people_merged += pipeline.last_fusion().people_merged;
       // Tracking resets are worth a warning each (the first few); frames without a pose once.
       const PoseEvent pe = pipeline.last_pose_event();
       if (pe == PoseEvent::kNoPose && pipeline.tracker().frames_without_pose() == 1)
@@ -303,8 +304,9 @@ int run(const Args& a) {
                                        ? "off (classes from the detectors)"
                                        : pipeline.classifier().model_path().c_str());
   std::printf("fusion: %d DEM-window pairs fused, %d DEM pieces merged into classified AGVs, %d "
-              "into AGV tracks\n",
-              fusion_total.iou_fused, fusion_total.agv_absorbed, fusion_total.track_absorbed);
+              "into AGV tracks, %d pedestrians dropped as another's duplicate\n",
+              fusion_total.iou_fused, fusion_total.agv_absorbed, fusion_total.track_absorbed,
+              fusion_total.people_merged);
   const Tracker& tracker = pipeline.tracker();
   if (tracker.frames_without_pose() > 0)
     std::printf("tracking: %lld frames without an ego pose (vehicle taken as standing still)\n",

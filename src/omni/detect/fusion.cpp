@@ -28,6 +28,10 @@ void FusionOptions::Iou::check() const {
   require(max_centre_m >= 0, "max_centre_m", "a distance >= 0 (m)");
 }
 
+void FusionOptions::People::check() const {
+  require(max_centre_m > 0 && max_centre_m <= 1, "max_centre_m", "a distance in (0, 1] m");
+}
+
 double class_probability(const Obstacle& o) {
   const auto score = [&](const char* name) {
     const auto it = o.scores.find(name);
@@ -250,6 +254,40 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
     if (!window_taken_[w] && (!options_.iou.unpaired_window_pedestrians_only ||
                               window[w].cls == ObjectClass::kPedestrian))
       out.push_back(window[w]);
+
+  // Step 4: pedestrians closer than two people can stand are one person; the most probable of a
+  // cluster of them is kept (taken in decreasing probability, each dropping its near ones).
+  if (options_.people.enabled) {
+    order_.clear();
+    for (int i = 0; i < int(out.size()); ++i)
+      if (is_pedestrian(out[i]) && usable(out[i].cuboid)) order_.push_back(i);
+    std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
+      return class_probability(out[a]) > class_probability(out[b]);
+    });
+    std::vector<char> dropped(out.size(), 0);
+    for (std::size_t k = 0; k < order_.size(); ++k) {
+      const int a = order_[k];
+      if (dropped[a]) continue;
+      for (std::size_t l = k + 1; l < order_.size(); ++l) {
+        const int b = order_[l];
+        if (dropped[b] || (out[a].cuboid.center.head<2>() - out[b].cuboid.center.head<2>()).norm() >
+                              options_.people.max_centre_m)
+          continue;
+        dropped[b] = 1;
+        ++stats.people_merged;
+        if (out[b].source != out[a].source) out[a].source = "both";
+      }
+    }
+    if (stats.people_merged > 0) {
+      std::size_t j = 0;
+      for (std::size_t i = 0; i < out.size(); ++i)
+        if (!dropped[i]) {
+          if (j != i) out[j] = std::move(out[i]);
+          ++j;
+        }
+      out.resize(j);
+    }
+  }
   for (std::size_t i = 0; i < out.size(); ++i) out[i].id = std::int64_t(i);
   return stats;
 }

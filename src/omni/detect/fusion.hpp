@@ -1,6 +1,6 @@
 #pragma once
 // Detection fusion (the paper, section V.C): the DEM's and the window detector's classified
-// hypotheses become one list, one entry per object. Three named steps, each with its options
+// hypotheses become one list, one entry per object. Four named steps, each with its options
 // (docs/fusion.md has what each one measured):
 //
 //   1. agv_pieces (off by default): a DEM hypothesis classified AGV absorbs the other DEM pieces
@@ -16,6 +16,11 @@
 //      classification probability is kept, source "both". Pairs are taken by decreasing IoU, then
 //      increasing centre distance, one to one. A window hypothesis left unpaired joins the list
 //      when it is classified pedestrian (iou.unpaired_window_pedestrians_only).
+//   4. people: two pedestrians of the list whose ground-plane centres lie within
+//      people.max_centre_m, closer than two people can stand, are one person seen twice (a DEM
+//      piece and a window hit the one-to-one pairing of step 3 left apart, or two window hits
+//      NMS kept): the more probable one is kept, source "both" when the two came from different
+//      detectors.
 //
 // Pieces classified pedestrian are never absorbed by steps 1 and 2. A merged obstacle's cuboid is
 // the minimum-area rectangle (OpenCV minAreaRect) around the pieces' footprints and contours, from
@@ -87,11 +92,24 @@ struct FusionOptions {
     }
     void check() const;
   } iou;
+  struct People {
+    bool enabled = true;
+    // m, (0, 1]: two people's centres are at least a body's depth (about 0.3 m) apart even
+    // shoulder to shoulder; pedestrian hypotheses closer than this are one person.
+    double max_centre_m = 0.3;
+    template <class V>
+    void visit(V& v) {
+      v("enabled", enabled, "pedestrians closer than max_centre_m are one person");
+      v("max_centre_m", max_centre_m, "m, (0, 1], closer pedestrian centres are one person");
+    }
+    void check() const;
+  } people;
   template <class V>
   void visit(V& v) {
     v("agv_pieces", agv_pieces);
     v("track_pieces", track_pieces);
     v("iou", iou);
+    v("people", people);
   }
   void check() const {}
 };
@@ -112,6 +130,7 @@ struct FusionStats {
   int agv_absorbed = 0;    // DEM pieces absorbed by a classified AGV
   int track_absorbed = 0;  // DEM pieces absorbed into another under one track
   int iou_fused = 0;       // DEM-window pairs fused into one obstacle
+  int people_merged = 0;   // pedestrians dropped as a closer one's duplicate
 };
 
 // Holds the per-frame buffers; one per pipeline.

@@ -72,14 +72,52 @@ TEST(Fusion, OverlappingDemAndWindowKeepTheMoreProbable) {
   EXPECT_DOUBLE_EQ(out[0].cuboid.center.x(), 3.0);
   EXPECT_EQ(out[0].source, "both");
   // Shift 0.25 m: IoU 0.25*0.5*1.7 / (0.425+0.5-0.2125) = 0.298, but the centres lie within
-  // max_centre_m (0.5 m): one obstacle. Without the centre rule, two.
+  // max_centre_m (0.5 m): one obstacle. Without the centre rule, two (step 4, people, would
+  // still take them for one person 0.25 m apart: it is off here).
   window[0].cuboid.center.x() = 3.25;
   EXPECT_EQ(f.fuse(dem, window, {}, out).iou_fused, 1);
   EXPECT_EQ(out.size(), 3u);
   o.iou.max_centre_m = 0;
+  o.people.enabled = false;
   Fusion paper_only(o);
   EXPECT_EQ(paper_only.fuse(dem, window, {}, out).iou_fused, 0);
   EXPECT_EQ(out.size(), 4u);
+}
+
+TEST(Fusion, PedestriansCloserThanTwoPeopleCanStandAreOne) {
+  FusionOptions o;
+  Fusion f(o);
+  // One person seen as a DEM piece (paired with nothing: its window hit went to a second DEM
+  // piece 0.4 m away, another person) and as an NMS leftover window 0.15 m off; a third person
+  // stands 0.6 m away, shoulder to shoulder distance, and stays.
+  const std::vector<Obstacle> dem = {scored(box(3, 1, 0.4, 0.4, 1.7, kPed), 0.8, 0.0),
+                                     scored(box(3, 1.6, 0.4, 0.4, 1.7, kPed), 0.7, 0.0)};
+  const std::vector<Obstacle> window = {
+      scored(box(3, 1.75, 0.5, 0.5, 2.0, kPed, "window"), 0.95, 0.0),   // pairs with dem[1]
+      scored(box(3.15, 1, 0.5, 0.5, 2.0, kPed, "window"), 0.9, 0.0),    // pairs with dem[0]
+      scored(box(3.1, 0.9, 0.5, 0.5, 2.0, kPed, "window"), 0.85, 0.0)}; // the leftover
+  std::vector<Obstacle> out;
+  FusionStats s = f.fuse(dem, window, {}, out);
+  EXPECT_EQ(s.iou_fused, 2);
+  EXPECT_EQ(s.people_merged, 1);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].source, "both");
+  EXPECT_EQ(out[1].source, "both");
+  for (std::size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].id, std::int64_t(i));
+  // A non-pedestrian beside a person is never merged by this step.
+  std::vector<Obstacle> dem2 = dem;
+  dem2[1] = scored(box(3.1, 1.1, 0.3, 0.3, 0.3, kSmall), 0.1, 0.0);
+  s = f.fuse(dem2, {}, {}, out);
+  EXPECT_EQ(s.people_merged, 0);
+  EXPECT_EQ(out.size(), 2u);
+  // Off: the leftover stays.
+  o.people.enabled = false;
+  Fusion off(o);
+  s = off.fuse(dem, window, {}, out);
+  EXPECT_EQ(s.people_merged, 0);
+  EXPECT_EQ(out.size(), 3u);
+  o.people.max_centre_m = 0;
+  EXPECT_THROW(Fusion{o}, Error);
 }
 
 TEST(Fusion, ClassifiedAgvAbsorbsItsPiecesButNoPedestrian) {
