@@ -18,6 +18,7 @@
 #include "command.hpp"
 #include "obstacle_dataset.hpp"
 #include "omni/boost/train.hpp"
+#include "omni/classify/geometry_features.hpp"
 #include "omni/classify/obstacle_classifier.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
@@ -43,6 +44,9 @@ struct Args {
   double min_visible = 0.3;
   bool flip = true, force = false;
   ClassifierOptions classifier;
+  // Geometry features appended to the word histograms (geometry_features.hpp): "none" or a
+  // comma-separated list of names.
+  std::string geometry = "height_m,distance_m";
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -52,7 +56,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 struct Loaded {
   std::vector<cv::Mat> images;
   std::vector<int> labels;      // 0 pedestrian, 1 agv, 2 other
-  std::vector<double> heights;  // m
+  std::vector<double> heights;    // m
+  std::vector<double> distances;  // m
   std::vector<std::string> sources, files;
   std::set<std::string> scenes;
 };
@@ -83,6 +88,7 @@ Loaded load(const std::vector<std::string>& dirs, double min_visible, std::size_
       l.images.push_back(img);
       l.labels.push_back(obstacle_label_index(s->label));
       l.heights.push_back(s->height_m);
+      l.distances.push_back(s->distance_m);
       l.sources.push_back(s->source);
       l.files.push_back((fs::path(dir) / s->file).string());
       l.scenes.insert(s->scene);
@@ -95,6 +101,7 @@ Loaded load(const std::vector<std::string>& dirs, double min_visible, std::size_
 std::vector<float> compute_features(const Loaded& l, const ClassifierModel& m, bool flip,
                                     ThreadPool& pool, const std::string& label) {
   const std::size_t nf = std::size_t(m.num_features()), copies = flip ? 2 : 1;
+  const std::size_t nh = std::size_t(m.num_histogram_features());
   std::vector<float> rows(l.images.size() * copies * nf);
   Progress progress(label, l.images.size(), globals().quiet);
   std::mutex mu;
@@ -105,9 +112,13 @@ std::vector<float> compute_features(const Loaded& l, const ClassifierModel& m, b
         cv::Mat mirrored;
         for (std::size_t i = b; i < e; ++i) {
           ex.compute(l.images[i], rows.data() + i * copies * nf);
+          geometry_features(m.geometry, l.heights[i], l.distances[i],
+                            rows.data() + i * copies * nf + nh);
           if (flip) {
             cv::flip(l.images[i], mirrored, 1);
-            ex.compute(mirrored, rows.data() + (i * copies + 1) * nf);
+            float* row = rows.data() + (i * copies + 1) * nf;
+            ex.compute(mirrored, row);
+            geometry_features(m.geometry, l.heights[i], l.distances[i], row + nh);
           }
           std::lock_guard<std::mutex> lock(mu);
           progress.step();
@@ -167,6 +178,23 @@ Confusion evaluate(const Loaded& l, const std::vector<float>& rows, const Classi
   return c;
 }
 
+std::vector<std::string> parse_geometry(const std::string& list) {
+  std::vector<std::string> names;
+  if (list == "none") return names;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    names.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  if (!valid_geometry_features(names))
+    throw UsageError("", "--geometry",
+                     fmt::format("none or distinct names among {}",
+                                 fmt::join(geometry_feature_names(), ", ")),
+                     list);
+  return names;
+}
+
 int run(Args& a) {
   const auto t0 = std::chrono::steady_clock::now();
   ThreadPool pool(globals().threads > 0 ? std::size_t(globals().threads) : 0);
@@ -174,6 +202,7 @@ int run(Args& a) {
   check_options(a.codebook);
   check_options(a.boost);
   check_options(a.classifier);
+  const std::vector<std::string> geometry = parse_geometry(a.geometry);
   std::vector<std::pair<std::string, Loaded>> evals;
   for (const std::string& e : a.eval) evals.emplace_back(e, load({e}, a.min_visible, 0, 1));
 
@@ -222,6 +251,7 @@ int run(Args& a) {
     // 1. The codebook: descriptors sampled evenly over the images, then k-means.
     auto t = std::chrono::steady_clock::now();
     model->descriptor = a.descriptor;
+    model->geometry = geometry;
     model->image.size_px =
         train.images.empty() ? 100 : std::max(train.images[0].cols, train.images[0].rows);
     {
@@ -283,7 +313,7 @@ int run(Args& a) {
     command = fmt::format(
         "omnistereo train classifier{} --out {} --words {} --kmeans-iterations {} "
         "--descriptors {} --cell {} --stride {} --norm-eps {:g} --trees {} --depth {} "
-        "--feature-fraction {:g} --min-visible {:g} --max-other {} --seed {}{}",
+        "--feature-fraction {:g} --min-visible {:g} --max-other {} --seed {} --geometry {}{}",
         [&] {
           std::string s;
           for (const std::string& d : a.data) s += " --data " + d;
@@ -291,7 +321,7 @@ int run(Args& a) {
         }(),
         a.out, a.codebook.words, a.codebook.iterations, a.descriptors, a.descriptor.cell_px,
         a.descriptor.stride_px, a.descriptor.norm_eps, a.boost.num_trees, a.boost.depth,
-        a.boost.feature_fraction, a.min_visible, a.max_other, a.boost.seed,
+        a.boost.feature_fraction, a.min_visible, a.max_other, a.boost.seed, a.geometry,
         a.flip ? "" : " --no-flip");
     for (const std::string& e : a.eval) command += " --eval " + e;
   }
@@ -371,8 +401,13 @@ int run(Args& a) {
     << "-word codebook of 24-d dense HOG-type descriptors (cells of " << a.descriptor.cell_px
     << " px, grid stride " << a.descriptor.stride_px << " px) and two boosted models of "
     << model->pedestrian.num_trees() << " and " << model->agv.num_trees() << " depth-"
-    << a.boost.depth << " trees over " << model->num_features() << " word-histogram features, "
-    << bytes << " bytes.\n\n"
+    << a.boost.depth << " trees over " << model->num_histogram_features()
+    << " word-histogram features"
+    << (model->geometry.empty()
+            ? std::string()
+            : fmt::format(" and {} geometry features ({})", model->geometry.size(),
+                          fmt::join(model->geometry, ", ")))
+    << ", " << bytes << " bytes.\n\n"
     << "Reproduce with `make models`, which runs:\n\n";
   for (const nlohmann::json& d : data) t << "    " << d.value("command", std::string()) << "\n";
   t << "    " << command << "\n\n"
@@ -433,6 +468,10 @@ const RegisterCommand kTrainClassifier(
           ->capture_default_str();
       app.add_option("--max-other", a->max_other,
                      "At most this many 'other' images a dataset (a seeded pick; 0 = all)")
+          ->capture_default_str();
+      app.add_option("--geometry", a->geometry,
+                     "Shape features after the word histograms: none, or a list of height_m, "
+                     "distance_m (the paper's classifier: none)")
           ->capture_default_str();
       app.add_flag("--force", a->force, "Overwrite --out and the training record beside it");
       app.add_flag("--flip,!--no-flip", a->flip, "Also train on mirror images")

@@ -59,8 +59,23 @@ TEST(ClassifierCli, DatasetTrainEvaluate) {
   std::ifstream mi(model);
   const nlohmann::json m = nlohmann::json::parse(mi);
   EXPECT_EQ(m["format"], "omnistereo-obstacle-classifier");
-  EXPECT_EQ(m["layout"]["num_features"], 200);
+  EXPECT_EQ(m["layout"]["num_features"], 202);  // 25 x 8 histograms, height and distance
+  EXPECT_EQ(m["layout"]["geometry"], nlohmann::json({"height_m", "distance_m"}));
   EXPECT_EQ(m["pedestrian"]["num_trees"], 4);
+  // The paper's appearance-only features on request; a name the code does not know is bad usage.
+  const std::string plain = (dir / "m" / "plain.json").string();
+  ASSERT_EQ(omnistereo("-q train classifier --data " + (dir / "train").string() + " --out " +
+                       plain + " --trees 2 --words 8 --descriptors 2000 --geometry none")
+                .exit_code,
+            0);
+  std::ifstream pi(plain);
+  const nlohmann::json pm = nlohmann::json::parse(pi);
+  EXPECT_EQ(pm["layout"]["num_features"], 200);
+  EXPECT_EQ(pm["layout"].count("geometry"), 0u);
+  const CommandResult bad = omnistereo("-q train classifier --data " + (dir / "train").string() +
+                                       " --out " + plain + "x --geometry width_m");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--geometry"), std::string::npos) << bad.output;
   EXPECT_TRUE(fs::exists(dir / "m" / "cls.txt"));
   // An evaluation set sharing a scene with the training set is refused.
   EXPECT_EQ(omnistereo("-q train classifier --data " + (dir / "train").string() + " --out " +

@@ -5,8 +5,9 @@
 namespace omni {
 
 nlohmann::json bow_feature_layout(const ObstacleImageOptions& image,
-                                  const DescriptorOptions& descriptor, int words) {
-  return {{"kind", "bow-hog"},
+                                  const DescriptorOptions& descriptor, int words,
+                                  const std::vector<std::string>& geometry) {
+  nlohmann::json layout = {{"kind", "bow-hog"},
           {"image_px", image.size_px},
           {"image_margin", image.margin},
           {"cell_px", descriptor.cell_px},
@@ -18,7 +19,13 @@ nlohmann::json bow_feature_layout(const ObstacleImageOptions& image,
           {"words", words},
           {"regions", "1x1,1x2,2x1,2x2,4x4"},
           {"feature_order", "region * words + word"},
-          {"num_features", kWordRegions * words}};
+          {"num_features", kWordRegions * words + int(geometry.size())}};
+  // A model without geometry features keeps the layout of the files written before they existed.
+  if (!geometry.empty()) {
+    layout["geometry"] = geometry;
+    layout["feature_order"] = "region * words + word, then geometry";
+  }
+  return layout;
 }
 
 BowFeatureExtractor::BowFeatureExtractor(const DescriptorOptions& descriptor,

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "omni/classify/codebook.hpp"
@@ -16,9 +17,11 @@ namespace omni {
 
 // The feature layout a classifier model is trained for (stored in the model file and checked at
 // load): kind "bow-hog", the obstacle image's size and margin, the descriptor options, the
-// number of words, the regions and the feature order.
+// number of words, the regions and the feature order; with geometry features
+// (geometry_features.hpp), their names, after the 25 K histogram features.
 nlohmann::json bow_feature_layout(const ObstacleImageOptions& image,
-                                  const DescriptorOptions& descriptor, int words);
+                                  const DescriptorOptions& descriptor, int words,
+                                  const std::vector<std::string>& geometry = {});
 
 // Computes the features of obstacle images; holds its scratch (one extractor per thread).
 class BowFeatureExtractor {

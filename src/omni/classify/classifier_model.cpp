@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include "omni/classify/geometry_features.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/input_limits.hpp"
 
@@ -83,6 +84,19 @@ ClassifierModel ClassifierModel::from_json(const nlohmann::json& doc, const std:
   if (m.codebook.words() != words)
     throw Error(file, "codebook", std::to_string(words) + " centres (layout.words)",
                 std::to_string(m.codebook.words()));
+  if (const auto g = layout.find("geometry"); g != layout.end()) {
+    if (!g->is_array() || g->empty())
+      throw Error(file, "layout.geometry", "a non-empty list of geometry feature names", g->dump());
+    for (const auto& n : *g) {
+      if (!n.is_string())
+        throw Error(file, "layout.geometry", "names (strings)", n.dump());
+      m.geometry.push_back(n.get<std::string>());
+    }
+    if (!valid_geometry_features(m.geometry))
+      throw Error(file, "layout.geometry",
+                  "distinct names among " + nlohmann::json(geometry_feature_names()).dump(),
+                  g->dump());
+  }
   // Everything else in the layout (cells, orientations, regions, feature order, num_features)
   // must be what this code computes.
   const nlohmann::json expected = m.layout();

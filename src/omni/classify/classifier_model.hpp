@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <vector>
 
 #include "omni/boost/model.hpp"
 #include "omni/classify/bow_features.hpp"
@@ -18,11 +19,17 @@ struct ClassifierModel {
   ObstacleImageOptions image;
   DescriptorOptions descriptor;
   Codebook codebook;
+  // Geometry features after the word histograms (geometry_features.hpp); empty: the paper's
+  // appearance-only features.
+  std::vector<std::string> geometry;
   BoostModel pedestrian, agv;  // scores: half log-odds of the class against the rest
   nlohmann::json info = nlohmann::json::object();  // provenance (free-form)
 
-  nlohmann::json layout() const { return bow_feature_layout(image, descriptor, codebook.words()); }
-  int num_features() const { return kWordRegions * codebook.words(); }
+  nlohmann::json layout() const {
+    return bow_feature_layout(image, descriptor, codebook.words(), geometry);
+  }
+  int num_features() const { return kWordRegions * codebook.words() + int(geometry.size()); }
+  int num_histogram_features() const { return kWordRegions * codebook.words(); }
 
   // Writes the file; throws omni::Error naming it when it cannot be written.
   void save(const std::string& path) const;

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <filesystem>
 
+#include "omni/classify/geometry_features.hpp"
 #include "omni/classify/image_buffer.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/options.hpp"
@@ -86,6 +87,7 @@ bool ObstacleClassifier::features(const cv::Mat& left, const Cuboid& cuboid, cv:
   if (!cut_obstacle_image(left, g, image, &s.shrunk)) return false;
   features.resize(std::size_t(model_->num_features()));
   s.extractor.compute(image, features.data());
+  geometry_features(model_->geometry, cuboid, features.data() + model_->num_histogram_features());
   return true;
 }
 
@@ -122,6 +124,8 @@ void ObstacleClassifier::classify(const cv::Mat& left, const std::vector<Obstacl
         cv::Mat view = g.valid ? image_view(s.image, g.size, CV_8UC1) : cv::Mat();
         if (cut_obstacle_image(left, g, view, &s.shrunk)) {
           s.extractor.compute(view, s.features.data());
+          geometry_features(model_->geometry, cuboid,
+                            s.features.data() + model_->num_histogram_features());
           c = classify_features(s.features.data(), cuboid.size.z());
           continue;
         }

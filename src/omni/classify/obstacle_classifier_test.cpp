@@ -30,8 +30,10 @@ BoostModel constant_model(const nlohmann::json& layout, int num_features, float 
   return m;
 }
 
-std::shared_ptr<ClassifierModel> tiny_model(float ped, float agv, int words = 4) {
+std::shared_ptr<ClassifierModel> tiny_model(float ped, float agv, int words = 4,
+                                            std::vector<std::string> geometry = {}) {
   auto m = std::make_shared<ClassifierModel>();
+  m->geometry = std::move(geometry);
   SplitMix64 rng{11};
   std::vector<float> centers(std::size_t(words) * Codebook::kDims);
   for (float& v : centers) v = float(rng.uniform() * 0.3);
@@ -128,6 +130,32 @@ TEST(ObstacleClassifier, FeaturesSeeTheObstacleImage) {
   EXPECT_NE(f_tex, f_flat);
 }
 
+TEST(ObstacleClassifier, GeometryFeaturesFollowTheWordHistograms) {
+  DefaultRigOptions ro;
+  ro.image_size = 256;
+  const Rig rig = default_forklift_rig(ro);
+  auto m = tiny_model(0, -2, 4, {"height_m", "distance_m"});  // never an AGV (p 0.02)
+  ASSERT_EQ(m->num_features(), 25 * 4 + 2);
+  EXPECT_EQ(m->layout()["geometry"], nlohmann::json({"height_m", "distance_m"}));
+  EXPECT_EQ(tiny_model(0, 0)->layout().count("geometry"), 0u);  // the paper's layout unchanged
+  const ObstacleClassifier probe(rig, {}, m);
+  cv::Mat img;
+  std::vector<float> f;
+  ASSERT_TRUE(probe.features(textured(256), obstacle(3, 4, 1.8).cuboid, img, f));
+  ASSERT_EQ(f.size(), 102u);
+  EXPECT_FLOAT_EQ(f[100], 1.8F);  // the cuboid's height
+  EXPECT_FLOAT_EQ(f[101], 5.0F);  // its ground distance, |(3, 4)|
+  // A pedestrian model that splits on the height: a 1.8 m obstacle is a person, a 1.1 m one
+  // (a pallet load of the same look) is not.
+  m->pedestrian = constant_model(m->layout(), m->num_features(), 2.0F, 100, 1.4F);
+  std::vector<Classification> out;
+  ObstacleClassifier(rig, {}, m)
+      .classify(textured(256), {obstacle(3, 1, 1.8), obstacle(3, 1, 1.1)}, out);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].cls, ObjectClass::kPedestrian);
+  EXPECT_EQ(out[1].cls, ObjectClass::kLargeObstacle);
+}
+
 // NaN, empty, enormous and badly rotated cuboids: no crash, probabilities in [0, 1].
 TEST(ObstacleClassifier, DegenerateCuboidsDoNotBreakIt) {
   DefaultRigOptions ro;
@@ -186,6 +214,18 @@ TEST(ClassifierModel, FileRoundTripAndMismatches) {
   doc = m->to_json();
   doc.erase("pedestrian");
   expect_error(doc, "pedestrian");
+  // Geometry features: a round trip, and names this build does not compute.
+  auto g = tiny_model(0.5F, -0.25F, 4, {"distance_m"});
+  g->save(path);
+  EXPECT_EQ(ClassifierModel::load(path).geometry, std::vector<std::string>{"distance_m"});
+  doc = g->to_json();
+  doc["layout"]["geometry"] = {"width_m"};
+  expect_error(doc, "layout.geometry");
+  doc["layout"]["geometry"] = {"distance_m", "distance_m"};
+  expect_error(doc, "layout.geometry");
+  doc = g->to_json();
+  doc["layout"].erase("geometry");  // the boosted models still expect 101 features
+  expect_error(doc, "layout");
   std::ofstream(path, std::ios::trunc) << "{not json";
   EXPECT_THROW(ClassifierModel::load(path), Error);
 
