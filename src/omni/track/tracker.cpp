@@ -65,6 +65,8 @@ void TrackerOptions::check() const {
   require(duplicate_distance_m >= 0, "duplicate_distance_m", "a distance >= 0 (m)");
   require(duplicate_max_velocity_difference_mps > 0, "duplicate_max_velocity_difference_mps",
           "a positive speed (m/s)");
+  require(merge_hold_frames >= 0 && merge_hold_frames <= 100, "merge_hold_frames",
+          "an integer in [0, 100]");
   require(max_pose_jump_m > 0, "max_pose_jump_m", "a positive distance (m)");
   require(max_pose_jump_deg > 0, "max_pose_jump_deg", "a positive angle (deg)");
   require(max_frame_gap_s > 0, "max_frame_gap_s", "a positive time (s)");
@@ -181,11 +183,48 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
       }
   }
 
+  // Merges: a reported track without a detection whose prediction lies in the footprint of the
+  // detection another reported track (no duplicate of it) took; both are held on their predictions.
+  held_.assign(tracks_.size(), 0);
+  if (o.merge_hold_frames > 0)
+    for (std::size_t b = 0; b < tracks_.size(); ++b) {
+      const Track& tb = tracks_[b];
+      if (track_to_det_[b] >= 0 || tb.state == TrackState::kTentative || tb.misses > 0 ||
+          tb.held >= o.merge_hold_frames)
+        continue;
+      for (std::size_t a = 0; a < tracks_.size(); ++a) {
+        const int d = track_to_det_[a];
+        const Track& ta = tracks_[a];
+        if (d < 0 || ta.state == TrackState::kTentative || ta.held >= o.merge_hold_frames ||
+            duplicates(ta, tb))
+          continue;
+        const Cuboid& c = world_cuboids_[d];
+        if (c.footprint_distance(predicted_[b]) <= o.association.footprint_gate_m &&
+            c.footprint_distance(predicted_[a]) <= o.association.footprint_gate_m) {
+          held_[a] = held_[b] = 1;
+          break;
+        }
+      }
+    }
+
   // Update the associated tracks; age the others.
   for (std::size_t t = 0; t < tracks_.size(); ++t) {
     Track& tr = tracks_[t];
     ++tr.age;
     const int d = track_to_det_[t];
+    if (held_[t]) {
+      // Held through a merge: the prediction stands; the class of a detection it took counts.
+      ++tr.held;
+      tr.motion = MotionSource::kNone;
+      if (d >= 0) {
+        tr.state = TrackState::kConfirmed;
+        push_capped(tr.class_history, obstacles[d].cls, o.history_length);
+      } else {
+        tr.state = TrackState::kCoasting;
+      }
+      continue;
+    }
+    tr.held = 0;
     if (d < 0) {
       ++tr.misses;
       tr.motion = MotionSource::kNone;
@@ -260,8 +299,10 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
   for (std::size_t i = 0; i < n; ++i) fill_output(tracks_[det_to_track_[i]], obstacles[i]);
 
   // Coasting tracks still reported, then the deletions.
-  for (const Track& tr : tracks_) {
-    if (tr.state != TrackState::kCoasting || tr.misses == 0 || tr.misses > o.report_coast_frames)
+  for (std::size_t t = 0; t < tracks_.size(); ++t) {
+    const Track& tr = tracks_[t];
+    const bool held = t < held_.size() && held_[t] && track_to_det_[t] < 0;
+    if (!held && (tr.state != TrackState::kCoasting || tr.misses == 0 || tr.misses > o.report_coast_frames))
       continue;
     Obstacle c = tr.last;
     const Eigen::Vector2d shift = tr.filter.position() - tr.last_centre;

@@ -78,6 +78,14 @@ struct TrackerOptions {
   // two pieces of one object move together, while two people who pass each other within
   // duplicate_distance_m walk different ways and keep both their tracks.
   double duplicate_max_velocity_difference_mps = 1.0;
+  // [0, 100] (0 = off): a merge, one detection whose footprint holds the predictions of two
+  // reported tracks that are no duplicates (two people walking side by side whose clusters merged,
+  // two AGVs that meet): through up to this many frames neither track is updated by it (its centre
+  // lies between the objects and would drag both). Both keep their predictions and stay alive, the
+  // one that took the detection as it, the other reported at its prediction (as coasting); when
+  // the cluster splits again each takes back its own part. A track must have been detected (or
+  // held) in the frame before to be held.
+  int merge_hold_frames = 3;
   double max_pose_jump_m = 2.0;     // m, > 0: a larger ego translation in one frame resets tracks
   double max_pose_jump_deg = 45.0;  // deg, > 0: the same for the ego's yaw
   double max_frame_gap_s = 1.0;     // s, > 0: a larger gap between frames (or none) resets tracks
@@ -104,6 +112,8 @@ struct TrackerOptions {
       "m, >= 0, a reported track this close to one with more hits is a duplicate, 0 = off");
     v("duplicate_max_velocity_difference_mps", duplicate_max_velocity_difference_mps,
       "m/s, > 0, and with a velocity at most this different");
+    v("merge_hold_frames", merge_hold_frames,
+      "[0, 100], frames two tracks sharing one merged detection are held on their predictions");
     v("max_pose_jump_m", max_pose_jump_m, "m, > 0, ego translation in one frame that resets");
     v("max_pose_jump_deg", max_pose_jump_deg, "deg, > 0, ego rotation in one frame that resets");
     v("max_frame_gap_s", max_frame_gap_s, "s, > 0, time gap between frames that resets");
@@ -124,6 +134,7 @@ struct Track {
   int age = 0;     // frames since the track started, this one included
   int hits = 0;    // frames with a detection
   int misses = 0;  // consecutive frames without one
+  int held = 0;    // consecutive frames held through a merge (merge_hold_frames)
   MotionSource motion = MotionSource::kNone;  // this frame's motion measurement
   ConstantVelocityKalman filter;              // world frame
   bool has_velocity = false;                  // a motion measurement has been filtered in
@@ -195,6 +206,7 @@ class Tracker {
   std::vector<Cuboid> world_cuboids_;
   std::vector<std::vector<Eigen::Vector2d>> world_contours_;
   std::vector<int> track_to_det_, det_to_track_;
+  std::vector<char> held_;  // per track: held through a merge this frame
   std::vector<int> round_tracks_, round_dets_, round_match_;
   std::vector<Eigen::Vector2d> round_predicted_;
   std::vector<double> round_missed_;

@@ -317,3 +317,93 @@ TEST(Tracker, PredictedFootprintsOfReportedTracksInTheNewVehicleFrame) {
 
 }  // namespace
 }  // namespace omni
+
+namespace omni {
+namespace {
+
+// One detection covering both people of a pair walking side by side at y = 0 and y = 0.7 (their
+// DEM clusters merged): a box from y = -0.25 to 0.95.
+Obstacle merged_pair(double x) {
+  Obstacle o = person(x, 0.35);
+  o.cuboid.size = {0.5, 1.2, 1.8};
+  o.polygon = {{x - 0.25, -0.25}, {x + 0.25, -0.25}, {x + 0.25, 0.95}, {x - 0.25, 0.95}};
+  return o;
+}
+
+// Two people walk side by side along +x at 1.2 m/s, 0.7 m apart; their clusters merge into one
+// detection in frames 10 .. 10 + merge_frames - 1. Returns the output lists of all frames.
+std::vector<std::vector<Obstacle>> walk_side_by_side(const TrackerOptions& o, int merge_frames) {
+  Tracker t(o);
+  const Rigid3 p = Rigid3::identity();
+  std::vector<std::vector<Obstacle>> out;
+  for (int k = 0; k < 10 + merge_frames + 8; ++k) {
+    const double x = 2 + 0.12 * k;
+    std::vector<Obstacle> list;
+    if (k >= 10 && k < 10 + merge_frames)
+      list = {merged_pair(x)};
+    else
+      list = {person(x, 0), person(x, 0.7)};
+    t.update(k * kDt, &p, list);
+    out.push_back(list);
+  }
+  return out;
+}
+
+TEST(Tracker, TwoTracksAreHeldThroughAShortMergeOfTheirClusters) {
+  TrackerOptions o;
+  o.merge_hold_frames = 3;
+  const auto frames = walk_side_by_side(o, 3);
+  ASSERT_EQ(frames[9].size(), 2u);
+  const std::int64_t low = frames[9][0].id, high = frames[9][1].id;
+  ASSERT_NE(low, high);
+  // During the merge both are reported: the detection under one id, the other at its prediction,
+  // each still moving along x at its own velocity.
+  for (int k = 10; k < 13; ++k) {
+    ASSERT_EQ(frames[k].size(), 2u) << k;
+    EXPECT_EQ(frames[k][1].track_state, "coasting");
+    EXPECT_NE(frames[k][0].id, frames[k][1].id);
+    for (const Obstacle& ob : frames[k]) {
+      EXPECT_TRUE(ob.id == low || ob.id == high);
+      EXPECT_NEAR(ob.velocity.x(), 1.2, 0.15) << k;
+      EXPECT_NEAR(ob.velocity.y(), 0, 0.1) << k;
+    }
+  }
+  // After the split each person has their own id back, with a velocity along x.
+  for (std::size_t k = 13; k < frames.size(); ++k) {
+    ASSERT_EQ(frames[k].size(), 2u) << k;
+    EXPECT_EQ(frames[k][0].id, low) << k;
+    EXPECT_EQ(frames[k][1].id, high) << k;
+    for (const Obstacle& ob : frames[k]) {
+      EXPECT_EQ(ob.track_state, "confirmed");
+      EXPECT_NEAR(ob.velocity.y(), 0, 0.15) << k;
+    }
+  }
+  // Without the hold the merged centre drags the track that takes it sideways.
+  const auto worst_sideways = [](const std::vector<std::vector<Obstacle>>& f) {
+    double worst = 0;
+    for (std::size_t k = 10; k < f.size(); ++k)
+      for (const Obstacle& ob : f[k]) worst = std::max(worst, std::abs(ob.velocity.y()));
+    return worst;
+  };
+  o.merge_hold_frames = 0;
+  const double held = worst_sideways(frames), plain = worst_sideways(walk_side_by_side(o, 3));
+  EXPECT_LT(held, 0.1);
+  EXPECT_GT(plain, 0.2);
+}
+
+TEST(Tracker, AMergeLongerThanTheHoldEndsIt) {
+  TrackerOptions o;
+  o.merge_hold_frames = 3;
+  o.report_coast_frames = 1;
+  const auto frames = walk_side_by_side(o, 8);
+  for (int k = 10; k < 13; ++k) EXPECT_EQ(frames[k].size(), 2u) << k;
+  // Frame 13: one track takes the detection, the other misses it and is reported once more
+  // (report_coast_frames); then the detection alone.
+  ASSERT_EQ(frames[13].size(), 2u);
+  EXPECT_EQ(frames[13][0].track_state, "confirmed");
+  EXPECT_EQ(frames[13][1].track_state, "coasting");
+  for (int k = 14; k < 18; ++k) EXPECT_EQ(frames[k].size(), 1u) << k;
+}
+
+}  // namespace
+}  // namespace omni
