@@ -62,8 +62,8 @@ struct TrackerOptions {
   // ICP starts from the track's predicted motion (constant velocity since its last detection)
   // instead of the centroid offset, which is biased when the visible part of an object grows or
   // shrinks (an AGV coming into view: its centroid stands still while it drives). Off by default:
-  // it helps warehouse-busy's AGVs but worsens velocities on occlusion and the held-out seeds
-  // (docs/tracking.md, Current figures).
+  // it worsens the pedestrian velocities on occlusion and the held-out seeds and, with the merge
+  // hold, no longer helps warehouse-busy's AGVs (docs/tracking.md, Current figures).
   bool icp_from_prediction = false;
   // m/s, > 0: a motion measurement implying a faster object is an outlier (an association or a
   // cluster that split or merged, not motion): only the position updates the filter, motion
