@@ -13,6 +13,8 @@
 #include "omni/eval/classification.hpp"
 #include "omni/eval/detection.hpp"
 #include "omni/eval/tracking.hpp"
+#include "omni/io/output_file.hpp"
+#include "omni/viz/curve_plot.hpp"
 
 namespace omni::cli {
 namespace {
@@ -49,6 +51,16 @@ int run_detection(const EvaluateArgs& a) {
   refuse_output_is_input(a.details, "--details", {{report_path, "--report"}});
   check_output_file(report_path, a.force, "--report");
   if (!a.details.empty()) check_output_file(a.details, a.force, "--details");
+  // The detectors' curve pictures beside the report, named after it: report.json ->
+  // report_window_curve.png (written only for sources whose results have scored windows).
+  const auto curve_png = [&](const std::string& source) {
+    std::filesystem::path p(report_path);
+    return p.replace_extension().string() + "_" + source + "_curve.png";
+  };
+  for (const std::string& source : options.pedestrian_detector_sources) {
+    refuse_output_is_input(curve_png(source), "--report", inputs);
+    check_output_file(curve_png(source), a.force, "--report");
+  }
   EvalInputs files;
   try {
     files = read_eval_inputs(a.gt, a.pred, a.skip_bad_lines);
@@ -59,7 +71,7 @@ int run_detection(const EvaluateArgs& a) {
     throw;
   }
   const EvalReport report = evaluate_inputs(files, options, !a.details.empty());
-  std::cout << format_report(report);
+  std::cout << format_report(report) << format_curves(report);
   // Classification (Table I) of the final list's true positives, before and after the vote.
   const ClassificationReport classification = evaluate_classification(files.gt, files.pred, options);
   std::cout << format_classification(classification);
@@ -74,6 +86,11 @@ int run_detection(const EvaluateArgs& a) {
   report_json["classification"] = to_json(classification);
   write_json_atomic(report_path, report_json);
   log::info("report written to {}", report_path);
+  for (const auto& [source, curve] : report.curves) {
+    const std::string label = source == "window" ? "Sliding Window" : source;
+    write_image_atomic(curve_png(source), detector_curve_picture(curve, label));
+    log::info("{} curve written to {}", label, curve_png(source));
+  }
   if (!a.details.empty()) {
     std::string lines;
     for (const auto& d : report.details) lines += dump_json(d) + "\n";
@@ -96,7 +113,8 @@ const RegisterCommand kEvaluate(
                      "gives the DEM cells)")
           ->check(CLI::ExistingFile);
       app.add_option("--report", args->report,
-                     "Report JSON to write (default: report.json beside --pred)");
+                     "Report JSON to write (default: report.json beside --pred); the window detector's "
+                     "recall-vs-precision picture goes beside it (report_window_curve.png)");
       app.add_option("--details", args->details,
                      "Per-frame JSON Lines of every true/false positive and miss, per source");
       app.add_option("--config", args->config, "Evaluation options (YAML)")

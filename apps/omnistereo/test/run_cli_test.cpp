@@ -88,6 +88,9 @@ TEST(RunCli, SimulateRunEvaluate) {
   EXPECT_NE(e.output.find("Table I)"), std::string::npos) << e.output;
   EXPECT_EQ(report["classification"]["single_frame"]["confusion"].size(), 3u);
   EXPECT_EQ(report["classification"]["matched"], report["detection"]["fused"]["all"]["tp"]);
+  // The window detector's curve picture beside the report, when its results have windows.
+  EXPECT_EQ(fs::exists(out / "report_window_curve.png"), report["curves"].contains("window"))
+      << report["curves"].dump();
 
   // The output folder is never overwritten without --force.
   EXPECT_EQ(omnistereo("--quiet run --input " + sequence().string() + " --out " + out.string()).exit_code, 1);

@@ -173,6 +173,21 @@ json frame_details(const std::vector<Obstacle>& preds, const std::vector<GtObjec
            row_details(preds, gt, r.pedestrian_match, r.pedestrian_outcome, counted, is_ped, o)}};
 }
 
+// Whether a classifier relabelled a pedestrian detector's hypothesis: a class other than
+// pedestrian, or a score of another class (the obstacle classifier writes pedestrian and agv).
+bool was_classified(const Obstacle& p) {
+  if (p.cls != ObjectClass::kPedestrian) return true;
+  for (const auto& entry : p.scores)
+    if (entry.first != "pedestrian") return true;
+  return false;
+}
+
+// A pedestrian detector's hypotheses as what the detector claims: every one a pedestrian.
+void as_proposals(const std::vector<Obstacle>& in, std::vector<Obstacle>& out) {
+  if (&in != &out) out = in;
+  for (Obstacle& p : out) p.cls = ObjectClass::kPedestrian;
+}
+
 }  // namespace
 
 void EvalOptions::check() const {
@@ -189,6 +204,10 @@ void EvalOptions::check() const {
             "strictly increasing bin edges");
   require(distance_bins_m.front() >= 0, "distance_bins_m", "non-negative bin edges");
   require(fp_near_m >= 0 && std::isfinite(fp_near_m), "fp_near_m", "a distance >= 0 m");
+  require(curve_step > 0 && std::isfinite(curve_step), "curve_step", "a model score step > 0");
+  for (const std::string& name : pedestrian_detector_sources)
+    require(!name.empty() && name != "fused", "pedestrian_detector_sources",
+            "hypotheses source names (not fused)");
 }
 
 bool inside_area_of_interest(const Eigen::Vector2d& xy, const EvalOptions& o) {
@@ -432,6 +451,20 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
   for (const auto& [frame, f] : pred_by_frame)
     if (!gt_by_frame.count(frame)) r.missing_in_gt.push_back(frame);
 
+  // Pedestrian detectors (the window detector) are scored alone, every hypothesis a pedestrian
+  // proposal; one a classifier relabelled is scored again with the classifier's classes.
+  const auto is_detector = [&](const std::string& name) {
+    return std::find(o.pedestrian_detector_sources.begin(), o.pedestrian_detector_sources.end(),
+                     name) != o.pedestrian_detector_sources.end();
+  };
+  std::map<std::string, std::string> classified_of;  // "<source>+classifier" -> source
+  for (const auto& [frame, f] : pred_by_frame)
+    for (const auto& [name, list] : f->hypotheses)
+      if (is_detector(name))
+        for (const Obstacle& p : list)
+          if (was_classified(p)) classified_of.emplace(name + "+classifier", name);
+  for (const auto& entry : classified_of) source_names.insert(entry.first);
+
   const auto class_aware = [&](const std::string& name) {
     return std::find(o.class_agnostic_sources.begin(), o.class_agnostic_sources.end(), name) ==
            o.class_agnostic_sources.end();
@@ -440,10 +473,14 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
   for (const std::string& name : source_names) r.sources[name].class_aware = class_aware(name);
 
   static const std::vector<Obstacle> kNone;
+  std::vector<Obstacle> proposals;  // a detector's hypotheses, each as a pedestrian
+  // The evaluated frames: GT objects and the results, for the curves.
+  std::vector<std::pair<const std::vector<GtObject>*, const ResultFrame*>> evaluated;
   for (const auto& [frame, pf] : pred_by_frame) {
     const auto it = gt_by_frame.find(frame);
     if (it == gt_by_frame.end()) continue;
     const std::vector<GtObject>& objects = it->second->objects;
+    evaluated.emplace_back(&objects, pf);
     ++r.frames;
     json frame_detail = {{"frame", frame}, {"sources", json::object()}};
     for (const GtObject& g : objects) {
@@ -457,9 +494,17 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
       if (name == "fused") {
         preds = &pf->obstacles;
         ++src.frames;
-      } else if (const auto h = pf->hypotheses.find(name); h != pf->hypotheses.end()) {
-        preds = &h->second;
-        ++src.frames;
+      } else {
+        const auto base = classified_of.find(name);
+        const std::string& key = base == classified_of.end() ? name : base->second;
+        if (const auto h = pf->hypotheses.find(key); h != pf->hypotheses.end()) {
+          preds = &h->second;
+          ++src.frames;
+          if (is_detector(name)) {
+            as_proposals(*preds, proposals);
+            preds = &proposals;
+          }
+        }
       }
       const FrameSourceResult fr = evaluate_frame(*preds, objects, o, src.class_aware);
       src.predictions += std::int64_t(preds->size());
@@ -477,7 +522,51 @@ EvalReport evaluate(const std::vector<GtFrame>& gt, const std::vector<ResultFram
       }
     }
   }
+
+  // The detectors' curves over their threshold: the pedestrian row of the hypotheses kept.
+  for (const std::string& name : source_names) {
+    if (!is_detector(name)) continue;
+    std::vector<double> scores;
+    for (const auto& [objects, pf] : evaluated)
+      if (const auto h = pf->hypotheses.find(name); h != pf->hypotheses.end())
+        for (const Obstacle& p : h->second)
+          if (p.window) scores.push_back(p.window->score);
+    std::vector<CurvePoint>& curve = r.curves[name];
+    for (const double t : curve_thresholds(scores, o.curve_step)) {
+      CurvePoint point{t, {}};
+      for (const auto& [objects, pf] : evaluated) {
+        proposals.clear();
+        if (const auto h = pf->hypotheses.find(name); h != pf->hypotheses.end())
+          for (const Obstacle& p : h->second)
+            if (!p.window || p.window->score >= t) proposals.push_back(p);
+        as_proposals(proposals, proposals);
+        point.counts += evaluate_frame(proposals, *objects, o, true).pedestrian.counts;
+      }
+      curve.push_back(point);
+    }
+    if (curve.empty()) r.curves.erase(name);
+  }
   return r;
+}
+
+std::vector<double> curve_thresholds(const std::vector<double>& scores, double step) {
+  OMNI_CHECK(step > 0) << "curve step must be positive";
+  std::vector<double> out;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const double s : scores)
+    if (std::isfinite(s)) {
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
+  if (!(lo <= hi)) return out;
+  if ((hi - lo) / step + 2 > kMaxCurvePoints) step = (hi - lo) / (kMaxCurvePoints - 2);
+  const double first = std::floor(lo / step) * step;
+  for (int k = 0; k < kMaxCurvePoints; ++k) {
+    const double t = first + k * step;
+    if (t > hi) break;
+    out.push_back(t);
+  }
+  return out;
 }
 
 EvalInputs read_eval_inputs(const std::string& gt_path, const std::string& pred_path,
@@ -536,12 +625,26 @@ json to_json(const EvalReport& r) {
            {"unknown", c.unknown},
            {"frames_without_cells", r.dem_frames_missing}};
   }
+  json curves = json::object();
+  for (const auto& [name, curve] : r.curves) {
+    json points = json::array();
+    for (const CurvePoint& c : curve)
+      points.push_back({{"threshold", c.threshold},
+                        {"recall", ratio_json(c.counts.recall())},
+                        {"precision", ratio_json(c.counts.precision())},
+                        {"tp", c.counts.tp},
+                        {"fp", c.counts.fp},
+                        {"fn", c.counts.fn},
+                        {"ignored", c.counts.ignored}});
+    curves[name] = std::move(points);
+  }
   return {{"frames", r.frames},
           {"gt",
            {{"counted", r.gt_counted},
             {"pedestrians_counted", r.gt_pedestrians_counted},
             {"not_counted", r.gt_not_counted}}},
           {"detection", std::move(detection)},
+          {"curves", std::move(curves)},
           {"dem_cells", std::move(dem)},
           {"missing_in_pred", r.missing_in_pred},
           {"missing_in_gt", r.missing_in_gt},
@@ -550,11 +653,42 @@ json to_json(const EvalReport& r) {
           {"notes", r.notes}};
 }
 
+namespace {
+
+std::string source_label(const std::string& name) {
+  if (name == "window") return "Sliding Window";
+  return name;
+}
+
+}  // namespace
+
+std::string format_curves(const EvalReport& r) {
+  std::string out;
+  for (const auto& [name, curve] : r.curves) {
+    out += fmt::format(
+        "\n{} alone over the detector threshold (pedestrians; the hypotheses whose window score "
+        "is at least T)\n{:>8} | {:>9} | {:>9} | {:>7} {:>7} {:>7}\n",
+        source_label(name), "T", "RECALL", "PRECISION", "TP", "FP", "FN");
+    for (const CurvePoint& c : curve)
+      out += fmt::format("{:>8.2f} | {:>9} | {:>9} | {:>7} {:>7} {:>7}\n", c.threshold,
+                         percent(c.counts.recall()), percent(c.counts.precision()), c.counts.tp,
+                         c.counts.fp, c.counts.fn);
+  }
+  return out;
+}
+
 std::string format_report(const EvalReport& r) {
   // The paper's rows first, then any other source the results carry.
+  // The window detector alone, then (when a classifier relabelled its hypotheses) the window
+  // detections the classifier calls pedestrian.
   const std::vector<std::pair<std::string, std::string>> known = {
-      {"window", "Sliding Window"}, {"dem", "DEM"}, {"fused", "DEM + Sliding Window"}};
-  std::vector<std::pair<std::string, std::string>> rows = known;
+      {"window", "Sliding Window"},
+      {"window+classifier", "Sliding Window + classifier"},
+      {"dem", "DEM"},
+      {"fused", "DEM + Sliding Window"}};
+  std::vector<std::pair<std::string, std::string>> rows;
+  for (const auto& k : known)
+    if (k.first != "window+classifier" || r.sources.count(k.first)) rows.push_back(k);
   for (const auto& entry : r.sources) {
     const std::string& name = entry.first;  // not a structured binding: clang cannot capture one
     if (std::none_of(known.begin(), known.end(), [&](auto& k) { return k.first == name; }))
@@ -566,18 +700,18 @@ std::string format_report(const EvalReport& r) {
       "(structure, hidden, outside the area of interest)\n",
       r.frames, r.gt_counted, r.gt_pedestrians_counted, r.gt_not_counted);
   const auto table = [&](const char* title, bool pedestrian) {
-    out += fmt::format("\n{}\n{:<24} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}\n", title,
+    out += fmt::format("\n{}\n{:<27} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}\n", title,
                        "APPROACH", "RECALL", "PRECISION", "TP", "FP", "FN", "IGNORED");
-    out += std::string(24, '-') + "-+-" + std::string(9, '-') + "-+-" + std::string(9, '-') +
+    out += std::string(27, '-') + "-+-" + std::string(9, '-') + "-+-" + std::string(9, '-') +
            "-+-" + std::string(31, '-') + "\n";
     for (const auto& [name, label] : rows) {
       const auto it = r.sources.find(name);
       if (it == r.sources.end()) {
-        out += fmt::format("{:<24} | {:>9} | {:>9} |  (not in the results)\n", label, "-", "-");
+        out += fmt::format("{:<27} | {:>9} | {:>9} |  (not in the results)\n", label, "-", "-");
         continue;
       }
       const Counts& c = pedestrian ? it->second.pedestrian.counts : it->second.all.counts;
-      out += fmt::format("{:<24} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}", label,
+      out += fmt::format("{:<27} | {:>9} | {:>9} | {:>7} {:>7} {:>7} {:>7}", label,
                          percent(c.recall()), percent(c.precision()), c.tp, c.fp, c.fn, c.ignored);
       // Until obstacles are classified, a class-aware source has no pedestrians to count: say
       // so rather than leave a bare 0 %.
@@ -603,7 +737,7 @@ std::string format_report(const EvalReport& r) {
     columns.push_back("none");
     out += fmt::format(
         "\nFalse positives by the GT object nearest them (a footprint within {:g} m of the "
-        "prediction's centre; none: no object that near)\n{:<24} | {:<10} |",
+        "prediction's centre; none: no object that near)\n{:<27} | {:<10} |",
         r.fp_near_m, "APPROACH", "ROW");
     for (const std::string& cls : columns) out += fmt::format(" {:>14}", cls);
     out += "\n";
@@ -613,7 +747,7 @@ std::string format_report(const EvalReport& r) {
       for (const auto& [row_name, row] :
            {std::pair{"pedestrian", &it->second.pedestrian}, std::pair{"all", &it->second.all}}) {
         if (row->counts.fp == 0) continue;
-        out += fmt::format("{:<24} | {:<10} |", label, row_name);
+        out += fmt::format("{:<27} | {:<10} |", label, row_name);
         for (const std::string& cls : columns) {
           const auto n = row->fp_near.find(cls);
           out += fmt::format(" {:>14}", n == row->fp_near.end() ? 0 : n->second);
@@ -628,13 +762,13 @@ std::string format_report(const EvalReport& r) {
   for (const auto& [name, s] : r.sources)
     for (const auto& [cls, c] : s.all.by_class) class_names.insert(cls);
   if (!class_names.empty()) {
-    out += fmt::format("\nRecall by class\n{:<24} |", "APPROACH");
+    out += fmt::format("\nRecall by class\n{:<27} |", "APPROACH");
     for (const std::string& cls : class_names) out += fmt::format(" {:>14}", cls);
     out += "\n";
     for (const auto& [name, label] : rows) {
       const auto it = r.sources.find(name);
       if (it == r.sources.end()) continue;
-      out += fmt::format("{:<24} |", label);
+      out += fmt::format("{:<27} |", label);
       for (const std::string& cls : class_names) {
         const auto c = it->second.all.by_class.find(cls);
         out += fmt::format(
@@ -645,7 +779,7 @@ std::string format_report(const EvalReport& r) {
   }
 
   if (r.distance_bins_m.size() >= 2) {
-    out += "\nPedestrian recall by distance (m)\n" + fmt::format("{:<24} |", "APPROACH");
+    out += "\nPedestrian recall by distance (m)\n" + fmt::format("{:<27} |", "APPROACH");
     for (std::size_t i = 0; i + 1 < r.distance_bins_m.size(); ++i)
       out += fmt::format(" {:>9}",
                          fmt::format("{:g}-{:g}", r.distance_bins_m[i], r.distance_bins_m[i + 1]));
@@ -653,7 +787,7 @@ std::string format_report(const EvalReport& r) {
     for (const auto& [name, label] : rows) {
       const auto it = r.sources.find(name);
       if (it == r.sources.end()) continue;
-      out += fmt::format("{:<24} |", label);
+      out += fmt::format("{:<27} |", label);
       for (const Counts& c : it->second.pedestrian.by_distance)
         out += fmt::format(" {:>9}", percent(c.recall()));
       out += "\n";

@@ -33,6 +33,16 @@ struct EvalOptions {
   // m, >= 0: a false positive is put with the GT object whose footprint lies nearest its centre,
   // when within this distance ("none" beyond): what the false positives are made of.
   double fp_near_m = 0.35;
+  // Sources that detect pedestrians only (the window detector): every hypothesis is one of the
+  // detector's pedestrian proposals, so their pedestrian row counts them all, whatever class a
+  // later classifier gave them (Table II's detector alone). When a classifier relabelled them
+  // (a class other than pedestrian, or a score of another class, on any hypothesis), the source
+  // is scored a second time, as "<source>+classifier", with the classes it gave.
+  std::vector<std::string> pedestrian_detector_sources = {"window"};
+  // Model score units, > 0: the step of the thresholds of the recall-vs-precision curve of a
+  // pedestrian detector's hypotheses (their window.score), multiples of it from the lowest score
+  // kept in the results up to the highest (at most kMaxCurvePoints points; a wider step if more).
+  double curve_step = 1.0;
 
   template <class V>
   void visit(V& v) {
@@ -46,6 +56,9 @@ struct EvalOptions {
     v("class_agnostic_sources", class_agnostic_sources, "sources whose hypotheses carry no class");
     v("distance_bins_m", distance_bins_m, "m, increasing bin edges for per-distance recall");
     v("fp_near_m", fp_near_m, "m, >= 0, a false positive within this of a GT footprint is near it");
+    v("pedestrian_detector_sources", pedestrian_detector_sources,
+      "sources that detect pedestrians only: each hypothesis is a pedestrian proposal");
+    v("curve_step", curve_step, "model score, > 0, threshold step of the detector's curve");
   }
   void check() const;
 };
@@ -132,6 +145,14 @@ struct DemCellCounts {
 DemCellCounts evaluate_dem_cells(const DemCells& cells, const std::vector<GtObject>& gt,
                                  const EvalOptions& o);
 
+// One point of a detector's recall-vs-precision curve: its pedestrian row (Table II, the detector
+// alone) when only the hypotheses whose window.score is at least threshold are kept.
+struct CurvePoint {
+  double threshold = 0;  // model score (half log-odds)
+  Counts counts;
+};
+constexpr int kMaxCurvePoints = 200;
+
 struct EvalReport {
   std::int64_t frames = 0;  // frames in both GT and prediction
   // GT objects over the evaluated frames: counting towards recall (pedestrians among them), and
@@ -140,6 +161,9 @@ struct EvalReport {
   std::vector<std::int64_t> missing_in_pred;     // GT frames without a prediction line
   std::vector<std::int64_t> missing_in_gt;       // prediction lines without a GT frame
   std::map<std::string, SourceResult> sources;   // "fused", "dem", "window", ...
+  // Per pedestrian-detector source with scored windows: its curve over the detector threshold,
+  // thresholds increasing (EvalOptions::curve_step). Hypotheses without a window always count.
+  std::map<std::string, std::vector<CurvePoint>> curves;
   std::optional<DemCellCounts> dem_cells;        // when DEM cell images were available
   std::vector<std::int64_t> dem_frames_missing;  // evaluated frames without a DEM image
   std::vector<double> distance_bins_m;
@@ -181,7 +205,13 @@ EvalReport evaluate_inputs(const EvalInputs& in, const EvalOptions& o, bool deta
 EvalReport evaluate_files(const std::string& gt_path, const std::string& pred_path,
                           const EvalOptions& o, bool skip_bad_lines = false, bool details = false);
 
+// The thresholds of a curve over these scores: multiples of step from the lowest score's (rounded
+// down) to the highest score, step widened to keep at most kMaxCurvePoints. Empty without scores.
+std::vector<double> curve_thresholds(const std::vector<double>& scores, double step);
+
 nlohmann::json to_json(const EvalReport& r);
+// The detector's curves as a text table (empty when there is none).
+std::string format_curves(const EvalReport& r);
 // The Table II style text table (and the DEM cell accuracy) for the terminal.
 std::string format_report(const EvalReport& r);
 

@@ -242,6 +242,124 @@ TEST(Eval, PedestrianRowDependsOnWhetherTheSourceClassifies) {
   EXPECT_EQ(fused.all.counts.fp, 1);
 }
 
+// A window hypothesis with its model score, as the pipeline writes it before classification.
+Obstacle window_hit(double x, double y, double score) {
+  Obstacle o = prediction(ObjectClass::kPedestrian, x, y, 0.5, "window");
+  o.scores["pedestrian"] = 0.9;
+  o.window = WindowBox{0, 0, 80, 80, score};
+  return o;
+}
+
+// Two frames, two GT pedestrians and a pallet each; the window detector fires on both people
+// and on the pallet; a classifier then calls one person and the pallet "large_obstacle".
+std::pair<std::vector<GtFrame>, std::vector<ResultFrame>> window_scene(bool classified) {
+  std::vector<GtFrame> gt;
+  std::vector<ResultFrame> pred;
+  for (int f = 0; f < 2; ++f) {
+    GtFrame g;
+    g.frame = f;
+    g.objects = {gt_object(1, ObjectClass::kPedestrian, 3, 1),
+                 gt_object(2, ObjectClass::kPedestrian, -4, -1),
+                 gt_object(3, ObjectClass::kLargeObstacle, 5, -2)};
+    gt.push_back(g);
+    ResultFrame p;
+    p.frame = f;
+    std::vector<Obstacle>& w = p.hypotheses["window"];
+    w = {window_hit(3.1, 1, 30), window_hit(-4, -1.2, 15), window_hit(5, -2, 22)};
+    if (classified) {
+      for (Obstacle& o : w) o.scores = {{"pedestrian", 0.8}, {"agv", 0.1}};
+      w[1].cls = ObjectClass::kLargeObstacle;
+      w[2].cls = ObjectClass::kLargeObstacle;
+    }
+    pred.push_back(p);
+  }
+  return {gt, pred};
+}
+
+TEST(Eval, SlidingWindowRowIsTheDetectorAlone) {
+  // Unclassified: every window counts as a pedestrian; the one on the pallet is false.
+  const auto [gt, plain] = window_scene(false);
+  const EvalReport r = evaluate(gt, plain, EvalOptions{});
+  const Counts& alone = r.sources.at("window").pedestrian.counts;
+  EXPECT_EQ(alone.tp, 4);
+  EXPECT_EQ(alone.fp, 2);
+  EXPECT_EQ(alone.fn, 0);
+  EXPECT_EQ(r.sources.count("window+classifier"), 0u);  // nothing relabelled them
+  EXPECT_EQ(format_report(r).find("Sliding Window + classifier"), std::string::npos);
+
+  // Classified: the row stays the detector's (the same counts); the classifier's row keeps the
+  // window it calls pedestrian only: the pallet's false positive is gone, one person missed.
+  const auto [gt2, classified] = window_scene(true);
+  const EvalReport c = evaluate(gt2, classified, EvalOptions{});
+  const Counts& same = c.sources.at("window").pedestrian.counts;
+  EXPECT_EQ(same.tp, 4);
+  EXPECT_EQ(same.fp, 2);
+  ASSERT_EQ(c.sources.count("window+classifier"), 1u);
+  const SourceResult& wc = c.sources.at("window+classifier");
+  EXPECT_EQ(wc.pedestrian.counts.tp, 2);
+  EXPECT_EQ(wc.pedestrian.counts.fp, 0);
+  EXPECT_EQ(wc.pedestrian.counts.fn, 2);
+  EXPECT_EQ(wc.frames, 2);
+  EXPECT_EQ(wc.predictions, 6);
+  EXPECT_EQ(wc.all.counts.tp, 6);  // the all-obstacles row does not look at classes
+  const std::string table = format_report(c);
+  EXPECT_NE(table.find("Sliding Window + classifier"), std::string::npos) << table;
+  const nlohmann::json j = to_json(c);
+  EXPECT_EQ(j["detection"]["window"]["pedestrian"]["tp"], 4);
+  EXPECT_EQ(j["detection"]["window+classifier"]["pedestrian"]["tp"], 2);
+
+  // A source not named a pedestrian detector keeps the classes it carries.
+  EvalOptions o;
+  o.pedestrian_detector_sources = {};
+  const EvalReport k = evaluate(gt2, classified, o);
+  EXPECT_EQ(k.sources.at("window").pedestrian.counts.tp, 2);
+  EXPECT_EQ(k.sources.count("window+classifier"), 0u);
+  EXPECT_TRUE(k.curves.empty());
+}
+
+TEST(Eval, CurveOverTheDetectorThreshold) {
+  // Scores 30 (person), 15 (person), 22 (pallet): thresholds 15 ... 30 in steps of 5.
+  const auto [gt, pred] = window_scene(true);
+  EvalOptions o;
+  o.curve_step = 5;
+  const EvalReport r = evaluate(gt, pred, o);
+  ASSERT_EQ(r.curves.count("window"), 1u);
+  const std::vector<CurvePoint>& c = r.curves.at("window");
+  ASSERT_EQ(c.size(), 4u);
+  const double t[] = {15, 20, 25, 30};
+  const std::int64_t tp[] = {4, 2, 2, 2}, fp[] = {2, 2, 0, 0}, fn[] = {0, 2, 2, 2};
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_DOUBLE_EQ(c[i].threshold, t[i]);
+    EXPECT_EQ(c[i].counts.tp, tp[i]);
+    EXPECT_EQ(c[i].counts.fp, fp[i]);
+    EXPECT_EQ(c[i].counts.fn, fn[i]);
+  }
+  // Its lowest threshold keeps everything: the Sliding Window row itself.
+  EXPECT_EQ(c[0].counts.tp, r.sources.at("window").pedestrian.counts.tp);
+  EXPECT_EQ(c[0].counts.fp, r.sources.at("window").pedestrian.counts.fp);
+  const nlohmann::json j = to_json(r);
+  ASSERT_EQ(j["curves"]["window"].size(), 4u);
+  EXPECT_EQ(j["curves"]["window"][2]["threshold"], 25.0);
+  EXPECT_EQ(j["curves"]["window"][2]["precision"], 1.0);
+  EXPECT_EQ(j["curves"]["window"][2]["recall"], 0.5);
+  const std::string table = format_curves(r);
+  EXPECT_NE(table.find("   25.00 |    50.0 % |   100.0 % |"), std::string::npos) << table;
+  // Without windows there is no curve.
+  EXPECT_TRUE(format_curves(evaluate(gt, {}, o)).empty());
+}
+
+TEST(Eval, CurveThresholds) {
+  EXPECT_TRUE(curve_thresholds({}, 1).empty());
+  EXPECT_EQ(curve_thresholds({12.3, 14.9, 13}, 1), (std::vector<double>{12, 13, 14}));
+  EXPECT_EQ(curve_thresholds({-1.5, 0.2}, 0.5), (std::vector<double>{-1.5, -1, -0.5, 0}));
+  // A range too wide for the step gets a wider one, at most kMaxCurvePoints points.
+  const std::vector<double> wide = curve_thresholds({0, 1e6}, 1);
+  EXPECT_LE(int(wide.size()), kMaxCurvePoints);
+  EXPECT_GE(int(wide.size()), kMaxCurvePoints - 2);
+  EXPECT_DOUBLE_EQ(wide.front(), 0);
+}
+
 TEST(Eval, GreedyMatchesClosestPairsFirst) {
   const std::vector<GtObject> gt = {gt_object(1, ObjectClass::kLargeObstacle, 0, 0),
                                     gt_object(2, ObjectClass::kLargeObstacle, 0.8, 0)};
@@ -495,6 +613,9 @@ TEST(Eval, OptionsLoadAndCheck) {
   EXPECT_THROW(load_options(YAML::Load("aoi_radius: 9\n"), bad, "eval.yaml"), Error);
   EXPECT_THROW(load_options(YAML::Load("distance_bins_m: [3, 1]\n"), bad, "eval.yaml"), Error);
   EXPECT_THROW(load_options(YAML::Load("fp_near_m: -1\n"), bad, "eval.yaml"), Error);
+  EXPECT_THROW(load_options(YAML::Load("curve_step: 0\n"), bad, "eval.yaml"), Error);
+  EXPECT_THROW(load_options(YAML::Load("pedestrian_detector_sources: [fused]\n"), bad, "eval.yaml"),
+               Error);
 }
 
 }  // namespace

@@ -69,6 +69,7 @@ const char* source_label(const std::string& s) {
   if (s == "fused") return "final list";
   if (s == "dem") return "DEM";
   if (s == "window") return "sliding window";
+  if (s == "window+classifier") return "sliding window + classifier";
   return "other";
 }
 
