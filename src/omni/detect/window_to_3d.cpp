@@ -13,6 +13,9 @@ void WindowTo3dOptions::check() const {
   require(feet_fraction >= 0 && feet_fraction <= 1, "feet_fraction", "a fraction in [0, 1]");
   require(behind_m >= 0 && behind_m <= 1, "behind_m", "m in [0, 1]");
   for (double s : size_m) require(s > 0 && std::isfinite(s), "size_m", "3 sizes > 0, m");
+  require(min_height_m >= 0 && min_height_m <= 3, "min_height_m", "m in [0, 3]");
+  require(max_height_m > min_height_m && std::isfinite(max_height_m), "max_height_m",
+          "m, finite and > min_height_m");
 }
 
 WindowTo3d::WindowTo3d(const RigCamera& camera, const WindowTo3dOptions& options)
@@ -99,6 +102,9 @@ void WindowTo3d::lift(const std::vector<WindowHit>& hits, const PointCloud& clou
     bool fallback = false;
     const Eigen::Vector2d cam = (camera_.vehicle_from_camera * Eigen::Vector3d::Zero()).head<2>();
     if (int(xs_.size()) >= options_.min_points) {
+      // Not a standing person: the floor or a low object's top, a shelf above head height.
+      const float z = median_of(zs_);
+      if (z < options_.min_height_m || z > options_.max_height_m) continue;
       Eigen::Vector2d xy(median_of(xs_), median_of(ys_));
       const Eigen::Vector2d away = xy - cam;
       if (away.norm() > 1e-6) xy += options_.behind_m * away.normalized();

@@ -11,6 +11,9 @@
 // way to the window's edge (1 = the window's point nearest the image centre along that line).
 // The stereo points lie on the body's surface facing the camera, so the cuboid is centred
 // behind_m further from the camera than their median, along the bearing from the camera.
+// The points also check that the window holds a standing person: when their median height lies
+// below min_height_m (the floor, a pallet's top) or above max_height_m (a shelf, a rack's top),
+// the window is dropped. A ground-fallback window (too few points) cannot be checked and stays.
 #include <array>
 #include <vector>
 
@@ -28,6 +31,11 @@ struct WindowTo3dOptions {
   double feet_fraction = 0.4;  // [0, 1], see above
   double behind_m = 0.1;       // m, [0, 1]: body axis behind the visible surface
   std::array<double, 3> size_m{0.5, 0.5, 2.0};  // cuboid length, width, height
+  // m: the range the median height of the centre region's stereo points must lie in (a person's
+  // middle); a window outside it is not a standing person and is dropped. 0 and a large
+  // max_height_m check nothing.
+  double min_height_m = 0.3;
+  double max_height_m = 2.0;
 
   template <class V>
   void visit(V& v) {
@@ -38,6 +46,10 @@ struct WindowTo3dOptions {
       "image centre (1)");
     v("behind_m", behind_m, "m, [0, 1], the body's axis behind its stereo points");
     v("size_m", size_m, "m, cuboid length, width, height, each > 0");
+    v("min_height_m", min_height_m,
+      "m, [0, 3], centre points' median height below this: not a person, dropped");
+    v("max_height_m", max_height_m,
+      "m, > min_height_m, centre points' median height above this: not a person, dropped");
   }
   void check() const;
 };
@@ -56,7 +68,8 @@ class WindowTo3d {
   WindowTo3d(const RigCamera& camera, const WindowTo3dOptions& options);
 
   // Appends one Obstacle per hit that can be placed (a hit whose feet ray never meets the
-  // ground ahead of the camera, and which has no stereo points, is dropped): source "window",
+  // ground ahead of the camera, and which has no stereo points, is dropped) and holds a standing
+  // person (the centre points' median height in [min_height_m, max_height_m]): source "window",
   // class pedestrian, scores["pedestrian"] = the model probability of the score, window = the
   // box and score, ground_fallback when no stereo point was used. ids: first_id, first_id + 1...
   void lift(const std::vector<WindowHit>& hits, const PointCloud& cloud, std::vector<Obstacle>& out,

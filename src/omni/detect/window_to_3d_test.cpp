@@ -40,6 +40,26 @@ PointCloud person_cloud(const RigCamera& cam, const Eigen::Vector2d& xy) {
   return cloud;
 }
 
+// What stereo would see of a horizontal plane z_m high filling the view around ground position
+// xy (the floor: 0; a shelf above head height), cast as person_cloud does.
+PointCloud plane_cloud(const RigCamera& cam, const Eigen::Vector2d& xy, double z_m) {
+  PointCloud cloud;
+  const Eigen::Vector3d o = cam.vehicle_from_camera.translation();
+  const Projection c =
+      cam.model.project(cam.vehicle_from_camera.inverse() * Eigen::Vector3d(xy.x(), xy.y(), 0.875));
+  for (int v = int(c.pixel.y()) - 120; v <= int(c.pixel.y()) + 120; v += 2)
+    for (int u = int(c.pixel.x()) - 120; u <= int(c.pixel.x()) + 120; u += 2) {
+      const Unprojection r = cam.model.unproject({double(u), double(v)});
+      if (!r.valid) continue;
+      const Eigen::Vector3d d = cam.vehicle_from_camera.rotation() * r.ray;
+      if (d.z() >= 0) continue;
+      CloudPoint p;
+      p.p_vehicle = (o + (z_m - o.z()) / d.z() * d).cast<float>();
+      cloud.points.push_back(p);
+    }
+  return cloud;
+}
+
 // The 80-px (scan image) window centred on the person's middle (0.875 m up), as a detector
 // trained on centred people reports it, in the fisheye image's pixels.
 WindowHit window_on(const RigCamera& cam, const Eigen::Vector2d& xy) {
@@ -77,6 +97,41 @@ TEST(WindowTo3d, StereoPointsPlaceTheCuboidOnThePerson) {
     EXPECT_NEAR(o.scores.at("pedestrian"), 1 / (1 + std::exp(-3.0)), 1e-6);
     EXPECT_EQ(o.polygon.size(), 4u);
   }
+}
+
+TEST(WindowTo3d, WindowsOnTheFloorOrAShelfAreNotPeople) {
+  const Rig rig = default_forklift_rig();
+  WindowTo3d lifter(rig.left(), {});
+  WindowTo3dOptions unchecked;
+  unchecked.min_height_m = 0;
+  unchecked.max_height_m = 100;
+  WindowTo3d keep_all(rig.left(), unchecked);
+  for (const Eigen::Vector2d& xy : kPlaces) {
+    SCOPED_TRACE(xy.transpose());
+    const WindowHit h = window_on(rig.left(), xy);
+    // Bare floor under the window; a shelf 2.4 m up filling the window's centre.
+    const PointCloud floor = plane_cloud(rig.left(), xy, 0.0);
+    const PointCloud shelf = plane_cloud(rig.left(), xy, 2.4);
+    for (const PointCloud* cloud : {&floor, &shelf}) {
+      std::vector<Obstacle> out;
+      lifter.lift({h}, *cloud, out);
+      EXPECT_TRUE(out.empty());
+      keep_all.lift({h}, *cloud, out);
+      EXPECT_EQ(out.size(), 1u);  // kept without the check, placed from its points
+      EXPECT_FALSE(out.empty() || out[0].ground_fallback);
+    }
+    // A person passes (StereoPointsPlaceTheCuboidOnThePerson), and so does a window without
+    // points: it cannot be checked.
+    std::vector<Obstacle> out;
+    lifter.lift({h}, person_cloud(rig.left(), xy), out);
+    lifter.lift({h}, PointCloud{}, out);
+    ASSERT_EQ(out.size(), 2u);
+    EXPECT_FALSE(out[0].ground_fallback);
+    EXPECT_TRUE(out[1].ground_fallback);
+  }
+  WindowTo3dOptions bad;
+  bad.max_height_m = 0.2;
+  EXPECT_THROW(WindowTo3d(rig.left(), bad), Error);
 }
 
 TEST(WindowTo3d, WithoutStereoPointsTheFeetRayMeetsTheGround) {
