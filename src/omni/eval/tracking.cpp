@@ -48,6 +48,9 @@ double rms(const std::vector<double>& v) {
 struct RowState {
   bool pedestrian_row = false;
   bool class_aware = false;  // pedestrian row only: pedestrian predictions against GT pedestrians
+  // Pedestrian row of a pedestrian detector's source (EvalOptions::pedestrian_detector_sources):
+  // every prediction is a pedestrian claim, whatever class a classifier gave it.
+  bool all_pedestrian_claims = false;
   MotRow row;
   std::vector<std::pair<std::int64_t, std::int64_t>> previous;  // last frame's (GT id, pred id) TPs
   std::map<std::int64_t, std::int64_t> last_pred_of_gt;       // for the ID switches
@@ -76,7 +79,9 @@ void step(RowState& s, const std::vector<const Obstacle*>& all_preds, const std:
   // The row's predictions and GT candidates.
   std::vector<const Obstacle*> preds;
   for (const Obstacle* p : all_preds)
-    if (!(s.pedestrian_row && s.class_aware) || p->cls == ObjectClass::kPedestrian) preds.push_back(p);
+    if (!(s.pedestrian_row && s.class_aware) || s.all_pedestrian_claims ||
+        p->cls == ObjectClass::kPedestrian)
+      preds.push_back(p);
   std::vector<int> cand;  // GT indices that take part in the matching
   std::vector<bool> target(gt.size(), false);  // counted GT objects this row is after
   for (std::size_t g = 0; g < gt.size(); ++g) {
@@ -287,7 +292,11 @@ TrackingReport evaluate_tracking(const std::vector<GtFrame>& gt, const std::vect
                                     name) != o.class_agnostic_sources.end();
     RowState all, ped;
     ped.pedestrian_row = true;
-    ped.class_aware = !agnostic && labels;
+    const bool detector =
+        std::find(o.pedestrian_detector_sources.begin(), o.pedestrian_detector_sources.end(),
+                  name) != o.pedestrian_detector_sources.end();
+    ped.class_aware = !agnostic && (labels || detector);
+    ped.all_pedestrian_claims = ped.class_aware && detector;
     TrackingSourceResult& res = report.sources[name];
     res.class_aware = ped.class_aware;
     std::vector<const Obstacle*> preds;

@@ -173,6 +173,30 @@ TEST(Tracking, VelocityAndHeadingErrorOfWalkingPedestriansAndMovingAgvs) {
   EXPECT_NE(format_tracking(evaluate_tracking(s.gt, s.pred, EvalOptions{})).find("MOTA"), std::string::npos);
 }
 
+// The window detector's source is scored as the detector alone, as in Table II: a hypothesis the
+// classifier called large_obstacle still counts as the detector's pedestrian.
+TEST(Tracking, WindowHypothesesArePedestrianClaims) {
+  Sequence s;
+  for (int k = 0; k < 3; ++k) {
+    s.frame({gt(1, 2, 0), gt(2, 6, 1, ObjectClass::kLargeObstacle)}, {});
+    Obstacle on_person = pred(k, 2, 0, ""), on_box = pred(k + 10, 6, 1, "");
+    on_person.cls = ObjectClass::kLargeObstacle;  // relabelled by a classifier
+    s.pred.back().hypotheses["window"] = {on_person, on_box};
+  }
+  const MotCounts c =
+      evaluate_tracking(s.gt, s.pred, EvalOptions{}, {}).sources.at("window").pedestrian.counts;
+  EXPECT_EQ(c.tp, 3);
+  EXPECT_EQ(c.fp, 3);  // the one on the box, a pedestrian claim
+  EXPECT_EQ(c.fn, 0);
+  EvalOptions classes;
+  classes.pedestrian_detector_sources = {};
+  const MotCounts k =
+      evaluate_tracking(s.gt, s.pred, classes, {}).sources.at("window").pedestrian.counts;
+  EXPECT_EQ(k.tp, 0);
+  EXPECT_EQ(k.fp, 3);
+  EXPECT_EQ(k.fn, 3);
+}
+
 TEST(Tracking, EmptyPredictionsAndEmptyScenes) {
   Sequence s;
   s.frame({gt(1, 2, 0)}, {});
