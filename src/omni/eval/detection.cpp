@@ -40,11 +40,12 @@ int distance_bin(const GtObject& g, const std::vector<double>& edges) {
 }
 
 // The outcome of one prediction: a match to a counted GT object is a true positive; a match to a
-// GT object that does not count, or a centre on a structure footprint, is ignored; else false.
+// GT object that does not count, or an unmatched one on structure or outside the area of interest,
+// is ignored; else false.
 Outcome outcome_of(int g, const std::vector<bool>& counted, const Obstacle& p,
-                   const std::vector<GtObject>& gt) {
+                   const std::vector<GtObject>& gt, const EvalOptions& o) {
   if (g >= 0 && counted[g]) return Outcome::kTruePositive;
-  if (g >= 0 || on_structure(p, gt)) return Outcome::kIgnored;
+  if (g >= 0 || unmatched_is_ignored(p, gt, o)) return Outcome::kIgnored;
   return Outcome::kFalsePositive;
 }
 
@@ -216,6 +217,11 @@ bool inside_area_of_interest(const Eigen::Vector2d& xy, const EvalOptions& o) {
   return dx * dx + dy * dy <= 1.0;
 }
 
+bool unmatched_is_ignored(const Obstacle& p, const std::vector<GtObject>& gt, const EvalOptions& o) {
+  if (on_structure(p, gt)) return true;
+  return o.ignore_outside_predictions && !inside_area_of_interest(ground_xy(p.cuboid), o);
+}
+
 bool counts_towards_recall(const GtObject& g, const EvalOptions& o) {
   return g.cls != ObjectClass::kStructure && inside_area_of_interest(ground_xy(g.cuboid), o) &&
          std::max(g.visible_left, g.visible_right) >= o.min_visible;
@@ -286,7 +292,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
   r.match = greedy_match(preds, gt, o);
   std::vector<bool> found(gt.size(), false);
   for (std::size_t p = 0; p < preds.size(); ++p) {
-    r.all_outcome.push_back(outcome_of(r.match[p], counted, preds[p], gt));
+    r.all_outcome.push_back(outcome_of(r.match[p], counted, preds[p], gt, o));
     add_outcome(r.all, r.all_outcome.back(), preds[p], gt, o);
     if (r.match[p] >= 0) found[r.match[p]] = true;
   }
@@ -316,7 +322,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
     const std::vector<int> m = greedy_match(pp, gp, o);
     for (std::size_t i = 0; i < pp.size(); ++i) {
       const int g = m[i] >= 0 ? gp_index[m[i]] : -1;
-      const Outcome out = outcome_of(g, counted, pp[i], gt);
+      const Outcome out = outcome_of(g, counted, pp[i], gt, o);
       r.pedestrian_outcome[pp_index[i]] = out;
       r.pedestrian_match[pp_index[i]] = g;
       add_outcome(r.pedestrian, out, pp[i], gt, o);
@@ -329,7 +335,7 @@ FrameSourceResult evaluate_frame(const std::vector<Obstacle>& preds,
       Outcome out;
       if (g >= 0 && is_ped[g] && counted[g])
         out = Outcome::kTruePositive;
-      else if (g >= 0 || on_structure(preds[p], gt))
+      else if (g >= 0 || unmatched_is_ignored(preds[p], gt, o))
         out = Outcome::kIgnored;
       else
         out = Outcome::kFalsePositive;

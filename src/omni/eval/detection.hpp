@@ -33,6 +33,10 @@ struct EvalOptions {
   // m, >= 0: a false positive is put with the GT object whose footprint lies nearest its centre,
   // when within this distance ("none" beyond): what the false positives are made of.
   double fp_near_m = 0.35;
+  // A prediction that matches no GT object and whose centre lies outside the area of interest is
+  // ignored rather than false: the region is not measured, as a GT object there does not count.
+  // false: it is a false positive (wherever a detector looks).
+  bool ignore_outside_predictions = true;
   // Sources that detect pedestrians only (the window detector): every hypothesis is one of the
   // detector's pedestrian proposals, so their pedestrian row counts them all, whatever class a
   // later classifier gave them (Table II's detector alone). When a classifier relabelled them
@@ -56,6 +60,8 @@ struct EvalOptions {
     v("class_agnostic_sources", class_agnostic_sources, "sources whose hypotheses carry no class");
     v("distance_bins_m", distance_bins_m, "m, increasing bin edges for per-distance recall");
     v("fp_near_m", fp_near_m, "m, >= 0, a false positive within this of a GT footprint is near it");
+    v("ignore_outside_predictions", ignore_outside_predictions,
+      "an unmatched prediction outside the area of interest is ignored, not false");
     v("pedestrian_detector_sources", pedestrian_detector_sources,
       "sources that detect pedestrians only: each hypothesis is a pedestrian proposal");
     v("curve_step", curve_step, "model score, > 0, threshold step of the detector's curve");
@@ -65,6 +71,9 @@ struct EvalOptions {
 
 // Whether a ground-plane point lies inside the area-of-interest ellipse (boundary included).
 bool inside_area_of_interest(const Eigen::Vector2d& xy, const EvalOptions& o);
+// Whether an unmatched prediction is ignored rather than false: its centre on a structure
+// footprint, or (ignore_outside_predictions) outside the area of interest.
+bool unmatched_is_ignored(const Obstacle& p, const std::vector<GtObject>& gt, const EvalOptions& o);
 // Whether a GT object counts towards recall: not structure, centre inside the area of interest,
 // at least min_visible visible in either camera.
 bool counts_towards_recall(const GtObject& g, const EvalOptions& o);

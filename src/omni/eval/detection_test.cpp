@@ -193,6 +193,34 @@ TEST(Eval, HiddenAndOutsideObjectsAreNeitherTrueNorFalse) {
   }
 }
 
+TEST(Eval, UnmatchedPredictionsOutsideTheAreaOfInterestAreIgnored) {
+  // The ellipse is 11 x 4 m: (0, 5) and (12, 0) lie outside it, (8, -2) inside.
+  GtFrame g;
+  g.objects = {gt_object(1, ObjectClass::kPedestrian, 3, 0),
+               gt_object(2, ObjectClass::kPedestrian, 0, 5.2)};  // outside: not counted
+  ResultFrame p;
+  p.hypotheses["window"] = {prediction(ObjectClass::kPedestrian, 3, 0.1),    // hit
+                            prediction(ObjectClass::kPedestrian, 8, -2),     // phantom inside
+                            prediction(ObjectClass::kPedestrian, 12, 0),     // phantom outside
+                            prediction(ObjectClass::kPedestrian, 0, 5.1)};   // on the outside one
+  const Counts c = evaluate({g}, {p}, EvalOptions{}).sources.at("window").pedestrian.counts;
+  EXPECT_EQ(c.tp, 1);
+  EXPECT_EQ(c.fp, 1);
+  EXPECT_EQ(c.ignored, 2);
+  // Counted wherever a detector looks: the phantom outside is false.
+  EvalOptions everywhere;
+  everywhere.ignore_outside_predictions = false;
+  const Counts e = evaluate({g}, {p}, everywhere).sources.at("window").pedestrian.counts;
+  EXPECT_EQ(e.fp, 2);
+  EXPECT_EQ(e.ignored, 1);
+  // A prediction just outside matched to a counted GT object inside is still a hit.
+  GtFrame edge;
+  edge.objects = {gt_object(1, ObjectClass::kPedestrian, 0, 3.8)};
+  ResultFrame q;
+  q.hypotheses["dem"] = {prediction(ObjectClass::kLargeObstacle, 0, 4.2)};
+  EXPECT_EQ(evaluate({edge}, {q}, EvalOptions{}).sources.at("dem").pedestrian.counts.tp, 1);
+}
+
 TEST(Eval, PredictionsOnStructureAreIgnored) {
   GtObject rack = gt_object(1, ObjectClass::kStructure, 5, 3);
   rack.cuboid.size = {8, 1, 3};
@@ -444,7 +472,7 @@ TEST(Eval, FalsePositivesArePutWithTheObjectNearestThem) {
       prediction(ObjectClass::kLargeObstacle, 6, 0),     // the AGV
       prediction(ObjectClass::kLargeObstacle, 7.2, 0.2, 0.2),  // a second piece of it: 0.2 m off
       prediction(ObjectClass::kLargeObstacle, 2, 2.5, 0.2),    // rack smear, 0.25 m in front
-      prediction(ObjectClass::kLargeObstacle, 9, -2.5, 0.2)};  // a phantom
+      prediction(ObjectClass::kLargeObstacle, 8, -2, 0.2)};  // a phantom
   const EvalReport r = evaluate({g}, {p}, EvalOptions{}, {}, /*details=*/true);
   const std::map<std::string, std::int64_t> want = {{"agv", 1}, {"structure", 1}, {"none", 1}};
   const SourceResult& dem = r.sources.at("dem");

@@ -23,12 +23,6 @@ json ratio_json(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
 
 Eigen::Vector2d ground_xy(const Cuboid& c) { return c.center.head<2>(); }
 
-bool on_structure(const Obstacle& p, const std::vector<GtObject>& gt) {
-  for (const GtObject& g : gt)
-    if (g.cls == ObjectClass::kStructure && g.cuboid.footprint_contains(ground_xy(p.cuboid))) return true;
-  return false;
-}
-
 // Nearest-rank percentile of unsorted values (NaN when empty).
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return kNaN;
@@ -141,7 +135,7 @@ void step(RowState& s, const std::vector<const Obstacle*>& all_preds, const std:
         add_velocity(s.row.velocity["pedestrian"], *preds[p], gt[g]);
       if (!s.pedestrian_row && gt[g].cls == ObjectClass::kAgv && speed >= t.agv_min_speed_mps)
         add_velocity(s.row.velocity["agv"], *preds[p], gt[g]);
-    } else if (g >= 0 || on_structure(*preds[p], gt)) {
+    } else if (g >= 0 || unmatched_is_ignored(*preds[p], gt, o)) {
       ++c.ignored;
     } else {
       ++c.fp;
