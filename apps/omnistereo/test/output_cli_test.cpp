@@ -250,7 +250,10 @@ TEST(OutputCli, SkipBadLinesSkipsInvalidUtf8AndWritesTheReport) {
   EXPECT_EQ(slurp(dir / "report.json").find("previous"), std::string::npos);
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  EXPECT_EQ(names.size(), 2u) << "a temporary file was left behind";
+  // run/, report.json and, when the run has window detections, the detector's curve picture.
+  const std::size_t curve = report["curves"].contains("window") ? 1 : 0;
+  EXPECT_EQ(curve, fs::exists(dir / "report_window_curve.png") ? 1u : 0u);
+  EXPECT_EQ(names.size(), 2u + curve) << "a temporary file was left behind";
 }
 
 TEST(OutputCli, ASecondRunOnAFolderInUseFailsAtOnce) {
