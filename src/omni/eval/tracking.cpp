@@ -23,12 +23,6 @@ json ratio_json(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
 
 Eigen::Vector2d ground_xy(const Cuboid& c) { return c.center.head<2>(); }
 
-bool on_structure(const Obstacle& p, const std::vector<GtObject>& gt) {
-  for (const GtObject& g : gt)
-    if (g.cls == ObjectClass::kStructure && g.cuboid.footprint_contains(ground_xy(p.cuboid))) return true;
-  return false;
-}
-
 // Nearest-rank percentile of unsorted values (NaN when empty).
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return kNaN;
@@ -48,6 +42,9 @@ double rms(const std::vector<double>& v) {
 struct RowState {
   bool pedestrian_row = false;
   bool class_aware = false;  // pedestrian row only: pedestrian predictions against GT pedestrians
+  // Pedestrian row of a pedestrian detector's source (EvalOptions::pedestrian_detector_sources):
+  // every prediction is a pedestrian claim, whatever class a classifier gave it.
+  bool all_pedestrian_claims = false;
   MotRow row;
   std::vector<std::pair<std::int64_t, std::int64_t>> previous;  // last frame's (GT id, pred id) TPs
   std::map<std::int64_t, std::int64_t> last_pred_of_gt;       // for the ID switches
@@ -76,7 +73,9 @@ void step(RowState& s, const std::vector<const Obstacle*>& all_preds, const std:
   // The row's predictions and GT candidates.
   std::vector<const Obstacle*> preds;
   for (const Obstacle* p : all_preds)
-    if (!(s.pedestrian_row && s.class_aware) || p->cls == ObjectClass::kPedestrian) preds.push_back(p);
+    if (!(s.pedestrian_row && s.class_aware) || s.all_pedestrian_claims ||
+        p->cls == ObjectClass::kPedestrian)
+      preds.push_back(p);
   std::vector<int> cand;  // GT indices that take part in the matching
   std::vector<bool> target(gt.size(), false);  // counted GT objects this row is after
   for (std::size_t g = 0; g < gt.size(); ++g) {
@@ -136,7 +135,7 @@ void step(RowState& s, const std::vector<const Obstacle*>& all_preds, const std:
         add_velocity(s.row.velocity["pedestrian"], *preds[p], gt[g]);
       if (!s.pedestrian_row && gt[g].cls == ObjectClass::kAgv && speed >= t.agv_min_speed_mps)
         add_velocity(s.row.velocity["agv"], *preds[p], gt[g]);
-    } else if (g >= 0 || on_structure(*preds[p], gt)) {
+    } else if (g >= 0 || unmatched_is_ignored(*preds[p], gt, o)) {
       ++c.ignored;
     } else {
       ++c.fp;
@@ -287,7 +286,11 @@ TrackingReport evaluate_tracking(const std::vector<GtFrame>& gt, const std::vect
                                     name) != o.class_agnostic_sources.end();
     RowState all, ped;
     ped.pedestrian_row = true;
-    ped.class_aware = !agnostic && labels;
+    const bool detector =
+        std::find(o.pedestrian_detector_sources.begin(), o.pedestrian_detector_sources.end(),
+                  name) != o.pedestrian_detector_sources.end();
+    ped.class_aware = !agnostic && (labels || detector);
+    ped.all_pedestrian_claims = ped.class_aware && detector;
     TrackingSourceResult& res = report.sources[name];
     res.class_aware = ped.class_aware;
     std::vector<const Obstacle*> preds;
