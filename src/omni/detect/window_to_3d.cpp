@@ -104,7 +104,8 @@ void WindowTo3d::lift(const std::vector<WindowHit>& hits, const PointCloud& clou
     if (int(xs_.size()) >= options_.min_points) {
       // Not a standing person: the floor or a low object's top, a shelf above head height.
       const float z = median_of(zs_);
-      if (z < options_.min_height_m || z > options_.max_height_m) continue;
+      if (options_.person_check && (z < options_.min_height_m || z > options_.max_height_m))
+        continue;
       Eigen::Vector2d xy(median_of(xs_), median_of(ys_));
       const Eigen::Vector2d away = xy - cam;
       if (away.norm() > 1e-6) xy += options_.behind_m * away.normalized();

@@ -31,9 +31,10 @@ struct WindowTo3dOptions {
   double feet_fraction = 0.4;  // [0, 1], see above
   double behind_m = 0.1;       // m, [0, 1]: body axis behind the visible surface
   std::array<double, 3> size_m{0.5, 0.5, 2.0};  // cuboid length, width, height
-  // m: the range the median height of the centre region's stereo points must lie in (a person's
-  // middle); a window outside it is not a standing person and is dropped. 0 and a large
-  // max_height_m check nothing.
+  // The person check: the median height of the centre region's stereo points must lie in
+  // [min_height_m, max_height_m] (m; a standing person's middle), else the window is not a
+  // standing person and is dropped. Off: every window is placed.
+  bool person_check = true;
   double min_height_m = 0.3;
   double max_height_m = 2.0;
 
@@ -46,6 +47,7 @@ struct WindowTo3dOptions {
       "image centre (1)");
     v("behind_m", behind_m, "m, [0, 1], the body's axis behind its stereo points");
     v("size_m", size_m, "m, cuboid length, width, height, each > 0");
+    v("person_check", person_check, "drop windows whose centre points are not a person's height");
     v("min_height_m", min_height_m,
       "m, [0, 3], centre points' median height below this: not a person, dropped");
     v("max_height_m", max_height_m,

@@ -103,8 +103,7 @@ TEST(WindowTo3d, WindowsOnTheFloorOrAShelfAreNotPeople) {
   const Rig rig = default_forklift_rig();
   WindowTo3d lifter(rig.left(), {});
   WindowTo3dOptions unchecked;
-  unchecked.min_height_m = 0;
-  unchecked.max_height_m = 100;
+  unchecked.person_check = false;
   WindowTo3d keep_all(rig.left(), unchecked);
   for (const Eigen::Vector2d& xy : kPlaces) {
     SCOPED_TRACE(xy.transpose());

@@ -154,8 +154,7 @@ TEST(Pipeline, WindowDetectorStageLiftsItsWindows) {
   options.detector.cascade = false;
   // Every window lifted: the person check (a standing person's height at the window's centre)
   // would drop the floor windows a random model passes.
-  options.detector.cuboid.min_height_m = 0;
-  options.detector.cuboid.max_height_m = 100;
+  options.detector.cuboid.person_check = false;
   const AcfWindowLayout layout = options.detector.layout();
   const int n = layout.num_features();
   std::mt19937 rng(3);
