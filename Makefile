@@ -39,14 +39,15 @@ fuzz:
 	bash fuzz/run.sh $(FUZZ_BUILD_DIR) $(FUZZ_SECONDS) $(FUZZ_JOBS)
 
 # Reproduces the shipped pedestrian window detector (docs/detector.md, models/pedestrian-acf.txt):
-# renders the training scenes (random seeds 1000-1149) and two held-out evaluation sets, then
-# trains. `make demo` uses the shipped model and never trains.
+# renders the training scenes (random seeds 1010-1259, scene generator 2; 1000-1009 are kept for
+# choosing the operating point) and two held-out evaluation sets, then trains. `make demo` uses
+# the shipped model and never trains.
 DATASETS ?= $(BUILD_DIR)/datasets
 models: build
 	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/pedestrians \
-	  --seeds 1000:1150 --generator 1 --frames-per-seed 6 --force
+	  --seeds 1010:1260 --generator 2 --frames-per-seed 4 --force
 	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/heldout-seeds \
-	  --seeds 500:510,7,13,21,42,77 --generator 1 --frames-per-seed 4 --allow-held-out \
+	  --seeds 500:510,7,13,21,42,77 --generator 2 --frames-per-seed 4 --allow-held-out \
 	  --negatives-per-frame 0 --angles "" --force
 	$(BUILD_DIR)/bin/omnistereo -q dataset pedestrians --out $(DATASETS)/warehouse-basic \
 	  --seeds none --scenario warehouse-basic --frames-per-seed 20 --allow-held-out \
