@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "omni/boost/model.hpp"
+#include "omni/core/thread_pool.hpp"
 
 namespace omni {
 
@@ -52,95 +53,120 @@ float median_of(std::vector<float>& v) {
 }  // namespace
 
 void WindowTo3d::lift(const std::vector<WindowHit>& hits, const PointCloud& cloud,
-                      std::vector<Obstacle>& out, std::int64_t first_id) {
+                      std::vector<Obstacle>& out, std::int64_t first_id, ThreadPool* pool) {
   if (hits.empty()) return;
-  const Fisheye& model = camera_.model;
+  const bool parallel = pool && pool->size() > 1;
   // The cloud in the camera frame, once a frame (only when there is something to lift).
   cam_points_.resize(cloud.size());
   const Eigen::Matrix3f R = camera_from_vehicle_.rotation().cast<float>();
   const Eigen::Vector3f t = camera_from_vehicle_.translation().cast<float>();
-  for (std::size_t i = 0; i < cloud.size(); ++i) cam_points_[i] = R * cloud.points[i].p_vehicle + t;
-  const Eigen::Vector2d centre(model.cx(), model.cy());
+  const auto transform = [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) cam_points_[i] = R * cloud.points[i].p_vehicle + t;
+  };
+  if (parallel && cloud.size() > 4096)
+    pool->parallel_for(0, cloud.size(), transform);
+  else
+    transform(0, cloud.size());
+  // Each hit on its own (over the pool: a frame's hits each scan the whole cloud), into its slot;
+  // then the placed ones in hit order, so the output does not depend on the threads.
+  slots_.resize(hits.size());
+  placed_.assign(hits.size(), 0);
+  const auto place = [&](std::size_t b, std::size_t e) {
+    thread_local std::vector<float> xs, ys, zs;
+    for (std::size_t k = b; k < e; ++k) placed_[k] = lift_one(hits[k], cloud, xs, ys, zs, slots_[k]);
+  };
+  if (parallel && hits.size() > 1)
+    pool->parallel_for(0, hits.size(), place, hits.size());
+  else
+    place(0, hits.size());
   std::int64_t id = first_id;
-  for (const WindowHit& h : hits) {
-    const ScoredBox& b = h.box;
-    const Eigen::Vector2d c(b.cx(), b.cy());
-    const double half_x = 0.5 * (b.x1 - b.x0) * options_.center_px / h.window_px;
-    const double half_y = 0.5 * (b.y1 - b.y0) * options_.center_px / h.window_px;
-    // A cone around the centre ray holding the centre region (its corners' rays), to project
-    // only the points that may fall in it.
-    const Unprojection uc = model.unproject(c);
-    double cos_max = 1.0;
-    bool cone_ok = uc.valid;
-    for (int k = 0; k < 4 && cone_ok; ++k) {
-      const Unprojection u =
-          model.unproject({c.x() + (k & 1 ? half_x : -half_x), c.y() + (k & 2 ? half_y : -half_y)});
-      cone_ok = u.valid;
-      if (u.valid) cos_max = std::min(cos_max, uc.ray.dot(u.ray));
+  for (std::size_t k = 0; k < hits.size(); ++k)
+    if (placed_[k]) {
+      slots_[k].id = id++;
+      out.push_back(std::move(slots_[k]));
     }
-    xs_.clear();
-    ys_.clear();
-    zs_.clear();
-    if (cone_ok) {
-      const Eigen::Vector3f axis = uc.ray.cast<float>();
-      const float cos2 = float(cos_max * cos_max) * 0.999f;
-      for (std::size_t i = 0; i < cam_points_.size(); ++i) {
-        const Eigen::Vector3f& q = cam_points_[i];
-        const float d = axis.dot(q);
-        if (d <= 0 || d * d < cos2 * q.squaredNorm()) continue;
-        const Projection p = model.project(q.cast<double>());
-        if (!p.valid || std::abs(p.pixel.x() - c.x()) > half_x ||
-            std::abs(p.pixel.y() - c.y()) > half_y)
-          continue;
-        const Eigen::Vector3f& v = cloud.points[i].p_vehicle;
-        xs_.push_back(v.x());
-        ys_.push_back(v.y());
-        zs_.push_back(v.z());
-      }
-    }
-    Eigen::Vector3d ground;
-    bool fallback = false;
-    const Eigen::Vector2d cam = (camera_.vehicle_from_camera * Eigen::Vector3d::Zero()).head<2>();
-    if (int(xs_.size()) >= options_.min_points) {
-      // Not a standing person: the floor or a low object's top, a shelf above head height.
-      const float z = median_of(zs_);
-      if (options_.person_check && (z < options_.min_height_m || z > options_.max_height_m))
-        continue;
-      Eigen::Vector2d xy(median_of(xs_), median_of(ys_));
-      const Eigen::Vector2d away = xy - cam;
-      if (away.norm() > 1e-6) xy += options_.behind_m * away.normalized();
-      ground = {xy.x(), xy.y(), 0.0};
-    } else {
-      // From the window centre toward the image centre, feet_fraction of the way to the
-      // window's edge along that line (not past the image centre).
-      const Eigen::Vector2d to_centre = centre - c;
-      Eigen::Vector2d feet = c;
-      const double dist = to_centre.norm();
-      if (dist > 1e-9) {
-        const Eigen::Vector2d u = to_centre / dist;
-        const double hx = 0.5 * (b.x1 - b.x0), hy = 0.5 * (b.y1 - b.y0);
-        const double edge = std::min(std::abs(u.x()) > 1e-12 ? hx / std::abs(u.x()) : 1e300,
-                                     std::abs(u.y()) > 1e-12 ? hy / std::abs(u.y()) : 1e300);
-        feet = c + std::min(dist, options_.feet_fraction * edge) * u;
-      }
-      if (!ground_point(feet, ground)) continue;
-      fallback = true;
-    }
-    Obstacle o;
-    o.id = id++;
-    o.cls = ObjectClass::kPedestrian;
-    o.source = "window";
-    o.scores["pedestrian"] = BoostModel::probability(float(b.score));
-    o.cuboid.size = {options_.size_m[0], options_.size_m[1], options_.size_m[2]};
-    o.cuboid.center = {ground.x(), ground.y(), 0.5 * options_.size_m[2]};
-    // Facing the camera (the box is square by default, so this only orients the footprint).
-    o.cuboid.yaw = std::atan2(ground.y() - cam.y(), ground.x() - cam.x());
-    for (const Eigen::Vector2d& p : o.cuboid.footprint()) o.polygon.push_back(p);
-    o.polygon_visible.assign(o.polygon.size(), 1);
-    o.window = WindowBox{b.x0, b.y0, b.x1, b.y1, b.score};
-    o.ground_fallback = fallback;
-    out.push_back(std::move(o));
+}
+
+bool WindowTo3d::lift_one(const WindowHit& h, const PointCloud& cloud, std::vector<float>& xs,
+                          std::vector<float>& ys, std::vector<float>& zs, Obstacle& o) const {
+  const Fisheye& model = camera_.model;
+  const Eigen::Vector2d centre(model.cx(), model.cy());
+  const ScoredBox& b = h.box;
+  const Eigen::Vector2d c(b.cx(), b.cy());
+  const double half_x = 0.5 * (b.x1 - b.x0) * options_.center_px / h.window_px;
+  const double half_y = 0.5 * (b.y1 - b.y0) * options_.center_px / h.window_px;
+  // A cone around the centre ray holding the centre region (its corners' rays), to project
+  // only the points that may fall in it.
+  const Unprojection uc = model.unproject(c);
+  double cos_max = 1.0;
+  bool cone_ok = uc.valid;
+  for (int k = 0; k < 4 && cone_ok; ++k) {
+    const Unprojection u =
+        model.unproject({c.x() + (k & 1 ? half_x : -half_x), c.y() + (k & 2 ? half_y : -half_y)});
+    cone_ok = u.valid;
+    if (u.valid) cos_max = std::min(cos_max, uc.ray.dot(u.ray));
   }
+  xs.clear();
+  ys.clear();
+  zs.clear();
+  if (cone_ok) {
+    const Eigen::Vector3f axis = uc.ray.cast<float>();
+    const float cos2 = float(cos_max * cos_max) * 0.999f;
+    for (std::size_t i = 0; i < cam_points_.size(); ++i) {
+      const Eigen::Vector3f& q = cam_points_[i];
+      const float d = axis.dot(q);
+      if (d <= 0 || d * d < cos2 * q.squaredNorm()) continue;
+      const Projection p = model.project(q.cast<double>());
+      if (!p.valid || std::abs(p.pixel.x() - c.x()) > half_x ||
+          std::abs(p.pixel.y() - c.y()) > half_y)
+        continue;
+      const Eigen::Vector3f& v = cloud.points[i].p_vehicle;
+      xs.push_back(v.x());
+      ys.push_back(v.y());
+      zs.push_back(v.z());
+    }
+  }
+  Eigen::Vector3d ground;
+  bool fallback = false;
+  const Eigen::Vector2d cam = (camera_.vehicle_from_camera * Eigen::Vector3d::Zero()).head<2>();
+  if (int(xs.size()) >= options_.min_points) {
+    // Not a standing person: the floor or a low object's top, a shelf above head height.
+    const float z = median_of(zs);
+    if (options_.person_check && (z < options_.min_height_m || z > options_.max_height_m))
+      return false;
+    Eigen::Vector2d xy(median_of(xs), median_of(ys));
+    const Eigen::Vector2d away = xy - cam;
+    if (away.norm() > 1e-6) xy += options_.behind_m * away.normalized();
+    ground = {xy.x(), xy.y(), 0.0};
+  } else {
+    // From the window centre toward the image centre, feet_fraction of the way to the
+    // window's edge along that line (not past the image centre).
+    const Eigen::Vector2d to_centre = centre - c;
+    Eigen::Vector2d feet = c;
+    const double dist = to_centre.norm();
+    if (dist > 1e-9) {
+      const Eigen::Vector2d u = to_centre / dist;
+      const double hx = 0.5 * (b.x1 - b.x0), hy = 0.5 * (b.y1 - b.y0);
+      const double edge = std::min(std::abs(u.x()) > 1e-12 ? hx / std::abs(u.x()) : 1e300,
+                                   std::abs(u.y()) > 1e-12 ? hy / std::abs(u.y()) : 1e300);
+      feet = c + std::min(dist, options_.feet_fraction * edge) * u;
+    }
+    if (!ground_point(feet, ground)) return false;
+    fallback = true;
+  }
+  o = Obstacle{};
+  o.cls = ObjectClass::kPedestrian;
+  o.source = "window";
+  o.scores["pedestrian"] = BoostModel::probability(float(b.score));
+  o.cuboid.size = {options_.size_m[0], options_.size_m[1], options_.size_m[2]};
+  o.cuboid.center = {ground.x(), ground.y(), 0.5 * options_.size_m[2]};
+  // Facing the camera (the box is square by default, so this only orients the footprint).
+  o.cuboid.yaw = std::atan2(ground.y() - cam.y(), ground.x() - cam.x());
+  for (const Eigen::Vector2d& p : o.cuboid.footprint()) o.polygon.push_back(p);
+  o.polygon_visible.assign(o.polygon.size(), 1);
+  o.window = WindowBox{b.x0, b.y0, b.x1, b.y1, b.score};
+  o.ground_fallback = fallback;
+  return true;
 }
 
 }  // namespace omni

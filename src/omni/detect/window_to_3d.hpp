@@ -25,6 +25,8 @@
 
 namespace omni {
 
+class ThreadPool;
+
 struct WindowTo3dOptions {
   double center_px = 10;       // side of the centre region, px of the scan image, [1, 80]
   int min_points = 3;          // stereo points needed there, else the ground fallback, >= 1
@@ -74,8 +76,10 @@ class WindowTo3d {
   // person (the centre points' median height in [min_height_m, max_height_m]): source "window",
   // class pedestrian, scores["pedestrian"] = the model probability of the score, window = the
   // box and score, ground_fallback when no stereo point was used. ids: first_id, first_id + 1...
+  // With a pool the hits are placed in parallel (each one scans the cloud); the output is the
+  // same, in hit order.
   void lift(const std::vector<WindowHit>& hits, const PointCloud& cloud, std::vector<Obstacle>& out,
-            std::int64_t first_id = 0);
+            std::int64_t first_id = 0, ThreadPool* pool = nullptr);
 
   // The ground point (vehicle frame, z = 0) the ray through a fisheye pixel meets; false when
   // the ray does not go down.
@@ -85,8 +89,14 @@ class WindowTo3d {
   RigCamera camera_;
   Rigid3 camera_from_vehicle_;
   WindowTo3dOptions options_;
+  // One hit: the cuboid from the centre region's points (xs, ys, zs: the caller's buffers), or
+  // false when it cannot be placed or is not a standing person.
+  bool lift_one(const WindowHit& h, const PointCloud& cloud, std::vector<float>& xs,
+                std::vector<float>& ys, std::vector<float>& zs, Obstacle& o) const;
+
   std::vector<Eigen::Vector3f> cam_points_;  // the cloud in the camera frame (per frame)
-  std::vector<float> xs_, ys_, zs_;
+  std::vector<Obstacle> slots_;              // per hit, this frame
+  std::vector<char> placed_;
 };
 
 }  // namespace omni

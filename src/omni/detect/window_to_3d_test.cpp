@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "omni/core/error.hpp"
+#include "omni/core/thread_pool.hpp"
 
 namespace omni {
 namespace {
@@ -131,6 +132,37 @@ TEST(WindowTo3d, WindowsOnTheFloorOrAShelfAreNotPeople) {
   WindowTo3dOptions bad;
   bad.max_height_m = 0.2;
   EXPECT_THROW(WindowTo3d(rig.left(), bad), Error);
+}
+
+TEST(WindowTo3d, ThePoolPlacesTheSameHitsInTheSameOrder) {
+  const Rig rig = default_forklift_rig();
+  WindowTo3d lifter(rig.left(), {});
+  // Every place's person in one cloud, a window on each, plus one on bare floor (dropped by the
+  // person check) in the middle of the list.
+  PointCloud cloud;
+  std::vector<WindowHit> hits;
+  for (const Eigen::Vector2d& xy : kPlaces) {
+    const PointCloud one = person_cloud(rig.left(), xy);
+    cloud.points.insert(cloud.points.end(), one.points.begin(), one.points.end());
+    hits.push_back(window_on(rig.left(), xy));
+  }
+  const Eigen::Vector2d floor_xy(-3.0, -3.0);
+  const PointCloud floor = plane_cloud(rig.left(), floor_xy, 0.0);
+  cloud.points.insert(cloud.points.end(), floor.points.begin(), floor.points.end());
+  hits.insert(hits.begin() + 2, window_on(rig.left(), floor_xy));
+  std::vector<Obstacle> alone, pooled;
+  lifter.lift(hits, cloud, alone, 7);
+  ThreadPool pool(2);
+  lifter.lift(hits, cloud, pooled, 7, &pool);
+  ASSERT_EQ(alone.size(), hits.size() - 1);
+  ASSERT_EQ(pooled.size(), alone.size());
+  for (std::size_t i = 0; i < alone.size(); ++i) {
+    EXPECT_EQ(pooled[i].id, std::int64_t(7 + i));
+    EXPECT_EQ(pooled[i].id, alone[i].id);
+    EXPECT_EQ(pooled[i].cuboid.center, alone[i].cuboid.center);
+    EXPECT_EQ(pooled[i].ground_fallback, alone[i].ground_fallback);
+    EXPECT_DOUBLE_EQ(pooled[i].window->x0, alone[i].window->x0);
+  }
 }
 
 TEST(WindowTo3d, WithoutStereoPointsTheFeetRayMeetsTheGround) {

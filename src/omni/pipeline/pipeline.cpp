@@ -121,7 +121,8 @@ void Pipeline::process(const FrameRecord& frame, const StereoImages& images, Fra
     std::vector<Obstacle>& hyps = out.result.hypotheses["window"];
     hyps.clear();
     // Ids after the DEM's, so that they are unique within the frame.
-    window_3d_.lift(window_hits_, cloud_, hyps, std::int64_t(dem_hyps.size()));
+    window_3d_.lift(window_hits_, cloud_, hyps, std::int64_t(dem_hyps.size()),
+                    &ThreadPool::shared());
     window_3d_ms = sw.ms();
   }
 
