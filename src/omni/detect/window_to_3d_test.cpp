@@ -13,10 +13,14 @@ namespace {
 // What stereo would see of a standing person (a 0.3 x 0.3 x 1.75 m box at ground position xy):
 // every second pixel of the fisheye image around it cast as a ray, the nearest hit of the box
 // or the ground kept (so hidden surfaces have no points, as in a real cloud).
-PointCloud person_cloud(const RigCamera& cam, const Eigen::Vector2d& xy) {
+PointCloud person_cloud(const RigCamera& cam, const Eigen::Vector2d& xy);
+
+// The rays through the fisheye pixels (every second one) within 120 px of the image of ground
+// position xy's point 0.875 m up, each ending where range(o, d) says (m along the unit ray d
+// from the camera centre o; 1e9 or more: no point).
+template <class Range>
+PointCloud cast_cloud(const RigCamera& cam, const Eigen::Vector2d& xy, Range range) {
   PointCloud cloud;
-  const double h = 0.15, top = 1.75;
-  const Eigen::Vector3d lo(xy.x() - h, xy.y() - h, 0.0), hi(xy.x() + h, xy.y() + h, top);
   const Eigen::Vector3d o = cam.vehicle_from_camera.translation();
   const Projection c =
       cam.model.project(cam.vehicle_from_camera.inverse() * Eigen::Vector3d(xy.x(), xy.y(), 0.875));
@@ -25,14 +29,7 @@ PointCloud person_cloud(const RigCamera& cam, const Eigen::Vector2d& xy) {
       const Unprojection r = cam.model.unproject({double(u), double(v)});
       if (!r.valid) continue;
       const Eigen::Vector3d d = cam.vehicle_from_camera.rotation() * r.ray;
-      double t_near = 0, t_far = 1e9;  // slab test against the box
-      for (int k = 0; k < 3; ++k) {
-        const double t0 = (lo[k] - o[k]) / d[k], t1 = (hi[k] - o[k]) / d[k];
-        t_near = std::max(t_near, std::min(t0, t1));
-        t_far = std::min(t_far, std::max(t0, t1));
-      }
-      double t = t_near <= t_far ? t_near : 1e9;
-      if (d.z() < 0) t = std::min(t, -o.z() / d.z());
+      const double t = range(o, d);
       if (t >= 1e9) continue;
       CloudPoint p;
       p.p_vehicle = (o + t * d).cast<float>();
@@ -41,24 +38,28 @@ PointCloud person_cloud(const RigCamera& cam, const Eigen::Vector2d& xy) {
   return cloud;
 }
 
-// What stereo would see of a horizontal plane z_m high filling the view around ground position
-// xy (the floor: 0; a shelf above head height), cast as person_cloud does.
-PointCloud plane_cloud(const RigCamera& cam, const Eigen::Vector2d& xy, double z_m) {
-  PointCloud cloud;
-  const Eigen::Vector3d o = cam.vehicle_from_camera.translation();
-  const Projection c =
-      cam.model.project(cam.vehicle_from_camera.inverse() * Eigen::Vector3d(xy.x(), xy.y(), 0.875));
-  for (int v = int(c.pixel.y()) - 120; v <= int(c.pixel.y()) + 120; v += 2)
-    for (int u = int(c.pixel.x()) - 120; u <= int(c.pixel.x()) + 120; u += 2) {
-      const Unprojection r = cam.model.unproject({double(u), double(v)});
-      if (!r.valid) continue;
-      const Eigen::Vector3d d = cam.vehicle_from_camera.rotation() * r.ray;
-      if (d.z() >= 0) continue;
-      CloudPoint p;
-      p.p_vehicle = (o + (z_m - o.z()) / d.z() * d).cast<float>();
-      cloud.points.push_back(p);
+PointCloud person_cloud(const RigCamera& cam, const Eigen::Vector2d& xy) {
+  const double h = 0.15, top = 1.75;
+  const Eigen::Vector3d lo(xy.x() - h, xy.y() - h, 0.0), hi(xy.x() + h, xy.y() + h, top);
+  return cast_cloud(cam, xy, [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+    double t_near = 0, t_far = 1e9;  // slab test against the box
+    for (int k = 0; k < 3; ++k) {
+      const double t0 = (lo[k] - o[k]) / d[k], t1 = (hi[k] - o[k]) / d[k];
+      t_near = std::max(t_near, std::min(t0, t1));
+      t_far = std::min(t_far, std::max(t0, t1));
     }
-  return cloud;
+    double t = t_near <= t_far ? t_near : 1e9;
+    if (d.z() < 0) t = std::min(t, -o.z() / d.z());
+    return t;
+  });
+}
+
+// What stereo would see of a horizontal plane z_m high filling the view around ground position
+// xy (the floor: 0; a shelf above head height).
+PointCloud plane_cloud(const RigCamera& cam, const Eigen::Vector2d& xy, double z_m) {
+  return cast_cloud(cam, xy, [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+    return d.z() < 0 ? (z_m - o.z()) / d.z() : 1e9;
+  });
 }
 
 // The 80-px (scan image) window centred on the person's middle (0.875 m up), as a detector
