@@ -2,7 +2,7 @@
 // Measured-shape features of an obstacle, appended to its word histograms (bow_features.hpp) when
 // a classifier model is trained with them: the appearance alone confuses a 1.2 m pallet load seen
 // from above with a person's head and shoulders, and a rack face with an AGV's side, where the
-// cuboid's height tells them apart; the range says which view of the object the fisheye gives
+// cuboid's height can tell them apart; the range says which view of the object the fisheye gives
 // (from above near the vehicle, from the side far away). Not in the paper, whose classifier uses
 // appearance only; a model without them is the paper's (docs/classification.md).
 #include <string>
