@@ -138,7 +138,9 @@ TEST(Tracker, APersonOccludedForAsecondTakesBackTheSameId) {
       list.clear();
       if (!hidden) list.push_back(person(x, 2.0));
       t.update(k * kDt, &p, list);
-      if (k == 14) ASSERT_EQ(list[0].id, 0);
+      if (k == 14) {
+        ASSERT_EQ(list[0].id, 0);
+      }
       if (k >= 15 && k < 27) {
         // Reported for report_coast_frames (1) miss, then kept but not reported.
         EXPECT_EQ(list.size(), k == 15 ? 1u : 0u) << k;
