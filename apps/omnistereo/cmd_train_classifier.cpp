@@ -44,9 +44,9 @@ struct Args {
   double min_visible = 0.3;
   bool flip = true, force = false;
   ClassifierOptions classifier;
-  // Geometry features appended to the word histograms (geometry_features.hpp): "none" or a
-  // comma-separated list of names.
-  std::string geometry = "height_m,distance_m";
+  // Geometry features appended to the word histograms (geometry_features.hpp): names, or
+  // "none" alone.
+  std::vector<std::string> geometry = {"height_m", "distance_m"};
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -178,20 +178,15 @@ Confusion evaluate(const Loaded& l, const std::vector<float>& rows, const Classi
   return c;
 }
 
-std::vector<std::string> parse_geometry(const std::string& list) {
-  std::vector<std::string> names;
-  if (list == "none") return names;
-  std::size_t start = 0;
-  while (start <= list.size()) {
-    const std::size_t comma = std::min(list.find(',', start), list.size());
-    names.push_back(list.substr(start, comma - start));
-    start = comma + 1;
-  }
-  if (!valid_geometry_features(names))
+// The --geometry names, none for "none"; anything else (an unknown name, one twice, nothing)
+// is bad usage.
+std::vector<std::string> checked_geometry(const std::vector<std::string>& names) {
+  if (names.size() == 1 && names[0] == "none") return {};
+  if (names.empty() || !valid_geometry_features(names))
     throw UsageError("", "--geometry",
                      fmt::format("none or distinct names among {}",
                                  fmt::join(geometry_feature_names(), ", ")),
-                     list);
+                     fmt::format("{}", fmt::join(names, ",")));
   return names;
 }
 
@@ -202,7 +197,7 @@ int run(Args& a) {
   check_options(a.codebook);
   check_options(a.boost);
   check_options(a.classifier);
-  const std::vector<std::string> geometry = parse_geometry(a.geometry);
+  const std::vector<std::string> geometry = checked_geometry(a.geometry);
   std::vector<std::pair<std::string, Loaded>> evals;
   for (const std::string& e : a.eval) evals.emplace_back(e, load({e}, a.min_visible, 0, 1));
 
@@ -321,7 +316,8 @@ int run(Args& a) {
         }(),
         a.out, a.codebook.words, a.codebook.iterations, a.descriptors, a.descriptor.cell_px,
         a.descriptor.stride_px, a.descriptor.norm_eps, a.boost.num_trees, a.boost.depth,
-        a.boost.feature_fraction, a.min_visible, a.max_other, a.boost.seed, a.geometry,
+        a.boost.feature_fraction, a.min_visible, a.max_other, a.boost.seed,
+        fmt::join(a.geometry, ","),
         a.flip ? "" : " --no-flip");
     for (const std::string& e : a.eval) command += " --eval " + e;
   }
@@ -472,6 +468,7 @@ const RegisterCommand kTrainClassifier(
       app.add_option("--geometry", a->geometry,
                      "Shape features after the word histograms: none, or a list of height_m, "
                      "distance_m (the paper's classifier: none)")
+          ->delimiter(',')
           ->capture_default_str();
       app.add_flag("--force", a->force, "Overwrite --out and the training record beside it");
       app.add_flag("--flip,!--no-flip", a->flip, "Also train on mirror images")
