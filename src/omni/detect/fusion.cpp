@@ -264,16 +264,16 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
     std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
       return class_probability(out[a]) > class_probability(out[b]);
     });
-    std::vector<char> dropped(out.size(), 0);
+    dropped_.assign(out.size(), 0);
     for (std::size_t k = 0; k < order_.size(); ++k) {
       const int a = order_[k];
-      if (dropped[a]) continue;
+      if (dropped_[a]) continue;
       for (std::size_t l = k + 1; l < order_.size(); ++l) {
         const int b = order_[l];
-        if (dropped[b] || (out[a].cuboid.center.head<2>() - out[b].cuboid.center.head<2>()).norm() >
+        if (dropped_[b] || (out[a].cuboid.center.head<2>() - out[b].cuboid.center.head<2>()).norm() >
                               options_.people.max_centre_m)
           continue;
-        dropped[b] = 1;
+        dropped_[b] = 1;
         ++stats.people_merged;
         if (out[b].source != out[a].source) out[a].source = "both";
       }
@@ -281,7 +281,7 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
     if (stats.people_merged > 0) {
       std::size_t j = 0;
       for (std::size_t i = 0; i < out.size(); ++i)
-        if (!dropped[i]) {
+        if (!dropped_[i]) {
           if (j != i) out[j] = std::move(out[i]);
           ++j;
         }

@@ -153,6 +153,7 @@ class Fusion {
   std::vector<int> members_;
   std::vector<int> order_;
   std::vector<int> window_taken_;
+  std::vector<char> dropped_;  // step 4: per obstacle of the list, dropped as a duplicate
   std::vector<ObjectClass> owner_classes_;  // track_pieces.classes
 };
 
