@@ -661,8 +661,20 @@ json to_json(const EvalReport& r) {
 
 namespace {
 
+// The paper's rows (source, label), in Table II's order: the window detector alone, then (when a
+// classifier relabelled its hypotheses) the window detections the classifier calls pedestrian.
+const std::vector<std::pair<std::string, std::string>>& paper_rows() {
+  static const std::vector<std::pair<std::string, std::string>> rows = {
+      {"window", "Sliding Window"},
+      {"window+classifier", "Sliding Window + classifier"},
+      {"dem", "DEM"},
+      {"fused", "DEM + Sliding Window"}};
+  return rows;
+}
+
 std::string source_label(const std::string& name) {
-  if (name == "window") return "Sliding Window";
+  for (const auto& [source, label] : paper_rows())
+    if (source == name) return label;
   return name;
 }
 
@@ -685,13 +697,7 @@ std::string format_curves(const EvalReport& r) {
 
 std::string format_report(const EvalReport& r) {
   // The paper's rows first, then any other source the results carry.
-  // The window detector alone, then (when a classifier relabelled its hypotheses) the window
-  // detections the classifier calls pedestrian.
-  const std::vector<std::pair<std::string, std::string>> known = {
-      {"window", "Sliding Window"},
-      {"window+classifier", "Sliding Window + classifier"},
-      {"dem", "DEM"},
-      {"fused", "DEM + Sliding Window"}};
+  const std::vector<std::pair<std::string, std::string>>& known = paper_rows();
   std::vector<std::pair<std::string, std::string>> rows;
   for (const auto& k : known)
     if (k.first != "window+classifier" || r.sources.count(k.first)) rows.push_back(k);
