@@ -37,8 +37,8 @@ namespace omni {
 struct FusionOptions {
   struct AgvPieces {
     // Off by default: with today's classifier, which takes rack faces for AGVs on the built-in
-    // scenes, a false AGV swallows the objects beside it (occlusion: final-list all-obstacle
-    // recall 91.2 -> 82.0 %, below the DEM's 86.2 %; docs/fusion.md). track_pieces, on the
+    // scenes, a false AGV swallows the objects beside it and the final list's all-obstacle recall
+    // falls below the DEM's (docs/fusion.md, "What each step brings"). track_pieces, on the
     // voted AGV tracks, holds real vehicles together instead.
     bool enabled = false;
     double margin_m = 0.3;  // m, [0, 2]: footprint gap across which a piece joins the AGV

@@ -41,8 +41,8 @@ std::string_view motion_source_name(MotionSource s);  // "none", "icp", "centroi
 struct TrackerOptions {
   AssociationOptions association;
   // Associate the reported (confirmed, coasting) tracks first and the tentative ones with the
-  // detections left, rather than all tracks at once. Training seeds 21, 22, 24: all-obstacle MOTA
-  // 0.460 / 0.354 / 0.817 -> 0.467 / 0.434 / 0.787 (docs/tracking.md for what it costs).
+  // detections left, rather than all tracks at once: a new track on clutter never takes an
+  // established track's detection (docs/tracking-history.md, "The cascade", has what it measured).
   bool cascade = true;
   IcpOptions icp;
   KalmanOptions kalman;
