@@ -40,7 +40,8 @@ struct Args {
   DescriptorOptions descriptor;
   BoostTrainOptions boost;
   std::size_t descriptors = 1000000;
-  std::size_t max_other = 0;  // 0 = all
+  std::size_t max_other = 0;       // 0 = all
+  std::size_t max_pedestrian = 0;  // 0 = all
   double min_visible = 0.3;
   bool flip = true, force = false;
   ClassifierOptions classifier;
@@ -62,24 +63,38 @@ struct Loaded {
   std::set<std::string> scenes;
 };
 
+// At most `max` of the samples (0 = all), a seeded pick; the salt keeps the classes' picks apart.
+void seeded_pick(std::vector<const ObstacleSample*>& samples, std::size_t max,
+                 std::uint64_t seed, std::uint64_t salt) {
+  if (max == 0 || samples.size() <= max) return;
+  SplitMix64 rng{mix64(seed ^ salt)};
+  for (std::size_t i = samples.size() - 1; i > 0; --i)
+    std::swap(samples[i], samples[rng.below(i + 1)]);
+  samples.resize(max);
+}
+
 // The usable samples of the datasets: those labelled from a GT object less than min_visible
 // visible are left out (the image shows mostly its occluder, the label is a guess).
 Loaded load(const std::vector<std::string>& dirs, double min_visible, std::size_t max_other,
-            std::uint64_t seed) {
+            std::size_t max_pedestrian, std::uint64_t seed) {
   Loaded l;
   for (const std::string& dir : dirs) {
     const ObstacleDataset ds = read_obstacle_dataset(dir);
-    std::vector<const ObstacleSample*> keep, other;
+    std::vector<const ObstacleSample*> keep, pedestrian, other;
     for (const ObstacleSample& s : ds.samples) {
       if (s.gt_id >= 0 && s.gt_visible < min_visible) continue;
-      (obstacle_label_index(s.label) == 2 ? other : keep).push_back(&s);
+      const int label = obstacle_label_index(s.label);
+      (label == 2 ? other : keep).push_back(&s);
+      if (label == 0) pedestrian.push_back(&s);
     }
-    if (max_other > 0 && other.size() > max_other) {  // a seeded pick
-      SplitMix64 rng{mix64(seed ^ 0x6f74686572ULL)};
-      for (std::size_t i = other.size() - 1; i > 0; --i)
-        std::swap(other[i], other[rng.below(i + 1)]);
-      other.resize(max_other);
+    if (max_pedestrian > 0 && pedestrian.size() > max_pedestrian) {
+      seeded_pick(pedestrian, max_pedestrian, seed, 0x7065646573ULL);  // "pedes"
+      const std::set<const ObstacleSample*> picked(pedestrian.begin(), pedestrian.end());
+      std::erase_if(keep, [&](const ObstacleSample* s) {
+        return obstacle_label_index(s->label) == 0 && !picked.count(s);
+      });
     }
+    seeded_pick(other, max_other, seed, 0x6f74686572ULL);  // "other"
     keep.insert(keep.end(), other.begin(), other.end());
     for (const ObstacleSample* s : keep) {
       const fs::path p = fs::path(dir) / s->file;
@@ -199,7 +214,7 @@ int run(Args& a) {
   check_options(a.classifier);
   const std::vector<std::string> geometry = checked_geometry(a.geometry);
   std::vector<std::pair<std::string, Loaded>> evals;
-  for (const std::string& e : a.eval) evals.emplace_back(e, load({e}, a.min_visible, 0, 1));
+  for (const std::string& e : a.eval) evals.emplace_back(e, load({e}, a.min_visible, 0, 0, 1));
 
   std::shared_ptr<ClassifierModel> model = std::make_shared<ClassifierModel>();
   Loaded train;
@@ -215,7 +230,7 @@ int run(Args& a) {
     if (fs::exists(a.out) && !a.force)
       throw Error(a.out, "--out", "a new file (use --force to overwrite)", "an existing file");
     for (const std::string& d : a.data) refuse_output_is_input(a.out, "--out", {{d, "--data"}});
-    train = load(a.data, a.min_visible, a.max_other, a.boost.seed);
+    train = load(a.data, a.min_visible, a.max_other, a.max_pedestrian, a.boost.seed);
     for (const std::string& s : train.scenes) {
       // "random-<seed>" (generator 1) or "random<generator>-<seed>".
       const std::size_t dash = s.find('-');
@@ -308,7 +323,8 @@ int run(Args& a) {
     command = fmt::format(
         "omnistereo train classifier{} --out {} --words {} --kmeans-iterations {} "
         "--descriptors {} --cell {} --stride {} --norm-eps {:g} --trees {} --depth {} "
-        "--feature-fraction {:g} --min-visible {:g} --max-other {} --seed {} --geometry {}{}",
+        "--feature-fraction {:g} --min-visible {:g} --max-other {} --max-pedestrian {} --seed {} "
+        "--geometry {}{}",
         [&] {
           std::string s;
           for (const std::string& d : a.data) s += " --data " + d;
@@ -316,7 +332,7 @@ int run(Args& a) {
         }(),
         a.out, a.codebook.words, a.codebook.iterations, a.descriptors, a.descriptor.cell_px,
         a.descriptor.stride_px, a.descriptor.norm_eps, a.boost.num_trees, a.boost.depth,
-        a.boost.feature_fraction, a.min_visible, a.max_other, a.boost.seed,
+        a.boost.feature_fraction, a.min_visible, a.max_other, a.max_pedestrian, a.boost.seed,
         fmt::join(a.geometry, ","),
         a.flip ? "" : " --no-flip");
     for (const std::string& e : a.eval) command += " --eval " + e;
@@ -464,6 +480,9 @@ const RegisterCommand kTrainClassifier(
           ->capture_default_str();
       app.add_option("--max-other", a->max_other,
                      "At most this many 'other' images a dataset (a seeded pick; 0 = all)")
+          ->capture_default_str();
+      app.add_option("--max-pedestrian", a->max_pedestrian,
+                     "At most this many pedestrian images a dataset (a seeded pick; 0 = all)")
           ->capture_default_str();
       app.add_option("--geometry", a->geometry,
                      "Shape features after the word histograms: none, or a list of height_m, "

@@ -1,7 +1,10 @@
 // `omnistereo dataset obstacles` and `omnistereo train classifier` end to end on tiny scenes.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
+#include <regex>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -11,6 +14,18 @@ namespace omni::test {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The class counts of a training record's "Training images: N (P pedestrian, A agv, O other)".
+std::array<int, 3> training_counts(const fs::path& record) {
+  std::ifstream in(record);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::smatch m;
+  const std::regex re(R"(Training images: \d+ \((\d+) pedestrian, (\d+) agv, (\d+) other\))");
+  if (!std::regex_search(text, m, re)) return {-1, -1, -1};
+  return {std::stoi(m[1]), std::stoi(m[2]), std::stoi(m[3])};
+}
 
 TEST(ClassifierCli, DatasetTrainEvaluate) {
   const fs::path dir = fresh_dir("classifier");
@@ -64,10 +79,19 @@ TEST(ClassifierCli, DatasetTrainEvaluate) {
   EXPECT_EQ(m["pedestrian"]["num_trees"], 4);
   // The paper's appearance-only features on request; a name the code does not know is bad usage.
   const std::string plain = (dir / "m" / "plain.json").string();
+  // ... and on at most 1 pedestrian and 3 other images (seeded picks), the AGVs all kept.
   ASSERT_EQ(omnistereo("-q train classifier --data " + (dir / "train").string() + " --out " +
-                       plain + " --trees 2 --words 8 --descriptors 2000 --geometry none")
+                       plain + " --trees 2 --words 8 --descriptors 2000 --geometry none" +
+                       " --max-pedestrian 1 --max-other 3")
                 .exit_code,
             0);
+  const std::array<int, 3> all = training_counts(dir / "m" / "cls.txt");
+  const std::array<int, 3> capped = training_counts(dir / "m" / "plain.txt");
+  ASSERT_GE(all[0], 2);
+  ASSERT_GE(all[2], 4);
+  EXPECT_EQ(capped[0], 1);
+  EXPECT_EQ(capped[1], all[1]);
+  EXPECT_EQ(capped[2], 3);
   std::ifstream pi(plain);
   const nlohmann::json pm = nlohmann::json::parse(pi);
   EXPECT_EQ(pm["layout"]["num_features"], 200);
