@@ -12,6 +12,7 @@
 #include "cmd_dataset_files.hpp"
 #include "command.hpp"
 #include "obstacle_dataset.hpp"
+#include "omni/classify/geometry_features.hpp"
 #include "omni/classify/obstacle_image.hpp"
 #include "omni/core/error.hpp"
 #include "omni/core/log.hpp"
@@ -153,8 +154,11 @@ int run(const Args& a) {
           smp.gt_visible = gt[std::size_t(g)].visible_left;
         }
         smp.overlap = overlap;
-        smp.height_m = cuboid.size.z();
-        smp.distance_m = cuboid.center.head<2>().norm();
+        const ObstacleShape shape = obstacle_shape(cuboid);
+        smp.height_m = shape.height_m;
+        smp.distance_m = shape.distance_m;
+        smp.length_m = shape.length_m;
+        smp.width_m = shape.width_m;
         write_png(out / smp.file, crop);
         csv << obstacle_sample_line(smp) << "\n";
         ++counts[source][smp.label];

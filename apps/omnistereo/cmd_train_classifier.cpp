@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -57,8 +58,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 struct Loaded {
   std::vector<cv::Mat> images;
   std::vector<int> labels;      // 0 pedestrian, 1 agv, 2 other
-  std::vector<double> heights;    // m
-  std::vector<double> distances;  // m
+  std::vector<ObstacleShape> shapes;
   std::vector<std::string> sources, files;
   std::set<std::string> scenes;
 };
@@ -102,8 +102,7 @@ Loaded load(const std::vector<std::string>& dirs, double min_visible, std::size_
       if (img.empty()) throw Error(p.string(), "", "a readable PNG obstacle image");
       l.images.push_back(img);
       l.labels.push_back(obstacle_label_index(s->label));
-      l.heights.push_back(s->height_m);
-      l.distances.push_back(s->distance_m);
+      l.shapes.push_back({s->height_m, s->distance_m, s->length_m, s->width_m});
       l.sources.push_back(s->source);
       l.files.push_back((fs::path(dir) / s->file).string());
       l.scenes.insert(s->scene);
@@ -112,11 +111,25 @@ Loaded load(const std::vector<std::string>& dirs, double min_visible, std::size_
   return l;
 }
 
+// A dataset written before the footprint's sides were recorded cannot feed a model that uses them.
+void require_shapes(const Loaded& l, const std::vector<std::string>& geometry) {
+  const bool sides = std::find(geometry.begin(), geometry.end(), "length_m") != geometry.end() ||
+                     std::find(geometry.begin(), geometry.end(), "width_m") != geometry.end();
+  if (!sides) return;
+  for (std::size_t i = 0; i < l.shapes.size(); ++i)
+    if (std::isnan(l.shapes[i].length_m) || std::isnan(l.shapes[i].width_m))
+      throw Error((fs::path(l.files[i]).parent_path().parent_path() / "obstacles.csv").string(),
+                  "length_m",
+                  "the length_m and width_m columns (a dataset made by this version of dataset "
+                  "obstacles) for --geometry with length_m or width_m");
+}
+
 // Features of every image (and of its mirror image with flip), rows of num_features floats.
 std::vector<float> compute_features(const Loaded& l, const ClassifierModel& m, bool flip,
                                     ThreadPool& pool, const std::string& label) {
   const std::size_t nf = std::size_t(m.num_features()), copies = flip ? 2 : 1;
   const std::size_t nh = std::size_t(m.num_histogram_features());
+  require_shapes(l, m.geometry);
   std::vector<float> rows(l.images.size() * copies * nf);
   Progress progress(label, l.images.size(), globals().quiet);
   std::mutex mu;
@@ -127,13 +140,12 @@ std::vector<float> compute_features(const Loaded& l, const ClassifierModel& m, b
         cv::Mat mirrored;
         for (std::size_t i = b; i < e; ++i) {
           ex.compute(l.images[i], rows.data() + i * copies * nf);
-          geometry_features(m.geometry, l.heights[i], l.distances[i],
-                            rows.data() + i * copies * nf + nh);
+          geometry_features(m.geometry, l.shapes[i], rows.data() + i * copies * nf + nh);
           if (flip) {
             cv::flip(l.images[i], mirrored, 1);
             float* row = rows.data() + (i * copies + 1) * nf;
             ex.compute(mirrored, row);
-            geometry_features(m.geometry, l.heights[i], l.distances[i], row + nh);
+            geometry_features(m.geometry, l.shapes[i], row + nh);
           }
           std::lock_guard<std::mutex> lock(mu);
           progress.step();
@@ -188,7 +200,7 @@ Confusion evaluate(const Loaded& l, const std::vector<float>& rows, const Classi
     const float* x = rows.data() + i * nf;
     const double pp = BoostModel::probability(m.pedestrian.score(x));
     const double pa = BoostModel::probability(m.agv.score(x));
-    ++c.m[l.labels[i]][predicted_index(decide_class(pp, pa, l.heights[i], opt))];
+    ++c.m[l.labels[i]][predicted_index(decide_class(pp, pa, l.shapes[i].height_m, opt))];
   }
   return c;
 }
@@ -231,6 +243,8 @@ int run(Args& a) {
       throw Error(a.out, "--out", "a new file (use --force to overwrite)", "an existing file");
     for (const std::string& d : a.data) refuse_output_is_input(a.out, "--out", {{d, "--data"}});
     train = load(a.data, a.min_visible, a.max_other, a.max_pedestrian, a.boost.seed);
+    require_shapes(train, geometry);
+    for (const auto& [dir, e] : evals) require_shapes(e, geometry);
     for (const std::string& s : train.scenes) {
       // "random-<seed>" (generator 1) or "random<generator>-<seed>".
       const std::size_t dash = s.find('-');
@@ -352,7 +366,7 @@ int run(Args& a) {
         const double pa = BoostModel::probability(model->agv.score(x));
         predictions += fmt::format(
             "{},{},{},{},{:.4f},{:.4f}\n", e.files[i], e.sources[i], kObstacleLabels[e.labels[i]],
-            kObstacleLabels[predicted_index(decide_class(pp, pa, e.heights[i], a.classifier))], pp,
+            kObstacleLabels[predicted_index(decide_class(pp, pa, e.shapes[i].height_m, a.classifier))], pp,
             pa);
       }
     }

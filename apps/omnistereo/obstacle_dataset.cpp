@@ -11,15 +11,18 @@
 namespace omni::cli {
 namespace fs = std::filesystem;
 
-std::string obstacle_sample_header() {
-  return "file,label,source,scene,seed,frame,gt_id,gt_class,gt_visible,overlap,height_m,"
-         "distance_m";
-}
+namespace {
+// The header of the datasets written before the footprint's sides were recorded.
+const std::string kHeader12 =
+    "file,label,source,scene,seed,frame,gt_id,gt_class,gt_visible,overlap,height_m,distance_m";
+}  // namespace
+
+std::string obstacle_sample_header() { return kHeader12 + ",length_m,width_m"; }
 
 std::string obstacle_sample_line(const ObstacleSample& s) {
-  return fmt::format("{},{},{},{},{},{},{},{},{:.4f},{:.4f},{:.3f},{:.3f}", s.file, s.label,
-                     s.source, s.scene, s.seed, s.frame, s.gt_id, s.gt_class, s.gt_visible,
-                     s.overlap, s.height_m, s.distance_m);
+  return fmt::format("{},{},{},{},{},{},{},{},{:.4f},{:.4f},{:.3f},{:.3f},{:.3f},{:.3f}", s.file,
+                     s.label, s.source, s.scene, s.seed, s.frame, s.gt_id, s.gt_class,
+                     s.gt_visible, s.overlap, s.height_m, s.distance_m, s.length_m, s.width_m);
 }
 
 int obstacle_label_index(const std::string& label) {
@@ -46,8 +49,9 @@ ObstacleDataset read_obstacle_dataset(const fs::path& dir) {
   const fs::path csv = dir / "obstacles.csv";
   LineReader lines(csv, "an obstacle dataset's obstacles.csv");
   std::string line;
-  if (!lines.next(line) || line != obstacle_sample_header())
+  if (!lines.next(line) || (line != obstacle_sample_header() && line != kHeader12))
     throw Error(csv.string(), "line 1", "the header " + obstacle_sample_header());
+  const std::size_t columns = line == kHeader12 ? 12 : 14;
   while (lines.next(line)) {
     if (line.empty()) continue;
     const std::string where = csv.string() + ":" + std::to_string(lines.line_number());
@@ -55,8 +59,9 @@ ObstacleDataset read_obstacle_dataset(const fs::path& dir) {
     std::stringstream ss(line);
     for (std::string part; std::getline(ss, part, ',');) f.push_back(part);
     if (line.back() == ',') f.emplace_back();
-    if (f.size() != 12)
-      throw Error(where, "", "12 comma-separated fields", std::to_string(f.size()));
+    if (f.size() != columns)
+      throw Error(where, "", std::to_string(columns) + " comma-separated fields",
+                  std::to_string(f.size()));
     ObstacleSample s;
     try {
       s.file = f[0];
@@ -71,6 +76,10 @@ ObstacleDataset read_obstacle_dataset(const fs::path& dir) {
       s.overlap = std::stod(f[9]);
       s.height_m = std::stod(f[10]);
       s.distance_m = std::stod(f[11]);
+      if (columns == 14) {
+        s.length_m = std::stod(f[12]);
+        s.width_m = std::stod(f[13]);
+      }
     } catch (const std::logic_error&) {
       throw Error(where, "", "numbers in the numeric fields", quote_for_message(line));
     }

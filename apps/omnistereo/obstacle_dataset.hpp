@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct ObstacleSample {
   double overlap = 0;       // footprint intersection / the hypothesis footprint's area
   double height_m = 0;      // the cuboid's height
   double distance_m = 0;    // its centre's ground distance from the vehicle
+  // m, its footprint's longer and shorter sides; NaN in a dataset written before they were
+  // recorded (its obstacles.csv has the 12 columns up to distance_m).
+  double length_m = std::numeric_limits<double>::quiet_NaN();
+  double width_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ObstacleDataset {

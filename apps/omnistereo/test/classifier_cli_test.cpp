@@ -97,10 +97,27 @@ TEST(ClassifierCli, DatasetTrainEvaluate) {
   EXPECT_EQ(pm["layout"]["num_features"], 200);
   EXPECT_EQ(pm["layout"].count("geometry"), 0u);
   const CommandResult bad = omnistereo("-q train classifier --data " + (dir / "train").string() +
-                                       " --out " + plain + "x --geometry width_m");
+                                       " --out " + plain + "x --geometry volume_m3");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("--geometry"), std::string::npos) << bad.output;
   EXPECT_TRUE(fs::exists(dir / "m" / "cls.txt"));
+  // A dataset written before the footprint's sides were recorded (12 columns) still trains the
+  // models that do not use them, and names the missing column for those that do.
+  fs::copy(dir / "train", dir / "old", fs::copy_options::recursive);
+  {
+    std::ifstream csv_in(dir / "train" / "obstacles.csv");
+    std::ofstream csv_out(dir / "old" / "obstacles.csv", std::ios::trunc);
+    for (std::string row; std::getline(csv_in, row);)
+      csv_out << row.substr(0, row.rfind(',', row.rfind(',') - 1)) << "\n";
+  }
+  const std::string old = " -q train classifier --data " + (dir / "old").string() +
+                          " --trees 2 --words 8 --descriptors 2000 --out ";
+  EXPECT_EQ(omnistereo(old + (dir / "m" / "old.json").string()).exit_code, 0);
+  const CommandResult sides =
+      omnistereo(old + (dir / "m" / "sides.json").string() + " --geometry height_m,length_m");
+  EXPECT_EQ(sides.exit_code, 1) << sides.output;
+  EXPECT_NE(sides.output.find("length_m"), std::string::npos) << sides.output;
+  EXPECT_NE(sides.output.find("obstacles.csv"), std::string::npos) << sides.output;
   // An evaluation set sharing a scene with the training set is refused.
   EXPECT_EQ(omnistereo("-q train classifier --data " + (dir / "train").string() + " --out " +
                        model + " --trees 2 --words 8 --descriptors 2000 --force --eval " +

@@ -1,11 +1,13 @@
 #include "omni/classify/geometry_features.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace omni {
 
 const std::vector<std::string>& geometry_feature_names() {
-  static const std::vector<std::string> names = {"height_m", "distance_m"};
+  static const std::vector<std::string> names = {"height_m", "distance_m", "length_m",
+                                                 "width_m"};
   return names;
 }
 
@@ -20,14 +22,20 @@ bool valid_geometry_features(const std::vector<std::string>& names) {
   return true;
 }
 
-void geometry_features(const std::vector<std::string>& names, double height_m, double distance_m,
-                       float* out) {
-  for (std::size_t i = 0; i < names.size(); ++i)
-    out[i] = float(names[i] == "height_m" ? height_m : distance_m);
+ObstacleShape obstacle_shape(const Cuboid& cuboid) {
+  const double a = std::abs(cuboid.size.x()), b = std::abs(cuboid.size.y());
+  return {cuboid.size.z(), cuboid.center.head<2>().norm(), std::max(a, b), std::min(a, b)};
 }
 
-void geometry_features(const std::vector<std::string>& names, const Cuboid& cuboid, float* out) {
-  geometry_features(names, cuboid.size.z(), cuboid.center.head<2>().norm(), out);
+void geometry_features(const std::vector<std::string>& names, const ObstacleShape& shape,
+                       float* out) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string& n = names[i];
+    out[i] = float(n == "height_m"     ? shape.height_m
+                   : n == "distance_m" ? shape.distance_m
+                   : n == "length_m"   ? shape.length_m
+                                       : shape.width_m);
+  }
 }
 
 }  // namespace omni

@@ -12,15 +12,27 @@
 
 namespace omni {
 
-// The names a model's layout may list, in the order written: "height_m" (the cuboid's height,
-// m) and "distance_m" (its centre's ground distance from the vehicle origin, m).
+// What the geometry features measure of an obstacle's cuboid (vehicle frame).
+struct ObstacleShape {
+  double height_m = 0;    // m, the cuboid's height
+  double distance_m = 0;  // m, its centre's ground distance from the vehicle origin
+  double length_m = 0;    // m, its footprint's longer side
+  double width_m = 0;     // m, its footprint's shorter side
+};
+ObstacleShape obstacle_shape(const Cuboid& cuboid);
+
+// The names a model's layout may list, in the order written: "height_m", "distance_m",
+// "length_m", "width_m" (ObstacleShape's fields). A vehicle is long where its pieces, a pallet
+// or a person are not.
 const std::vector<std::string>& geometry_feature_names();
 // True when every name is one of geometry_feature_names(), none twice.
 bool valid_geometry_features(const std::vector<std::string>& names);
-// One float per name, in order, for the cuboid (vehicle frame). names must be valid.
-void geometry_features(const std::vector<std::string>& names, const Cuboid& cuboid, float* out);
-// The same from the values a dataset records (obstacle_dataset's height_m and distance_m).
-void geometry_features(const std::vector<std::string>& names, double height_m, double distance_m,
+// One float per name, in order. names must be valid.
+void geometry_features(const std::vector<std::string>& names, const ObstacleShape& shape,
                        float* out);
+inline void geometry_features(const std::vector<std::string>& names, const Cuboid& cuboid,
+                              float* out) {
+  geometry_features(names, obstacle_shape(cuboid), out);
+}
 
 }  // namespace omni

@@ -154,6 +154,14 @@ TEST(ObstacleClassifier, GeometryFeaturesFollowTheWordHistograms) {
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[0].cls, ObjectClass::kPedestrian);
   EXPECT_EQ(out[1].cls, ObjectClass::kLargeObstacle);
+  // The footprint's sides, longer first whatever the cuboid's axes.
+  auto sides = tiny_model(0, -2, 4, {"width_m", "length_m"});
+  Obstacle wide = obstacle(3, 4, 1.3);
+  wide.cuboid.size = Eigen::Vector3d(0.9, 2.2, 1.3);
+  ASSERT_TRUE(ObstacleClassifier(rig, {}, sides).features(textured(256), wide.cuboid, img, f));
+  ASSERT_EQ(f.size(), 102u);
+  EXPECT_FLOAT_EQ(f[100], 0.9F);
+  EXPECT_FLOAT_EQ(f[101], 2.2F);
 }
 
 // NaN, empty, enormous and badly rotated cuboids: no crash, probabilities in [0, 1].
@@ -219,7 +227,7 @@ TEST(ClassifierModel, FileRoundTripAndMismatches) {
   g->save(path);
   EXPECT_EQ(ClassifierModel::load(path).geometry, std::vector<std::string>{"distance_m"});
   doc = g->to_json();
-  doc["layout"]["geometry"] = {"width_m"};
+  doc["layout"]["geometry"] = {"volume_m3"};
   expect_error(doc, "layout.geometry");
   doc["layout"]["geometry"] = {"distance_m", "distance_m"};
   expect_error(doc, "layout.geometry");
