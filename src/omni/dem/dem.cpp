@@ -488,6 +488,7 @@ void Dem::reset(const DemOptions& o) {
     aoi_.assign(n, 0);
     classified_.assign(n + 1, 0);
     shadow_.assign(n, 0);
+    edge_.assign(n, 0);
     range_.assign(n, 0.0f);
     dist_.assign(n, 0.0f);
     sigma_.assign(n, 0.0f);
@@ -527,6 +528,23 @@ void Dem::reset(const DemOptions& o) {
         obstacle_points_[i] = static_cast<float>(o.obstacle_points_at(range));
       }
     }
+    // The classified cells next to a cell beyond the grown ellipse (or off the grid).
+    for (int r = 0; r < rows_; ++r)
+      for (int c = 0; c < cols_; ++c) {
+        if (!classified_[r * cols_ + c]) continue;
+        bool edge = false;
+        for (int dr = -1; dr <= 1 && !edge; ++dr)
+          for (int dc = -1; dc <= 1 && !edge; ++dc) {
+            const int nc = c + dc, nr = r + dr;
+            if (nc < 0 || nr < 0 || nc >= cols_ || nr >= rows_) {
+              edge = true;
+              continue;
+            }
+            const double x = origin_x_ + (nc + 0.5) * cs, y = origin_y_ + (nr + 0.5) * cs;
+            edge = (x * x) / (mx * mx) + (y * y) / (my * my) > 1.0;
+          }
+        edge_[r * cols_ + c] = edge;
+      }
     // The angular bins each classified cell covers, seen from the cameras' ground point (0, 0).
     const double step = o.occlusion_step_deg * kDegToRad;
     const int bins = static_cast<int>(std::ceil(2 * std::numbers::pi / step));

@@ -269,6 +269,11 @@ class Dem {
   bool in_aoi(int index) const { return aoi_[index] != 0; }
   bool classified(int index) const { return classified_[index] != 0; }
   bool in_ego_shadow(int index) const { return shadow_[index] != 0; }
+  // A classified cell on the classified region's outer edge: one of its 8 neighbours lies
+  // outside the grown ellipse (area of interest plus context margin) or off the grid. An object
+  // with such a cell may reach beyond what the DEM sees: its cluster is cut there. The ego box's
+  // edge does not count (nothing stands inside the vehicle).
+  bool at_outer_edge(int index) const { return edge_[index] != 0; }
   CellState state(int index) const { return state_[index]; }
   const CellStats& stats(int index) const { return stats_[index]; }
   // Robust top of the cell above the ground, m (0 when empty).
@@ -350,7 +355,7 @@ class Dem {
   bool configured_ = false;
   double origin_x_ = 0.0, origin_y_ = 0.0;
   int cols_ = 0, rows_ = 0;
-  std::vector<std::uint8_t> aoi_, shadow_;
+  std::vector<std::uint8_t> aoi_, shadow_, edge_;
   std::vector<std::uint8_t> classified_;  // num_cells() + 1: the last, "off the grid", is 0
   std::vector<float> range_, dist_, sigma_, min_points_, obstacle_points_, height_;
   std::vector<float> threshold_;

@@ -90,6 +90,27 @@ TEST(Dem, TheContextMarginIsClassifiedButOutsideTheArea) {
   EXPECT_FALSE(dem.classified(dem.index(col, row)));
 }
 
+TEST(Dem, TheOuterEdgeIsTheClassifiedRegionsBoundaryNotTheEgoBox) {
+  Dem dem{DemOptions{}};  // area 11 x 4 m plus the 1 m margin: the classified ellipse 12 x 5 m
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(11.95, 0.05, col, row));  // the last cell along +x (off-grid neighbour)
+  EXPECT_TRUE(dem.at_outer_edge(dem.index(col, row)));
+  ASSERT_TRUE(dem.cell_of(0.05, -4.95, col, row));  // the last cell along -y
+  EXPECT_TRUE(dem.at_outer_edge(dem.index(col, row)));
+  ASSERT_TRUE(dem.cell_of(0.05, -4.75, col, row));  // two cells further in
+  EXPECT_FALSE(dem.at_outer_edge(dem.index(col, row)));
+  ASSERT_TRUE(dem.cell_of(11.55, 0.05, col, row));  // in the margin, not at its edge
+  EXPECT_FALSE(dem.at_outer_edge(dem.index(col, row)));
+  ASSERT_TRUE(dem.cell_of(0.85, 0.05, col, row));  // beside the ego box (x_max 0.8 m)
+  EXPECT_TRUE(dem.classified(dem.index(col, row)));
+  EXPECT_FALSE(dem.at_outer_edge(dem.index(col, row)));
+  // Every edge cell is classified.
+  for (int i = 0; i < dem.num_cells(); ++i)
+    if (dem.at_outer_edge(i)) {
+      EXPECT_TRUE(dem.classified(i));
+    }
+}
+
 TEST(Dem, ThresholdsGrowAndMinimumCountsFallWithRange) {
   const DemOptions o;
   EXPECT_LT(o.obstacle_threshold_at(4.5), 0.2);

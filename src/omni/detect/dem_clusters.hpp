@@ -117,6 +117,11 @@ struct DemCluster {
   int begin = 0, end = 0;  // its cells: DemClusters::cells[begin, end)
   float max_height_m = 0;  // robust top above the ground, m
   Cuboid cuboid;           // vehicle frame, yaw in (-pi/2, pi/2], length >= width
+  // The object may go on beyond the cluster: a cell lies on the classified region's outer edge
+  // (Dem::at_outer_edge), or beside an obstacle cell across the area of interest's boundary that
+  // the margin's separate clustering kept out (within max_height_step_m of it). Its cuboid is
+  // then the visible part's, not the object's.
+  bool clipped = false;
   int num_cells() const { return end - begin; }
 };
 

@@ -22,6 +22,7 @@ void DemObstacleDetector::detect(const Dem& dem, const DetectOptions& options,
     o.cuboid = c.cuboid;
     o.polygon = border_.polygons[k].points;
     o.polygon_visible = border_.polygons[k].visible;
+    o.clipped = c.clipped;
     o.velocity.setZero();
     o.track_age = 0;
   }

@@ -81,6 +81,32 @@ const Obstacle* nearest(const std::vector<Obstacle>& obs, double x, double y) {
   return best;
 }
 
+TEST(DemObstacles, AClusterCutByTheClassifiedRegionsEdgeIsClipped) {
+  // Painted over the whole classified region (area 11 x 4 m and the 1 m margin): a box reaching
+  // past the grid's end at x = 12 m, one across the area's edge at y = -4 m (the margin's part is
+  // clustered apart), one well inside, and one that ends inside the area but 2 m high beside a
+  // low box in the margin (no part of it: beyond the height step).
+  Dem dem{DemOptions{}};
+  for (int i = 0; i < dem.num_cells(); ++i) {
+    if (!dem.classified(i)) continue;
+    const Eigen::Vector2d p = dem.cell_center(i);
+    const bool far = p.x() > 9.0 && std::abs(p.y()) < 0.5;
+    const bool across = std::abs(p.x()) < 0.6 && p.y() < -3.4;
+    const bool inside = p.x() > 3.0 && p.x() < 4.0 && p.y() > 1.0 && p.y() < 2.0;
+    const bool tall = std::abs(p.x() + 5.0) < 0.5 && p.y() > 2.7 && dem.in_aoi(i);
+    const bool low = std::abs(p.x() + 5.0) < 0.5 && p.y() > 2.7 && !dem.in_aoi(i);
+    const bool obstacle = far || across || inside || tall || low;
+    dem.set_state(i, obstacle ? CellState::kObstacle : CellState::kGround);
+    dem.set_height(i, tall ? 2.0f : obstacle ? 1.0f : 0.0f);
+  }
+  const std::vector<Obstacle> obs = detect_dem_obstacles(dem, DetectOptions{});
+  ASSERT_EQ(obs.size(), 4u);
+  EXPECT_TRUE(nearest(obs, 10.5, 0.0)->clipped);
+  EXPECT_TRUE(nearest(obs, 0.0, -3.7)->clipped);
+  EXPECT_FALSE(nearest(obs, 3.5, 1.5)->clipped);
+  EXPECT_FALSE(nearest(obs, -5.0, 3.0)->clipped);
+}
+
 TEST(DemClusters, PaintedRectangleGivesItsExactCuboid) {
   const Dem dem = painted([](double x, double y) { return x > 5.0 && x < 6.0 && y > 1.0 && y < 1.5; });
   DemClusters cl;

@@ -122,6 +122,7 @@ void Fusion::merge_group(const std::vector<int>& members, int owner, Obstacle& o
     top = std::max(top, top_of(p.cuboid));
   }
   out = pieces_[owner];
+  for (int m : members) out.clipped = out.clipped || pieces_[m].clipped;
   out.cuboid = rect_cuboid(pts, bottom, top);
   std::vector<int> hull;
   cv::convexHull(pts, hull, false, false);  // counter-clockwise in x-right, y-up axes
@@ -246,6 +247,7 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
       window_taken_[p.w] = 1;
       ++stats.iou_fused;
       // The more probable one is kept; the DEM's on a tie (its contour is measured).
+      // A window that replaces a clipped DEM piece keeps its own (whole-person) cuboid.
       if (class_probability(window[p.w]) > class_probability(out[p.d])) out[p.d] = window[p.w];
       out[p.d].source = "both";
     }

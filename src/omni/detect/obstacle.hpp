@@ -31,6 +31,11 @@ struct Obstacle {
   Cuboid cuboid;                                      // vehicle frame
   std::vector<Eigen::Vector2d> polygon;               // free-form contour on the ground, m
   std::vector<std::uint8_t> polygon_visible;          // per polygon vertex: 1 visible, 0 occluded
+  // The footprint reaches the edge of the region the detector sees (a DEM cluster with a cell on
+  // the classified region's outer edge, Dem::at_outer_edge): the object may extend beyond it, so
+  // the cuboid and contour are its visible part and their centre is not the object's. The region
+  // moves with the vehicle: the tracker takes no motion from such a detection (docs/tracking.md).
+  bool clipped = false;
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero(); // m/s, vehicle frame
   int track_age = 0;                                  // frames the track has existed
   // Window detector hypotheses (source "window") only: the 2D window in the left fisheye image,

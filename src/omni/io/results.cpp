@@ -135,6 +135,7 @@ json to_json(const Obstacle& o) {
             {"polygon_visible", std::move(visible)},
             {"velocity", vec2_json(o.velocity)},
             {"track_age", o.track_age}};
+  if (o.clipped) j["clipped"] = true;  // only when set: most obstacles lie inside
   // Window detector fields, only on obstacles that carry a window.
   if (o.window) {
     const WindowBox& w = *o.window;
@@ -202,6 +203,11 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
         throw Error(where, p + "polygon_visible", "0 or 1 per vertex", brief(vis));
       o.polygon_visible.push_back(v.is_boolean() ? v.get<bool>() : v.get<std::int64_t>() != 0);
     }
+  }
+  if (j.contains("clipped")) {
+    const json& flag = j["clipped"];
+    if (!flag.is_boolean()) throw Error(where, p + "clipped", "true or false", brief(flag));
+    o.clipped = flag.get<bool>();
   }
   if (j.contains("velocity")) o.velocity = vec2_or_nan(j["velocity"], where, p + "velocity");
   if (j.contains("track_age")) o.track_age = int(integer(j["track_age"], where, p + "track_age"));

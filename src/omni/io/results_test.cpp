@@ -86,6 +86,24 @@ TEST(Results, ObstaclesRoundTripExactly) {
   }
 }
 
+TEST(Results, ClippedIsWrittenOnlyWhenSetAndRoundTrips) {
+  Obstacle o = make_obstacle(2, ObjectClass::kLargeObstacle, "dem");
+  EXPECT_FALSE(to_json(o).contains("clipped"));
+  EXPECT_FALSE(obstacle_from_json(to_json(o), "x.jsonl:1", "obstacles[0]").clipped);
+  o.clipped = true;
+  const nlohmann::json j = to_json(o);
+  EXPECT_EQ(j["clipped"], true);
+  EXPECT_TRUE(obstacle_from_json(j, "x.jsonl:1", "obstacles[0]").clipped);
+  nlohmann::json bad = j;
+  bad["clipped"] = 1;
+  try {
+    obstacle_from_json(bad, "x.jsonl:1", "obstacles[0]");
+    FAIL() << "a non-boolean clipped was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "obstacles[0].clipped");
+  }
+}
+
 TEST(Results, WindowFieldsRoundTripAndAreOptional) {
   Obstacle o = make_obstacle(4, ObjectClass::kPedestrian, "window");
   o.window = WindowBox{100.5, 200.25, 260.5, 360.25, 1.375};

@@ -36,9 +36,19 @@ void ConstantVelocityKalman::predict(double dt, const KalmanOptions& o) {
 }
 
 void ConstantVelocityKalman::update_position(const Eigen::Vector2d& p, const KalmanOptions& o) {
+  update_position(p, o.position_sigma_m);
+}
+
+void ConstantVelocityKalman::reset_position(const Eigen::Vector2d& p, double sigma_m) {
+  x_.head<2>() = p;
+  p_.topLeftCorner<2, 2>() = Eigen::Matrix2d::Identity() * sigma_m * sigma_m;
+  p_.topRightCorner<2, 2>().setZero();
+  p_.bottomLeftCorner<2, 2>().setZero();
+}
+
+void ConstantVelocityKalman::update_position(const Eigen::Vector2d& p, double sigma_m) {
   // H = [I 0]: innovation covariance S = P_pp + R.
-  const Eigen::Matrix2d s =
-      p_.topLeftCorner<2, 2>() + Eigen::Matrix2d::Identity() * o.position_sigma_m * o.position_sigma_m;
+  const Eigen::Matrix2d s = p_.topLeftCorner<2, 2>() + Eigen::Matrix2d::Identity() * sigma_m * sigma_m;
   const Eigen::Matrix<double, 4, 2> k = p_.leftCols<2>() * s.inverse();
   x_ += k * (p - x_.head<2>());
   p_ = (Matrix4::Identity() - k * Eigen::Matrix<double, 2, 4>::Identity()) * p_;

@@ -47,8 +47,13 @@ class ConstantVelocityKalman {
   void init(const Eigen::Vector2d& p, const KalmanOptions& o);
   // Propagates the state by dt seconds (dt >= 0).
   void predict(double dt, const KalmanOptions& o);
-  // Position-only update.
+  // Position-only update (noise position_sigma_m, or sigma_m, m, > 0).
   void update_position(const Eigen::Vector2d& p, const KalmanOptions& o);
+  void update_position(const Eigen::Vector2d& p, double sigma_m);
+  // Moves the position to p (m) with uncertainty sigma_m (m, > 0), keeping the velocity and its
+  // uncertainty and forgetting their correlation with the old position: a measured centre that
+  // jumped because the visible part of the object changed, not because it moved.
+  void reset_position(const Eigen::Vector2d& p, double sigma_m);
   // Position and velocity update; velocity_sigma (m/s) is the velocity measurement's noise.
   void update(const Eigen::Vector2d& p, const Eigen::Vector2d& v, double velocity_sigma,
               const KalmanOptions& o);

@@ -45,5 +45,30 @@ TEST(Kalman, VelocityMeasurementsConvergeFasterThanPositionsAlone) {
   EXPECT_GT(b.covariance().diagonal().minCoeff(), 0);
 }
 
+TEST(Kalman, ResetPositionMovesThePositionAndKeepsTheVelocity) {
+  KalmanOptions o;
+  ConstantVelocityKalman kf;
+  kf.init({0, 0}, o);
+  for (int k = 1; k <= 20; ++k) {
+    kf.predict(0.1, o);
+    kf.update({0.1 * k, 0}, {1.0, 0}, o.icp_velocity_sigma_mps, o);
+  }
+  const Eigen::Vector2d v = kf.velocity();
+  kf.reset_position({5.0, 1.0}, 0.1);
+  EXPECT_EQ(kf.position(), Eigen::Vector2d(5.0, 1.0));
+  EXPECT_EQ(kf.velocity(), v);
+  EXPECT_NEAR(kf.covariance()(0, 0), 0.01, 1e-12);
+  EXPECT_EQ(kf.covariance()(0, 2), 0.0);
+  // A position update at the new position leaves the velocity where it was; one 1 m off moves it.
+  kf.predict(0.1, o);
+  kf.update_position(kf.position(), 0.1);
+  EXPECT_NEAR((kf.velocity() - v).norm(), 0, 1e-9);
+  ConstantVelocityKalman far = kf;
+  far.update_position(kf.position() + Eigen::Vector2d(1.0, 0), 0.1);
+  ConstantVelocityKalman loose = kf;
+  loose.update_position(kf.position() + Eigen::Vector2d(1.0, 0), 1.0);
+  EXPECT_GT(far.velocity().x() - v.x(), 5 * (loose.velocity().x() - v.x()));
+}
+
 }  // namespace
 }  // namespace omni

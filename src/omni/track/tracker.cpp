@@ -53,6 +53,10 @@ std::string_view motion_source_name(MotionSource s) {
   return "none";
 }
 
+void ClippedOptions::check() const {
+  require(position_sigma_m >= 0, "position_sigma_m", "a distance >= 0 (m)");
+}
+
 void TrackerOptions::check() const {
   require(confirm_hits >= 1 && confirm_hits <= 100, "confirm_hits", "an integer in [1, 100]");
   require(tentative_max_misses >= 0 && tentative_max_misses <= 100, "tentative_max_misses",
@@ -233,28 +237,37 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     }
     const Eigen::Vector2d centre = world_cuboids_[d].center.head<2>();
     const double since = (timestamp_ns - tr.last_hit_ns) * 1e-9;
-    // Motion since the track's last detection: ICP between the contours, else the centroids.
-    const Eigen::Vector2d centroid_motion = centre - tr.last_centre;
-    Eigen::Vector2d motion = centroid_motion;
-    tr.motion = MotionSource::kCentroid;
-    const Eigen::Vector2d predicted_motion = predicted_[t] - tr.last_centre;
-    const IcpResult icp = icp_2d(tr.contour, world_contours_[d], o.icp, icp_,
-                                 o.icp_from_prediction && tr.has_velocity ? &predicted_motion : nullptr);
-    if (icp.converged) {
-      const Eigen::Vector2d icp_motion = icp.rotation * tr.last_centre + icp.translation - tr.last_centre;
-      if ((icp_motion - centroid_motion).norm() <= o.icp_max_disagreement_m) {
-        motion = icp_motion;
-        tr.motion = MotionSource::kIcp;
-      }
-    }
-    if (since > 0 && motion.norm() > o.max_speed_mps * since) tr.motion = MotionSource::kNone;
-    if (since > 0 && tr.motion != MotionSource::kNone) {
-      const double sigma = tr.motion == MotionSource::kIcp ? o.kalman.icp_velocity_sigma_mps
-                                                           : o.kalman.centroid_velocity_sigma_mps;
-      tr.filter.update(centre, motion / since, sigma, o.kalman);
-      tr.has_velocity = true;
+    if (o.clipped.enabled && (obstacles[d].clipped || tr.last.clipped)) {
+      // A cut footprint on either side: no motion measurement (ClippedOptions).
+      tr.motion = MotionSource::kNone;
+      if (!obstacles[d].clipped)
+        tr.filter.reset_position(centre, o.kalman.position_sigma_m);
+      else if (o.clipped.position_sigma_m > 0)
+        tr.filter.update_position(centre, o.clipped.position_sigma_m);
     } else {
-      tr.filter.update_position(centre, o.kalman);
+      // Motion since the track's last detection: ICP between the contours, else the centroids.
+      const Eigen::Vector2d centroid_motion = centre - tr.last_centre;
+      Eigen::Vector2d motion = centroid_motion;
+      tr.motion = MotionSource::kCentroid;
+      const Eigen::Vector2d predicted_motion = predicted_[t] - tr.last_centre;
+      const IcpResult icp = icp_2d(tr.contour, world_contours_[d], o.icp, icp_,
+                                   o.icp_from_prediction && tr.has_velocity ? &predicted_motion : nullptr);
+      if (icp.converged) {
+        const Eigen::Vector2d icp_motion = icp.rotation * tr.last_centre + icp.translation - tr.last_centre;
+        if ((icp_motion - centroid_motion).norm() <= o.icp_max_disagreement_m) {
+          motion = icp_motion;
+          tr.motion = MotionSource::kIcp;
+        }
+      }
+      if (since > 0 && motion.norm() > o.max_speed_mps * since) tr.motion = MotionSource::kNone;
+      if (since > 0 && tr.motion != MotionSource::kNone) {
+        const double sigma = tr.motion == MotionSource::kIcp ? o.kalman.icp_velocity_sigma_mps
+                                                             : o.kalman.centroid_velocity_sigma_mps;
+        tr.filter.update(centre, motion / since, sigma, o.kalman);
+        tr.has_velocity = true;
+      } else {
+        tr.filter.update_position(centre, o.kalman);
+      }
     }
     ++tr.hits;
     tr.misses = 0;

@@ -38,6 +38,27 @@ std::string_view track_state_name(TrackState s);  // "tentative", "confirmed", "
 enum class MotionSource { kNone, kIcp, kCentroid };
 std::string_view motion_source_name(MotionSource s);  // "none", "icp", "centroid"
 
+// Detections whose footprint reaches the edge of what the detector sees (Obstacle::clipped: a
+// DEM cluster cut by the classified region's outer edge). Their visible part's centre is not the
+// object's, and the region moves with the vehicle, so the centre of a standing object cut by it
+// moves with the ego (a rack beside the path gets the ego's speed). Such a detection gives no
+// motion measurement (nor does the first whole one after it: the contour it would be compared
+// with was cut), and its centre updates the position only loosely; the first whole detection
+// after clipped ones moves the position to its centre without touching the velocity.
+struct ClippedOptions {
+  bool enabled = true;  // off: clipped detections count as whole ones
+  // m, >= 0: the position noise of a clipped detection's centre (0: the position is not updated
+  // by it; the track keeps its prediction).
+  double position_sigma_m = 0.0;
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "clipped detections give no motion and update the position loosely");
+    v("position_sigma_m", position_sigma_m,
+      "m, >= 0, a clipped detection's position noise, 0 = the prediction is kept");
+  }
+  void check() const;
+};
+
 struct TrackerOptions {
   AssociationOptions association;
   // Associate the reported (confirmed, coasting) tracks first and the tentative ones with the
@@ -90,6 +111,7 @@ struct TrackerOptions {
   double max_pose_jump_deg = 45.0;  // deg, > 0: the same for the ego's yaw
   double max_frame_gap_s = 1.0;     // s, > 0: a larger gap between frames (or none) resets tracks
   int history_length = 100;         // [1, 10000]: frames of trail and class history per track
+  ClippedOptions clipped;  // detections cut by the edge of what the detector sees
   // The class vote over each track's history (class_vote.hpp): apply_class_vote after update.
   ClassVoteOptions vote;
   template <class V>
@@ -118,6 +140,7 @@ struct TrackerOptions {
     v("max_pose_jump_deg", max_pose_jump_deg, "deg, > 0, ego rotation in one frame that resets");
     v("max_frame_gap_s", max_frame_gap_s, "s, > 0, time gap between frames that resets");
     v("history_length", history_length, "[1, 10000], frames of trail and class history kept");
+    v("clipped", clipped);
     v("vote", vote);
   }
   void check() const;

@@ -272,12 +272,86 @@ TEST(Tracker, PoseJumpResetsAndNoPoseTakesTheEgoAsStanding) {
   EXPECT_EQ(list.size(), 2u);
 }
 
+// The part of a standing 3 x 1 m box (world x in [10, 13], y in [2, 3]) inside a detector's
+// region that ends 9 m ahead of the ego at world x = ego_x: what a DEM cut by the area's edge
+// sees. Empty when nothing of it is inside; clipped while the edge cuts it.
+std::vector<Obstacle> box_seen_from(double ego_x) {
+  const double x0 = 10.0, x1 = std::min(13.0, ego_x + 9.0);
+  if (x1 <= x0 + 0.2) return {};
+  Obstacle o;
+  o.cls = ObjectClass::kLargeObstacle;
+  const double cx = 0.5 * (x0 + x1) - ego_x;
+  o.cuboid.center = {cx, 2.5, 1.0};
+  o.cuboid.size = {x1 - x0, 1.0, 2.0};
+  o.polygon = {{x0 - ego_x, 2.0}, {x1 - ego_x, 2.0}, {x1 - ego_x, 3.0}, {x0 - ego_x, 3.0}};
+  o.polygon_visible = {1, 1, 1, 1};
+  o.clipped = x1 < 13.0;
+  return {o};
+}
+
+TEST(Tracker, AStandingObjectCutByTheMovingEdgeKeepsNoSpeed) {
+  // The ego drives at 1.5 m/s towards the box; the region's edge sweeps over it, so its visible
+  // part grows and the part's centre moves at 0.75 m/s while the box stands.
+  for (const bool handled : {true, false}) {
+    TrackerOptions o;
+    o.clipped.enabled = handled;
+    Tracker t(o);
+    std::int64_t id = -1;
+    double clipped_speed = 0, whole_speed = 0;
+    for (int k = 8; k <= 40; ++k) {
+      const double ego_x = 0.15 * k;
+      const Rigid3 p = pose(ego_x, 0, 0);
+      std::vector<Obstacle> list = box_seen_from(ego_x);
+      t.update(k * kDt, &p, list);
+      if (list.empty()) continue;
+      ASSERT_EQ(list.size(), 1u);
+      if (id < 0) id = list[0].id;
+      EXPECT_EQ(list[0].id, id) << "frame " << k;  // one track throughout
+      const double speed = std::isnan(list[0].speed) ? 0.0 : list[0].speed;
+      if (k >= 15 && k <= 26) clipped_speed = std::max(clipped_speed, speed);
+      if (k >= 32) whole_speed = std::max(whole_speed, speed);
+      if (handled && k <= 26) {
+        EXPECT_EQ(list[0].motion_source, "none");
+      }
+    }
+    if (handled) {
+      EXPECT_LT(clipped_speed, 0.1);
+      EXPECT_LT(whole_speed, 0.15);  // the jump of the centre when the cut ends is no motion
+    } else {
+      EXPECT_GT(clipped_speed, 0.4);  // without the flag the cut part's centre is taken as motion
+    }
+  }
+}
+
+TEST(Tracker, ALooseClippedPositionStillFollowsAnObjectThatMoves) {
+  // position_sigma_m > 0: a clipped detection's centre updates the position (a track is not lost
+  // while the edge cuts it), but gives no motion: a box driving at 1 m/s, cut throughout.
+  TrackerOptions o;
+  o.clipped.position_sigma_m = 0.5;
+  Tracker t(o);
+  const Rigid3 p = Rigid3::identity();
+  std::vector<Obstacle> list;
+  for (int k = 0; k < 10; ++k) {
+    list = {person(2 + 0.1 * k, 1)};
+    list[0].clipped = true;
+    t.update(k * kDt, &p, list);
+    EXPECT_EQ(list[0].id, 0);
+    EXPECT_EQ(list[0].motion_source, "none");
+  }
+  ASSERT_EQ(t.tracks().size(), 1u);
+  EXPECT_FALSE(t.tracks()[0].has_velocity);
+  EXPECT_GT(t.tracks()[0].filter.position().x(), 2.3);  // followed, loosely
+}
+
 TEST(Tracker, OptionsAreChecked) {
   TrackerOptions o;
   o.report_coast_frames = o.max_misses + 1;
   EXPECT_THROW(Tracker{o}, Error);
   o = {};
   o.icp.min_points = 2;
+  EXPECT_THROW(Tracker{o}, Error);
+  o = {};
+  o.clipped.position_sigma_m = -0.1;
   EXPECT_THROW(Tracker{o}, Error);
 }
 
