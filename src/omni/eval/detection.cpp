@@ -22,12 +22,16 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 Eigen::Vector2d ground_xy(const Cuboid& c) { return c.center.head<2>(); }
 
+}  // namespace
+
 bool on_structure(const Obstacle& p, const std::vector<GtObject>& gt) {
   const Eigen::Vector2d xy = ground_xy(p.cuboid);
   for (const GtObject& g : gt)
     if (g.cls == ObjectClass::kStructure && g.cuboid.footprint_contains(xy)) return true;
   return false;
 }
+
+namespace {
 
 // Index of the distance bin of a GT object, or -1 beyond the last edge.
 int distance_bin(const GtObject& g, const std::vector<double>& edges) {

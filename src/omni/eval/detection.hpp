@@ -71,6 +71,9 @@ struct EvalOptions {
 
 // Whether a ground-plane point lies inside the area-of-interest ellipse (boundary included).
 bool inside_area_of_interest(const Eigen::Vector2d& xy, const EvalOptions& o);
+// Whether the prediction's ground-plane centre lies on the footprint of a GT structure (racks,
+// walls, pillars).
+bool on_structure(const Obstacle& p, const std::vector<GtObject>& gt);
 // Whether an unmatched prediction is ignored rather than false: its centre on a structure
 // footprint, or (ignore_outside_predictions) outside the area of interest.
 bool unmatched_is_ignored(const Obstacle& p, const std::vector<GtObject>& gt, const EvalOptions& o);

@@ -67,6 +67,11 @@ void add_velocity(VelocityErrors& e, const Obstacle& p, const GtObject& g) {
   e.heading_error_deg.push_back(std::abs(std::remainder(a, 2 * std::numbers::pi)) * 180 / std::numbers::pi);
 }
 
+void add_static(StaticSpeeds& e, const Obstacle& p) {
+  if (!p.velocity.allFinite()) ++e.without_estimate;
+  else e.speed_mps.push_back(p.velocity.norm());
+}
+
 void step(RowState& s, const std::vector<const Obstacle*>& all_preds, const std::vector<GtObject>& gt,
           const EvalOptions& o, const TrackingEvalOptions& t) {
   MotCounts& c = s.row.counts;
@@ -135,8 +140,12 @@ void step(RowState& s, const std::vector<const Obstacle*>& all_preds, const std:
         add_velocity(s.row.velocity["pedestrian"], *preds[p], gt[g]);
       if (!s.pedestrian_row && gt[g].cls == ObjectClass::kAgv && speed >= t.agv_min_speed_mps)
         add_velocity(s.row.velocity["agv"], *preds[p], gt[g]);
+      if (!s.pedestrian_row && speed < t.static_max_speed_mps)
+        add_static(s.row.static_speed[std::string(class_name(gt[g].cls))], *preds[p]);
     } else if (g >= 0 || unmatched_is_ignored(*preds[p], gt, o)) {
       ++c.ignored;
+      if (!s.pedestrian_row && g < 0 && on_structure(*preds[p], gt))
+        add_static(s.row.static_speed["structure"], *preds[p]);
     } else {
       ++c.fp;
       counted_pred[p] = true;
@@ -207,6 +216,12 @@ json row_json(const MotRow& r) {
   const MotCounts& c = r.counts;
   json v = json::object();
   for (const auto& [name, e] : r.velocity) v[name] = velocity_json(e);
+  json st = json::object();
+  for (const auto& [name, e] : r.static_speed)
+    st[name] = {{"pairs", e.speed_mps.size()},
+                {"without_estimate", e.without_estimate},
+                {"rms_mps", ratio_json(e.rms_mps())},
+                {"p95_mps", ratio_json(e.p95_mps())}};
   return {{"mota", ratio_json(c.mota())},
           {"motp_m", ratio_json(c.motp_m())},
           {"idf1", ratio_json(c.idf1())},
@@ -220,7 +235,8 @@ json row_json(const MotRow& r) {
           {"partially_tracked", c.partially_tracked},
           {"mostly_lost", c.mostly_lost},
           {"idtp", c.idtp}, {"idfp", c.idfp}, {"idfn", c.idfn},
-          {"velocity", std::move(v)}};
+          {"velocity", std::move(v)},
+          {"static_speed", std::move(st)}};
 }
 
 std::string pct(double v) { return std::isnan(v) ? "n/a" : fmt::format("{:.1f}", 100 * v); }
@@ -244,8 +260,11 @@ void TrackingEvalOptions::check() const {
   require(pedestrian_speed_mps[0] >= 0 && pedestrian_speed_mps[0] <= pedestrian_speed_mps[1],
           "pedestrian_speed_mps", "[min, max] with 0 <= min <= max (m/s)");
   require(agv_min_speed_mps >= 0, "agv_min_speed_mps", "a speed >= 0 (m/s)");
+  require(static_max_speed_mps > 0, "static_max_speed_mps", "a positive speed (m/s)");
 }
 
+double StaticSpeeds::rms_mps() const { return rms(speed_mps); }
+double StaticSpeeds::p95_mps() const { return percentile(speed_mps, 0.95); }
 double VelocityErrors::rmse_mps() const { return rms(speed_error_mps); }
 double VelocityErrors::p95_mps() const { return percentile(speed_error_mps, 0.95); }
 double VelocityErrors::heading_rmse_deg() const { return rms(heading_error_deg); }
@@ -263,6 +282,7 @@ TrackingReport evaluate_tracking(const std::vector<GtFrame>& gt, const std::vect
   check_options(checked);
   TrackingReport report;
   report.track_states = t.track_states;
+  report.static_max_speed_mps = t.static_max_speed_mps;
   std::map<std::int64_t, const GtFrame*> gt_by_frame;
   for (const GtFrame& f : gt) gt_by_frame[f.frame] = &f;
   std::map<std::int64_t, const ResultFrame*> frames;  // frame order
@@ -326,7 +346,10 @@ json to_json(const TrackingReport& r) {
                      {"frames", s.frames},
                      {"all", row_json(s.all)},
                      {"pedestrian", row_json(s.pedestrian)}};
-  return {{"frames", r.frames}, {"track_states", r.track_states}, {"sources", std::move(sources)}};
+  return {{"frames", r.frames},
+          {"track_states", r.track_states},
+          {"static_max_speed_mps", r.static_max_speed_mps},
+          {"sources", std::move(sources)}};
 }
 
 std::string format_tracking(const TrackingReport& r) {
@@ -360,6 +383,17 @@ std::string format_tracking(const TrackingReport& r) {
                            display_name(name), row, cls, e.speed_error_mps.size(), e.without_estimate,
                            num(e.rmse_mps(), 3), num(e.p95_mps(), 3), num(e.heading_rmse_deg(), 1),
                            num(e.heading_p95_deg(), 1));
+  out += fmt::format(
+      "\nSpeed of standing objects (GT slower than {} m/s; structure: the predictions on it that "
+      "match nothing)\n",
+      r.static_max_speed_mps);
+  out += fmt::format("{:<24} | {:<14} | {:>6} {:>6} | {:>8} {:>8}\n", "APPROACH", "GT CLASS",
+                     "PAIRS", "NO EST", "RMS m/s", "p95 m/s");
+  for (const auto& [name, s] : r.sources)
+    for (const auto& [cls, e] : s.all.static_speed)
+      out += fmt::format("{:<24} | {:<14} | {:>6} {:>6} | {:>8} {:>8}\n", display_name(name), cls,
+                         e.speed_mps.size(), e.without_estimate, num(e.rms_mps(), 3),
+                         num(e.p95_mps(), 3));
   return out;
 }
 

@@ -25,6 +25,9 @@ struct TrackingEvalOptions {
   // m/s: the speeds of the GT pedestrians whose velocity error is measured (walking people).
   std::array<double, 2> pedestrian_speed_mps{0.8, 1.8};
   double agv_min_speed_mps = 0.2;  // m/s, >= 0: a GT AGV at least this fast is moving
+  // m/s, > 0: a GT object slower than this stands still; the speeds the tracker gives standing
+  // objects (and the structure under a prediction) are measured (MotRow::static_speed).
+  double static_max_speed_mps = 0.1;
   template <class V>
   void visit(V& v) {
     v("track_states", track_states, "track states counted (confirmed, coasting, tentative)");
@@ -32,6 +35,7 @@ struct TrackingEvalOptions {
     v("mostly_lost", mostly_lost, "[0, mostly_tracked), share at most: mostly lost");
     v("pedestrian_speed_mps", pedestrian_speed_mps, "m/s, [min, max] walking speed measured");
     v("agv_min_speed_mps", agv_min_speed_mps, "m/s, >= 0, a moving AGV");
+    v("static_max_speed_mps", static_max_speed_mps, "m/s, > 0, a slower GT object stands still");
   }
   void check() const;
 };
@@ -45,6 +49,14 @@ struct VelocityErrors {
   double p95_mps() const;
   double heading_rmse_deg() const;
   double heading_p95_deg() const;
+};
+
+// The speed the tracker gives objects that stand still (ideally 0).
+struct StaticSpeeds {
+  std::vector<double> speed_mps;      // |v_pred| per pair with an estimate
+  std::int64_t without_estimate = 0;  // pairs whose prediction had no velocity (NaN)
+  double rms_mps() const;
+  double p95_mps() const;
 };
 
 struct MotCounts {
@@ -67,6 +79,10 @@ struct MotRow {
   // "pedestrian": GT pedestrians walking at pedestrian_speed_mps; "agv": moving GT AGVs (the all
   // row only).
   std::map<std::string, VelocityErrors> velocity;
+  // All row only, by GT class name: the speeds of the predictions matched to a counted GT object
+  // slower than static_max_speed_mps, and ("structure") of those matched to nothing whose centre
+  // lies on a structure footprint (a rack or wall piece; structure stands still).
+  std::map<std::string, StaticSpeeds> static_speed;
 };
 
 struct TrackingSourceResult {
@@ -78,6 +94,7 @@ struct TrackingSourceResult {
 struct TrackingReport {
   std::int64_t frames = 0;
   std::vector<std::string> track_states;
+  double static_max_speed_mps = 0.1;  // TrackingEvalOptions' (what static_speed counted)
   std::map<std::string, TrackingSourceResult> sources;  // "fused", "dem", "window", ...
 };
 

@@ -173,6 +173,49 @@ TEST(Tracking, VelocityAndHeadingErrorOfWalkingPedestriansAndMovingAgvs) {
   EXPECT_NE(format_tracking(evaluate_tracking(s.gt, s.pred, EvalOptions{})).find("MOTA"), std::string::npos);
 }
 
+TEST(Tracking, SpeedOfStandingObjectsPerGtClassAndOnStructure) {
+  // Frame 0: a standing box tracked at 0.3 m/s, a standing person at 0.4 m/s, a walking person
+  // (not static), and a rack piece tracked at 1.0 m/s on a rack's footprint (structure, matched
+  // to nothing). Frame 1: the box again at 0.1 m/s, the rack piece without an estimate.
+  Sequence s;
+  GtObject box = gt(1, 4, 2, ObjectClass::kLargeObstacle), stander = gt(2, 2, -1),
+           walker = gt(3, -3, 0), rack = gt(4, 0, 3.5, ObjectClass::kStructure);
+  walker.velocity = {1.2, 0};
+  box.velocity = {0.05, 0};  // slower than 0.1 m/s: standing
+  rack.cuboid.size = {20, 1.1, 4};
+  rack.visible_left = rack.visible_right = 0.5;
+  Obstacle pb = pred(10, 4, 2), ps = pred(11, 2, -1), pw = pred(12, -3, 0), pr = pred(13, 6, 3.5);
+  pb.cls = pr.cls = ObjectClass::kLargeObstacle;
+  pb.velocity = {0.3, 0};
+  ps.velocity = {0, -0.4};
+  pw.velocity = {1.2, 0};
+  pr.velocity = {1.0, 0};
+  s.frame({box, stander, walker, rack}, {pb, ps, pw, pr});
+  pb.velocity = {0, 0.1};
+  pr.velocity.setConstant(std::nan(""));
+  s.frame({box, rack}, {pb, pr});
+  const TrackingSourceResult r = s.run();
+  const auto& st = r.all.static_speed;
+  ASSERT_EQ(st.size(), 3u);  // large_obstacle, pedestrian, structure; the walker is not static
+  EXPECT_NEAR(st.at("large_obstacle").rms_mps(), std::sqrt((0.09 + 0.01) / 2), 1e-12);
+  EXPECT_NEAR(st.at("large_obstacle").p95_mps(), 0.3, 1e-12);
+  EXPECT_NEAR(st.at("pedestrian").rms_mps(), 0.4, 1e-12);
+  ASSERT_EQ(st.at("structure").speed_mps.size(), 1u);
+  EXPECT_NEAR(st.at("structure").rms_mps(), 1.0, 1e-12);
+  EXPECT_EQ(st.at("structure").without_estimate, 1);
+  EXPECT_TRUE(r.pedestrian.static_speed.empty());  // the all row only
+  // A lower threshold leaves the box (0.05 m/s) out.
+  TrackingEvalOptions strict;
+  strict.static_max_speed_mps = 0.01;
+  EXPECT_FALSE(s.run(strict).all.static_speed.count("large_obstacle"));
+  const TrackingReport report = evaluate_tracking(s.gt, s.pred, EvalOptions{});
+  const nlohmann::json j = to_json(report);
+  EXPECT_NEAR(j["sources"]["fused"]["all"]["static_speed"]["structure"]["rms_mps"].get<double>(), 1.0,
+              1e-12);
+  EXPECT_EQ(j["static_max_speed_mps"], 0.1);
+  EXPECT_NE(format_tracking(report).find("Speed of standing objects"), std::string::npos);
+}
+
 // The window detector's source is scored as the detector alone, as in Table II: a hypothesis the
 // classifier called large_obstacle still counts as the detector's pedestrian.
 TEST(Tracking, WindowHypothesesArePedestrianClaims) {
