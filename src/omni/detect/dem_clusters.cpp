@@ -637,9 +637,10 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   }
   out.clusters.resize(kept);
 
-  // Clipped clusters: a cell on the classified region's outer edge, or beside an obstacle cell
-  // across the area's boundary that it would have joined (within the height step) but that is
-  // not its own: the object goes on where the DEM no longer clusters it with this part.
+  // Clipped clusters: a cell on the classified region's outer edge, or beside a cell across the
+  // area's boundary that is an obstacle it would have joined (within the height step) but that is
+  // not its own, or unknown: the object may go on where the DEM no longer clusters it with this
+  // part (only observed ground there says it ends).
   for (std::size_t k = 0; k < out.clusters.size(); ++k) {
     DemCluster& cl = out.clusters[k];
     cl.clipped = false;
@@ -653,10 +654,11 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
       for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1) && !cl.clipped; ++rr)
         for (int cc = std::max(0, c - 1); cc <= std::min(cols - 1, c + 1) && !cl.clipped; ++cc) {
           const int j = rr * cols + cc;
-          cl.clipped = dem.in_aoi(j) != dem.in_aoi(cell) && dem.classified(j) &&
-                       dem.state(j) == CellState::kObstacle &&
-                       out.label[j] != static_cast<std::int32_t>(k) &&
-                       (max_step <= 0 || std::abs(dem.height(j) - dem.height(cell)) <= max_step);
+          if (dem.in_aoi(j) == dem.in_aoi(cell) || !dem.classified(j)) continue;
+          const CellState sj = dem.state(j);
+          cl.clipped = sj == CellState::kUnknown ||
+                       (sj == CellState::kObstacle && out.label[j] != static_cast<std::int32_t>(k) &&
+                        (max_step <= 0 || std::abs(dem.height(j) - dem.height(cell)) <= max_step));
         }
     }
   }

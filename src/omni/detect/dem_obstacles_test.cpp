@@ -85,7 +85,8 @@ TEST(DemObstacles, AClusterCutByTheClassifiedRegionsEdgeIsClipped) {
   // Painted over the whole classified region (area 11 x 4 m and the 1 m margin): a box reaching
   // past the grid's end at x = 12 m, one across the area's edge at y = -4 m (the margin's part is
   // clustered apart), one well inside, and one that ends inside the area but 2 m high beside a
-  // low box in the margin (no part of it: beyond the height step).
+  // low box in the margin (no part of it: beyond the height step); one up to the area's edge
+  // with unknown cells beyond and one with ground beyond.
   Dem dem{DemOptions{}};
   for (int i = 0; i < dem.num_cells(); ++i) {
     if (!dem.classified(i)) continue;
@@ -95,12 +96,19 @@ TEST(DemObstacles, AClusterCutByTheClassifiedRegionsEdgeIsClipped) {
     const bool inside = p.x() > 3.0 && p.x() < 4.0 && p.y() > 1.0 && p.y() < 2.0;
     const bool tall = std::abs(p.x() + 5.0) < 0.5 && p.y() > 2.7 && dem.in_aoi(i);
     const bool low = std::abs(p.x() + 5.0) < 0.5 && p.y() > 2.7 && !dem.in_aoi(i);
-    const bool obstacle = far || across || inside || tall || low;
-    dem.set_state(i, obstacle ? CellState::kObstacle : CellState::kGround);
+    // Up to the area's edge at y = 4 m with nothing seen beyond (unknown), or with ground beyond.
+    const bool unseen = std::abs(p.x()) < 0.6 && p.y() > 3.4;
+    const bool ends = std::abs(p.x() - 5.5) < 0.5 && p.y() > 3.1 && dem.in_aoi(i);
+    const bool obstacle = far || across || inside || tall || low || (unseen && dem.in_aoi(i)) || ends;
+    dem.set_state(i, obstacle ? CellState::kObstacle
+                     : unseen ? CellState::kUnknown
+                              : CellState::kGround);
     dem.set_height(i, tall ? 2.0f : obstacle ? 1.0f : 0.0f);
   }
   const std::vector<Obstacle> obs = detect_dem_obstacles(dem, DetectOptions{});
-  ASSERT_EQ(obs.size(), 4u);
+  ASSERT_EQ(obs.size(), 6u);
+  EXPECT_TRUE(nearest(obs, 0.0, 3.7)->clipped);
+  EXPECT_FALSE(nearest(obs, 5.5, 3.3)->clipped);
   EXPECT_TRUE(nearest(obs, 10.5, 0.0)->clipped);
   EXPECT_TRUE(nearest(obs, 0.0, -3.7)->clipped);
   EXPECT_FALSE(nearest(obs, 3.5, 1.5)->clipped);

@@ -237,10 +237,14 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     }
     const Eigen::Vector2d centre = world_cuboids_[d].center.head<2>();
     const double since = (timestamp_ns - tr.last_hit_ns) * 1e-9;
-    if (o.clipped.enabled && (obstacles[d].clipped || tr.last.clipped)) {
+    const auto cut = [&](const Obstacle& x) {
+      return o.clipped.enabled && x.clipped &&
+             (o.clipped.pedestrians || x.cls != ObjectClass::kPedestrian);
+    };
+    if (cut(obstacles[d]) || cut(tr.last)) {
       // A cut footprint on either side: no motion measurement (ClippedOptions).
       tr.motion = MotionSource::kNone;
-      if (!obstacles[d].clipped)
+      if (!cut(obstacles[d]))
         tr.filter.reset_position(centre, o.kalman.position_sigma_m);
       else if (o.clipped.position_sigma_m > 0)
         tr.filter.update_position(centre, o.clipped.position_sigma_m);

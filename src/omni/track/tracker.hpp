@@ -50,9 +50,14 @@ struct ClippedOptions {
   // m, >= 0: the position noise of a clipped detection's centre (0: the position is not updated
   // by it; the track keeps its prediction).
   double position_sigma_m = 0.0;
+  // Pedestrian detections (single-frame class) too. Off: a person is about 0.5 m across, so a cut
+  // moves their centre little, while people walking in across the area's edge need their motion
+  // (and their track) from the first frames.
+  bool pedestrians = false;
   template <class V>
   void visit(V& v) {
     v("enabled", enabled, "clipped detections give no motion and update the position loosely");
+    v("pedestrians", pedestrians, "pedestrian detections too (off: they count as whole)");
     v("position_sigma_m", position_sigma_m,
       "m, >= 0, a clipped detection's position noise, 0 = the prediction is kept");
   }
