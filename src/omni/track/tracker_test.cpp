@@ -343,6 +343,28 @@ TEST(Tracker, ALooseClippedPositionStillFollowsAnObjectThatMoves) {
   EXPECT_GT(t.tracks()[0].filter.position().x(), 2.3);  // followed, loosely
 }
 
+TEST(Tracker, AClippedPedestrianStillGivesMotionUnlessPedestriansAreIncluded) {
+  // A person walking at 1 m/s along x, flagged clipped throughout (walking along the area's edge).
+  for (const bool include : {false, true}) {
+    TrackerOptions o;
+    o.clipped.pedestrians = include;
+    Tracker t(o);
+    const Rigid3 p = Rigid3::identity();
+    std::vector<Obstacle> list;
+    for (int k = 0; k < 10; ++k) {
+      list = {person(2 + 0.1 * k, 1)};
+      list[0].cls = ObjectClass::kPedestrian;
+      list[0].clipped = true;
+      t.update(k * kDt, &p, list);
+    }
+    if (include) {
+      EXPECT_TRUE(std::isnan(list[0].speed));
+    } else {
+      EXPECT_NEAR(list[0].speed, 1.0, 0.2);
+    }
+  }
+}
+
 TEST(Tracker, OptionsAreChecked) {
   TrackerOptions o;
   o.report_coast_frames = o.max_misses + 1;
