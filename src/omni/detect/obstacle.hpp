@@ -34,7 +34,8 @@ struct Obstacle {
   // The footprint reaches the edge of the region the detector sees (a DEM cluster with a cell on
   // the classified region's outer edge, Dem::at_outer_edge): the object may extend beyond it, so
   // the cuboid and contour are its visible part and their centre is not the object's. The region
-  // moves with the vehicle: the tracker takes no motion from such a detection (docs/tracking.md).
+  // moves with the vehicle: the tracker takes no motion from such a detection, a pedestrian's
+  // aside (docs/tracking.md).
   bool clipped = false;
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero(); // m/s, vehicle frame
   int track_age = 0;                                  // frames the track has existed
