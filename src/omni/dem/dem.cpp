@@ -353,6 +353,8 @@ void DemOptions::check() const {
   require(noise_base_m >= 0, "noise_base_m", "a non-negative number of metres");
   require(noise_quad_per_m >= 0, "noise_quad_per_m", "a non-negative number");
   require(noise_ring_m >= 0.1 && noise_ring_m <= 5, "noise_ring_m", "metres in [0.1, 5]");
+  require(noise_max_mean_m >= 0 && std::isfinite(noise_max_mean_m), "noise_max_mean_m",
+          "a non-negative height (m)");
   require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
   require(mean_sigmas >= 0, "mean_sigmas", "a non-negative number");
@@ -779,11 +781,16 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     return;
   }
   for (auto& r : ring_rms_) r.clear();
+  const float max_mean = options_.noise_max_mean_m > 0
+                             ? static_cast<float>(options_.noise_max_mean_m)
+                             : std::numeric_limits<float>::infinity();
   for (int i = 0; i < num_cells(); ++i) {
     const CellStats& s = stats_[i];
     // The area only: the context margin is mostly racks and walls seen from the aisle.
     if (!aoi_[i] || s.count < 2) continue;
     const float g = static_cast<float>(ground_z_[i]);
+    // Floor-like cells only: an object's cells are no sample of the floor's noise.
+    if (std::abs(s.sum_z / s.count - g) > max_mean) continue;
     // Mean squared height about the ground: E[z^2] - 2 g E[z] + g^2.
     const float ms = (s.sum_zz - 2.0f * g * s.sum_z) / s.count + g * g;
     ring_rms_[ring_[i]].push_back(std::sqrt(std::max(0.0f, ms)));
@@ -796,6 +803,9 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     ring_sigma_[k] = v[v.size() / 2];
   }
+  if (options_.noise_nondecreasing)
+    for (std::size_t k = 1; k < ring_sigma_.size(); ++k)
+      ring_sigma_[k] = std::max(ring_sigma_[k], ring_sigma_[k - 1]);
   for (int i = 0; i < num_cells(); ++i)
     frame_sigma_[i] = std::max(sigma_[i], ring_sigma_[ring_[i]]);
 }

@@ -83,10 +83,19 @@ struct DemOptions {
   double noise_base_m = 0.02;         // m, >= 0
   double noise_quad_per_m = 0.001;    // 1/m, >= 0
   // The model is a floor: each frame the noise is also measured, per ring of noise_ring_m in R,
-  // as the median over the ring's cells of the points' RMS height about the fitted ground
-  // (objects are a minority of any ring's cells), and the larger of the two is used.
+  // as the median over the ring's cells of the points' RMS height about the fitted ground, and
+  // the larger of the two is used.
   bool measure_noise = true;
   double noise_ring_m = 0.5;          // m, [0.1, 5]
+  // Only floor-like cells measure the noise: those whose mean height lies within this of the
+  // fitted ground. An object's cells (a rack face, a person) have their mean far above it; in a
+  // narrow aisle the racks fill most of a ring's cells, and their spread taken for noise would
+  // raise the thresholds above the people in the aisle (0 = every observed cell counts).
+  double noise_max_mean_m = 0.3;      // m, >= 0
+  // Range noise does not fall with range: each ring's measured noise is at least the nearer
+  // rings' (a ring with too few floor cells, most of it racks, then takes its nearer
+  // neighbour's instead of the model's).
+  bool noise_nondecreasing = false;
   // A point is an obstacle point when it lies higher above the ground than
   // max(obstacle_height_m, obstacle_sigmas * sigma(R)).
   double obstacle_height_m = 0.15;    // m, > 0
@@ -162,6 +171,10 @@ struct DemOptions {
     v("noise_quad_per_m", noise_quad_per_m, "1/m, >= 0");
     v("measure_noise", measure_noise, "also measure the noise per range ring each frame");
     v("noise_ring_m", noise_ring_m, "m, [0.1, 5], range ring width for measure_noise");
+    v("noise_max_mean_m", noise_max_mean_m,
+      "m, >= 0, cells whose mean lies this near the ground measure the noise, 0 = all");
+    v("noise_nondecreasing", noise_nondecreasing,
+      "each ring's measured noise is at least the nearer rings'");
     v("obstacle_height_m", obstacle_height_m, "m, > 0");
     v("obstacle_sigmas", obstacle_sigmas, ">= 0, threshold max(height, sigmas * sigma(R))");
     v("mean_sigmas", mean_sigmas, ">= 0, cell-mean test (0 disables)");

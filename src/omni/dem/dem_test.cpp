@@ -209,6 +209,41 @@ TEST(Dem, RangeDependentThresholdAbsorbsGrowingDepthNoise) {
   EXPECT_GT(check_cells(dem_fixed, scene.boxes, 0.1, 0.6).false_obstacle, 20);
 }
 
+TEST(Dem, NoiseIsMeasuredOnTheFloorNotOnTheRacksOfANarrowAisle) {
+  // A 2.6 m aisle between two 2.5 m racks: beyond 2 m from the rig the racks fill most of each
+  // range ring's cells inside the area. A person stands in the aisle 5 m out.
+  SyntheticScene scene;
+  scene.noise_base_m = 0.01;
+  scene.boxes = {box_at(0.0, 2.6, 23.0, 2.6, 2.5, 0), box_at(0.0, -2.6, 23.0, 2.6, 2.5, 0)};
+  scene.cylinders = {{{5.0, 0.0, 0.0}, 0.25, 1.8}};
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  int col, row;
+  auto person_cells = [&](const Dem& dem) {
+    int n = 0;
+    for (double x = 4.85; x <= 5.15; x += 0.1)
+      for (double y = -0.15; y <= 0.15; y += 0.1)
+        if (dem.cell_of(x, y, col, row) && dem.state(dem.index(col, row)) == CellState::kObstacle)
+          ++n;
+    return n;
+  };
+  Dem dem;
+  build_dem(cloud, DemOptions{}, dem);
+  ASSERT_TRUE(dem.cell_of(5.0, 0.0, col, row));
+  EXPECT_LT(dem.sigma(dem.index(col, row)), 0.1);  // the floor's noise, not the racks' spread
+  EXPECT_GE(person_cells(dem), 12);
+  ASSERT_TRUE(dem.cell_of(5.0, 1.8, col, row));  // a rack is still an obstacle
+  EXPECT_EQ(dem.state(dem.index(col, row)), CellState::kObstacle);
+  // Every observed cell measuring the noise, the racks' spread raises the thresholds over the
+  // person.
+  DemOptions all_cells;
+  all_cells.noise_max_mean_m = 0.0;
+  Dem dem_all;
+  build_dem(cloud, all_cells, dem_all);
+  ASSERT_TRUE(dem_all.cell_of(5.0, 0.0, col, row));
+  EXPECT_GT(dem_all.sigma(dem_all.index(col, row)), 0.5);
+  EXPECT_EQ(person_cells(dem_all), 0);
+}
+
 TEST(Dem, PooledTestFindsAPalletLowerThanOnePointsNoise) {
   // A single pallet (1.2 x 0.8 x 0.14 m) 5 m out, where one point's height noise (0.03 m) puts
   // the point and cell-mean thresholds above it; the pooled test finds its middle and leaves the
