@@ -95,7 +95,7 @@ struct DemOptions {
   // Range noise does not fall with range: each ring's measured noise is at least the nearer
   // rings' (a ring with too few floor cells, most of it racks, then takes its nearer
   // neighbour's instead of the model's).
-  bool noise_nondecreasing = false;
+  bool noise_nondecreasing = true;
   // A point is an obstacle point when it lies higher above the ground than
   // max(obstacle_height_m, obstacle_sigmas * sigma(R)).
   double obstacle_height_m = 0.15;    // m, > 0

@@ -244,6 +244,38 @@ TEST(Dem, NoiseIsMeasuredOnTheFloorNotOnTheRacksOfANarrowAisle) {
   EXPECT_EQ(person_cells(dem_all), 0);
 }
 
+TEST(Dem, ARingWithoutFloorTakesTheNearerRingsNoise) {
+  // The same aisle, noisier than the DEM's model, its floor textureless (no point) 5.5-7.2 m out
+  // on both sides: the range ring 7.5-8 m from the cameras holds rack cells only.
+  SyntheticScene scene;
+  scene.noise_base_m = 0.06;
+  scene.boxes = {box_at(0.0, 2.6, 23.0, 2.6, 2.5, 0), box_at(0.0, -2.6, 23.0, 2.6, 2.5, 0)};
+  scene.holes.push_back({5.5, 7.2, -1.3, 1.3});
+  scene.holes.push_back({-7.2, -5.5, -1.3, 1.3});
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  DemOptions o;
+  auto ring_of = [&](const Dem& dem, double x) {
+    int col, row;
+    EXPECT_TRUE(dem.cell_of(x, 0.0, col, row));
+    return static_cast<std::size_t>((dem.range(dem.index(col, row)) - o.camera_height_m) /
+                                    o.noise_ring_m);
+  };
+  Dem dem;
+  build_dem(cloud, o, dem);
+  const std::size_t bare = ring_of(dem, 6.3), near = ring_of(dem, 4.0);
+  ASSERT_LT(bare, dem.measured_sigma().size());
+  ASSERT_LT(near, bare);
+  EXPECT_GT(dem.measured_sigma()[near], 0.0f);
+  EXPECT_GE(dem.measured_sigma()[bare], dem.measured_sigma()[near]);
+  for (std::size_t k = 1; k <= bare; ++k)
+    EXPECT_GE(dem.measured_sigma()[k], dem.measured_sigma()[k - 1]);
+  // Off, the bare ring measures nothing and falls back to the model.
+  o.noise_nondecreasing = false;
+  Dem dem_off;
+  build_dem(cloud, o, dem_off);
+  EXPECT_EQ(dem_off.measured_sigma()[bare], 0.0f);
+}
+
 TEST(Dem, PooledTestFindsAPalletLowerThanOnePointsNoise) {
   // A single pallet (1.2 x 0.8 x 0.14 m) 5 m out, where one point's height noise (0.03 m) puts
   // the point and cell-mean thresholds above it; the pooled test finds its middle and leaves the
