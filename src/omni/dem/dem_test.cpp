@@ -586,6 +586,9 @@ TEST(Dem, OptionsCheckLoadAndRig) {
   o = {};
   o.pool_height_m = 0;
   EXPECT_THROW(check_options(o), Error);
+  o = {};
+  o.noise_max_mean_m = -0.1;
+  EXPECT_THROW(check_options(o), Error);
   try {
     DemOptions p;
     load_options(YAML::Load("ground: {max_tilt_deg: 45}"), p, "dem.yaml");

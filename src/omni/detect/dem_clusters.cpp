@@ -42,6 +42,10 @@ void DemClusterOptions::check() const {
   require(gap_tolerance_cells >= 0 && gap_tolerance_cells <= 10, "gap_tolerance_cells",
           "an integer in [0, 10]");
   require(min_cells >= 1, "min_cells", "an integer >= 1");
+  require(small_min_cells >= 0 && small_min_cells <= min_cells, "small_min_cells",
+          "an integer in [0, min_cells]");
+  require(small_min_margins >= 1 && std::isfinite(small_min_margins), "small_min_margins",
+          "a number >= 1");
   require(sliver_contact_fraction >= 0 && sliver_contact_fraction <= 1, "sliver_contact_fraction",
           "a fraction in [0, 1]");
   require(split_head_prominence_m >= 0, "split_head_prominence_m", "a non-negative height (m)");
@@ -531,6 +535,17 @@ void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) 
   out.clusters = std::move(clusters);
 }
 
+// Whether a cluster smaller than min_cells (count cells, top m) rises clear of the noise: at
+// least small_min_cells cells and a top small_min_margins times the largest of its cells'
+// obstacle margins above the ground.
+bool stands_out(const Dem& dem, const DemClusterOptions& o, const std::int32_t* cells, int count,
+                float top) {
+  if (o.small_min_cells <= 0 || count < o.small_min_cells) return false;
+  double margin = 0;
+  for (int k = 0; k < count; ++k) margin = std::max(margin, dem.obstacle_margin(cells[k]));
+  return top >= o.small_min_margins * margin;
+}
+
 }  // namespace
 
 void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& out) {
@@ -595,7 +610,9 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
       read = begin + part_end;
       float top = 0.0f;
       for (int k = part_begin; k < read; ++k) top = std::max(top, dem.height(out.cells[k]));
-      if (count < options.min_cells || top < options.min_height_m) {
+      if (top < options.min_height_m || (count < options.min_cells &&
+                                          !stands_out(dem, options, out.cells.data() + part_begin,
+                                                      count, top))) {
         dropped.insert(dropped.end(), out.cells.begin() + part_begin, out.cells.begin() + read);
         continue;
       }

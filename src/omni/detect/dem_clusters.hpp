@@ -75,6 +75,12 @@ struct DemClusterOptions {
   bool drop_hidden = true;
   double hidden_rise_m = 0.3;  // m, >= 0
   int min_cells = 8;                 // cells, >= 1: smaller clusters are noise
+  // ... unless they stand out of it: a cluster of at least small_min_cells cells whose top rises
+  // small_min_margins times its cells' obstacle margin (the largest; Dem::obstacle_margin) above
+  // the ground is kept. A cone's tip, a far or slim person: only their upper part clears the
+  // margin, a few cells. Range noise that crosses the margin crosses it barely (0 = off).
+  int small_min_cells = 3;           // cells, [0, min_cells]
+  double small_min_margins = 2.0;    // >= 1
   double min_height_m = 0.0;         // m, >= 0: clusters whose top is lower are dropped
   // The cells' rectangle overshoots the object: a cell is an obstacle as soon as a part of it
   // holds enough of the object's points (and its visible side faces), about half a cell per side
@@ -103,6 +109,10 @@ struct DemClusterOptions {
     v("drop_hidden", drop_hidden, "drop clusters that never rise above nearer objects' sight line");
     v("hidden_rise_m", hidden_rise_m, "m, >= 0, how far above it a seen cluster's best cell rises");
     v("min_cells", min_cells, "cells, >= 1");
+    v("small_min_cells", small_min_cells,
+      "cells, [0, min_cells], smaller clusters kept when they rise clear of the margin, 0 = off");
+    v("small_min_margins", small_min_margins,
+      ">= 1, how many obstacle margins above the ground such a cluster's top rises");
     v("min_height_m", min_height_m, "m, >= 0");
     v("footprint_inset_m", footprint_inset_m, "m, [0, 1], per side");
   }

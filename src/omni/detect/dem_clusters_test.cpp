@@ -359,6 +359,31 @@ TEST(DemClusters, ClustersThatNeverRiseAboveTheSightLineOverNearerTopsAreDropped
   EXPECT_EQ(out.clusters.size(), 3u);
 }
 
+TEST(DemClusters, SmallClustersThatRiseClearOfTheMarginAreKept) {
+  Dem dem(DemOptions{});
+  paint(dem, 3.0, 3.2, 0.0, 0.2, 1.7f);    // a far person's head: 4 cells
+  paint(dem, 5.0, 5.2, 1.0, 1.2, 0.18f);   // range noise just over the margin: 4 cells
+  paint(dem, 7.0, 7.1, -1.0, -0.8, 1.7f);  // 2 cells: too few even so
+  int col, row;
+  ASSERT_TRUE(dem.cell_of(5.05, 1.05, col, row));
+  const double margin = dem.obstacle_margin(dem.index(col, row));
+  ASSERT_GT(0.18, margin);
+  ASSERT_LT(0.18, 2 * margin);
+  ASSERT_GT(1.7, 2 * margin);
+  DemClusterOptions o;
+  o.small_min_cells = 3;
+  o.small_min_margins = 2.0;
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  expect_consistent_labels(out);
+  ASSERT_EQ(out.clusters.size(), 1u);
+  EXPECT_NE(cluster_at(dem, out, 3.1, 0.1), nullptr);
+  // Off, all three are below min_cells (8) and dropped.
+  o.small_min_cells = 0;
+  cluster_dem(dem, o, out);
+  EXPECT_TRUE(out.clusters.empty());
+}
+
 TEST(DemClusters, TheContextMarginIsClusteredApartAndNotReported) {
   // A person just inside the area's border (y < 4 m at x ~ 0) against a rack face just beyond it,
   // in the context margin, with no height step or dip between them.
@@ -404,6 +429,12 @@ TEST(DemClusters, OptionsAreChecked) {
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.high_piece_gap_cells = 6;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.small_min_cells = o.min_cells + 1;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.small_min_margins = 0.5;
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.low_piece_gap_cells = -1;
