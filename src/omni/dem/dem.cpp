@@ -559,6 +559,7 @@ void Dem::reset(const DemOptions& o) {
     int rings = 0;
     for (int i = 0; i < static_cast<int>(n); ++i) rings = std::max(rings, ring_[i] + 1);
     ring_rms_.resize(rings);
+    ring_floor_rms_.resize(rings);
     ring_sigma_.assign(rings, 0.0f);
     configured_ = true;
   }
@@ -781,6 +782,7 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     return;
   }
   for (auto& r : ring_rms_) r.clear();
+  for (auto& r : ring_floor_rms_) r.clear();
   const float max_mean = options_.noise_max_mean_m > 0
                              ? static_cast<float>(options_.noise_max_mean_m)
                              : std::numeric_limits<float>::infinity();
@@ -789,15 +791,19 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     // The area only: the context margin is mostly racks and walls seen from the aisle.
     if (!aoi_[i] || s.count < 2) continue;
     const float g = static_cast<float>(ground_z_[i]);
-    // Floor-like cells only: an object's cells are no sample of the floor's noise.
-    if (std::abs(s.sum_z / s.count - g) > max_mean) continue;
     // Mean squared height about the ground: E[z^2] - 2 g E[z] + g^2.
     const float ms = (s.sum_zz - 2.0f * g * s.sum_z) / s.count + g * g;
-    ring_rms_[ring_[i]].push_back(std::sqrt(std::max(0.0f, ms)));
+    const float rms = std::sqrt(std::max(0.0f, ms));
+    ring_rms_[ring_[i]].push_back(rms);
+    // Floor-like cells apart: an object's cells are no sample of the floor's noise.
+    if (std::abs(s.sum_z / s.count - g) <= max_mean) ring_floor_rms_[ring_[i]].push_back(rms);
   }
   constexpr std::size_t kMinCells = 30;  // fewer: the ring's median says little
   for (std::size_t k = 0; k < ring_rms_.size(); ++k) {
-    std::vector<float>& v = ring_rms_[k];
+    // Objects filling most of the ring: their spread is no noise, the floor-like cells measure it.
+    std::vector<float>& v = 2 * ring_floor_rms_[k].size() >= ring_rms_[k].size()
+                                ? ring_rms_[k]
+                                : ring_floor_rms_[k];
     ring_sigma_[k] = 0.0f;
     if (v.size() < kMinCells) continue;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());

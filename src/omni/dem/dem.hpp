@@ -87,13 +87,14 @@ struct DemOptions {
   // the larger of the two is used.
   bool measure_noise = true;
   double noise_ring_m = 0.5;          // m, [0.1, 5]
-  // Only floor-like cells measure the noise: those whose mean height lies within this of the
-  // fitted ground. An object's cells (a rack face, a person) have their mean far above it; in a
-  // narrow aisle the racks fill most of a ring's cells, and their spread taken for noise would
-  // raise the thresholds above the people in the aisle (0 = every observed cell counts).
+  // Where objects fill most of a ring's cells, only floor-like cells measure its noise: those
+  // whose mean height lies within noise_max_mean_m of the fitted ground. In a narrow aisle the
+  // racks fill most of each ring, and their spread taken for noise would raise the thresholds
+  // above the people in the aisle. Where floor-like cells are at least half of the ring, the
+  // median over all its cells stands (0 = always all cells).
   double noise_max_mean_m = 0.3;      // m, >= 0
   // Range noise does not fall with range: each ring's measured noise is at least the nearer
-  // rings' (a ring with too few floor cells, most of it racks, then takes its nearer
+  // rings' (a ring with too few floor-like cells, most of it racks, then takes its nearer
   // neighbour's instead of the model's).
   bool noise_nondecreasing = true;
   // A point is an obstacle point when it lies higher above the ground than
@@ -373,7 +374,7 @@ class Dem {
   std::vector<std::int32_t> unclassified_;  // the cells outside area and margin
   std::vector<float> frame_sigma_, ring_sigma_;
   std::vector<std::int32_t> ring_;  // per cell: its range ring
-  std::vector<std::vector<float>> ring_rms_;
+  std::vector<std::vector<float>> ring_rms_, ring_floor_rms_;  // per ring: all, floor-like cells
   std::vector<CellState> state_;
   std::vector<CellStats> stats_;  // num_cells() + 1: the last takes the points off the grid
   // Obstacle points per cell (and off the grid, never counted), apart so pass 2 stays in cache.
