@@ -355,6 +355,8 @@ void DemOptions::check() const {
   require(noise_ring_m >= 0.1 && noise_ring_m <= 5, "noise_ring_m", "metres in [0.1, 5]");
   require(noise_max_mean_m >= 0 && std::isfinite(noise_max_mean_m), "noise_max_mean_m",
           "a non-negative height (m)");
+  require(noise_min_floor_fraction >= 0 && noise_min_floor_fraction <= 1,
+          "noise_min_floor_fraction", "a fraction in [0, 1]");
   require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
   require(mean_sigmas >= 0, "mean_sigmas", "a non-negative number");
@@ -801,7 +803,8 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
   constexpr std::size_t kMinCells = 30;  // fewer: the ring's median says little
   for (std::size_t k = 0; k < ring_rms_.size(); ++k) {
     // Objects filling most of the ring: their spread is no noise, the floor-like cells measure it.
-    std::vector<float>& v = 2 * ring_floor_rms_[k].size() >= ring_rms_[k].size()
+    std::vector<float>& v = double(ring_floor_rms_[k].size()) >=
+                                    options_.noise_min_floor_fraction * double(ring_rms_[k].size())
                                 ? ring_rms_[k]
                                 : ring_floor_rms_[k];
     ring_sigma_[k] = 0.0f;

@@ -87,12 +87,13 @@ struct DemOptions {
   // the larger of the two is used.
   bool measure_noise = true;
   double noise_ring_m = 0.5;          // m, [0.1, 5]
-  // Where objects fill most of a ring's cells, only floor-like cells measure its noise: those
-  // whose mean height lies within noise_max_mean_m of the fitted ground. In a narrow aisle the
-  // racks fill most of each ring, and their spread taken for noise would raise the thresholds
-  // above the people in the aisle. Where floor-like cells are at least half of the ring, the
-  // median over all its cells stands (0 = always all cells).
-  double noise_max_mean_m = 0.3;      // m, >= 0
+  // Where floor-like cells (their mean height within noise_max_mean_m of the fitted ground) are
+  // fewer than noise_min_floor_fraction of a ring's cells, only they measure its noise. In a
+  // narrow aisle the racks fill most of each ring, and their spread taken for noise would raise
+  // the thresholds above the people in the aisle. Elsewhere the median over all the ring's
+  // cells stands (noise_max_mean_m 0 = always all cells).
+  double noise_max_mean_m = 0.3;          // m, >= 0
+  double noise_min_floor_fraction = 0.5;  // [0, 1]
   // Range noise does not fall with range: each ring's measured noise is at least the nearer
   // rings' (a ring with too few floor-like cells, most of it racks, then takes its nearer
   // neighbour's instead of the model's).
@@ -173,7 +174,9 @@ struct DemOptions {
     v("measure_noise", measure_noise, "also measure the noise per range ring each frame");
     v("noise_ring_m", noise_ring_m, "m, [0.1, 5], range ring width for measure_noise");
     v("noise_max_mean_m", noise_max_mean_m,
-      "m, >= 0, cells whose mean lies this near the ground measure the noise, 0 = all");
+      "m, >= 0, cells whose mean lies this near the ground are floor-like, 0 = all cells measure");
+    v("noise_min_floor_fraction", noise_min_floor_fraction,
+      "[0, 1], with fewer floor-like cells in a ring, only they measure its noise");
     v("noise_nondecreasing", noise_nondecreasing,
       "each ring's measured noise is at least the nearer rings'");
     v("obstacle_height_m", obstacle_height_m, "m, > 0");

@@ -234,14 +234,17 @@ TEST(Dem, NoiseIsMeasuredOnTheFloorNotOnTheRacksOfANarrowAisle) {
   ASSERT_TRUE(dem.cell_of(5.0, 1.8, col, row));  // a rack is still an obstacle
   EXPECT_EQ(dem.state(dem.index(col, row)), CellState::kObstacle);
   // Every observed cell measuring the noise, the racks' spread raises the thresholds over the
-  // person.
-  DemOptions all_cells;
-  all_cells.noise_max_mean_m = 0.0;
-  Dem dem_all;
-  build_dem(cloud, all_cells, dem_all);
-  ASSERT_TRUE(dem_all.cell_of(5.0, 0.0, col, row));
-  EXPECT_GT(dem_all.sigma(dem_all.index(col, row)), 0.5);
-  EXPECT_EQ(person_cells(dem_all), 0);
+  // person; so it does when the floor-like cells must be fewer than a tenth of the ring.
+  for (const auto& [max_mean, fraction] : {std::pair{0.0, 0.5}, std::pair{0.3, 0.1}}) {
+    DemOptions all_cells;
+    all_cells.noise_max_mean_m = max_mean;
+    all_cells.noise_min_floor_fraction = fraction;
+    Dem dem_all;
+    build_dem(cloud, all_cells, dem_all);
+    ASSERT_TRUE(dem_all.cell_of(5.0, 0.0, col, row));
+    EXPECT_GT(dem_all.sigma(dem_all.index(col, row)), 0.5);
+    EXPECT_EQ(person_cells(dem_all), 0);
+  }
 }
 
 TEST(Dem, ARingWithoutFloorTakesTheNearerRingsNoise) {
@@ -588,6 +591,9 @@ TEST(Dem, OptionsCheckLoadAndRig) {
   EXPECT_THROW(check_options(o), Error);
   o = {};
   o.noise_max_mean_m = -0.1;
+  EXPECT_THROW(check_options(o), Error);
+  o = {};
+  o.noise_min_floor_fraction = 1.5;
   EXPECT_THROW(check_options(o), Error);
   try {
     DemOptions p;
