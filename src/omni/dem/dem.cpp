@@ -353,6 +353,10 @@ void DemOptions::check() const {
   require(noise_base_m >= 0, "noise_base_m", "a non-negative number of metres");
   require(noise_quad_per_m >= 0, "noise_quad_per_m", "a non-negative number");
   require(noise_ring_m >= 0.1 && noise_ring_m <= 5, "noise_ring_m", "metres in [0.1, 5]");
+  require(noise_max_mean_m >= 0 && std::isfinite(noise_max_mean_m), "noise_max_mean_m",
+          "a non-negative height (m)");
+  require(noise_min_floor_fraction >= 0 && noise_min_floor_fraction <= 1,
+          "noise_min_floor_fraction", "a fraction in [0, 1]");
   require(obstacle_height_m > 0, "obstacle_height_m", "a positive number of metres");
   require(obstacle_sigmas >= 0, "obstacle_sigmas", "a non-negative number");
   require(mean_sigmas >= 0, "mean_sigmas", "a non-negative number");
@@ -575,6 +579,7 @@ void Dem::reset(const DemOptions& o) {
     int rings = 0;
     for (int i = 0; i < static_cast<int>(n); ++i) rings = std::max(rings, ring_[i] + 1);
     ring_rms_.resize(rings);
+    ring_floor_rms_.resize(rings);
     ring_sigma_.assign(rings, 0.0f);
     configured_ = true;
   }
@@ -797,6 +802,10 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     return;
   }
   for (auto& r : ring_rms_) r.clear();
+  for (auto& r : ring_floor_rms_) r.clear();
+  const float max_mean = options_.noise_max_mean_m > 0
+                             ? static_cast<float>(options_.noise_max_mean_m)
+                             : std::numeric_limits<float>::infinity();
   for (int i = 0; i < num_cells(); ++i) {
     const CellStats& s = stats_[i];
     // The area only: the context margin is mostly racks and walls seen from the aisle.
@@ -804,16 +813,26 @@ int Dem::ScoringSet::inliers(double a, double b, double c, int beat) const {
     const float g = static_cast<float>(ground_z_[i]);
     // Mean squared height about the ground: E[z^2] - 2 g E[z] + g^2.
     const float ms = (s.sum_zz - 2.0f * g * s.sum_z) / s.count + g * g;
-    ring_rms_[ring_[i]].push_back(std::sqrt(std::max(0.0f, ms)));
+    const float rms = std::sqrt(std::max(0.0f, ms));
+    ring_rms_[ring_[i]].push_back(rms);
+    // Floor-like cells apart: an object's cells are no sample of the floor's noise.
+    if (std::abs(s.sum_z / s.count - g) <= max_mean) ring_floor_rms_[ring_[i]].push_back(rms);
   }
   constexpr std::size_t kMinCells = 30;  // fewer: the ring's median says little
   for (std::size_t k = 0; k < ring_rms_.size(); ++k) {
-    std::vector<float>& v = ring_rms_[k];
+    // Objects filling most of the ring: their spread is no noise, the floor-like cells measure it.
+    std::vector<float>& v = double(ring_floor_rms_[k].size()) >=
+                                    options_.noise_min_floor_fraction * double(ring_rms_[k].size())
+                                ? ring_rms_[k]
+                                : ring_floor_rms_[k];
     ring_sigma_[k] = 0.0f;
     if (v.size() < kMinCells) continue;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     ring_sigma_[k] = v[v.size() / 2];
   }
+  if (options_.noise_nondecreasing)
+    for (std::size_t k = 1; k < ring_sigma_.size(); ++k)
+      ring_sigma_[k] = std::max(ring_sigma_[k], ring_sigma_[k - 1]);
   for (int i = 0; i < num_cells(); ++i)
     frame_sigma_[i] = std::max(sigma_[i], ring_sigma_[ring_[i]]);
 }

@@ -83,10 +83,21 @@ struct DemOptions {
   double noise_base_m = 0.02;         // m, >= 0
   double noise_quad_per_m = 0.001;    // 1/m, >= 0
   // The model is a floor: each frame the noise is also measured, per ring of noise_ring_m in R,
-  // as the median over the ring's cells of the points' RMS height about the fitted ground
-  // (objects are a minority of any ring's cells), and the larger of the two is used.
+  // as the median over the ring's cells of the points' RMS height about the fitted ground, and
+  // the larger of the two is used.
   bool measure_noise = true;
   double noise_ring_m = 0.5;          // m, [0.1, 5]
+  // Where floor-like cells (their mean height within noise_max_mean_m of the fitted ground) are
+  // fewer than noise_min_floor_fraction of a ring's cells, only they measure its noise. In a
+  // narrow aisle the racks fill most of each ring, and their spread taken for noise would raise
+  // the thresholds above the people in the aisle. Elsewhere the median over all the ring's
+  // cells stands (noise_max_mean_m 0 = always all cells).
+  double noise_max_mean_m = 0.3;          // m, >= 0
+  double noise_min_floor_fraction = 0.5;  // [0, 1]
+  // Range noise does not fall with range: each ring's measured noise is at least the nearer
+  // rings' (a ring with too few floor-like cells, most of it racks, then takes its nearer
+  // neighbour's instead of the model's).
+  bool noise_nondecreasing = true;
   // A point is an obstacle point when it lies higher above the ground than
   // max(obstacle_height_m, obstacle_sigmas * sigma(R)).
   double obstacle_height_m = 0.15;    // m, > 0
@@ -162,6 +173,12 @@ struct DemOptions {
     v("noise_quad_per_m", noise_quad_per_m, "1/m, >= 0");
     v("measure_noise", measure_noise, "also measure the noise per range ring each frame");
     v("noise_ring_m", noise_ring_m, "m, [0.1, 5], range ring width for measure_noise");
+    v("noise_max_mean_m", noise_max_mean_m,
+      "m, >= 0, cells whose mean lies this near the ground are floor-like, 0 = all cells measure");
+    v("noise_min_floor_fraction", noise_min_floor_fraction,
+      "[0, 1], with fewer floor-like cells in a ring, only they measure its noise");
+    v("noise_nondecreasing", noise_nondecreasing,
+      "each ring's measured noise is at least the nearer rings'");
     v("obstacle_height_m", obstacle_height_m, "m, > 0");
     v("obstacle_sigmas", obstacle_sigmas, ">= 0, threshold max(height, sigmas * sigma(R))");
     v("mean_sigmas", mean_sigmas, ">= 0, cell-mean test (0 disables)");
@@ -365,7 +382,7 @@ class Dem {
   std::vector<std::int32_t> unclassified_;  // the cells outside area and margin
   std::vector<float> frame_sigma_, ring_sigma_;
   std::vector<std::int32_t> ring_;  // per cell: its range ring
-  std::vector<std::vector<float>> ring_rms_;
+  std::vector<std::vector<float>> ring_rms_, ring_floor_rms_;  // per ring: all, floor-like cells
   std::vector<CellState> state_;
   std::vector<CellStats> stats_;  // num_cells() + 1: the last takes the points off the grid
   // Obstacle points per cell (and off the grid, never counted), apart so pass 2 stays in cache.

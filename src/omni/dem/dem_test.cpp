@@ -230,6 +230,76 @@ TEST(Dem, RangeDependentThresholdAbsorbsGrowingDepthNoise) {
   EXPECT_GT(check_cells(dem_fixed, scene.boxes, 0.1, 0.6).false_obstacle, 20);
 }
 
+TEST(Dem, NoiseIsMeasuredOnTheFloorNotOnTheRacksOfANarrowAisle) {
+  // A 2.6 m aisle between two 2.5 m racks: beyond 2 m from the rig the racks fill most of each
+  // range ring's cells inside the area. A person stands in the aisle 5 m out.
+  SyntheticScene scene;
+  scene.noise_base_m = 0.01;
+  scene.boxes = {box_at(0.0, 2.6, 23.0, 2.6, 2.5, 0), box_at(0.0, -2.6, 23.0, 2.6, 2.5, 0)};
+  scene.cylinders = {{{5.0, 0.0, 0.0}, 0.25, 1.8}};
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  int col, row;
+  auto person_cells = [&](const Dem& dem) {
+    int n = 0;
+    for (double x = 4.85; x <= 5.15; x += 0.1)
+      for (double y = -0.15; y <= 0.15; y += 0.1)
+        if (dem.cell_of(x, y, col, row) && dem.state(dem.index(col, row)) == CellState::kObstacle)
+          ++n;
+    return n;
+  };
+  Dem dem;
+  build_dem(cloud, DemOptions{}, dem);
+  ASSERT_TRUE(dem.cell_of(5.0, 0.0, col, row));
+  EXPECT_LT(dem.sigma(dem.index(col, row)), 0.1);  // the floor's noise, not the racks' spread
+  EXPECT_GE(person_cells(dem), 12);
+  ASSERT_TRUE(dem.cell_of(5.0, 1.8, col, row));  // a rack is still an obstacle
+  EXPECT_EQ(dem.state(dem.index(col, row)), CellState::kObstacle);
+  // Every observed cell measuring the noise, the racks' spread raises the thresholds over the
+  // person; so it does when the floor-like cells must be fewer than a tenth of the ring.
+  for (const auto& [max_mean, fraction] : {std::pair{0.0, 0.5}, std::pair{0.3, 0.1}}) {
+    DemOptions all_cells;
+    all_cells.noise_max_mean_m = max_mean;
+    all_cells.noise_min_floor_fraction = fraction;
+    Dem dem_all;
+    build_dem(cloud, all_cells, dem_all);
+    ASSERT_TRUE(dem_all.cell_of(5.0, 0.0, col, row));
+    EXPECT_GT(dem_all.sigma(dem_all.index(col, row)), 0.5);
+    EXPECT_EQ(person_cells(dem_all), 0);
+  }
+}
+
+TEST(Dem, ARingWithoutFloorTakesTheNearerRingsNoise) {
+  // The same aisle, noisier than the DEM's model, its floor textureless (no point) 5.5-7.2 m out
+  // on both sides: the range ring 7.5-8 m from the cameras holds rack cells only.
+  SyntheticScene scene;
+  scene.noise_base_m = 0.06;
+  scene.boxes = {box_at(0.0, 2.6, 23.0, 2.6, 2.5, 0), box_at(0.0, -2.6, 23.0, 2.6, 2.5, 0)};
+  scene.holes.push_back({5.5, 7.2, -1.3, 1.3});
+  scene.holes.push_back({-7.2, -5.5, -1.3, 1.3});
+  const PointCloud cloud = make_synthetic_cloud(scene);
+  DemOptions o;
+  auto ring_of = [&](const Dem& dem, double x) {
+    int col, row;
+    EXPECT_TRUE(dem.cell_of(x, 0.0, col, row));
+    return static_cast<std::size_t>((dem.range(dem.index(col, row)) - o.camera_height_m) /
+                                    o.noise_ring_m);
+  };
+  Dem dem;
+  build_dem(cloud, o, dem);
+  const std::size_t bare = ring_of(dem, 6.3), near = ring_of(dem, 4.0);
+  ASSERT_LT(bare, dem.measured_sigma().size());
+  ASSERT_LT(near, bare);
+  EXPECT_GT(dem.measured_sigma()[near], 0.0f);
+  EXPECT_GE(dem.measured_sigma()[bare], dem.measured_sigma()[near]);
+  for (std::size_t k = 1; k <= bare; ++k)
+    EXPECT_GE(dem.measured_sigma()[k], dem.measured_sigma()[k - 1]);
+  // Off, the bare ring measures nothing and falls back to the model.
+  o.noise_nondecreasing = false;
+  Dem dem_off;
+  build_dem(cloud, o, dem_off);
+  EXPECT_EQ(dem_off.measured_sigma()[bare], 0.0f);
+}
+
 TEST(Dem, PooledTestFindsAPalletLowerThanOnePointsNoise) {
   // A single pallet (1.2 x 0.8 x 0.14 m) 5 m out, where one point's height noise (0.03 m) puts
   // the point and cell-mean thresholds above it; the pooled test finds its middle and leaves the
@@ -539,6 +609,12 @@ TEST(Dem, OptionsCheckLoadAndRig) {
   EXPECT_THROW(check_options(o), Error);
   o = {};
   o.pool_height_m = 0;
+  EXPECT_THROW(check_options(o), Error);
+  o = {};
+  o.noise_max_mean_m = -0.1;
+  EXPECT_THROW(check_options(o), Error);
+  o = {};
+  o.noise_min_floor_fraction = 1.5;
   EXPECT_THROW(check_options(o), Error);
   try {
     DemOptions p;
