@@ -59,17 +59,18 @@ models: build
 
 # Reproduces the shipped obstacle classifier (docs/classification.md,
 # models/obstacle-classifier.txt): the pipeline's obstacle images on the training scenes (random
-# seeds 1000-1199, generator 2) and on the held-out seeds and built-in scenarios, then the trainer.
+# seeds 1000-1399, generator 2) and on the held-out seeds and built-in scenarios, then the trainer
+# (at most 13600 pedestrian and 20000 other images, all the AGVs).
 classifier-model: build
 	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles \
-	  --seeds 1000:1200 --frames-per-seed 4 --force
+	  --seeds 1000:1400 --frames-per-seed 4 --force
 	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles-heldout-seeds \
 	  --seeds 7,13,21,42,77,500:510 --frames-per-seed 4 --allow-held-out --force
 	$(BUILD_DIR)/bin/omnistereo -q dataset obstacles --out $(DATASETS)/obstacles-heldout-scenarios \
 	  --seeds none --scenario warehouse-busy --scenario occlusion --scenario warehouse-basic \
 	  --frames-per-seed 8 --allow-held-out --force
 	$(BUILD_DIR)/bin/omnistereo -q train classifier --data $(DATASETS)/obstacles \
-	  --max-other 10000 --out models/obstacle-classifier.json \
+	  --max-other 20000 --max-pedestrian 13600 --out models/obstacle-classifier.json \
 	  --eval $(DATASETS)/obstacles-heldout-seeds --eval $(DATASETS)/obstacles-heldout-scenarios \
 	  --force
 

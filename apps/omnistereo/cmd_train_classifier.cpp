@@ -48,7 +48,7 @@ struct Args {
   ClassifierOptions classifier;
   // Geometry features appended to the word histograms (geometry_features.hpp): names, or
   // "none" alone.
-  std::vector<std::string> geometry = {"height_m", "distance_m"};
+  std::vector<std::string> geometry = {"height_m", "distance_m", "length_m", "width_m"};
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {

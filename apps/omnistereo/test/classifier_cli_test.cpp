@@ -74,8 +74,9 @@ TEST(ClassifierCli, DatasetTrainEvaluate) {
   std::ifstream mi(model);
   const nlohmann::json m = nlohmann::json::parse(mi);
   EXPECT_EQ(m["format"], "omnistereo-obstacle-classifier");
-  EXPECT_EQ(m["layout"]["num_features"], 202);  // 25 x 8 histograms, height and distance
-  EXPECT_EQ(m["layout"]["geometry"], nlohmann::json({"height_m", "distance_m"}));
+  EXPECT_EQ(m["layout"]["num_features"], 204);  // 25 x 8 histograms and 4 geometry features
+  EXPECT_EQ(m["layout"]["geometry"],
+            nlohmann::json({"height_m", "distance_m", "length_m", "width_m"}));
   EXPECT_EQ(m["pedestrian"]["num_trees"], 4);
   // The paper's appearance-only features on request; a name the code does not know is bad usage.
   const std::string plain = (dir / "m" / "plain.json").string();
@@ -112,9 +113,11 @@ TEST(ClassifierCli, DatasetTrainEvaluate) {
   }
   const std::string old = " -q train classifier --data " + (dir / "old").string() +
                           " --trees 2 --words 8 --descriptors 2000 --out ";
-  EXPECT_EQ(omnistereo(old + (dir / "m" / "old.json").string()).exit_code, 0);
+  EXPECT_EQ(omnistereo(old + (dir / "m" / "old.json").string() + " --geometry height_m,distance_m")
+                .exit_code,
+            0);
   const CommandResult sides =
-      omnistereo(old + (dir / "m" / "sides.json").string() + " --geometry height_m,length_m");
+      omnistereo(old + (dir / "m" / "sides.json").string());  // the default uses the sides
   EXPECT_EQ(sides.exit_code, 1) << sides.output;
   EXPECT_NE(sides.output.find("length_m"), std::string::npos) << sides.output;
   EXPECT_NE(sides.output.find("obstacles.csv"), std::string::npos) << sides.output;
