@@ -366,8 +366,9 @@ int run(Args& a) {
         const double pa = BoostModel::probability(model->agv.score(x));
         predictions += fmt::format(
             "{},{},{},{},{:.4f},{:.4f}\n", e.files[i], e.sources[i], kObstacleLabels[e.labels[i]],
-            kObstacleLabels[predicted_index(decide_class(pp, pa, e.shapes[i].height_m, a.classifier))], pp,
-            pa);
+            kObstacleLabels[predicted_index(
+                decide_class(pp, pa, e.shapes[i].height_m, a.classifier))],
+            pp, pa);
       }
     }
     nlohmann::json by_source;
@@ -500,7 +501,7 @@ const RegisterCommand kTrainClassifier(
           ->capture_default_str();
       app.add_option("--geometry", a->geometry,
                      "Shape features after the word histograms: none, or a list of height_m, "
-                     "distance_m (the paper's classifier: none)")
+                     "distance_m, length_m, width_m (the paper's classifier: none)")
           ->delimiter(',')
           ->capture_default_str();
       app.add_flag("--force", a->force, "Overwrite --out and the training record beside it");
