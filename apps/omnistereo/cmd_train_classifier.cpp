@@ -111,7 +111,8 @@ Loaded load(const std::vector<std::string>& dirs, double min_visible, std::size_
   return l;
 }
 
-// A dataset written before the footprint's sides were recorded cannot feed a model that uses them.
+// A dataset written before the footprint's sides were recorded cannot feed a model that uses them
+// (checked once per dataset, before any features are computed).
 void require_shapes(const Loaded& l, const std::vector<std::string>& geometry) {
   const bool sides = std::find(geometry.begin(), geometry.end(), "length_m") != geometry.end() ||
                      std::find(geometry.begin(), geometry.end(), "width_m") != geometry.end();
@@ -121,15 +122,13 @@ void require_shapes(const Loaded& l, const std::vector<std::string>& geometry) {
       throw Error((fs::path(l.files[i]).parent_path().parent_path() / "obstacles.csv").string(),
                   "length_m",
                   "the length_m and width_m columns (a dataset made by this version of dataset "
-                  "obstacles) for --geometry with length_m or width_m");
+                  "obstacles) for a model that uses length_m or width_m");
 }
 
 // Features of every image (and of its mirror image with flip), rows of num_features floats.
 std::vector<float> compute_features(const Loaded& l, const ClassifierModel& m, bool flip,
                                     ThreadPool& pool, const std::string& label) {
   const std::size_t nf = std::size_t(m.num_features()), copies = flip ? 2 : 1;
-  const std::size_t nh = std::size_t(m.num_histogram_features());
-  require_shapes(l, m.geometry);
   std::vector<float> rows(l.images.size() * copies * nf);
   Progress progress(label, l.images.size(), globals().quiet);
   std::mutex mu;
@@ -139,13 +138,10 @@ std::vector<float> compute_features(const Loaded& l, const ClassifierModel& m, b
         BowFeatureExtractor ex(m.descriptor, &m.codebook);
         cv::Mat mirrored;
         for (std::size_t i = b; i < e; ++i) {
-          ex.compute(l.images[i], rows.data() + i * copies * nf);
-          geometry_features(m.geometry, l.shapes[i], rows.data() + i * copies * nf + nh);
+          m.features(ex, l.images[i], l.shapes[i], rows.data() + i * copies * nf);
           if (flip) {
             cv::flip(l.images[i], mirrored, 1);
-            float* row = rows.data() + (i * copies + 1) * nf;
-            ex.compute(mirrored, row);
-            geometry_features(m.geometry, l.shapes[i], row + nh);
+            m.features(ex, mirrored, l.shapes[i], rows.data() + (i * copies + 1) * nf);
           }
           std::lock_guard<std::mutex> lock(mu);
           progress.step();
@@ -235,6 +231,7 @@ int run(Args& a) {
   std::size_t n_descriptors = 0;
   if (!a.evaluate_model.empty()) {
     *model = ClassifierModel::load(a.evaluate_model);
+    for (const auto& [dir, e] : evals) require_shapes(e, model->geometry);
   } else {
     if (a.data.empty() || a.out.empty())
       throw UsageError("", a.data.empty() ? "--data" : "--out",

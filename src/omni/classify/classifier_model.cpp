@@ -8,6 +8,12 @@
 
 namespace omni {
 
+void ClassifierModel::features(BowFeatureExtractor& extractor, const cv::Mat& image,
+                               const ObstacleShape& shape, float* out) const {
+  extractor.compute(image, out);
+  geometry_features(geometry, shape, out + num_histogram_features());
+}
+
 namespace {
 
 constexpr std::uintmax_t kMaxModelBytes = 256u << 20;

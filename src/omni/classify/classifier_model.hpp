@@ -9,6 +9,7 @@
 
 #include "omni/boost/model.hpp"
 #include "omni/classify/bow_features.hpp"
+#include "omni/classify/geometry_features.hpp"
 
 namespace omni {
 
@@ -30,6 +31,11 @@ struct ClassifierModel {
   }
   int num_features() const { return kWordRegions * codebook.words() + int(geometry.size()); }
   int num_histogram_features() const { return kWordRegions * codebook.words(); }
+  // The model's features of an obstacle image, num_features() floats at out: the word histograms
+  // (extractor built on this model's descriptor options and codebook), then the geometry
+  // features of the obstacle's shape. The classifier and the trainer both use it.
+  void features(BowFeatureExtractor& extractor, const cv::Mat& image, const ObstacleShape& shape,
+                float* out) const;
 
   // Writes the file; throws omni::Error naming it when it cannot be written.
   void save(const std::string& path) const;

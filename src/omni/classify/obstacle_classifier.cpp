@@ -33,14 +33,6 @@ Scratch& scratch_for(const ClassifierModel& model, std::uint64_t serial) {
   return s;
 }
 
-// The model's features of an obstacle image: its word histograms, then the geometry features of
-// its cuboid.
-void compute_features(const ClassifierModel& model, BowFeatureExtractor& extractor,
-                      const cv::Mat& image, const Cuboid& cuboid, float* out) {
-  extractor.compute(image, out);
-  geometry_features(model.geometry, cuboid, out + model.num_histogram_features());
-}
-
 }  // namespace
 
 void ClassifierOptions::check() const {
@@ -94,7 +86,7 @@ bool ObstacleClassifier::features(const cv::Mat& left, const Cuboid& cuboid, cv:
   Scratch& s = scratch_for(*model_, serial_);
   if (!cut_obstacle_image(left, g, image, &s.shrunk)) return false;
   features.resize(std::size_t(model_->num_features()));
-  compute_features(*model_, s.extractor, image, cuboid, features.data());
+  model_->features(s.extractor, image, obstacle_shape(cuboid), features.data());
   return true;
 }
 
@@ -130,7 +122,7 @@ void ObstacleClassifier::classify(const cv::Mat& left, const std::vector<Obstacl
         const ObstacleImageGeometry g = obstacle_image_geometry(camera_, cuboid, model_->image);
         cv::Mat view = g.valid ? image_view(s.image, g.size, CV_8UC1) : cv::Mat();
         if (cut_obstacle_image(left, g, view, &s.shrunk)) {
-          compute_features(*model_, s.extractor, view, cuboid, s.features.data());
+          model_->features(s.extractor, view, obstacle_shape(cuboid), s.features.data());
           c = classify_features(s.features.data(), cuboid.size.z());
           continue;
         }
