@@ -35,6 +35,15 @@ struct AssociationOptions {
   // Through the widened part of its gates a track takes only a detection of its own (voted) class:
   // a hidden person's track would otherwise grab the rack or AGV piece beside them and follow it.
   bool coast_gate_same_class = true;
+  // Off (the default): two rounds, the plain gates for every track, then the widened gates for
+  // the tracks that missed frames on the detections left (a matching cascade by time since the
+  // last detection); in each a track left unassigned costs its whole gate (centre plus footprint
+  // gate), the largest cost of a pair, so the assignment takes one close pair rather than a chain
+  // of far ones. On: one assignment over all gates that first maximises the number of pairs (the
+  // plain Hungarian rule), which lets a chain of gate-edge pairs win over a close pair: a coasting
+  // track takes a person's detection, whose own track moves onto their neighbour's detection,
+  // whose track takes a scrap (an identity swap between people walking side by side).
+  bool max_pairs = false;
   template <class V>
   void visit(V& v) {
     v("gate_m", gate_m, "m, > 0, centre distance gate from the predicted position");
@@ -44,19 +53,24 @@ struct AssociationOptions {
     v("max_gate_m", max_gate_m, "m, >= gate_m, widest centre gate of a coasting track");
     v("coast_gate_same_class", coast_gate_same_class,
       "the widened gates take only a detection of the track's class");
+    v("max_pairs", max_pairs,
+      "the assignment maximises the number of pairs first (off: an unassigned track costs its gate)");
   }
   void check() const;
 };
 
 // Reused buffers.
 struct AssociationScratch {
-  std::vector<double> cost;  // tracks x detections, column-major
+  std::vector<double> cost;  // tracks x detections (and unassigned columns), column-major
   AssignmentScratch assignment;
+  std::vector<int> rows, cols, round_match;  // a round's tracks, detections and assignment
+  std::vector<char> taken;
 };
 
 // predicted: each track's predicted ground position; detections: each detection's footprint, all
 // in one frame (m). The cost of a pair is the distance between the predicted position and the
-// footprint's centre; a pair outside both gates may not be assigned. missed_s: per track, the time
+// footprint's centre (without max_pairs, for a pair within the footprint gate only: the centre
+// gate plus the footprint's distance); a pair outside both gates may not be assigned. missed_s: per track, the time
 // (s) it has gone undetected beyond one frame, which widens its gates (coast_gate_growth_mps);
 // empty: all 0. track_classes and detection_classes (both or neither): for
 // coast_gate_same_class. Sets track_to_det (per track, the detection index or -1).

@@ -79,5 +79,40 @@ TEST(Association, ATrackThatMissedFramesWidensItsGateUpToTheCap) {
   EXPECT_THROW(check_options(o), Error);
 }
 
+TEST(Association, OneClosePairBeatsAChainOfGateEdgePairs) {
+  // People P1 at y = 0 and P2 at y = 0.45 (tracks 0 and 1), a coasting track 2 at y = -0.45 and a
+  // scrap beyond P2 at y = 0.9. Maximising the number of pairs first shifts every track by one
+  // detection (three pairs at 0.45 m: track 0 takes P2, an identity swap); the close pairs
+  // (0 m each, track 2 unassigned) cost less than the chain.
+  AssociationOptions o;  // gate 0.5 m
+  o.footprint_gate_m = 0;
+  AssociationScratch s;
+  std::vector<int> t2d;
+  const std::vector<Eigen::Vector2d> tracks = {{0, 0}, {0, 0.45}, {0, -0.45}};
+  const std::vector<Cuboid> dets = {box(0, 0, 0.1, 0.1), box(0, 0.45, 0.1, 0.1), box(0, 0.9, 0.1, 0.1)};
+  associate(tracks, dets, o, t2d, s);
+  EXPECT_EQ(t2d, (std::vector<int>{0, 1, -1}));
+  o.max_pairs = true;
+  associate(tracks, dets, o, t2d, s);
+  EXPECT_EQ(t2d, (std::vector<int>{1, 2, 0}));
+}
+
+TEST(Association, AWidenedGateNeverTakesADetectionOfARecentlyDetectedTrack) {
+  // Track 0 was detected last frame, 0.3 m from the detection; track 1 has coasted 0.5 s (gate
+  // 1.0 m) and lies 0.1 m from it. The plain gates go first: track 0 keeps it.
+  AssociationOptions o;
+  o.footprint_gate_m = 0;
+  AssociationScratch s;
+  std::vector<int> t2d;
+  associate({{0, 0}, {0, 0.4}}, {box(0, 0.3, 0.1, 0.1)}, o, t2d, s, {0, 0.5});
+  EXPECT_EQ(t2d, (std::vector<int>{-1, 0}));  // within track 1's plain gate too: the closer
+  associate({{0, 0}, {0, 0.9}}, {box(0, 0.3, 0.1, 0.1)}, o, t2d, s, {0, 0.5});
+  EXPECT_EQ(t2d, (std::vector<int>{0, -1}));  // only through track 1's widened gate
+  // Once track 0 has taken its own detection, the coasting track takes one left within its
+  // widened gate.
+  associate({{0, 0}, {0, 0.9}}, {box(0, 0.3, 0.1, 0.1), box(0, 1.8, 0.1, 0.1)}, o, t2d, s, {0, 0.5});
+  EXPECT_EQ(t2d, (std::vector<int>{0, 1}));
+}
+
 }  // namespace
 }  // namespace omni

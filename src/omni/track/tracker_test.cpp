@@ -503,5 +503,38 @@ TEST(Tracker, AMergeLongerThanTheHoldEndsIt) {
   for (int k = 14; k < 18; ++k) EXPECT_EQ(frames[k].size(), 1u) << k;
 }
 
+TEST(Tracker, ACoastingNeighbourAndAScrapDoNotSwapTwoPeopleWalkingSideBySide) {
+  // People A (y = 0) and B (y = 0.6) walk along +x at 1.2 m/s beside a cart (y = -0.6) that is
+  // missed from frame 10 on; from frame 12 a scrap shows 0.6 m beyond B. Within the 0.7 m gates
+  // the cart's track could take A's detection, A's track B's and B's track the scrap: three pairs
+  // against two. The people keep their ids.
+  TrackerOptions o;
+  o.association.gate_m = 0.7;
+  o.association.max_gate_m = 1.5;
+  const Rigid3 p = Rigid3::identity();
+  const auto run = [&](const TrackerOptions& opt) {
+    Tracker t(opt);
+    std::vector<std::vector<Obstacle>> out;
+    for (int k = 0; k < 18; ++k) {
+      const double x = 2 + 0.12 * k;
+      std::vector<Obstacle> list = {person(x, 0), person(x, 0.6)};
+      if (k < 10) list.push_back(person(x, -0.6));
+      if (k >= 12) list.push_back(person(x, 1.2));
+      t.update(k * kDt, &p, list);
+      out.push_back(list);
+    }
+    return out;
+  };
+  const auto swapped = [](const std::vector<std::vector<Obstacle>>& f) {
+    const std::int64_t a = f[9][0].id, b = f[9][1].id;
+    bool any = false;
+    for (std::size_t k = 10; k < f.size(); ++k) any = any || f[k][0].id != a || f[k][1].id != b;
+    return any;
+  };
+  EXPECT_FALSE(swapped(run(o)));
+  o.association.max_pairs = true;
+  EXPECT_TRUE(swapped(run(o)));
+}
+
 }  // namespace
 }  // namespace omni
