@@ -10,6 +10,7 @@ void AssociationOptions::check() const {
   require(footprint_gate_m >= 0, "footprint_gate_m", "a distance >= 0 (m)");
   require(coast_gate_growth_mps >= 0, "coast_gate_growth_mps", "a speed >= 0 (m/s)");
   require(max_gate_m >= gate_m, "max_gate_m", "a distance >= gate_m (m)");
+  require(last_centre_penalty_m >= 0, "last_centre_penalty_m", "a distance >= 0 (m)");
 }
 
 namespace {
@@ -30,7 +31,8 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
                const AssociationOptions& o, std::vector<int>& track_to_det,
                AssociationScratch& s, const std::vector<double>& missed_s,
                const std::vector<ObjectClass>& track_classes,
-               const std::vector<ObjectClass>& detection_classes) {
+               const std::vector<ObjectClass>& detection_classes,
+               const std::vector<Eigen::Vector2d>& last_centres) {
   const bool classes = o.coast_gate_same_class && int(track_classes.size()) == int(predicted.size()) &&
                        detection_classes.size() == detections.size();
   const int rows = int(predicted.size()), cols = int(detections.size());
@@ -41,6 +43,16 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
   const auto widens = [&](int r, int c) {
     return widening(r) > 0 && (!classes || track_classes[r] == detection_classes[c]);
   };
+  const bool last = o.last_centre_gate && last_centres.size() == predicted.size();
+  // A pair's cost through the gates (gate_m, footprint_gate_m) around the prediction and, with
+  // last_centre_gate, around the last centre (plus the penalty).
+  const auto cost_of = [&](int r, int c, double gate_m, double footprint_gate_m, bool centre_only) {
+    double k = pair_cost(predicted[r], detections[c], gate_m, footprint_gate_m, centre_only);
+    if (last)
+      k = std::min(k, pair_cost(last_centres[r], detections[c], gate_m, footprint_gate_m, centre_only) +
+                          o.last_centre_penalty_m);
+    return k;
+  };
 
   if (o.max_pairs) {
     // One assignment over all pairs, the number of pairs first.
@@ -49,7 +61,7 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
     for (int r = 0; r < rows; ++r)
       for (int c = 0; c < cols; ++c) {
         const double w = widens(r, c) ? widening(r) : 0.0;
-        cost(r, c) = pair_cost(predicted[r], detections[c], o.gate_m + w, o.footprint_gate_m + w, true);
+        cost(r, c) = cost_of(r, c, o.gate_m + w, o.footprint_gate_m + w, true);
       }
     hungarian_assign(cost, track_to_det, s.assignment);
     return;
@@ -57,7 +69,8 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
 
   // Two rounds: the plain gates for every track, then the widened gates for the tracks that
   // missed frames and are still unassigned, on the detections left. In each round a track left
-  // unassigned costs the round's whole gate (centre plus footprint gate), the largest pair cost,
+  // unassigned costs the round's whole gate (centre plus footprint gate, plus the last-centre
+  // penalty with last_centre_gate), the largest pair cost,
   // so the assignment takes one close pair rather than a chain of far ones, and a track that
   // coasted never takes a detection that a recently detected track's plain gate holds.
   track_to_det.assign(rows, -1);
@@ -82,12 +95,13 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
     for (int i = 0; i < nr; ++i) {
       const int r = rs[i];
       const double w = round == 0 ? 0.0 : widening(r);
-      cost(i, nc + i) = o.gate_m + o.footprint_gate_m + 2 * w;  // unassigned
+      // Unassigned: the largest cost of a pair.
+      cost(i, nc + i) = o.gate_m + o.footprint_gate_m + 2 * w + (last ? o.last_centre_penalty_m : 0.0);
       for (int j = 0; j < nc; ++j) {
         const int c = cs[j];
         cost(i, j) = round == 1 && !widens(r, c)
                          ? kForbiddenCost
-                         : pair_cost(predicted[r], detections[c], o.gate_m + w, o.footprint_gate_m + w, false);
+                         : cost_of(r, c, o.gate_m + w, o.footprint_gate_m + w, false);
       }
     }
     hungarian_assign(cost, s.round_match, s.assignment);

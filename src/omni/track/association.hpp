@@ -44,6 +44,14 @@ struct AssociationOptions {
   // track takes a person's detection, whose own track moves onto their neighbour's detection,
   // whose track takes a scrap (an identity swap between people walking side by side).
   bool max_pairs = false;
+  // A detection may also take a track through the same gates around the track's last detected
+  // centre (the object stopped or turned back since), at the cost of its distance from that
+  // centre plus last_centre_penalty_m. The constant-velocity prediction overshoots a person who
+  // turns round within a frame (the simulator's people reverse from 1.5 to -1.5 m/s at once: the
+  // prediction is 0.3 m off after one frame, 0.6 m after two) and the track is lost and replaced
+  // by a new one while the person stands where they were last seen.
+  bool last_centre_gate = true;
+  double last_centre_penalty_m = 0.1;  // m, >= 0: added to the distance from the last centre
   template <class V>
   void visit(V& v) {
     v("gate_m", gate_m, "m, > 0, centre distance gate from the predicted position");
@@ -53,6 +61,10 @@ struct AssociationOptions {
     v("max_gate_m", max_gate_m, "m, >= gate_m, widest centre gate of a coasting track");
     v("coast_gate_same_class", coast_gate_same_class,
       "the widened gates take only a detection of the track's class");
+    v("last_centre_gate", last_centre_gate,
+      "the gates also hold around a track's last detected centre (a stop or turn)");
+    v("last_centre_penalty_m", last_centre_penalty_m,
+      "m, >= 0, added to a pair's cost through the last-centre gates");
     v("max_pairs", max_pairs,
       "the assignment maximises the number of pairs first (off: an unassigned track costs its gate)");
   }
@@ -73,11 +85,13 @@ struct AssociationScratch {
 // gate plus the footprint's distance); a pair outside both gates may not be assigned. missed_s: per track, the time
 // (s) it has gone undetected beyond one frame, which widens its gates (coast_gate_growth_mps);
 // empty: all 0. track_classes and detection_classes (both or neither): for
-// coast_gate_same_class. Sets track_to_det (per track, the detection index or -1).
+// coast_gate_same_class. last_centres: per track, its last detected centre (m), for
+// last_centre_gate; empty: none. Sets track_to_det (per track, the detection index or -1).
 void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<Cuboid>& detections,
                const AssociationOptions& options, std::vector<int>& track_to_det,
                AssociationScratch& scratch, const std::vector<double>& missed_s = {},
                const std::vector<ObjectClass>& track_classes = {},
-               const std::vector<ObjectClass>& detection_classes = {});
+               const std::vector<ObjectClass>& detection_classes = {},
+               const std::vector<Eigen::Vector2d>& last_centres = {});
 
 }  // namespace omni

@@ -159,10 +159,12 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     round_predicted_.clear();
     round_missed_.clear();
     round_track_classes_.clear();
+    round_last_centres_.clear();
     for (std::size_t t = 0; t < tracks_.size(); ++t)
       if (round == 2 || (tracks_[t].state == TrackState::kTentative) == (round == 1)) {
         round_tracks_.push_back(int(t));
         round_predicted_.push_back(predicted_[t]);
+        round_last_centres_.push_back(tracks_[t].last_centre);
         // Time undetected beyond this frame's step, which widens the track's gates.
         round_missed_.push_back(std::max(0.0, (timestamp_ns - tracks_[t].last_hit_ns) * 1e-9 - dt));
         round_track_classes_.push_back(tracks_[t].class_history.empty()
@@ -179,7 +181,7 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
         round_det_classes_.push_back(obstacles[i].cls);
       }
     associate(round_predicted_, round_cuboids_, o.association, round_match_, association_,
-              round_missed_, round_track_classes_, round_det_classes_);
+              round_missed_, round_track_classes_, round_det_classes_, round_last_centres_);
     for (std::size_t r = 0; r < round_tracks_.size(); ++r)
       if (round_match_[r] >= 0) {
         track_to_det_[round_tracks_[r]] = round_dets_[round_match_[r]];

@@ -236,7 +236,7 @@ class Tracker {
   std::vector<int> track_to_det_, det_to_track_;
   std::vector<char> held_;  // per track: held through a merge this frame
   std::vector<int> round_tracks_, round_dets_, round_match_;
-  std::vector<Eigen::Vector2d> round_predicted_;
+  std::vector<Eigen::Vector2d> round_predicted_, round_last_centres_;
   std::vector<double> round_missed_;
   std::vector<ObjectClass> round_track_classes_, round_det_classes_;
   std::vector<Cuboid> round_cuboids_;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -534,6 +535,36 @@ TEST(Tracker, ACoastingNeighbourAndAScrapDoNotSwapTwoPeopleWalkingSideBySide) {
   EXPECT_FALSE(swapped(run(o)));
   o.association.max_pairs = true;
   EXPECT_TRUE(swapped(run(o)));
+}
+
+TEST(Tracker, APersonWhoTurnsRoundKeepsTheirTrack) {
+  // A person walks along +x at 1.5 m/s for 3 s and turns round within one frame (as the
+  // simulator's people do); their contour is too small for ICP (centroid motion, weighted low).
+  // The constant-velocity prediction overshoots by 0.3 m a frame after the turn and leaves the
+  // person outside its gate; the gate around the track's last detected centre keeps them.
+  const Rigid3 p = Rigid3::identity();
+  const auto ids_after_turn = [&](const TrackerOptions& o) {
+    Tracker t(o);
+    std::vector<std::int64_t> ids;
+    double x = 0;
+    for (int k = 0; k < 45; ++k) {
+      x += k <= 30 ? 0.15 : -0.15;
+      Obstacle ob = person(x, 0);
+      ob.polygon.clear();
+      ob.polygon_visible.clear();
+      std::vector<Obstacle> list = {ob};
+      t.update(k * kDt, &p, list);
+      if (k >= 28) ids.push_back(list[0].id);
+    }
+    return ids;
+  };
+  TrackerOptions o;
+  o.association.last_centre_gate = true;
+  const auto kept = ids_after_turn(o);
+  EXPECT_EQ(std::count(kept.begin(), kept.end(), kept.front()), std::ptrdiff_t(kept.size()));
+  o.association.last_centre_gate = false;
+  const auto lost = ids_after_turn(o);
+  EXPECT_LT(std::count(lost.begin(), lost.end(), lost.front()), std::ptrdiff_t(lost.size()));
 }
 
 }  // namespace
