@@ -11,6 +11,7 @@ void AssociationOptions::check() const {
   require(coast_gate_growth_mps >= 0, "coast_gate_growth_mps", "a speed >= 0 (m/s)");
   require(max_gate_m >= gate_m, "max_gate_m", "a distance >= gate_m (m)");
   require(last_centre_penalty_m >= 0, "last_centre_penalty_m", "a distance >= 0 (m)");
+  require(class_mismatch_penalty_m >= 0, "class_mismatch_penalty_m", "a distance >= 0 (m)");
 }
 
 namespace {
@@ -44,6 +45,7 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
     return widening(r) > 0 && (!classes || track_classes[r] == detection_classes[c]);
   };
   const bool last = o.last_centre_gate && last_centres.size() == predicted.size();
+  const bool classes_known = int(track_classes.size()) == rows && int(detection_classes.size()) == cols;
   // A pair's cost through the gates (gate_m, footprint_gate_m) around the prediction and, with
   // last_centre_gate, around the last centre (plus the penalty).
   const auto cost_of = [&](int r, int c, double gate_m, double footprint_gate_m, bool centre_only) {
@@ -51,6 +53,8 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
     if (last)
       k = std::min(k, pair_cost(last_centres[r], detections[c], gate_m, footprint_gate_m, centre_only) +
                           o.last_centre_penalty_m);
+    if (o.class_mismatch_penalty_m > 0 && classes_known && track_classes[r] != detection_classes[c])
+      k += o.class_mismatch_penalty_m;
     return k;
   };
 
@@ -96,7 +100,8 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
       const int r = rs[i];
       const double w = round == 0 ? 0.0 : widening(r);
       // Unassigned: the largest cost of a pair.
-      cost(i, nc + i) = o.gate_m + o.footprint_gate_m + 2 * w + (last ? o.last_centre_penalty_m : 0.0);
+      cost(i, nc + i) = o.gate_m + o.footprint_gate_m + 2 * w + (last ? o.last_centre_penalty_m : 0.0) +
+                        (classes_known ? o.class_mismatch_penalty_m : 0.0);
       for (int j = 0; j < nc; ++j) {
         const int c = cs[j];
         cost(i, j) = round == 1 && !widens(r, c)

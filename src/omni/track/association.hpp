@@ -52,6 +52,10 @@ struct AssociationOptions {
   // by a new one while the person stands where they were last seen.
   bool last_centre_gate = true;
   double last_centre_penalty_m = 0.1;  // m, >= 0: added to the distance from the last centre
+  // m, >= 0: added to the cost of a pair whose detection's class differs from the track's voted
+  // class (0 = off): a clutter track beside a person whose own prediction lags should not take
+  // the person's detection on a tie.
+  double class_mismatch_penalty_m = 0.1;
   template <class V>
   void visit(V& v) {
     v("gate_m", gate_m, "m, > 0, centre distance gate from the predicted position");
@@ -65,6 +69,8 @@ struct AssociationOptions {
       "the gates also hold around a track's last detected centre (a stop or turn)");
     v("last_centre_penalty_m", last_centre_penalty_m,
       "m, >= 0, added to a pair's cost through the last-centre gates");
+    v("class_mismatch_penalty_m", class_mismatch_penalty_m,
+      "m, >= 0, added to a pair's cost when the detection's class is not the track's, 0 = off");
     v("max_pairs", max_pairs,
       "the assignment maximises the number of pairs first (off: an unassigned track costs its gate)");
   }

@@ -114,5 +114,28 @@ TEST(Association, AWidenedGateNeverTakesADetectionOfARecentlyDetectedTrack) {
   EXPECT_EQ(t2d, (std::vector<int>{0, 1}));
 }
 
+TEST(Association, AClassMismatchCostsThePenalty) {
+  // A person's detection 0.35 m from their own track's prediction (a pedestrian track whose
+  // velocity lags) and 0.3 m from a clutter track beside them (large obstacle): with the 0.1 m
+  // penalty for the other class the person's track keeps it; a lone mismatched pair is still taken.
+  AssociationOptions o;
+  o.footprint_gate_m = 0;
+  o.last_centre_gate = false;
+  AssociationScratch s;
+  std::vector<int> t2d;
+  const std::vector<ObjectClass> tracks = {ObjectClass::kPedestrian, ObjectClass::kLargeObstacle};
+  const std::vector<ObjectClass> ped = {ObjectClass::kPedestrian};
+  associate({{0, 0}, {0, 0.65}}, {box(0, 0.35, 0.1, 0.1)}, o, t2d, s, {}, tracks, ped);
+  EXPECT_EQ(t2d, (std::vector<int>{0, -1}));
+  o.class_mismatch_penalty_m = 0;
+  associate({{0, 0}, {0, 0.65}}, {box(0, 0.35, 0.1, 0.1)}, o, t2d, s, {}, tracks, ped);
+  EXPECT_EQ(t2d, (std::vector<int>{-1, 0}));
+  o.class_mismatch_penalty_m = 0.1;
+  associate({{0, 0.65}}, {box(0, 0.2, 0.1, 0.1)}, o, t2d, s, {}, {ObjectClass::kLargeObstacle}, ped);
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+  o.class_mismatch_penalty_m = -1;
+  EXPECT_THROW(check_options(o), Error);
+}
+
 }  // namespace
 }  // namespace omni
