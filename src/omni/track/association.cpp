@@ -29,12 +29,12 @@ double pair_cost(const Eigen::Vector2d& predicted, const Cuboid& d, double gate_
 }  // namespace
 
 void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<Cuboid>& detections,
-               const AssociationOptions& o, std::vector<int>& track_to_det,
-               AssociationScratch& s, const std::vector<double>& missed_s,
-               const std::vector<ObjectClass>& track_classes,
+               const AssociationOptions& o, std::vector<int>& track_to_det, AssociationScratch& s,
+               const std::vector<double>& missed_s, const std::vector<ObjectClass>& track_classes,
                const std::vector<ObjectClass>& detection_classes,
                const std::vector<Eigen::Vector2d>& last_centres) {
-  const bool classes = o.coast_gate_same_class && int(track_classes.size()) == int(predicted.size()) &&
+  const bool classes = o.coast_gate_same_class &&
+                       int(track_classes.size()) == int(predicted.size()) &&
                        detection_classes.size() == detections.size();
   const int rows = int(predicted.size()), cols = int(detections.size());
   const auto widening = [&](int r) {
@@ -45,14 +45,16 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
     return widening(r) > 0 && (!classes || track_classes[r] == detection_classes[c]);
   };
   const bool last = o.last_centre_gate && last_centres.size() == predicted.size();
-  const bool classes_known = int(track_classes.size()) == rows && int(detection_classes.size()) == cols;
+  const bool classes_known =
+      int(track_classes.size()) == rows && int(detection_classes.size()) == cols;
   // A pair's cost through the gates (gate_m, footprint_gate_m) around the prediction and, with
   // last_centre_gate, around the last centre (plus the penalty).
   const auto cost_of = [&](int r, int c, double gate_m, double footprint_gate_m, bool centre_only) {
     double k = pair_cost(predicted[r], detections[c], gate_m, footprint_gate_m, centre_only);
     if (last)
-      k = std::min(k, pair_cost(last_centres[r], detections[c], gate_m, footprint_gate_m, centre_only) +
-                          o.last_centre_penalty_m);
+      k = std::min(
+          k, pair_cost(last_centres[r], detections[c], gate_m, footprint_gate_m, centre_only) +
+                 o.last_centre_penalty_m);
     if (o.class_mismatch_penalty_m > 0 && classes_known && track_classes[r] != detection_classes[c])
       k += o.class_mismatch_penalty_m;
     return k;
@@ -100,7 +102,8 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
       const int r = rs[i];
       const double w = round == 0 ? 0.0 : widening(r);
       // Unassigned: the largest cost of a pair.
-      cost(i, nc + i) = o.gate_m + o.footprint_gate_m + 2 * w + (last ? o.last_centre_penalty_m : 0.0) +
+      cost(i, nc + i) = o.gate_m + o.footprint_gate_m + 2 * w +
+                        (last ? o.last_centre_penalty_m : 0.0) +
                         (classes_known ? o.class_mismatch_penalty_m : 0.0);
       for (int j = 0; j < nc; ++j) {
         const int c = cs[j];
@@ -111,7 +114,8 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
     }
     hungarian_assign(cost, s.round_match, s.assignment);
     for (int i = 0; i < nr; ++i)
-      if (s.round_match[i] >= 0 && s.round_match[i] < nc) track_to_det[rs[i]] = cs[s.round_match[i]];
+      if (s.round_match[i] >= 0 && s.round_match[i] < nc)
+        track_to_det[rs[i]] = cs[s.round_match[i]];
   }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
-// Track-to-detection association: a gated cost between each track's predicted position and each
-// detection's footprint, then a one-to-one minimum-cost assignment.
+// Track-to-detection association: a gated cost between each track's predicted position (and its
+// last detected centre) and each detection's footprint, then a one-to-one minimum-cost
+// assignment in which leaving a track unassigned costs its whole gate.
 //
 // The assignment is the Hungarian method (core/assignment.hpp), not greedy on sorted costs: when
 // two people pass each other the greedy choice of the single closest pair can force the other
@@ -72,7 +73,8 @@ struct AssociationOptions {
     v("class_mismatch_penalty_m", class_mismatch_penalty_m,
       "m, >= 0, added to a pair's cost when the detection's class is not the track's, 0 = off");
     v("max_pairs", max_pairs,
-      "the assignment maximises the number of pairs first (off: an unassigned track costs its gate)");
+      "the assignment maximises the number of pairs first (off: an unassigned track costs its "
+      "gate)");
   }
   void check() const;
 };
@@ -88,11 +90,12 @@ struct AssociationScratch {
 // predicted: each track's predicted ground position; detections: each detection's footprint, all
 // in one frame (m). The cost of a pair is the distance between the predicted position and the
 // footprint's centre (without max_pairs, for a pair within the footprint gate only: the centre
-// gate plus the footprint's distance); a pair outside both gates may not be assigned. missed_s: per track, the time
-// (s) it has gone undetected beyond one frame, which widens its gates (coast_gate_growth_mps);
-// empty: all 0. track_classes and detection_classes (both or neither): for
-// coast_gate_same_class. last_centres: per track, its last detected centre (m), for
-// last_centre_gate; empty: none. Sets track_to_det (per track, the detection index or -1).
+// gate plus the footprint's distance); a pair outside both gates may not be assigned. missed_s: per
+// track, the time (s) it has gone undetected beyond one frame, which widens its gates
+// (coast_gate_growth_mps); empty: all 0. track_classes (voted) and detection_classes (both or
+// neither): for coast_gate_same_class and class_mismatch_penalty_m. last_centres: per track, its
+// last detected centre (m), for last_centre_gate; empty: none. Sets track_to_det (per track, the
+// detection index or -1).
 void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<Cuboid>& detections,
                const AssociationOptions& options, std::vector<int>& track_to_det,
                AssociationScratch& scratch, const std::vector<double>& missed_s = {},
