@@ -252,10 +252,13 @@ FusionStats Fusion::fuse(const std::vector<Obstacle>& dem, const std::vector<Obs
       out[p.d].source = "both";
     }
   }
-  for (std::size_t w = 0; w < window.size(); ++w)
-    if (!window_taken_[w] && (!options_.iou.unpaired_window_pedestrians_only ||
-                              window[w].cls == ObjectClass::kPedestrian))
-      out.push_back(window[w]);
+  for (std::size_t w = 0; w < window.size(); ++w) {
+    if (window_taken_[w]) continue;
+    if (options_.iou.unpaired_window_pedestrians_only && window[w].cls != ObjectClass::kPedestrian)
+      continue;
+    if (options_.iou.unpaired_window_needs_stereo && window[w].ground_fallback) continue;
+    out.push_back(window[w]);
+  }
 
   // Step 4: pedestrians closer than two people can stand are one person; the most probable of a
   // cluster of them is kept (taken in decreasing probability, each dropping its near ones).

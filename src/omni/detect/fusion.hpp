@@ -15,7 +15,8 @@
 //      ground-plane centres lie within iou.max_centre_m) are one obstacle; the one with the higher
 //      classification probability is kept, source "both". Pairs are taken by decreasing IoU, then
 //      increasing centre distance, one to one. A window hypothesis left unpaired joins the list
-//      when it is classified pedestrian (iou.unpaired_window_pedestrians_only).
+//      when it is classified pedestrian (iou.unpaired_window_pedestrians_only) and was placed by
+//      stereo points, not by its ground fallback (iou.unpaired_window_needs_stereo).
 //   4. people: two pedestrians of the list whose ground-plane centres lie within
 //      people.max_centre_m, closer than two people can stand, are one person seen twice (a DEM
 //      piece and a window hit the one-to-one pairing of step 3 left apart, or two window hits
@@ -82,11 +83,18 @@ struct FusionOptions {
     // pedestrian: the window detector proposes people, and what the classifier calls something
     // else is its false positive (the DEM proposes every other object). Off: every one joins.
     bool unpaired_window_pedestrians_only = true;
+    // A window hypothesis no DEM hypothesis took joins the list only when its position came from
+    // stereo points (not ground_fallback): with no points in its window and no DEM cluster at its
+    // place, nothing but the window's appearance says an object stands there. Those are most
+    // often hits on the vehicle's own body, whose pixels stereo masks out (docs/fusion.md).
+    bool unpaired_window_needs_stereo = true;
     template <class V>
     void visit(V& v) {
       v("enabled", enabled, "fuse DEM and window hypotheses that overlap");
       v("unpaired_window_pedestrians_only", unpaired_window_pedestrians_only,
         "a window hypothesis without a DEM partner joins only when classified pedestrian");
+      v("unpaired_window_needs_stereo", unpaired_window_needs_stereo,
+        "a window hypothesis without a DEM partner joins only when placed by stereo points");
       v("min_iou", min_iou, "(0, 1), 3D IoU above which two hypotheses are one obstacle");
       v("max_centre_m", max_centre_m, "m, >= 0, or centres this close on the ground, 0 = off");
     }

@@ -66,6 +66,18 @@ TEST(Fusion, OverlappingDemAndWindowKeepTheMoreProbable) {
   keep_all.fuse(dem, window, {}, out);
   EXPECT_EQ(out.size(), 3u);
   window[1].cls = kPed;
+  // An unpaired pedestrian window placed by its ground fallback (no stereo points) is left
+  // out; paired with a DEM cluster it still fuses.
+  window[1].ground_fallback = true;
+  window[0].ground_fallback = true;
+  EXPECT_EQ(f.fuse(dem, window, {}, out).iou_fused, 1);
+  EXPECT_EQ(out.size(), 2u);
+  FusionOptions no_stereo_rule = o;
+  no_stereo_rule.iou.unpaired_window_needs_stereo = false;
+  Fusion keep_fallback(no_stereo_rule);
+  keep_fallback.fuse(dem, window, {}, out);
+  EXPECT_EQ(out.size(), 3u);
+  window[0].ground_fallback = window[1].ground_fallback = false;
   // The DEM's is kept when it is the more probable.
   window[0].scores["pedestrian"] = 0.5;
   f.fuse(dem, window, {}, out);
