@@ -67,6 +67,11 @@ void DemClusterOptions::check() const {
   require(split_summit_cells >= 1 && split_summit_cells <= 8, "split_summit_cells",
           "an integer in [1, 8]");
   require(split_min_cells >= 1, "split_min_cells", "an integer >= 1");
+  require(plateau_drop_m >= 0 && std::isfinite(plateau_drop_m), "plateau_drop_m",
+          "a non-negative height (m)");
+  require(plateau_tolerance_m > 0 && plateau_tolerance_m <= 0.5, "plateau_tolerance_m",
+          "metres in (0, 0.5]");
+  require(plateau_min_cells >= 1, "plateau_min_cells", "an integer >= 1");
   require(min_height_m >= 0, "min_height_m", "a non-negative height (m)");
   require(footprint_inset_m >= 0 && footprint_inset_m <= 1, "footprint_inset_m",
           "metres in [0, 1]");
@@ -311,6 +316,105 @@ void split_summits(const Dem& dem, const std::int32_t* cells, int n, int reach,
   for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
 }
 
+// Splits a broad flat plateau well under the summit off one part (cells, n of them, reordered in
+// place: the plateau's cells first, then each taller piece's), for the plateau split
+// (DemClusterOptions::plateau_drop_m). Appends the sub-parts' ends (base + offsets, ascending) to
+// ends and whether each is the plateau to is_plateau; returns false, leaving cells as they are,
+// when the part holds no such plateau or no taller piece qualifies.
+bool split_plateau(const Dem& dem, std::int32_t* cells, int n, int reach,
+                   const DemClusterOptions& o, CuboidScratch& s, int base, std::vector<int>& ends,
+                   std::vector<std::uint8_t>& is_plateau) {
+  if (n < o.plateau_min_cells + o.split_min_cells) return false;
+  const int k_top = std::min(o.split_summit_cells, n);
+  std::vector<float>& h = s.heights;
+  h.resize(n);
+  for (int i = 0; i < n; ++i) h[i] = dem.height(cells[i]);
+  std::sort(h.begin(), h.end());
+  const float summit = h[n - k_top];
+  const float drop = static_cast<float>(o.plateau_drop_m);
+  const float window = static_cast<float>(2 * o.plateau_tolerance_m);
+  // The candidates h[0, m) lie at least `drop` under the summit; the densest window among them.
+  const int m = static_cast<int>(std::upper_bound(h.begin(), h.end(), summit - drop) - h.begin());
+  int best = 0, best_lo = 0;
+  for (int lo = 0, hi = 0; lo < m; ++lo) {
+    while (hi < m && h[hi] <= h[lo] + window) ++hi;
+    if (hi - lo > best) {
+      best = hi - lo;
+      best_lo = lo;
+    }
+  }
+  if (best < o.plateau_min_cells) return false;
+  const float cut = h[best_lo + best - 1];               // the plateau's top
+  const float level = (h[best_lo] + cut) / 2;            // its level
+  // The cells above the plateau's top, grouped into connected pieces (breadth-first, within
+  // `reach` cells like the clustering); piece_of: -2 plateau, -1 not reached yet, else the piece.
+  const int cols = dem.cols(), rows = dem.rows();
+  s.piece_of.resize(n);
+  for (int i = 0; i < n; ++i) {
+    s.local[cells[i]] = i;
+    s.piece_of[i] = dem.height(cells[i]) > cut ? -1 : -2;
+  }
+  std::vector<std::int32_t>& queue = s.queue;  // the pieces' cells (local indices), piece by piece
+  queue.clear();
+  std::vector<int>& piece_ends = s.part_fill;  // reused: each piece's end in queue, -end if kept
+  piece_ends.clear();
+  int kept = 0;
+  for (int seed = 0; seed < n; ++seed) {
+    if (s.piece_of[seed] != -1) continue;
+    const int piece = static_cast<int>(piece_ends.size());
+    const std::size_t qb = queue.size();
+    queue.push_back(seed);
+    s.piece_of[seed] = piece;
+    for (std::size_t q = qb; q < queue.size(); ++q) {
+      const int c = dem.col_of(cells[queue[q]]), r = dem.row_of(cells[queue[q]]);
+      for (int rr = std::max(0, r - reach); rr <= std::min(rows - 1, r + reach); ++rr)
+        for (int cc = std::max(0, c - reach); cc <= std::min(cols - 1, c + reach); ++cc) {
+          const std::int32_t j = s.local[rr * cols + cc];
+          if (j < 0 || s.piece_of[j] != -1) continue;
+          s.piece_of[j] = piece;
+          queue.push_back(j);
+        }
+    }
+    const int size = static_cast<int>(queue.size() - qb);
+    bool keep = size >= o.split_min_cells;
+    if (keep) {
+      h.resize(size);
+      for (int k = 0; k < size; ++k) h[k] = dem.height(cells[queue[qb + k]]);
+      const int kk = std::min(k_top, size) - 1;
+      std::nth_element(h.begin(), h.begin() + kk, h.end(), std::greater<float>());
+      const float top = h[kk];
+      keep = top - level >= drop && (!o.plateau_summit_in_band || o.in_person_band(top));
+    }
+    kept += keep;
+    piece_ends.push_back(keep ? -static_cast<int>(queue.size()) : static_cast<int>(queue.size()));
+  }
+  if (kept == 0) {
+    for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
+    return false;
+  }
+  // Regroup: the plateau (with the pieces too small or low to stand apart), then the kept pieces.
+  std::vector<std::int32_t>& out = s.part_cells;
+  out.clear();
+  for (int i = 0; i < n; ++i) {
+    const int p = s.piece_of[i];
+    if (p == -2 || piece_ends[p] > 0) out.push_back(cells[i]);
+  }
+  ends.push_back(base + static_cast<int>(out.size()));
+  is_plateau.push_back(1);
+  for (std::size_t p = 0, qb = 0; p < piece_ends.size(); ++p) {
+    const std::size_t qe = static_cast<std::size_t>(std::abs(piece_ends[p]));
+    if (piece_ends[p] < 0) {
+      for (std::size_t q = qb; q < qe; ++q) out.push_back(cells[queue[q]]);
+      ends.push_back(base + static_cast<int>(out.size()));
+      is_plateau.push_back(0);
+    }
+    qb = qe;
+  }
+  for (int i = 0; i < n; ++i) s.local[cells[i]] = -1;
+  std::copy(out.begin(), out.end(), cells);
+  return true;
+}
+
 // Whether a cluster of host_size cells may take in a piece above the pedestrian band.
 bool can_host_high_piece(const DemClusterOptions& o, double piece_size, double host_size) {
   return o.piece_size_fraction > 0 && (piece_size <= o.piece_size_fraction * host_size ||
@@ -490,7 +594,9 @@ void merge_pieces(const Dem& dem, const DemClusterOptions& o, DemClusters& out) 
       // joins a host down to high_piece_host_fraction of its size (a forklift's overhead guard
       // and mast, cut by the height step from its load and chassis, are as big as they are).
       const double host_size = s.size[piece_host];
-      const bool low_piece = top < o.person_min_height_m &&
+      // A plateau split off a taller part of its component stays apart from it.
+      const bool split_off = s.plateau[a] && s.component[piece_host] == s.component[a];
+      const bool low_piece = top < o.person_min_height_m && !split_off &&
                              o.in_person_band(out.clusters[piece_host].max_height_m) &&
                              s.size[ra] <= o.piece_size_fraction * host_size;
       const bool high_piece = o.person_max_height_m > 0 && top > o.person_max_height_m &&
@@ -556,12 +662,16 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
   const int reach = options.gap_tolerance_cells + 1;
   const float max_step = static_cast<float>(options.max_height_step_m);
   const bool split = options.split_prominence_m > 0;
-  // split_summits puts every cell it marks back to -1: the fill is needed when the grid changes.
-  if (split && out.scratch.local.size() != static_cast<std::size_t>(n))
+  const bool plateau = options.plateau_drop_m > 0;
+  // split_summits and split_plateau put every cell they mark back to -1: the fill is needed when
+  // the grid changes.
+  if ((split || plateau) && out.scratch.local.size() != static_cast<std::size_t>(n))
     out.scratch.local.assign(n, -1);
   constexpr std::int32_t kDropped = -2;
   std::vector<int>& part_ends = out.scratch.part_ends;
   out.scratch.component.clear();
+  out.scratch.plateau.clear();
+  std::vector<std::uint8_t>& part_plateau = out.scratch.part_plateau;
   std::vector<std::int32_t>& dropped = out.scratch.dropped;
   dropped.clear();
   std::int32_t component = -1;
@@ -603,9 +713,26 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
     } else {
       part_ends.assign(1, size);
     }
+    part_plateau.assign(part_ends.size(), 0);
+    if (plateau) {
+      std::vector<int>& ends = out.scratch.plateau_ends;
+      ends.clear();
+      part_plateau.clear();
+      int part_begin = 0;
+      for (const int part_end : part_ends) {
+        if (!split_plateau(dem, out.cells.data() + begin + part_begin, part_end - part_begin, reach,
+                           options, out.scratch, part_begin, ends, part_plateau)) {
+          ends.push_back(part_end);
+          part_plateau.push_back(0);
+        }
+        part_begin = part_end;
+      }
+      part_ends.swap(ends);
+    }
     // Keep the parts that are large and high enough, compacted in place.
     int write = begin, read = begin;
-    for (const int part_end : part_ends) {
+    for (std::size_t p = 0; p < part_ends.size(); ++p) {
+      const int part_end = part_ends[p];
       const int part_begin = read, count = begin + part_end - part_begin;
       read = begin + part_end;
       float top = 0.0f;
@@ -618,6 +745,7 @@ void cluster_dem(const Dem& dem, const DemClusterOptions& options, DemClusters& 
       }
       const std::int32_t id = static_cast<std::int32_t>(out.clusters.size());
       out.scratch.component.push_back(component);
+      out.scratch.plateau.push_back(part_plateau[p]);
       std::copy(out.cells.begin() + part_begin, out.cells.begin() + read,
                 out.cells.begin() + write);
       DemCluster cl;

@@ -35,6 +35,22 @@ struct DemClusterOptions {
   double split_head_prominence_m = 0.1;  // m, >= 0
   int split_summit_cells = 3;            // cells, [1, 8]
   int split_min_cells = 6;               // cells, >= 1
+  // A part (of the summit split, or a whole component) holding a broad flat plateau well under its
+  // summit is a taller object standing against a lower one: a person beside a loaded pallet, a
+  // box stack or a forklift's forks. The summit split cannot part them: the plateau's top touches
+  // the person's side at its own height, with no prominence over the saddle, and the person's
+  // edge cells step down to it in steps under max_height_step_m. The plateau's level L is the
+  // middle of the 2 * plateau_tolerance_m window of heights that holds the most of the part's
+  // cells lying at least plateau_drop_m under its summit; when that window holds
+  // plateau_min_cells cells or more, the cells no higher than its top go to the plateau and the
+  // rest to the taller part, each connected piece of them that has split_min_cells cells and a
+  // summit (split_summit_cells-th highest cell) plateau_drop_m above L, and inside the pedestrian
+  // band when plateau_summit_in_band is set. Smaller pieces stay with the plateau. The plateau
+  // never rejoins its taller part as a piece below the band (0 = off).
+  double plateau_drop_m = 0.5;       // m, >= 0
+  double plateau_tolerance_m = 0.1;  // m, (0, 0.5]
+  int plateau_min_cells = 24;        // cells, >= 1
+  bool plateau_summit_in_band = false;
   // A cluster at least this fraction of whose cells touch one bigger cluster of another connected
   // component is a fringe of it (smear along a rack face or an arm, cut off by the height step)
   // and joins it. People beside a rack touch it along one side only; parts of one component that
@@ -96,6 +112,12 @@ struct DemClusterOptions {
     v("split_summit_cells", split_summit_cells,
       "cells, [1, 8], a summit's height is its n-th cell's");
     v("split_min_cells", split_min_cells, "cells, >= 1, smaller split parts rejoin");
+    v("plateau_drop_m", plateau_drop_m,
+      "m, >= 0, a plateau this far under a part's summit is split off, 0 = off");
+    v("plateau_tolerance_m", plateau_tolerance_m, "m, (0, 0.5], the plateau's half thickness");
+    v("plateau_min_cells", plateau_min_cells, "cells, >= 1, the plateau's least size");
+    v("plateau_summit_in_band", plateau_summit_in_band,
+      "split only when the taller part's summit lies in the pedestrian band");
     v("sliver_contact_fraction", sliver_contact_fraction, "[0, 1], fringe clusters join, 0 = off");
     v("person_min_height_m", person_min_height_m, "m, >= 0, the pedestrian band's bottom");
     v("person_max_height_m", person_max_height_m, "m, >= 0, its top, 0 = none");
@@ -151,6 +173,12 @@ struct CuboidScratch {
   std::vector<std::int32_t> part_cells;
   std::vector<int> part_ends, part_fill;  // summit split: each part's end and write position
   std::vector<std::int32_t> dropped;  // cells of the parts too small or low to keep
+  // Plateau split: the cells' heights sorted, the taller pieces' cells, the parts' ends after it
+  // and per part (then per cluster) whether it is a plateau split off a taller part.
+  std::vector<float> heights;
+  std::vector<std::int32_t> queue, piece_of;
+  std::vector<int> plateau_ends;
+  std::vector<std::uint8_t> part_plateau, plateau;
 };
 
 struct DemClusters {

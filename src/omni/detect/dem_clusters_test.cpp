@@ -68,9 +68,13 @@ TEST(DemClusters, HeightStepSeparatesAPersonFromTheRackBesideThem) {
   EXPECT_NEAR(person.center.y(), 1.75, 0.1);
   EXPECT_LT(person.size.x(), 0.7);
 
-  o.max_height_step_m = 0.0;  // without the criterion they are one cluster
+  o.max_height_step_m = 0.0;  // without the criterion (nor the plateau split) one cluster
+  o.plateau_drop_m = 0.0;
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 1u);
+  o.plateau_drop_m = DemClusterOptions{}.plateau_drop_m;  // the person, flat, is a plateau
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
 }
 
 // Two people walking side by side, shoulders touching: heads (1.75 m) and shoulders (1.5 m) with a
@@ -402,6 +406,50 @@ TEST(DemClusters, TheContextMarginIsClusteredApartAndNotReported) {
   EXPECT_NEAR(out.clusters[0].cuboid.center.y(), 3.75, 0.05);
 }
 
+TEST(DemClusters, PlateauSplitPartsAPersonFromTheLowerBoxTheyStandAgainst) {
+  // A box stack (tops at 0.9 m) and a person touching its side; the person's side facing it
+  // steps down to it in steps of 0.2 m (arms, shoulders), under the height step, and the box's
+  // flat top has no prominence over that saddle: without the plateau split one cluster.
+  Dem dem(DemOptions{});
+  paint(dem, 3.9, 4.3, 1.0, 1.6, 0.9f);  // the box, 4 x 6 cells
+  const float person[] = {1.1f, 1.3f, 1.5f, 1.8f, 1.8f, 1.6f, 1.4f};  // per column, towards +x
+  for (int k = 0; k < 7; ++k) paint(dem, 4.3 + 0.1 * k, 4.4 + 0.1 * k, 1.0, 1.6, person[k]);
+  DemClusterOptions o;
+  o.plateau_drop_m = 0.0;
+  DemClusters out;
+  cluster_dem(dem, o, out);
+  ASSERT_EQ(out.clusters.size(), 1u);
+
+  o = {};
+  cluster_dem(dem, o, out);
+  ASSERT_EQ(out.clusters.size(), 2u);  // the box (at most the person's size) does not rejoin
+  expect_consistent_labels(out);
+  const bool first_is_person = out.clusters[0].max_height_m > 1.5f;
+  const DemCluster& p = out.clusters[first_is_person ? 0 : 1];
+  const DemCluster& box = out.clusters[first_is_person ? 1 : 0];
+  EXPECT_NEAR(p.max_height_m, 1.8, 1e-6);
+  EXPECT_EQ(p.num_cells(), 6 * 6);  // the columns from 1.3 m up
+  EXPECT_NEAR(p.cuboid.center.x(), 4.7, 0.06);
+  EXPECT_NEAR(p.cuboid.center.y(), 1.3, 0.06);
+  EXPECT_NEAR(box.max_height_m, 1.1, 1e-6);  // the box and the person's lowest column
+  EXPECT_EQ(box.num_cells(), 5 * 6);
+
+  o.plateau_summit_in_band = true;  // 1.8 m lies in the pedestrian band: still split
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+  o.person_max_height_m = 1.7;  // now it does not
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 1u);
+  o = {};
+  o.plateau_min_cells = 31;  // the plateau (30 cells within 0.1 m of 1.0 m) is too small
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 1u);
+  o = {};
+  o.plateau_drop_m = 0.95;  // the person rises 0.9 m above the box's level (0.9 m) only
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 1u);
+}
+
 TEST(DemClusters, OptionsAreChecked) {
   DemClusterOptions o;
   o.split_prominence_m = -0.1;
@@ -441,6 +489,15 @@ TEST(DemClusters, OptionsAreChecked) {
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.hidden_rise_m = -0.1;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.plateau_drop_m = -0.1;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.plateau_tolerance_m = 0;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.plateau_min_cells = 0;
   EXPECT_THROW(o.check(), std::exception);
 }
 
