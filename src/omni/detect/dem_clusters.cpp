@@ -72,6 +72,7 @@ void DemClusterOptions::check() const {
   require(plateau_tolerance_m > 0 && plateau_tolerance_m <= 0.5, "plateau_tolerance_m",
           "metres in (0, 0.5]");
   require(plateau_min_cells >= 1, "plateau_min_cells", "an integer >= 1");
+  require(plateau_max_piece_cells >= 0, "plateau_max_piece_cells", "an integer >= 0");
   require(min_height_m >= 0, "min_height_m", "a non-negative height (m)");
   require(footprint_inset_m >= 0 && footprint_inset_m <= 1, "footprint_inset_m",
           "metres in [0, 1]");
@@ -376,7 +377,8 @@ bool split_plateau(const Dem& dem, std::int32_t* cells, int n, int reach,
         }
     }
     const int size = static_cast<int>(queue.size() - qb);
-    bool keep = size >= o.split_min_cells;
+    bool keep = size >= o.split_min_cells &&
+                (o.plateau_max_piece_cells <= 0 || size <= o.plateau_max_piece_cells);
     if (keep) {
       h.resize(size);
       for (int k = 0; k < size; ++k) h[k] = dem.height(cells[queue[qb + k]]);

@@ -45,11 +45,13 @@ struct DemClusterOptions {
   // plateau_min_cells cells or more, the cells no higher than its top go to the plateau and the
   // rest to the taller part, each connected piece of them that has split_min_cells cells and a
   // summit (split_summit_cells-th highest cell) plateau_drop_m above L, and inside the pedestrian
-  // band when plateau_summit_in_band is set. Smaller pieces stay with the plateau. The plateau
-  // never rejoins its taller part as a piece below the band (0 = off).
+  // band when plateau_summit_in_band is set, and at most plateau_max_piece_cells cells (0 = any
+  // size: a vehicle's raised part on its chassis is broader than a person). Other pieces stay with
+  // the plateau. The plateau never rejoins its taller part as a piece below the band (0 = off).
   double plateau_drop_m = 0.5;       // m, >= 0
   double plateau_tolerance_m = 0.1;  // m, (0, 0.5]
   int plateau_min_cells = 24;        // cells, >= 1
+  int plateau_max_piece_cells = 0;   // cells, >= 0
   bool plateau_summit_in_band = false;
   // A cluster at least this fraction of whose cells touch one bigger cluster of another connected
   // component is a fringe of it (smear along a rack face or an arm, cut off by the height step)
@@ -116,6 +118,8 @@ struct DemClusterOptions {
       "m, >= 0, a plateau this far under a part's summit is split off, 0 = off");
     v("plateau_tolerance_m", plateau_tolerance_m, "m, (0, 0.5], the plateau's half thickness");
     v("plateau_min_cells", plateau_min_cells, "cells, >= 1, the plateau's least size");
+    v("plateau_max_piece_cells", plateau_max_piece_cells,
+      "cells, >= 0, the taller piece's most cells, 0 = any");
     v("plateau_summit_in_band", plateau_summit_in_band,
       "split only when the taller part's summit lies in the pedestrian band");
     v("sliver_contact_fraction", sliver_contact_fraction, "[0, 1], fringe clusters join, 0 = off");

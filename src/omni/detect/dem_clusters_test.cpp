@@ -445,6 +445,13 @@ TEST(DemClusters, PlateauSplitPartsAPersonFromTheLowerBoxTheyStandAgainst) {
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 1u);
   o = {};
+  o.plateau_max_piece_cells = 35;  // the person's 36 cells are too many
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 1u);
+  o.plateau_max_piece_cells = 36;
+  cluster_dem(dem, o, out);
+  EXPECT_EQ(out.clusters.size(), 2u);
+  o = {};
   o.plateau_drop_m = 0.95;  // the person rises 0.9 m above the box's level (0.9 m) only
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 1u);
@@ -498,6 +505,9 @@ TEST(DemClusters, OptionsAreChecked) {
   EXPECT_THROW(o.check(), std::exception);
   o = {};
   o.plateau_min_cells = 0;
+  EXPECT_THROW(o.check(), std::exception);
+  o = {};
+  o.plateau_max_piece_cells = -1;
   EXPECT_THROW(o.check(), std::exception);
 }
 
