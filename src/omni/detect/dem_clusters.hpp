@@ -51,7 +51,7 @@ struct DemClusterOptions {
   double plateau_drop_m = 0.5;       // m, >= 0
   double plateau_tolerance_m = 0.1;  // m, (0, 0.5]
   int plateau_min_cells = 24;        // cells, >= 1
-  int plateau_max_piece_cells = 0;   // cells, >= 0
+  int plateau_max_piece_cells = 40;  // cells, >= 0
   bool plateau_summit_in_band = false;
   // A cluster at least this fraction of whose cells touch one bigger cluster of another connected
   // component is a fringe of it (smear along a rack face or an arm, cut off by the height step)

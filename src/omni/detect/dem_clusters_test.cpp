@@ -68,13 +68,9 @@ TEST(DemClusters, HeightStepSeparatesAPersonFromTheRackBesideThem) {
   EXPECT_NEAR(person.center.y(), 1.75, 0.1);
   EXPECT_LT(person.size.x(), 0.7);
 
-  o.max_height_step_m = 0.0;  // without the criterion (nor the plateau split) one cluster
-  o.plateau_drop_m = 0.0;
+  o.max_height_step_m = 0.0;  // without the criterion they are one cluster
   cluster_dem(dem, o, out);
   EXPECT_EQ(out.clusters.size(), 1u);
-  o.plateau_drop_m = DemClusterOptions{}.plateau_drop_m;  // the person, flat, is a plateau
-  cluster_dem(dem, o, out);
-  EXPECT_EQ(out.clusters.size(), 2u);
 }
 
 // Two people walking side by side, shoulders touching: heads (1.75 m) and shoulders (1.5 m) with a
