@@ -43,11 +43,11 @@ struct DemClusterOptions {
   // middle of the 2 * plateau_tolerance_m window of heights that holds the most of the part's
   // cells lying at least plateau_drop_m under its summit; when that window holds
   // plateau_min_cells cells or more, the cells no higher than its top go to the plateau and the
-  // rest to the taller part, each connected piece of them that has split_min_cells cells and a
-  // summit (split_summit_cells-th highest cell) plateau_drop_m above L, and inside the pedestrian
-  // band when plateau_summit_in_band is set, and at most plateau_max_piece_cells cells (0 = any
-  // size: a vehicle's raised part on its chassis is broader than a person). Other pieces stay with
-  // the plateau. The plateau never rejoins its taller part as a piece below the band (0 = off).
+  // rest stand apart: each connected piece of them with split_min_cells to plateau_max_piece_cells
+  // cells (0 = no upper bound; a vehicle's raised part on its chassis is broader than a person)
+  // and a summit (its split_summit_cells-th highest cell) plateau_drop_m above L, inside the
+  // pedestrian band too when plateau_summit_in_band is set. Other pieces stay with the plateau,
+  // which never rejoins its taller part as a piece below the band. plateau_drop_m 0 turns it off.
   double plateau_drop_m = 0.5;       // m, >= 0
   double plateau_tolerance_m = 0.1;  // m, (0, 0.5]
   int plateau_min_cells = 24;        // cells, >= 1
