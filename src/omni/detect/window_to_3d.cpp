@@ -50,6 +50,22 @@ float median_of(std::vector<float>& v) {
   return hi;
 }
 
+// Bins per axis of the direction grid: 2 / 256 of a unit ray's component, about 0.45 deg near
+// the optical axis, where a default hit's centre region spans about 4 deg.
+constexpr int kDirBins = 256;
+
+// The bin of a camera-frame point's direction (row-major: y bin, then x bin).
+inline std::int32_t direction_bin(const Eigen::Vector3f& q) {
+  const float n2 = q.squaredNorm();
+  // The camera's centre has no direction: bin 0 (the cone test rejects it).
+  const float scale = n2 > 0 ? 0.5f * float(kDirBins) / std::sqrt(n2) : 0.0f;
+  // Clamped in float, then truncated (the values are >= 0 there, so truncation is floor).
+  const auto bin = [](float u_scaled) {
+    return int(std::clamp(u_scaled + 0.5f * float(kDirBins), 0.0f, float(kDirBins - 1)));
+  };
+  return std::int32_t(bin(q.y() * scale) * kDirBins + bin(q.x() * scale));
+}
+
 }  // namespace
 
 void WindowTo3d::lift(const std::vector<WindowHit>& hits, const PointCloud& cloud,
@@ -60,15 +76,28 @@ void WindowTo3d::lift(const std::vector<WindowHit>& hits, const PointCloud& clou
   cam_points_.resize(cloud.size());
   const Eigen::Matrix3f R = camera_from_vehicle_.rotation().cast<float>();
   const Eigen::Vector3f t = camera_from_vehicle_.translation().cast<float>();
+  dir_bin_.resize(cloud.size());
   const auto transform = [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) cam_points_[i] = R * cloud.points[i].p_vehicle + t;
+    for (std::size_t i = b; i < e; ++i) {
+      const Eigen::Vector3f q = R * cloud.points[i].p_vehicle + t;
+      cam_points_[i] = q;
+      dir_bin_[i] = direction_bin(q);
+    }
   };
   if (parallel && cloud.size() > 4096)
     pool->parallel_for(0, cloud.size(), transform);
   else
     transform(0, cloud.size());
-  // Each hit on its own (over the pool: a frame's hits each scan the whole cloud), into its slot;
-  // then the placed ones in hit order, so the output does not depend on the threads.
+  // Counting sort of the points by bin (in point order within a bin).
+  dir_start_.assign(std::size_t(kDirBins) * kDirBins + 1, 0);
+  for (const std::int32_t b : dir_bin_) ++dir_start_[std::size_t(b) + 1];
+  for (std::size_t b = 1; b < dir_start_.size(); ++b) dir_start_[b] += dir_start_[b - 1];
+  dir_index_.resize(cloud.size());
+  dir_fill_.assign(dir_start_.begin(), dir_start_.end() - 1);
+  for (std::size_t i = 0; i < dir_bin_.size(); ++i)
+    dir_index_[std::size_t(dir_fill_[std::size_t(dir_bin_[i])]++)] = std::int32_t(i);
+  // Each hit on its own (over the pool), into its slot; then the placed ones in hit order, so
+  // the output does not depend on the threads.
   slots_.resize(hits.size());
   placed_.assign(hits.size(), 0);
   const auto place = [&](std::size_t b, std::size_t e) {
@@ -112,18 +141,35 @@ bool WindowTo3d::lift_one(const WindowHit& h, const PointCloud& cloud, std::vect
   if (cone_ok) {
     const Eigen::Vector3f axis = uc.ray.cast<float>();
     const float cos2 = float(cos_max * cos_max) * 0.999f;
-    for (std::size_t i = 0; i < cam_points_.size(); ++i) {
-      const Eigen::Vector3f& q = cam_points_[i];
-      const float d = axis.dot(q);
-      if (d <= 0 || d * d < cos2 * q.squaredNorm()) continue;
-      const Projection p = model.project(q.cast<double>());
-      if (!p.valid || std::abs(p.pixel.x() - c.x()) > half_x ||
-          std::abs(p.pixel.y() - c.y()) > half_y)
-        continue;
-      const Eigen::Vector3f& v = cloud.points[i].p_vehicle;
-      xs.push_back(v.x());
-      ys.push_back(v.y());
-      zs.push_back(v.z());
+    // The cone's rays differ from the axis by at most the chord of its half-angle, so do their
+    // unit x and y components: only the bins of that square can hold its points (a margin of
+    // one bin for the float rounding of the binning).
+    const double chord = std::sqrt(std::max(0.0, 2.0 - 2.0 * std::sqrt(double(cos2))));
+    const auto bin_of = [](double u) {
+      return std::clamp(int(std::floor((u + 1.0) * 0.5 * kDirBins)), 0, kDirBins - 1);
+    };
+    const bool narrow = cos_max > 0;  // else the cone is a hemisphere or more: every bin
+    const int bx0 = narrow ? std::max(0, bin_of(uc.ray.x() - chord) - 1) : 0;
+    const int bx1 = narrow ? std::min(kDirBins - 1, bin_of(uc.ray.x() + chord) + 1) : kDirBins - 1;
+    const int by0 = narrow ? std::max(0, bin_of(uc.ray.y() - chord) - 1) : 0;
+    const int by1 = narrow ? std::min(kDirBins - 1, bin_of(uc.ray.y() + chord) + 1) : kDirBins - 1;
+    for (int by = by0; by <= by1; ++by) {
+      const std::size_t row = std::size_t(by) * kDirBins;
+      for (std::int32_t k = dir_start_[row + std::size_t(bx0)];
+           k < dir_start_[row + std::size_t(bx1) + 1]; ++k) {
+        const std::size_t i = std::size_t(dir_index_[std::size_t(k)]);
+        const Eigen::Vector3f& q = cam_points_[i];
+        const float d = axis.dot(q);
+        if (d <= 0 || d * d < cos2 * q.squaredNorm()) continue;
+        const Projection p = model.project(q.cast<double>());
+        if (!p.valid || std::abs(p.pixel.x() - c.x()) > half_x ||
+            std::abs(p.pixel.y() - c.y()) > half_y)
+          continue;
+        const Eigen::Vector3f& v = cloud.points[i].p_vehicle;
+        xs.push_back(v.x());
+        ys.push_back(v.y());
+        zs.push_back(v.z());
+      }
     }
   }
   Eigen::Vector3d ground;

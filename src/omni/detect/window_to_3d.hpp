@@ -15,6 +15,7 @@
 // below min_height_m (the floor, a pallet's top) or above max_height_m (a shelf, a rack's top),
 // the window is dropped. A ground-fallback window (too few points) cannot be checked and stays.
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "omni/camera/rig.hpp"
@@ -76,8 +77,7 @@ class WindowTo3d {
   // person (the centre points' median height in [min_height_m, max_height_m]): source "window",
   // class pedestrian, scores["pedestrian"] = the model probability of the score, window = the
   // box and score, ground_fallback when no stereo point was used. ids: first_id, first_id + 1...
-  // With a pool the hits are placed in parallel (each one scans the cloud); the output is the
-  // same, in hit order.
+  // With a pool the hits are placed in parallel; the output is the same, in hit order.
   void lift(const std::vector<WindowHit>& hits, const PointCloud& cloud, std::vector<Obstacle>& out,
             std::int64_t first_id = 0, ThreadPool* pool = nullptr);
 
@@ -95,6 +95,13 @@ class WindowTo3d {
                 std::vector<float>& ys, std::vector<float>& zs, Obstacle& o) const;
 
   std::vector<Eigen::Vector3f> cam_points_;  // the cloud in the camera frame (per frame)
+  // The cloud's points binned by direction from the camera (a square grid over the unit ray's x
+  // and y components, window_to_3d.cpp), so that a hit visits only the points near its cone
+  // instead of the whole cloud: bin b's points are dir_index_[dir_start_[b] .. dir_start_[b + 1]).
+  std::vector<std::int32_t> dir_start_;  // kDirBins^2 + 1 offsets
+  std::vector<std::int32_t> dir_index_;  // point indices, bin by bin
+  std::vector<std::int32_t> dir_bin_;    // per point, its bin
+  std::vector<std::int32_t> dir_fill_;   // counting sort's write positions
   std::vector<Obstacle> slots_;              // per hit, this frame
   std::vector<char> placed_;
 };

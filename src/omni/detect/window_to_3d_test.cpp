@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
@@ -164,6 +166,103 @@ TEST(WindowTo3d, ThePoolPlacesTheSameHitsInTheSameOrder) {
     EXPECT_EQ(pooled[i].ground_fallback, alone[i].ground_fallback);
     EXPECT_DOUBLE_EQ(pooled[i].window->x0, alone[i].window->x0);
   }
+}
+
+// The plain reference of the centre-region lift: every point of the cloud projected into the
+// image, those in the hit's centre region kept, their component-wise median (the lifter bins the
+// cloud by direction and projects only the points near the hit's cone).
+struct Reference {
+  bool placed = false, fallback = true;
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();
+};
+Reference reference_lift(const RigCamera& cam, const WindowHit& h, const PointCloud& cloud) {
+  const WindowTo3dOptions o;
+  const double half_x = 0.5 * (h.box.x1 - h.box.x0) * o.center_px / h.window_px;
+  const double half_y = 0.5 * (h.box.y1 - h.box.y0) * o.center_px / h.window_px;
+  std::vector<float> xs, ys, zs;
+  // In float, as the lifter transforms the cloud, so that points on the region's edge agree.
+  const Rigid3 camera_from_vehicle = cam.vehicle_from_camera.inverse();
+  const Eigen::Matrix3f R = camera_from_vehicle.rotation().cast<float>();
+  const Eigen::Vector3f t = camera_from_vehicle.translation().cast<float>();
+  for (const CloudPoint& p : cloud.points) {
+    const Eigen::Vector3f c = R * p.p_vehicle + t;
+    const Projection q = cam.model.project(c.cast<double>());
+    if (!q.valid || std::abs(q.pixel.x() - h.box.cx()) > half_x ||
+        std::abs(q.pixel.y() - h.box.cy()) > half_y)
+      continue;
+    xs.push_back(p.p_vehicle.x());
+    ys.push_back(p.p_vehicle.y());
+    zs.push_back(p.p_vehicle.z());
+  }
+  Reference r;
+  if (int(xs.size()) < o.min_points) return r;  // the ground fallback: not compared here
+  const auto median = [](std::vector<float> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t m = v.size() / 2;
+    return v.size() % 2 ? v[m] : 0.5f * (v[m - 1] + v[m]);
+  };
+  const float z = median(zs);
+  r.fallback = false;
+  r.placed = z >= o.min_height_m && z <= o.max_height_m;
+  r.xy = {median(xs), median(ys)};
+  const Eigen::Vector2d away = r.xy - cam.vehicle_from_camera.translation().head<2>();
+  r.xy += o.behind_m * away.normalized();
+  return r;
+}
+
+TEST(WindowTo3d, TheDirectionBinsFindWhatProjectingEveryPointFinds) {
+  const Rig rig = default_forklift_rig();
+  const RigCamera& cam = rig.left();
+  // A cloud all round the vehicle: people, the floor, and scattered points up to 2.5 m high.
+  PointCloud cloud;
+  for (const Eigen::Vector2d& xy : {kPlaces[0], kPlaces[2]}) {
+    const PointCloud one = person_cloud(cam, xy);
+    cloud.points.insert(cloud.points.end(), one.points.begin(), one.points.end());
+  }
+  std::uint32_t seed = 12345;
+  const auto uniform = [&seed](double lo, double hi) {
+    seed = seed * 1664525u + 1013904223u;
+    return lo + (hi - lo) * double(seed >> 8) / double(1u << 24);
+  };
+  for (int i = 0; i < 30000; ++i) {
+    CloudPoint p;
+    p.p_vehicle = Eigen::Vector3f(float(uniform(-6, 6)), float(uniform(-6, 6)),
+                                  float(uniform(0, 2.5)));
+    cloud.points.push_back(p);
+  }
+  // Windows of three sizes on a grid over the whole image, and one on each person.
+  std::vector<WindowHit> hits;
+  for (const Eigen::Vector2d& xy : kPlaces) hits.push_back(window_on(cam, xy));
+  for (const double half : {20.0, 40.0, 80.0})
+    for (double v = half; v < cam.model.height() - half; v += 61)
+      for (double u = half; u < cam.model.width() - half; u += 61) {
+        WindowHit h;
+        h.box = {u - half, v - half, u + half, v + half, 1.0, 0};
+        h.window_px = 80;
+        hits.push_back(h);
+      }
+  std::vector<Obstacle> out;
+  WindowTo3d lifter(cam, {});
+  lifter.lift(hits, cloud, out);
+  std::size_t next = 0, compared = 0;
+  for (const WindowHit& h : hits) {
+    const Reference r = reference_lift(cam, h, cloud);
+    // The lifter's output is in hit order; find this hit's entry by its box.
+    const bool found = next < out.size() && out[next].window->x0 == h.box.x0 &&
+                       out[next].window->y0 == h.box.y0 && out[next].window->x1 == h.box.x1;
+    if (r.fallback) {  // placed by the feet ray, or dropped when it misses the ground
+      if (found) EXPECT_TRUE(out[next++].ground_fallback);
+      continue;
+    }
+    ASSERT_EQ(found, r.placed) << h.box.cx() << ", " << h.box.cy();
+    if (!found) continue;
+    const Obstacle& o = out[next++];
+    EXPECT_FALSE(o.ground_fallback);
+    EXPECT_LT((o.cuboid.center.head<2>() - r.xy).norm(), 1e-5) << h.box.cx() << ", " << h.box.cy();
+    ++compared;
+  }
+  EXPECT_EQ(next, out.size());
+  EXPECT_GT(compared, 100u);  // windows placed by their points, compared
 }
 
 TEST(WindowTo3d, WithoutStereoPointsTheFeetRayMeetsTheGround) {
