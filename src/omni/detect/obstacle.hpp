@@ -50,7 +50,7 @@ struct Obstacle {
   double speed = 0.0;         // m/s, |velocity| (NaN without an estimate)
   double heading = 0.0;       // rad, atan2(vy, vx) in the vehicle frame (NaN without an estimate)
   std::string track_state;    // "", "tentative", "confirmed" or "coasting"
-  std::string motion_source;  // this frame's motion measurement: "icp", "centroid" or "none"
+  std::string motion_source;  // this frame's motion measurement: "icp", "centroid", "edge" or "none"
   // Class vote (final list only): this frame's single-frame class (unset on hypotheses, whose cls
   // is the single-frame class) and the last single-frame classes of the track, oldest first.
   std::optional<ObjectClass> frame_class;

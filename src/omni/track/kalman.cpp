@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <cmath>
 
 namespace omni {
 
@@ -67,6 +68,20 @@ void ConstantVelocityKalman::update(const Eigen::Vector2d& p, const Eigen::Vecto
   const Matrix4 k = p_ * s.ldlt().solve(Matrix4::Identity());
   x_ += k * (z - x_);
   p_ = (Matrix4::Identity() - k) * p_;
+  p_ = 0.5 * (p_ + p_.transpose());
+}
+
+void ConstantVelocityKalman::update_velocity_along(const Eigen::Vector2d& axis, double speed,
+                                                   double sigma) {
+  // H = [0 0 axis^T]: a scalar measurement, innovation variance H P H^T + sigma^2.
+  Vector4 h = Vector4::Zero();
+  h.tail<2>() = axis;
+  const Vector4 ph = p_ * h;
+  const double s = h.dot(ph) + sigma * sigma;
+  if (!(s > 0) || !std::isfinite(speed)) return;
+  const Vector4 k = ph / s;
+  x_ += k * (speed - h.dot(x_));
+  p_ -= k * ph.transpose();
   p_ = 0.5 * (p_ + p_.transpose());
 }
 

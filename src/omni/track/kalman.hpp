@@ -57,6 +57,9 @@ class ConstantVelocityKalman {
   // Position and velocity update; velocity_sigma (m/s) is the velocity measurement's noise.
   void update(const Eigen::Vector2d& p, const Eigen::Vector2d& v, double velocity_sigma,
               const KalmanOptions& o);
+  // A velocity measured along one direction only: speed (m/s) along the unit vector axis, noise
+  // sigma (m/s, > 0). The other direction is informed only through the covariance.
+  void update_velocity_along(const Eigen::Vector2d& axis, double speed, double sigma);
 
   Eigen::Vector2d position() const { return x_.head<2>(); }
   Eigen::Vector2d velocity() const { return x_.tail<2>(); }

@@ -33,6 +33,21 @@ void push_capped(std::vector<T>& h, const T& x, int n) {
   h.push_back(x);
 }
 
+// A near-edge motion (edge_motion.hpp) usable as a measurement over `since` seconds: at least
+// one axis from a near edge, none faster than max_speed_mps (a piece that split or merged).
+bool edge_usable(const EdgeMotion& m, double since, double max_speed_mps) {
+  if (!(since > 0) || !(m.from_edge[0] || m.from_edge[1])) return false;
+  for (int k = 0; k < 2; ++k)
+    if (m.measured[k] && !(std::abs(m.motion[k]) <= max_speed_mps * since)) return false;
+  return true;
+}
+
+// Feeds each measured axis of m to the filter as a velocity along it.
+void update_edge_velocity(ConstantVelocityKalman& f, const EdgeMotion& m, double since, double sigma) {
+  for (int k = 0; k < 2; ++k)
+    if (m.measured[k]) f.update_velocity_along(m.axis[k], m.motion[k] / since, sigma);
+}
+
 }  // namespace
 
 std::string_view track_state_name(TrackState s) {
@@ -49,6 +64,7 @@ std::string_view motion_source_name(MotionSource s) {
     case MotionSource::kNone: return "none";
     case MotionSource::kIcp: return "icp";
     case MotionSource::kCentroid: return "centroid";
+    case MotionSource::kEdge: return "edge";
   }
   return "none";
 }
@@ -241,13 +257,28 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
       return o.clipped.enabled && x.clipped &&
              (o.clipped.pedestrians || x.cls != ObjectClass::kPedestrian);
     };
+    // An extended object: its motion may come from its near edges (EdgeMotionOptions).
+    const auto extended = [&](const Obstacle& x) {
+      return o.edge.enabled && std::max(x.cuboid.size.x(), x.cuboid.size.y()) >= o.edge.min_length_m;
+    };
+    const Eigen::Vector2d sensor = world_from_vehicle_.translation().head<2>();
     if (cut(obstacles[d]) || cut(tr.last)) {
-      // A cut footprint on either side: no motion measurement (ClippedOptions).
+      // A cut footprint on either side: no motion measurement (ClippedOptions), but the near
+      // edges of an extended object's cut cluster, along the axes on which the cut is far.
       tr.motion = MotionSource::kNone;
       if (!cut(obstacles[d]))
         tr.filter.reset_position(centre, o.kalman.position_sigma_m);
       else if (o.clipped.position_sigma_m > 0)
         tr.filter.update_position(centre, o.clipped.position_sigma_m);
+      if (o.edge.clipped && (extended(obstacles[d]) || extended(tr.last))) {
+        const EdgeMotion em = edge_motion(tr.contour, world_contours_[d], world_cuboids_[d].yaw,
+                                          sensor, o.edge.margin_m, false);
+        if (edge_usable(em, since, o.max_speed_mps)) {
+          update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps);
+          tr.motion = MotionSource::kEdge;
+          tr.has_velocity = true;
+        }
+      }
     } else {
       // Motion since the track's last detection: ICP between the contours, else the centroids.
       const Eigen::Vector2d centroid_motion = centre - tr.last_centre;
@@ -263,8 +294,24 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
           tr.motion = MotionSource::kIcp;
         }
       }
-      if (since > 0 && motion.norm() > o.max_speed_mps * since) tr.motion = MotionSource::kNone;
-      if (since > 0 && tr.motion != MotionSource::kNone) {
+      if (tr.motion != MotionSource::kIcp && (extended(obstacles[d]) || extended(tr.last))) {
+        // ICP failed on an extended object: its near edges, the position moved to the centre
+        // without touching the velocity (the centre moves with the visible extent).
+        const EdgeMotion em = edge_motion(tr.contour, world_contours_[d], world_cuboids_[d].yaw,
+                                          sensor, o.edge.margin_m, true);
+        if (edge_usable(em, since, o.max_speed_mps)) {
+          tr.filter.reset_position(centre, o.kalman.position_sigma_m);
+          update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps);
+          tr.motion = MotionSource::kEdge;
+          tr.has_velocity = true;
+        }
+      }
+      if (tr.motion == MotionSource::kEdge) {
+        // Measured above.
+      } else if (since > 0 && motion.norm() > o.max_speed_mps * since) {
+        tr.motion = MotionSource::kNone;
+        tr.filter.update_position(centre, o.kalman);
+      } else if (since > 0 && tr.motion != MotionSource::kNone) {
         const double sigma = tr.motion == MotionSource::kIcp ? o.kalman.icp_velocity_sigma_mps
                                                              : o.kalman.centroid_velocity_sigma_mps;
         tr.filter.update(centre, motion / since, sigma, o.kalman);

@@ -26,6 +26,7 @@
 #include "omni/detect/obstacle.hpp"
 #include "omni/track/association.hpp"
 #include "omni/track/class_vote.hpp"
+#include "omni/track/edge_motion.hpp"
 #include "omni/track/icp.hpp"
 #include "omni/track/kalman.hpp"
 
@@ -35,8 +36,9 @@ enum class TrackState { kTentative, kConfirmed, kCoasting };
 std::string_view track_state_name(TrackState s);  // "tentative", "confirmed", "coasting"
 
 // Where this frame's motion measurement of a track came from.
-enum class MotionSource { kNone, kIcp, kCentroid };
-std::string_view motion_source_name(MotionSource s);  // "none", "icp", "centroid"
+// kEdge: a long footprint's near edges (edge_motion.hpp).
+enum class MotionSource { kNone, kIcp, kCentroid, kEdge };
+std::string_view motion_source_name(MotionSource s);  // "none", "icp", "centroid", "edge"
 
 // Detections whose footprint reaches the edge of what the detector sees (Obstacle::clipped: a
 // DEM cluster cut by the classified region's outer edge). Their visible part's centre is not the
@@ -71,6 +73,8 @@ struct TrackerOptions {
   // established track's detection (docs/tracking-history.md, "The cascade", has what it measured).
   bool cascade = true;
   IcpOptions icp;
+  // Long footprints' motion from their near edges where ICP fails, clipped ones included.
+  EdgeMotionOptions edge;
   KalmanOptions kalman;
   int confirm_hits = 3;          // [1, 100]: hits (frames with a detection) to confirm a track
   int tentative_max_misses = 0;  // [0, 100]: a tentative track dies after more misses than this
@@ -124,6 +128,7 @@ struct TrackerOptions {
     v("association", association);
     v("cascade", cascade, "associate reported tracks before tentative ones");
     v("icp", icp);
+    v("edge", edge);
     v("kalman", kalman);
     v("confirm_hits", confirm_hits, "[1, 100], hits to confirm a track");
     v("tentative_max_misses", tentative_max_misses, "[0, 100], misses a tentative track survives");
