@@ -33,10 +33,13 @@ struct EdgeMotionOptions {
   // count as the near one (closer, the view along the axis is ambiguous).
   double margin_m = 0.3;
   // m/s, > 0: the noise of an edge velocity (per axis).
-  double velocity_sigma_mps = 0.6;
+  double velocity_sigma_mps = 0.4;
   // Clipped detections too: their near edges give the motion along the axes on which the sensor
   // lies beyond an end (the cut is on the far side); the other axes get no measurement.
   bool clipped = true;
+  // Detections of (single-frame) class pedestrian too. Off: two people walking side by side form
+  // one cluster over a metre wide, whose edges are no rigid body's.
+  bool pedestrians = false;
   template <class V>
   void visit(V& v) {
     v("enabled", enabled, "long footprints' motion from their near edges when ICP fails");
@@ -44,6 +47,7 @@ struct EdgeMotionOptions {
     v("margin_m", margin_m, "m, >= 0, the sensor this far beyond an end makes it the near end");
     v("velocity_sigma_mps", velocity_sigma_mps, "m/s, > 0, an edge velocity's noise per axis");
     v("clipped", clipped, "clipped detections too (near-edge axes only)");
+    v("pedestrians", pedestrians, "pedestrian detections too");
   }
   void check() const;
 };

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 namespace omni {
@@ -68,6 +69,23 @@ TEST(Kalman, ResetPositionMovesThePositionAndKeepsTheVelocity) {
   ConstantVelocityKalman loose = kf;
   loose.update_position(kf.position() + Eigen::Vector2d(1.0, 0), 1.0);
   EXPECT_GT(far.velocity().x() - v.x(), 5 * (loose.velocity().x() - v.x()));
+}
+
+TEST(Kalman, AVelocityAlongOneAxisMovesOnlyThatComponent) {
+  KalmanOptions o;
+  ConstantVelocityKalman kf;
+  kf.init({0, 0}, o);
+  const Eigen::Vector2d axis = Eigen::Vector2d(1, 1).normalized();
+  for (int k = 0; k < 5; ++k) kf.update_velocity_along(axis, 2.0, 0.4);
+  // Along the axis the velocity reaches the measurement; across it stays 0 (no correlation yet).
+  EXPECT_NEAR(kf.velocity().dot(axis), 2.0, 0.05);
+  EXPECT_NEAR(kf.velocity().dot(Eigen::Vector2d(-axis.y(), axis.x())), 0.0, 1e-9);
+  EXPECT_LT(kf.covariance()(2, 2), o.initial_velocity_sigma_mps * o.initial_velocity_sigma_mps);
+  EXPECT_TRUE(kf.covariance().isApprox(kf.covariance().transpose()));
+  // A NaN measurement changes nothing.
+  const ConstantVelocityKalman before = kf;
+  kf.update_velocity_along(axis, std::nan(""), 0.4);
+  EXPECT_EQ(kf.state(), before.state());
 }
 
 }  // namespace

@@ -258,9 +258,14 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
              (o.clipped.pedestrians || x.cls != ObjectClass::kPedestrian);
     };
     // An extended object: its motion may come from its near edges (EdgeMotionOptions).
-    const auto extended = [&](const Obstacle& x) {
-      return o.edge.enabled && std::max(x.cuboid.size.x(), x.cuboid.size.y()) >= o.edge.min_length_m;
+    // The detection or the track's last one long enough; a pedestrian detection only with
+    // edge.pedestrians.
+    const auto long_enough = [&](const Obstacle& x) {
+      return std::max(x.cuboid.size.x(), x.cuboid.size.y()) >= o.edge.min_length_m;
     };
+    const bool extended = o.edge.enabled &&
+                          (o.edge.pedestrians || obstacles[d].cls != ObjectClass::kPedestrian) &&
+                          (long_enough(obstacles[d]) || long_enough(tr.last));
     const Eigen::Vector2d sensor = world_from_vehicle_.translation().head<2>();
     if (cut(obstacles[d]) || cut(tr.last)) {
       // A cut footprint on either side: no motion measurement (ClippedOptions), but the near
@@ -270,7 +275,7 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
         tr.filter.reset_position(centre, o.kalman.position_sigma_m);
       else if (o.clipped.position_sigma_m > 0)
         tr.filter.update_position(centre, o.clipped.position_sigma_m);
-      if (o.edge.clipped && (extended(obstacles[d]) || extended(tr.last))) {
+      if (o.edge.clipped && extended) {
         const EdgeMotion em = edge_motion(tr.contour, world_contours_[d], world_cuboids_[d].yaw,
                                           sensor, o.edge.margin_m, false);
         if (edge_usable(em, since, o.max_speed_mps)) {
@@ -294,7 +299,7 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
           tr.motion = MotionSource::kIcp;
         }
       }
-      if (tr.motion != MotionSource::kIcp && (extended(obstacles[d]) || extended(tr.last))) {
+      if (tr.motion != MotionSource::kIcp && extended) {
         // ICP failed on an extended object: its near edges, the position moved to the centre
         // without touching the velocity (the centre moves with the visible extent).
         const EdgeMotion em = edge_motion(tr.contour, world_contours_[d], world_cuboids_[d].yaw,

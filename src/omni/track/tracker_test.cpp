@@ -295,6 +295,7 @@ TEST(Tracker, AStandingObjectCutByTheMovingEdgeKeepsNoSpeed) {
   for (const bool handled : {true, false}) {
     TrackerOptions o;
     o.clipped.enabled = handled;
+    o.edge.enabled = false;  // the clipped rule alone (the edge rule: the tests below)
     Tracker t(o);
     std::int64_t id = -1;
     double clipped_speed = 0, whole_speed = 0;
@@ -321,6 +322,68 @@ TEST(Tracker, AStandingObjectCutByTheMovingEdgeKeepsNoSpeed) {
       EXPECT_GT(clipped_speed, 0.4);  // without the flag the cut part's centre is taken as motion
     }
   }
+}
+
+TEST(Tracker, TheNearEdgeOfAStandingBoxCutByTheMovingEdgeGivesNoSpeed) {
+  // The box above with the edge rule: its near end (world x = 10) stands while the cut sweeps
+  // over its far end, so the clipped frames measure a speed of about 0 (motion "edge").
+  TrackerOptions o;
+  Tracker t(o);
+  double speed = 0;
+  int edge_frames = 0;
+  for (int k = 8; k <= 40; ++k) {
+    const double ego_x = 0.15 * k;
+    const Rigid3 p = pose(ego_x, 0, 0);
+    std::vector<Obstacle> list = box_seen_from(ego_x);
+    t.update(k * kDt, &p, list);
+    if (list.empty()) continue;
+    edge_frames += list[0].motion_source == "edge";
+    if (std::isfinite(list[0].speed)) speed = std::max(speed, list[0].speed);
+  }
+  EXPECT_GT(edge_frames, 10);
+  EXPECT_LT(speed, 0.1);
+}
+
+// An AGV 3 m long (world y in [2, 3]) driving at -1.6 m/s along x towards the ego standing at
+// the origin, its front at x = 9 - 0.16 k in frame k; the cluster seen is its front part, which
+// grows from 0.4 m by 0.5 m a frame (the rest comes into view): ICP fails (the shapes differ)
+// and the cluster's centre moves at about +0.9 m/s.
+std::vector<Obstacle> agv_coming_into_view(int k, bool clipped) {
+  const double x0 = 9.0 - 0.16 * k, x1 = x0 + std::min(3.0, 0.4 + 0.5 * k);
+  Obstacle o;
+  o.cls = ObjectClass::kAgv;
+  o.cuboid.center = {0.5 * (x0 + x1), 2.5, 1.0};
+  o.cuboid.size = {x1 - x0, 1.0, 2.0};
+  o.polygon = {{x0, 2.0}, {x1, 2.0}, {x1, 3.0}, {x0, 3.0}};
+  o.polygon_visible = {1, 1, 0, 0};
+  o.clipped = clipped;
+  return {o};
+}
+
+TEST(Tracker, AGrowingClusterOfADrivingAgvGetsItsSpeedFromTheNearEdge) {
+  for (const bool edge : {true, false})
+    for (const bool clipped : {false, true}) {
+      TrackerOptions o;
+      o.edge.enabled = edge;
+      Tracker t(o);
+      const Rigid3 p = Rigid3::identity();
+      std::vector<Obstacle> list;
+      for (int k = 0; k < 6; ++k) {
+        list = agv_coming_into_view(k, clipped);
+        t.update(k * kDt, &p, list);
+        ASSERT_EQ(list.size(), 1u);
+        EXPECT_EQ(list[0].id, 0);
+      }
+      if (edge) {
+        EXPECT_EQ(list[0].motion_source, "edge");
+        EXPECT_NEAR(list[0].velocity.x(), -1.6, 0.25) << clipped;
+        EXPECT_NEAR(list[0].velocity.y(), 0.0, 0.1) << clipped;
+      } else if (clipped) {
+        EXPECT_TRUE(std::isnan(list[0].speed));  // the clipped rule alone measures nothing
+      } else {
+        EXPECT_GT(list[0].velocity.x(), -0.8);  // the centroid motion: the wrong way or far too slow
+      }
+    }
 }
 
 TEST(Tracker, ALooseClippedPositionStillFollowsAnObjectThatMoves) {
@@ -374,6 +437,9 @@ TEST(Tracker, OptionsAreChecked) {
   EXPECT_THROW(Tracker{o}, Error);
   o = {};
   o.clipped.position_sigma_m = -0.1;
+  EXPECT_THROW(Tracker{o}, Error);
+  o = {};
+  o.edge.velocity_sigma_mps = 0;
   EXPECT_THROW(Tracker{o}, Error);
 }
 
@@ -492,6 +558,10 @@ TEST(Tracker, TwoTracksAreHeldThroughAShortMergeOfTheirClusters) {
 TEST(Tracker, AMergeLongerThanTheHoldEndsIt) {
   TrackerOptions o;
   o.merge_hold_frames = 3;
+  // The merged cluster is 1.2 m wide and not of class pedestrian: the edge rule would move the
+  // track that takes it to its centre, 0.35 m from the other track, which then is its duplicate
+  // and is no longer reported as coasting. The hold alone is tested here.
+  o.edge.enabled = false;
   o.report_coast_frames = 1;
   const auto frames = walk_side_by_side(o, 8);
   for (int k = 10; k < 13; ++k) EXPECT_EQ(frames[k].size(), 2u) << k;
