@@ -40,6 +40,11 @@ struct EdgeMotionOptions {
   // Detections of (single-frame) class pedestrian too. Off: two people walking side by side form
   // one cluster over a metre wide, whose edges are no rigid body's.
   bool pedestrians = false;
+  // Only when the detection's (single-frame) class or the track's voted class is agv. The
+  // clusters of racks and walls, whose pieces the DEM cuts differently from frame to frame, have
+  // near ends that jump too, and their tracks then coast away at the speed measured; but the
+  // tracker must work on a list without classes, and off did as well on the training seeds.
+  bool agv_only = false;
   template <class V>
   void visit(V& v) {
     v("enabled", enabled, "long footprints' motion from their near edges when ICP fails");
@@ -48,6 +53,7 @@ struct EdgeMotionOptions {
     v("velocity_sigma_mps", velocity_sigma_mps, "m/s, > 0, an edge velocity's noise per axis");
     v("clipped", clipped, "clipped detections too (near-edge axes only)");
     v("pedestrians", pedestrians, "pedestrian detections too");
+    v("agv_only", agv_only, "only for a detection or track of class agv");
   }
   void check() const;
 };

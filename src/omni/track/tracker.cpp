@@ -42,10 +42,13 @@ bool edge_usable(const EdgeMotion& m, double since, double max_speed_mps) {
   return true;
 }
 
-// Feeds each measured axis of m to the filter as a velocity along it.
-void update_edge_velocity(ConstantVelocityKalman& f, const EdgeMotion& m, double since, double sigma) {
+// Feeds each measured axis of m to the filter as a velocity along it: noise edge_sigma (m/s) for
+// a near edge's, midpoint_sigma for a span midpoint's (as noisy as a centroid motion).
+void update_edge_velocity(ConstantVelocityKalman& f, const EdgeMotion& m, double since,
+                          double edge_sigma, double midpoint_sigma) {
   for (int k = 0; k < 2; ++k)
-    if (m.measured[k]) f.update_velocity_along(m.axis[k], m.motion[k] / since, sigma);
+    if (m.measured[k])
+      f.update_velocity_along(m.axis[k], m.motion[k] / since, m.from_edge[k] ? edge_sigma : midpoint_sigma);
 }
 
 }  // namespace
@@ -263,9 +266,11 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     const auto long_enough = [&](const Obstacle& x) {
       return std::max(x.cuboid.size.x(), x.cuboid.size.y()) >= o.edge.min_length_m;
     };
-    const bool extended = o.edge.enabled &&
-                          (o.edge.pedestrians || obstacles[d].cls != ObjectClass::kPedestrian) &&
-                          (long_enough(obstacles[d]) || long_enough(tr.last));
+    const bool extended =
+        o.edge.enabled && (o.edge.pedestrians || obstacles[d].cls != ObjectClass::kPedestrian) &&
+        (!o.edge.agv_only || obstacles[d].cls == ObjectClass::kAgv ||
+         voted_class(tr.class_history, tr.age, o.vote) == ObjectClass::kAgv) &&
+        (long_enough(obstacles[d]) || long_enough(tr.last));
     const Eigen::Vector2d sensor = world_from_vehicle_.translation().head<2>();
     if (cut(obstacles[d]) || cut(tr.last)) {
       // A cut footprint on either side: no motion measurement (ClippedOptions), but the near
@@ -279,7 +284,8 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
         const EdgeMotion em = edge_motion(tr.contour, world_contours_[d], world_cuboids_[d].yaw,
                                           sensor, o.edge.margin_m, false);
         if (edge_usable(em, since, o.max_speed_mps)) {
-          update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps);
+          update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps,
+                               o.kalman.centroid_velocity_sigma_mps);
           tr.motion = MotionSource::kEdge;
           tr.has_velocity = true;
         }
@@ -306,7 +312,8 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
                                           sensor, o.edge.margin_m, true);
         if (edge_usable(em, since, o.max_speed_mps)) {
           tr.filter.reset_position(centre, o.kalman.position_sigma_m);
-          update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps);
+          update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps,
+                               o.kalman.centroid_velocity_sigma_mps);
           tr.motion = MotionSource::kEdge;
           tr.has_velocity = true;
         }
