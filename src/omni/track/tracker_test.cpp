@@ -516,6 +516,10 @@ std::vector<std::vector<Obstacle>> walk_side_by_side(const TrackerOptions& o, in
 TEST(Tracker, TwoTracksAreHeldThroughAShortMergeOfTheirClusters) {
   TrackerOptions o;
   o.merge_hold_frames = 3;
+  // The merged cluster is 1.2 m wide and not of class pedestrian, so the edge rule would measure
+  // its near edge rather than its centre (no sideways drag without the hold either): the hold
+  // alone is tested here.
+  o.edge.enabled = false;
   const auto frames = walk_side_by_side(o, 3);
   ASSERT_EQ(frames[9].size(), 2u);
   const std::int64_t low = frames[9][0].id, high = frames[9][1].id;
