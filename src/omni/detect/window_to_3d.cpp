@@ -57,8 +57,10 @@ constexpr int kDirBins = 256;
 // The bin of a camera-frame point's direction (row-major: y bin, then x bin).
 inline std::int32_t direction_bin(const Eigen::Vector3f& q) {
   const float n2 = q.squaredNorm();
-  // The camera's centre has no direction: bin 0 (the cone test rejects it).
-  const float scale = n2 > 0 ? 0.5f * float(kDirBins) / std::sqrt(n2) : 0.0f;
+  // The camera's centre has no direction, a non-finite point none either: bin 0 (the cone test
+  // or the projection rejects them).
+  if (!(n2 > 0) || !std::isfinite(n2)) return 0;
+  const float scale = 0.5f * float(kDirBins) / std::sqrt(n2);
   // Clamped in float, then truncated (the values are >= 0 there, so truncation is floor).
   const auto bin = [](float u_scaled) {
     return int(std::clamp(u_scaled + 0.5f * float(kDirBins), 0.0f, float(kDirBins - 1)));

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "omni/core/error.hpp"
 #include "omni/core/thread_pool.hpp"
@@ -228,6 +229,13 @@ TEST(WindowTo3d, TheDirectionBinsFindWhatProjectingEveryPointFinds) {
     CloudPoint p;
     p.p_vehicle = Eigen::Vector3f(float(uniform(-6, 6)), float(uniform(-6, 6)),
                                   float(uniform(0, 2.5)));
+    cloud.points.push_back(p);
+  }
+  // Points a broken cloud may hold: none of them is placed, none breaks the binning.
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(),
+                          std::numeric_limits<float>::infinity()}) {
+    CloudPoint p;
+    p.p_vehicle = Eigen::Vector3f(bad, 1.0f, 1.0f);
     cloud.points.push_back(p);
   }
   // Windows of three sizes on a grid over the whole image, and one on each person.
