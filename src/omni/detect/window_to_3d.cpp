@@ -54,18 +54,21 @@ float median_of(std::vector<float>& v) {
 // the optical axis, where a default hit's centre region spans about 4 deg.
 constexpr int kDirBins = 256;
 
+// The bin along one axis of a unit ray's component u in [-1, 1]: clamped, then truncated (the
+// value is >= 0 there, so truncation is floor). Float for the cloud, double for a hit's cone.
+template <class T>
+inline int axis_bin(T u) {
+  return int(std::clamp((u + T(1)) * T(0.5 * kDirBins), T(0), T(kDirBins - 1)));
+}
+
 // The bin of a camera-frame point's direction (row-major: y bin, then x bin).
 inline std::int32_t direction_bin(const Eigen::Vector3f& q) {
   const float n2 = q.squaredNorm();
   // The camera's centre has no direction, a non-finite point none either: bin 0 (the cone test
   // or the projection rejects them).
   if (!(n2 > 0) || !std::isfinite(n2)) return 0;
-  const float scale = 0.5f * float(kDirBins) / std::sqrt(n2);
-  // Clamped in float, then truncated (the values are >= 0 there, so truncation is floor).
-  const auto bin = [](float u_scaled) {
-    return int(std::clamp(u_scaled + 0.5f * float(kDirBins), 0.0f, float(kDirBins - 1)));
-  };
-  return std::int32_t(bin(q.y() * scale) * kDirBins + bin(q.x() * scale));
+  const float inv = 1.0f / std::sqrt(n2);
+  return std::int32_t(axis_bin(q.y() * inv) * kDirBins + axis_bin(q.x() * inv));
 }
 
 }  // namespace
@@ -147,14 +150,11 @@ bool WindowTo3d::lift_one(const WindowHit& h, const PointCloud& cloud, std::vect
     // unit x and y components: only the bins of that square can hold its points (a margin of
     // one bin for the float rounding of the binning).
     const double chord = std::sqrt(std::max(0.0, 2.0 - 2.0 * std::sqrt(double(cos2))));
-    const auto bin_of = [](double u) {
-      return std::clamp(int(std::floor((u + 1.0) * 0.5 * kDirBins)), 0, kDirBins - 1);
-    };
     const bool narrow = cos_max > 0;  // else the cone is a hemisphere or more: every bin
-    const int bx0 = narrow ? std::max(0, bin_of(uc.ray.x() - chord) - 1) : 0;
-    const int bx1 = narrow ? std::min(kDirBins - 1, bin_of(uc.ray.x() + chord) + 1) : kDirBins - 1;
-    const int by0 = narrow ? std::max(0, bin_of(uc.ray.y() - chord) - 1) : 0;
-    const int by1 = narrow ? std::min(kDirBins - 1, bin_of(uc.ray.y() + chord) + 1) : kDirBins - 1;
+    const int bx0 = narrow ? std::max(0, axis_bin(uc.ray.x() - chord) - 1) : 0;
+    const int bx1 = narrow ? std::min(kDirBins - 1, axis_bin(uc.ray.x() + chord) + 1) : kDirBins - 1;
+    const int by0 = narrow ? std::max(0, axis_bin(uc.ray.y() - chord) - 1) : 0;
+    const int by1 = narrow ? std::min(kDirBins - 1, axis_bin(uc.ray.y() + chord) + 1) : kDirBins - 1;
     for (int by = by0; by <= by1; ++by) {
       const std::size_t row = std::size_t(by) * kDirBins;
       for (std::int32_t k = dir_start_[row + std::size_t(bx0)];

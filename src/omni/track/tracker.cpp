@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 namespace omni {
 
@@ -273,7 +274,22 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
         (!o.edge.agv_only || obstacles[d].cls == ObjectClass::kAgv ||
          voted_class(tr.class_history, tr.age, o.vote) == ObjectClass::kAgv) &&
         (long_enough(obstacles[d]) || long_enough(tr.last));
-    const Eigen::Vector2d sensor = world_from_vehicle_.translation().head<2>();
+    // The near-edge motion of an extended object since the last detection, when usable
+    // (midpoint_fallback: see edge_motion); then fed to the filter as velocities.
+    const auto edge_measurement = [&](bool midpoint_fallback) -> std::optional<EdgeMotion> {
+      const EdgeMotion em =
+          edge_motion(tr.contour, world_contours_[d], world_cuboids_[d].yaw,
+                      world_from_vehicle_.translation().head<2>(), o.edge.margin_m,
+                      midpoint_fallback);
+      if (!edge_usable(em, since, o.max_speed_mps)) return std::nullopt;
+      return em;
+    };
+    const auto take_edge_motion = [&](const EdgeMotion& em) {
+      update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps,
+                           o.kalman.centroid_velocity_sigma_mps);
+      tr.motion = MotionSource::kEdge;
+      tr.has_velocity = true;
+    };
     if (cut(obstacles[d]) || cut(tr.last)) {
       // A cut footprint on either side: no motion measurement (ClippedOptions), but the near
       // edges of an extended object's cut cluster, along the axes on which the cut is far.
@@ -282,16 +298,8 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
         tr.filter.reset_position(centre, o.kalman.position_sigma_m);
       else if (o.clipped.position_sigma_m > 0)
         tr.filter.update_position(centre, o.clipped.position_sigma_m);
-      if (o.edge.clipped && extended) {
-        const EdgeMotion em = edge_motion(tr.contour, world_contours_[d], world_cuboids_[d].yaw,
-                                          sensor, o.edge.margin_m, false);
-        if (edge_usable(em, since, o.max_speed_mps)) {
-          update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps,
-                               o.kalman.centroid_velocity_sigma_mps);
-          tr.motion = MotionSource::kEdge;
-          tr.has_velocity = true;
-        }
-      }
+      if (o.edge.clipped && extended)
+        if (const std::optional<EdgeMotion> em = edge_measurement(false)) take_edge_motion(*em);
     } else {
       // Motion since the track's last detection: ICP between the contours, else the centroids.
       const Eigen::Vector2d centroid_motion = centre - tr.last_centre;
@@ -310,14 +318,9 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
       if (tr.motion != MotionSource::kIcp && extended) {
         // ICP failed on an extended object: its near edges, the position moved to the centre
         // without touching the velocity (the centre moves with the visible extent).
-        const EdgeMotion em = edge_motion(tr.contour, world_contours_[d], world_cuboids_[d].yaw,
-                                          sensor, o.edge.margin_m, true);
-        if (edge_usable(em, since, o.max_speed_mps)) {
+        if (const std::optional<EdgeMotion> em = edge_measurement(true)) {
           tr.filter.reset_position(centre, o.kalman.position_sigma_m);
-          update_edge_velocity(tr.filter, em, since, o.edge.velocity_sigma_mps,
-                               o.kalman.centroid_velocity_sigma_mps);
-          tr.motion = MotionSource::kEdge;
-          tr.has_velocity = true;
+          take_edge_motion(*em);
         }
       }
       if (tr.motion == MotionSource::kEdge) {
