@@ -47,7 +47,8 @@ struct RowState {
   bool all_pedestrian_claims = false;
   MotRow row;
   std::vector<std::pair<std::int64_t, std::int64_t>> previous;  // last frame's (GT id, pred id) TPs
-  std::map<std::int64_t, std::int64_t> last_pred_of_gt;       // for the ID switches
+  // For the ID switches: per GT id, the prediction id it was last matched to and that frame.
+  std::map<std::int64_t, std::pair<std::int64_t, std::int64_t>> last_pred_of_gt;
   struct GtTrack {
     std::int64_t counted = 0, tracked = 0;
     bool was_tracked = false, ever_tracked = false;
@@ -72,8 +73,8 @@ void add_static(StaticSpeeds& e, const Obstacle& p) {
   else e.speed_mps.push_back(p.velocity.norm());
 }
 
-void step(RowState& s, const std::vector<const Obstacle*>& all_preds, const std::vector<GtObject>& gt,
-          const EvalOptions& o, const TrackingEvalOptions& t) {
+void step(RowState& s, std::int64_t frame, const std::vector<const Obstacle*>& all_preds,
+          const std::vector<GtObject>& gt, const EvalOptions& o, const TrackingEvalOptions& t) {
   MotCounts& c = s.row.counts;
   // The row's predictions and GT candidates.
   std::vector<const Obstacle*> preds;
@@ -131,8 +132,11 @@ void step(RowState& s, const std::vector<const Obstacle*>& all_preds, const std:
       tracked[g] = true;
       c.distance_sum_m += (ground_xy(preds[p]->cuboid) - ground_xy(gt[g].cuboid)).norm();
       const auto last = s.last_pred_of_gt.find(gt[g].id);
-      if (last != s.last_pred_of_gt.end() && last->second != preds[p]->id) ++c.id_switches;
-      s.last_pred_of_gt[gt[g].id] = preds[p]->id;
+      if (last != s.last_pred_of_gt.end() && last->second.first != preds[p]->id) {
+        ++c.id_switches;
+        s.row.id_switches.push_back({frame, last->second.second, gt[g].id, last->second.first, preds[p]->id});
+      }
+      s.last_pred_of_gt[gt[g].id] = {preds[p]->id, frame};
       s.previous.emplace_back(gt[g].id, preds[p]->id);
       const double speed = gt[g].velocity.norm();
       if (gt[g].cls == ObjectClass::kPedestrian && speed >= t.pedestrian_speed_mps[0] &&
@@ -222,6 +226,9 @@ json row_json(const MotRow& r) {
                 {"without_estimate", e.without_estimate},
                 {"rms_mps", ratio_json(e.rms_mps())},
                 {"p95_mps", ratio_json(e.p95_mps())}};
+  json sw = json::array();
+  for (const IdSwitch& e : r.id_switches)
+    sw.push_back({{"frame", e.frame}, {"last_frame", e.last_frame}, {"gt_id", e.gt_id}, {"from", e.from}, {"to", e.to}});
   return {{"mota", ratio_json(c.mota())},
           {"motp_m", ratio_json(c.motp_m())},
           {"idf1", ratio_json(c.idf1())},
@@ -229,6 +236,7 @@ json row_json(const MotRow& r) {
           {"idr", ratio_json(c.idr())},
           {"gt", c.gt}, {"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}, {"ignored", c.ignored},
           {"id_switches", c.id_switches},
+          {"id_switch_events", std::move(sw)},
           {"fragmentations", c.fragmentations},
           {"gt_tracks", c.gt_tracks},
           {"mostly_tracked", c.mostly_tracked},
@@ -328,8 +336,8 @@ TrackingReport evaluate_tracking(const std::vector<GtFrame>& gt, const std::vect
           if (p.track_state.empty() || states.count(p.track_state)) preds.push_back(&p);
       }
       const std::vector<GtObject>& objects = gt_by_frame.at(i)->objects;
-      step(all, preds, objects, o, t);
-      step(ped, preds, objects, o, t);
+      step(all, i, preds, objects, o, t);
+      step(ped, i, preds, objects, o, t);
     }
     finish(all, t);
     finish(ped, t);

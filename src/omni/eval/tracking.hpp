@@ -74,8 +74,15 @@ struct MotCounts {
   double idr() const;   // idtp / (idtp + idfn)
 };
 
+// One ID switch: the GT object was matched to track `to` in `frame`, having last been matched to
+// track `from` (in frame `last_frame`).
+struct IdSwitch {
+  std::int64_t frame = 0, last_frame = 0, gt_id = 0, from = 0, to = 0;
+};
+
 struct MotRow {
   MotCounts counts;
+  std::vector<IdSwitch> id_switches;  // in frame order, counts.id_switches of them
   // "pedestrian": GT pedestrians walking at pedestrian_speed_mps; "agv": moving GT AGVs (the all
   // row only).
   std::map<std::string, VelocityErrors> velocity;

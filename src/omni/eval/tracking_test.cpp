@@ -86,6 +86,12 @@ TEST(Tracking, HandWorkedMotaIdf1AndSwitches) {
     EXPECT_EQ(c.fn, 1);
     EXPECT_EQ(c.fp, 1);
     EXPECT_EQ(c.id_switches, 1);
+    ASSERT_EQ(row->id_switches.size(), 1u);  // A in f3: 10 (last in f2) -> 12
+    EXPECT_EQ(row->id_switches[0].frame, 3);
+    EXPECT_EQ(row->id_switches[0].last_frame, 2);
+    EXPECT_EQ(row->id_switches[0].gt_id, 1);
+    EXPECT_EQ(row->id_switches[0].from, 10);
+    EXPECT_EQ(row->id_switches[0].to, 12);
     EXPECT_EQ(c.fragmentations, 1);
     EXPECT_NEAR(c.mota(), 0.75, 1e-12);
     EXPECT_NEAR(c.motp_m(), 0.1, 1e-12);
