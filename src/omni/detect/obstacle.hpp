@@ -37,6 +37,10 @@ struct Obstacle {
   // moves with the vehicle: the tracker takes no motion from such a detection, a pedestrian's
   // aside (docs/tracking.md).
   bool clipped = false;
+  // Final list only: a piece of a detection over several objects, which the tracker split among
+  // the tracks whose predictions it held (track/footprint_split.hpp, docs/tracking.md "Merges").
+  // Its cuboid and contour are the piece's; its scores and single-frame class the detection's.
+  bool split = false;
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero(); // m/s, vehicle frame
   int track_age = 0;                                  // frames the track has existed
   // Window detector hypotheses (source "window") only: the 2D window in the left fisheye image,

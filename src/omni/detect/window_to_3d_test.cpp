@@ -259,7 +259,9 @@ TEST(WindowTo3d, TheDirectionBinsFindWhatProjectingEveryPointFinds) {
     const bool found = next < out.size() && out[next].window->x0 == h.box.x0 &&
                        out[next].window->y0 == h.box.y0 && out[next].window->x1 == h.box.x1;
     if (r.fallback) {  // placed by the feet ray, or dropped when it misses the ground
-      if (found) EXPECT_TRUE(out[next++].ground_fallback);
+      if (found) {
+        EXPECT_TRUE(out[next++].ground_fallback);
+      }
       continue;
     }
     ASSERT_EQ(found, r.placed) << h.box.cx() << ", " << h.box.cy();

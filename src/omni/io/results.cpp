@@ -136,6 +136,7 @@ json to_json(const Obstacle& o) {
             {"velocity", vec2_json(o.velocity)},
             {"track_age", o.track_age}};
   if (o.clipped) j["clipped"] = true;  // only when set: most obstacles lie inside
+  if (o.split) j["split"] = true;      // only when set: a piece of a split detection
   // Window detector fields, only on obstacles that carry a window.
   if (o.window) {
     const WindowBox& w = *o.window;
@@ -208,6 +209,11 @@ Obstacle obstacle_from_json(const json& j, const std::string& where, const std::
     const json& flag = j["clipped"];
     if (!flag.is_boolean()) throw Error(where, p + "clipped", "true or false", brief(flag));
     o.clipped = flag.get<bool>();
+  }
+  if (j.contains("split")) {
+    const json& flag = j["split"];
+    if (!flag.is_boolean()) throw Error(where, p + "split", "true or false", brief(flag));
+    o.split = flag.get<bool>();
   }
   if (j.contains("velocity")) o.velocity = vec2_or_nan(j["velocity"], where, p + "velocity");
   if (j.contains("track_age")) o.track_age = int(integer(j["track_age"], where, p + "track_age"));

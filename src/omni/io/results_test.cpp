@@ -86,14 +86,21 @@ TEST(Results, ObstaclesRoundTripExactly) {
   }
 }
 
-TEST(Results, ClippedIsWrittenOnlyWhenSetAndRoundTrips) {
+TEST(Results, ClippedAndSplitAreWrittenOnlyWhenSetAndRoundTrip) {
   Obstacle o = make_obstacle(2, ObjectClass::kLargeObstacle, "dem");
   EXPECT_FALSE(to_json(o).contains("clipped"));
   EXPECT_FALSE(obstacle_from_json(to_json(o), "x.jsonl:1", "obstacles[0]").clipped);
   o.clipped = true;
-  const nlohmann::json j = to_json(o);
+  nlohmann::json j = to_json(o);
   EXPECT_EQ(j["clipped"], true);
   EXPECT_TRUE(obstacle_from_json(j, "x.jsonl:1", "obstacles[0]").clipped);
+  EXPECT_FALSE(j.contains("split"));
+  o.split = true;
+  j = to_json(o);
+  EXPECT_EQ(j["split"], true);
+  EXPECT_TRUE(obstacle_from_json(j, "x.jsonl:1", "obstacles[0]").split);
+  j["split"] = 1;
+  EXPECT_THROW(obstacle_from_json(j, "x.jsonl:1", "obstacles[0]"), Error);
   nlohmann::json bad = j;
   bad["clipped"] = 1;
   try {

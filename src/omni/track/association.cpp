@@ -50,8 +50,11 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
   // A pair's cost through the gates (gate_m, footprint_gate_m) around the prediction and, with
   // last_centre_gate, around the last centre (plus the penalty).
   const auto cost_of = [&](int r, int c, double gate_m, double footprint_gate_m, bool centre_only) {
+    if (!o.footprint_gate_pedestrians && classes_known && track_classes[r] == ObjectClass::kPedestrian)
+      footprint_gate_m = -1;  // no footprint lies closer than that: the centre gates only
     double k = pair_cost(predicted[r], detections[c], gate_m, footprint_gate_m, centre_only);
-    if (last)
+    if (last && !(o.last_centre_same_class && classes_known && track_classes[r] == ObjectClass::kPedestrian &&
+                  detection_classes[c] != ObjectClass::kPedestrian))
       k = std::min(
           k, pair_cost(last_centres[r], detections[c], gate_m, footprint_gate_m, centre_only) +
                  o.last_centre_penalty_m);

@@ -53,10 +53,23 @@ struct AssociationOptions {
   // by a new one while the person stands where they were last seen.
   bool last_centre_gate = true;
   double last_centre_penalty_m = 0.1;  // m, >= 0: added to the distance from the last centre
+  // Through the last-centre gates a track voted pedestrian takes only a pedestrian detection: a
+  // person who stopped is still seen as a person, while a person's track that coasts past a
+  // hidden stretch would take the AGV or rack piece beside the spot where they were last seen
+  // (an AGV's track keeps the gate for any class: its pieces are often classified large
+  // obstacle).
+  bool last_centre_same_class = true;
   // m, >= 0: added to the cost of a pair whose detection's class differs from the track's voted
   // class (0 = off): a clutter track beside a person whose own prediction lags should not take
   // the person's detection on a tie.
   double class_mismatch_penalty_m = 0.1;
+  // The footprint gate (footprint_gate_m, widened or not, around the prediction or the last
+  // centre) holds for tracks voted pedestrian too. Off: a pedestrian track takes detections
+  // through its centre gates only. A person is small, so the footprint gate adds nothing for
+  // their own detections; what it adds is the long cluster beside them (an AGV's flank, a rack
+  // piece, the pieces of the cluster the ego's body cuts), which a coasting person's track took
+  // and followed away.
+  bool footprint_gate_pedestrians = false;
   template <class V>
   void visit(V& v) {
     v("gate_m", gate_m, "m, > 0, centre distance gate from the predicted position");
@@ -68,10 +81,14 @@ struct AssociationOptions {
       "the widened gates take only a detection of the track's class");
     v("last_centre_gate", last_centre_gate,
       "the gates also hold around a track's last detected centre (a stop or turn)");
+    v("last_centre_same_class", last_centre_same_class,
+      "a pedestrian track's last-centre gates take only a pedestrian detection");
     v("last_centre_penalty_m", last_centre_penalty_m,
       "m, >= 0, added to a pair's cost through the last-centre gates");
     v("class_mismatch_penalty_m", class_mismatch_penalty_m,
       "m, >= 0, added to a pair's cost when the detection's class is not the track's, 0 = off");
+    v("footprint_gate_pedestrians", footprint_gate_pedestrians,
+      "tracks voted pedestrian may take detections through the footprint gate too");
     v("max_pairs", max_pairs,
       "the assignment maximises the number of pairs first (off: an unassigned track costs its "
       "gate)");

@@ -137,5 +137,49 @@ TEST(Association, AClassMismatchCostsThePenalty) {
   EXPECT_THROW(check_options(o), Error);
 }
 
+TEST(Association, APedestrianTracksLastCentreGateTakesOnlyAPedestrian) {
+  // A person's track coasted past the spot where it was last seen (last centre at (0, 0),
+  // prediction 0.6 m on at (0, 0.6)); an AGV's flank piece lies 0.45 m from the last centre and
+  // 0.8 m from the prediction. Through the last-centre gate the track would take it; a person
+  // standing at the last centre would still be taken.
+  AssociationOptions o;
+  o.coast_gate_growth_mps = 0;
+  o.footprint_gate_pedestrians = true;  // the footprint gate plays no part: the piece is 0.6 m wide
+  AssociationScratch s;
+  std::vector<int> t2d;
+  const std::vector<Eigen::Vector2d> predicted = {{0, 0.6}}, last = {{0, 0}};
+  const std::vector<ObjectClass> track = {ObjectClass::kPedestrian};
+  const std::vector<Cuboid> piece = {box(0.3, -0.35, 0.3, 0.1)};
+  associate(predicted, piece, o, t2d, s, {}, track, {ObjectClass::kLargeObstacle}, last);
+  EXPECT_EQ(t2d, (std::vector<int>{-1}));
+  associate(predicted, piece, o, t2d, s, {}, track, {ObjectClass::kPedestrian}, last);
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+  // An AGV's track takes its large-obstacle piece through it.
+  associate(predicted, piece, o, t2d, s, {}, {ObjectClass::kAgv}, {ObjectClass::kLargeObstacle}, last);
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+  o.last_centre_same_class = false;
+  associate(predicted, piece, o, t2d, s, {}, track, {ObjectClass::kLargeObstacle}, last);
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+}
+
+TEST(Association, APedestrianTrackTakesNoDetectionThroughTheFootprintGate) {
+  // A 2 m AGV flank whose centre lies 1.0 m from a person's prediction and whose footprint
+  // 0.1 m from it: by default a pedestrian track does not take it (centre gate only), a large
+  // obstacle's track does, and with footprint_gate_pedestrians so does the pedestrian's.
+  AssociationOptions o;
+  o.coast_gate_growth_mps = 0;
+  AssociationScratch s;
+  std::vector<int> t2d;
+  const std::vector<Cuboid> flank = {box(1.0, 0, 1.8, 0.5)};
+  const std::vector<ObjectClass> det = {ObjectClass::kAgv};
+  associate({{0, 0}}, flank, o, t2d, s, {}, {ObjectClass::kPedestrian}, det);
+  EXPECT_EQ(t2d, (std::vector<int>{-1}));
+  associate({{0, 0}}, flank, o, t2d, s, {}, {ObjectClass::kLargeObstacle}, det);
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+  o.footprint_gate_pedestrians = true;
+  associate({{0, 0}}, flank, o, t2d, s, {}, {ObjectClass::kPedestrian}, det);
+  EXPECT_EQ(t2d, (std::vector<int>{0}));
+}
+
 }  // namespace
 }  // namespace omni

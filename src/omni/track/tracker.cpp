@@ -77,6 +77,13 @@ void ClippedOptions::check() const {
   require(position_sigma_m >= 0, "position_sigma_m", "a distance >= 0 (m)");
 }
 
+void MergeSplitOptions::check() const {
+  require(max_frames >= 1 && max_frames <= 1000, "max_frames", "an integer in [1, 1000]");
+  require(min_piece_area_m2 >= 0, "min_piece_area_m2", "an area >= 0 (m^2)");
+  require(duplicate_distance_m >= 0, "duplicate_distance_m", "a distance >= 0 (m)");
+  require(max_other_tracks >= 0 && max_other_tracks <= 100, "max_other_tracks", "an integer in [0, 100]");
+}
+
 void TrackerOptions::check() const {
   require(confirm_hits >= 1 && confirm_hits <= 100, "confirm_hits", "an integer in [1, 100]");
   require(tentative_max_misses >= 0 && tentative_max_misses <= 100, "tentative_max_misses",
@@ -148,19 +155,10 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
   const double ego_yaw = yaw_of(world_from_vehicle_);
 
   // The detections in the world frame.
-  const std::size_t n = obstacles.size();
+  std::size_t n = obstacles.size();
   world_cuboids_.resize(n);
   if (world_contours_.size() < n) world_contours_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    Cuboid c = obstacles[i].cuboid;
-    c.center.head<2>() = apply(world_from_vehicle_, obstacles[i].cuboid.center.head<2>());
-    c.yaw = wrap_angle(c.yaw + ego_yaw);
-    world_cuboids_[i] = c;
-    auto& contour = world_contours_[i];
-    contour.resize(obstacles[i].polygon.size());
-    for (std::size_t k = 0; k < contour.size(); ++k)
-      contour[k] = apply(world_from_vehicle_, obstacles[i].polygon[k]);
-  }
+  for (std::size_t i = 0; i < n; ++i) to_world(obstacles[i], i);
 
   // Predict, then associate.
   predicted_.resize(tracks_.size());
@@ -210,7 +208,13 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
   }
 
   // Merges: a reported track without a detection whose prediction lies in the footprint of the
-  // detection another reported track (no duplicate of it) took; both are held on their predictions.
+  // detection another reported track (no duplicate of it) took. The detection is cut among them
+  // (split); where it is not, both are held on their predictions.
+  split_.assign(tracks_.size(), 0);
+  if (o.split.enabled) {
+    split_merges(obstacles);
+    n = obstacles.size();
+  }
   held_.assign(tracks_.size(), 0);
   if (o.merge_hold_frames > 0)
     for (std::size_t b = 0; b < tracks_.size(); ++b) {
@@ -238,6 +242,8 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     Track& tr = tracks_[t];
     ++tr.age;
     const int d = track_to_det_[t];
+    // Frames on pieces count on through a hold; a whole detection or a miss ends the run.
+    tr.split = split_[t] ? tr.split + 1 : (held_[t] ? tr.split : 0);
     if (held_[t]) {
       // Held through a merge: the prediction stands; the class of a detection it took counts.
       ++tr.held;
@@ -290,7 +296,12 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
       tr.motion = MotionSource::kEdge;
       tr.has_velocity = true;
     };
-    if (cut(obstacles[d]) || cut(tr.last)) {
+    if (obstacles[d].split && extended && !o.split.long_piece_motion) {
+      // A piece of a long object: its contour ends at the cut, which moves with the other
+      // tracks' predictions, so neither its edges nor its centre measure the motion.
+      tr.motion = MotionSource::kNone;
+      tr.filter.update_position(centre, o.kalman);
+    } else if (cut(obstacles[d]) || cut(tr.last)) {
       // A cut footprint on either side: no motion measurement (ClippedOptions), but the near
       // edges of an extended object's cut cluster, along the axes on which the cut is far.
       tr.motion = MotionSource::kNone;
@@ -345,7 +356,8 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     tr.contour = world_contours_[d];
     tr.last_yaw = world_cuboids_[d].yaw;
     tr.last = obstacles[d];
-    push_capped(tr.class_history, obstacles[d].cls, o.history_length);
+    // A piece's class is the whole merged detection's, which says nothing of this object.
+    if (!obstacles[d].split) push_capped(tr.class_history, obstacles[d].cls, o.history_length);
   }
 
   // New tentative tracks for the detections no track took.
@@ -386,6 +398,7 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
     if (!held && (tr.state != TrackState::kCoasting || tr.misses == 0 || tr.misses > o.report_coast_frames))
       continue;
     Obstacle c = tr.last;
+    c.split = false;  // a prediction, not a piece of this frame's detection
     const Eigen::Vector2d shift = tr.filter.position() - tr.last_centre;
     c.cuboid.center.head<2>() = apply(vehicle_from_world_, tr.filter.position());
     c.cuboid.yaw = wrap_angle(tr.last_yaw - ego_yaw);
@@ -400,8 +413,84 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
   return event;
 }
 
+void Tracker::to_world(const Obstacle& o, std::size_t i) {
+  Cuboid c = o.cuboid;
+  c.center.head<2>() = apply(world_from_vehicle_, o.cuboid.center.head<2>());
+  c.yaw = wrap_angle(c.yaw + yaw_of(world_from_vehicle_));
+  world_cuboids_[i] = c;
+  auto& contour = world_contours_[i];
+  contour.resize(o.polygon.size());
+  for (std::size_t k = 0; k < contour.size(); ++k) contour[k] = apply(world_from_vehicle_, o.polygon[k]);
+}
+
+void Tracker::split_merges(std::vector<Obstacle>& obstacles) {
+  const TrackerOptions& o = options_;
+  const double ego_yaw = yaw_of(world_from_vehicle_);
+  const std::size_t n = obstacles.size();
+  const auto splittable = [&](const Track& t) {
+    return t.state != TrackState::kTentative && t.split < o.split.max_frames;
+  };
+  for (std::size_t d = 0; d < n; ++d) {
+    const int a = det_to_track_[d];
+    if (a < 0 || !splittable(tracks_[a]) || obstacles[d].polygon.size() < 3) continue;
+    const Cuboid c = world_cuboids_[d];  // a copy: the pieces below grow world_cuboids_
+    if (c.footprint_distance(predicted_[a]) > o.association.footprint_gate_m) continue;
+    // The group: a, and the reported tracks detected (or held) in the frame before that got no
+    // detection, whose predictions lie in this one's footprint and that are no duplicates of a.
+    seed_tracks_.assign(1, a);
+    for (std::size_t b = 0; b < tracks_.size(); ++b) {
+      const Track& tb = tracks_[b];
+      if (track_to_det_[b] >= 0 || split_[b] || !splittable(tb) || tb.misses > 0 ||
+          c.footprint_distance(predicted_[b]) > o.association.footprint_gate_m)
+        continue;
+      bool duplicate = false;
+      for (int s : seed_tracks_) duplicate = duplicate || duplicates(tracks_[s], tb);
+      if (!duplicate) seed_tracks_.push_back(int(b));
+    }
+    if (seed_tracks_.size() < 2) continue;
+    int others = 0;
+    for (int t : seed_tracks_)
+      others += voted_class(tracks_[t].class_history, tracks_[t].age, o.vote) != ObjectClass::kPedestrian;
+    if (others > o.split.max_other_tracks) continue;
+    // Cut in the vehicle frame, the detection's own.
+    seeds_.clear();
+    for (int t : seed_tracks_) {
+      const Track& tr = tracks_[t];
+      seeds_.push_back({apply(vehicle_from_world_, predicted_[t]), tr.last.cuboid.size.head<2>(),
+                        wrap_angle(tr.last_yaw - ego_yaw)});
+    }
+    split_footprint(obstacles[d].polygon, obstacles[d].polygon_visible, seeds_, pieces_);
+    bool usable = true;
+    for (const FootprintPiece& p : pieces_) usable = usable && p.area_m2 >= o.split.min_piece_area_m2 && p.area_m2 > 0;
+    if (!usable) continue;
+    const Obstacle whole = obstacles[d];
+    for (std::size_t k = 0; k < seed_tracks_.size(); ++k) {
+      const int t = seed_tracks_[k];
+      const std::size_t i = k == 0 ? d : obstacles.size();
+      if (k > 0) {
+        obstacles.push_back(whole);
+        world_cuboids_.emplace_back();
+        if (world_contours_.size() < obstacles.size()) world_contours_.emplace_back();
+        det_to_track_.push_back(t);
+        track_to_det_[t] = int(i);
+      }
+      Obstacle& piece = obstacles[i];
+      piece.polygon = pieces_[k].polygon;
+      piece.polygon_visible = pieces_[k].visible;
+      Eigen::Vector2d centre, size;
+      piece_bounds(piece.polygon, whole.cuboid.yaw, centre, size);
+      piece.cuboid.center.head<2>() = centre;
+      piece.cuboid.size.head<2>() = size;
+      piece.split = true;
+      to_world(piece, i);
+      split_[t] = 1;
+    }
+  }
+}
+
 bool Tracker::duplicates(const Track& a, const Track& b) const {
-  const double d = options_.duplicate_distance_m;
+  const double d = a.split > 0 && b.split > 0 ? std::min(options_.split.duplicate_distance_m, options_.duplicate_distance_m)
+                                              : options_.duplicate_distance_m;
   if ((a.filter.position() - b.filter.position()).squaredNorm() >= d * d) return false;
   if (!a.has_velocity || !b.has_velocity) return true;
   const double dv = options_.duplicate_max_velocity_difference_mps;

@@ -27,6 +27,7 @@
 #include "omni/track/association.hpp"
 #include "omni/track/class_vote.hpp"
 #include "omni/track/edge_motion.hpp"
+#include "omni/track/footprint_split.hpp"
 #include "omni/track/icp.hpp"
 #include "omni/track/kalman.hpp"
 
@@ -62,6 +63,47 @@ struct ClippedOptions {
     v("pedestrians", pedestrians, "pedestrian detections too (off: they count as whole)");
     v("position_sigma_m", position_sigma_m,
       "m, >= 0, a clipped detection's position noise, 0 = the prediction is kept");
+  }
+  void check() const;
+};
+
+// Merges split (docs/tracking.md, step 3, "Merges"): one detection whose footprint holds the
+// predictions of several reported tracks that are no duplicates (the merge rule of
+// merge_hold_frames) is cut among them (footprint_split.hpp), each track measured on its piece,
+// instead of holding them all on their predictions.
+struct MergeSplitOptions {
+  // Off by default: on the training and validation seeds it raised the pedestrian ID switches
+  // and lowered MOTA (docs/tracking.md, "Merges"); on: merged detections are split, not held.
+  bool enabled = false;
+  // [1, 1000]: a track is measured on pieces through at most this many consecutive frames; then
+  // the merge is held or taken whole, as without the split (two tracks that stay on one object's
+  // cluster for so long are most likely pieces of it, not two objects).
+  int max_frames = 20;
+  // m^2, >= 0: a split that leaves a track a smaller piece is not made (its prediction lies at
+  // the cluster's edge: the cluster is most likely one object; the merge is held instead).
+  double min_piece_area_m2 = 0.04;
+  // m, >= 0: two tracks both measured on pieces in their last frame are duplicates only when
+  // closer than this (duplicate_distance_m otherwise): the cut gives each piece a share of the
+  // gap between the objects, so two people in a queue 0.7 m apart get pieces whose centres lie
+  // about 0.45 m apart, and the duplicate rule would demote one of them.
+  double duplicate_distance_m = 0.3;
+  // A piece of an extended object (EdgeMotionOptions: a long footprint) measures its motion like
+  // a whole detection. Off: position only; its contour ends at the cut, which moves with the
+  // other tracks' predictions, so neither its near edges nor its centre follow the object.
+  bool long_piece_motion = false;
+  // [0, 100]: at most this many of a split's tracks may have a voted class other than
+  // pedestrian. Two tracks on one AGV or rack (its clusters taking turns) would otherwise split
+  // its cluster between them frame after frame, and push their pieces onto a person beside it.
+  int max_other_tracks = 1;
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "cut a detection holding several tracks' predictions among them");
+    v("max_frames", max_frames, "[1, 1000], consecutive frames a track is measured on pieces");
+    v("min_piece_area_m2", min_piece_area_m2, "m^2, >= 0, smallest piece a split may leave a track");
+    v("duplicate_distance_m", duplicate_distance_m,
+      "m, >= 0, duplicate distance of two tracks both on pieces in their last frame");
+    v("long_piece_motion", long_piece_motion, "a long object's piece measures motion (off: position only)");
+    v("max_other_tracks", max_other_tracks, "[0, 100], tracks of a split not voted pedestrian, at most");
   }
   void check() const;
 };
@@ -116,6 +158,7 @@ struct TrackerOptions {
   // the cluster splits again each takes back its own part. A track must have been detected (or
   // held) in the frame before to be held.
   int merge_hold_frames = 3;
+  MergeSplitOptions split;  // merges cut among their tracks rather than held
   double max_pose_jump_m = 2.0;     // m, > 0: a larger ego translation in one frame resets tracks
   double max_pose_jump_deg = 45.0;  // deg, > 0: the same for the ego's yaw
   double max_frame_gap_s = 1.0;     // s, > 0: a larger gap between frames (or none) resets tracks
@@ -146,6 +189,7 @@ struct TrackerOptions {
       "m/s, > 0, and with a velocity at most this different");
     v("merge_hold_frames", merge_hold_frames,
       "[0, 100], frames two tracks sharing one merged detection are held on their predictions");
+    v("split", split);
     v("max_pose_jump_m", max_pose_jump_m, "m, > 0, ego translation in one frame that resets");
     v("max_pose_jump_deg", max_pose_jump_deg, "deg, > 0, ego rotation in one frame that resets");
     v("max_frame_gap_s", max_frame_gap_s, "s, > 0, time gap between frames that resets");
@@ -168,6 +212,7 @@ struct Track {
   int hits = 0;    // frames with a detection
   int misses = 0;  // consecutive frames without one
   int held = 0;    // consecutive frames held through a merge (merge_hold_frames)
+  int split = 0;   // consecutive frames measured on a piece of a split detection (MergeSplitOptions)
   MotionSource motion = MotionSource::kNone;  // this frame's motion measurement
   ConstantVelocityKalman filter;              // world frame
   bool has_velocity = false;                  // a motion measurement has been filtered in
@@ -226,6 +271,10 @@ class Tracker {
   bool near_reported(const Track& t) const;  // a reported track's duplicate (duplicate_distance_m)
   bool duplicates(const Track& a, const Track& b) const;
   void demote_duplicates();
+  // Cuts the detections that hold several reported tracks' predictions among them (split):
+  // appends the pieces to obstacles and the per-detection buffers.
+  void split_merges(std::vector<Obstacle>& obstacles);
+  void to_world(const Obstacle& o, std::size_t i);  // world_cuboids_[i], world_contours_[i]
 
   TrackerOptions options_;
   std::vector<Track> tracks_;
@@ -240,6 +289,10 @@ class Tracker {
   std::vector<std::vector<Eigen::Vector2d>> world_contours_;
   std::vector<int> track_to_det_, det_to_track_;
   std::vector<char> held_;  // per track: held through a merge this frame
+  std::vector<char> split_;  // per track: measured on a piece of a split detection this frame
+  std::vector<SplitSeed> seeds_;
+  std::vector<int> seed_tracks_;
+  std::vector<FootprintPiece> pieces_;
   std::vector<int> round_tracks_, round_dets_, round_match_;
   std::vector<Eigen::Vector2d> round_predicted_, round_last_centres_;
   std::vector<double> round_missed_;

@@ -517,6 +517,7 @@ std::vector<std::vector<Obstacle>> walk_side_by_side(const TrackerOptions& o, in
 TEST(Tracker, TwoTracksAreHeldThroughAShortMergeOfTheirClusters) {
   TrackerOptions o;
   o.merge_hold_frames = 3;
+  o.split.enabled = false;  // the hold alone (the default; the split is tested below)
   // The merged cluster is 1.2 m wide and not of class pedestrian, so the edge rule would measure
   // its near edge rather than its centre (no sideways drag without the hold either): the hold
   // alone is tested here.
@@ -563,6 +564,7 @@ TEST(Tracker, TwoTracksAreHeldThroughAShortMergeOfTheirClusters) {
 TEST(Tracker, AMergeLongerThanTheHoldEndsIt) {
   TrackerOptions o;
   o.merge_hold_frames = 3;
+  o.split.enabled = false;
   // The merged cluster is 1.2 m wide and not of class pedestrian: the edge rule would move the
   // track that takes it to its centre, 0.35 m from the other track, which then is its duplicate
   // and is no longer reported as coasting. The hold alone is tested here.
@@ -576,6 +578,53 @@ TEST(Tracker, AMergeLongerThanTheHoldEndsIt) {
   EXPECT_EQ(frames[13][0].track_state, "confirmed");
   EXPECT_EQ(frames[13][1].track_state, "coasting");
   for (int k = 14; k < 18; ++k) EXPECT_EQ(frames[k].size(), 1u) << k;
+}
+
+TEST(Tracker, AMergedClusterIsSplitAmongItsTracks) {
+  // The same two people, merged for 8 frames (longer than the hold): with the split each track
+  // is measured on its own half of the cluster, so both are reported as detections (split
+  // pieces) at their own positions, keep their ids and walk along x.
+  TrackerOptions o;
+  o.edge.enabled = false;
+  o.split.enabled = true;
+  // The test's people are of class large obstacle (no classifier): by default a split takes at
+  // most one track not voted pedestrian, so theirs is held, not split.
+  const auto two_others = walk_side_by_side(o, 8);
+  for (int k = 10; k < 13; ++k) {
+    ASSERT_EQ(two_others[k].size(), 2u) << k;
+    EXPECT_FALSE(two_others[k][0].split) << k;
+    EXPECT_EQ(two_others[k][1].track_state, "coasting") << k;
+  }
+  o.split.max_other_tracks = 2;
+  const auto frames = walk_side_by_side(o, 8);
+  ASSERT_EQ(frames[9].size(), 2u);
+  const std::int64_t low = frames[9][0].id, high = frames[9][1].id;
+  for (std::size_t k = 10; k < frames.size(); ++k) {
+    ASSERT_EQ(frames[k].size(), 2u) << k;
+    const double x = 2 + 0.12 * double(k);
+    for (const Obstacle& ob : frames[k]) {
+      // The person at y = 0 keeps id `low` (the pieces come in either order).
+      const bool first = ob.cuboid.center.y() < 0.35;
+      EXPECT_EQ(ob.id, first ? low : high) << k;
+      EXPECT_EQ(ob.track_state, "confirmed") << k;
+      EXPECT_EQ(ob.split, k < 18) << k;
+      EXPECT_NEAR(ob.cuboid.center.x(), x, 1e-9) << k;
+      EXPECT_NEAR(ob.cuboid.center.y(), first ? 0 : 0.7, 0.06) << k;  // the gap is halved
+      EXPECT_NEAR(ob.velocity.x(), 1.2, 0.15) << k;
+      EXPECT_NEAR(ob.velocity.y(), 0, 0.1) << k;
+    }
+  }
+
+  // With split.max_frames 3 the split ends after three frames, then the hold's three, then one
+  // track takes the cluster whole and the other is lost as without either.
+  o.split.max_frames = 3;
+  const auto limited = walk_side_by_side(o, 8);
+  for (int k = 10; k < 13; ++k) EXPECT_TRUE(limited[k][0].split && limited[k][1].split) << k;
+  for (int k = 13; k < 16; ++k) {
+    ASSERT_EQ(limited[k].size(), 2u) << k;
+    EXPECT_FALSE(limited[k][0].split) << k;
+    EXPECT_EQ(limited[k][1].track_state, "coasting") << k;
+  }
 }
 
 TEST(Tracker, ACoastingNeighbourAndAScrapDoNotSwapTwoPeopleWalkingSideBySide) {
