@@ -228,7 +228,8 @@ json row_json(const MotRow& r) {
                 {"p95_mps", ratio_json(e.p95_mps())}};
   json sw = json::array();
   for (const IdSwitch& e : r.id_switches)
-    sw.push_back({{"frame", e.frame}, {"last_frame", e.last_frame}, {"gt_id", e.gt_id}, {"from", e.from}, {"to", e.to}});
+    sw.push_back({{"frame", e.frame}, {"last_frame", e.last_frame}, {"gt_id", e.gt_id},
+                  {"from", e.from}, {"to", e.to}});
   return {{"mota", ratio_json(c.mota())},
           {"motp_m", ratio_json(c.motp_m())},
           {"idf1", ratio_json(c.idf1())},

@@ -10,8 +10,9 @@ namespace {
 
 // Clips a closed polygon to the half-plane (x - q) . u <= 0 (Sutherland-Hodgman, one edge).
 // Vertices made on the cut get visibility 0.
-void clip_half_plane(const std::vector<Eigen::Vector2d>& in, const std::vector<std::uint8_t>& in_visible,
-                     const Eigen::Vector2d& q, const Eigen::Vector2d& u, std::vector<Eigen::Vector2d>& out,
+void clip_half_plane(const std::vector<Eigen::Vector2d>& in,
+                     const std::vector<std::uint8_t>& in_visible, const Eigen::Vector2d& q,
+                     const Eigen::Vector2d& u, std::vector<Eigen::Vector2d>& out,
                      std::vector<std::uint8_t>& out_visible) {
   out.clear();
   out_visible.clear();
@@ -35,7 +36,8 @@ void clip_half_plane(const std::vector<Eigen::Vector2d>& in, const std::vector<s
 
 double half_extent_along(const Eigen::Vector2d& size, double yaw, const Eigen::Vector2d& u) {
   const double c = std::cos(yaw), s = std::sin(yaw);
-  return 0.5 * (size.x() * std::abs(c * u.x() + s * u.y()) + size.y() * std::abs(-s * u.x() + c * u.y()));
+  return 0.5 *
+         (size.x() * std::abs(c * u.x() + s * u.y()) + size.y() * std::abs(-s * u.x() + c * u.y()));
 }
 
 double polygon_area(const std::vector<Eigen::Vector2d>& p) {
@@ -48,8 +50,9 @@ double polygon_area(const std::vector<Eigen::Vector2d>& p) {
   return 0.5 * std::abs(a);
 }
 
-void split_footprint(const std::vector<Eigen::Vector2d>& contour, const std::vector<std::uint8_t>& visible,
-                     const std::vector<SplitSeed>& seeds, std::vector<FootprintPiece>& pieces) {
+void split_footprint(const std::vector<Eigen::Vector2d>& contour,
+                     const std::vector<std::uint8_t>& visible, const std::vector<SplitSeed>& seeds,
+                     std::vector<FootprintPiece>& pieces) {
   pieces.resize(seeds.size());
   std::vector<Eigen::Vector2d> scratch;
   std::vector<std::uint8_t> scratch_visible;
@@ -57,7 +60,8 @@ void split_footprint(const std::vector<Eigen::Vector2d>& contour, const std::vec
     FootprintPiece& piece = pieces[i];
     piece.polygon = contour;
     piece.visible.resize(contour.size());
-    for (std::size_t k = 0; k < contour.size(); ++k) piece.visible[k] = k < visible.size() ? visible[k] : 1;
+    for (std::size_t k = 0; k < contour.size(); ++k)
+      piece.visible[k] = k < visible.size() ? visible[k] : 1;
     for (std::size_t j = 0; j < seeds.size() && piece.polygon.size() >= 3; ++j) {
       if (j == i) continue;
       const Eigen::Vector2d d = seeds[j].centre - seeds[i].centre;
@@ -67,8 +71,8 @@ void split_footprint(const std::vector<Eigen::Vector2d>& contour, const std::vec
       const double ri = half_extent_along(seeds[i].size, seeds[i].yaw, u);
       const double rj = half_extent_along(seeds[j].size, seeds[j].yaw, u);
       const double share = ri + rj > 0 ? ri / (ri + rj) : 0.5;
-      clip_half_plane(piece.polygon, piece.visible, seeds[i].centre + u * (share * length), u, scratch,
-                      scratch_visible);
+      clip_half_plane(piece.polygon, piece.visible, seeds[i].centre + u * (share * length), u,
+                      scratch, scratch_visible);
       piece.polygon.swap(scratch);
       piece.visible.swap(scratch_visible);
     }

@@ -9,8 +9,8 @@
 // The cut between objects i and j is the line perpendicular to c_j - c_i (their predicted centres)
 // that divides the distance L = |c_j - c_i| in proportion to their extents along it: at
 // L r_i / (r_i + r_j) from c_i, where r is the half-extent of the object's footprint (its cuboid)
-// along c_j - c_i. Two equal people are cut half-way; a person beside an AGV's flank is cut near the
-// person. Object i's piece is the contour clipped by its cuts against every other object
+// along c_j - c_i. Two equal people are cut half-way; a person beside an AGV's flank is cut near
+// the person. Object i's piece is the contour clipped by its cuts against every other object
 // (Sutherland-Hodgman against half-planes; a concave contour may give a piece with a
 // zero-width bridge, whose area and bounds are still right).
 #include <Eigen/Core>
@@ -44,8 +44,9 @@ double polygon_area(const std::vector<Eigen::Vector2d>& polygon);
 // One piece per seed, in seed order (empty polygon, area 0 where the seed's cell misses the
 // contour). visible: per contour vertex (1 = seen), may be empty (all seen). Seeds closer than
 // 1 mm to each other share no cut (both get the contour on the far sides of the others).
-void split_footprint(const std::vector<Eigen::Vector2d>& contour, const std::vector<std::uint8_t>& visible,
-                     const std::vector<SplitSeed>& seeds, std::vector<FootprintPiece>& pieces);
+void split_footprint(const std::vector<Eigen::Vector2d>& contour,
+                     const std::vector<std::uint8_t>& visible, const std::vector<SplitSeed>& seeds,
+                     std::vector<FootprintPiece>& pieces);
 
 // The rectangle of the given yaw (rad) around a piece's contour: its centre and size in x/y
 // (length along yaw, width across), m.

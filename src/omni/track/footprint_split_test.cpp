@@ -64,7 +64,9 @@ TEST(FootprintSplit, APersonBesideALongObjectIsCutNearThePerson) {
 TEST(FootprintSplit, ThreeSeedsPartitionTheContour) {
   // Three people in a row along y, in a rotated frame: the pieces' areas add up to the contour's.
   const double yaw = 0.4, c = std::cos(yaw), s = std::sin(yaw);
-  const auto turn = [&](double x, double y) { return Eigen::Vector2d(c * x - s * y, s * x + c * y); };
+  const auto turn = [&](double x, double y) {
+    return Eigen::Vector2d(c * x - s * y, s * x + c * y);
+  };
   std::vector<Eigen::Vector2d> cluster = {turn(0, 0), turn(0.5, 0), turn(0.5, 1.8), turn(0, 1.8)};
   std::vector<SplitSeed> seeds;
   for (double y : {0.3, 0.9, 1.5}) seeds.push_back({turn(0.25, y), {0.5, 0.5}, yaw});

@@ -461,7 +461,8 @@ void Tracker::split_merges(std::vector<Obstacle>& obstacles) {
     }
     split_footprint(obstacles[d].polygon, obstacles[d].polygon_visible, seeds_, pieces_);
     bool usable = true;
-    for (const FootprintPiece& p : pieces_) usable = usable && p.area_m2 >= o.split.min_piece_area_m2 && p.area_m2 > 0;
+    for (const FootprintPiece& p : pieces_)
+      usable = usable && p.area_m2 > 0 && p.area_m2 >= o.split.min_piece_area_m2;
     if (!usable) continue;
     const Obstacle whole = obstacles[d];
     for (std::size_t k = 0; k < seed_tracks_.size(); ++k) {
@@ -489,8 +490,10 @@ void Tracker::split_merges(std::vector<Obstacle>& obstacles) {
 }
 
 bool Tracker::duplicates(const Track& a, const Track& b) const {
-  const double d = a.split > 0 && b.split > 0 ? std::min(options_.split.duplicate_distance_m, options_.duplicate_distance_m)
-                                              : options_.duplicate_distance_m;
+  // Two tracks both measured on pieces: the cut gives each piece a share of the gap between them.
+  const double d = a.split > 0 && b.split > 0
+                       ? std::min(options_.split.duplicate_distance_m, options_.duplicate_distance_m)
+                       : options_.duplicate_distance_m;
   if ((a.filter.position() - b.filter.position()).squaredNorm() >= d * d) return false;
   if (!a.has_velocity || !b.has_velocity) return true;
   const double dv = options_.duplicate_max_velocity_difference_mps;
