@@ -134,7 +134,8 @@ void step(RowState& s, std::int64_t frame, const std::vector<const Obstacle*>& a
       const auto last = s.last_pred_of_gt.find(gt[g].id);
       if (last != s.last_pred_of_gt.end() && last->second.first != preds[p]->id) {
         ++c.id_switches;
-        s.row.id_switches.push_back({frame, last->second.second, gt[g].id, last->second.first, preds[p]->id});
+        s.row.id_switches.push_back(
+            {frame, last->second.second, gt[g].id, last->second.first, preds[p]->id});
       }
       s.last_pred_of_gt[gt[g].id] = {preds[p]->id, frame};
       s.previous.emplace_back(gt[g].id, preds[p]->id);

@@ -100,7 +100,13 @@ TEST(Results, ClippedAndSplitAreWrittenOnlyWhenSetAndRoundTrip) {
   EXPECT_EQ(j["split"], true);
   EXPECT_TRUE(obstacle_from_json(j, "x.jsonl:1", "obstacles[0]").split);
   j["split"] = 1;
-  EXPECT_THROW(obstacle_from_json(j, "x.jsonl:1", "obstacles[0]"), Error);
+  try {
+    obstacle_from_json(j, "x.jsonl:1", "obstacles[0]");
+    FAIL() << "a non-boolean split was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "obstacles[0].split");
+  }
+  j["split"] = true;
   nlohmann::json bad = j;
   bad["clipped"] = 1;
   try {

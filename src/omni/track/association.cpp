@@ -53,8 +53,10 @@ void associate(const std::vector<Eigen::Vector2d>& predicted, const std::vector<
     if (!o.footprint_gate_pedestrians && classes_known && track_classes[r] == ObjectClass::kPedestrian)
       footprint_gate_m = -1;  // no footprint lies closer than that: the centre gates only
     double k = pair_cost(predicted[r], detections[c], gate_m, footprint_gate_m, centre_only);
-    if (last && !(o.last_centre_same_class && classes_known && track_classes[r] == ObjectClass::kPedestrian &&
-                  detection_classes[c] != ObjectClass::kPedestrian))
+    const bool person_only = o.last_centre_same_class && classes_known &&
+                             track_classes[r] == ObjectClass::kPedestrian &&
+                             detection_classes[c] != ObjectClass::kPedestrian;
+    if (last && !person_only)
       k = std::min(
           k, pair_cost(last_centres[r], detections[c], gate_m, footprint_gate_m, centre_only) +
                  o.last_centre_penalty_m);

@@ -139,12 +139,15 @@ TEST(Association, AClassMismatchCostsThePenalty) {
 
 TEST(Association, APedestrianTracksLastCentreGateTakesOnlyAPedestrian) {
   // A person's track coasted past the spot where it was last seen (last centre at (0, 0),
-  // prediction 0.6 m on at (0, 0.6)); an AGV's flank piece lies 0.45 m from the last centre and
-  // 0.8 m from the prediction. Through the last-centre gate the track would take it; a person
-  // standing at the last centre would still be taken.
+  // prediction 0.6 m on at (0, 0.6)); a 0.3 x 0.1 m piece of an AGV's flank has its centre
+  // 0.46 m from the last centre and 1.0 m from the prediction. Through the last-centre gate
+  // (cost 0.46 + 0.1 + the class penalty 0.1, under the unassigned 0.9) the track would take it;
+  // a pedestrian detection there is still taken.
   AssociationOptions o;
   o.coast_gate_growth_mps = 0;
-  o.footprint_gate_pedestrians = true;  // the footprint gate plays no part: the piece is 0.6 m wide
+  // The footprint gate plays no part: the piece lies 0.34 m from the last centre and 0.91 m from
+  // the prediction, beyond its 0.2 m.
+  o.footprint_gate_pedestrians = true;
   AssociationScratch s;
   std::vector<int> t2d;
   const std::vector<Eigen::Vector2d> predicted = {{0, 0.6}}, last = {{0, 0}};
@@ -155,7 +158,8 @@ TEST(Association, APedestrianTracksLastCentreGateTakesOnlyAPedestrian) {
   associate(predicted, piece, o, t2d, s, {}, track, {ObjectClass::kPedestrian}, last);
   EXPECT_EQ(t2d, (std::vector<int>{0}));
   // An AGV's track takes its large-obstacle piece through it.
-  associate(predicted, piece, o, t2d, s, {}, {ObjectClass::kAgv}, {ObjectClass::kLargeObstacle}, last);
+  associate(predicted, piece, o, t2d, s, {}, {ObjectClass::kAgv}, {ObjectClass::kLargeObstacle},
+            last);
   EXPECT_EQ(t2d, (std::vector<int>{0}));
   o.last_centre_same_class = false;
   associate(predicted, piece, o, t2d, s, {}, track, {ObjectClass::kLargeObstacle}, last);
@@ -163,7 +167,7 @@ TEST(Association, APedestrianTracksLastCentreGateTakesOnlyAPedestrian) {
 }
 
 TEST(Association, APedestrianTrackTakesNoDetectionThroughTheFootprintGate) {
-  // A 2 m AGV flank whose centre lies 1.0 m from a person's prediction and whose footprint
+  // A 1.8 m AGV flank whose centre lies 1.0 m from a person's prediction and whose footprint
   // 0.1 m from it: by default a pedestrian track does not take it (centre gate only), a large
   // obstacle's track does, and with footprint_gate_pedestrians so does the pedestrian's.
   AssociationOptions o;

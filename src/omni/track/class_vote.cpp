@@ -47,8 +47,9 @@ void apply_class_vote(const Tracker& tracker, const ClassVoteOptions& options,
                                 [&](const Track& tr) { return tr.id == o.id; });
     if (t == tracks.end() || t->class_history.empty()) continue;
     const std::span<const ObjectClass> h(t->class_history);
-    // A coasting track's class is that of its last detection, the history's last entry.
-    o.frame_class = h.back();
+    // A coasting track's class is that of its last detection, the history's last entry; a split
+    // piece's is the whole detection's, its own cls (the tracker keeps it out of the history).
+    o.frame_class = o.split ? o.cls : h.back();
     const std::size_t keep = std::min(h.size(), std::size_t(options.history_out));
     o.class_history.assign(h.end() - std::ptrdiff_t(keep), h.end());
     o.cls = voted_class(h, o.track_age, options);

@@ -81,7 +81,8 @@ void MergeSplitOptions::check() const {
   require(max_frames >= 1 && max_frames <= 1000, "max_frames", "an integer in [1, 1000]");
   require(min_piece_area_m2 >= 0, "min_piece_area_m2", "an area >= 0 (m^2)");
   require(duplicate_distance_m >= 0, "duplicate_distance_m", "a distance >= 0 (m)");
-  require(max_other_tracks >= 0 && max_other_tracks <= 100, "max_other_tracks", "an integer in [0, 100]");
+  require(max_other_tracks >= 0 && max_other_tracks <= 100, "max_other_tracks",
+          "an integer in [0, 100]");
 }
 
 void TrackerOptions::check() const {
@@ -154,8 +155,9 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
   const TrackerOptions& o = options_;
   const double ego_yaw = yaw_of(world_from_vehicle_);
 
-  // The detections in the world frame.
+  // The detections in the world frame (split pieces are made below, never taken as input).
   std::size_t n = obstacles.size();
+  for (Obstacle& ob : obstacles) ob.split = false;
   world_cuboids_.resize(n);
   if (world_contours_.size() < n) world_contours_.resize(n);
   for (std::size_t i = 0; i < n; ++i) to_world(obstacles[i], i);
@@ -225,8 +227,8 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
       for (std::size_t a = 0; a < tracks_.size(); ++a) {
         const int d = track_to_det_[a];
         const Track& ta = tracks_[a];
-        if (d < 0 || ta.state == TrackState::kTentative || ta.held >= o.merge_hold_frames ||
-            duplicates(ta, tb))
+        if (d < 0 || split_[a] || ta.state == TrackState::kTentative ||
+            ta.held >= o.merge_hold_frames || duplicates(ta, tb))
           continue;
         const Cuboid& c = world_cuboids_[d];
         if (c.footprint_distance(predicted_[b]) <= o.association.footprint_gate_m &&
@@ -420,7 +422,8 @@ void Tracker::to_world(const Obstacle& o, std::size_t i) {
   world_cuboids_[i] = c;
   auto& contour = world_contours_[i];
   contour.resize(o.polygon.size());
-  for (std::size_t k = 0; k < contour.size(); ++k) contour[k] = apply(world_from_vehicle_, o.polygon[k]);
+  for (std::size_t k = 0; k < contour.size(); ++k)
+    contour[k] = apply(world_from_vehicle_, o.polygon[k]);
 }
 
 void Tracker::split_merges(std::vector<Obstacle>& obstacles) {
@@ -434,14 +437,15 @@ void Tracker::split_merges(std::vector<Obstacle>& obstacles) {
     const int a = det_to_track_[d];
     if (a < 0 || !splittable(tracks_[a]) || obstacles[d].polygon.size() < 3) continue;
     const Cuboid c = world_cuboids_[d];  // a copy: the pieces below grow world_cuboids_
-    if (c.footprint_distance(predicted_[a]) > o.association.footprint_gate_m) continue;
+    const double gate = o.association.footprint_gate_m;
+    if (!(c.footprint_distance(predicted_[a]) <= gate)) continue;  // NaN: no split
     // The group: a, and the reported tracks detected (or held) in the frame before that got no
     // detection, whose predictions lie in this one's footprint and that are no duplicates of a.
     seed_tracks_.assign(1, a);
     for (std::size_t b = 0; b < tracks_.size(); ++b) {
       const Track& tb = tracks_[b];
       if (track_to_det_[b] >= 0 || split_[b] || !splittable(tb) || tb.misses > 0 ||
-          c.footprint_distance(predicted_[b]) > o.association.footprint_gate_m)
+          !(c.footprint_distance(predicted_[b]) <= gate))
         continue;
       bool duplicate = false;
       for (int s : seed_tracks_) duplicate = duplicate || duplicates(tracks_[s], tb);
@@ -450,7 +454,8 @@ void Tracker::split_merges(std::vector<Obstacle>& obstacles) {
     if (seed_tracks_.size() < 2) continue;
     int others = 0;
     for (int t : seed_tracks_)
-      others += voted_class(tracks_[t].class_history, tracks_[t].age, o.vote) != ObjectClass::kPedestrian;
+      others += voted_class(tracks_[t].class_history, tracks_[t].age, o.vote) !=
+                ObjectClass::kPedestrian;
     if (others > o.split.max_other_tracks) continue;
     // Cut in the vehicle frame, the detection's own.
     seeds_.clear();

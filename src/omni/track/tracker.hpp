@@ -84,8 +84,8 @@ struct MergeSplitOptions {
   double min_piece_area_m2 = 0.04;
   // m, >= 0: two tracks both measured on pieces in their last frame are duplicates only when
   // closer than this (duplicate_distance_m otherwise): the cut gives each piece a share of the
-  // gap between the objects, so two people in a queue 0.7 m apart get pieces whose centres lie
-  // about 0.45 m apart, and the duplicate rule would demote one of them.
+  // gap between the objects and the stereo smear, which pulls the pieces' centres towards each
+  // other, so the duplicate rule would demote one of two people in a queue.
   double duplicate_distance_m = 0.3;
   // A piece of an extended object (EdgeMotionOptions: a long footprint) measures its motion like
   // a whole detection. Off: position only; its contour ends at the cut, which moves with the
@@ -102,8 +102,10 @@ struct MergeSplitOptions {
     v("min_piece_area_m2", min_piece_area_m2, "m^2, >= 0, smallest piece a split may leave a track");
     v("duplicate_distance_m", duplicate_distance_m,
       "m, >= 0, duplicate distance of two tracks both on pieces in their last frame");
-    v("long_piece_motion", long_piece_motion, "a long object's piece measures motion (off: position only)");
-    v("max_other_tracks", max_other_tracks, "[0, 100], tracks of a split not voted pedestrian, at most");
+    v("long_piece_motion", long_piece_motion,
+      "a long object's piece measures motion (off: position only)");
+    v("max_other_tracks", max_other_tracks,
+      "[0, 100], tracks of a split not voted pedestrian, at most");
   }
   void check() const;
 };

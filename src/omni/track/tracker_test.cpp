@@ -609,22 +609,99 @@ TEST(Tracker, AMergedClusterIsSplitAmongItsTracks) {
       EXPECT_EQ(ob.track_state, "confirmed") << k;
       EXPECT_EQ(ob.split, k < 18) << k;
       EXPECT_NEAR(ob.cuboid.center.x(), x, 1e-9) << k;
-      EXPECT_NEAR(ob.cuboid.center.y(), first ? 0 : 0.7, 0.06) << k;  // the gap is halved
+      // On pieces each person takes half the 0.2 m gap between them: 0.05 m off their centre.
+      const double y = ob.split ? (first ? 0.05 : 0.65) : (first ? 0.0 : 0.7);
+      EXPECT_NEAR(ob.cuboid.center.y(), y, 1e-9) << k;
       EXPECT_NEAR(ob.velocity.x(), 1.2, 0.15) << k;
       EXPECT_NEAR(ob.velocity.y(), 0, 0.1) << k;
     }
   }
 
-  // With split.max_frames 3 the split ends after three frames, then the hold's three, then one
-  // track takes the cluster whole and the other is lost as without either.
+  // With split.max_frames 3 the split ends after three frames, then the hold's three.
   o.split.max_frames = 3;
   const auto limited = walk_side_by_side(o, 8);
-  for (int k = 10; k < 13; ++k) EXPECT_TRUE(limited[k][0].split && limited[k][1].split) << k;
+  for (int k = 10; k < 13; ++k) {
+    ASSERT_EQ(limited[k].size(), 2u) << k;
+    EXPECT_TRUE(limited[k][0].split && limited[k][1].split) << k;
+  }
   for (int k = 13; k < 16; ++k) {
     ASSERT_EQ(limited[k].size(), 2u) << k;
     EXPECT_FALSE(limited[k][0].split) << k;
     EXPECT_EQ(limited[k][1].track_state, "coasting") << k;
   }
+  // From frame 16 the track that took the cluster is updated by it whole, as without the split
+  // and the hold: its centre drags it to the other's, which misses and is its duplicate.
+  for (int k = 16; k < 18; ++k) {
+    ASSERT_EQ(limited[k].size(), 1u) << k;
+    EXPECT_FALSE(limited[k][0].split) << k;
+    EXPECT_EQ(limited[k][0].track_state, "confirmed") << k;
+  }
+}
+
+TEST(Tracker, ASplitPieceKeepsTheTracksVoteAndTheWholeDetectionsFrameClass) {
+  // Two people (class pedestrian) side by side for 10 frames, then their merged cluster,
+  // classified large obstacle: each piece reports its track's vote (pedestrian) and, as its
+  // single-frame class, the whole detection's (large obstacle), which stays out of the history.
+  TrackerOptions o;
+  o.edge.enabled = false;
+  o.split.enabled = true;
+  Tracker t(o);
+  const Rigid3 p = Rigid3::identity();
+  std::vector<Obstacle> list;
+  for (int k = 0; k < 11; ++k) {
+    const double x = 2 + 0.12 * k;
+    list = k < 10 ? std::vector<Obstacle>{person(x, 0), person(x, 0.7)}
+                  : std::vector<Obstacle>{merged_pair(x)};
+    for (Obstacle& ob : list)
+      ob.cls = k < 10 ? ObjectClass::kPedestrian : ObjectClass::kLargeObstacle;
+    t.update(k * kDt, &p, list);
+    apply_class_vote(t, o.vote, list);
+  }
+  ASSERT_EQ(list.size(), 2u);
+  for (const Obstacle& ob : list) {
+    EXPECT_TRUE(ob.split);
+    EXPECT_EQ(ob.cls, ObjectClass::kPedestrian);
+    EXPECT_EQ(ob.frame_class, ObjectClass::kLargeObstacle);
+    ASSERT_FALSE(ob.class_history.empty());
+    EXPECT_EQ(ob.class_history.back(), ObjectClass::kPedestrian);
+  }
+}
+
+TEST(Tracker, TwoTracksOnPiecesAreDuplicatesOnlyWhenVeryClose) {
+  // Two people 0.6 m apart walk side by side; for 8 frames their clusters merge into one whose
+  // outer sides stereo lost (y in [-0.1, 0.7]): cut half-way, at 0.3, the pieces' centres lie
+  // 0.4 m apart, inside the plain duplicate distance (0.5 m), and with it the younger track
+  // would be demoted to tentative. On pieces the duplicate distance is 0.3 m: both stay
+  // confirmed.
+  const auto confirmed_pairs = [](double piece_duplicate_m) {
+    TrackerOptions o;
+    o.edge.enabled = false;
+    o.split.enabled = true;
+    o.split.max_other_tracks = 2;
+    o.split.duplicate_distance_m = piece_duplicate_m;
+    Tracker t(o);
+    const Rigid3 p = Rigid3::identity();
+    int pairs = 0;
+    for (int k = 0; k < 18; ++k) {
+      const double x = 2 + 0.12 * k;
+      std::vector<Obstacle> list;
+      if (k >= 10) {
+        Obstacle m = person(x, 0.3);
+        m.cuboid.size = {0.5, 0.8, 1.8};
+        m.polygon = {{x - 0.25, -0.1}, {x + 0.25, -0.1}, {x + 0.25, 0.7}, {x - 0.25, 0.7}};
+        list = {m};
+      } else {
+        list = {person(x, 0), person(x, 0.6)};
+      }
+      t.update(k * kDt, &p, list);
+      if (k >= 10 && list.size() == 2 && list[0].track_state == "confirmed" &&
+          list[1].track_state == "confirmed")
+        ++pairs;
+    }
+    return pairs;
+  };
+  EXPECT_EQ(confirmed_pairs(0.3), 8);
+  EXPECT_LT(confirmed_pairs(0.5), 8);
 }
 
 TEST(Tracker, ACoastingNeighbourAndAScrapDoNotSwapTwoPeopleWalkingSideBySide) {
