@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "omni/core/polygon.hpp"
+
 namespace omni {
 
 std::string_view class_name(ObjectClass c) {
@@ -86,12 +88,6 @@ Polygon clip(const Polygon& subject, const std::array<Eigen::Vector2d, 4>& clip_
   return out;
 }
 
-double area(const Polygon& p) {
-  double a = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) a += cross(p[i], p[(i + 1) % p.size()]);
-  return std::abs(a) / 2;
-}
-
 }  // namespace
 
 double iou_3d(const Cuboid& a, const Cuboid& b) {
@@ -100,7 +96,7 @@ double iou_3d(const Cuboid& a, const Cuboid& b) {
   const double dz = std::min(za1, zb1) - std::max(za0, zb0);
   if (dz <= 0) return 0.0;
   const auto fa = a.footprint();
-  const double inter = area(clip(Polygon(fa.begin(), fa.end()), b.footprint())) * dz;
+  const double inter = polygon_area(clip(Polygon(fa.begin(), fa.end()), b.footprint())) * dz;
   const double uni = a.volume() + b.volume() - inter;
   return uni > 0 ? inter / uni : 0.0;
 }

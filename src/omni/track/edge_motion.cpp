@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+
+#include "omni/core/polygon.hpp"
 
 namespace omni {
 
@@ -12,25 +13,6 @@ void EdgeMotionOptions::check() const {
   require(velocity_sigma_mps > 0, "velocity_sigma_mps", "a positive speed (m/s)");
 }
 
-namespace {
-
-struct Span {
-  double lo = std::numeric_limits<double>::infinity();
-  double hi = -std::numeric_limits<double>::infinity();
-};
-
-Span project(const std::vector<Eigen::Vector2d>& contour, const Eigen::Vector2d& axis) {
-  Span s;
-  for (const Eigen::Vector2d& p : contour) {
-    const double t = p.dot(axis);
-    s.lo = std::min(s.lo, t);
-    s.hi = std::max(s.hi, t);
-  }
-  return s;
-}
-
-}  // namespace
-
 EdgeMotion edge_motion(const std::vector<Eigen::Vector2d>& previous,
                        const std::vector<Eigen::Vector2d>& current, double yaw,
                        const Eigen::Vector2d& sensor, double margin_m, bool midpoint_fallback) {
@@ -39,7 +21,7 @@ EdgeMotion edge_motion(const std::vector<Eigen::Vector2d>& previous,
   m.axis[0] = Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
   m.axis[1] = Eigen::Vector2d(-m.axis[0].y(), m.axis[0].x());
   for (int k = 0; k < 2; ++k) {
-    const Span p = project(previous, m.axis[k]), q = project(current, m.axis[k]);
+    const Span p = span_along(previous, m.axis[k]), q = span_along(current, m.axis[k]);
     const double s = sensor.dot(m.axis[k]);
     if (!std::isfinite(p.lo + p.hi + q.lo + q.hi + s)) continue;
     if (s < std::min(p.lo, q.lo) - margin_m) {

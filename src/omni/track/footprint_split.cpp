@@ -1,8 +1,8 @@
 #include "omni/track/footprint_split.hpp"
 
-#include <algorithm>
 #include <cmath>
-#include <limits>
+
+#include "omni/core/polygon.hpp"
 
 namespace omni {
 
@@ -38,16 +38,6 @@ double half_extent_along(const Eigen::Vector2d& size, double yaw, const Eigen::V
   const double c = std::cos(yaw), s = std::sin(yaw);
   return 0.5 *
          (size.x() * std::abs(c * u.x() + s * u.y()) + size.y() * std::abs(-s * u.x() + c * u.y()));
-}
-
-double polygon_area(const std::vector<Eigen::Vector2d>& p) {
-  double a = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    const Eigen::Vector2d& x = p[k];
-    const Eigen::Vector2d& y = p[(k + 1) % p.size()];
-    a += x.x() * y.y() - y.x() * x.y();
-  }
-  return 0.5 * std::abs(a);
 }
 
 void split_footprint(const std::vector<Eigen::Vector2d>& contour,
@@ -86,21 +76,15 @@ void split_footprint(const std::vector<Eigen::Vector2d>& contour,
 
 void piece_bounds(const std::vector<Eigen::Vector2d>& polygon, double yaw, Eigen::Vector2d& centre,
                   Eigen::Vector2d& size) {
-  const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-std::sin(yaw), std::cos(yaw));
-  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  double hi[2] = {-lo[0], -lo[1]};
-  for (const Eigen::Vector2d& p : polygon) {
-    const double a = p.dot(ax), b = p.dot(ay);
-    lo[0] = std::min(lo[0], a), hi[0] = std::max(hi[0], a);
-    lo[1] = std::min(lo[1], b), hi[1] = std::max(hi[1], b);
-  }
   if (polygon.empty()) {
     centre.setZero();
     size.setZero();
     return;
   }
-  centre = ax * (0.5 * (lo[0] + hi[0])) + ay * (0.5 * (lo[1] + hi[1]));
-  size = Eigen::Vector2d(hi[0] - lo[0], hi[1] - lo[1]);
+  const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-std::sin(yaw), std::cos(yaw));
+  const Span u = span_along(polygon, ax), v = span_along(polygon, ay);
+  centre = ax * (0.5 * (u.lo + u.hi)) + ay * (0.5 * (v.lo + v.hi));
+  size = Eigen::Vector2d(u.hi - u.lo, v.hi - v.lo);
 }
 
 }  // namespace omni

@@ -38,9 +38,6 @@ struct FootprintPiece {
 // The half-extent (m) of a footprint of this size and yaw along the unit direction u.
 double half_extent_along(const Eigen::Vector2d& size, double yaw, const Eigen::Vector2d& u);
 
-// |shoelace area| of a closed polygon (m^2).
-double polygon_area(const std::vector<Eigen::Vector2d>& polygon);
-
 // One piece per seed, in seed order (empty polygon, area 0 where the seed's cell misses the
 // contour). visible: per contour vertex (1 = seen), may be empty (all seen). Seeds closer than
 // 1 mm to each other share no cut (both get the contour on the far sides of the others).

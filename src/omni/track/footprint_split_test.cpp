@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "omni/core/polygon.hpp"
+
 #include <numbers>
 
 namespace omni {

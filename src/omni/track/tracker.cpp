@@ -220,23 +220,12 @@ PoseEvent Tracker::update(std::int64_t timestamp_ns, const Rigid3* pose,
   held_.assign(tracks_.size(), 0);
   if (o.merge_hold_frames > 0)
     for (std::size_t b = 0; b < tracks_.size(); ++b) {
-      const Track& tb = tracks_[b];
-      if (track_to_det_[b] >= 0 || tb.state == TrackState::kTentative || tb.misses > 0 ||
-          tb.held >= o.merge_hold_frames)
-        continue;
-      for (std::size_t a = 0; a < tracks_.size(); ++a) {
-        const int d = track_to_det_[a];
-        const Track& ta = tracks_[a];
-        if (d < 0 || split_[a] || ta.state == TrackState::kTentative ||
-            ta.held >= o.merge_hold_frames || duplicates(ta, tb))
-          continue;
-        const Cuboid& c = world_cuboids_[d];
-        if (c.footprint_distance(predicted_[b]) <= o.association.footprint_gate_m &&
-            c.footprint_distance(predicted_[a]) <= o.association.footprint_gate_m) {
+      if (tracks_[b].held >= o.merge_hold_frames) continue;
+      for (std::size_t a = 0; a < tracks_.size(); ++a)
+        if (!split_[a] && tracks_[a].held < o.merge_hold_frames && merged_into(a, b)) {
           held_[a] = held_[b] = 1;
           break;
         }
-      }
     }
 
   // Update the associated tracks; age the others.
@@ -436,19 +425,14 @@ void Tracker::split_merges(std::vector<Obstacle>& obstacles) {
   for (std::size_t d = 0; d < n; ++d) {
     const int a = det_to_track_[d];
     if (a < 0 || !splittable(tracks_[a]) || obstacles[d].polygon.size() < 3) continue;
-    const Cuboid c = world_cuboids_[d];  // a copy: the pieces below grow world_cuboids_
-    const double gate = o.association.footprint_gate_m;
-    if (!(c.footprint_distance(predicted_[a]) <= gate)) continue;  // NaN: no split
-    // The group: a, and the reported tracks detected (or held) in the frame before that got no
-    // detection, whose predictions lie in this one's footprint and that are no duplicates of a.
+    // The group: a, and the tracks merged into its detection (merged_into) that are no
+    // duplicates of another member either.
     seed_tracks_.assign(1, a);
     for (std::size_t b = 0; b < tracks_.size(); ++b) {
-      const Track& tb = tracks_[b];
-      if (track_to_det_[b] >= 0 || split_[b] || !splittable(tb) || tb.misses > 0 ||
-          !(c.footprint_distance(predicted_[b]) <= gate))
-        continue;
+      if (split_[b] || !splittable(tracks_[b]) || !merged_into(std::size_t(a), b)) continue;
       bool duplicate = false;
-      for (int s : seed_tracks_) duplicate = duplicate || duplicates(tracks_[s], tb);
+      for (std::size_t s = 1; s < seed_tracks_.size(); ++s)
+        duplicate = duplicate || duplicates(tracks_[seed_tracks_[s]], tracks_[b]);
       if (!duplicate) seed_tracks_.push_back(int(b));
     }
     if (seed_tracks_.size() < 2) continue;
@@ -492,6 +476,20 @@ void Tracker::split_merges(std::vector<Obstacle>& obstacles) {
       split_[t] = 1;
     }
   }
+}
+
+bool Tracker::merged_into(std::size_t a, std::size_t b) const {
+  const int d = track_to_det_[a];
+  const Track& ta = tracks_[a];
+  const Track& tb = tracks_[b];
+  if (d < 0 || track_to_det_[b] >= 0 || ta.state == TrackState::kTentative ||
+      tb.state == TrackState::kTentative || tb.misses > 0)
+    return false;
+  const Cuboid& c = world_cuboids_[std::size_t(d)];
+  const double gate = options_.association.footprint_gate_m;
+  // <= is false for a NaN prediction: no merge.
+  return c.footprint_distance(predicted_[a]) <= gate &&
+         c.footprint_distance(predicted_[b]) <= gate && !duplicates(ta, tb);
 }
 
 bool Tracker::duplicates(const Track& a, const Track& b) const {

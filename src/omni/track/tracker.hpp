@@ -272,6 +272,11 @@ class Tracker {
   void fill_output(const Track& t, Obstacle& o) const;
   bool near_reported(const Track& t) const;  // a reported track's duplicate (duplicate_distance_m)
   bool duplicates(const Track& a, const Track& b) const;
+  // Whether this frame's detection of reported track a is one cluster over a and b: b is
+  // reported, got no detection and was detected (or held) in the frame before, the predictions
+  // of both lie within association.footprint_gate_m of the detection's footprint, and they are
+  // no duplicates.
+  bool merged_into(std::size_t a, std::size_t b) const;
   void demote_duplicates();
   // Cuts the detections that hold several reported tracks' predictions among them (split):
   // appends the pieces to obstacles and the per-detection buffers.
